@@ -1,0 +1,133 @@
+# medialpart - top-level, non-recursive Makefile.
+#
+#   make            build bin/medialpart and lib/libmedialpart.a
+#   make deps       install missing Debian packages (apt-get; no-op when present)
+#   make test       unit tests (cmocka) + end-to-end CLI tests
+#   make test SANITIZE=1   the same under ASan+UBSan (C) and ASan (CGAL C++)
+#   make bench      per-stage timings on the corpus (prints a table)
+#   make run        build and run the CLI on an example layer
+#   make install    PREFIX=/usr/local DESTDIR=
+#   make clean
+
+CC ?= cc
+CXX ?= g++
+OPT ?= -O2
+PREFIX ?= /usr/local
+CORPUS ?= ../shared/corpus
+
+DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev
+
+ifeq ($(SANITIZE),1)
+BUILD := build/san
+SAN_C := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+SAN_CXX := -fsanitize=address -fno-omit-frame-pointer
+SAN_LD := -fsanitize=address,undefined
+else
+BUILD := build/rel
+endif
+
+WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes
+CFLAGS ?= $(OPT) -g
+CXXFLAGS ?= $(OPT) -g
+ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
+ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
+LDLIBS := -lgmp -lmpfr -lm -pthread
+
+CORE_C := error rng validate bindex sample mat disks select cells place partition
+CORE_CXX := geom_voronoi geom_cells
+PROTO_C := layer result svg
+
+CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
+PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
+CLI_OBJS := $(BUILD)/clients/cli/medialpart.o
+UNIT_TESTS := validate sample disks mat select cells partition proto
+UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
+BENCH_BIN := $(BUILD)/tests/bench
+
+LIB := lib/libmedialpart.a
+PROTO_LIB := $(BUILD)/libmedialpart-proto.a
+CLI := bin/medialpart
+
+.PHONY: all deps test unit e2e bench run install clean check-headers
+
+all: $(CLI) $(LIB)
+
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$missing"; \
+	  SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq$$missing; \
+	fi
+
+$(BUILD)/core/%.o: core/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -c $< -o $@
+
+$(BUILD)/core/%.o: core/%.cpp | deps
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_CXXFLAGS) -Icore -c $< -o $@
+
+$(BUILD)/proto/%.o: proto/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -c $< -o $@
+
+$(BUILD)/clients/%.o: clients/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -c $< -o $@
+
+$(BUILD)/tests/%.o: tests/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Itests/unit -c $< -o $@
+
+$(BUILD)/libmedialpart.a: $(CORE_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(PROTO_LIB): $(PROTO_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(LIB): $(BUILD)/libmedialpart.a
+	@mkdir -p $(@D)
+	cp $< $@
+
+$(CLI): $(CLI_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	@mkdir -p $(@D)
+	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -ljansson $(LDLIBS)
+
+$(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+
+$(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
+
+# Every public header must compile as strict C11 on its own.
+check-headers: | deps
+	@mkdir -p $(BUILD)
+	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -fsyntax-only tests/c11_headers.c
+	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
+
+test: check-headers $(UNIT_BINS) $(CLI)
+	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
+	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
+
+bench: $(BENCH_BIN)
+	CORPUS=$(CORPUS) $(BENCH_BIN)
+
+run: $(CLI)
+	$(CLI) partition examples/syn_plus.json -o out/plus.json --svg out/plus.svg --quiet
+	@echo "wrote out/plus.json and out/plus.svg"
+
+install: $(CLI) $(LIB)
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
+	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
+	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 core/medialpart.h $(DESTDIR)$(PREFIX)/include/medialpart/
+
+clean:
+	rm -rf build bin lib out
+
+-include $(shell find build -name '*.d' 2>/dev/null)

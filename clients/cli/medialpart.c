@@ -1,0 +1,268 @@
+/*
+ * medialpart.c - the command-line tool: partitions one layer in-process.
+ *
+ *   medialpart partition LAYER.json [-o result.json] [--svg picture.svg] ...
+ *
+ * Exit status: 0 success, 2 bad input or parameters (message
+ * "medialpart: CODE: message" on stderr, no output file written), 1
+ * internal error.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "layer.h"
+#include "medialpart.h"
+#include "result.h"
+#include "svg.h"
+
+#define MAX_INPUT_BYTES (64u << 20) /* 64 MiB */
+
+static const char usage[] =
+    "usage: medialpart partition LAYER.json [options]\n"
+    "       medialpart --version | --help\n"
+    "\n"
+    "Splits one printing layer among robots from its medial axis (MedialPart).\n"
+    "LAYER.json is a GeoJSON Polygon/MultiPolygon, a Feature, or {\"geometry\": ..., \"z\": ...};\n"
+    "'-' reads standard input.  Coordinates in mm.\n"
+    "\n"
+    "options:\n"
+    "  -o, --output FILE      write the result JSON to FILE (default: standard output)\n"
+    "      --svg FILE         write a picture of the partition\n"
+    "      --alpha A          selection stops when f(v_k)/f(v_1) < A (default 0.2, range 0..1)\n"
+    "      --max-robots M     never suggest more than M robots (default: no cap, limit 256)\n"
+    "      --robots N         use N robots, skip the selection (robot-centric mode)\n"
+    "      --samples K        boundary samples in total (default 1000, range 16..200000)\n"
+    "      --spacing H        boundary sample spacing in mm (instead of --samples)\n"
+    "      --population P     GA population (default 64, range 2..4096)\n"
+    "      --generations G    GA generations at most (default 200, range 0..100000)\n"
+    "      --stall S          stop the GA after S generations without gain (default 50)\n"
+    "      --no-refine        skip the local search along the boundary after the GA\n"
+    "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
+    "      --seed S           random seed (default 1); same input + params + seed = same output\n"
+    "      --mat              include the MAT graph in the result\n"
+    "  -q, --quiet            no progress bar\n";
+
+typedef struct cli {
+    const char *input, *output, *svg;
+    int quiet;
+    mp_params p;
+} cli;
+
+static int fail(int code, const char *fmt, const char *arg)
+{
+    fprintf(stderr, "medialpart: %s: ", mp_code_name(code));
+    fprintf(stderr, fmt, arg);
+    fputc('\n', stderr);
+    return code == MP_ENOMEM || code == MP_EINTERNAL || code == MP_EGEOM ? 1 : 2;
+}
+
+/* Strict number parsing: the whole argument must be a number. */
+static int num_arg(const char *name, const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "medialpart: invalid_parameter: --%s expects a number in [%g, %g], got '%s'\n", name, lo, hi, s);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int int_arg(const char *name, const char *s, double lo, double hi, int *out)
+{
+    double v;
+    if (num_arg(name, s, lo, hi, &v)) return -1;
+    if (v != (int)v) {
+        fprintf(stderr, "medialpart: invalid_parameter: --%s expects an integer, got '%s'\n", name, s);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+/* Parses the options of `partition`; returns 0, or the exit status. */
+static int parse_args(int argc, char **argv, cli *c)
+{
+    static const struct option opts[] = {
+        {"output", 1, 0, 'o'},      {"svg", 1, 0, 1},           {"alpha", 1, 0, 2},       {"max-robots", 1, 0, 3},
+        {"robots", 1, 0, 4},        {"samples", 1, 0, 5},       {"spacing", 1, 0, 6},     {"population", 1, 0, 7},
+        {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
+        {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
+        {0, 0, 0, 0}};
+    int o, bad = 0;
+    double d;
+    while ((o = getopt_long(argc, argv, "o:qh", opts, NULL)) != -1) {
+        switch (o) {
+        case 'o': c->output = optarg; break;
+        case 1: c->svg = optarg; break;
+        case 2: bad |= num_arg("alpha", optarg, 0, 1, &c->p.alpha); break;
+        case 3: bad |= int_arg("max-robots", optarg, 0, MP_MAX_ROBOTS, &c->p.max_robots); break;
+        case 4: bad |= int_arg("robots", optarg, 1, MP_MAX_ROBOTS, &c->p.robots); break;
+        case 5: bad |= int_arg("samples", optarg, 16, MP_MAX_SAMPLES, &c->p.samples); break;
+        case 6: bad |= num_arg("spacing", optarg, 1e-6, 1e7, &c->p.spacing); break;
+        case 7: bad |= int_arg("population", optarg, 2, MP_MAX_POPULATION, &c->p.population); break;
+        case 8: bad |= int_arg("generations", optarg, 0, MP_MAX_GENERATIONS, &c->p.generations); break;
+        case 9:
+            bad |= num_arg("seed", optarg, 0, 9007199254740992.0, &d);
+            c->p.seed = (uint64_t)d;
+            break;
+        case 10: c->p.want_mat = 1; break;
+        case 11: bad |= int_arg("stall", optarg, 1, MP_MAX_GENERATIONS, &c->p.stall); break;
+        case 12: c->p.refine = 0; break;
+        case 13: bad |= num_arg("prune-angle", optarg, 0, 179.999, &c->p.prune_angle); break;
+        case 'q': c->quiet = 1; break;
+        case 'h': fputs(usage, stdout); exit(0);
+        default: return 2;
+        }
+    }
+    if (bad) return 2;
+    if (optind + 1 != argc) {
+        fputs("medialpart: invalid_parameter: partition needs exactly one LAYER file ('-' for stdin)\n", stderr);
+        return 2;
+    }
+    c->input = argv[optind];
+    return 0;
+}
+
+/* Reads a whole file (or stdin for "-") up to MAX_INPUT_BYTES. */
+static char *slurp(const char *path, size_t *len, int *code, char *why, size_t whylen)
+{
+    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+    char *buf = NULL;
+    size_t cap = 0, n = 0;
+    *code = MP_EPARAM;
+    if (!f) {
+        snprintf(why, whylen, "cannot open '%s': %s", path, strerror(errno));
+        return NULL;
+    }
+    for (;;) {
+        if (n == cap) {
+            cap = cap ? 2 * cap : 65536;
+            char *b = realloc(buf, cap + 1);
+            if (!b) {
+                *code = MP_ENOMEM;
+                snprintf(why, whylen, "out of memory reading '%s'", path);
+                goto fail;
+            }
+            buf = b;
+        }
+        size_t k = fread(buf + n, 1, cap - n, f);
+        n += k;
+        if (n > MAX_INPUT_BYTES) {
+            *code = MP_ETOOLARGE;
+            snprintf(why, whylen, "'%s' is larger than %u bytes", path, MAX_INPUT_BYTES);
+            goto fail;
+        }
+        if (k == 0) break;
+    }
+    if (ferror(f)) {
+        snprintf(why, whylen, "cannot read '%s'", path);
+        goto fail;
+    }
+    if (f != stdin) fclose(f);
+    *len = n;
+    return buf;
+fail:
+    if (f != stdin) fclose(f);
+    free(buf);
+    return NULL;
+}
+
+static void progress_bar(void *user, const mp_progress *p)
+{
+    (void)user;
+    if (p->stage == MP_STAGE_SELECT)
+        fprintf(stderr, "\rmedialpart: %d robots suggested%30s\n", p->partial->robots, "");
+    if (p->stage != MP_STAGE_PLACE || p->generations <= 0) return;
+    int w = 40, done = (int)((double)w * p->generation / p->generations);
+    fprintf(stderr, "\rplacing [%.*s%*s] %3d/%d  objective %.4g", done, "========================================",
+            w - done, "", p->generation, p->generations, p->best);
+}
+
+/* Writes text to path via a temporary file, so that a failure leaves no
+ * partial output behind. */
+static int write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
+{
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    if (!f) return -1;
+    int bad = text ? fputs(text, f) < 0 || fputc('\n', f) < 0 : mp_proto_svg_write(f, layer, r) != 0;
+    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+static int partition(int argc, char **argv)
+{
+    cli c = {0};
+    mp_params_init(&c.p);
+    int rc = parse_args(argc, argv, &c);
+    if (rc) return rc;
+    size_t len = 0;
+    int code;
+    char why[512];
+    char *buf = slurp(c.input, &len, &code, why, sizeof why);
+    if (!buf) return fail(code, "%s", why);
+    mp_error err;
+    mp_proto_layer *layer;
+    code = mp_proto_layer_parse(buf, len, &layer, &err);
+    free(buf);
+    if (code != MP_OK) return fail(code, "%s", err.msg);
+    int want_mat = c.p.want_mat;
+    if (c.svg) c.p.want_mat = 1; /* the picture draws the MAT */
+    mp_ctx ctx = {0};
+    if (!c.quiet && isatty(2)) ctx.progress = progress_bar;
+    mp_result *r;
+    code = mp_partition(mp_proto_layer_view(layer), &c.p, &ctx, &r, &err);
+    if (ctx.progress) fputc('\n', stderr);
+    if (code != MP_OK) {
+        mp_proto_layer_free(layer);
+        return fail(code, "%s", err.msg);
+    }
+    r->params.want_mat = want_mat;
+    mp_mat_graph *g = r->graph;
+    if (!want_mat) r->graph = NULL;
+    json_t *doc = mp_proto_result_json(r, 0);
+    char *text = doc ? mp_proto_dump(doc) : NULL;
+    json_decref(doc);
+    r->graph = g;
+    rc = 0;
+    if (!text) {
+        rc = fail(MP_ENOMEM, "%s", "out of memory writing the result");
+    } else if (c.output && strcmp(c.output, "-")) {
+        if (write_atomic(c.output, NULL, r, text)) rc = fail(MP_EPARAM, "cannot write '%s'", c.output);
+    } else if (puts(text) < 0) {
+        rc = 1;
+    }
+    if (!rc && c.svg && write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
+        rc = fail(MP_EPARAM, "cannot write '%s'", c.svg);
+    free(text);
+    mp_result_free(r);
+    mp_proto_layer_free(layer);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 2 && strcmp(argv[1], "partition") == 0) return partition(argc - 1, argv + 1);
+    if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
+        printf("medialpart %s\n", MP_VERSION);
+        return 0;
+    }
+    if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    fputs(usage, stderr);
+    return 2;
+}

@@ -1,0 +1,215 @@
+/*
+ * bindex.c - uniform grid over the layer's bounding box (bindex.h).
+ *
+ * The grid has about one cell per edge; each cell lists the edges that pass
+ * through it (compressed rows: cell_off / cell_seg).  Edge i runs from
+ * pts[i] to the next point of its ring, nxt[i].
+ */
+#include "bindex.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+
+struct mp__bindex {
+    const mp__layer *l;
+    size_t *nxt;      /* index of the second endpoint of edge i */
+    size_t nseg;
+    double x0, y0, h; /* grid origin and cell size, mm */
+    int nx, ny;
+    size_t *cell_off; /* nx*ny + 1 */
+    size_t *cell_seg;
+};
+
+static mp_pt A(const mp__bindex *b, size_t i) { return b->l->pts[i]; }
+static mp_pt B(const mp__bindex *b, size_t i) { return b->l->pts[b->nxt[i]]; }
+
+static int col_of(const mp__bindex *b, double x)
+{
+    double c = floor((x - b->x0) / b->h);
+    return c < 0 ? 0 : c >= b->nx ? b->nx - 1 : (int)c;
+}
+
+static int row_of(const mp__bindex *b, double y)
+{
+    double r = floor((y - b->y0) / b->h);
+    return r < 0 ? 0 : r >= b->ny ? b->ny - 1 : (int)r;
+}
+
+/* Does edge i pass through cell (cx, cy)?  Conservative (a margin of a
+ * millionth of a cell), which only costs an extra test later. */
+static int seg_in_cell(const mp__bindex *b, size_t i, int cx, int cy)
+{
+    mp_pt p = A(b, i), q = B(b, i);
+    double e = b->h * 1e-6;
+    double xs[2] = {b->x0 + cx * b->h - e, b->x0 + (cx + 1) * b->h + e};
+    double ys[2] = {b->y0 + cy * b->h - e, b->y0 + (cy + 1) * b->h + e};
+    int pos = 0, neg = 0;
+    for (int k = 0; k < 4; k++) {
+        double s = (q.x - p.x) * (ys[k >> 1] - p.y) - (q.y - p.y) * (xs[k & 1] - p.x);
+        pos |= s >= 0;
+        neg |= s <= 0;
+    }
+    return pos && neg;
+}
+
+/* Calls visit for each cell of edge i; pass 0 counts, pass 1 fills. */
+static void place_seg(mp__bindex *b, size_t i, size_t *fill)
+{
+    mp_pt p = A(b, i), q = B(b, i);
+    int c0 = col_of(b, fmin(p.x, q.x)), c1 = col_of(b, fmax(p.x, q.x));
+    int r0 = row_of(b, fmin(p.y, q.y)), r1 = row_of(b, fmax(p.y, q.y));
+    for (int r = r0; r <= r1; r++) {
+        for (int c = c0; c <= c1; c++) {
+            if ((c1 > c0 || r1 > r0) && !seg_in_cell(b, i, c, r)) continue;
+            size_t cell = (size_t)r * b->nx + c;
+            if (fill)
+                b->cell_seg[fill[cell]++] = i;
+            else
+                b->cell_off[cell + 1]++;
+        }
+    }
+}
+
+int mp__bindex_build(const mp__layer *l, mp__bindex **out)
+{
+    mp__bindex *b = calloc(1, sizeof *b);
+    *out = NULL;
+    if (!b) return MP_ENOMEM;
+    b->l = l;
+    b->nseg = l->npts;
+    b->nxt = malloc(sizeof *b->nxt * b->nseg);
+    if (!b->nxt) goto fail;
+    for (size_t k = 0; k < l->nrings; k++)
+        for (size_t i = l->ring_off[k]; i < l->ring_off[k + 1]; i++)
+            b->nxt[i] = i + 1 < l->ring_off[k + 1] ? i + 1 : l->ring_off[k];
+    double w = l->bbox[2] - l->bbox[0], hgt = l->bbox[3] - l->bbox[1];
+    b->h = sqrt(fmax(w * hgt, 1e-300) / (double)b->nseg);
+    b->h = fmax(b->h, fmax(w, hgt) / 1024.0);
+    b->h = fmax(b->h, 1e-9 * fmax(w, hgt));
+    b->x0 = l->bbox[0];
+    b->y0 = l->bbox[1];
+    b->nx = (int)fmin(1024, floor(w / b->h) + 1);
+    b->ny = (int)fmin(1024, floor(hgt / b->h) + 1);
+    size_t ncell = (size_t)b->nx * b->ny;
+    b->cell_off = calloc(ncell + 1, sizeof *b->cell_off);
+    size_t *fill = malloc(sizeof *fill * ncell);
+    if (!b->cell_off || !fill) {
+        free(fill);
+        goto fail;
+    }
+    for (size_t i = 0; i < b->nseg; i++) place_seg(b, i, NULL);
+    for (size_t c = 0; c < ncell; c++) b->cell_off[c + 1] += b->cell_off[c];
+    b->cell_seg = malloc(sizeof *b->cell_seg * (b->cell_off[ncell] + 1));
+    if (!b->cell_seg) {
+        free(fill);
+        goto fail;
+    }
+    for (size_t c = 0; c < ncell; c++) fill[c] = b->cell_off[c];
+    for (size_t i = 0; i < b->nseg; i++) place_seg(b, i, fill);
+    free(fill);
+    *out = b;
+    return MP_OK;
+fail:
+    mp__bindex_free(b);
+    return MP_ENOMEM;
+}
+
+void mp__bindex_free(mp__bindex *b)
+{
+    if (!b) return;
+    free(b->nxt);
+    free(b->cell_off);
+    free(b->cell_seg);
+    free(b);
+}
+
+static double seg_dist2(mp_pt p, mp_pt a, mp_pt q)
+{
+    double dx = q.x - a.x, dy = q.y - a.y, L = dx * dx + dy * dy;
+    double t = L > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / L : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double ex = a.x + t * dx - p.x, ey = a.y + t * dy - p.y;
+    return ex * ex + ey * ey;
+}
+
+double mp__bindex_dist(const mp__bindex *b, mp_pt p)
+{
+    double best = DBL_MAX;
+    int inside = p.x >= b->x0 && p.y >= b->y0 && p.x <= b->x0 + b->nx * b->h && p.y <= b->y0 + b->ny * b->h;
+    if (!inside) {
+        for (size_t i = 0; i < b->nseg; i++) best = fmin(best, seg_dist2(p, A(b, i), B(b, i)));
+        return sqrt(best);
+    }
+    int cx = col_of(b, p.x), cy = row_of(b, p.y);
+    int kmax = b->nx > b->ny ? b->nx : b->ny;
+    for (int k = 0; k <= kmax; k++) {
+        for (int r = cy - k; r <= cy + k; r++) {
+            if (r < 0 || r >= b->ny) continue;
+            int step = (r == cy - k || r == cy + k) ? 1 : 2 * k;
+            for (int c = cx - k; c <= cx + k; c += step ? step : 1) {
+                if (c < 0 || c >= b->nx) continue;
+                size_t cell = (size_t)r * b->nx + c;
+                for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
+                    size_t i = b->cell_seg[j];
+                    best = fmin(best, seg_dist2(p, A(b, i), B(b, i)));
+                }
+                if (step == 0) break;
+            }
+        }
+        double reach = k * b->h;
+        if (best <= reach * reach) break;
+    }
+    return sqrt(best);
+}
+
+int mp__bindex_inside(const mp__bindex *b, mp_pt p)
+{
+    const mp__layer *l = b->l;
+    if (p.x < l->bbox[0] || p.x > l->bbox[2] || p.y < l->bbox[1] || p.y > l->bbox[3]) return 0;
+    int r = row_of(b, p.y), in = 0;
+    for (int c = col_of(b, p.x); c < b->nx; c++) {
+        size_t cell = (size_t)r * b->nx + c;
+        for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
+            size_t i = b->cell_seg[j];
+            mp_pt a = A(b, i), q = B(b, i);
+            if ((a.y > p.y) == (q.y > p.y)) continue;
+            double x = a.x + (p.y - a.y) * (q.x - a.x) / (q.y - a.y);
+            x = fmin(fmax(x, fmin(a.x, q.x)), fmax(a.x, q.x));
+            /* Count each crossing once: in the cell that holds it. */
+            if (x > p.x && col_of(b, x) == c) in = !in;
+        }
+    }
+    return in;
+}
+
+static double orient(mp_pt a, mp_pt b, mp_pt c)
+{
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+static int touches(mp_pt a, mp_pt b, mp_pt c, mp_pt d)
+{
+    double d1 = orient(c, d, a), d2 = orient(c, d, b), d3 = orient(a, b, c), d4 = orient(a, b, d);
+    if (((d1 > 0 && d2 > 0) || (d1 < 0 && d2 < 0)) || ((d3 > 0 && d4 > 0) || (d3 < 0 && d4 < 0))) return 0;
+    if (d1 == 0 && d2 == 0) /* collinear: do the boxes overlap? */
+        return fmax(fmin(a.x, b.x), fmin(c.x, d.x)) <= fmin(fmax(a.x, b.x), fmax(c.x, d.x)) &&
+               fmax(fmin(a.y, b.y), fmin(c.y, d.y)) <= fmin(fmax(a.y, b.y), fmax(c.y, d.y));
+    return 1;
+}
+
+int mp__bindex_hits(const mp__bindex *b, mp_pt p, mp_pt q)
+{
+    int c0 = col_of(b, fmin(p.x, q.x)), c1 = col_of(b, fmax(p.x, q.x));
+    int r0 = row_of(b, fmin(p.y, q.y)), r1 = row_of(b, fmax(p.y, q.y));
+    for (int r = r0; r <= r1; r++) {
+        for (int c = c0; c <= c1; c++) {
+            size_t cell = (size_t)r * b->nx + c;
+            for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
+                size_t i = b->cell_seg[j];
+                if (touches(p, q, A(b, i), B(b, i))) return 1;
+            }
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,26 @@
+/*
+ * error.h - internal helpers for mp_error and for the interrupt checks that
+ * long loops make (cancel flag, deadline).
+ */
+#ifndef MP_ERROR_H
+#define MP_ERROR_H
+
+#include "medialpart.h"
+
+#define MP_PI 3.14159265358979323846
+
+/* Sets err (if not NULL) to code with a printf-style message; returns code. */
+int mp__seterr(mp_error *err, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* Monotonic clock in nanoseconds. */
+int64_t mp__now_ns(void);
+
+/* MP_OK, or MP_ECANCELED / MP_EDEADLINE (with err filled) when the context
+ * asks the computation to stop.  ctx may be NULL. */
+int mp__interrupted(const mp_ctx *ctx, mp_error *err);
+
+#endif

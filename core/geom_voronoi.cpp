@@ -1,0 +1,139 @@
+/*
+ * geom_voronoi.cpp - Voronoi diagram of the boundary samples, with CGAL.
+ *
+ * Implements mp_geom_voronoi() from geom.h: a Delaunay_triangulation_2 with
+ * exact predicates, whose finite faces give the Voronoi vertices
+ * (circumcentres) and whose edges between two finite faces give the finite
+ * Voronoi ridges.  The output order is canonical (faces sorted by their
+ * sorted triple of sample indices), so it does not depend on CGAL's
+ * internal memory layout.  No exception leaves this file.
+ */
+#include "geom.h"
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <new>
+#include <unordered_map>
+#include <vector>
+
+namespace {
+
+typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+typedef CGAL::Triangulation_vertex_base_with_info_2<size_t, K> Vb;
+typedef CGAL::Triangulation_data_structure_2<Vb> Tds;
+typedef CGAL::Delaunay_triangulation_2<K, Tds> DT;
+
+/* Copies a message into the caller's buffer (always NUL-terminated). */
+void set_msg(char *msg, size_t len, const char *text)
+{
+    if (msg && len) {
+        std::snprintf(msg, len, "%s", text);
+    }
+}
+
+struct FaceRec {
+    std::array<size_t, 3> key; /* sorted sample indices */
+    double cx, cy;
+};
+
+int voronoi_body(const double *xy, size_t n, double **vxy, size_t *nv,
+                 mp_geom_ridge **ridges, size_t *nr)
+{
+    DT dt;
+    DT::Face_handle hint;
+    for (size_t i = 0; i < n; i++) {
+        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
+        v->info() = i;
+        hint = v->face();
+    }
+    std::vector<FaceRec> faces;
+    std::vector<DT::Face_handle> handles;
+    for (DT::Finite_faces_iterator f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+        FaceRec r;
+        for (int k = 0; k < 3; k++) r.key[k] = f->vertex(k)->info();
+        std::sort(r.key.begin(), r.key.end());
+        K::Point_2 c = dt.circumcenter(f);
+        r.cx = c.x();
+        r.cy = c.y();
+        faces.push_back(r);
+        handles.push_back(f);
+    }
+    std::vector<size_t> order(faces.size());
+    for (size_t i = 0; i < order.size(); i++) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return faces[a].key < faces[b].key; });
+    std::unordered_map<const void *, size_t> id; /* face -> canonical index */
+    id.reserve(faces.size() * 2);
+    for (size_t i = 0; i < order.size(); i++) id[&*handles[order[i]]] = i;
+
+    std::vector<mp_geom_ridge> out;
+    for (size_t i = 0; i < order.size(); i++) {
+        DT::Face_handle f = handles[order[i]];
+        for (int k = 0; k < 3; k++) {
+            DT::Face_handle g = f->neighbor(k);
+            if (dt.is_infinite(g)) continue;
+            size_t j = id.at(&*g);
+            if (j <= i) continue; /* each ridge once */
+            mp_geom_ridge r;
+            r.v[0] = i;
+            r.v[1] = j;
+            r.s[0] = f->vertex(f->cw(k))->info();
+            r.s[1] = f->vertex(f->ccw(k))->info();
+            if (r.s[0] > r.s[1]) std::swap(r.s[0], r.s[1]);
+            out.push_back(r);
+        }
+    }
+    std::sort(out.begin(), out.end(), [](const mp_geom_ridge &a, const mp_geom_ridge &b) {
+        return a.v[0] != b.v[0] ? a.v[0] < b.v[0] : a.v[1] < b.v[1];
+    });
+    double *v = (double *)std::malloc(sizeof(double) * 2 * (faces.size() ? faces.size() : 1));
+    mp_geom_ridge *rr = (mp_geom_ridge *)std::malloc(sizeof(mp_geom_ridge) * (out.size() ? out.size() : 1));
+    if (!v || !rr) {
+        std::free(v);
+        std::free(rr);
+        throw std::bad_alloc();
+    }
+    for (size_t i = 0; i < order.size(); i++) {
+        v[2 * i] = faces[order[i]].cx;
+        v[2 * i + 1] = faces[order[i]].cy;
+    }
+    if (!out.empty()) std::memcpy(rr, out.data(), sizeof(mp_geom_ridge) * out.size());
+    *vxy = v;
+    *nv = faces.size();
+    *ridges = rr;
+    *nr = out.size();
+    return MP_GEOM_OK;
+}
+
+} // namespace
+
+extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
+                               mp_geom_ridge **ridges, size_t *nr, char *msg,
+                               size_t msglen) noexcept
+{
+    *vxy = nullptr;
+    *ridges = nullptr;
+    *nv = *nr = 0;
+    try {
+        return voronoi_body(xy, n, vxy, nv, ridges, nr);
+    } catch (const std::bad_alloc &) {
+        set_msg(msg, msglen, "out of memory in the Voronoi diagram");
+        return MP_GEOM_ENOMEM;
+    } catch (const CGAL::Failure_exception &e) {
+        set_msg(msg, msglen, e.what());
+        return MP_GEOM_EFAIL;
+    } catch (const std::exception &e) {
+        set_msg(msg, msglen, e.what());
+        return MP_GEOM_EINTERNAL;
+    } catch (...) {
+        set_msg(msg, msglen, "unknown C++ exception in the Voronoi diagram");
+        return MP_GEOM_EINTERNAL;
+    }
+}

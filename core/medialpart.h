@@ -1,0 +1,239 @@
+/*
+ * medialpart.h - public API of the medialpart core library.
+ *
+ * medialpart splits one printing layer among the robots of a cooperative 3D
+ * printing cell from the geometry of the layer itself (MedialPart): the
+ * medial axis of the layer, approximated by the Voronoi diagram of boundary
+ * samples, says how many robots the layer wants (greedy disk cover, robot
+ * count = sum of the degrees of the chosen medial-axis vertices); a genetic
+ * algorithm then places that many Voronoi sites on the boundary so that the
+ * cells, clipped to the layer, have areas as equal as possible.
+ *
+ * The library is pure computation: no I/O, no threads, no global state.  It
+ * is reentrant; everything per call travels in mp_params and mp_ctx.
+ * Inputs are borrowed views; the result is owned by the caller and released
+ * with mp_result_free().  Units: millimetres, square millimetres,
+ * milliseconds.
+ */
+#ifndef MEDIALPART_H
+#define MEDIALPART_H
+
+#include <stdatomic.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define MP_VERSION "0.1.0"
+
+/* Hard limits, checked before any geometry work. */
+#define MP_MAX_VERTICES 100000  /* vertices in one layer, all rings */
+#define MP_MAX_RINGS 10000      /* rings in one layer */
+#define MP_MAX_COORD 1e7        /* |x|, |y| in mm */
+#define MP_MAX_SAMPLES 200000   /* boundary samples */
+#define MP_MAX_ROBOTS 256       /* robots (sites, cells) */
+#define MP_MAX_POPULATION 4096
+#define MP_MAX_GENERATIONS 100000
+
+/* Error codes: X(enum, wire name, description).  The wire name is stable and
+ * is what the CLI prints and the daemon sends. */
+#define MP_ERRORS(X)                                                          \
+    X(MP_OK, "ok", "success")                                                 \
+    X(MP_EPARAM, "invalid_parameter", "a parameter is out of range")         \
+    X(MP_EJSON, "invalid_json", "the input is not valid JSON")               \
+    X(MP_EGEOJSON, "invalid_geojson", "the input is not a GeoJSON Polygon or MultiPolygon layer") \
+    X(MP_ENONFINITE, "non_finite", "a coordinate is not a finite number")    \
+    X(MP_ERANGE, "coordinate_out_of_range", "a coordinate exceeds the limit") \
+    X(MP_EFEWVERTS, "too_few_vertices", "a ring has fewer than 3 distinct vertices") \
+    X(MP_EZEROAREA, "zero_area", "a ring encloses no area")                  \
+    X(MP_ESELFX, "self_intersection", "a ring intersects itself")            \
+    X(MP_ECROSS, "rings_cross", "two rings cross or touch")                  \
+    X(MP_EHOLEOUT, "hole_outside", "a hole is not inside its outer ring")    \
+    X(MP_EHOLES, "holes_overlap", "a hole lies inside another hole")         \
+    X(MP_EOVERLAP, "parts_overlap", "two parts of a MultiPolygon overlap")   \
+    X(MP_ETOOLARGE, "too_large", "the input exceeds a documented limit")     \
+    X(MP_ENOMEM, "out_of_memory", "out of memory")                           \
+    X(MP_ECANCELED, "canceled", "the job was canceled")                      \
+    X(MP_EDEADLINE, "deadline_exceeded", "the job ran past its deadline")    \
+    X(MP_EGEOM, "geometry_failed", "a geometric construction failed")        \
+    X(MP_EINTERNAL, "internal", "internal error")
+
+typedef enum mp_code {
+#define MP__ENUM(e, name, text) e,
+    MP_ERRORS(MP__ENUM)
+#undef MP__ENUM
+        MP__NCODES
+} mp_code;
+
+/* The stable wire name of a code ("self_intersection"), or "unknown". */
+const char *mp_code_name(int code);
+/* A one-line English description of a code. */
+const char *mp_strerror(int code);
+
+/* An error: a code and a message naming where (ring, vertex, coordinates). */
+typedef struct mp_error {
+    int code;
+    char msg[256];
+} mp_error;
+
+typedef struct mp_pt {
+    double x, y; /* mm */
+} mp_pt;
+
+/* A ring: n points, closing point optional, either orientation. Borrowed. */
+typedef struct mp_ring_in {
+    const mp_pt *pts;
+    size_t n;
+} mp_ring_in;
+
+/* A polygon: rings[0] is the outer ring, the others are holes. Borrowed. */
+typedef struct mp_polygon_in {
+    const mp_ring_in *rings;
+    size_t nrings;
+} mp_polygon_in;
+
+/* A layer: one or more polygons (a GeoJSON Polygon or MultiPolygon). */
+typedef struct mp_layer_in {
+    const mp_polygon_in *polys;
+    size_t npolys;
+    double z;  /* mm, meaningful when has_z */
+    int has_z;
+} mp_layer_in;
+
+/* Parameters; mp_params_init() sets the documented defaults. */
+typedef struct mp_params {
+    double alpha;        /* stop when f(v_k)/f(v_1) < alpha; [0, 1], 0.2 */
+    int max_robots;      /* cap on N; 0 = no cap */
+    int robots;          /* > 0: use this N, skip selection (robot-centric) */
+    int samples;         /* total boundary samples, 1000 (ignored if spacing) */
+    double spacing;      /* mm between samples; 0 = use samples */
+    int population;      /* GA population, 64 */
+    int generations;     /* GA generations (max), 200 */
+    int stall;           /* stop after this many generations without gain, 50 */
+    int refine;          /* 1 = local search along the boundary after the GA */
+    double prune_angle;  /* degrees; ridges whose samples subtend less are
+                            dropped as boundary noise (0 = keep all), 10 */
+    uint64_t seed;       /* 1 */
+    int want_mat;        /* 1 = return the MAT graph in the result */
+} mp_params;
+
+void mp_params_init(mp_params *p);
+
+/* Pipeline stages, reported to the progress callback. */
+typedef enum mp_stage {
+    MP_STAGE_VALIDATE,
+    MP_STAGE_MAT,
+    MP_STAGE_SELECT, /* selection done: robots and selection are final */
+    MP_STAGE_PLACE,  /* once per GA generation */
+    MP_STAGE_CELLS
+} mp_stage;
+
+struct mp_result;
+
+typedef struct mp_progress {
+    mp_stage stage;
+    int generation;      /* MP_STAGE_PLACE: generations done */
+    int generations;     /* MP_STAGE_PLACE: maximum */
+    double best;         /* MP_STAGE_PLACE: best objective so far, mm^4 */
+    const struct mp_result *partial; /* robots, selection, mat sizes so far */
+} mp_progress;
+
+/* Per-call context.  Every field is optional (zero = unused).  The core
+ * checks *cancel and the deadline inside its long loops and then fails with
+ * MP_ECANCELED or MP_EDEADLINE; the progress callback runs on the calling
+ * thread and must not call back into the core with the same context. */
+typedef struct mp_ctx {
+    void (*progress)(void *user, const mp_progress *p);
+    void *user;
+    const atomic_int *cancel; /* nonzero = stop */
+    int64_t deadline_ns;      /* CLOCK_MONOTONIC, 0 = none */
+} mp_ctx;
+
+/* One selected medial-axis vertex, in selection order. */
+typedef struct mp_pick {
+    double x, y, r;  /* centre and radius of the inscribed disk, mm */
+    int degree;      /* degree in the MAT graph = robots it asks for */
+    double f;        /* gain: new area covered, mm^2 */
+    double ratio;    /* f / f(v_1) */
+    size_t vertex;   /* index in the MAT graph */
+} mp_pick;
+
+typedef struct mp_site {
+    double x, y;     /* mm, on the boundary */
+    size_t ring;     /* ring index (file order) */
+    double s;        /* arc length from the ring's first vertex, mm */
+    size_t sample;   /* boundary sample index */
+} mp_site;
+
+/* A polygon of a cell: rings[0] outer (counter-clockwise), then holes. */
+typedef struct mp_cell_ring {
+    mp_pt *pts;
+    size_t n;
+} mp_cell_ring;
+
+typedef struct mp_cell_poly {
+    mp_cell_ring *rings;
+    size_t nrings;
+} mp_cell_poly;
+
+typedef struct mp_cell {
+    size_t robot;
+    double area;      /* mm^2 */
+    double share;     /* area / layer area */
+    int connected;    /* 1 if one polygon */
+    mp_cell_poly *polys;
+    size_t npolys;
+} mp_cell;
+
+typedef struct mp_mat_vertex {
+    double x, y, r;
+    int degree;
+} mp_mat_vertex;
+
+typedef struct mp_mat_graph {
+    mp_mat_vertex *v;
+    size_t nv;
+    size_t (*e)[2];
+    size_t ne;
+} mp_mat_graph;
+
+typedef struct mp_result {
+    mp_params params;        /* effective parameters */
+    double area;             /* layer area, mm^2 */
+    size_t rings, vertices;  /* after normalisation */
+    double z;
+    int has_z;
+    size_t samples;
+    size_t mat_vertices, mat_edges, branch_points;
+    mp_mat_graph *graph;     /* NULL unless params.want_mat */
+    mp_pick *selection;
+    size_t nselection;
+    int robots;              /* N */
+    int capped;              /* 1 if max_robots limited N */
+    const char *stop_reason; /* why selection stopped: "alpha", "max_robots",
+                                "exhausted" or "robots_given" (static) */
+    double stop_f, stop_ratio; /* gain and ratio of the candidate that
+                                  stopped it (0 when none) */
+    mp_site *sites;          /* robots entries */
+    mp_cell *cells;          /* robots entries */
+    struct {
+        double max_over_min, range_over_mean, cv, objective;
+    } imbalance;
+    struct {
+        int generations;     /* generations run */
+        long evaluations;    /* fitness evaluations (GA + refinement) */
+        double ga_objective; /* best objective when the GA stopped */
+    } search;
+    struct {
+        double validate, mat, select, place, cells, total;
+    } timing_ms;
+} mp_result;
+
+/* Runs the whole pipeline on one layer.  Returns MP_OK and sets *out (the
+ * caller owns it; free with mp_result_free), or an error code with err
+ * filled and *out NULL.  ctx may be NULL. */
+int mp_partition(const mp_layer_in *layer, const mp_params *params,
+                 const mp_ctx *ctx, mp_result **out, mp_error *err);
+
+/* Releases a result; NULL is a no-op. */
+void mp_result_free(mp_result *r);
+
+#endif

@@ -1,0 +1,250 @@
+/*
+ * partition.c - the pipeline: validate, MAT, select, place, cells, result.
+ *
+ * mp_partition() runs the stages in order, times them, reports progress
+ * and assembles the owned mp_result.  Any failure unwinds everything built
+ * so far: the caller gets either a complete result or an error, never a
+ * partial result.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cells.h"
+#include "error.h"
+#include "mat.h"
+#include "medialpart.h"
+#include "place.h"
+#include "select.h"
+
+void mp_params_init(mp_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->alpha = 0.2;
+    p->samples = 1000;
+    p->population = 64;
+    p->generations = 200;
+    p->stall = 50;
+    p->refine = 1;
+    p->prune_angle = 10;
+    p->seed = 1;
+}
+
+/* Checks every parameter against its documented range. */
+static int check_params(const mp_params *p, mp_error *err)
+{
+    if (!(p->alpha >= 0 && p->alpha <= 1))
+        return mp__seterr(err, MP_EPARAM, "alpha must be in [0, 1], got %g", p->alpha);
+    if (p->max_robots < 0 || p->max_robots > MP_MAX_ROBOTS)
+        return mp__seterr(err, MP_EPARAM, "max_robots must be in [0, %d], got %d", MP_MAX_ROBOTS, p->max_robots);
+    if (p->robots < 0 || p->robots > MP_MAX_ROBOTS)
+        return mp__seterr(err, MP_EPARAM, "robots must be in [0, %d], got %d", MP_MAX_ROBOTS, p->robots);
+    if (p->spacing == 0 && (p->samples < 16 || p->samples > MP_MAX_SAMPLES))
+        return mp__seterr(err, MP_EPARAM, "samples must be in [16, %d], got %d", MP_MAX_SAMPLES, p->samples);
+    if (!(p->spacing >= 0 && isfinite(p->spacing)))
+        return mp__seterr(err, MP_EPARAM, "spacing must be a finite number >= 0 mm, got %g", p->spacing);
+    if (p->population < 2 || p->population > MP_MAX_POPULATION)
+        return mp__seterr(err, MP_EPARAM, "population must be in [2, %d], got %d", MP_MAX_POPULATION, p->population);
+    if (p->generations < 0 || p->generations > MP_MAX_GENERATIONS)
+        return mp__seterr(err, MP_EPARAM, "generations must be in [0, %d], got %d", MP_MAX_GENERATIONS,
+                          p->generations);
+    if (p->stall < 1) return mp__seterr(err, MP_EPARAM, "stall must be >= 1, got %d", p->stall);
+    if (!(p->prune_angle >= 0 && p->prune_angle < 180))
+        return mp__seterr(err, MP_EPARAM, "prune_angle must be in [0, 180) degrees, got %g", p->prune_angle);
+    return MP_OK;
+}
+
+void mp_result_free(mp_result *r)
+{
+    if (!r) return;
+    if (r->graph) {
+        free(r->graph->v);
+        free(r->graph->e);
+        free(r->graph);
+    }
+    free(r->selection);
+    free(r->sites);
+    if (r->cells)
+        for (size_t k = 0; k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
+    free(r->cells);
+    free(r);
+}
+
+typedef struct run {
+    const mp_ctx *ctx;
+    mp_result *r;
+    mp__layer *layer;
+    mp__bindex *bi;
+    mp__samples *s;
+    mp__mat *mat;
+    int64_t t;
+} run;
+
+static double lap(run *u)
+{
+    int64_t now = mp__now_ns();
+    double ms = (double)(now - u->t) / 1e6;
+    u->t = now;
+    return ms;
+}
+
+static void report(const run *u, mp_stage stage, int gen, int gens, double best)
+{
+    if (!u->ctx || !u->ctx->progress) return;
+    mp_progress p = {stage, gen, gens, best, u->r};
+    u->ctx->progress(u->ctx->user, &p);
+}
+
+static void on_generation(void *user, int gen, int gens, double best)
+{
+    report(user, MP_STAGE_PLACE, gen, gens, best);
+}
+
+static int copy_graph(run *u)
+{
+    mp_mat_graph *g = calloc(1, sizeof *g);
+    if (!g) return MP_ENOMEM;
+    u->r->graph = g;
+    g->v = malloc(sizeof *g->v * (u->mat->nv ? u->mat->nv : 1));
+    g->e = malloc(sizeof *g->e * (u->mat->ne ? u->mat->ne : 1));
+    if (!g->v || !g->e) return MP_ENOMEM;
+    memcpy(g->v, u->mat->v, sizeof *g->v * u->mat->nv);
+    memcpy(g->e, u->mat->e, sizeof *g->e * u->mat->ne);
+    g->nv = u->mat->nv;
+    g->ne = u->mat->ne;
+    return MP_OK;
+}
+
+/* Stages up to the robot count. */
+static int stage_mat_select(run *u, const mp_params *p, mp_error *err)
+{
+    mp_result *r = u->r;
+    int rc;
+    if (mp__bindex_build(u->layer, &u->bi) != MP_OK)
+        return mp__seterr(err, MP_ENOMEM, "out of memory indexing the boundary");
+    if ((rc = mp__samples_build(u->layer, (size_t)p->samples, p->spacing, &u->s, err)) != MP_OK) return rc;
+    if ((rc = mp__mat_build(u->layer, u->bi, u->s, p->prune_angle, u->ctx, &u->mat, err)) != MP_OK) return rc;
+    r->samples = u->s->n;
+    r->mat_vertices = u->mat->nv;
+    r->mat_edges = u->mat->ne;
+    r->branch_points = u->mat->branch_points;
+    if (p->want_mat && copy_graph(u) != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory copying the MAT");
+    r->timing_ms.mat = lap(u);
+    report(u, MP_STAGE_MAT, 0, 0, 0);
+    if (p->robots > 0) {
+        r->robots = p->robots;
+        r->stop_reason = "robots_given";
+    } else {
+        mp__selection sel;
+        if ((rc = mp__select(u->mat, p->alpha, p->max_robots, p->seed, 1, u->ctx, &sel, err)) != MP_OK) return rc;
+        r->selection = sel.picks;
+        r->nselection = sel.n;
+        r->robots = sel.robots;
+        r->capped = sel.capped;
+        r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
+        r->stop_f = sel.next_f;
+        r->stop_ratio = sel.next_ratio;
+    }
+    r->timing_ms.select = lap(u);
+    report(u, MP_STAGE_SELECT, 0, 0, 0);
+    if ((size_t)r->robots > u->s->n)
+        return mp__seterr(err, MP_EPARAM, "%d robots need at least as many boundary samples; there are %zu",
+                          r->robots, u->s->n);
+    return MP_OK;
+}
+
+static void imbalance(mp_result *r)
+{
+    size_t n = (size_t)r->robots;
+    double lo = HUGE_VAL, hi = 0, mean = 0, var = 0, *a = malloc(sizeof *a * n);
+    for (size_t k = 0; k < n; k++) {
+        double b = r->cells[k].area;
+        lo = fmin(lo, b);
+        hi = fmax(hi, b);
+        mean += b;
+        if (a) a[k] = b;
+    }
+    mean /= (double)n;
+    for (size_t k = 0; k < n; k++) var += (r->cells[k].area - mean) * (r->cells[k].area - mean);
+    var /= (double)n;
+    r->imbalance.max_over_min = lo > 0 ? hi / lo : HUGE_VAL;
+    r->imbalance.range_over_mean = (hi - lo) / mean;
+    r->imbalance.cv = sqrt(var) / mean;
+    r->imbalance.objective = a ? mp__imbalance_objective(a, n) : (double)n * (double)n * var;
+    free(a);
+}
+
+/* Stages from the robot count to the cells. */
+static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
+{
+    mp_result *r = u->r;
+    size_t n = (size_t)r->robots;
+    mp__placement pl;
+    int rc = mp__place(u->layer, u->bi, u->s, n, p, u->ctx, on_generation, u, &pl, err);
+    if (rc != MP_OK) return rc;
+    r->search.generations = pl.generations;
+    r->search.evaluations = pl.evaluations;
+    r->search.ga_objective = pl.ga_objective;
+    if (getenv("MP_DEBUG")) fprintf(stderr, "fallbacks %ld of %ld\n", pl.fallbacks, pl.evaluations);
+    r->sites = calloc(n, sizeof *r->sites);
+    r->cells = calloc(n, sizeof *r->cells);
+    mp_pt *pts = malloc(sizeof *pts * n);
+    if (!r->sites || !r->cells || !pts) {
+        free(pl.genes);
+        free(pts);
+        return mp__seterr(err, MP_ENOMEM, "out of memory storing the sites");
+    }
+    for (size_t k = 0; k < n; k++) {
+        size_t g = pl.genes[k];
+        pts[k] = u->s->pts[g];
+        r->sites[k] = (mp_site){pts[k].x, pts[k].y, u->s->ring[g], u->s->s[g], g};
+    }
+    free(pl.genes);
+    r->timing_ms.place = lap(u);
+    if ((rc = mp__interrupted(u->ctx, err)) == MP_OK) rc = mp__cells_exact(u->layer, pts, n, r->cells, err);
+    free(pts);
+    if (rc != MP_OK) return rc;
+    for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / r->area;
+    imbalance(r);
+    r->timing_ms.cells = lap(u);
+    report(u, MP_STAGE_CELLS, 0, 0, 0);
+    return MP_OK;
+}
+
+int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx *ctx, mp_result **out,
+                 mp_error *err)
+{
+    mp_params defaults;
+    if (!params) mp_params_init(&defaults), params = &defaults;
+    *out = NULL;
+    if (err) err->code = MP_OK, err->msg[0] = 0;
+    int rc = check_params(params, err);
+    if (rc != MP_OK) return rc;
+    run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, mp__now_ns()};
+    int64_t t0 = u.t;
+    if (!u.r) return mp__seterr(err, MP_ENOMEM, "out of memory");
+    u.r->params = *params;
+    if ((rc = mp__layer_build(layer, &u.layer, err)) != MP_OK) goto done;
+    u.r->area = u.layer->area;
+    u.r->rings = u.layer->nrings;
+    u.r->vertices = u.layer->npts;
+    u.r->z = layer->z;
+    u.r->has_z = layer->has_z;
+    u.r->timing_ms.validate = lap(&u);
+    report(&u, MP_STAGE_VALIDATE, 0, 0, 0);
+    if ((rc = stage_mat_select(&u, params, err)) != MP_OK) goto done;
+    if ((rc = stage_place_cells(&u, params, err)) != MP_OK) goto done;
+    u.r->timing_ms.total = (double)(mp__now_ns() - t0) / 1e6;
+done:
+    mp__mat_free(u.mat);
+    mp__samples_free(u.s);
+    mp__bindex_free(u.bi);
+    mp__layer_free(u.layer);
+    if (rc != MP_OK) {
+        mp_result_free(u.r);
+        return rc;
+    }
+    *out = u.r;
+    return MP_OK;
+}

@@ -1,0 +1,30 @@
+/*
+ * result.h - the result JSON of one partitioned layer (proto result).
+ *
+ * The document layout is fixed and documented in README.md ("Result
+ * JSON"); tools are built on its names.  Numbers are written with 12
+ * significant digits, so the same result always gives the same text.
+ */
+#ifndef MP_PROTO_RESULT_H
+#define MP_PROTO_RESULT_H
+
+#include <jansson.h>
+
+#include "medialpart.h"
+
+/* Flags for mp_proto_result_json. */
+#define MP_PROTO_NO_TIMING 1 /* leave out timing_ms (for comparisons) */
+
+/* The result as a new JSON object (caller owns the reference), or NULL
+ * when memory runs out. */
+json_t *mp_proto_result_json(const mp_result *r, int flags);
+
+/* The selection part alone ({"robots", "selection", ...}), for streaming
+ * the robot count before the cells exist.  New reference or NULL. */
+json_t *mp_proto_selection_json(const mp_result *r);
+
+/* Serialises a JSON value with the project's number format; caller frees
+ * the string with free(). */
+char *mp_proto_dump(const json_t *j);
+
+#endif

@@ -1,0 +1,129 @@
+/*
+ * svg.c - SVG writer (svg.h).  Plain text; y is flipped so that the
+ * picture has the layer's y axis pointing up.
+ */
+#include "svg.h"
+
+#include <math.h>
+
+typedef struct view {
+    FILE *f;
+    double x0, y1, w; /* left, top (in layer y), stroke unit */
+} view;
+
+static double X(const view *v, double x) { return x - v->x0; }
+static double Y(const view *v, double y) { return v->y1 - y; }
+
+static void ring_path(const view *v, const mp_pt *p, size_t n)
+{
+    for (size_t k = 0; k < n; k++) fprintf(v->f, "%c%.3f %.3f", k ? 'L' : 'M', X(v, p[k].x), Y(v, p[k].y));
+    fputc('Z', v->f);
+}
+
+/* Colour of robot k among n: evenly spaced hues. */
+static void hue(int k, int n, char *buf)
+{
+    sprintf(buf, "hsl(%d,70%%,60%%)", n ? (int)(360.0 * k / n + 0.5) % 360 : 0);
+}
+
+static void cells(const view *v, const mp_result *r)
+{
+    char col[32];
+    for (int k = 0; k < r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        hue(k, r->robots, col);
+        fprintf(v->f, "<path fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-width=\"%.3f\" d=\"",
+                col, v->w * 0.6);
+        for (size_t p = 0; p < c->npolys; p++)
+            for (size_t q = 0; q < c->polys[p].nrings; q++) ring_path(v, c->polys[p].rings[q].pts, c->polys[p].rings[q].n);
+        fputs("\"/>\n", v->f);
+    }
+}
+
+static void boundary(const view *v, const mp_layer_in *layer)
+{
+    fprintf(v->f, "<path fill=\"none\" stroke=\"#000\" stroke-width=\"%.3f\" d=\"", v->w * 1.5);
+    for (size_t p = 0; p < layer->npolys; p++)
+        for (size_t q = 0; q < layer->polys[p].nrings; q++)
+            ring_path(v, layer->polys[p].rings[q].pts, layer->polys[p].rings[q].n);
+    fputs("\"/>\n", v->f);
+}
+
+static void mat(const view *v, const mp_result *r)
+{
+    const mp_mat_graph *g = r->graph;
+    if (!g) return;
+    double rmax = 0;
+    for (size_t i = 0; i < g->nv; i++) rmax = fmax(rmax, g->v[i].r);
+    for (size_t i = 0; i < g->ne; i++) {
+        const mp_mat_vertex *a = &g->v[g->e[i][0]], *b = &g->v[g->e[i][1]];
+        double t = rmax > 0 ? (a->r + b->r) / (2 * rmax) : 0;
+        fprintf(v->f, "<line x1=\"%.3f\" y1=\"%.3f\" x2=\"%.3f\" y2=\"%.3f\" stroke=\"rgb(%d,40,%d)\" stroke-width=\"%.3f\"/>\n",
+                X(v, a->x), Y(v, a->y), X(v, b->x), Y(v, b->y), (int)(255 * t), (int)(255 * (1 - t)), v->w);
+    }
+}
+
+static void disks_and_sites(const view *v, const mp_result *r)
+{
+    for (size_t k = 0; k < r->nselection; k++) {
+        const mp_pick *p = &r->selection[k];
+        fprintf(v->f, "<circle cx=\"%.3f\" cy=\"%.3f\" r=\"%.3f\" fill=\"none\" stroke=\"#000\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\"/>\n",
+                X(v, p->x), Y(v, p->y), p->r, 3 * v->w, v->w * 0.8);
+        fprintf(v->f, "<circle cx=\"%.3f\" cy=\"%.3f\" r=\"%.3f\" fill=\"#000\"/>\n", X(v, p->x), Y(v, p->y), 2 * v->w);
+    }
+    for (int k = 0; k < r->robots; k++) {
+        const mp_site *s = &r->sites[k];
+        fprintf(v->f, "<circle cx=\"%.3f\" cy=\"%.3f\" r=\"%.3f\" fill=\"#fff\" stroke=\"#000\" stroke-width=\"%.3f\"/>\n",
+                X(v, s->x), Y(v, s->y), 4 * v->w, v->w);
+        fprintf(v->f, "<text x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\" dominant-baseline=\"central\">%d</text>\n",
+                X(v, s->x), Y(v, s->y), 5 * v->w, k);
+    }
+}
+
+/* Area labels at the centroid of each cell's largest polygon. */
+static void labels(const view *v, const mp_result *r)
+{
+    for (int k = 0; k < r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        double best = -1, cx = 0, cy = 0;
+        for (size_t p = 0; p < c->npolys; p++) {
+            const mp_cell_ring *o = &c->polys[p].rings[0];
+            double a = 0, sx = 0, sy = 0;
+            for (size_t i = 0; i < o->n; i++) {
+                const mp_pt *s = &o->pts[i], *t = &o->pts[(i + 1) % o->n];
+                double w = s->x * t->y - t->x * s->y;
+                a += w, sx += (s->x + t->x) * w, sy += (s->y + t->y) * w;
+            }
+            if (fabs(a) > best && a != 0) best = fabs(a), cx = sx / (3 * a), cy = sy / (3 * a);
+        }
+        if (best < 0) continue;
+        fprintf(v->f, "<text x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">#%d %.1f mm² (%.1f%%)</text>\n",
+                X(v, cx), Y(v, cy), 6 * v->w, k, c->area, 100 * c->share);
+    }
+}
+
+int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
+{
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+    for (size_t p = 0; p < layer->npolys; p++)
+        for (size_t q = 0; q < layer->polys[p].nrings; q++)
+            for (size_t k = 0; k < layer->polys[p].rings[q].n; k++) {
+                mp_pt pt = layer->polys[p].rings[q].pts[k];
+                x0 = fmin(x0, pt.x), y0 = fmin(y0, pt.y), x1 = fmax(x1, pt.x), y1 = fmax(y1, pt.y);
+            }
+    double m = 0.05 * fmax(x1 - x0, y1 - y0);
+    view v = {f, x0 - m, y1 + m, fmax(x1 - x0, y1 - y0) / 400};
+    double W = x1 - x0 + 2 * m, H = y1 - y0 + 2 * m;
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.3f %.3f\" font-family=\"sans-serif\">\n",
+            800.0, 800.0 * H / W, W, H);
+    fprintf(f, "<rect width=\"%.3f\" height=\"%.3f\" fill=\"#fff\"/>\n", W, H);
+    fprintf(f, "<title>medialpart: %d robots, area %.1f mm², max/min %.3f</title>\n", r->robots, r->area,
+            r->imbalance.max_over_min);
+    cells(&v, r);
+    boundary(&v, layer);
+    mat(&v, r);
+    disks_and_sites(&v, r);
+    labels(&v, r);
+    fputs("</svg>\n", f);
+    return ferror(f) ? -1 : 0;
+}

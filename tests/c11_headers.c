@@ -1,0 +1,6 @@
+#include "medialpart.h"
+#include "layer.h"
+#include "result.h"
+#include "svg.h"
+#include "geom.h"
+int main(void) { return 0; }
