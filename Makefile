@@ -42,15 +42,20 @@ PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o
 UNIT_TESTS := validate sample disks mat select cells partition proto
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
-BENCH_BIN := $(BUILD)/tests/bench
+BENCH_BIN := $(BUILD)/tests/mp_bench
 
 LIB := lib/libmedialpart.a
 PROTO_LIB := $(BUILD)/libmedialpart-proto.a
+ifeq ($(SANITIZE),1)
+CLI := $(BUILD)/medialpart
+else
 CLI := bin/medialpart
+endif
 
 .PHONY: all deps test unit e2e bench run install clean check-headers
 
 all: $(CLI) $(LIB)
+	@echo "built $(CLI) and $(LIB)"
 
 deps:
 	@missing=""; for p in $(DEB_PACKAGES); do \
@@ -122,6 +127,7 @@ run: $(CLI)
 	@echo "wrote out/plus.json and out/plus.svg"
 
 install: $(CLI) $(LIB)
+	@echo "built $(CLI) and $(LIB)"
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
 	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/

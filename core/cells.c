@@ -21,6 +21,9 @@
 #include "error.h"
 #include "geom.h"
 
+/* Above this many sites, cells are clipped by Delaunay neighbours only. */
+#define MP_CELLS_DELAUNAY_MIN 24
+
 typedef struct vedge {
     mp_pt a, b;     /* the edge, site `left` on its left */
     size_t left, right;
@@ -44,8 +47,10 @@ struct mp__cellarea {
     mp_pt *s;          /* shifted sites */
     mp_pt *poly[2];    /* cell clipping buffers */
     long *lab[2];
-    size_t *order;     /* sites by distance */
-    double *dist;
+    size_t *order;     /* sites by x */
+    size_t *rank;      /* position of each site in order */
+    size_t *dpairs;    /* Delaunay edges of the sites (large n only) */
+    size_t *nb_off, *nb; /* Voronoi neighbours of each site, from dpairs */
     int *pair;         /* nmax x nmax -> edge, -1 */
     vedge *e;
     size_t ne, ecap;
@@ -65,7 +70,10 @@ void mp__cellarea_free(mp__cellarea *c)
     free(c->s);
     for (int k = 0; k < 2; k++) free(c->poly[k]), free(c->lab[k]), free(c->ring_buf[k]);
     free(c->order);
-    free(c->dist);
+    free(c->rank);
+    free(c->dpairs);
+    free(c->nb_off);
+    free(c->nb);
     free(c->pair);
     free(c->e);
     free(c->x);
@@ -93,7 +101,10 @@ int mp__cellarea_create(const mp__layer *l, const mp__bindex *bi, size_t nmax, m
         c->lab[k] = malloc(sizeof(long) * (nmax + 8));
     }
     c->order = malloc(sizeof *c->order * nmax);
-    c->dist = malloc(sizeof *c->dist * nmax);
+    c->rank = malloc(sizeof *c->rank * nmax);
+    c->dpairs = malloc(sizeof *c->dpairs * 2 * (3 * nmax + 8));
+    c->nb_off = malloc(sizeof *c->nb_off * (nmax + 2));
+    c->nb = malloc(sizeof *c->nb * 2 * (3 * nmax + 8));
     c->pair = malloc(sizeof *c->pair * nmax * nmax);
     c->ecap = nmax * (nmax + 8);
     c->e = malloc(sizeof *c->e * c->ecap);
@@ -108,7 +119,7 @@ int mp__cellarea_create(const mp__layer *l, const mp__bindex *bi, size_t nmax, m
     c->ring_buf[0] = malloc(sizeof(mp_pt) * c->ring_cap);
     c->ring_buf[1] = malloc(sizeof(mp_pt) * c->ring_cap);
     if (!c->p || !c->D || !c->near || !c->s || !c->poly[0] || !c->poly[1] || !c->lab[0] || !c->lab[1] ||
-        !c->order || !c->dist || !c->pair || !c->e || !c->x || !c->xs || !c->cnt || !c->ring_buf[0] ||
+        !c->order || !c->rank || !c->dpairs || !c->nb_off || !c->nb || !c->pair || !c->e || !c->x || !c->xs || !c->cnt || !c->ring_buf[0] ||
         !c->ring_buf[1]) {
         mp__cellarea_free(c);
         return MP_ENOMEM;
@@ -219,51 +230,119 @@ static size_t clip_cell(mp__cellarea *c, int from, size_t m, size_t i, size_t j)
     return o;
 }
 
-/* Sorts the other sites by distance from site i into c->order (squared
- * distances in c->dist). */
-static void sort_by_distance(mp__cellarea *c, size_t ns, size_t i)
+/* Orders the sites by x into c->order (insertion sort: the GA changes few
+ * sites between calls, but any order would be correct). */
+static void sort_by_x(mp__cellarea *c, size_t ns)
 {
-    size_t m = 0;
-    for (size_t j = 0; j < ns; j++) {
-        if (j == i) continue;
-        double dx = c->s[j].x - c->s[i].x, dy = c->s[j].y - c->s[i].y, d = dx * dx + dy * dy;
-        size_t k = m++;
-        while (k > 0 && c->dist[k - 1] > d) c->dist[k] = c->dist[k - 1], c->order[k] = c->order[k - 1], k--;
-        c->dist[k] = d;
-        c->order[k] = j;
+    for (size_t k = 0; k < ns; k++) {
+        size_t j = k;
+        while (j > 0 && c->s[c->order[j - 1]].x > c->s[k].x) c->order[j] = c->order[j - 1], j--;
+        c->order[j] = k;
+    }
+    for (size_t k = 0; k < ns; k++) c->rank[c->order[k]] = k;
+}
+
+/* Squared distance from site i to the farthest vertex of its cell. */
+static double cell_reach2(const mp__cellarea *c, int buf, size_t m, size_t i)
+{
+    double r2 = 0;
+    for (size_t v = 0; v < m; v++) {
+        double dx = c->poly[buf][v].x - c->s[i].x, dy = c->poly[buf][v].y - c->s[i].y;
+        if (dx * dx + dy * dy > r2) r2 = dx * dx + dy * dy;
+    }
+    return r2;
+}
+
+/* Clip candidates of cell i: its Delaunay neighbours (c->nb), built once
+ * per call from CGAL's triangulation of the sites.  Returns 0, or -1 when
+ * the triangulation failed (the caller then scans in x order). */
+static int delaunay_neighbours(mp__cellarea *c, size_t ns)
+{
+    double *xy = (double *)c->poly[1]; /* scratch: nmax + 8 points */
+    size_t ne = 0;
+    char msg[64];
+    for (size_t k = 0; k < ns; k++) xy[2 * k] = c->s[k].x, xy[2 * k + 1] = c->s[k].y;
+    if (mp_geom_delaunay_edges(xy, ns, c->dpairs, 3 * c->nmax + 8, &ne, msg, sizeof msg) != MP_GEOM_OK) return -1;
+    memset(c->nb_off, 0, sizeof *c->nb_off * (ns + 1));
+    for (size_t e = 0; e < ne; e++) c->nb_off[c->dpairs[2 * e] + 1]++, c->nb_off[c->dpairs[2 * e + 1] + 1]++;
+    for (size_t k = 0; k < ns; k++) c->nb_off[k + 1] += c->nb_off[k];
+    size_t *fill = c->rank; /* scratch */
+    for (size_t k = 0; k < ns; k++) fill[k] = c->nb_off[k];
+    for (size_t e = 0; e < ne; e++) {
+        size_t a = c->dpairs[2 * e], b = c->dpairs[2 * e + 1];
+        c->nb[fill[a]++] = b;
+        c->nb[fill[b]++] = a;
+    }
+    return 0;
+}
+
+/* Records the labelled edges of cell i (its final polygon in buffer buf). */
+static void store_edges(mp__cellarea *c, size_t i, int buf, size_t m)
+{
+    for (size_t v = 0; v < m; v++) {
+        long j = c->lab[buf][v];
+        if (j < 0) continue;
+        int *slot = &c->pair[(i < (size_t)j ? i : (size_t)j) * c->nmax + (i < (size_t)j ? (size_t)j : i)];
+        if (*slot >= 0) continue;
+        *slot = (int)c->ne;
+        c->e[c->ne++] = (vedge){c->poly[buf][v], c->poly[buf][(v + 1) % m], i, (size_t)j, 0, 0};
     }
 }
 
-/* Part two: the Voronoi cells of the sites, as labelled edges. */
+/* Starts cell i as the layer's box, enlarged: the parts of the Voronoi
+ * diagram outside it never meet the layer. */
+static size_t start_cell(mp__cellarea *c)
+{
+    const double *bb = c->l->bbox;
+    double m = 0.01 * (bb[2] - bb[0] + bb[3] - bb[1]) + 1e-9;
+    double x0 = bb[0] - c->c.x - m, x1 = bb[2] - c->c.x + m, y0 = bb[1] - c->c.y - m, y1 = bb[3] - c->c.y + m;
+    mp_pt *P = c->poly[0];
+    P[0] = (mp_pt){x0, y0}, P[1] = (mp_pt){x1, y0}, P[2] = (mp_pt){x1, y1}, P[3] = (mp_pt){x0, y1};
+    for (int k = 0; k < 4; k++) c->lab[0][k] = -1;
+    return 4;
+}
+
+/* Part two: the Voronoi cells of the sites, as labelled edges.  Cell i is
+ * the layer's box clipped by the bisectors with the other sites: with many
+ * sites only its Delaunay neighbours; otherwise all sites, outwards from i
+ * in x order, a direction stopping once |x_j - x_i| exceeds twice the
+ * cell's reach (no farther site can cut the cell). */
 static void voronoi_edges(mp__cellarea *c, size_t ns)
 {
-    double W = c->l->bbox[2] - c->l->bbox[0], H = c->l->bbox[3] - c->l->bbox[1], R = W + H + 1;
     c->ne = 0;
-    for (size_t i = 0; i < ns; i++) {
-        mp_pt *P = c->poly[0];
-        P[0] = (mp_pt){-R, -R}, P[1] = (mp_pt){R, -R}, P[2] = (mp_pt){R, R}, P[3] = (mp_pt){-R, R};
-        for (int k = 0; k < 4; k++) c->lab[0][k] = -1;
-        size_t m = 4;
-        int buf = 0;
-        sort_by_distance(c, ns, i);
-        for (size_t k = 0; k + 1 < ns && m > 0; k++) {
-            double reach2 = 0; /* squared distance to the farthest cell vertex */
-            for (size_t v = 0; v < m; v++) {
-                double dx = c->poly[buf][v].x - c->s[i].x, dy = c->poly[buf][v].y - c->s[i].y;
-                if (dx * dx + dy * dy > reach2) reach2 = dx * dx + dy * dy;
+    if (ns > MP_CELLS_DELAUNAY_MIN && delaunay_neighbours(c, ns) == 0) {
+        for (size_t i = 0; i < ns; i++) {
+            size_t m = start_cell(c);
+            int buf = 0;
+            for (size_t k = c->nb_off[i]; k < c->nb_off[i + 1] && m > 0; k++) {
+                m = clip_cell(c, buf, m, i, c->nb[k]);
+                buf = !buf;
             }
-            if (c->dist[k] > 4 * reach2 * (1 + 1e-9)) break; /* no farther site can cut the cell */
-            m = clip_cell(c, buf, m, i, c->order[k]);
+            store_edges(c, i, buf, m);
+        }
+        return;
+    }
+    sort_by_x(c, ns);
+    for (size_t i = 0; i < ns; i++) {
+        size_t m = start_cell(c), lo = c->rank[i], hi = c->rank[i];
+        int buf = 0, lo_open = lo > 0, hi_open = hi + 1 < ns;
+        double reach2 = cell_reach2(c, buf, m, i);
+        while ((lo_open || hi_open) && m > 0) {
+            double dl = lo_open ? c->s[i].x - c->s[c->order[lo - 1]].x : HUGE_VAL;
+            double dh = hi_open ? c->s[c->order[hi + 1]].x - c->s[i].x : HUGE_VAL;
+            int left = dl <= dh;
+            double dx = left ? dl : dh;
+            if (dx * dx > 4 * reach2 * (1 + 1e-9)) break; /* both directions are past the reach */
+            size_t j = left ? c->order[--lo] : c->order[++hi];
+            if (left) lo_open = lo > 0;
+            else hi_open = hi + 1 < ns;
+            double ex = c->s[j].x - c->s[i].x, ey = c->s[j].y - c->s[i].y;
+            if (ex * ex + ey * ey > 4 * reach2 * (1 + 1e-9)) continue;
+            m = clip_cell(c, buf, m, i, j);
             buf = !buf;
+            reach2 = cell_reach2(c, buf, m, i);
         }
-        for (size_t v = 0; v < m; v++) {
-            long j = c->lab[buf][v];
-            if (j < 0) continue;
-            int *slot = &c->pair[(i < (size_t)j ? i : (size_t)j) * c->nmax + (i < (size_t)j ? (size_t)j : i)];
-            if (*slot >= 0) continue;
-            *slot = (int)c->ne;
-            c->e[c->ne++] = (vedge){c->poly[buf][v], c->poly[buf][(v + 1) % m], i, (size_t)j, 0, 0};
-        }
+        store_edges(c, i, buf, m);
     }
 }
 

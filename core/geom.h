@@ -45,6 +45,13 @@ int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
                     mp_geom_ridge **ridges, size_t *nr, char *msg,
                     size_t msglen) MP_GEOM_NOEXCEPT;
 
+/* Delaunay edges of n >= 2 distinct points xy[2n]: writes at most cap
+ * pairs (i, j), i < j, to pairs[2 * cap] and their count to *ne.  Used to
+ * find the Voronoi neighbours of many robot sites quickly; no allocation
+ * escapes. */
+int mp_geom_delaunay_edges(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne, char *msg,
+                           size_t msglen) MP_GEOM_NOEXCEPT;
+
 /* A set of polygons with holes, flattened: polygon p has poly_nrings[p]
  * rings (the first is the outer ring, counter-clockwise; the others are
  * holes, clockwise), ring k has ring_len[k] points (not closed), and the

@@ -21,6 +21,7 @@
 #include <cstring>
 #include <exception>
 #include <new>
+#include <stdexcept>
 #include <unordered_map>
 #include <vector>
 
@@ -112,7 +113,50 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t *nv,
     return MP_GEOM_OK;
 }
 
+int delaunay_body(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne)
+{
+    DT dt;
+    DT::Face_handle hint;
+    for (size_t i = 0; i < n; i++) {
+        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
+        v->info() = i;
+        hint = v->face();
+    }
+    size_t m = 0;
+    for (DT::Finite_edges_iterator e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
+        size_t a = e->first->vertex(e->first->cw(e->second))->info();
+        size_t b = e->first->vertex(e->first->ccw(e->second))->info();
+        if (m == cap) throw std::length_error("more Delaunay edges than the buffer holds");
+        pairs[2 * m] = a < b ? a : b;
+        pairs[2 * m + 1] = a < b ? b : a;
+        m++;
+    }
+    *ne = m;
+    return MP_GEOM_OK;
+}
+
 } // namespace
+
+extern "C" int mp_geom_delaunay_edges(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne,
+                                      char *msg, size_t msglen) noexcept
+{
+    *ne = 0;
+    try {
+        return delaunay_body(xy, n, pairs, cap, ne);
+    } catch (const std::bad_alloc &) {
+        set_msg(msg, msglen, "out of memory in the Delaunay triangulation");
+        return MP_GEOM_ENOMEM;
+    } catch (const CGAL::Failure_exception &e) {
+        set_msg(msg, msglen, e.what());
+        return MP_GEOM_EFAIL;
+    } catch (const std::exception &e) {
+        set_msg(msg, msglen, e.what());
+        return MP_GEOM_EINTERNAL;
+    } catch (...) {
+        set_msg(msg, msglen, "unknown C++ exception in the Delaunay triangulation");
+        return MP_GEOM_EINTERNAL;
+    }
+}
 
 extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
                                mp_geom_ridge **ridges, size_t *nr, char *msg,

@@ -98,34 +98,39 @@ static void mutate(ga *g, size_t *genes)
     }
 }
 
-/* Slides one site at a time along its ring, halving the step when no move
- * helps.  genes[] and *best are updated in place. */
+/* Local search along the boundary: for each site in turn, tries slides of
+ * 1, 2, 4, ... samples either way along its ring and keeps the best one
+ * that lowers the objective; passes repeat until none helps or the budget
+ * of evaluations is spent.  genes[] and *best are updated in place. */
 static int refine(ga *g, size_t *genes, double *best, long budget, const mp_ctx *ctx, mp_error *err)
 {
     size_t *trial = malloc(sizeof *trial * g->n);
     if (!trial) return mp__seterr(err, MP_ENOMEM, "out of memory in the refinement");
-    long step = (long)fmax(1.0, (double)g->s->n / (4.0 * (double)g->n)), start = g->evals;
-    int rc = MP_OK;
-    while (step >= 1 && g->evals - start < budget) {
-        int improved = 0;
+    long reach = (long)fmax(1.0, (double)g->s->n / (2.0 * (double)g->n)), start = g->evals;
+    int rc = MP_OK, improved = 1;
+    while (improved && g->evals - start < budget) {
+        improved = 0;
         if ((rc = mp__interrupted(ctx, err)) != MP_OK) break;
         for (size_t k = 0; k < g->n && g->evals - start < budget; k++) {
-            for (int dir = -1; dir <= 1; dir += 2) {
-                memcpy(trial, genes, sizeof *trial * g->n);
-                trial[k] = slide(g->s, genes[k], dir * step);
-                int clash = 0;
-                for (size_t j = 0; j < g->n; j++) clash |= j != k && trial[j] == trial[k];
-                if (clash) continue;
-                double f = fitness(g, trial);
-                if (f < *best * (1 - 1e-12)) {
-                    *best = f;
-                    memcpy(genes, trial, sizeof *trial * g->n);
-                    improved = 1;
-                    break;
+            size_t best_pos = genes[k];
+            double best_f = *best;
+            memcpy(trial, genes, sizeof *trial * g->n);
+            for (long step = 1; step <= reach; step *= 2) {
+                for (int dir = -1; dir <= 1; dir += 2) {
+                    trial[k] = slide(g->s, genes[k], dir * step);
+                    int clash = 0;
+                    for (size_t j = 0; j < g->n; j++) clash |= j != k && trial[j] == trial[k];
+                    if (clash) continue;
+                    double f = fitness(g, trial);
+                    if (f < best_f) best_f = f, best_pos = trial[k];
                 }
             }
+            if (best_f < *best * (1 - 1e-12)) {
+                genes[k] = best_pos;
+                *best = best_f;
+                improved = 1;
+            }
         }
-        if (!improved) step /= 2;
     }
     free(trial);
     qsort(genes, g->n, sizeof *genes, cmp_size);
@@ -205,7 +210,7 @@ int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, si
     out->ga_objective = best;
     out->generations = gen;
     if (p->refine && n > 1) {
-        long budget = 4000 + 40 * (long)n;
+        long budget = 5000 + 100 * (long)n;
         if ((rc = refine(&g, out->genes, &best, budget, ctx, err)) != MP_OK) goto out;
     }
     out->objective = best;

@@ -355,8 +355,8 @@ int mp__layer_build(const mp_layer_in *in, mp__layer **out, mp_error *err)
     if (!b.l) return mp__seterr(err, MP_ENOMEM, "out of memory");
     int rc = copy_rings(&b, in);
     if (rc == MP_OK) rc = check_crossings(&b);
-    if (rc == MP_OK) rc = normalise(&b);
     if (rc == MP_OK) rc = check_nesting(&b);
+    if (rc == MP_OK) rc = normalise(&b);
     free(b.orig);
     if (rc != MP_OK) {
         mp__layer_free(b.l);

@@ -1,0 +1,80 @@
+#!/bin/sh
+# End-to-end tests of bin/medialpart on the shared corpus and on bad input.
+# Usage: tests/e2e/cli.sh bin/medialpart   (CORPUS defaults to ../shared/corpus)
+CLI=${1:-bin/medialpart}
+CORPUS=${CORPUS:-../shared/corpus}
+PY=/usr/bin/python3
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+ko() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# check_result FILE: a complete result whose cells tile the layer.
+check_result() {
+  $PY - "$1" <<'PYEOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ("version", "params", "layer", "mat", "selection", "robots", "sites", "cells", "imbalance", "timing_ms"):
+    assert k in d, k
+n = d["robots"]
+assert n >= 1 and len(d["sites"]) == n and len(d["cells"]) == n
+if d["params"]["robots"] is None:
+    assert n == sum(s["degree"] for s in d["selection"]) or d["capped"]
+area = sum(c["area"] for c in d["cells"])
+assert abs(area - d["layer"]["area"]) <= 1e-9 * d["layer"]["area"], (area, d["layer"]["area"])
+for c in d["cells"]:
+    assert c["geometry"]["type"] in ("Polygon", "MultiPolygon")
+    assert c["connected"] == (c["geometry"]["type"] == "Polygon")
+PYEOF
+}
+
+n=0
+for f in "$CORPUS"/*.json "$CORPUS"/paper/*.json; do
+  [ -f "$f" ] || continue
+  n=$((n + 1))
+  name=$(basename "$f" .json)
+  if "$CLI" partition "$f" -o "$T/$name.json" --quiet && check_result "$T/$name.json"; then ok; else ko "corpus $f"; fi
+done
+[ -d "$CORPUS/paper" ] || echo "note: $CORPUS/paper is absent; the paper sections were not run"
+[ "$n" -ge 18 ] && ok || ko "expected the corpus at $CORPUS (found $n layers)"
+
+# Determinism: same input, parameters and seed -> the same JSON but timings.
+strip() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("timing_ms"); print(json.dumps(d, sort_keys=True))' "$1"; }
+"$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/a.json" -q --seed 7
+"$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/b.json" -q --seed 7
+[ "$(strip "$T/a.json")" = "$(strip "$T/b.json")" ] && ok || ko "determinism"
+
+# stdin, robot-centric mode, --mat, SVG.
+"$CLI" partition - -q --robots 5 --generations 20 < "$CORPUS/syn_H.json" > "$T/h.json" &&
+  $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); assert d["robots"]==5 and d["selection"]==[] and "graph" not in d["mat"]' "$T/h.json" && ok || ko "stdin + --robots"
+"$CLI" partition "$CORPUS/syn_plus.json" -q --mat --generations 5 --svg "$T/p.svg" -o "$T/p.json" &&
+  $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); g=d["mat"]["graph"]; assert len(g["vertices"])==d["mat"]["vertices"] and len(g["edges"])==d["mat"]["edges"]' "$T/p.json" &&
+  $PY -c 'import sys,xml.dom.minidom as m; x=m.parse(sys.argv[1]); assert x.getElementsByTagName("path") and x.getElementsByTagName("circle")' "$T/p.svg" && ok || ko "--mat and --svg"
+
+# Bad input: exit 2, "medialpart: CODE: message", and no output file.
+expect_fail() { # code stdin-text args...
+  code=$1; text=$2; shift 2
+  rm -f "$T/out.json"
+  printf '%s' "$text" > "$T/in.json"
+  "$CLI" partition "$T/in.json" -o "$T/out.json" -q "$@" 2> "$T/err"
+  rc=$?
+  if [ $rc -eq 2 ] && grep -q "^medialpart: $code: " "$T/err" && [ ! -e "$T/out.json" ]; then ok; else ko "expected $code (rc $rc): $(cat "$T/err")"; fi
+}
+expect_fail self_intersection '{"type":"Polygon","coordinates":[[[0,0],[10,10],[10,0],[0,10],[0,0]]]}'
+grep -q "ring 0 self-intersects near (5, 5)" "$T/err" && ok || ko "self-intersection message: $(cat "$T/err")"
+expect_fail invalid_json '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10]]]'
+expect_fail invalid_json '{"type":"Polygon","coordinates":[[[0,0],[NaN,0],[10,10]]]}'
+expect_fail invalid_geojson '{"type":"LineString","coordinates":[[0,0],[1,1]]}'
+expect_fail too_few_vertices '{"type":"Polygon","coordinates":[[[0,0],[10,0],[0,0]]]}'
+expect_fail hole_outside '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]],[[20,20],[30,20],[30,30],[20,30]]]}'
+expect_fail parts_overlap '{"type":"MultiPolygon","coordinates":[[[[0,0],[10,0],[10,10],[0,10]]],[[[2,2],[4,2],[4,4],[2,4]]]]}'
+expect_fail rings_cross '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]],[[5,5],[15,5],[15,6],[5,6]]]}'
+expect_fail invalid_parameter '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]]]}' --alpha 2
+expect_fail invalid_parameter '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]]]}' --samples abc
+"$CLI" partition "$T/does-not-exist.json" -q 2> "$T/err"; [ $? -eq 2 ] && grep -q "cannot open" "$T/err" && ok || ko "missing file"
+"$CLI" frobnicate 2> /dev/null; [ $? -eq 2 ] && ok || ko "unknown command"
+"$CLI" --version | grep -q "^medialpart [0-9]" && ok || ko "--version"
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,125 @@
+/*
+ * helpers.c - test helpers (helpers.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "helpers.h"
+
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *th_corpus(void)
+{
+    const char *c = getenv("CORPUS");
+    return c && *c ? c : "../shared/corpus";
+}
+
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    *len = (size_t)n;
+    return buf;
+}
+
+mp_proto_layer *th_load(const char *name)
+{
+    char path[1024];
+    if (name[0] == '/' || name[0] == '.')
+        snprintf(path, sizeof path, "%s", name);
+    else
+        snprintf(path, sizeof path, "%s/%s", th_corpus(), name);
+    size_t len;
+    char *buf = read_all(path, &len);
+    if (!buf) return NULL;
+    mp_proto_layer *l = NULL;
+    mp_error err;
+    if (mp_proto_layer_parse(buf, len, &l, &err) != MP_OK) {
+        fprintf(stderr, "%s: %s\n", path, err.msg);
+        l = NULL;
+    }
+    free(buf);
+    return l;
+}
+
+mp__layer *th_layer(const char *name)
+{
+    mp_proto_layer *p = th_load(name);
+    if (!p) return NULL;
+    mp__layer *l = NULL;
+    mp_error err;
+    if (mp__layer_build(mp_proto_layer_view(p), &l, &err) != MP_OK) fprintf(stderr, "%s: %s\n", name, err.msg);
+    mp_proto_layer_free(p);
+    return l;
+}
+
+mp__layer *th_ring_layer(const double *xy, size_t n)
+{
+    mp_pt *pts = malloc(sizeof *pts * n);
+    for (size_t i = 0; i < n; i++) pts[i] = (mp_pt){xy[2 * i], xy[2 * i + 1]};
+    mp_ring_in ring = {pts, n};
+    mp_polygon_in poly = {&ring, 1};
+    mp_layer_in in = {&poly, 1, 0, 0};
+    mp__layer *l = NULL;
+    mp_error err;
+    mp__layer_build(&in, &l, &err);
+    free(pts);
+    return l;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* Appends the *.json files of dir (prefixed) to the list. */
+static void scan(const char *dir, const char *prefix, char **list, size_t *n, size_t cap)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", th_corpus(), dir);
+    DIR *d = opendir(path);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d)) && *n + 1 < cap) {
+        size_t len = strlen(e->d_name);
+        if (len < 6 || strcmp(e->d_name + len - 5, ".json")) continue;
+        char *s = malloc(strlen(prefix) + len + 1);
+        sprintf(s, "%s%s", prefix, e->d_name);
+        list[(*n)++] = s;
+    }
+    closedir(d);
+}
+
+const char *const *th_corpus_files(void)
+{
+    static char *list[256];
+    static size_t n;
+    if (n == 0) {
+        scan("", "", list, &n, 256);
+        qsort(list, n, sizeof *list, cmp_str);
+        size_t m = n;
+        scan("paper", "paper/", list, &n, 256);
+        qsort(list + m, n - m, sizeof *list, cmp_str);
+        list[n] = NULL;
+    }
+    return (const char *const *)list;
+}
+
+int th_have_paper(void)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/paper", th_corpus());
+    DIR *d = opendir(path);
+    if (d) closedir(d);
+    return d != NULL;
+}

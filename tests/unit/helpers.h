@@ -1,0 +1,35 @@
+/*
+ * helpers.h - shared helpers of the unit tests and the benchmark: loading
+ * corpus layers, building internal stages, listing the corpus.
+ */
+#ifndef MP_TEST_HELPERS_H
+#define MP_TEST_HELPERS_H
+
+#include <stddef.h>
+
+#include "layer.h"
+#include "medialpart.h"
+#include "validate.h"
+
+/* Directory of the shared corpus ($CORPUS, default ../shared/corpus). */
+const char *th_corpus(void);
+
+/* Loads a layer file (path relative to the corpus unless it starts with
+ * '/' or '.'); NULL if the file is missing or invalid. */
+mp_proto_layer *th_load(const char *name);
+
+/* Loads and validates; NULL on failure. */
+mp__layer *th_layer(const char *name);
+
+/* Builds a layer from one ring given as x0,y0,x1,y1,... */
+mp__layer *th_ring_layer(const double *xy, size_t n);
+
+/* Corpus files: names relative to the corpus ("syn_H.json",
+ * "paper/benchy.json"), NULL-terminated, static storage.  paper/ files
+ * are listed only when that folder exists. */
+const char *const *th_corpus_files(void);
+
+/* 1 if the paper folder is present. */
+int th_have_paper(void);
+
+#endif

@@ -1,0 +1,113 @@
+/*
+ * test_proto.c - GeoJSON layer reading (errors with line/column or path)
+ * and the result JSON's fixed names.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+#include <string.h>
+
+#include "helpers.h"
+#include "layer.h"
+#include "result.h"
+
+static int parse(const char *text, mp_error *err, mp_proto_layer **out)
+{
+    mp_proto_layer *l = NULL;
+    int rc = mp_proto_layer_parse(text, strlen(text), &l, err);
+    if (out)
+        *out = l;
+    else
+        mp_proto_layer_free(l);
+    return rc;
+}
+
+static void json_errors(void **state)
+{
+    (void)state;
+    mp_error err;
+    assert_int_equal(parse("{\"type\": \"Polygon\",\n \"coordinates\": [[[0,0],[1,0],[1,1]]", &err, NULL), MP_EJSON);
+    assert_non_null(strstr(err.msg, "line 2"));
+    assert_int_equal(parse("{\"type\":\"Polygon\",\"type\":\"Polygon\",\"coordinates\":[]}", &err, NULL), MP_EJSON);
+    assert_non_null(strstr(err.msg, "duplicate"));
+    assert_int_equal(parse("{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[NaN,0],[1,1]]]}", &err, NULL), MP_EJSON);
+    assert_int_equal(parse("{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[Infinity,0],[1,1]]]}", &err, NULL), MP_EJSON);
+    assert_int_equal(parse("", &err, NULL), MP_EJSON);
+    assert_int_equal(parse("\x01\x02garbage", &err, NULL), MP_EJSON);
+}
+
+static void geojson_errors(void **state)
+{
+    (void)state;
+    mp_error err;
+    assert_int_equal(parse("{\"type\":\"Point\",\"coordinates\":[0,0]}", &err, NULL), MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "\"Point\" is not supported"));
+    assert_int_equal(parse("{\"type\":\"Polygon\"}", &err, NULL), MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "geometry.coordinates"));
+    assert_int_equal(parse("{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,\"a\"],[1,1]]]}", &err, NULL), MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "geometry.coordinates[0][1]"));
+    assert_int_equal(parse("{\"type\":\"MultiPolygon\",\"coordinates\":[[[[0,0],[1,0],[1,1]]], 5]}", &err, NULL), MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "coordinates[1]"));
+    assert_int_equal(parse("[1,2,3]", &err, NULL), MP_EGEOJSON);
+    assert_int_equal(parse("{\"name\":\"x\"}", &err, NULL), MP_EGEOJSON);
+    assert_int_equal(parse("{\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]},\"z\":\"high\"}", &err, NULL),
+                     MP_EGEOJSON);
+}
+
+static void accepted_forms(void **state)
+{
+    (void)state;
+    mp_error err;
+    mp_proto_layer *l;
+    assert_int_equal(parse("{\"type\":\"Polygon\",\"coordinates\":[[[0,0,5],[1,0,5],[1,1,5]]]}", &err, &l), MP_OK);
+    assert_int_equal(mp_proto_layer_view(l)->polys[0].rings[0].n, 3);
+    assert_false(mp_proto_layer_view(l)->has_z);
+    mp_proto_layer_free(l);
+    assert_int_equal(parse("{\"type\":\"Feature\",\"properties\":{\"z\":0.4},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]}}",
+                           &err, &l), MP_OK);
+    assert_true(mp_proto_layer_view(l)->has_z && mp_proto_layer_view(l)->z == 0.4);
+    mp_proto_layer_free(l);
+    assert_int_equal(parse("{\"z\":2,\"geometry\":{\"type\":\"MultiPolygon\",\"coordinates\":[[[[0,0],[1,0],[1,1]]],[[[5,5],[6,5],[6,6]]]]}}",
+                           &err, &l), MP_OK);
+    assert_int_equal(mp_proto_layer_view(l)->npolys, 2);
+    assert_true(mp_proto_layer_view(l)->z == 2);
+    mp_proto_layer_free(l);
+}
+
+static void result_names(void **state)
+{
+    (void)state;
+    mp_proto_layer *l = th_load("syn_T.json");
+    mp_params p;
+    mp_params_init(&p);
+    p.generations = 10;
+    p.want_mat = 1;
+    mp_result *r;
+    mp_error err;
+    assert_int_equal(mp_partition(mp_proto_layer_view(l), &p, NULL, &r, &err), MP_OK);
+    json_t *j = mp_proto_result_json(r, 0);
+    const char *top[] = {"version", "params", "layer", "mat", "selection", "robots", "sites", "cells", "imbalance", "timing_ms"};
+    for (int k = 0; k < 10; k++) assert_non_null(json_object_get(j, top[k]));
+    assert_non_null(json_object_get(json_object_get(j, "mat"), "graph"));
+    assert_non_null(json_object_get(json_object_get(j, "params"), "seed"));
+    json_t *cell = json_array_get(json_object_get(j, "cells"), 0);
+    const char *cf[] = {"robot", "area", "share", "connected", "geometry"};
+    for (int k = 0; k < 5; k++) assert_non_null(json_object_get(cell, cf[k]));
+    const char *im[] = {"max_over_min", "range_over_mean", "cv", "objective"};
+    for (int k = 0; k < 4; k++) assert_non_null(json_object_get(json_object_get(j, "imbalance"), im[k]));
+    assert_int_equal(json_integer_value(json_object_get(j, "robots")), r->robots);
+    json_t *nt = mp_proto_result_json(r, MP_PROTO_NO_TIMING);
+    assert_null(json_object_get(nt, "timing_ms"));
+    json_decref(nt);
+    json_decref(j);
+    mp_result_free(r);
+    mp_proto_layer_free(l);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {cmocka_unit_test(json_errors), cmocka_unit_test(geojson_errors),
+                                       cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names)};
+    return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
+}
