@@ -45,6 +45,7 @@ struct mp__cellarea {
     double *D;         /* n x nmax */
     size_t *near;      /* nearest site of each vertex */
     mp_pt *s;          /* shifted sites */
+    double *sx, *sy, *sh; /* the same as arrays, and |s|^2 / 2 */
     mp_pt *poly[2];    /* cell clipping buffers */
     long *lab[2];
     size_t *order;     /* sites by x */
@@ -68,6 +69,9 @@ void mp__cellarea_free(mp__cellarea *c)
     free(c->D);
     free(c->near);
     free(c->s);
+    free(c->sx);
+    free(c->sy);
+    free(c->sh);
     for (int k = 0; k < 2; k++) free(c->poly[k]), free(c->lab[k]), free(c->ring_buf[k]);
     free(c->order);
     free(c->rank);
@@ -96,6 +100,9 @@ int mp__cellarea_create(const mp__layer *l, const mp__bindex *bi, size_t nmax, m
     c->D = malloc(sizeof *c->D * c->n * nmax);
     c->near = malloc(sizeof *c->near * c->n);
     c->s = malloc(sizeof *c->s * nmax);
+    c->sx = malloc(sizeof *c->sx * nmax);
+    c->sy = malloc(sizeof *c->sy * nmax);
+    c->sh = malloc(sizeof *c->sh * nmax);
     for (int k = 0; k < 2; k++) {
         c->poly[k] = malloc(sizeof(mp_pt) * (nmax + 8));
         c->lab[k] = malloc(sizeof(long) * (nmax + 8));
@@ -118,7 +125,7 @@ int mp__cellarea_create(const mp__layer *l, const mp__bindex *bi, size_t nmax, m
     c->ring_cap = 2 * maxring + 2 * nmax + 8;
     c->ring_buf[0] = malloc(sizeof(mp_pt) * c->ring_cap);
     c->ring_buf[1] = malloc(sizeof(mp_pt) * c->ring_cap);
-    if (!c->p || !c->D || !c->near || !c->s || !c->poly[0] || !c->poly[1] || !c->lab[0] || !c->lab[1] ||
+    if (!c->p || !c->D || !c->near || !c->s || !c->sx || !c->sy || !c->sh || !c->poly[0] || !c->poly[1] || !c->lab[0] || !c->lab[1] ||
         !c->order || !c->rank || !c->dpairs || !c->nb_off || !c->nb || !c->pair || !c->e || !c->x || !c->xs || !c->cnt || !c->ring_buf[0] ||
         !c->ring_buf[1]) {
         mp__cellarea_free(c);
@@ -182,13 +189,17 @@ static int walk_edge(mp__cellarea *c, size_t a, size_t b, size_t ns, size_t *cur
 /* Part one: nearest sites of the vertices and the boundary pieces. */
 static int boundary_pieces(mp__cellarea *c, size_t ns, double *areas)
 {
+    double *restrict sx = c->sx, *restrict sy = c->sy, *restrict sh = c->sh;
+    for (size_t k = 0; k < ns; k++)
+        sx[k] = c->s[k].x, sy[k] = c->s[k].y, sh[k] = 0.5 * (c->s[k].x * c->s[k].x + c->s[k].y * c->s[k].y);
+    size_t *restrict near = c->near;
     for (size_t i = 0; i < c->n; i++) {
-        double *Di = c->D + i * c->nmax, best = -HUGE_VAL;
-        for (size_t k = 0; k < ns; k++) {
-            Di[k] = c->p[i].x * c->s[k].x + c->p[i].y * c->s[k].y -
-                    0.5 * (c->s[k].x * c->s[k].x + c->s[k].y * c->s[k].y);
-            if (Di[k] > best) best = Di[k], c->near[i] = k;
-        }
+        double *restrict Di = c->D + i * c->nmax, px = c->p[i].x, py = c->p[i].y;
+        for (size_t k = 0; k < ns; k++) Di[k] = px * sx[k] + py * sy[k] - sh[k]; /* vectorises */
+        size_t arg = 0;
+        for (size_t k = 1; k < ns; k++)
+            if (Di[k] > Di[arg]) arg = k;
+        near[i] = arg;
     }
     const mp__layer *l = c->l;
     for (size_t r = 0; r < l->nrings; r++) {

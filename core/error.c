@@ -31,7 +31,7 @@ const char *mp_strerror(int code)
     return code >= 0 && code < MP__NCODES ? code_texts[code] : "unknown error";
 }
 
-int mp__seterr(mp_error *err, int code, const char *fmt, ...)
+int mp_error_set(mp_error *err, int code, const char *fmt, ...)
 {
     if (err) {
         va_list ap;

@@ -9,12 +9,8 @@
 
 #define MP_PI 3.14159265358979323846
 
-/* Sets err (if not NULL) to code with a printf-style message; returns code. */
-int mp__seterr(mp_error *err, int code, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
+/* Short internal name for mp_error_set (medialpart.h). */
+#define mp__seterr mp_error_set
 
 /* Monotonic clock in nanoseconds. */
 int64_t mp__now_ns(void);

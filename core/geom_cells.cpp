@@ -10,6 +10,7 @@
  * No exception leaves this file.
  */
 #include "geom.h"
+#include "geom_guard.hpp"
 
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
@@ -19,7 +20,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <new>
@@ -33,11 +33,6 @@ typedef K::FT FT;
 typedef CGAL::Polygon_2<K> Polygon;
 typedef CGAL::Polygon_with_holes_2<K> PolygonWH;
 typedef CGAL::Polygon_set_2<K> PolygonSet;
-
-void set_msg(char *msg, size_t len, const char *text)
-{
-    if (msg && len) std::snprintf(msg, len, "%s", text);
-}
 
 /* Builds the exact polygon set of a layer shape. */
 PolygonSet layer_set(const mp_geom_shape *s)
@@ -188,22 +183,9 @@ extern "C" void mp_geom_shape_free(mp_geom_shape *s) noexcept
 extern "C" int mp_geom_cells(const mp_geom_shape *layer, const double *sites, size_t n,
                              mp_geom_shape *cells, char *msg, size_t msglen) noexcept
 {
-    int rc;
-    try {
-        return cells_body(layer, sites, n, cells);
-    } catch (const std::bad_alloc &) {
-        set_msg(msg, msglen, "out of memory while clipping the cells");
-        rc = MP_GEOM_ENOMEM;
-    } catch (const CGAL::Failure_exception &e) {
-        set_msg(msg, msglen, e.what());
-        rc = MP_GEOM_EFAIL;
-    } catch (const std::exception &e) {
-        set_msg(msg, msglen, e.what());
-        rc = MP_GEOM_EINTERNAL;
-    } catch (...) {
-        set_msg(msg, msglen, "unknown C++ exception while clipping the cells");
-        rc = MP_GEOM_EINTERNAL;
-    }
-    for (size_t i = 0; i < n; i++) mp_geom_shape_free(&cells[i]);
+    int rc = mp_geom::guarded([&] { return cells_body(layer, sites, n, cells); }, msg, msglen,
+                              "the cell clipping");
+    if (rc != MP_GEOM_OK)
+        for (size_t i = 0; i < n; i++) mp_geom_shape_free(&cells[i]);
     return rc;
 }

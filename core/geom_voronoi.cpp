@@ -9,6 +9,7 @@
  * internal memory layout.  No exception leaves this file.
  */
 #include "geom.h"
+#include "geom_guard.hpp"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -16,7 +17,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -32,11 +32,16 @@ typedef CGAL::Triangulation_vertex_base_with_info_2<size_t, K> Vb;
 typedef CGAL::Triangulation_data_structure_2<Vb> Tds;
 typedef CGAL::Delaunay_triangulation_2<K, Tds> DT;
 
-/* Copies a message into the caller's buffer (always NUL-terminated). */
-void set_msg(char *msg, size_t len, const char *text)
+/* Inserts the points in the given order, each located from the face of
+ * the previous one (consecutive samples are neighbours on the boundary),
+ * with its index as info. */
+void insert_points(DT &dt, const double *xy, size_t n)
 {
-    if (msg && len) {
-        std::snprintf(msg, len, "%s", text);
+    DT::Face_handle hint;
+    for (size_t i = 0; i < n; i++) {
+        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
+        v->info() = i;
+        hint = v->face();
     }
 }
 
@@ -49,12 +54,7 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t *nv,
                  mp_geom_ridge **ridges, size_t *nr)
 {
     DT dt;
-    DT::Face_handle hint;
-    for (size_t i = 0; i < n; i++) {
-        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
-        v->info() = i;
-        hint = v->face();
-    }
+    insert_points(dt, xy, n);
     std::vector<FaceRec> faces;
     std::vector<DT::Face_handle> handles;
     for (DT::Finite_faces_iterator f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
@@ -116,12 +116,7 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t *nv,
 int delaunay_body(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne)
 {
     DT dt;
-    DT::Face_handle hint;
-    for (size_t i = 0; i < n; i++) {
-        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
-        v->info() = i;
-        hint = v->face();
-    }
+    insert_points(dt, xy, n);
     size_t m = 0;
     for (DT::Finite_edges_iterator e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
         size_t a = e->first->vertex(e->first->cw(e->second))->info();
@@ -141,21 +136,8 @@ extern "C" int mp_geom_delaunay_edges(const double *xy, size_t n, size_t *pairs,
                                       char *msg, size_t msglen) noexcept
 {
     *ne = 0;
-    try {
-        return delaunay_body(xy, n, pairs, cap, ne);
-    } catch (const std::bad_alloc &) {
-        set_msg(msg, msglen, "out of memory in the Delaunay triangulation");
-        return MP_GEOM_ENOMEM;
-    } catch (const CGAL::Failure_exception &e) {
-        set_msg(msg, msglen, e.what());
-        return MP_GEOM_EFAIL;
-    } catch (const std::exception &e) {
-        set_msg(msg, msglen, e.what());
-        return MP_GEOM_EINTERNAL;
-    } catch (...) {
-        set_msg(msg, msglen, "unknown C++ exception in the Delaunay triangulation");
-        return MP_GEOM_EINTERNAL;
-    }
+    return mp_geom::guarded([&] { return delaunay_body(xy, n, pairs, cap, ne); }, msg, msglen,
+                            "the Delaunay triangulation");
 }
 
 extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
@@ -165,19 +147,6 @@ extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t 
     *vxy = nullptr;
     *ridges = nullptr;
     *nv = *nr = 0;
-    try {
-        return voronoi_body(xy, n, vxy, nv, ridges, nr);
-    } catch (const std::bad_alloc &) {
-        set_msg(msg, msglen, "out of memory in the Voronoi diagram");
-        return MP_GEOM_ENOMEM;
-    } catch (const CGAL::Failure_exception &e) {
-        set_msg(msg, msglen, e.what());
-        return MP_GEOM_EFAIL;
-    } catch (const std::exception &e) {
-        set_msg(msg, msglen, e.what());
-        return MP_GEOM_EINTERNAL;
-    } catch (...) {
-        set_msg(msg, msglen, "unknown C++ exception in the Voronoi diagram");
-        return MP_GEOM_EINTERNAL;
-    }
+    return mp_geom::guarded([&] { return voronoi_body(xy, n, vxy, nv, ridges, nr); }, msg, msglen,
+                            "the Voronoi diagram");
 }

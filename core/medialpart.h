@@ -74,6 +74,14 @@ typedef struct mp_error {
     char msg[256];
 } mp_error;
 
+/* Sets err (if not NULL) to code with a printf-style message; returns code.
+ * For layers built on the core (proto, server) to report in the same form. */
+int mp_error_set(mp_error *err, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
 typedef struct mp_pt {
     double x, y; /* mm */
 } mp_pt;

@@ -7,7 +7,6 @@
  * partial result.
  */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -186,7 +185,6 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
     r->search.generations = pl.generations;
     r->search.evaluations = pl.evaluations;
     r->search.ga_objective = pl.ga_objective;
-    if (getenv("MP_DEBUG")) fprintf(stderr, "fallbacks %ld of %ld\n", pl.fallbacks, pl.evaluations);
     r->sites = calloc(n, sizeof *r->sites);
     r->cells = calloc(n, sizeof *r->cells);
     mp_pt *pts = malloc(sizeof *pts * n);

@@ -10,6 +10,15 @@
 #include "error.h"
 #include "rng.h"
 
+/* The GA runs as this many independent islands (restarts), each for
+ * generations / MP_PLACE_ISLANDS generations; the best of each is refined
+ * and the best refined one wins.  The basin a run falls into early matters
+ * more than its length (measured: 50 generations do as well as 200). */
+#define MP_PLACE_ISLANDS 4
+
+/* Fitness evaluations of the refinement, all islands together, at most. */
+#define MP_PLACE_REFINE_MAX 8000
+
 typedef struct ga {
     const mp__samples *s;
     mp__cellarea *eval;
@@ -63,12 +72,61 @@ static size_t slide(const mp__samples *s, size_t i, long steps)
     return a + (size_t)(li < 0 ? li + (long)m : li);
 }
 
-/* Evenly spaced sites with a random offset, or random ones. */
-static void init_one(ga *g, size_t *genes, int even)
+/* Sites per part for the outer-ring start: in proportion to the parts'
+ * areas (largest remainder).  parts[] gets npolys counts summing to n. */
+static void share_parts(const mp__layer *l, size_t n, size_t *parts)
 {
-    double step = (double)g->s->n / (double)g->n, off = mp__rng_unit(&g->rng) * step;
+    double *a = calloc(l->npolys, sizeof *a);
+    size_t used = 0;
+    if (!a) { /* all on the first part: still a valid start */
+        memset(parts, 0, sizeof *parts * l->npolys);
+        parts[0] = n;
+        return;
+    }
+    for (size_t k = 0; k < l->nrings; k++) a[l->ring_poly[k]] += mp__ring_area(l, k);
+    for (size_t p = 0; p < l->npolys; p++) {
+        parts[p] = (size_t)floor((double)n * a[p] / l->area);
+        used += parts[p];
+    }
+    while (used < n) {
+        size_t best = 0;
+        double gap = -HUGE_VAL;
+        for (size_t p = 0; p < l->npolys; p++) {
+            double g = (double)n * a[p] / l->area - (double)parts[p];
+            if (g > gap) gap = g, best = p;
+        }
+        parts[best]++;
+        used++;
+    }
+    free(a);
+}
+
+/* Starting solutions: kind 0 random samples; kind 1 evenly spaced along
+ * the whole boundary (all rings end to end) with a random offset; kind 2
+ * evenly spaced along the outer rings only, each part getting sites in
+ * proportion to its area (an annulus, for one, balances best with every
+ * site outside). */
+static void init_one(ga *g, const mp__layer *l, size_t *genes, int kind)
+{
+    const mp__samples *s = g->s;
+    if (kind == 2 && l->npolys <= g->n) {
+        size_t parts[64], *cnt = l->npolys <= 64 ? parts : malloc(sizeof *cnt * l->npolys), k = 0;
+        if (cnt) {
+            share_parts(l, g->n, cnt);
+            for (size_t r = 0; r < l->nrings; r++) {
+                if (l->ring_hole[r]) continue;
+                size_t m = s->ring_off[r + 1] - s->ring_off[r], c = cnt[l->ring_poly[r]];
+                double step = (double)m / (double)(c ? c : 1), off = mp__rng_unit(&g->rng) * step;
+                for (size_t j = 0; j < c; j++) genes[k++] = s->ring_off[r] + (size_t)(off + step * (double)j) % m;
+            }
+            if (cnt != parts) free(cnt);
+            repair(g, genes);
+            return;
+        }
+    }
+    double step = (double)s->n / (double)g->n, off = mp__rng_unit(&g->rng) * step;
     for (size_t k = 0; k < g->n; k++)
-        genes[k] = even ? (size_t)(off + step * (double)k) % g->s->n : mp__rng_below(&g->rng, g->s->n);
+        genes[k] = kind == 1 ? (size_t)(off + step * (double)k) % s->n : mp__rng_below(&g->rng, s->n);
     repair(g, genes);
 }
 
@@ -96,6 +154,133 @@ static void mutate(ga *g, size_t *genes)
         long mag = 1 + (long)(u * u * u * 3 * sigma);
         genes[k] = slide(g->s, genes[k], mp__rng_unit(&g->rng) < 0.5 ? -mag : mag);
     }
+}
+
+/* Solves (A + lam diag(A)) x = b in place (b becomes x) by Cholesky;
+ * A is n x n symmetric positive semi-definite, row-major, overwritten.
+ * Returns 0, or -1 when the damped matrix is not positive definite. */
+static int solve_damped(double *A, double *b, size_t n, double lam)
+{
+    double top = 0;
+    for (size_t i = 0; i < n; i++) top = fmax(top, A[i * n + i]);
+    for (size_t i = 0; i < n; i++) A[i * n + i] += lam * (A[i * n + i] + 1e-9 * top) + 1e-300;
+    for (size_t j = 0; j < n; j++) {
+        double d = A[j * n + j];
+        for (size_t k = 0; k < j; k++) d -= A[j * n + k] * A[j * n + k];
+        if (!(d > 0)) return -1;
+        d = sqrt(d);
+        A[j * n + j] = d;
+        for (size_t i = j + 1; i < n; i++) {
+            double v = A[i * n + j];
+            for (size_t k = 0; k < j; k++) v -= A[i * n + k] * A[j * n + k];
+            A[i * n + j] = v / d;
+        }
+    }
+    for (size_t i = 0; i < n; i++) { /* L y = b */
+        for (size_t k = 0; k < i; k++) b[i] -= A[i * n + k] * b[k];
+        b[i] /= A[i * n + i];
+    }
+    for (size_t i = n; i-- > 0;) { /* L^T x = y */
+        for (size_t k = i + 1; k < n; k++) b[i] -= A[k * n + i] * b[k];
+        b[i] /= A[i * n + i];
+    }
+    return 0;
+}
+
+/* 1 if site k of genes coincides with another site. */
+static int clashes(const size_t *genes, size_t n, size_t k)
+{
+    for (size_t j = 0; j < n; j++)
+        if (j != k && genes[j] == genes[k]) return 1;
+    return 0;
+}
+
+typedef struct lm {
+    double *J, *A, *x, *B, *Bt; /* Jacobian n x n (dB_i / ds_k, per sample), normal matrix, step, areas */
+    size_t *trial;
+} lm;
+
+/* Jacobian of the cell areas with respect to sliding each site by one
+ * sample (central differences; one-sided next to another site). */
+static void jacobian(ga *g, const size_t *genes, lm *w)
+{
+    size_t n = g->n;
+    for (size_t k = 0; k < n; k++) {
+        double span = 0;
+        memcpy(w->trial, genes, sizeof *w->trial * n);
+        for (size_t i = 0; i < n; i++) w->J[i * n + k] = 0;
+        for (int dir = -1; dir <= 1; dir += 2) {
+            w->trial[k] = slide(g->s, genes[k], dir);
+            if (clashes(w->trial, n, k)) continue;
+            fitness(g, w->trial);
+            for (size_t i = 0; i < n; i++) w->J[i * n + k] += dir * (g->areas[i] - w->B[i]);
+            span += 1;
+        }
+        for (size_t i = 0; i < n && span > 0; i++) w->J[i * n + k] /= span;
+    }
+}
+
+/* Levenberg-Marquardt on the equal-area equations B(s) = mean: each
+ * iteration measures the Jacobian (2N evaluations), solves the damped
+ * normal equations for a step in samples, rounds it, and keeps it when the
+ * objective falls (else raises the damping).  Stops when the rounded step
+ * is zero, nothing helps, or the budget is spent. */
+static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx *ctx, mp_error *err)
+{
+    size_t n = g->n;
+    lm w = {malloc(sizeof(double) * n * n), malloc(sizeof(double) * n * n), malloc(sizeof(double) * n),
+            malloc(sizeof(double) * n), malloc(sizeof(double) * n), malloc(sizeof(size_t) * n)};
+    int rc = MP_OK;
+    if (!w.J || !w.A || !w.x || !w.B || !w.Bt || !w.trial) {
+        rc = mp__seterr(err, MP_ENOMEM, "out of memory in the refinement");
+        goto out;
+    }
+    long start = g->evals, reach = (long)fmax(1.0, (double)g->s->n / (2.0 * (double)n));
+    double f0 = fitness(g, genes), lam = 1e-3;
+    memcpy(w.B, g->areas, sizeof *w.B * n);
+    while (g->evals - start + 2 * (long)n < budget) {
+        if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
+        jacobian(g, genes, &w);
+        double mean = 0;
+        for (size_t i = 0; i < n; i++) mean += w.B[i] / (double)n;
+        int accepted = 0;
+        for (int tries = 0; tries < 8 && !accepted; tries++, lam *= 4) {
+            for (size_t a = 0; a < n; a++) { /* A = J^T J, x = -J^T r */
+                w.x[a] = 0;
+                for (size_t i = 0; i < n; i++) w.x[a] -= w.J[i * n + a] * (w.B[i] - mean);
+                for (size_t b = 0; b <= a; b++) {
+                    double v = 0;
+                    for (size_t i = 0; i < n; i++) v += w.J[i * n + a] * w.J[i * n + b];
+                    w.A[a * n + b] = w.A[b * n + a] = v;
+                }
+            }
+            if (solve_damped(w.A, w.x, n, lam)) continue;
+            int moved = 0;
+            memcpy(w.trial, genes, sizeof *w.trial * n);
+            for (size_t k = 0; k < n; k++) {
+                long d = lround(fmax(-(double)reach, fmin((double)reach, w.x[k])));
+                if (d == 0) continue;
+                w.trial[k] = slide(g->s, genes[k], d);
+                moved = 1;
+            }
+            for (size_t k = 0; k < n; k++)
+                if (w.trial[k] != genes[k] && clashes(w.trial, n, k)) w.trial[k] = genes[k];
+            if (!moved) break; /* converged at this resolution */
+            double f = fitness(g, w.trial);
+            if (f < f0 * (1 - 1e-12)) {
+                f0 = f;
+                memcpy(genes, w.trial, sizeof *genes * n);
+                memcpy(w.B, g->areas, sizeof *w.B * n);
+                lam = fmax(lam / 12, 1e-7); /* undo this try's *4 and relax */
+                accepted = 1;
+            }
+        }
+        if (!accepted) break;
+    }
+    *best = f0;
+out:
+    free(w.J), free(w.A), free(w.x), free(w.B), free(w.Bt), free(w.trial);
+    return rc;
 }
 
 /* Local search along the boundary: for each site in turn, tries slides of
@@ -137,11 +322,16 @@ static int refine(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
     return rc;
 }
 
-/* One generation: elites, then children by tournament, crossover, mutation. */
-static void breed(ga *g, const size_t *pop, const double *fit, const size_t *rank, size_t P, size_t *next)
+/* One generation: elites (with their known fitness), then children by
+ * tournament, crossover and mutation, evaluated into nfit. */
+static void breed(ga *g, const size_t *pop, const double *fit, const size_t *rank, size_t P, size_t *next,
+                  double *nfit)
 {
     size_t n = g->n, elite = P / 16 ? P / 16 : 1;
-    for (size_t k = 0; k < elite; k++) memcpy(next + k * n, pop + rank[k] * n, sizeof *next * n);
+    for (size_t k = 0; k < elite; k++) {
+        memcpy(next + k * n, pop + rank[k] * n, sizeof *next * n);
+        nfit[k] = fit[rank[k]]; /* known: not evaluated again */
+    }
     for (size_t k = elite; k < P; k++) {
         const size_t *a = pop + tournament(g, fit, P) * n, *b = pop + tournament(g, fit, P) * n;
         size_t *c = next + k * n, cut = n > 1 ? 1 + mp__rng_below(&g->rng, n - 1) : n;
@@ -150,6 +340,7 @@ static void breed(ga *g, const size_t *pop, const double *fit, const size_t *ran
         memcpy(c + cut, b + cut, sizeof *c * (n - cut));
         mutate(g, c);
         repair(g, c);
+        nfit[k] = fitness(g, c);
     }
 }
 
@@ -165,54 +356,91 @@ static void rank_pop(const double *fit, size_t P, size_t *rank)
     }
 }
 
+/* Population buffers of one island. */
+typedef struct island {
+    size_t *pop, *next, *rank;
+    double *fit, *nfit;
+    size_t P;
+} island;
+
+/* Progress bookkeeping shared by the islands. */
+typedef struct progress {
+    mp__generation_fn cb;
+    void *user;
+    int done, total;
+    double best;
+} progress;
+
+/* Runs one island for at most gens generations from a fresh population.
+ * Returns MP_OK with its best individual in w->pop + w->rank[0] * n. */
+static int run_island(ga *g, const mp__layer *l, island *w, int gens, int stall_max, progress *pr,
+                      const mp_ctx *ctx, mp_error *err)
+{
+    size_t n = g->n, P = w->P;
+    int rc;
+    for (size_t k = 0; k < P; k++) {
+        init_one(g, l, w->pop + k * n, k < (P + 7) / 8 ? 1 : k < (P + 3) / 4 ? 2 : 0);
+        w->fit[k] = fitness(g, w->pop + k * n);
+    }
+    rank_pop(w->fit, P, w->rank);
+    double best = w->fit[w->rank[0]];
+    for (int gen = 0, stall = 0; gen < gens && stall < stall_max; gen++) {
+        if ((rc = mp__interrupted(ctx, err)) != MP_OK) return rc;
+        breed(g, w->pop, w->fit, w->rank, P, w->next, w->nfit);
+        size_t *t = w->pop;
+        w->pop = w->next, w->next = t;
+        double *tf = w->fit;
+        w->fit = w->nfit, w->nfit = tf;
+        rank_pop(w->fit, P, w->rank);
+        stall = w->fit[w->rank[0]] < best * (1 - 1e-9) ? 0 : stall + 1;
+        best = fmin(best, w->fit[w->rank[0]]);
+        pr->done++;
+        pr->best = fmin(pr->best, best);
+        if (pr->cb) pr->cb(pr->user, pr->done, pr->total, pr->best);
+    }
+    return MP_OK;
+}
+
 int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, size_t n,
               const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user,
               mp__placement *out, mp_error *err)
 {
     size_t P = (size_t)p->population;
     ga g = {s, NULL, n, malloc(sizeof(mp_pt) * n), malloc(sizeof(double) * n), calloc(s->n, 1), {{0}}, 0, 0};
-    size_t *pop = malloc(sizeof *pop * P * n), *next = malloc(sizeof *next * P * n);
-    size_t *rank = malloc(sizeof *rank * P);
-    double *fit = malloc(sizeof *fit * P), *nfit = malloc(sizeof *nfit * P);
+    island w = {malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P),
+                malloc(sizeof(double) * P), malloc(sizeof(double) * P), P};
+    size_t *cand = malloc(sizeof *cand * n);
+    progress pr = {cb, cb_user, 0, p->generations, HUGE_VAL};
     int rc = MP_OK;
     memset(out, 0, sizeof *out);
     out->genes = malloc(sizeof *out->genes * n);
-    if (!g.pts || !g.areas || !g.used || !pop || !next || !rank || !fit || !nfit || !out->genes ||
-        mp__cellarea_create(l, bi, n, &g.eval) != MP_OK) {
+    if (!g.pts || !g.areas || !g.used || !w.pop || !w.next || !w.rank || !w.fit || !w.nfit || !cand ||
+        !out->genes || mp__cellarea_create(l, bi, n, &g.eval) != MP_OK) {
         rc = mp__seterr(err, MP_ENOMEM, "out of memory in the placement");
         goto out;
     }
     mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL); /* a stream of its own */
-    for (size_t k = 0; k < P; k++) {
-        init_one(&g, pop + k * n, k < (P + 3) / 4);
-        fit[k] = fitness(&g, pop + k * n);
+    int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
+    long budget = (long)fmin(MP_PLACE_REFINE_MAX, 2000.0 + 100.0 * (double)n) / MP_PLACE_ISLANDS;
+    int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;
+    double best = HUGE_VAL;
+    out->ga_objective = HUGE_VAL;
+    for (int k = 0; k < MP_PLACE_ISLANDS; k++) {
+        int gens = p->generations - k * per < per ? p->generations - k * per : per;
+        if ((rc = run_island(&g, l, &w, gens > 0 ? gens : 0, stall, &pr, ctx, err)) != MP_OK) goto out;
+        memcpy(cand, w.pop + w.rank[0] * n, sizeof *cand * n);
+        double f = w.fit[w.rank[0]];
+        out->ga_objective = fmin(out->ga_objective, f);
+        if (p->refine && n > 1) {
+            if ((rc = newton(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
+            if ((rc = refine(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
+        }
+        if (f < best) {
+            best = f;
+            memcpy(out->genes, cand, sizeof *out->genes * n);
+        }
     }
-    rank_pop(fit, P, rank);
-    double best = fit[rank[0]];
-    int stall = 0, gen = 0;
-    for (gen = 0; gen < p->generations && stall < p->stall; gen++) {
-        if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
-        breed(&g, pop, fit, rank, P, next);
-        for (size_t k = 0; k < P; k++) nfit[k] = fitness(&g, next + k * n);
-        size_t *t = pop;
-        pop = next, next = t;
-        double *tf = fit;
-        fit = nfit, nfit = tf;
-        rank_pop(fit, P, rank);
-        if (fit[rank[0]] < best * (1 - 1e-9))
-            stall = 0;
-        else
-            stall++;
-        best = fmin(best, fit[rank[0]]);
-        if (cb) cb(cb_user, gen + 1, p->generations, best);
-    }
-    memcpy(out->genes, pop + rank[0] * n, sizeof *out->genes * n);
-    out->ga_objective = best;
-    out->generations = gen;
-    if (p->refine && n > 1) {
-        long budget = 5000 + 100 * (long)n;
-        if ((rc = refine(&g, out->genes, &best, budget, ctx, err)) != MP_OK) goto out;
-    }
+    out->generations = pr.done;
     out->objective = best;
     out->n = n;
 out:
@@ -226,10 +454,11 @@ out:
     free(g.pts);
     free(g.areas);
     free(g.used);
-    free(pop);
-    free(next);
-    free(rank);
-    free(fit);
-    free(nfit);
+    free(w.pop);
+    free(w.next);
+    free(w.rank);
+    free(w.fit);
+    free(w.nfit);
+    free(cand);
     return rc;
 }

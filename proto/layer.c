@@ -3,7 +3,6 @@
  */
 #include "layer.h"
 
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,18 +14,7 @@ struct mp_proto_layer {
     mp_pt *pts;
 };
 
-static int fail(mp_error *err, int code, const char *fmt, ...)
-{
-    if (err) {
-        va_list ap;
-        err->code = code;
-        va_start(ap, fmt);
-        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
-
+#define fail mp_error_set
 void mp_proto_layer_free(mp_proto_layer *l)
 {
     if (!l) return;

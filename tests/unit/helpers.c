@@ -4,6 +4,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "helpers.h"
 
+#include "mat.h"
+
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -122,4 +124,24 @@ int th_have_paper(void)
     DIR *d = opendir(path);
     if (d) closedir(d);
     return d != NULL;
+}
+
+th_built th_build(const char *file, size_t samples, double prune)
+{
+    th_built b = {th_layer(file), NULL, NULL, NULL};
+    mp_error err;
+    if (!b.l || mp__bindex_build(b.l, &b.bi) != MP_OK || mp__samples_build(b.l, samples, 0, &b.s, &err) != MP_OK ||
+        mp__mat_build(b.l, b.bi, b.s, prune, NULL, &b.m, &err) != MP_OK) {
+        fprintf(stderr, "fixture %s could not be built\n", file);
+        exit(1);
+    }
+    return b;
+}
+
+void th_release(th_built *b)
+{
+    mp__mat_free(b->m);
+    mp__samples_free(b->s);
+    mp__bindex_free(b->bi);
+    mp__layer_free(b->l);
 }

@@ -24,6 +24,19 @@ mp__layer *th_layer(const char *name);
 /* Builds a layer from one ring given as x0,y0,x1,y1,... */
 mp__layer *th_ring_layer(const double *xy, size_t n);
 
+/* The stages up to the MAT of a corpus layer, built with the given sample
+ * count and prune angle; th_release frees them.  Any failure aborts the
+ * test run (these are fixtures). */
+typedef struct th_built {
+    mp__layer *l;
+    struct mp__bindex *bi;
+    struct mp__samples *s;
+    struct mp__mat *m;
+} th_built;
+
+th_built th_build(const char *file, size_t samples, double prune);
+void th_release(th_built *b);
+
 /* Corpus files: names relative to the corpus ("syn_H.json",
  * "paper/benchy.json"), NULL-terminated, static storage.  paper/ files
  * are listed only when that folder exists. */

@@ -29,6 +29,33 @@ static void pick_sites(mp__rng *r, const mp__samples *s, size_t n, mp_pt *out)
     }
 }
 
+/* Layer, index, 1000 samples and an evaluator for nmax sites. */
+typedef struct fixture {
+    mp__layer *l;
+    mp__bindex *bi;
+    mp__samples *s;
+    mp__cellarea *c;
+} fixture;
+
+static fixture setup(const char *file, size_t nmax)
+{
+    fixture f = {th_layer(file), NULL, NULL, NULL};
+    mp_error err;
+    assert_non_null(f.l);
+    assert_int_equal(mp__bindex_build(f.l, &f.bi), MP_OK);
+    assert_int_equal(mp__samples_build(f.l, 1000, 0, &f.s, &err), MP_OK);
+    assert_int_equal(mp__cellarea_create(f.l, f.bi, nmax, &f.c), MP_OK);
+    return f;
+}
+
+static void teardown(fixture *f)
+{
+    mp__cellarea_free(f->c);
+    mp__samples_free(f->s);
+    mp__bindex_free(f->bi);
+    mp__layer_free(f->l);
+}
+
 static void fast_areas_match_clipping(void **state)
 {
     (void)state;
@@ -36,14 +63,10 @@ static void fast_areas_match_clipping(void **state)
     mp__rng_seed(&r, 42);
     long fallbacks = 0, evals = 0;
     for (const char *const *f = th_corpus_files(); *f; f++) {
-        mp__layer *l = th_layer(*f);
-        mp__bindex *bi;
-        mp__samples *s;
-        mp__cellarea *c;
-        mp_error err;
-        assert_int_equal(mp__bindex_build(l, &bi), MP_OK);
-        assert_int_equal(mp__samples_build(l, 1000, 0, &s, &err), MP_OK);
-        assert_int_equal(mp__cellarea_create(l, bi, 40, &c), MP_OK);
+        fixture fx = setup(*f, 40);
+        mp__layer *l = fx.l;
+        mp__samples *s = fx.s;
+        mp__cellarea *c = fx.c;
         for (int trial = 0; trial < 30; trial++) {
             size_t n = 2 + mp__rng_below(&r, 38);
             mp_pt sites[64];
@@ -59,10 +82,7 @@ static void fast_areas_match_clipping(void **state)
             }
             assert_true(fabs(sum - l->area) < 1e-7 * l->area);
         }
-        mp__cellarea_free(c);
-        mp__samples_free(s);
-        mp__bindex_free(bi);
-        mp__layer_free(l);
+        teardown(&fx);
     }
     /* The fallback exists for rare degenerate cases, not as the main path. */
     assert_true(fallbacks * 20 < evals);
@@ -75,18 +95,14 @@ static void exact_cells_tile_the_layer(void **state)
     mp__rng r;
     mp__rng_seed(&r, 3);
     for (int f = 0; f < 4; f++) {
-        mp__layer *l = th_layer(files[f]);
-        mp__bindex *bi;
-        mp__samples *s;
-        mp__cellarea *c;
+        fixture fx = setup(files[f], 12);
+        mp__layer *l = fx.l;
+        mp__cellarea *c = fx.c;
         mp_error err;
-        assert_int_equal(mp__bindex_build(l, &bi), MP_OK);
-        assert_int_equal(mp__samples_build(l, 1000, 0, &s, &err), MP_OK);
-        assert_int_equal(mp__cellarea_create(l, bi, 12, &c), MP_OK);
         mp_pt sites[12];
         double fast[12];
         mp_cell cells[12] = {{0}};
-        pick_sites(&r, s, 12, sites);
+        pick_sites(&r, fx.s, 12, sites);
         mp__cellarea_eval(c, sites, 12, fast);
         assert_int_equal(mp__cells_exact(l, sites, 12, cells, &err), MP_OK);
         double sum = 0;
@@ -107,10 +123,7 @@ static void exact_cells_tile_the_layer(void **state)
             mp__cell_clear(&cells[k]);
         }
         assert_true(fabs(sum - l->area) < 1e-9 * l->area);
-        mp__cellarea_free(c);
-        mp__samples_free(s);
-        mp__bindex_free(bi);
-        mp__layer_free(l);
+        teardown(&fx);
     }
 }
 

@@ -11,31 +11,6 @@
 #include "helpers.h"
 #include "mat.h"
 
-typedef struct built {
-    mp__layer *l;
-    mp__bindex *bi;
-    mp__samples *s;
-    mp__mat *m;
-} built;
-
-static built build(const char *file, double prune)
-{
-    built b = {th_layer(file), NULL, NULL, NULL};
-    mp_error err;
-    assert_non_null(b.l);
-    assert_int_equal(mp__bindex_build(b.l, &b.bi), MP_OK);
-    assert_int_equal(mp__samples_build(b.l, 1000, 0, &b.s, &err), MP_OK);
-    assert_int_equal(mp__mat_build(b.l, b.bi, b.s, prune, NULL, &b.m, &err), MP_OK);
-    return b;
-}
-
-static void release(built *b)
-{
-    mp__mat_free(b->m);
-    mp__samples_free(b->s);
-    mp__bindex_free(b->bi);
-    mp__layer_free(b->l);
-}
 
 /* Connected components of the graph. */
 static size_t components(const mp__mat *m)
@@ -69,7 +44,7 @@ static size_t count_degree(const mp__mat *m, int deg)
 static void rectangle(void **state)
 {
     (void)state;
-    built b = build("syn_rect_100x20.json", 10);
+    th_built b = th_build("syn_rect_100x20.json", 1000, 10);
     const mp__mat *m = b.m;
     /* A tree: one central segment and two V-shaped ends. */
     assert_int_equal(components(m), 1);
@@ -88,13 +63,13 @@ static void rectangle(void **state)
         if (p->x > 11 && p->x < 89) assert_true(fabs(p->y - 10) < 0.01);
     }
     assert_true(fabs(rmax - 10) < 0.05);
-    release(&b);
+    th_release(&b);
 }
 
 static void plus_has_degree_four_centre(void **state)
 {
     (void)state;
-    built b = build("syn_plus.json", 10);
+    th_built b = th_build("syn_plus.json", 1000, 10);
     int found = 0;
     for (size_t v = 0; v < b.m->nv; v++) {
         const mp_mat_vertex *p = &b.m->v[v];
@@ -106,42 +81,42 @@ static void plus_has_degree_four_centre(void **state)
     }
     assert_true(found);
     assert_int_equal(count_degree(b.m, 4), 1);
-    release(&b);
+    th_release(&b);
 }
 
 static void triangle_centre(void **state)
 {
     (void)state;
-    built b = build("syn_triangle.json", 10);
+    th_built b = th_build("syn_triangle.json", 1000, 10);
     double inradius = 100 / (2 * sqrt(3));
     assert_int_equal(b.m->branch_points, 1);
     for (size_t v = 0; v < b.m->nv; v++)
         if (b.m->v[v].degree == 3) assert_true(fabs(b.m->v[v].r - inradius) < 0.005 * inradius);
-    release(&b);
+    th_release(&b);
 }
 
 static void annulus_is_a_loop(void **state)
 {
     (void)state;
-    built b = build("syn_annulus.json", 10);
+    th_built b = th_build("syn_annulus.json", 1000, 10);
     assert_int_equal(b.m->branch_points, 0);
     assert_int_equal(count_degree(b.m, 2), b.m->nv); /* every vertex on the loop */
     assert_int_equal(b.m->ne, b.m->nv);              /* one cycle */
     assert_int_equal(components(b.m), 1);
     for (size_t v = 0; v < b.m->nv; v++) assert_true(fabs(hypot(b.m->v[v].x, b.m->v[v].y) - 37.5) < 1.0);
-    release(&b);
+    th_release(&b);
     /* Without pruning, the 128-gon's vertices each grow a branch. */
-    b = build("syn_annulus.json", 0);
+    b = th_build("syn_annulus.json", 1000, 0);
     assert_true(b.m->branch_points > 0);
-    release(&b);
+    th_release(&b);
 }
 
 static void two_squares_two_components(void **state)
 {
     (void)state;
-    built b = build("syn_two_squares.json", 10);
+    th_built b = th_build("syn_two_squares.json", 1000, 10);
     assert_int_equal(components(b.m), 2);
-    release(&b);
+    th_release(&b);
 }
 
 static void radius_is_distance_to_boundary(void **state)
@@ -149,13 +124,13 @@ static void radius_is_distance_to_boundary(void **state)
     (void)state;
     /* In the rectangle every vertex's radius is its distance to the
      * nearest side, computed by hand. */
-    built b = build("syn_rect_100x20.json", 10);
+    th_built b = th_build("syn_rect_100x20.json", 1000, 10);
     for (size_t v = 0; v < b.m->nv; v++) {
         const mp_mat_vertex *p = &b.m->v[v];
         double d = fmin(fmin(p->x, 100 - p->x), fmin(p->y, 20 - p->y));
         assert_true(fabs(p->r - d) < 1e-9);
     }
-    release(&b);
+    th_release(&b);
 }
 
 int main(void)

@@ -13,33 +13,8 @@
 #include "helpers.h"
 #include "select.h"
 
-typedef struct built {
-    mp__layer *l;
-    mp__bindex *bi;
-    mp__samples *s;
-    mp__mat *m;
-} built;
 
-static built build(const char *file, size_t samples)
-{
-    built b = {th_layer(file), NULL, NULL, NULL};
-    mp_error err;
-    assert_non_null(b.l);
-    assert_int_equal(mp__bindex_build(b.l, &b.bi), MP_OK);
-    assert_int_equal(mp__samples_build(b.l, samples, 0, &b.s, &err), MP_OK);
-    assert_int_equal(mp__mat_build(b.l, b.bi, b.s, 10, NULL, &b.m, &err), MP_OK);
-    return b;
-}
-
-static void release(built *b)
-{
-    mp__mat_free(b->m);
-    mp__samples_free(b->s);
-    mp__bindex_free(b->bi);
-    mp__layer_free(b->l);
-}
-
-static mp__selection run(const built *b, double alpha, int cap, int lazy)
+static mp__selection run(const th_built *b, double alpha, int cap, int lazy)
 {
     mp__selection sel;
     mp_error err;
@@ -53,7 +28,7 @@ static void lazy_equals_naive_on_corpus(void **state)
     const double alphas[] = {0.1, 0.2, 0.3};
     int layers = 0;
     for (const char *const *f = th_corpus_files(); *f; f++, layers++) {
-        built b = build(*f, 1000);
+        th_built b = th_build(*f, 1000, 10);
         for (int a = 0; a < 3; a++) {
             mp__selection lz = run(&b, alphas[a], 0, 1), nv = run(&b, alphas[a], 0, 0);
             if (lz.n != nv.n || lz.robots != nv.robots) fail_msg("%s alpha %g: lazy %zu picks, naive %zu", *f, alphas[a], lz.n, nv.n);
@@ -66,7 +41,7 @@ static void lazy_equals_naive_on_corpus(void **state)
             free(lz.picks);
             free(nv.picks);
         }
-        release(&b);
+        th_release(&b);
     }
     assert_true(layers >= 18);
 }
@@ -74,7 +49,7 @@ static void lazy_equals_naive_on_corpus(void **state)
 static void trace_is_consistent(void **state)
 {
     (void)state;
-    built b = build("real_dragon_x050.json", 1000);
+    th_built b = th_build("real_dragon_x050.json", 1000, 10);
     mp__selection s = run(&b, 0.2, 0, 1);
     int n = 0;
     for (size_t k = 0; k < s.n; k++) {
@@ -87,30 +62,30 @@ static void trace_is_consistent(void **state)
     assert_int_equal(s.stop, MP_STOP_ALPHA);
     assert_true(s.next_ratio < 0.2);
     free(s.picks);
-    release(&b);
+    th_release(&b);
 }
 
 static void rectangle_first_pick(void **state)
 {
     (void)state;
-    built b = build("syn_rect_100x20.json", 1000);
+    th_built b = th_build("syn_rect_100x20.json", 1000, 10);
     mp__selection s = run(&b, 0.2, 0, 1);
     assert_true(fabs(s.picks[0].r - 10) < 0.005 * 10);
     assert_int_equal(s.picks[0].degree, 3); /* ties on r go to the higher degree */
     free(s.picks);
-    release(&b);
+    th_release(&b);
 }
 
 static void two_squares_both_covered(void **state)
 {
     (void)state;
-    built b = build("syn_two_squares.json", 1000);
+    th_built b = th_build("syn_two_squares.json", 1000, 10);
     mp__selection s = run(&b, 0.2, 0, 1);
     int left = 0, right = 0;
     for (size_t k = 0; k < s.n; k++) left |= s.picks[k].x < 40, right |= s.picks[k].x > 60;
     assert_true(left && right);
     free(s.picks);
-    release(&b);
+    th_release(&b);
 }
 
 static void alpha_and_cap(void **state)
@@ -118,7 +93,7 @@ static void alpha_and_cap(void **state)
     (void)state;
     const char *files[] = {"real_dragon_x050.json", "syn_H.json", "real_coupling_z050.json"};
     for (int f = 0; f < 3; f++) {
-        built b = build(files[f], 1000);
+        th_built b = th_build(files[f], 1000, 10);
         int prev = 1 << 30;
         for (double a = 0.05; a <= 0.5; a += 0.05) { /* higher alpha, fewer robots */
             mp__selection s = run(&b, a, 0, 1);
@@ -134,21 +109,21 @@ static void alpha_and_cap(void **state)
         assert_int_equal(s.robots, 2);
         assert_int_equal(s.n, 1);
         free(s.picks);
-        release(&b);
+        th_release(&b);
     }
 }
 
 static void seed_breaks_ties_only(void **state)
 {
     (void)state;
-    built b = build("syn_rect_100x20.json", 1000);
+    th_built b = th_build("syn_rect_100x20.json", 1000, 10);
     mp__selection s1 = run(&b, 0.2, 0, 1), s2;
     mp_error err;
     assert_int_equal(mp__select(b.m, 0.2, 0, 99, 1, NULL, &s2, &err), MP_OK);
     assert_int_equal(s1.robots, s2.robots); /* the count does not depend on the seed here */
     free(s1.picks);
     free(s2.picks);
-    release(&b);
+    th_release(&b);
 }
 
 /* The authors' sections: the paper and the authors' code both report these
@@ -163,13 +138,13 @@ static void paper_sections(void **state)
     struct { const char *file; size_t picks; int robots; } want[] = {
         {"paper/benchy.json", 4, 12}, {"paper/horse.json", 6, 15}};
     for (int k = 0; k < 2; k++) {
-        built b = build(want[k].file, 1000);
+        th_built b = th_build(want[k].file, 1000, 10);
         mp__selection s = run(&b, 0.2, 0, 1);
         if (s.n != want[k].picks || s.robots != want[k].robots)
             fail_msg("%s: %zu vertices / %d robots, paper %zu / %d", want[k].file, s.n, s.robots, want[k].picks,
                      want[k].robots);
         free(s.picks);
-        release(&b);
+        th_release(&b);
     }
 }
 
