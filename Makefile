@@ -15,7 +15,8 @@ OPT ?= -O2
 PREFIX ?= /usr/local
 CORPUS ?= ../shared/corpus
 
-DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev
+DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
+  libevent-dev curl
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -35,11 +36,13 @@ LDLIBS := -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select cells place partition
 CORE_CXX := geom_voronoi geom_cells
-PROTO_C := layer result svg
+PROTO_C := layer result svg request event
+SERVER_C := log config queue pool metrics srv tcp http medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o
+SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
 UNIT_TESTS := validate sample disks mat select cells partition proto
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
@@ -48,14 +51,16 @@ LIB := lib/libmedialpart.a
 PROTO_LIB := $(BUILD)/libmedialpart-proto.a
 ifeq ($(SANITIZE),1)
 CLI := $(BUILD)/medialpart
+DAEMON := $(BUILD)/medialpartd
 else
 CLI := bin/medialpart
+DAEMON := bin/medialpartd
 endif
 
 .PHONY: all deps test unit e2e bench run install clean check-headers
 
-all: $(CLI) $(LIB)
-	@echo "built $(CLI) and $(LIB)"
+all: $(CLI) $(DAEMON) $(LIB)
+	@echo "built $(CLI), $(DAEMON) and $(LIB)"
 
 deps:
 	@missing=""; for p in $(DEB_PACKAGES); do \
@@ -78,6 +83,10 @@ $(BUILD)/core/%.o: core/%.cpp | deps
 $(BUILD)/proto/%.o: proto/%.c | deps
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -c $< -o $@
+
+$(BUILD)/server/%.o: server/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -c $< -o $@
 
 $(BUILD)/clients/%.o: clients/%.c | deps
 	@mkdir -p $(@D)
@@ -103,6 +112,10 @@ $(CLI): $(CLI_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -ljansson $(LDLIBS)
 
+$(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	@mkdir -p $(@D)
+	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -ljansson $(LDLIBS)
+
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
 
@@ -126,8 +139,8 @@ run: $(CLI)
 	$(CLI) partition examples/syn_plus.json -o out/plus.json --svg out/plus.svg --quiet
 	@echo "wrote out/plus.json and out/plus.svg"
 
-install: $(CLI) $(LIB)
-	@echo "built $(CLI) and $(LIB)"
+install: $(CLI) $(DAEMON) $(LIB)
+	@echo "built $(CLI), $(DAEMON) and $(LIB)"
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
 	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/

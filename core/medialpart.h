@@ -125,6 +125,10 @@ typedef struct mp_params {
 
 void mp_params_init(mp_params *p);
 
+/* Checks every field against its documented range: MP_OK, or MP_EPARAM
+ * with err naming the field.  mp_partition() does the same first. */
+int mp_params_check(const mp_params *p, mp_error *err);
+
 /* Pipeline stages, reported to the progress callback. */
 typedef enum mp_stage {
     MP_STAGE_VALIDATE,

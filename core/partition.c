@@ -30,8 +30,7 @@ void mp_params_init(mp_params *p)
     p->seed = 1;
 }
 
-/* Checks every parameter against its documented range. */
-static int check_params(const mp_params *p, mp_error *err)
+int mp_params_check(const mp_params *p, mp_error *err)
 {
     if (!(p->alpha >= 0 && p->alpha <= 1))
         return mp__seterr(err, MP_EPARAM, "alpha must be in [0, 1], got %g", p->alpha);
@@ -217,7 +216,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     if (!params) mp_params_init(&defaults), params = &defaults;
     *out = NULL;
     if (err) err->code = MP_OK, err->msg[0] = 0;
-    int rc = check_params(params, err);
+    int rc = mp_params_check(params, err);
     if (rc != MP_OK) return rc;
     run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, mp__now_ns()};
     int64_t t0 = u.t;

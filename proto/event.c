@@ -1,0 +1,75 @@
+/*
+ * event.c - event serialisation (event.h).
+ */
+#include "event.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "request.h"
+#include "result.h"
+
+/* {"v":1,"id":<id>,"event":<name>[,"layer":n]} with body's members merged
+ * in (body is stolen), as a line. */
+static char *finish(const char *id, const char *name, long layer, json_t *body)
+{
+    json_error_t je;
+    json_t *idv = json_loads(id, JSON_DECODE_ANY, &je);
+    json_t *e = json_pack("{s:i,s:o,s:s}", "v", MP_PROTO_VERSION, "id", idv ? idv : json_null(), "event", name);
+    char *out = NULL;
+    if (e && layer >= 0) json_object_set_new(e, "layer", json_integer(layer));
+    if (e && body) json_object_update(e, body);
+    char *text = e ? mp_proto_dump(e) : NULL;
+    if (text) {
+        size_t n = strlen(text);
+        out = malloc(n + 2);
+        if (out) memcpy(out, text, n), out[n] = '\n', out[n + 1] = 0;
+    }
+    free(text);
+    json_decref(e);
+    json_decref(body);
+    return out;
+}
+
+char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position)
+{
+    return finish(id, "accepted", layer, json_pack("{s:I}", "queue_position", (json_int_t)queue_position));
+}
+
+char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial)
+{
+    json_t *b = mp_proto_selection_json(partial);
+    if (b) {
+        json_object_set_new(b, "z", partial->has_z ? json_real(partial->z) : json_null());
+        json_object_set_new(b, "mat", json_pack("{s:I,s:I,s:I}", "vertices", (json_int_t)partial->mat_vertices, "edges",
+                                                (json_int_t)partial->mat_edges, "branch_points",
+                                                (json_int_t)partial->branch_points));
+    }
+    return finish(id, "robots", layer, b);
+}
+
+char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best)
+{
+    return finish(id, "progress", layer,
+                  json_pack("{s:i,s:i,s:o}", "generation", generation, "generations", generations, "best",
+                            isfinite(best) ? json_real(best) : json_null()));
+}
+
+char *mp_proto_event_result(const char *id, long layer, const mp_result *r)
+{
+    json_t *res = mp_proto_result_json(r, 0);
+    return res ? finish(id, "result", layer, json_pack("{s:o}", "result", res)) : NULL;
+}
+
+char *mp_proto_event_error(const char *id, long layer, int code, const char *message)
+{
+    return finish(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message));
+}
+
+char *mp_proto_event_reply(const char *id, const char *event, const char *members_json)
+{
+    json_error_t je;
+    json_t *b = json_loads(members_json ? members_json : "{}", 0, &je);
+    return finish(id, event, -1, b);
+}

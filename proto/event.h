@@ -1,0 +1,27 @@
+/*
+ * event.h - the events the daemon streams back (proto event), version 1.
+ *
+ * Each event is one JSON object on one line: {"v": 1, "id": ..., "event":
+ * ..., ...}, tagged with the request's id and, for multi-layer requests,
+ * the layer index.  Per job the order is accepted, robots, progress*, then
+ * exactly one terminal event: result or error.  Every function returns a
+ * malloc'ed, newline-terminated string (the caller frees it) or NULL when
+ * memory runs out.
+ */
+#ifndef MP_PROTO_EVENT_H
+#define MP_PROTO_EVENT_H
+
+#include <stddef.h>
+
+#include "medialpart.h"
+
+/* layer < 0 leaves the "layer" member out (single-layer requests). */
+char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position);
+char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial);
+char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best);
+char *mp_proto_event_result(const char *id, long layer, const mp_result *r);
+char *mp_proto_event_error(const char *id, long layer, int code, const char *message);
+/* A reply with extra members given as a JSON object text (e.g. "{}"). */
+char *mp_proto_event_reply(const char *id, const char *event, const char *members_json);
+
+#endif

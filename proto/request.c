@@ -1,0 +1,204 @@
+/*
+ * request.c - request parsing (request.h).
+ */
+#include "request.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const proto_names[] = {
+#define MP__PNAME(e, name, text) name,
+    MP_PROTO_ERRORS(MP__PNAME)
+#undef MP__PNAME
+};
+
+static const char *const proto_texts[] = {
+#define MP__PTEXT(e, name, text) text,
+    MP_PROTO_ERRORS(MP__PTEXT)
+#undef MP__PTEXT
+};
+
+const char *mp_proto_code_name(int code)
+{
+    if (code > MP_PROTO_FIRST && code < MP_PROTO_LAST) return proto_names[code - MP_PROTO_FIRST - 1];
+    return mp_code_name(code);
+}
+
+const char *mp_proto_strerror(int code)
+{
+    if (code > MP_PROTO_FIRST && code < MP_PROTO_LAST) return proto_texts[code - MP_PROTO_FIRST - 1];
+    return mp_strerror(code);
+}
+
+void mp_proto_request_free(mp_proto_request *r)
+{
+    if (!r) return;
+    for (size_t k = 0; k < r->nlayers; k++) mp_proto_layer_free(r->layers[k]);
+    free(r->layers);
+    free(r);
+}
+
+/* Reads an integer parameter in [lo, hi]. */
+static int int_param(const json_t *v, const char *key, long long lo, long long hi, long long *out, mp_error *err)
+{
+    double d = json_number_value(v);
+    if (!json_is_number(v) || d != floor(d) || d < (double)lo || d > (double)hi)
+        return mp_error_set(err, MP_EPARAM, "params.%s: expected an integer in [%lld, %lld]", key, lo, hi);
+    *out = (long long)d;
+    return MP_OK;
+}
+
+static int num_param(const json_t *v, const char *key, double *out, mp_error *err)
+{
+    if (!json_is_number(v)) return mp_error_set(err, MP_EPARAM, "params.%s: expected a number", key);
+    *out = json_number_value(v);
+    return MP_OK;
+}
+
+/* Applies the "params" object to r->params (unknown keys are errors). */
+static int read_params(const json_t *params, const mp_proto_limits *lim, mp_proto_request *r, mp_error *err)
+{
+    const char *key;
+    json_t *v;
+    long long i;
+    int rc = MP_OK;
+    if (!params) return MP_OK;
+    if (!json_is_object(params)) return mp_error_set(err, MP_EREQUEST, "params: expected an object");
+    json_object_foreach((json_t *)params, key, v) {
+        mp_params *p = &r->params;
+        if (!strcmp(key, "alpha")) rc = num_param(v, key, &p->alpha, err);
+        else if (!strcmp(key, "spacing")) rc = num_param(v, key, &p->spacing, err);
+        else if (!strcmp(key, "prune_angle")) rc = num_param(v, key, &p->prune_angle, err);
+        else if (!strcmp(key, "max_robots") && json_is_null(v)) p->max_robots = 0;
+        else if (!strcmp(key, "robots") && json_is_null(v)) p->robots = 0;
+        else if (!strcmp(key, "mat") || !strcmp(key, "refine")) {
+            if (!json_is_boolean(v)) return mp_error_set(err, MP_EPARAM, "params.%s: expected true or false", key);
+            if (!strcmp(key, "mat")) p->want_mat = json_is_true(v);
+            else p->refine = json_is_true(v);
+        } else if (!strcmp(key, "seed")) {
+            if ((rc = int_param(v, key, 0, 9007199254740991LL, &i, err)) == MP_OK) p->seed = (uint64_t)i;
+        } else if (!strcmp(key, "deadline_ms")) {
+            long long hi = lim && lim->max_deadline_ms > 0 ? lim->max_deadline_ms : 86400000LL;
+            if ((rc = int_param(v, key, 1, hi, &i, err)) == MP_OK) r->deadline_ms = i;
+        } else {
+            static const char *const ints[] = {"max_robots", "robots", "samples", "population", "generations", "stall"};
+            int *dst[] = {&p->max_robots, &p->robots, &p->samples, &p->population, &p->generations, &p->stall};
+            size_t k = 0;
+            while (k < 6 && strcmp(key, ints[k])) k++;
+            if (k == 6) return mp_error_set(err, MP_EPARAM, "params.%.60s: unknown parameter", key);
+            if ((rc = int_param(v, key, 0, 1000000000, &i, err)) == MP_OK) *dst[k] = (int)i;
+        }
+        if (rc != MP_OK) return rc;
+    }
+    return mp_params_check(&r->params, err);
+}
+
+/* Reads the layers of a partition request. */
+static int read_layers(const json_t *doc, const mp_proto_limits *lim, mp_proto_request *r, mp_error *err)
+{
+    const json_t *one = json_object_get(doc, "layer"), *many = json_object_get(doc, "layers");
+    if (!one == !many) return mp_error_set(err, MP_EREQUEST, "a partition request needs exactly one of \"layer\" and \"layers\"");
+    size_t n = one ? 1 : json_array_size(many);
+    if (many && (!json_is_array(many) || n == 0)) return mp_error_set(err, MP_EREQUEST, "layers: expected a non-empty array");
+    if (lim && lim->max_layers && n > lim->max_layers)
+        return mp_error_set(err, MP_ETOOLARGE, "layers: %zu layers; the limit is %zu per request", n, lim->max_layers);
+    r->multi = many != NULL;
+    r->layers = calloc(n, sizeof *r->layers);
+    if (!r->layers) return mp_error_set(err, MP_ENOMEM, "out of memory reading the layers");
+    for (size_t k = 0; k < n; k++) {
+        char where[32];
+        if (many) snprintf(where, sizeof where, "layers[%zu]", k);
+        else snprintf(where, sizeof where, "layer");
+        int rc = mp_proto_layer_from_json(one ? one : json_array_get(many, k), where, &r->layers[k], err);
+        if (rc != MP_OK) return rc;
+        r->nlayers++;
+    }
+    return MP_OK;
+}
+
+/* Writes the id of doc as compact JSON text into id (or "null"). */
+static int read_id(const json_t *doc, char *id, mp_error *err)
+{
+    const json_t *v = json_object_get(doc, "id");
+    snprintf(id, MP_PROTO_MAX_ID + 1, "null");
+    if (!v || json_is_null(v)) return MP_OK;
+    if (!json_is_string(v) && !json_is_integer(v) && !json_is_real(v))
+        return mp_error_set(err, MP_EREQUEST, "id: expected a string or a number");
+    char *text = json_dumps(v, JSON_ENCODE_ANY | JSON_COMPACT);
+    if (!text) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    size_t len = strlen(text);
+    if (len <= MP_PROTO_MAX_ID) memcpy(id, text, len + 1);
+    free(text);
+    if (len > MP_PROTO_MAX_ID) return mp_error_set(err, MP_EREQUEST, "id: longer than %d bytes", MP_PROTO_MAX_ID);
+    return MP_OK;
+}
+
+int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
+                               char *id_out, mp_error *err)
+{
+    *out = NULL;
+    snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
+    if (!json_is_object(doc)) return mp_error_set(err, MP_EREQUEST, "a request is a JSON object");
+    mp_proto_request *r = calloc(1, sizeof *r);
+    if (!r) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    mp_params_init(&r->params);
+    int rc = read_id(doc, r->id, err);
+    if (rc == MP_OK) memcpy(id_out, r->id, sizeof r->id);
+    const json_t *v = json_object_get(doc, "v"), *op = json_object_get(doc, "op");
+    if (rc == MP_OK && v && (!json_is_integer(v) || json_integer_value(v) != MP_PROTO_VERSION))
+        rc = mp_error_set(err, MP_EVERSION, "v: this daemon speaks version %d", MP_PROTO_VERSION);
+    const char *name = json_is_string(op) ? json_string_value(op) : op ? NULL : "partition";
+    if (rc == MP_OK && !name) rc = mp_error_set(err, MP_EREQUEST, "op: expected a string");
+    if (rc == MP_OK) {
+        if (!strcmp(name, "partition")) {
+            r->op = MP_OP_PARTITION;
+            const json_t *pub = json_object_get(doc, "publish");
+            if (pub && !json_is_boolean(pub)) rc = mp_error_set(err, MP_EREQUEST, "publish: expected true or false");
+            r->publish = json_is_true(pub);
+            if (rc == MP_OK) rc = read_params(json_object_get(doc, "params"), lim, r, err);
+            if (rc == MP_OK) rc = read_layers(doc, lim, r, err);
+        } else if (!strcmp(name, "ping")) {
+            r->op = MP_OP_PING;
+        } else if (!strcmp(name, "stats")) {
+            r->op = MP_OP_STATS;
+        } else if (!strcmp(name, "cancel")) {
+            r->op = MP_OP_CANCEL;
+            json_t *t = json_object_get(doc, "target");
+            json_t *holder = t ? json_pack("{s:O}", "id", t) : NULL;
+            if (!t) rc = mp_error_set(err, MP_EREQUEST, "cancel needs a \"target\": the id of the job to cancel");
+            else if (!holder) rc = mp_error_set(err, MP_ENOMEM, "out of memory");
+            else rc = read_id(holder, r->target, err);
+            json_decref(holder);
+        } else if (!strcmp(name, "hello")) {
+            r->op = MP_OP_HELLO;
+            const json_t *tok = json_object_get(doc, "token");
+            if (!json_is_string(tok) || strlen(json_string_value(tok)) >= sizeof r->token)
+                rc = mp_error_set(err, MP_EREQUEST, "hello needs a \"token\" string (under %zu bytes)", sizeof r->token);
+            else
+                snprintf(r->token, sizeof r->token, "%s", json_string_value(tok));
+        } else {
+            rc = mp_error_set(err, MP_EOP, "op \"%.40s\" is not known (partition, ping, cancel, stats, hello)", name);
+        }
+    }
+    if (rc != MP_OK) {
+        mp_proto_request_free(r);
+        return rc;
+    }
+    *out = r;
+    return MP_OK;
+}
+
+int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *lim, mp_proto_request **out,
+                           char *id_out, mp_error *err)
+{
+    json_error_t je;
+    *out = NULL;
+    snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
+    json_t *doc = json_loadb(buf, len, JSON_REJECT_DUPLICATES, &je);
+    if (!doc) return mp_error_set(err, MP_EJSON, "line %d column %d: %s", je.line, je.column, je.text);
+    int rc = mp_proto_request_from_json(doc, lim, out, id_out, err);
+    json_decref(doc);
+    return rc;
+}

@@ -1,0 +1,78 @@
+/*
+ * request.h - the wire protocol's requests (proto request), version 1.
+ *
+ * One request is one JSON object: {"v": 1, "id": ..., "op": ..., ...}.
+ * This module turns it into plain C (op, id, layers, core parameters) and
+ * owns the error codes the protocol adds to the core's (MP_ERRORS); the
+ * reference for client authors is proto/PROTOCOL.md.
+ */
+#ifndef MP_PROTO_REQUEST_H
+#define MP_PROTO_REQUEST_H
+
+#include <jansson.h>
+#include <stddef.h>
+
+#include "layer.h"
+#include "medialpart.h"
+
+#define MP_PROTO_VERSION 1
+#define MP_PROTO_MAX_ID 128 /* bytes of a request id, as JSON text */
+
+/* Codes of the protocol and the daemon, after the core's: X(enum, name, text). */
+#define MP_PROTO_ERRORS(X)                                                        \
+    X(MP_EREQUEST, "invalid_request", "the request is not a valid request object") \
+    X(MP_EOP, "unknown_op", "the op is not known")                              \
+    X(MP_EVERSION, "unsupported_version", "the protocol version is not supported") \
+    X(MP_EBUSY, "busy", "the job queue is full; retry later")                   \
+    X(MP_EDRAIN, "shutting_down", "the daemon is shutting down")                \
+    X(MP_EAUTH, "unauthorized", "authentication is required or failed")        \
+    X(MP_ENOTFOUND, "not_found", "no such job")                                 \
+    X(MP_ETIMEOUT, "timeout", "the client was too slow")
+
+enum {
+    MP_PROTO_FIRST = 100,
+#define MP__PENUM(e, name, text) e,
+    MP_PROTO_ERRORS(MP__PENUM)
+#undef MP__PENUM
+        MP_PROTO_LAST
+};
+
+/* Wire name of any code, core or protocol ("self_intersection", "busy"). */
+const char *mp_proto_code_name(int code);
+const char *mp_proto_strerror(int code);
+
+typedef enum mp_op { MP_OP_PARTITION, MP_OP_PING, MP_OP_CANCEL, MP_OP_STATS, MP_OP_HELLO } mp_op;
+
+/* Limits applied while reading a request. */
+typedef struct mp_proto_limits {
+    size_t max_layers;      /* layers per request */
+    int64_t max_deadline_ms; /* cap on deadline_ms; 0 = none */
+} mp_proto_limits;
+
+/* A parsed request.  Owned; free with mp_proto_request_free. */
+typedef struct mp_proto_request {
+    mp_op op;
+    char id[MP_PROTO_MAX_ID + 1]; /* the id as JSON text ("\"job-17\"", "42" or "null") */
+    mp_params params;
+    int64_t deadline_ms;          /* 0 = none */
+    int publish;                  /* "publish": true (Modbus bridge) */
+    int multi;                    /* 1 if "layers" was given */
+    mp_proto_layer **layers;
+    size_t nlayers;
+    char target[MP_PROTO_MAX_ID + 1]; /* cancel: the id to cancel, as JSON text */
+    char token[256];              /* hello */
+} mp_proto_request;
+
+/* Parses one request from len bytes of JSON.  Returns MP_OK and *out, or
+ * an error code with err filled and *id_out set to the request's id when
+ * one could be read ("null" otherwise; id_out holds MP_PROTO_MAX_ID + 1). */
+int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *lim,
+                           mp_proto_request **out, char *id_out, mp_error *err);
+
+/* The same from a parsed object (borrowed). */
+int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
+                               char *id_out, mp_error *err);
+
+void mp_proto_request_free(mp_proto_request *r);
+
+#endif

@@ -1,0 +1,40 @@
+/*
+ * job.h - one layer to partition, as the daemon tracks it (server job).
+ *
+ * A job is created and freed by the I/O thread; between those it is owned
+ * by the queue, then by one worker.  The fields a worker reads are set
+ * before it is queued and not changed after, except `cancel` (atomic).
+ */
+#ifndef MP_SRV_JOB_H
+#define MP_SRV_JOB_H
+
+#include <stdatomic.h>
+#include <stdint.h>
+
+#include "layer.h"
+#include "medialpart.h"
+#include "request.h"
+
+typedef enum mp_job_format {
+    MP_JOB_EVENTS, /* stream every event as a JSON line (TCP, HTTP ndjson) */
+    MP_JOB_BODY    /* only the terminal result/error, as a JSON body (HTTP) */
+} mp_job_format;
+
+typedef struct mp_job {
+    uint64_t sink;                 /* destination (srv.h); may be gone by the end */
+    char id[MP_PROTO_MAX_ID + 1];  /* the request's id, JSON text */
+    long layer;                    /* index in a multi-layer request, -1 otherwise */
+    mp_proto_layer *input;         /* owned */
+    mp_params params;
+    int64_t deadline_ns;           /* CLOCK_MONOTONIC, 0 = none */
+    int64_t progress_ns;           /* minimum gap between progress events */
+    mp_job_format format;
+    int publish;
+    atomic_int cancel;
+    int64_t queued_ns, started_ns;
+    struct mp_job *qnext;          /* queue link (under the queue's lock) */
+    struct mp_job *sprev, *snext;  /* the sink's job list (I/O thread only) */
+    int64_t last_progress_ns;      /* worker only */
+} mp_job;
+
+#endif

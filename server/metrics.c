@@ -1,0 +1,107 @@
+/*
+ * metrics.c - Prometheus text exposition (metrics.h).
+ */
+#include "metrics.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "request.h"
+
+static const double bounds_ms[MP_METRICS_BUCKETS - 1] = {5, 10, 25, 50, 100, 250, 500, 1000, 2500, 5000, 10000, 30000, 60000};
+static const int statuses[MP_METRICS_STATUSES] = {200, 400, 401, 404, 405, 408, 413, 429, 499, 500, 503, 504};
+static const char *const stages[5] = {"validate", "mat", "select", "place", "cells"};
+
+void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result *r)
+{
+    atomic_fetch_add(&m->jobs[code >= 0 && code < MP_METRICS_CODES ? code : MP_EINTERNAL], 1);
+    int b = 0;
+    while (b < MP_METRICS_BUCKETS - 1 && latency_ms > bounds_ms[b]) b++;
+    atomic_fetch_add(&m->latency[b], 1);
+    atomic_fetch_add(&m->latency_sum_us, (long)(latency_ms * 1000));
+    if (r) {
+        const double t[5] = {r->timing_ms.validate, r->timing_ms.mat, r->timing_ms.select, r->timing_ms.place,
+                             r->timing_ms.cells};
+        for (int k = 0; k < 5; k++) atomic_fetch_add(&m->stage_us[k], (long)(t[k] * 1000));
+    }
+}
+
+void mp_metrics_http(mp_metrics *m, int status)
+{
+    for (int k = 0; k < MP_METRICS_STATUSES; k++)
+        if (statuses[k] == status) atomic_fetch_add(&m->http_status[k], 1);
+}
+
+typedef struct text {
+    char *buf;
+    size_t len, cap;
+} text;
+
+static void put(text *t, const char *fmt, ...)
+{
+    va_list ap;
+    for (;;) {
+        va_start(ap, fmt);
+        int n = vsnprintf(t->buf ? t->buf + t->len : NULL, t->buf ? t->cap - t->len : 0, fmt, ap);
+        va_end(ap);
+        if (n < 0) return;
+        if (t->buf && t->len + (size_t)n < t->cap) {
+            t->len += (size_t)n;
+            return;
+        }
+        size_t cap = (t->cap + (size_t)n + 1) * 2;
+        char *b = realloc(t->buf, cap);
+        if (!b) return;
+        t->buf = b;
+        t->cap = cap;
+    }
+}
+
+char *mp_metrics_render(mp_metrics *m, size_t queue_len, size_t queue_cap, int draining)
+{
+    text t = {0};
+    put(&t, "# HELP medialpart_requests_total Requests received, by front end.\n# TYPE medialpart_requests_total counter\n");
+    put(&t, "medialpart_requests_total{proto=\"tcp\"} %ld\nmedialpart_requests_total{proto=\"http\"} %ld\n",
+        atomic_load(&m->requests_tcp), atomic_load(&m->requests_http));
+    put(&t, "# HELP medialpart_jobs_total Finished jobs (one layer each), by outcome.\n# TYPE medialpart_jobs_total counter\n");
+    for (int c = 0; c < MP_METRICS_CODES; c++) {
+        long v = atomic_load(&m->jobs[c]);
+        if (v || c == 0) put(&t, "medialpart_jobs_total{outcome=\"%s\"} %ld\n", c == 0 ? "ok" : mp_proto_code_name(c), v);
+    }
+    put(&t, "# HELP medialpart_queue_depth Jobs waiting for a worker.\n# TYPE medialpart_queue_depth gauge\nmedialpart_queue_depth %zu\n", queue_len);
+    put(&t, "# HELP medialpart_queue_capacity Queue size limit.\n# TYPE medialpart_queue_capacity gauge\nmedialpart_queue_capacity %zu\n", queue_cap);
+    put(&t, "# HELP medialpart_jobs_in_flight Jobs a worker is running.\n# TYPE medialpart_jobs_in_flight gauge\nmedialpart_jobs_in_flight %ld\n",
+        atomic_load(&m->running));
+    put(&t, "# HELP medialpart_draining 1 while shutting down.\n# TYPE medialpart_draining gauge\nmedialpart_draining %d\n", draining);
+    put(&t, "# HELP medialpart_job_latency_seconds Time from acceptance to the terminal event.\n# TYPE medialpart_job_latency_seconds histogram\n");
+    long cum = 0;
+    for (int b = 0; b < MP_METRICS_BUCKETS; b++) {
+        cum += atomic_load(&m->latency[b]);
+        if (b < MP_METRICS_BUCKETS - 1) put(&t, "medialpart_job_latency_seconds_bucket{le=\"%g\"} %ld\n", bounds_ms[b] / 1000, cum);
+        else put(&t, "medialpart_job_latency_seconds_bucket{le=\"+Inf\"} %ld\n", cum);
+    }
+    put(&t, "medialpart_job_latency_seconds_sum %.6f\nmedialpart_job_latency_seconds_count %ld\n",
+        (double)atomic_load(&m->latency_sum_us) / 1e6, cum);
+    put(&t, "# HELP medialpart_stage_seconds_total Time spent in each pipeline stage.\n# TYPE medialpart_stage_seconds_total counter\n");
+    for (int k = 0; k < 5; k++)
+        put(&t, "medialpart_stage_seconds_total{stage=\"%s\"} %.6f\n", stages[k], (double)atomic_load(&m->stage_us[k]) / 1e6);
+    put(&t, "# HELP medialpart_tcp_connections Open TCP connections.\n# TYPE medialpart_tcp_connections gauge\nmedialpart_tcp_connections %ld\n",
+        atomic_load(&m->tcp_open));
+    put(&t, "# HELP medialpart_tcp_connections_total TCP connections accepted, and refused over the limit.\n# TYPE medialpart_tcp_connections_total counter\n");
+    put(&t, "medialpart_tcp_connections_total{result=\"accepted\"} %ld\nmedialpart_tcp_connections_total{result=\"refused\"} %ld\n",
+        atomic_load(&m->tcp_total), atomic_load(&m->tcp_refused));
+    put(&t, "# HELP medialpart_http_responses_total HTTP responses by status.\n# TYPE medialpart_http_responses_total counter\n");
+    for (int k = 0; k < MP_METRICS_STATUSES; k++)
+        put(&t, "medialpart_http_responses_total{status=\"%d\"} %ld\n", statuses[k], atomic_load(&m->http_status[k]));
+    put(&t, "# HELP medialpart_events_dropped_total Events for clients already gone.\n# TYPE medialpart_events_dropped_total counter\nmedialpart_events_dropped_total %ld\n",
+        atomic_load(&m->events_dropped));
+    put(&t, "# HELP medialpart_modbus_plcs Connected PLCs (Modbus bridge).\n# TYPE medialpart_modbus_plcs gauge\nmedialpart_modbus_plcs %ld\n",
+        atomic_load(&m->modbus_plcs));
+    put(&t, "# HELP medialpart_modbus_total Modbus bridge operations.\n# TYPE medialpart_modbus_total counter\n");
+    put(&t, "medialpart_modbus_total{op=\"read\"} %ld\nmedialpart_modbus_total{op=\"write\"} %ld\nmedialpart_modbus_total{op=\"error\"} %ld\nmedialpart_modbus_total{op=\"reconnect\"} %ld\n",
+        atomic_load(&m->modbus_reads), atomic_load(&m->modbus_writes), atomic_load(&m->modbus_errors),
+        atomic_load(&m->modbus_reconnects));
+    return t.buf;
+}

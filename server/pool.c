@@ -1,0 +1,195 @@
+/*
+ * pool.c - worker threads (pool.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "pool.h"
+
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "event.h"
+#include "result.h"
+
+struct mp_pool {
+    mp_queue *q;
+    mp_metrics *metrics;
+    void (*notify)(void *);
+    void *user;
+    pthread_t *threads;
+    size_t n;
+    pthread_mutex_t mu;
+    mp_msg *head, *tail;
+};
+
+void mp_msg_free(mp_msg *m)
+{
+    if (!m) return;
+    free(m->text);
+    free(m);
+}
+
+static void post(mp_pool *p, mp_msg *m)
+{
+    pthread_mutex_lock(&p->mu);
+    int was_empty = p->head == NULL;
+    m->next = NULL;
+    if (p->tail) p->tail->next = m;
+    else p->head = m;
+    p->tail = m;
+    pthread_mutex_unlock(&p->mu);
+    if (was_empty) p->notify(p->user);
+}
+
+mp_msg *mp_pool_take(mp_pool *p)
+{
+    pthread_mutex_lock(&p->mu);
+    mp_msg *all = p->head;
+    p->head = p->tail = NULL;
+    pthread_mutex_unlock(&p->mu);
+    return all;
+}
+
+/* Posts a non-terminal event line (dropped when memory runs out: such
+ * events are advisory; the terminal one never is). */
+static void post_line(mp_pool *p, mp_job *j, char *text)
+{
+    mp_msg *m = calloc(1, sizeof *m);
+    if (!m || !text) {
+        free(m);
+        free(text);
+        return;
+    }
+    m->job = j;
+    m->text = text;
+    post(p, m);
+}
+
+typedef struct run {
+    mp_pool *pool;
+    mp_job *job;
+} run;
+
+static void on_progress(void *user, const mp_progress *pr)
+{
+    run *r = user;
+    mp_job *j = r->job;
+    if (j->format != MP_JOB_EVENTS) return;
+    if (pr->stage == MP_STAGE_SELECT) {
+        post_line(r->pool, j, mp_proto_event_robots(j->id, j->layer, pr->partial));
+    } else if (pr->stage == MP_STAGE_PLACE) {
+        int64_t now = 0;
+        struct timespec ts;
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        now = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+        if (now - j->last_progress_ns < j->progress_ns && pr->generation < pr->generations) return;
+        j->last_progress_ns = now;
+        post_line(r->pool, j, mp_proto_event_progress(j->id, j->layer, pr->generation, pr->generations, pr->best));
+    }
+}
+
+/* The terminal message: result or error, in the job's format. */
+static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_error *err)
+{
+    mp_msg *m = calloc(1, sizeof *m);
+    if (!m) return NULL;
+    m->job = j;
+    m->terminal = 1;
+    m->code = code;
+    if (code == MP_OK) {
+        m->robots = res->robots;
+        m->z = res->z;
+        m->has_z = res->has_z;
+        m->nsites = (size_t)res->robots < MP_MSG_MAX_SITES ? (size_t)res->robots : MP_MSG_MAX_SITES;
+        for (size_t k = 0; k < m->nsites; k++) m->sites[2 * k] = res->sites[k].x, m->sites[2 * k + 1] = res->sites[k].y;
+        if (j->format == MP_JOB_EVENTS) {
+            m->text = mp_proto_event_result(j->id, j->layer, res);
+        } else {
+            json_t *doc = mp_proto_result_json(res, 0);
+            m->text = doc ? mp_proto_dump(doc) : NULL;
+            json_decref(doc);
+        }
+        if (!m->text) code = m->code = MP_ENOMEM;
+    }
+    if (code != MP_OK) {
+        const char *msg = code == MP_ENOMEM && !err ? "out of memory writing the result" : err->msg;
+        if (j->format == MP_JOB_EVENTS) {
+            m->text = mp_proto_event_error(j->id, j->layer, code, msg);
+        } else {
+            json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", msg);
+            m->text = doc ? mp_proto_dump(doc) : NULL;
+            json_decref(doc);
+        }
+    }
+    return m; /* text may be NULL under memory pressure: the I/O thread reports that */
+}
+
+static void *worker(void *arg)
+{
+    mp_pool *p = arg;
+    mp_job *j;
+    while ((j = mp_queue_pop(p->q)) != NULL) {
+        struct timespec ts;
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        j->started_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+        atomic_fetch_add(&p->metrics->running, 1);
+        run r = {p, j};
+        mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns};
+        mp_result *res = NULL;
+        mp_error err = {0, ""};
+        int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
+                                           : mp_partition(mp_proto_layer_view(j->input), &j->params, &ctx, &res, &err);
+        mp_msg *m = terminal(j, code, res, &err);
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        double ms = (double)((int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec - j->started_ns) / 1e6;
+        if (m) m->run_ms = ms;
+        mp_metrics_job(p->metrics, m ? m->code : code, ms + (double)(j->started_ns - j->queued_ns) / 1e6, res);
+        atomic_fetch_sub(&p->metrics->running, 1);
+        mp_result_free(res);
+        if (!m) { /* cannot even allocate the message: keep trying, the job must end */
+            while (!(m = calloc(1, sizeof *m))) {
+                struct timespec nap = {0, 10000000};
+                nanosleep(&nap, NULL);
+            }
+            m->job = j, m->terminal = 1, m->code = MP_ENOMEM;
+        }
+        post(p, m);
+    }
+    return NULL;
+}
+
+mp_pool *mp_pool_create(size_t n, mp_queue *q, mp_metrics *m, void (*notify)(void *), void *user)
+{
+    mp_pool *p = calloc(1, sizeof *p);
+    if (!p) return NULL;
+    p->q = q, p->metrics = m, p->notify = notify, p->user = user;
+    pthread_mutex_init(&p->mu, NULL);
+    p->threads = calloc(n, sizeof *p->threads);
+    if (!p->threads) {
+        free(p);
+        return NULL;
+    }
+    for (size_t k = 0; k < n; k++) {
+        if (pthread_create(&p->threads[k], NULL, worker, p) != 0) break;
+        p->n++;
+    }
+    if (p->n == 0) {
+        free(p->threads);
+        free(p);
+        return NULL;
+    }
+    return p;
+}
+
+void mp_pool_free(mp_pool *p)
+{
+    if (!p) return;
+    for (size_t k = 0; k < p->n; k++) pthread_join(p->threads[k], NULL);
+    for (mp_msg *m = p->head, *next; m; m = next) {
+        next = m->next;
+        mp_msg_free(m);
+    }
+    pthread_mutex_destroy(&p->mu);
+    free(p->threads);
+    free(p);
+}

@@ -1,0 +1,297 @@
+/*
+ * srv.c - sinks, submission, cancellation and the mailbox drain (srv.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "srv.h"
+
+#include <event2/event.h>
+#include <event2/thread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "event.h"
+#include "log.h"
+#include "result.h"
+
+int64_t mp_srv_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static size_t slot(uint64_t id)
+{
+    return (size_t)(id * 0x9e3779b97f4a7c15ULL >> 54); /* 1024 buckets */
+}
+
+static mp_sink *lookup(mp_srv *s, uint64_t id)
+{
+    for (mp_sink *k = s->reg[slot(id)]; k; k = k->hnext)
+        if (k->id == id) return k;
+    return NULL;
+}
+
+void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner)
+{
+    memset(k, 0, sizeof *k);
+    k->id = ++s->next_sink;
+    k->ops = ops;
+    k->owner = owner;
+    size_t b = slot(k->id);
+    k->hnext = s->reg[b];
+    s->reg[b] = k;
+}
+
+static void free_job(mp_srv *s, mp_job *j)
+{
+    mp_proto_layer_free(j->input);
+    free(j);
+    s->live_jobs--;
+}
+
+static void unlink_job(mp_sink *k, mp_job *j)
+{
+    if (j->sprev) j->sprev->snext = j->snext;
+    else k->jobs = j->snext;
+    if (j->snext) j->snext->sprev = j->sprev;
+    j->sprev = j->snext = NULL;
+    k->njobs--;
+}
+
+void mp_sink_close(mp_srv *s, mp_sink *k)
+{
+    for (mp_sink **p = &s->reg[slot(k->id)]; *p; p = &(*p)->hnext)
+        if (*p == k) {
+            *p = k->hnext;
+            break;
+        }
+    for (mp_job *j = k->jobs, *next; j; j = next) {
+        next = j->snext;
+        j->sprev = j->snext = NULL;
+        if (mp_queue_remove(s->queue, j)) {
+            mp_metrics_job(&s->metrics, MP_ECANCELED, (double)(mp_srv_now_ns() - j->queued_ns) / 1e6, NULL);
+            free_job(s, j);
+        } else {
+            atomic_store(&j->cancel, 1); /* its terminal message frees it */
+        }
+    }
+    k->jobs = NULL;
+    k->njobs = 0;
+}
+
+void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, long layer, int code,
+                   const char *message)
+{
+    mp_job j = {0};
+    mp_msg m = {0};
+    snprintf(j.id, sizeof j.id, "%s", id);
+    j.layer = layer;
+    j.format = format;
+    m.job = &j;
+    m.terminal = 1;
+    m.code = code;
+    if (format == MP_JOB_EVENTS) {
+        m.text = mp_proto_event_error(id, layer, code, message);
+    } else {
+        json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", message);
+        m.text = doc ? mp_proto_dump(doc) : NULL;
+        json_decref(doc);
+    }
+    mp_metrics_job(&s->metrics, code, 0, NULL);
+    k->ops->deliver(k, &j, &m);
+    free(m.text);
+}
+
+/* A job for layer k of r. */
+static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer, mp_job_format format)
+{
+    mp_job *j = calloc(1, sizeof *j);
+    if (!j) return NULL;
+    j->sink = k->id;
+    memcpy(j->id, r->id, sizeof j->id);
+    j->layer = r->multi ? (long)layer : -1;
+    j->params = r->params;
+    j->publish = r->publish || s->publish_all;
+    if (j->publish && s->max_robots_override > 0 && r->params.robots == 0) j->params.max_robots = s->max_robots_override;
+    long dl = r->deadline_ms ? r->deadline_ms : s->cfg.max_deadline_ms;
+    j->queued_ns = mp_srv_now_ns();
+    j->deadline_ns = dl > 0 ? j->queued_ns + (int64_t)dl * 1000000 : 0;
+    j->progress_ns = (int64_t)s->cfg.progress_ms * 1000000;
+    j->format = format;
+    atomic_init(&j->cancel, 0);
+    return j;
+}
+
+size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
+{
+    size_t n = r->nlayers, ahead = 0;
+    int code = MP_OK;
+    const char *why = NULL;
+    char buf[160];
+    if (s->draining) code = MP_EDRAIN, why = "the daemon is shutting down; send this to another instance";
+    else if (k->njobs + n > (size_t)s->cfg.max_inflight) {
+        snprintf(buf, sizeof buf, "this connection already has %zu jobs in flight; the limit is %ld", k->njobs,
+                 s->cfg.max_inflight);
+        code = MP_ETOOLARGE, why = buf;
+    }
+    mp_job **jobs = code == MP_OK ? calloc(n, sizeof *jobs) : NULL;
+    if (code == MP_OK && !jobs) code = MP_ENOMEM, why = "out of memory queueing the job";
+    for (size_t i = 0; code == MP_OK && i < n; i++) {
+        if (!(jobs[i] = make_job(s, k, r, i, format))) code = MP_ENOMEM, why = "out of memory queueing the job";
+        else jobs[i]->input = r->layers[i]; /* set before a worker can see the job */
+    }
+    if (code == MP_OK && mp_queue_push(s->queue, jobs, n, &ahead) != 0) {
+        snprintf(buf, sizeof buf, "the queue is full (%zu jobs); retry later", mp_queue_capacity(s->queue));
+        code = MP_EBUSY, why = buf;
+    }
+    if (code != MP_OK) { /* the layers stay with the request, which frees them */
+        if (jobs)
+            for (size_t i = 0; i < n; i++) free(jobs[i]);
+        free(jobs);
+        for (size_t i = 0; i < n; i++) mp_srv_reject(s, k, format, r->id, r->multi ? (long)i : -1, code, why);
+        return 0;
+    }
+    for (size_t i = 0; i < n; i++) {
+        mp_job *j = jobs[i];
+        r->layers[i] = NULL; /* the job owns its layer now */
+        j->snext = k->jobs;
+        if (k->jobs) k->jobs->sprev = j;
+        k->jobs = j;
+        k->njobs++;
+        s->live_jobs++;
+    }
+    /* The queue may already have handed jobs to workers, but their events
+     * go through the mailbox, drained on this thread after we return. */
+    for (size_t i = 0; i < n && format == MP_JOB_EVENTS; i++) {
+        mp_msg m = {0};
+        m.job = jobs[i];
+        m.text = mp_proto_event_accepted(r->id, jobs[i]->layer, ahead + i);
+        if (m.text) k->ops->deliver(k, jobs[i], &m);
+        free(m.text);
+    }
+    free(jobs);
+    return n;
+}
+
+size_t mp_srv_cancel(mp_srv *s, mp_sink *k, const char *target)
+{
+    size_t found = 0;
+    for (mp_job *j = k->jobs, *next; j; j = next) {
+        next = j->snext;
+        if (strcmp(j->id, target)) continue;
+        found++;
+        if (mp_queue_remove(s->queue, j)) {
+            unlink_job(k, j);
+            mp_srv_reject(s, k, j->format, j->id, j->layer, MP_ECANCELED, "canceled by the client before it started");
+            free_job(s, j);
+        } else {
+            atomic_store(&j->cancel, 1);
+        }
+    }
+    return found;
+}
+
+void mp_srv_cancel_all(mp_srv *s)
+{
+    for (mp_job *j = mp_queue_take_all(s->queue), *next; j; j = next) {
+        next = j->qnext;
+        mp_sink *k = lookup(s, j->sink);
+        if (k) {
+            unlink_job(k, j);
+            mp_srv_reject(s, k, j->format, j->id, j->layer, MP_EDRAIN, "the daemon stopped before this job ran");
+        }
+        free_job(s, j);
+    }
+    for (size_t b = 0; b < 1024; b++)
+        for (mp_sink *k = s->reg[b]; k; k = k->hnext)
+            for (mp_job *j = k->jobs; j; j = j->snext) atomic_store(&j->cancel, 1);
+}
+
+static void log_job(const mp_job *j, const mp_msg *m)
+{
+    char layer[32] = "";
+    if (j->layer >= 0) snprintf(layer, sizeof layer, " layer=%ld", j->layer);
+    if (m->code == MP_OK)
+        mp_log(MP_LOG_INFO, "job id=%s%s robots=%d ms=%.1f queued_ms=%.1f outcome=ok", j->id, layer, m->robots,
+               m->run_ms, (double)(j->started_ns - j->queued_ns) / 1e6);
+    else
+        mp_log(MP_LOG_INFO, "job id=%s%s ms=%.1f outcome=%s", j->id, layer, m->run_ms, mp_proto_code_name(m->code));
+}
+
+/* The wake event: drains the mailbox in order. */
+static void on_wake(evutil_socket_t fd, short what, void *arg)
+{
+    (void)fd, (void)what;
+    mp_srv *s = arg;
+    for (mp_msg *m = mp_pool_take(s->pool), *next; m; m = next) {
+        next = m->next;
+        mp_job *j = m->job;
+        mp_sink *k = lookup(s, j->sink);
+        if (m->terminal) {
+            log_job(j, m);
+            if (m->code == MP_OK && j->publish && s->publish) s->publish(s->publish_user, j, m);
+        }
+        if (k) {
+            if (m->terminal) unlink_job(k, j);
+            k->ops->deliver(k, j, m);
+        } else {
+            atomic_fetch_add(&s->metrics.events_dropped, 1);
+        }
+        if (m->terminal) free_job(s, j);
+        mp_msg_free(m);
+    }
+}
+
+static void wake(void *arg)
+{
+    event_active(((mp_srv *)arg)->wake, EV_READ, 0);
+}
+
+int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base)
+{
+    memset(s, 0, sizeof *s);
+    s->cfg = *cfg;
+    s->base = base;
+    long workers = cfg->workers > 0 ? cfg->workers : sysconf(_SC_NPROCESSORS_ONLN);
+    if (workers < 1) workers = 1;
+    s->cfg.workers = workers;
+    s->queue = mp_queue_create((size_t)cfg->queue);
+    s->wake = event_new(base, -1, EV_PERSIST, on_wake, s);
+    if (!s->queue || !s->wake) {
+        mp_log(MP_LOG_ERROR, "out of memory starting up");
+        return -1;
+    }
+    s->pool = mp_pool_create((size_t)workers, s->queue, &s->metrics, wake, s);
+    if (!s->pool) {
+        mp_log(MP_LOG_ERROR, "cannot start %ld worker threads", workers);
+        return -1;
+    }
+    return 0;
+}
+
+void mp_srv_fini(mp_srv *s)
+{
+    if (s->queue) mp_queue_close(s->queue);
+    mp_pool_free(s->pool); /* joins the workers */
+    s->pool = NULL;
+    if (s->wake) event_free(s->wake);
+    mp_queue_free(s->queue);
+}
+
+char *mp_srv_stats_json(mp_srv *s)
+{
+    long ok = atomic_load(&s->metrics.jobs[0]), failed = 0;
+    for (int c = 1; c < MP_METRICS_CODES; c++) failed += atomic_load(&s->metrics.jobs[c]);
+    json_t *j = json_pack("{s:{s:I,s:I,s:I,s:I,s:I,s:I,s:b,s:s}}", "stats", "queue_depth",
+                          (json_int_t)mp_queue_length(s->queue), "queue_capacity",
+                          (json_int_t)mp_queue_capacity(s->queue), "workers", (json_int_t)s->cfg.workers, "running",
+                          (json_int_t)atomic_load(&s->metrics.running), "jobs_ok", (json_int_t)ok, "jobs_failed",
+                          (json_int_t)failed, "draining", s->draining, "version", MP_VERSION);
+    char *text = j ? json_dumps(j, JSON_COMPACT) : NULL;
+    json_decref(j);
+    return text;
+}

@@ -1,0 +1,100 @@
+/*
+ * srv.h - the daemon's shared state and the job life cycle on the I/O
+ * thread (server srv).
+ *
+ * Front ends (tcp.c, http.c) register a sink per client, hand parsed
+ * requests to mp_srv_submit, and receive their jobs' events through the
+ * sink's deliver hook.  Everything here runs on the I/O thread except the
+ * workers (pool.c), which reach it only through the mailbox.  A sink that
+ * closes drops its queued jobs and cancels its running ones; their late
+ * events are counted and dropped.
+ */
+#ifndef MP_SRV_SRV_H
+#define MP_SRV_SRV_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+#include "job.h"
+#include "metrics.h"
+#include "pool.h"
+#include "queue.h"
+#include "request.h"
+
+struct event_base;
+struct event;
+
+typedef struct mp_sink mp_sink;
+
+typedef struct mp_sink_ops {
+    /* A job's event (text, newline-terminated for MP_JOB_EVENTS) or, when
+     * m->terminal, its result/error; text may be NULL only for a terminal
+     * message that could not be serialised (out of memory). */
+    void (*deliver)(mp_sink *s, mp_job *j, const mp_msg *m);
+} mp_sink_ops;
+
+struct mp_sink {
+    uint64_t id;
+    const mp_sink_ops *ops;
+    void *owner;
+    mp_job *jobs;     /* this sink's live jobs (queued or running) */
+    size_t njobs;
+    mp_sink *hnext;   /* registry chain */
+};
+
+/* Called on the I/O thread for each successful job whose result should be
+ * published (the Modbus bridge); may be NULL. */
+typedef void (*mp_srv_publish_fn)(void *user, const mp_job *j, const mp_msg *m);
+
+typedef struct mp_srv {
+    mp_srv_config cfg;
+    struct event_base *base;
+    mp_queue *queue;
+    mp_pool *pool;
+    mp_metrics metrics;
+    struct event *wake;          /* activated by workers: the mailbox has mail */
+    mp_sink *reg[1024];          /* sinks by id */
+    uint64_t next_sink;
+    long live_jobs;              /* created and not yet freed */
+    int draining;
+    mp_srv_publish_fn publish;
+    void *publish_user;
+    int publish_all;             /* publish every job, not only "publish": true */
+    int max_robots_override;     /* > 0: max_robots for published jobs (PLC register) */
+} mp_srv;
+
+/* Sets up the queue, the workers and the wake event on base.  Returns 0 or
+ * -1 (logged). */
+int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base);
+/* Stops the workers (after the queue is empty) and frees everything. */
+void mp_srv_fini(mp_srv *s);
+
+void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner);
+/* Unregisters k: queued jobs are dropped, running ones canceled. */
+void mp_sink_close(mp_srv *s, mp_sink *k);
+
+/* Queues every layer of a partition request (taking them out of r) for
+ * sink k, all or none.  Errors (busy, shutting down, too many in flight)
+ * are delivered to k as terminal events, one per layer.  Returns the
+ * number of jobs queued. */
+size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format);
+
+/* Cancels the jobs of k whose id is target (JSON text): a queued one ends
+ * at once with "canceled", a running one at its next check.  Returns how
+ * many were found. */
+size_t mp_srv_cancel(mp_srv *s, mp_sink *k, const char *target);
+
+/* Delivers a terminal error for a job that never got queued. */
+void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, long layer, int code,
+                   const char *message);
+
+/* Cancels every job (queued ones end with "shutting_down"). */
+void mp_srv_cancel_all(mp_srv *s);
+
+/* The stats reply members as JSON text (malloc'ed). */
+char *mp_srv_stats_json(mp_srv *s);
+
+int64_t mp_srv_now_ns(void);
+
+#endif
