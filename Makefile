@@ -57,7 +57,8 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e bench run install clean check-headers
+.PHONY: all deps test unit e2e bench run install clean check-headers loadtest
+.SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB)
 	@echo "built $(CLI), $(DAEMON) and $(LIB)"
@@ -128,21 +129,23 @@ check-headers: | deps
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -fsyntax-only tests/c11_headers.c
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
 
-test: check-headers $(UNIT_BINS) $(CLI)
+test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 
 bench: $(BENCH_BIN)
 	CORPUS=$(CORPUS) $(BENCH_BIN)
 
-run: $(CLI)
-	$(CLI) partition examples/syn_plus.json -o out/plus.json --svg out/plus.svg --quiet
-	@echo "wrote out/plus.json and out/plus.svg"
+# Builds and starts the daemon in the foreground with its built-in defaults
+# (TCP 127.0.0.1:7878, HTTP 127.0.0.1:7879); Ctrl-C drains and stops it.
+run: $(DAEMON)
+	$(DAEMON)
 
 install: $(CLI) $(DAEMON) $(LIB)
 	@echo "built $(CLI), $(DAEMON) and $(LIB)"
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
-	install -m 755 $(CLI) $(DESTDIR)$(PREFIX)/bin/
+	install -m 755 $(CLI) $(DAEMON) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
 	install -m 644 core/medialpart.h $(DESTDIR)$(PREFIX)/include/medialpart/
 

@@ -93,6 +93,23 @@ static void doom(conn *c)
     event_active(c->reaper, EV_READ, 0);
 }
 
+static void on_event(struct bufferevent *bev, short what, void *arg);
+
+static void on_flushed(struct bufferevent *bev, void *arg)
+{
+    (void)bev;
+    doom(arg);
+}
+
+/* Stops reading from c and closes it once its output is sent (so a last
+ * error event reaches the client). */
+static void close_after_flush(conn *c)
+{
+    bufferevent_disable(c->bev, EV_READ);
+    if (evbuffer_get_length(bufferevent_get_output(c->bev)) == 0) doom(c);
+    else bufferevent_setcb(c->bev, NULL, on_flushed, on_event, c); /* write cb: output empty */
+}
+
 static void send_text(conn *c, const char *text)
 {
     if (c->doomed || !text) return;
@@ -137,7 +154,7 @@ static void handle_hello(conn *c, const mp_proto_request *r)
         return;
     }
     send_error(c, r->id, MP_EAUTH, "wrong token");
-    if (++c->auth_failures >= 3) doom(c);
+    if (++c->auth_failures >= 3) close_after_flush(c);
 }
 
 static void handle_line(conn *c, const char *line, size_t len)
@@ -302,7 +319,8 @@ static void on_sweep(evutil_socket_t fd, short what, void *arg)
             snprintf(msg, sizeof msg, "request line incomplete after %ld ms; closing", t->s->cfg.read_timeout_ms);
             send_error(c, "null", MP_ETIMEOUT, msg);
             mp_log(MP_LOG_INFO, "tcp %s: %s", c->peer, msg);
-            doom(c);
+            c->partial_since = 0;
+            close_after_flush(c);
         } else if (c->sink.njobs == 0 && now - c->last_active > it &&
                    evbuffer_get_length(bufferevent_get_output(c->bev)) == 0) {
             mp_log(MP_LOG_INFO, "tcp %s: idle for %ld ms; closing", c->peer, t->s->cfg.idle_timeout_ms);

@@ -1,0 +1,400 @@
+#!/usr/bin/python3
+"""Integration tests of medialpartd: real daemon, real sockets, real curl.
+
+Usage: daemon_test.py PATH/TO/medialpartd   (CORPUS defaults to ../shared/corpus)
+Each test starts the daemon it needs on free ports (port 0 + --ports-file)
+and prints one line; the last line is "daemon: N passed, M failed".
+"""
+import json, os, signal, socket, subprocess, sys, tempfile, threading, time
+
+DAEMON = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin/medialpartd")
+CORPUS = os.environ.get("CORPUS", "../shared/corpus")
+FAST = {"samples": 200, "population": 8, "generations": 2, "refine": False}
+SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline
+results = {"pass": 0, "fail": 0}
+
+
+def layer(name):
+    with open(os.path.join(CORPUS, name)) as f:
+        return json.load(f)
+
+
+class Daemon:
+    def __init__(self, *args):
+        self.dir = tempfile.mkdtemp()
+        ports = os.path.join(self.dir, "ports")
+        self.log = open(os.path.join(self.dir, "log"), "w+")
+        self.p = subprocess.Popen([DAEMON, "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0", "--ports-file", ports,
+                                   *args], stderr=self.log, stdout=self.log)
+        for _ in range(200):
+            if os.path.exists(ports):
+                break
+            time.sleep(0.02)
+        kv = dict(l.strip().split("=") for l in open(ports))
+        self.tcp, self.http = int(kv["tcp"]), int(kv["http"])
+
+    def conn(self):
+        return Conn(self.tcp)
+
+    def stop(self, sig=signal.SIGTERM, timeout=30):
+        if self.p.poll() is None:
+            self.p.send_signal(sig)
+        try:
+            return self.p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            return -999
+
+    def logtext(self):
+        self.log.flush()
+        return open(self.log.name).read()
+
+
+class Conn:
+    def __init__(self, port, timeout=60):
+        self.s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+        self.f = self.s.makefile("rb")
+
+    def send(self, obj):
+        self.s.sendall((obj if isinstance(obj, (bytes, str)) and not isinstance(obj, dict) else json.dumps(obj)).encode()
+                       if not isinstance(obj, bytes) else obj)
+        if not isinstance(obj, bytes) and not (isinstance(obj, str) and obj.endswith("\n")):
+            self.s.sendall(b"\n")
+
+    def recv(self):
+        line = self.f.readline()
+        return json.loads(line) if line else None
+
+    def until(self, pred, limit=100000):
+        got = []
+        for _ in range(limit):
+            e = self.recv()
+            if e is None:
+                break
+            got.append(e)
+            if pred(e):
+                break
+        return got
+
+    def close(self):
+        self.f.close()
+        self.s.close()
+
+
+def curl(*args):
+    r = subprocess.run(["curl", "-s", "-S", "-o", "-", "-w", "\n%{http_code}", *args], capture_output=True, text=True,
+                       timeout=60)
+    body, _, code = r.stdout.rpartition("\n")
+    return int(code or 0), body.strip()
+
+
+def test(fn):
+    try:
+        fn()
+        results["pass"] += 1
+        print("ok   " + fn.__name__)
+    except Exception as e:  # noqa: BLE001 - a test report, not error handling
+        results["fail"] += 1
+        print("FAIL %s: %r" % (fn.__name__, e))
+    sys.stdout.flush()
+    return fn
+
+
+def terminal(e):
+    return e.get("event") in ("result", "error")
+
+
+D = Daemon("--workers", "2", "--read-timeout-ms", "800", "--idle-timeout-ms", "3000")
+
+
+@test
+def ping_stats_version():
+    c = D.conn()
+    c.send({"v": 1, "id": "a", "op": "ping"})
+    assert c.recv() == {"v": 1, "id": "a", "event": "pong"}
+    c.send({"v": 1, "id": 5, "op": "stats"})
+    e = c.recv()
+    assert e["event"] == "stats" and e["id"] == 5 and e["stats"]["workers"] == 2
+    c.close()
+
+
+@test
+def pipelined_200_jobs_each_answered_once():
+    c = D.conn()
+    lay = layer("syn_L.json")
+    batch = "".join(json.dumps({"v": 1, "id": "j%d" % k, "op": "partition", "layer": lay, "params": FAST}) + "\n"
+                    for k in range(200))
+    c.s.sendall(batch.encode())
+    seen, order = {}, {}
+    while len(seen) < 200:
+        e = c.recv()
+        assert e is not None, "connection closed early"
+        order.setdefault(e["id"], []).append(e["event"])
+        if terminal(e):
+            assert e["id"] not in seen, "two terminal events for " + e["id"]
+            seen[e["id"]] = e
+    assert all(e["event"] == "result" for e in seen.values()), [e for e in seen.values() if e["event"] != "result"][:1]
+    for ev in order.values():
+        assert ev[0] == "accepted" and ev[1] == "robots" and ev[-1] == "result", ev
+    c.send({"v": 1, "id": "after", "op": "ping"})  # nothing extra is pending
+    assert c.recv()["id"] == "after"
+    c.close()
+
+
+@test
+def multi_layer_request():
+    c = D.conn()
+    c.send({"v": 1, "id": "part", "op": "partition", "params": FAST,
+            "layers": [layer("syn_T.json"), layer("syn_H.json"), {"type": "Polygon", "coordinates": [[[0, 0], [1, 1], [1, 0], [0, 1]]]}]})
+    got = {}
+    while len(got) < 3:
+        e = c.recv()
+        if terminal(e):
+            got[e["layer"]] = e
+    assert got[0]["event"] == "result" and got[1]["event"] == "result"
+    assert got[2]["event"] == "error" and got[2]["code"] == "self_intersection"
+    c.close()
+
+
+@test
+def bad_lines_get_errors_and_the_connection_carries_on():
+    c = D.conn()
+    cases = [
+        (b"this is not json\n", "invalid_json", None),
+        (b"\x00\x01\x02\xff\xfe binary\n", "invalid_json", None),
+        (b"[1,2,3]\n", "invalid_request", None),
+        (json.dumps({"v": 1, "id": "u", "op": "frobnicate"}).encode() + b"\n", "unknown_op", "u"),
+        (json.dumps({"v": 9, "id": "v", "op": "ping"}).encode() + b"\n", "unsupported_version", "v"),
+        (json.dumps({"v": 1, "id": "m", "op": "partition"}).encode() + b"\n", "invalid_request", "m"),
+        (json.dumps({"v": 1, "id": "t", "op": "partition", "layer": layer("syn_L.json"), "params": {"alpha": "x"}}).encode() + b"\n", "invalid_parameter", "t"),
+        (json.dumps({"v": 1, "id": "k", "op": "partition", "layer": layer("syn_L.json"), "params": {"bogus": 1}}).encode() + b"\n", "invalid_parameter", "k"),
+        (b'{"v":1,"id":"n","op":"partition","layer":{"type":"Polygon","coordinates":[[[0,0],[NaN,0],[1,1]]]}}\n', "invalid_json", None),
+        (json.dumps({"v": 1, "id": "s", "op": "partition", "layer": {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]}}).encode() + b"\n", "self_intersection", "s"),
+        (json.dumps({"v": 1, "id": 3, "op": "cancel", "target": "nothing"}).encode() + b"\n", "not_found", 3),
+    ]
+    for raw, code, id_ in cases:
+        c.send(raw)
+        e = c.until(terminal)[-1]
+        assert e["event"] == "error" and e["code"] == code, (raw[:40], e)
+        assert e["id"] == id_, (raw[:40], e)
+        assert e["message"], e
+    c.send({"v": 1, "id": "still", "op": "ping"})
+    assert c.recv()["event"] == "pong"
+    c.close()
+
+
+@test
+def a_100MB_line_is_refused_and_the_connection_survives():
+    c = D.conn()
+    chunk = b"x" * (1 << 20)
+    for _ in range(100):
+        c.s.sendall(chunk)
+    c.s.sendall(b"\n")
+    e = c.recv()
+    assert e["event"] == "error" and e["code"] == "too_large", e
+    c.send({"v": 1, "id": "alive", "op": "ping"})
+    assert c.recv()["id"] == "alive"
+    c.close()
+
+
+@test
+def a_stalled_half_line_is_dropped():
+    c = D.conn()
+    c.s.sendall(b'{"v":1,"id":"half","op":')
+    t0 = time.time()
+    e = c.recv()
+    assert e["event"] == "error" and e["code"] == "timeout", e
+    assert c.recv() is None  # closed
+    assert time.time() - t0 < 5
+    other = D.conn()  # others unaffected
+    other.send({"v": 1, "id": "x", "op": "ping"})
+    assert other.recv()["event"] == "pong"
+    other.close()
+
+
+@test
+def idle_connection_is_closed():
+    c = D.conn()
+    t0 = time.time()
+    assert c.recv() is None
+    assert 2.5 < time.time() - t0 < 8, time.time() - t0
+
+
+@test
+def cancel_and_deadline():
+    c = D.conn()
+    c.send({"v": 1, "id": "long", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+    c.until(lambda e: e["event"] == "progress")
+    c.send({"v": 1, "id": "c1", "op": "cancel", "target": "long"})
+    evs = c.until(lambda e: terminal(e) and e["id"] == "long")
+    assert any(e["event"] == "canceled" and e["id"] == "c1" for e in evs), evs
+    assert evs[-1]["code"] == "canceled", evs[-1]
+    t0 = time.time()
+    c.send({"v": 1, "id": "dl", "op": "partition", "layer": layer("syn_H.json"), "params": dict(SLOW, deadline_ms=300)})
+    e = c.until(lambda e: terminal(e))[-1]
+    assert e["code"] == "deadline_exceeded" and time.time() - t0 < 5, e
+    c.close()
+
+
+@test
+def http_api_with_curl():
+    base = "http://127.0.0.1:%d" % D.http
+    assert curl(base + "/healthz") == (200, "ok")
+    assert curl(base + "/readyz") == (200, "ready")
+    code, body = curl(base + "/v1/version")
+    assert code == 200 and json.loads(body)["protocol"] == 1
+    req = json.dumps({"v": 1, "id": "h1", "layer": layer("syn_T.json"), "params": FAST})
+    code, body = curl("-H", "Content-Type: application/json", "--data-binary", req, base + "/v1/partition")
+    assert code == 200 and json.loads(body)["robots"] > 0, (code, body[:200])
+    code, body = curl("-N", "-H", "Accept: application/x-ndjson", "--data-binary", req, base + "/v1/partition")
+    evs = [json.loads(l) for l in body.splitlines()]
+    assert code == 200 and [e["event"] for e in evs][:2] == ["accepted", "robots"] and evs[-1]["event"] == "result", evs[:2]
+    multi = json.dumps({"v": 1, "id": "hm", "layers": [layer("syn_T.json"), layer("syn_L.json")], "params": FAST})
+    code, body = curl("--data-binary", multi, base + "/v1/partition")
+    assert code == 200 and len(json.loads(body)["results"]) == 2
+    bad = json.dumps({"layer": {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]}})
+    code, body = curl("--data-binary", bad, base + "/v1/partition")
+    assert code == 400 and json.loads(body)["error"]["code"] == "self_intersection", (code, body)
+    code, body = curl("--data-binary", "{not json", base + "/v1/partition")
+    assert code == 400 and json.loads(body)["error"]["code"] == "invalid_json"
+    code, body = curl("--data-binary", json.dumps({"layer": layer("syn_H.json"), "params": dict(SLOW, deadline_ms=200)}),
+                      base + "/v1/partition")
+    assert code == 504 and json.loads(body)["error"]["code"] == "deadline_exceeded", (code, body)
+    assert curl(base + "/nope")[0] == 404
+    assert curl("-X", "DELETE", base + "/healthz")[0] == 405
+    code, body = curl(base + "/metrics")
+    assert code == 200 and "medialpart_jobs_total{outcome=\"ok\"}" in body and "medialpart_job_latency_seconds_bucket" in body
+
+
+@test
+def log_has_one_line_per_job():
+    text = D.logtext()
+    assert "job id=\"h1\" robots=" in text and "outcome=ok" in text, text[-500:]
+
+
+@test
+def queue_full_gives_busy_and_429():
+    d = Daemon("--workers", "1", "--queue", "2")
+    try:
+        c = d.conn()
+        for k in range(6):
+            c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+        busy = [e for e in c.until(lambda e: e["event"] == "error" and e["id"] == "b5") if e["event"] == "error"]
+        assert [e["id"] for e in busy] == ["b3", "b4", "b5"] and all(e["code"] == "busy" for e in busy), busy
+        code, body = curl("-D", "-", "--data-binary", json.dumps({"layer": layer("syn_T.json")}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 429 and "Retry-After: 1" in body, (code, body[:300])
+        assert curl("http://127.0.0.1:%d/readyz" % d.http)[0] == 503
+        c.close()  # disconnect: queued dropped, running canceled
+        t0 = time.time()
+        while time.time() - t0 < 5:
+            s = d.conn()
+            s.send({"v": 1, "id": "s", "op": "stats"})
+            st = s.recv()["stats"]
+            s.close()
+            if st["running"] == 0 and st["queue_depth"] == 0:
+                break
+            time.sleep(0.1)
+        assert st["running"] == 0 and st["queue_depth"] == 0, st
+        q = d.conn()
+        q.send({"v": 1, "id": "fresh", "op": "partition", "layer": layer("syn_T.json"), "params": FAST})
+        assert q.until(terminal)[-1]["event"] == "result"
+        q.close()
+    finally:
+        d.stop()
+
+
+@test
+def limits_body_and_connections():
+    d = Daemon("--max-request-bytes", "4096", "--max-connections", "2")
+    try:
+        code, body = curl("--data-binary", json.dumps({"layer": layer("real_dragon_x050.json")}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 413, (code, body[:200])
+        a, b = d.conn(), d.conn()
+        a.send({"v": 1, "id": 1, "op": "ping"}), b.send({"v": 1, "id": 2, "op": "ping"})
+        assert a.recv()["event"] == "pong" and b.recv()["event"] == "pong"
+        third = d.conn()
+        e = third.recv()
+        assert e["event"] == "error" and e["code"] == "too_large" and third.recv() is None, e
+        a.close(), b.close()
+    finally:
+        d.stop()
+
+
+@test
+def auth_token():
+    d = Daemon("--auth-token", "s3cret")
+    try:
+        c = d.conn()
+        c.send({"v": 1, "id": 1, "op": "ping"})
+        assert c.recv()["code"] == "unauthorized"
+        c.send({"v": 1, "id": 2, "op": "hello", "token": "wrong"})
+        assert c.recv()["code"] == "unauthorized"
+        c.send({"v": 1, "id": 3, "op": "hello", "token": "s3cret"})
+        assert c.recv()["event"] == "hello"
+        c.send({"v": 1, "id": 4, "op": "ping"})
+        assert c.recv()["event"] == "pong"
+        c.close()
+        url = "http://127.0.0.1:%d/v1/partition" % d.http
+        req = json.dumps({"layer": layer("syn_T.json"), "params": FAST})
+        assert curl("--data-binary", req, url)[0] == 401
+        assert curl("-H", "Authorization: Bearer nope", "--data-binary", req, url)[0] == 401
+        assert curl("-H", "Authorization: Bearer s3cret", "--data-binary", req, url)[0] == 200
+    finally:
+        d.stop()
+
+
+@test
+def sigterm_drains_every_accepted_job():
+    d = Daemon("--workers", "2")
+    try:
+        c = d.conn()
+        for k in range(8):
+            c.send({"v": 1, "id": "d%d" % k, "op": "partition", "layer": layer("syn_L.json"),
+                    "params": {"generations": 40, "population": 32}})
+        c.until(lambda e: e["event"] == "accepted" and e["id"] == "d7")
+        d.p.send_signal(signal.SIGTERM)
+        time.sleep(0.05)
+        c.send({"v": 1, "id": "late", "op": "partition", "layer": layer("syn_T.json"), "params": FAST})
+        done = {}
+        while True:
+            e = c.recv()
+            if e is None:
+                break
+            if terminal(e):
+                done[e["id"]] = e
+        assert all(done["d%d" % k]["event"] == "result" for k in range(8)), done
+        assert done["late"]["code"] == "shutting_down", done.get("late")
+        assert d.p.wait(30) == 0
+        try:
+            socket.create_connection(("127.0.0.1", d.tcp), timeout=2).close()
+            raise AssertionError("still accepting after exit")
+        except OSError:
+            pass
+    finally:
+        d.stop()
+
+
+@test
+def drain_timeout_cancels_with_a_terminal_event():
+    d = Daemon("--workers", "1", "--drain-timeout-ms", "300")
+    try:
+        c = d.conn()
+        c.send({"v": 1, "id": "run", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+        c.send({"v": 1, "id": "wait", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+        c.until(lambda e: e["event"] == "progress")
+        d.p.send_signal(signal.SIGTERM)
+        codes = {e["id"]: e["code"] for e in c.until(lambda e: False) if terminal(e)}
+        assert codes == {"run": "canceled", "wait": "shutting_down"}, codes
+        assert d.p.wait(30) == 0
+    finally:
+        d.stop()
+
+
+rc = D.stop()
+if rc != 0:
+    results["fail"] += 1
+    print("FAIL daemon exit status %d" % rc)
+print("daemon: %d passed, %d failed" % (results["pass"], results["fail"]))
+sys.exit(1 if results["fail"] else 0)
