@@ -153,3 +153,7 @@ clean:
 	rm -rf build bin lib out
 
 -include $(shell find build -name '*.d' 2>/dev/null)
+
+# Load test (prints figures; see README "Load test").
+loadtest: $(CLI) $(DAEMON)
+	CORPUS=$(CORPUS) /usr/bin/python3 tests/load/loadtest.py $(dir $(CLI))

@@ -36,7 +36,7 @@ static const option table[] = {
     L(max_layers, 10000, 1, 1000000, "layers in one request"),
     L(max_inflight, 100000, 1, 100000000, "jobs queued or running for one connection"),
     L(idle_timeout_ms, 300000, 100, 86400000, "close a TCP connection idle this long (no job, no data)"),
-    L(read_timeout_ms, 10000, 100, 3600000, "a request line or HTTP request must arrive within this"),
+    L(read_timeout_ms, 10000, 100, 3600000, "drop a started request line with no new byte for this long (also HTTP)"),
     L(max_deadline_ms, 600000, 0, 86400000, "default and cap of a job's deadline_ms (0 = none)"),
     L(drain_timeout_ms, 30000, 0, 3600000, "on SIGTERM, time running jobs get before they are canceled"),
     L(progress_ms, 250, 0, 60000, "progress events per job at most this often"),

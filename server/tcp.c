@@ -27,7 +27,8 @@ typedef struct conn {
     int discarding;          /* skipping the rest of a too-long line */
     int doomed;
     int authed, auth_failures;
-    int64_t partial_since, last_active;
+    int64_t partial_since;   /* last progress of an incomplete line, 0 = none */
+    int64_t last_active;
     char peer[64];
     struct conn *prev, *next;
 } conn;
@@ -215,8 +216,8 @@ static void on_read(struct bufferevent *bev, void *arg)
                 c->discarding = 1;
                 evbuffer_drain(in, have);
                 c->partial_since = 0;
-            } else if (!c->partial_since) {
-                c->partial_since = c->last_active;
+            } else {
+                c->partial_since = c->last_active; /* a started line: progress now */
             }
             break;
         }
@@ -316,7 +317,7 @@ static void on_sweep(evutil_socket_t fd, short what, void *arg)
         if (c->doomed) continue;
         if (c->partial_since && now - c->partial_since > rt) {
             char msg[128];
-            snprintf(msg, sizeof msg, "request line incomplete after %ld ms; closing", t->s->cfg.read_timeout_ms);
+            snprintf(msg, sizeof msg, "request line incomplete, no data for %ld ms; closing", t->s->cfg.read_timeout_ms);
             send_error(c, "null", MP_ETIMEOUT, msg);
             mp_log(MP_LOG_INFO, "tcp %s: %s", c->peer, msg);
             c->partial_since = 0;
