@@ -4,7 +4,10 @@
 #define _POSIX_C_SOURCE 200809L
 #include "http.h"
 
+#include <errno.h>
 #include <event2/buffer.h>
+#include <event2/bufferevent.h>
+#include <sys/socket.h>
 #include <event2/event.h>
 #include <event2/http.h>
 #include <event2/keyvalq_struct.h>
@@ -35,6 +38,7 @@ typedef struct hreq {
 struct mp_http {
     mp_srv *s;
     struct evhttp *http;
+    struct event *watch;   /* looks for clients that left while we compute */
     hreq *active;
     size_t nactive;
 };
@@ -276,6 +280,36 @@ static void on_request(struct evhttp_request *req, void *arg)
 }
 
 
+/* 1 if the client of req has closed its side: evhttp does not read from a
+ * connection while its request is being answered, so it would not notice. */
+static int client_left(struct evhttp_request *req)
+{
+    struct evhttp_connection *evcon = evhttp_request_get_connection(req);
+    struct bufferevent *bev = evcon ? evhttp_connection_get_bufferevent(evcon) : NULL;
+    evutil_socket_t fd = bev ? bufferevent_getfd(bev) : -1;
+    char c;
+    if (fd < 0) return 0;
+    ssize_t n = recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
+    return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
+}
+
+/* Every 250 ms: requests whose client has gone are canceled. */
+static void on_watch(evutil_socket_t fd, short what, void *arg)
+{
+    (void)fd, (void)what;
+    mp_http *h = arg;
+    for (hreq *q = h->active; q; q = q->next) {
+        if (!q->req || !client_left(q->req)) continue;
+        mp_log(MP_LOG_INFO, "http: client of request %s went away; canceling its jobs", q->id);
+        struct evhttp_connection *evcon = evhttp_request_get_connection(q->req);
+        if (evcon) evhttp_connection_set_closecb(evcon, NULL, NULL);
+        if (q->started) evhttp_send_reply_end(q->req); /* lets libevent tear the connection down */
+        else respond_error(h, q->req, MP_ECANCELED, "the client went away");
+        q->req = NULL;
+        event_active(q->done, EV_READ, 0);
+    }
+}
+
 mp_http *mp_http_start(mp_srv *s, const char *hostport, int *port)
 {
     char host[128];
@@ -315,6 +349,9 @@ mp_http *mp_http_start(mp_srv *s, const char *hostport, int *port)
     getsockname(evhttp_bound_socket_get_fd(bs), (struct sockaddr *)&got, &gl);
     *port = ntohs(got.ss_family == AF_INET6 ? ((struct sockaddr_in6 *)&got)->sin6_port
                                             : ((struct sockaddr_in *)&got)->sin_port);
+    h->watch = event_new(s->base, -1, EV_PERSIST, on_watch, h);
+    struct timeval tv = {0, 250000};
+    if (h->watch) event_add(h->watch, &tv);
     return h;
 }
 
@@ -330,6 +367,7 @@ void mp_http_free(mp_http *h)
         h->active->req = NULL;
         finish(h->active);
     }
+    if (h->watch) event_free(h->watch);
     evhttp_free(h->http);
     free(h);
 }

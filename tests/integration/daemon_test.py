@@ -267,6 +267,28 @@ def http_api_with_curl():
 
 
 @test
+def http_client_leaving_cancels_its_job():
+    d = Daemon("--workers", "1")
+    try:
+        body = json.dumps({"layer": layer("syn_H.json"), "params": SLOW})
+        url = "http://127.0.0.1:%d/v1/partition" % d.http
+        for extra in ([], ["-N", "-H", "Accept: application/x-ndjson"]):
+            subprocess.run(["curl", "-s", "--max-time", "1", *extra, "--data-binary", body, url], capture_output=True)
+            t0 = time.time()
+            while time.time() - t0 < 5:
+                s = d.conn()
+                s.send({"op": "stats"})
+                st = s.recv()["stats"]
+                s.close()
+                if st["running"] == 0:
+                    break
+                time.sleep(0.1)
+            assert st["running"] == 0, ("job still running after the client left", extra, st)
+    finally:
+        d.stop()
+
+
+@test
 def log_has_one_line_per_job():
     text = D.logtext()
     assert "job id=\"h1\" robots=" in text and "outcome=ok" in text, text[-500:]
