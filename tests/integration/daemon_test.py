@@ -345,6 +345,32 @@ def limits_body_and_connections():
 
 
 @test
+def config_file_flags_and_layer_limit():
+    cfg = os.path.join(tempfile.mkdtemp(), "medialpartd.conf")
+    with open(cfg, "w") as f:
+        f.write("# test config\nqueue = 3\nmax_layers = 2   # at most two\nlog_level = \"warn\"\n")
+    d = Daemon("--config", cfg, "--workers", "1")
+    try:
+        c = d.conn()
+        c.send({"v": 1, "id": 1, "op": "stats"})
+        assert c.recv()["stats"]["queue_capacity"] == 3
+        c.send({"v": 1, "id": 2, "op": "partition", "layers": [layer("syn_T.json")] * 3})
+        e = c.recv()
+        assert e["event"] == "error" and e["code"] == "too_large" and "layers" in e["message"], e
+        c.close()
+    finally:
+        d.stop()
+    with open(cfg, "w") as f:
+        f.write("queue = lots\n")
+    r = subprocess.run([DAEMON, "--config", cfg], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "queue" in r.stderr and ":1:" in r.stderr, (r.returncode, r.stderr)
+    r = subprocess.run([DAEMON, "--no-such-flag", "1"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "unknown option" in r.stderr
+    r = subprocess.run([DAEMON, "--help"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 0 and "--max-request-bytes" in r.stdout
+
+
+@test
 def auth_token():
     d = Daemon("--auth-token", "s3cret")
     try:
@@ -379,6 +405,9 @@ def sigterm_drains_every_accepted_job():
         d.p.send_signal(signal.SIGTERM)
         time.sleep(0.05)
         c.send({"v": 1, "id": "late", "op": "partition", "layer": layer("syn_T.json"), "params": FAST})
+        code, body = curl("--data-binary", json.dumps({"layer": layer("syn_T.json")}), "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 503 and json.loads(body)["error"]["code"] == "shutting_down", (code, body)
+        assert curl("http://127.0.0.1:%d/readyz" % d.http)[0] == 503
         done = {}
         while True:
             e = c.recv()
