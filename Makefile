@@ -16,7 +16,7 @@ PREFIX ?= /usr/local
 CORPUS ?= ../shared/corpus
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
-  libevent-dev curl
+  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -37,7 +37,7 @@ LDLIBS := -lgmp -lmpfr -lm -pthread
 CORE_C := error rng validate bindex sample mat disks select cells place partition
 CORE_CXX := geom_voronoi geom_cells
 PROTO_C := layer result svg request event
-SERVER_C := log config queue pool metrics srv tcp http medialpartd
+SERVER_C := log config queue pool metrics srv tcp http modbus medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
@@ -115,7 +115,7 @@ $(CLI): $(CLI_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 
 $(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
-	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -ljansson $(LDLIBS)
+	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson $(LDLIBS)
 
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
@@ -133,6 +133,7 @@ test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 
 bench: $(BENCH_BIN)
 	CORPUS=$(CORPUS) $(BENCH_BIN)

@@ -43,7 +43,13 @@ static const option table[] = {
     L(max_output_bytes, 256L << 20, 1 << 16, 1L << 34, "unsent output of one connection before it is dropped"),
     S(log_level, "info", "error, warn, info or debug"),
     S(auth_token, "", "shared token: HTTP 'Authorization: Bearer', TCP {\"op\":\"hello\"} first (\"\" = none)"),
-    S(ports_file, "", "write the bound ports to this file (tcp=PORT and http=PORT lines)"),
+    S(ports_file, "", "write the bound ports to this file (tcp=, http=, modbus= lines)"),
+    S(modbus_mode, "off", "Modbus TCP bridge: off, server (the PLC polls us) or client (we write to the PLC)"),
+    S(modbus_listen, "127.0.0.1:1502", "server mode: HOST:PORT to listen on"),
+    S(modbus_target, "", "client mode: the PLC's HOST:PORT"),
+    L(modbus_unit, 1, 0, 255, "Modbus unit id"),
+    L(modbus_base, 0, 0, 65535 - 201, "first holding register of the block"),
+    S(modbus_publish, "tagged", "publish jobs with \"publish\": true (tagged) or every job (all)"),
 };
 #define NOPT (sizeof table / sizeof table[0])
 
@@ -77,6 +83,10 @@ static int set(mp_srv_config *c, const option *o, const char *value, char *msg, 
         snprintf(field, o->size, "%s", value);
         if (!strcmp(o->name, "log_level") && mp_log_parse_level(value) < 0)
             return snprintf(msg, len, "log_level: '%s' is not error, warn, info or debug", value), -1;
+        if (!strcmp(o->name, "modbus_mode") && strcmp(value, "off") && strcmp(value, "server") && strcmp(value, "client"))
+            return snprintf(msg, len, "modbus_mode: '%s' is not off, server or client", value), -1;
+        if (!strcmp(o->name, "modbus_publish") && strcmp(value, "tagged") && strcmp(value, "all"))
+            return snprintf(msg, len, "modbus_publish: '%s' is not tagged or all", value), -1;
         return 0;
     }
     char *end;

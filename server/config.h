@@ -30,6 +30,12 @@ typedef struct mp_srv_config {
     char log_level[16];
     char auth_token[256];   /* "" = no authentication */
     char ports_file[512];   /* write the bound ports here (tests, supervisors) */
+    char modbus_mode[16];   /* off | server | client */
+    char modbus_listen[128];/* server mode: HOST:PORT */
+    char modbus_target[128];/* client mode: the PLC's HOST:PORT */
+    long modbus_unit;       /* unit id */
+    long modbus_base;       /* first register of the block */
+    char modbus_publish[16];/* tagged | all */
 } mp_srv_config;
 
 /* Fills c with the built-in defaults. */

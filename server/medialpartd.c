@@ -18,6 +18,7 @@
 
 #include "http.h"
 #include "log.h"
+#include "modbus.h"
 #include "srv.h"
 #include "tcp.h"
 
@@ -70,13 +71,13 @@ static void on_signal(evutil_socket_t sig, short what, void *arg)
     event_add(d->drain_timer, &tv);
 }
 
-static int write_ports(const char *path, int tcp, int http)
+static int write_ports(const char *path, int tcp, int http, int modbus)
 {
     char tmp[600];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
     FILE *f = fopen(tmp, "w");
     if (!f) return -1;
-    fprintf(f, "tcp=%d\nhttp=%d\n", tcp, http);
+    fprintf(f, "tcp=%d\nhttp=%d\nmodbus=%d\n", tcp, http, modbus);
     if (fclose(f) != 0) return -1;
     return rename(tmp, path);
 }
@@ -100,9 +101,11 @@ int main(int argc, char **argv)
     memset(&d, 0, sizeof d);
     struct event_base *base = event_base_new();
     if (!base || mp_srv_init(&d.s, &cfg, base) != 0) return 1;
-    int tport = 0, hport = 0;
+    int tport = 0, hport = 0, mport = 0, mfail = 0;
     if (cfg.tcp[0] && !(d.tcp = mp_tcp_start(&d.s, cfg.tcp, &tport))) return 1;
     if (cfg.http[0] && !(d.http = mp_http_start(&d.s, cfg.http, &hport))) return 1;
+    mp_modbus *bridge = mp_modbus_start(&d.s, &mport, &mfail);
+    if (mfail) return 1;
     struct event *sigterm = evsignal_new(base, SIGTERM, on_signal, &d), *sigint = evsignal_new(base, SIGINT, on_signal, &d);
     d.drain_timer = event_new(base, -1, EV_PERSIST, on_drain_tick, &d);
     if (!sigterm || !sigint || !d.drain_timer) return 1;
@@ -111,9 +114,10 @@ int main(int argc, char **argv)
     mp_log(MP_LOG_INFO, "medialpartd %s: %ld workers, queue %ld, tcp %s port %d, http %s port %d%s", MP_VERSION,
            d.s.cfg.workers, cfg.queue, cfg.tcp[0] ? cfg.tcp : "off", tport, cfg.http[0] ? cfg.http : "off", hport,
            cfg.auth_token[0] ? ", token required" : "");
-    if (cfg.ports_file[0] && write_ports(cfg.ports_file, tport, hport) != 0)
+    if (cfg.ports_file[0] && write_ports(cfg.ports_file, tport, hport, mport) != 0)
         mp_log(MP_LOG_WARN, "cannot write the ports file %s", cfg.ports_file);
     event_base_dispatch(base);
+    mp_modbus_stop(bridge);
     mp_tcp_free(d.tcp);
     mp_http_free(d.http);
     mp_srv_fini(&d.s);

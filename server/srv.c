@@ -116,7 +116,9 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     j->layer = r->multi ? (long)layer : -1;
     j->params = r->params;
     j->publish = r->publish || s->publish_all;
-    if (j->publish && s->max_robots_override > 0 && r->params.robots == 0) j->params.max_robots = s->max_robots_override;
+    int cap = atomic_load(&s->max_robots_override);
+    if (j->publish && cap > 0 && r->params.robots == 0 && (j->params.max_robots == 0 || j->params.max_robots > cap))
+        j->params.max_robots = cap;
     long dl = r->deadline_ms ? r->deadline_ms : s->cfg.max_deadline_ms;
     j->queued_ns = mp_srv_now_ns();
     j->deadline_ns = dl > 0 ? j->queued_ns + (int64_t)dl * 1000000 : 0;
@@ -164,6 +166,8 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
         k->njobs++;
         s->live_jobs++;
     }
+    for (size_t i = 0; i < n; i++)
+        if (jobs[i]->publish && s->publish) s->publish(s->publish_user, jobs[i], NULL);
     /* The queue may already have handed jobs to workers, but their events
      * go through the mailbox, drained on this thread after we return. */
     for (size_t i = 0; i < n && format == MP_JOB_EVENTS; i++) {
@@ -233,7 +237,7 @@ static void on_wake(evutil_socket_t fd, short what, void *arg)
         mp_sink *k = lookup(s, j->sink);
         if (m->terminal) {
             log_job(j, m);
-            if (m->code == MP_OK && j->publish && s->publish) s->publish(s->publish_user, j, m);
+            if (j->publish && s->publish) s->publish(s->publish_user, j, m);
         }
         if (k) {
             if (m->terminal) unlink_job(k, j);

@@ -12,6 +12,7 @@
 #ifndef MP_SRV_SRV_H
 #define MP_SRV_SRV_H
 
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -43,8 +44,9 @@ struct mp_sink {
     mp_sink *hnext;   /* registry chain */
 };
 
-/* Called on the I/O thread for each successful job whose result should be
- * published (the Modbus bridge); may be NULL. */
+/* Called on the I/O thread for each published job (the Modbus bridge):
+ * with m == NULL when it is accepted, with its terminal message at the
+ * end.  May be NULL. */
 typedef void (*mp_srv_publish_fn)(void *user, const mp_job *j, const mp_msg *m);
 
 typedef struct mp_srv {
@@ -61,7 +63,7 @@ typedef struct mp_srv {
     mp_srv_publish_fn publish;
     void *publish_user;
     int publish_all;             /* publish every job, not only "publish": true */
-    int max_robots_override;     /* > 0: max_robots for published jobs (PLC register) */
+    atomic_int max_robots_override; /* > 0: max_robots for published jobs (PLC register 200) */
 } mp_srv;
 
 /* Sets up the queue, the workers and the wake event on base.  Returns 0 or

@@ -1,0 +1,386 @@
+/*
+ * modbus.c - Modbus TCP bridge (modbus.h).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "modbus.h"
+
+#include <errno.h>
+#include <math.h>
+#include <modbus/modbus.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "log.h"
+
+enum { R_N = 0, R_STATUS = 1, R_SEQ = 2, R_Z = 4, R_HEART = 6, R_ERROR = 7, R_NSITES = 8, R_SITES = 16,
+       R_AVAIL = 200, R_SIZE = 201 };
+
+typedef struct plc {
+    int fd;
+    pthread_t th;
+    int done;
+    struct mp_modbus *b;
+    struct plc *next;
+} plc;
+
+struct mp_modbus {
+    mp_srv *s;
+    int client, unit, base;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    uint16_t regs[R_SIZE];   /* the block, relative addresses */
+    uint32_t seq;
+    int stop;
+    pthread_t heart, worker; /* worker: accept loop (server) or writer (client) */
+    int listen_fd;
+    plc *plcs;
+    char host[128];
+    int port;
+};
+
+/* Is every register of [rel, rel + n) a mapped one? */
+static int readable(long rel, long n)
+{
+    for (long r = rel; r < rel + n; r++)
+        if (!(r >= 0 && (r <= R_NSITES || (r >= R_SITES && r < R_SITES + 4 * MP_MODBUS_SITES) || r == R_AVAIL))) return 0;
+    return 1;
+}
+
+static void put32(uint16_t *r, int32_t v)
+{
+    r[0] = (uint16_t)((uint32_t)v >> 16);
+    r[1] = (uint16_t)((uint32_t)v & 0xffff);
+}
+
+static int32_t um(double mm)
+{
+    double v = round(mm * 1000);
+    return v > 2147483647.0 ? 2147483647 : v < -2147483648.0 ? INT32_MIN : (int32_t)v;
+}
+
+void mp_modbus_publish(void *bridge, const mp_job *j, const mp_msg *m)
+{
+    mp_modbus *b = bridge;
+    (void)j;
+    pthread_mutex_lock(&b->mu);
+    if (!m) {
+        b->regs[R_STATUS] = 1;
+    } else if (m->code != MP_OK) {
+        b->regs[R_STATUS] = 3;
+        b->regs[R_ERROR] = (uint16_t)m->code;
+        b->seq++;
+        put32(&b->regs[R_SEQ], (int32_t)b->seq);
+    } else {
+        size_t n = m->nsites < MP_MODBUS_SITES ? m->nsites : MP_MODBUS_SITES;
+        b->regs[R_N] = (uint16_t)m->robots;
+        b->regs[R_STATUS] = 2;
+        b->regs[R_ERROR] = 0;
+        put32(&b->regs[R_Z], m->has_z ? um(m->z) : 0);
+        b->regs[R_NSITES] = (uint16_t)n;
+        memset(&b->regs[R_SITES], 0, sizeof(uint16_t) * 4 * MP_MODBUS_SITES);
+        for (size_t k = 0; k < n; k++) {
+            put32(&b->regs[R_SITES + 4 * k], um(m->sites[2 * k]));
+            put32(&b->regs[R_SITES + 4 * k + 2], um(m->sites[2 * k + 1]));
+        }
+        b->seq++;
+        put32(&b->regs[R_SEQ], (int32_t)b->seq);
+    }
+    pthread_cond_broadcast(&b->cv);
+    pthread_mutex_unlock(&b->mu);
+}
+
+static void set_available(mp_modbus *b, uint16_t v)
+{
+    pthread_mutex_lock(&b->mu);
+    b->regs[R_AVAIL] = v;
+    pthread_mutex_unlock(&b->mu);
+    atomic_store(&b->s->max_robots_override, v > MP_MAX_ROBOTS ? MP_MAX_ROBOTS : v);
+}
+
+static void *heartbeat(void *arg)
+{
+    mp_modbus *b = arg;
+    struct timespec next;
+    clock_gettime(CLOCK_REALTIME, &next);
+    pthread_mutex_lock(&b->mu);
+    while (!b->stop) {
+        next.tv_sec += 1; /* a fixed schedule: wake-ups for other reasons do not delay it */
+        while (!b->stop && pthread_cond_timedwait(&b->cv, &b->mu, &next) != ETIMEDOUT) {}
+        if (b->stop) break;
+        b->regs[R_HEART]++;
+        pthread_cond_broadcast(&b->cv);
+    }
+    pthread_mutex_unlock(&b->mu);
+    return NULL;
+}
+
+/* Answers one validated request from PLC connection ctx. */
+static void answer(mp_modbus *b, modbus_t *ctx, modbus_mapping_t *map, const uint8_t *q, int len)
+{
+    mp_metrics *mt = &b->s->metrics;
+    int hl = modbus_get_header_length(ctx), fc = q[hl];
+    long addr = len >= hl + 5 ? (q[hl + 1] << 8) | q[hl + 2] : -1, cnt = len >= hl + 5 ? (q[hl + 3] << 8) | q[hl + 4] : 0;
+    long rel = addr - b->base;
+    int exc = 0;
+    if (fc == MODBUS_FC_READ_HOLDING_REGISTERS) {
+        if (len < hl + 5 || cnt < 1 || cnt > MODBUS_MAX_READ_REGISTERS) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+        else if (!readable(rel, cnt)) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
+        else atomic_fetch_add(&mt->modbus_reads, 1);
+    } else if (fc == MODBUS_FC_WRITE_SINGLE_REGISTER) {
+        if (len < hl + 5) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+        else if (rel != R_AVAIL) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
+        else set_available(b, (uint16_t)cnt), atomic_fetch_add(&mt->modbus_writes, 1);
+    } else if (fc == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
+        int bytes = len >= hl + 6 ? q[hl + 5] : -1;
+        if (len < hl + 6 || cnt < 1 || cnt > MODBUS_MAX_WRITE_REGISTERS || bytes != 2 * cnt || len < hl + 6 + bytes)
+            exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
+        else if (rel != R_AVAIL || cnt != 1) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
+        else set_available(b, (uint16_t)((q[hl + 6] << 8) | q[hl + 7])), atomic_fetch_add(&mt->modbus_writes, 1);
+    } else {
+        exc = MODBUS_EXCEPTION_ILLEGAL_FUNCTION;
+    }
+    if (exc) {
+        atomic_fetch_add(&mt->modbus_errors, 1);
+        modbus_reply_exception(ctx, q, (unsigned int)exc);
+        return;
+    }
+    pthread_mutex_lock(&b->mu); /* one consistent snapshot of the block */
+    memcpy(map->tab_registers, b->regs, sizeof b->regs);
+    pthread_mutex_unlock(&b->mu);
+    modbus_reply(ctx, q, len, map);
+}
+
+static void *serve_plc(void *arg)
+{
+    plc *p = arg;
+    mp_modbus *b = p->b;
+    modbus_t *ctx = modbus_new_tcp("127.0.0.1", 502); /* address unused: the socket is given */
+    modbus_mapping_t *map = modbus_mapping_new_start_address(0, 0, 0, 0, (unsigned)b->base, R_SIZE, 0, 0);
+    uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
+    if (ctx && map) {
+        modbus_set_socket(ctx, p->fd);
+        modbus_set_slave(ctx, b->unit);
+        for (;;) {
+            int len = modbus_receive(ctx, q);
+            if (len < 0) break; /* closed, malformed or stalled mid-frame: drop this PLC only */
+            if (len == 0) continue;
+            int hl = modbus_get_header_length(ctx);
+            if (len <= hl || (q[hl - 1] != b->unit && q[hl - 1] != 0xff)) { /* not for us */
+                atomic_fetch_add(&b->s->metrics.modbus_errors, 1);
+                continue;
+            }
+            answer(b, ctx, map, q, len);
+        }
+    }
+    if (map) modbus_mapping_free(map);
+    if (ctx) modbus_free(ctx);
+    close(p->fd);
+    atomic_fetch_sub(&b->s->metrics.modbus_plcs, 1);
+    mp_log(MP_LOG_INFO, "modbus: PLC disconnected");
+    pthread_mutex_lock(&b->mu);
+    p->done = 1;
+    pthread_mutex_unlock(&b->mu);
+    return NULL;
+}
+
+/* Joins finished PLC threads (under b->mu held by the caller? no: alone). */
+static void reap(mp_modbus *b, int all)
+{
+    pthread_mutex_lock(&b->mu);
+    for (plc **pp = &b->plcs; *pp;) {
+        plc *p = *pp;
+        if (!p->done && !all) {
+            pp = &p->next;
+            continue;
+        }
+        *pp = p->next;
+        if (!p->done) shutdown(p->fd, SHUT_RDWR);
+        pthread_mutex_unlock(&b->mu);
+        pthread_join(p->th, NULL);
+        free(p);
+        pthread_mutex_lock(&b->mu);
+    }
+    pthread_mutex_unlock(&b->mu);
+}
+
+static void *accept_loop(void *arg)
+{
+    mp_modbus *b = arg;
+    while (!b->stop) {
+        struct pollfd pf = {b->listen_fd, POLLIN, 0};
+        if (poll(&pf, 1, 200) <= 0) {
+            reap(b, 0);
+            continue;
+        }
+        int fd = accept(b->listen_fd, NULL, NULL);
+        if (fd < 0) continue;
+        reap(b, 0);
+        if (atomic_load(&b->s->metrics.modbus_plcs) >= MP_MODBUS_MAX_PLCS) {
+            mp_log(MP_LOG_WARN, "modbus: more than %d PLC connections; refusing one", MP_MODBUS_MAX_PLCS);
+            close(fd);
+            continue;
+        }
+        plc *p = calloc(1, sizeof *p);
+        if (!p) {
+            close(fd);
+            continue;
+        }
+        p->fd = fd, p->b = b;
+        atomic_fetch_add(&b->s->metrics.modbus_plcs, 1);
+        if (pthread_create(&p->th, NULL, serve_plc, p) != 0) {
+            atomic_fetch_sub(&b->s->metrics.modbus_plcs, 1);
+            close(fd);
+            free(p);
+            continue;
+        }
+        pthread_mutex_lock(&b->mu);
+        p->next = b->plcs;
+        b->plcs = p;
+        pthread_mutex_unlock(&b->mu);
+        mp_log(MP_LOG_INFO, "modbus: PLC connected");
+    }
+    reap(b, 1);
+    return NULL;
+}
+
+/* Client mode: writes the block (sites first, then the header, so a new
+ * sequence number is seen only once its sites are there). */
+static int write_block(mp_modbus *b, modbus_t *ctx, const uint16_t *regs)
+{
+    int n = regs[R_NSITES];
+    if (n && modbus_write_registers(ctx, b->base + R_SITES, 4 * n, regs + R_SITES) != 4 * n) return -1;
+    if (modbus_write_registers(ctx, b->base, R_NSITES + 1, regs) != R_NSITES + 1) return -1;
+    uint16_t avail;
+    if (modbus_read_registers(ctx, b->base + R_AVAIL, 1, &avail) == 1) set_available(b, avail);
+    atomic_fetch_add(&b->s->metrics.modbus_writes, 1);
+    return 0;
+}
+
+static void *client_loop(void *arg)
+{
+    mp_modbus *b = arg;
+    modbus_t *ctx = NULL;
+    uint32_t written = (uint32_t)-1;
+    uint16_t heart_sent = 0, regs[R_SIZE];
+    int backoff_ms = 100, up = 0, was_up = -1;
+    pthread_mutex_lock(&b->mu);
+    while (!b->stop) {
+        if (up && b->seq == written && b->regs[R_HEART] == heart_sent) {
+            pthread_cond_wait(&b->cv, &b->mu);
+            continue;
+        }
+        uint32_t seq = b->seq;
+        memcpy(regs, b->regs, sizeof regs);
+        pthread_mutex_unlock(&b->mu);
+        if (!up) {
+            ctx = modbus_new_tcp(b->host, b->port);
+            if (ctx) modbus_set_slave(ctx, b->unit), modbus_set_response_timeout(ctx, 1, 0);
+            up = ctx && modbus_connect(ctx) == 0;
+            if (!up && ctx) modbus_free(ctx), ctx = NULL;
+            if (up != was_up) mp_log(up ? MP_LOG_INFO : MP_LOG_WARN, "modbus: PLC %s:%d %s", b->host, b->port,
+                                     up ? "connected" : "unreachable; retrying with backoff");
+            if (up) atomic_store(&b->s->metrics.modbus_plcs, 1), backoff_ms = 100;
+            if (!up && was_up == 1) atomic_fetch_add(&b->s->metrics.modbus_reconnects, 1);
+            was_up = up;
+        }
+        int ok = up;
+        if (ok && seq != written) ok = write_block(b, ctx, regs) == 0, written = ok ? seq : written;
+        if (ok && regs[R_HEART] != heart_sent)
+            ok = modbus_write_register(ctx, b->base + R_HEART, regs[R_HEART]) == 1, heart_sent = regs[R_HEART];
+        if (up && !ok) {
+            mp_log(MP_LOG_WARN, "modbus: PLC %s:%d lost (%s); reconnecting", b->host, b->port, modbus_strerror(errno));
+            atomic_fetch_add(&b->s->metrics.modbus_errors, 1);
+            atomic_fetch_add(&b->s->metrics.modbus_reconnects, 1);
+            atomic_store(&b->s->metrics.modbus_plcs, 0);
+            modbus_close(ctx), modbus_free(ctx), ctx = NULL, up = 0, was_up = 0;
+        }
+        pthread_mutex_lock(&b->mu);
+        if (!up && !b->stop) { /* capped exponential backoff, woken early by stop */
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            ts.tv_nsec += (long)backoff_ms * 1000000;
+            ts.tv_sec += ts.tv_nsec / 1000000000, ts.tv_nsec %= 1000000000;
+            while (!b->stop && pthread_cond_timedwait(&b->cv, &b->mu, &ts) != ETIMEDOUT) {}
+            backoff_ms = backoff_ms * 2 > 5000 ? 5000 : backoff_ms * 2;
+        }
+    }
+    pthread_mutex_unlock(&b->mu);
+    if (ctx) modbus_close(ctx), modbus_free(ctx);
+    return NULL;
+}
+
+static int split(const char *hostport, char *host, size_t len, int *port)
+{
+    const char *colon = strrchr(hostport, ':');
+    if (!colon || colon == hostport || (size_t)(colon - hostport) >= len) return -1;
+    snprintf(host, len, "%.*s", (int)(colon - hostport), hostport);
+    char *end;
+    long p = strtol(colon + 1, &end, 10);
+    if (*end || end == colon + 1 || p < 0 || p > 65535) return -1;
+    *port = (int)p;
+    return 0;
+}
+
+mp_modbus *mp_modbus_start(mp_srv *s, int *port, int *failed)
+{
+    const mp_srv_config *c = &s->cfg;
+    *failed = 0;
+    if (!strcmp(c->modbus_mode, "off")) return NULL;
+    mp_modbus *b = calloc(1, sizeof *b);
+    if (!b) return *failed = 1, NULL;
+    b->s = s, b->unit = (int)c->modbus_unit, b->base = (int)c->modbus_base, b->listen_fd = -1;
+    b->client = !strcmp(c->modbus_mode, "client");
+    pthread_mutex_init(&b->mu, NULL);
+    pthread_cond_init(&b->cv, NULL);
+    const char *addr = b->client ? c->modbus_target : c->modbus_listen;
+    if (split(addr, b->host, sizeof b->host, &b->port)) {
+        mp_log(MP_LOG_ERROR, "modbus: cannot parse %s '%s' (HOST:PORT)", b->client ? "modbus_target" : "modbus_listen", addr);
+        free(b);
+        return *failed = 1, NULL;
+    }
+    if (!b->client) {
+        modbus_t *lc = modbus_new_tcp(b->host, b->port);
+        b->listen_fd = lc ? modbus_tcp_listen(lc, 16) : -1;
+        if (lc) modbus_free(lc); /* the socket stays open */
+        if (b->listen_fd < 0) {
+            mp_log(MP_LOG_ERROR, "modbus: cannot listen on %s", addr);
+            free(b);
+            return *failed = 1, NULL;
+        }
+        struct sockaddr_in got;
+        socklen_t gl = sizeof got;
+        getsockname(b->listen_fd, (struct sockaddr *)&got, &gl);
+        *port = ntohs(got.sin_port);
+    }
+    pthread_create(&b->heart, NULL, heartbeat, b);
+    pthread_create(&b->worker, NULL, b->client ? client_loop : accept_loop, b);
+    s->publish = mp_modbus_publish;
+    s->publish_user = b;
+    s->publish_all = !strcmp(c->modbus_publish, "all");
+    mp_log(MP_LOG_INFO, "modbus: %s mode, %s, unit %d, base %d, publishing %s jobs", b->client ? "client" : "server",
+           addr, b->unit, b->base, s->publish_all ? "all" : "tagged");
+    return b;
+}
+
+void mp_modbus_stop(mp_modbus *b)
+{
+    if (!b) return;
+    pthread_mutex_lock(&b->mu);
+    b->stop = 1;
+    pthread_cond_broadcast(&b->cv);
+    pthread_mutex_unlock(&b->mu);
+    pthread_join(b->worker, NULL);
+    pthread_join(b->heart, NULL);
+    if (b->listen_fd >= 0) close(b->listen_fd);
+    b->s->publish = NULL;
+    pthread_mutex_destroy(&b->mu);
+    pthread_cond_destroy(&b->cv);
+    free(b);
+}

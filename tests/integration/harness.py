@@ -1,0 +1,101 @@
+"""Shared helpers of the integration tests: start medialpartd on free
+ports, talk JSON lines to it, run curl, count results."""
+import json, os, signal, socket, subprocess, sys, tempfile, threading, time
+
+DAEMON = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin/medialpartd")
+CORPUS = os.environ.get("CORPUS", "../shared/corpus")
+FAST = {"samples": 200, "population": 8, "generations": 2, "refine": False}
+SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline
+results = {"pass": 0, "fail": 0}
+
+
+def layer(name):
+    with open(os.path.join(CORPUS, name)) as f:
+        return json.load(f)
+
+
+class Daemon:
+    def __init__(self, *args):
+        self.dir = tempfile.mkdtemp()
+        ports = os.path.join(self.dir, "ports")
+        self.log = open(os.path.join(self.dir, "log"), "w+")
+        self.p = subprocess.Popen([DAEMON, "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0", "--ports-file", ports,
+                                   *args], stderr=self.log, stdout=self.log)
+        for _ in range(200):
+            if os.path.exists(ports):
+                break
+            time.sleep(0.02)
+        kv = dict(l.strip().split("=") for l in open(ports))
+        self.tcp, self.http = int(kv["tcp"]), int(kv["http"])
+
+    def conn(self):
+        return Conn(self.tcp)
+
+    def stop(self, sig=signal.SIGTERM, timeout=30):
+        if self.p.poll() is None:
+            self.p.send_signal(sig)
+        try:
+            return self.p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.p.kill()
+            return -999
+
+    def logtext(self):
+        self.log.flush()
+        return open(self.log.name).read()
+
+
+class Conn:
+    def __init__(self, port, timeout=60):
+        self.s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+        self.f = self.s.makefile("rb")
+
+    def send(self, obj):
+        self.s.sendall((obj if isinstance(obj, (bytes, str)) and not isinstance(obj, dict) else json.dumps(obj)).encode()
+                       if not isinstance(obj, bytes) else obj)
+        if not isinstance(obj, bytes) and not (isinstance(obj, str) and obj.endswith("\n")):
+            self.s.sendall(b"\n")
+
+    def recv(self):
+        line = self.f.readline()
+        return json.loads(line) if line else None
+
+    def until(self, pred, limit=100000):
+        got = []
+        for _ in range(limit):
+            e = self.recv()
+            if e is None:
+                break
+            got.append(e)
+            if pred(e):
+                break
+        return got
+
+    def close(self):
+        self.f.close()
+        self.s.close()
+
+
+def curl(*args):
+    r = subprocess.run(["curl", "-s", "-S", "-o", "-", "-w", "\n%{http_code}", *args], capture_output=True, text=True,
+                       timeout=60)
+    body, _, code = r.stdout.rpartition("\n")
+    return int(code or 0), body.strip()
+
+
+def test(fn):
+    try:
+        fn()
+        results["pass"] += 1
+        print("ok   " + fn.__name__)
+    except Exception as e:  # noqa: BLE001 - a test report, not error handling
+        results["fail"] += 1
+        print("FAIL %s: %r" % (fn.__name__, e))
+    sys.stdout.flush()
+    return fn
+
+
+def terminal(e):
+    return e.get("event") in ("result", "error")
+
+

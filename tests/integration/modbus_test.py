@@ -1,0 +1,195 @@
+#!/usr/bin/python3
+"""Integration tests of the Modbus bridge against real peers from Debian:
+mbpoll as the PLC/HMI in server mode, a pymodbus server as the PLC in
+client mode, and raw sockets for garbage.  Usage: modbus_test.py medialpartd
+Last line: "modbus: N passed, M failed"."""
+import json, os, re, shutil, socket, subprocess, sys, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import harness as dt  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+if not shutil.which("mbpoll"):
+    print("SKIP modbus tests: mbpoll is not installed (make deps installs it)")
+    print("modbus: 0 passed, 0 failed, 1 skipped")
+    sys.exit(0)
+
+
+def mbpoll(port, ref, count=1, unit=1, write=None):
+    """Reads count holding registers from ref (0-based) or writes values."""
+    args = ["mbpoll", "-m", "tcp", "-a", str(unit), "-0", "-r", str(ref), "-t", "4", "-1", "-o", "1", "-p", str(port)]
+    if write is None:
+        args += ["-c", str(count), "127.0.0.1"]
+    else:
+        args += ["127.0.0.1", *map(str, write)]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=20)
+    regs = {int(a): int(b) for a, b in re.findall(r"^\[(\d+)\]:\s+(-?\d+)", r.stdout, re.M)}
+    return r.returncode, regs, r.stdout + r.stderr
+
+
+def i32(hi, lo):
+    v = (hi << 16) | lo
+    return v - (1 << 32) if v & 0x80000000 else v
+
+
+def job(conn, id_, lay, publish=True, params=None):
+    conn.send({"v": 1, "id": id_, "op": "partition", "layer": lay, "publish": publish,
+               "params": params or {"generations": 10}})
+    return conn.until(lambda e: e.get("id") == id_ and e["event"] in ("result", "error"))[-1]
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+def wait_for(pred, timeout):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        v = pred()
+        if v:
+            return v
+        time.sleep(0.1)
+    return pred()
+
+
+class ModbusServerDaemon(dt.Daemon):
+    def __init__(self, *extra):
+        super().__init__("--modbus-mode", "server", "--modbus-listen", "127.0.0.1:0", *extra)
+        kv = dict(l.strip().split("=") for l in open(os.path.join(self.dir, "ports")))
+        self.modbus = int(kv["modbus"])
+
+
+S = ModbusServerDaemon()
+T_LAYER = {"z": 1.25, "geometry": dt.layer("syn_T.json")["geometry"]}
+
+
+@dt.test
+def server_block_after_a_published_job():
+    rc, regs, out = mbpoll(S.modbus, 0, 9)
+    assert rc == 0 and regs[1] == 0 and i32(regs[2], regs[3]) == 0, out
+    c = S.conn()
+    e = job(c, "pub1", T_LAYER)
+    res = e["result"]
+    rc, regs, out = mbpoll(S.modbus, 0, 9)
+    assert regs[0] == res["robots"] and regs[1] == 2 and i32(regs[2], regs[3]) == 1, regs
+    assert i32(regs[4], regs[5]) == 1250 and regs[7] == 0, regs
+    n = min(res["robots"], 46)
+    assert regs[8] == n, regs
+    rc, sites, out = mbpoll(S.modbus, 16, 4 * n)
+    for k in range(n):
+        x, y = i32(sites[16 + 4 * k], sites[17 + 4 * k]), i32(sites[18 + 4 * k], sites[19 + 4 * k])
+        assert (x, y) == (round(res["sites"][k]["x"] * 1000), round(res["sites"][k]["y"] * 1000)), (k, x, y)
+    job(c, "quiet", T_LAYER, publish=False)  # not published: the block stays
+    assert i32(*[mbpoll(S.modbus, 2, 2)[1][k] for k in (2, 3)]) == 1
+    c.close()
+
+
+@dt.test
+def heartbeat_advances():
+    a = mbpoll(S.modbus, 6)[1][6]
+    time.sleep(2.2)
+    b = mbpoll(S.modbus, 6)[1][6]
+    assert 2 <= b - a <= 3, (a, b)
+
+
+@dt.test
+def plc_register_200_caps_published_jobs():
+    rc, _, out = mbpoll(S.modbus, 200, write=[3])
+    assert rc == 0, out
+    assert mbpoll(S.modbus, 200)[1][200] == 3
+    c = S.conn()
+    e = job(c, "capped", dt.layer("real_dragon_x050.json"))
+    assert e["result"]["robots"] <= 3 and e["result"]["params"]["max_robots"] == 3, e["result"]["robots"]
+    e = job(c, "free", dt.layer("real_dragon_x050.json"), publish=False)
+    assert e["result"]["params"]["max_robots"] is None  # only published jobs are capped
+    assert mbpoll(S.modbus, 200, write=[0])[0] == 0
+    c.close()
+
+
+@dt.test
+def failed_job_sets_status_and_code():
+    c = S.conn()
+    e = job(c, "bad", {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]})
+    assert e["code"] == "self_intersection"
+    regs = mbpoll(S.modbus, 0, 9)[1]
+    assert regs[1] == 3 and regs[7] == 8, regs  # 8 = self_intersection (README table)
+    c.close()
+
+
+@dt.test
+def illegal_addresses_and_writes():
+    for ref, count in ((9, 1), (10, 2), (8, 2), (201, 1), (199, 3), (250, 1)):
+        rc, _, out = mbpoll(S.modbus, ref, count)
+        assert rc != 0 and "Illegal data address" in out, (ref, count, out[-200:])
+    for ref in (0, 6, 16, 201):
+        rc, _, out = mbpoll(S.modbus, ref, write=[5])
+        assert rc != 0 and "Illegal data address" in out, (ref, out[-200:])
+    rc, _, out = mbpoll(S.modbus, 0, 1, unit=9)  # another unit: no answer
+    assert rc != 0, out
+
+
+@dt.test
+def garbage_and_truncated_frames():
+    g = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
+    g.sendall(os.urandom(300))
+    try:
+        assert g.recv(100) == b""  # dropped
+    except ConnectionResetError:
+        pass
+    g.close()
+    half = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
+    half.sendall(bytes([0, 1, 0, 0, 0, 6, 1, 3]))  # MBAP says 6 more bytes; 1 sent, then silence
+    t0 = time.time()
+    rc, regs, out = mbpoll(S.modbus, 0, 1)  # another PLC is not held up
+    assert rc == 0 and time.time() - t0 < 1.5, (rc, time.time() - t0, out)
+    fc99 = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
+    fc99.sendall(bytes([0, 7, 0, 0, 0, 2, 1, 99]))  # unknown function
+    reply = fc99.recv(100)
+    assert reply[7] == 99 | 0x80 and reply[8] == 1, reply  # exception: illegal function
+    half.close(), fc99.close()
+    c = S.conn()
+    c.send({"v": 1, "id": "alive", "op": "ping"})
+    assert c.recv()["event"] == "pong"
+    c.close()
+
+
+@dt.test
+def client_mode_writes_and_reconnects():
+    port = free_port()
+    plc = subprocess.Popen(["/usr/bin/python3", os.path.join(HERE, "plc_sim.py"), str(port)], stderr=subprocess.DEVNULL)
+    time.sleep(1.0)
+    d = dt.Daemon("--modbus-mode", "client", "--modbus-target", "127.0.0.1:%d" % port)
+    try:
+        c = d.conn()
+        e = job(c, "c1", T_LAYER)
+        seq = lambda: (lambda r: i32(r.get(2, 0), r.get(3, 0)))(mbpoll(port, 0, 9)[1])
+        assert wait_for(lambda: seq() == 1, 5), mbpoll(port, 0, 9)
+        regs = mbpoll(port, 0, 9)[1]
+        assert regs[0] == e["result"]["robots"] and regs[1] == 2 and i32(regs[4], regs[5]) == 1250, regs
+        plc.kill(), plc.wait()
+        last = None
+        for k in range(3):  # the PLC is away: partitioning goes on at full speed
+            last = job(c, "away%d" % k, dt.layer("syn_L.json"))
+            assert last["event"] == "result", last
+        plc = subprocess.Popen(["/usr/bin/python3", os.path.join(HERE, "plc_sim.py"), str(port)], stderr=subprocess.DEVNULL)
+        assert wait_for(lambda: seq() == 4, 12), mbpoll(port, 0, 9)
+        assert mbpoll(port, 0, 1)[1][0] == last["result"]["robots"]
+        code, body = dt.curl("http://127.0.0.1:%d/metrics" % d.http)
+        m = re.search(r'medialpart_modbus_total\{op="reconnect"\} (\d+)', body)
+        assert m and int(m.group(1)) >= 1, body[-600:]
+        c.close()
+    finally:
+        d.stop()
+        plc.kill()
+
+
+rc = S.stop()
+if rc != 0:
+    dt.results["fail"] += 1
+    print("FAIL daemon exit status %d" % rc)
+print("modbus: %d passed, %d failed" % (dt.results["pass"], dt.results["fail"]))
+sys.exit(1 if dt.results["fail"] else 0)
