@@ -135,12 +135,20 @@ def illegal_addresses_and_writes():
 @dt.test
 def garbage_and_truncated_frames():
     g = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
-    g.sendall(os.urandom(300))
+    g.sendall(b"\xff" * 300)  # unit 255, function 255, over and over
     try:
-        assert g.recv(100) == b""  # dropped
+        reply = g.recv(100)
+        assert reply == b"" or (len(reply) == 9 and reply[8] == 1), reply  # dropped, or exception 1 (illegal function)
     except ConnectionResetError:
         pass
     g.close()
+    import random
+    rnd = random.Random(7)
+    for _ in range(20):  # random junk: answered (exception) or dropped, never fatal
+        j = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
+        j.sendall(bytes(rnd.randrange(256) for _ in range(rnd.randrange(1, 300))))
+        j.close()
+    assert mbpoll(S.modbus, 0, 1)[0] == 0
     half = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
     half.sendall(bytes([0, 1, 0, 0, 0, 6, 1, 3]))  # MBAP says 6 more bytes; 1 sent, then silence
     t0 = time.time()
