@@ -41,7 +41,8 @@ SERVER_C := log config queue pool metrics srv tcp http modbus medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/medialpart.o
+CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o
+CLIENT_LIB := lib/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
 UNIT_TESTS := validate sample disks mat select cells partition proto
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
@@ -60,8 +61,8 @@ endif
 .PHONY: all deps test unit e2e bench run install clean check-headers loadtest
 .SECONDARY:
 
-all: $(CLI) $(DAEMON) $(LIB)
-	@echo "built $(CLI), $(DAEMON) and $(LIB)"
+all: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
+	@echo "built $(CLI), $(DAEMON), $(LIB) and $(CLIENT_LIB)"
 
 deps:
 	@missing=""; for p in $(DEB_PACKAGES); do \
@@ -91,7 +92,14 @@ $(BUILD)/server/%.o: server/%.c | deps
 
 $(BUILD)/clients/%.o: clients/%.c | deps
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Icore -Iproto -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iclients/lib -c $< -o $@
+
+$(BUILD)/libmedialpart-client.a: $(BUILD)/clients/lib/mpclient.o
+	rm -f $@ && ar rcs $@ $^
+
+$(CLIENT_LIB): $(BUILD)/libmedialpart-client.a
+	@mkdir -p $(@D)
+	cp $< $@
 
 $(BUILD)/tests/%.o: tests/%.c | deps
 	@mkdir -p $(@D)
@@ -109,7 +117,7 @@ $(LIB): $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	cp $< $@
 
-$(CLI): $(CLI_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
+$(CLI): $(CLI_OBJS) $(BUILD)/libmedialpart-client.a $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -ljansson $(LDLIBS)
 
@@ -143,8 +151,8 @@ bench: $(BENCH_BIN)
 run: $(DAEMON)
 	$(DAEMON)
 
-install: $(CLI) $(DAEMON) $(LIB)
-	@echo "built $(CLI), $(DAEMON) and $(LIB)"
+install: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
+	@echo "built $(CLI), $(DAEMON), $(LIB) and $(CLIENT_LIB)"
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
 	install -m 755 $(CLI) $(DAEMON) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli.h"
 #include "layer.h"
 #include "medialpart.h"
 #include "result.h"
@@ -22,8 +23,9 @@
 
 #define MAX_INPUT_BYTES (64u << 20) /* 64 MiB */
 
-static const char usage[] =
-    "usage: medialpart partition LAYER.json [options]\n"
+const char cli_usage[] =
+    "usage: medialpart partition LAYER.json [options] [--server HOST:PORT]\n"
+    "       medialpart part LAYERS_DIR_OR_FILES... --server HOST:PORT [-o OUTDIR] [options]\n"
     "       medialpart --version | --help\n"
     "\n"
     "Splits one printing layer among robots from its medial axis (MedialPart).\n"
@@ -45,15 +47,15 @@ static const char usage[] =
     "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
     "      --seed S           random seed (default 1); same input + params + seed = same output\n"
     "      --mat              include the MAT graph in the result\n"
-    "  -q, --quiet            no progress bar\n";
+    "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
+    "      --token T          the daemon's auth token, if it has one\n"
+    "  -q, --quiet            no progress bar\n"
+    "\n"
+    "part sends every layer (files, or the *.json files of folders, in name order) as one\n"
+    "request, writes OUTDIR/NAME.result.json per layer (default: the current folder) and\n"
+    "prints a summary table: z, robots, imbalance.\n";
 
-typedef struct cli {
-    const char *input, *output, *svg;
-    int quiet;
-    mp_params p;
-} cli;
-
-static int fail(int code, const char *fmt, const char *arg)
+int cli_fail(int code, const char *fmt, const char *arg)
 {
     fprintf(stderr, "medialpart: %s: ", mp_code_name(code));
     fprintf(stderr, fmt, arg);
@@ -88,13 +90,14 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
 }
 
 /* Parses the options of `partition`; returns 0, or the exit status. */
-static int parse_args(int argc, char **argv, cli *c)
+int cli_parse(int argc, char **argv, cli *c, int many)
 {
     static const struct option opts[] = {
         {"output", 1, 0, 'o'},      {"svg", 1, 0, 1},           {"alpha", 1, 0, 2},       {"max-robots", 1, 0, 3},
         {"robots", 1, 0, 4},        {"samples", 1, 0, 5},       {"spacing", 1, 0, 6},     {"population", 1, 0, 7},
         {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
         {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
+        {"server", 1, 0, 14},       {"token", 1, 0, 15},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -117,22 +120,26 @@ static int parse_args(int argc, char **argv, cli *c)
         case 11: bad |= int_arg("stall", optarg, 1, MP_MAX_GENERATIONS, &c->p.stall); break;
         case 12: c->p.refine = 0; break;
         case 13: bad |= num_arg("prune-angle", optarg, 0, 179.999, &c->p.prune_angle); break;
+        case 14: c->server = optarg; break;
+        case 15: c->token = optarg; break;
         case 'q': c->quiet = 1; break;
-        case 'h': fputs(usage, stdout); exit(0);
+        case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;
         }
     }
     if (bad) return 2;
-    if (optind + 1 != argc) {
-        fputs("medialpart: invalid_parameter: partition needs exactly one LAYER file ('-' for stdin)\n", stderr);
+    if (many ? optind >= argc : optind + 1 != argc) {
+        fputs(many ? "medialpart: invalid_parameter: part needs LAYER files or folders\n"
+                   : "medialpart: invalid_parameter: partition needs exactly one LAYER file ('-' for stdin)\n", stderr);
         return 2;
     }
     c->input = argv[optind];
+    c->inputs = (const char *const *)argv + optind;
+    c->ninputs = (size_t)(argc - optind);
     return 0;
 }
 
-/* Reads a whole file (or stdin for "-") up to MAX_INPUT_BYTES. */
-static char *slurp(const char *path, size_t *len, int *code, char *why, size_t whylen)
+char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen)
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     char *buf = NULL;
@@ -175,20 +182,27 @@ fail:
     return NULL;
 }
 
+void cli_bar_robots(int robots)
+{
+    fprintf(stderr, "\rmedialpart: %d robots suggested%30s\n", robots, "");
+}
+
+void cli_bar(int generation, int generations, double best)
+{
+    if (generations <= 0) return;
+    int w = 40, done = (int)((double)w * generation / generations);
+    fprintf(stderr, "\rplacing [%.*s%*s] %3d/%d  objective %.4g", done, "========================================",
+            w - done, "", generation, generations, best);
+}
+
 static void progress_bar(void *user, const mp_progress *p)
 {
     (void)user;
-    if (p->stage == MP_STAGE_SELECT)
-        fprintf(stderr, "\rmedialpart: %d robots suggested%30s\n", p->partial->robots, "");
-    if (p->stage != MP_STAGE_PLACE || p->generations <= 0) return;
-    int w = 40, done = (int)((double)w * p->generation / p->generations);
-    fprintf(stderr, "\rplacing [%.*s%*s] %3d/%d  objective %.4g", done, "========================================",
-            w - done, "", p->generation, p->generations, p->best);
+    if (p->stage == MP_STAGE_SELECT) cli_bar_robots(p->partial->robots);
+    if (p->stage == MP_STAGE_PLACE) cli_bar(p->generation, p->generations, p->best);
 }
 
-/* Writes text to path via a temporary file, so that a failure leaves no
- * partial output behind. */
-static int write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
+int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
 {
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
@@ -206,18 +220,19 @@ static int partition(int argc, char **argv)
 {
     cli c = {0};
     mp_params_init(&c.p);
-    int rc = parse_args(argc, argv, &c);
+    int rc = cli_parse(argc, argv, &c, 0);
     if (rc) return rc;
+    if (c.server) return cli_remote_partition(&c);
     size_t len = 0;
     int code;
     char why[512];
-    char *buf = slurp(c.input, &len, &code, why, sizeof why);
-    if (!buf) return fail(code, "%s", why);
+    char *buf = cli_slurp(c.input, &len, &code, why, sizeof why);
+    if (!buf) return cli_fail(code, "%s", why);
     mp_error err;
     mp_proto_layer *layer;
     code = mp_proto_layer_parse(buf, len, &layer, &err);
     free(buf);
-    if (code != MP_OK) return fail(code, "%s", err.msg);
+    if (code != MP_OK) return cli_fail(code, "%s", err.msg);
     int want_mat = c.p.want_mat;
     if (c.svg) c.p.want_mat = 1; /* the picture draws the MAT */
     mp_ctx ctx = {0};
@@ -227,7 +242,7 @@ static int partition(int argc, char **argv)
     if (ctx.progress) fputc('\n', stderr);
     if (code != MP_OK) {
         mp_proto_layer_free(layer);
-        return fail(code, "%s", err.msg);
+        return cli_fail(code, "%s", err.msg);
     }
     r->params.want_mat = want_mat;
     mp_mat_graph *g = r->graph;
@@ -238,14 +253,14 @@ static int partition(int argc, char **argv)
     r->graph = g;
     rc = 0;
     if (!text) {
-        rc = fail(MP_ENOMEM, "%s", "out of memory writing the result");
+        rc = cli_fail(MP_ENOMEM, "%s", "out of memory writing the result");
     } else if (c.output && strcmp(c.output, "-")) {
-        if (write_atomic(c.output, NULL, r, text)) rc = fail(MP_EPARAM, "cannot write '%s'", c.output);
+        if (cli_write_atomic(c.output, NULL, r, text)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.output);
     } else if (puts(text) < 0) {
         rc = 1;
     }
-    if (!rc && c.svg && write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
-        rc = fail(MP_EPARAM, "cannot write '%s'", c.svg);
+    if (!rc && c.svg && cli_write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
+        rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.svg);
     free(text);
     mp_result_free(r);
     mp_proto_layer_free(layer);
@@ -255,14 +270,15 @@ static int partition(int argc, char **argv)
 int main(int argc, char **argv)
 {
     if (argc >= 2 && strcmp(argv[1], "partition") == 0) return partition(argc - 1, argv + 1);
+    if (argc >= 2 && strcmp(argv[1], "part") == 0) return cli_part(argc - 1, argv + 1);
     if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
         printf("medialpart %s\n", MP_VERSION);
         return 0;
     }
     if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        fputs(usage, stdout);
+        fputs(cli_usage, stdout);
         return 0;
     }
-    fputs(usage, stderr);
+    fputs(cli_usage, stderr);
     return 2;
 }

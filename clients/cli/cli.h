@@ -1,0 +1,41 @@
+/*
+ * cli.h - what the two halves of the medialpart command share: option
+ * parsing, file reading, atomic output, the progress bar (medialpart.c),
+ * and the daemon-backed commands (remote.c).
+ */
+#ifndef MP_CLI_H
+#define MP_CLI_H
+
+#include <stddef.h>
+
+#include "medialpart.h"
+
+typedef struct cli {
+    const char *input, *output, *svg;
+    const char *const *inputs; /* all positional arguments (part) */
+    size_t ninputs;
+    const char *server, *token;
+    int quiet;
+    mp_params p;
+} cli;
+
+extern const char cli_usage[];
+
+/* Parses options after the command word; many = several inputs allowed.
+ * Returns 0 or the exit status. */
+int cli_parse(int argc, char **argv, cli *c, int many);
+/* Prints "medialpart: CODE: message" and returns the exit status (2 for
+ * bad input, 1 for internal errors). */
+int cli_fail(int code, const char *fmt, const char *arg);
+/* Reads a whole file ("-" = stdin), at most 64 MiB; NULL with *code/why. */
+char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen);
+/* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */
+int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text);
+void cli_bar_robots(int robots);
+void cli_bar(int generation, int generations, double best);
+
+/* partition --server, and part. */
+int cli_remote_partition(cli *c);
+int cli_part(int argc, char **argv);
+
+#endif

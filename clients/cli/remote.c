@@ -1,0 +1,218 @@
+/*
+ * remote.c - `medialpart partition --server` and `medialpart part`: the same
+ * work computed by a medialpartd, through the C client library.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "mpclient.h"
+
+typedef struct layer_out {
+    char *result;     /* result JSON text */
+    char code[64];
+    char message[512];
+} layer_out;
+
+typedef struct remote {
+    int bar;
+    layer_out *out;
+    size_t n;
+} remote;
+
+/* The effective parameters as the protocol's params object. */
+static char *params_json(const mp_params *p)
+{
+    json_t *j = json_pack("{s:f,s:i,s:i,s:i,s:i,s:b,s:f,s:I,s:b}", "alpha", p->alpha, "samples", p->samples,
+                          "population", p->population, "generations", p->generations, "stall", p->stall, "refine",
+                          p->refine, "prune_angle", p->prune_angle, "seed", (json_int_t)p->seed, "mat", p->want_mat);
+    if (j && p->max_robots) json_object_set_new(j, "max_robots", json_integer(p->max_robots));
+    if (j && p->robots) json_object_set_new(j, "robots", json_integer(p->robots));
+    if (j && p->spacing > 0) json_object_set_new(j, "spacing", json_real(p->spacing));
+    char *t = j ? json_dumps(j, JSON_COMPACT) : NULL;
+    json_decref(j);
+    return t;
+}
+
+static void on_event(void *user, const mpc_event *e)
+{
+    remote *r = user;
+    size_t k = e->layer >= 0 ? (size_t)e->layer : 0;
+    if (k >= r->n) return;
+    if (e->kind == MPC_ROBOTS && r->bar) cli_bar_robots(e->robots);
+    else if (e->kind == MPC_PROGRESS && r->bar) cli_bar(e->generation, e->generations, e->best);
+    else if (e->kind == MPC_RESULT) r->out[k].result = strdup(e->result);
+    else if (e->kind == MPC_ERROR) {
+        snprintf(r->out[k].code, sizeof r->out[k].code, "%s", e->code ? e->code : "internal");
+        snprintf(r->out[k].message, sizeof r->out[k].message, "%s", e->message ? e->message : "");
+    }
+}
+
+/* Exit status for a wire code: 2 for the caller's input, 1 otherwise. */
+static int status_of(const char *code)
+{
+    static const char *const internal[] = {"out_of_memory", "internal", "geometry_failed", "busy", "shutting_down",
+                                           "canceled", "deadline_exceeded", "unauthorized", "timeout"};
+    for (size_t k = 0; k < sizeof internal / sizeof *internal; k++)
+        if (!strcmp(code, internal[k])) return 1;
+    return 2;
+}
+
+static int remote_error(const layer_out *o)
+{
+    fprintf(stderr, "medialpart: %s: %s\n", o->code[0] ? o->code : "internal", o->message);
+    return status_of(o->code);
+}
+
+/* Connects, submits one layer (part = 0) or a whole part, waits for every
+ * terminal event; fills r->out.  Returns 0, or 1 when the daemon could not
+ * be reached. */
+static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
+{
+    char err[300], *params = params_json(&c->p);
+    r->out = calloc(n, sizeof *r->out);
+    r->n = n;
+    if (!params || !r->out) return fprintf(stderr, "medialpart: out_of_memory: \n"), 1;
+    mpc_client *mc = mpc_connect(c->server, 5000, c->token, on_event, r, err, sizeof err);
+    if (!mc) {
+        free(params);
+        fprintf(stderr, "medialpart: unreachable: %s\n", err);
+        return 1;
+    }
+    char id[64];
+    snprintf(id, sizeof id, "medialpart-%ld", (long)getpid());
+    int rc = part ? mpc_submit_part(mc, id, layers, n, params) : mpc_submit(mc, id, layers[0], params, 0);
+    if (rc == 0) rc = mpc_run(mc, -1);
+    if (rc) fprintf(stderr, "medialpart: unreachable: %s\n", mpc_last_error(mc));
+    if (r->bar) fputc('\n', stderr);
+    mpc_close(mc);
+    free(params);
+    return rc ? 1 : 0;
+}
+
+int cli_remote_partition(cli *c)
+{
+    if (c->svg) return cli_fail(MP_EPARAM, "%s", "--svg needs the layer and result in-process; drop --server for a picture");
+    size_t len;
+    int code;
+    char why[512];
+    char *buf = cli_slurp(c->input, &len, &code, why, sizeof why);
+    if (!buf) return cli_fail(code, "%s", why);
+    const char *one = buf;
+    remote r = {!c->quiet && isatty(2), NULL, 0};
+    int rc = run(c, &r, &one, 1, 0);
+    free(buf);
+    if (!rc && !r.out[0].result) rc = remote_error(&r.out[0]);
+    else if (!rc && c->output && strcmp(c->output, "-")) {
+        if (cli_write_atomic(c->output, NULL, NULL, r.out[0].result)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->output);
+    } else if (!rc && puts(r.out[0].result) < 0) {
+        rc = 1;
+    }
+    if (r.out) free(r.out[0].result);
+    free(r.out);
+    return rc;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The layer files named by the arguments (folders: their *.json). */
+static char **collect(cli *c, size_t *n)
+{
+    size_t cap = 64, m = 0;
+    char **files = malloc(sizeof *files * cap);
+    for (size_t k = 0; files && k < c->ninputs; k++) {
+        DIR *d = opendir(c->inputs[k]);
+        size_t first = m;
+        if (!d) {
+            files[m++] = strdup(c->inputs[k]);
+        } else {
+            struct dirent *e;
+            while ((e = readdir(d))) {
+                size_t l = strlen(e->d_name);
+                if (l < 6 || strcmp(e->d_name + l - 5, ".json") || strstr(e->d_name, ".result.json")) continue;
+                if (m + 1 >= cap) {
+                    char **f = realloc(files, sizeof *files * (cap *= 2));
+                    if (!f) break;
+                    files = f;
+                }
+                char *path = malloc(strlen(c->inputs[k]) + l + 2);
+                if (path) sprintf(path, "%s/%s", c->inputs[k], e->d_name);
+                files[m++] = path;
+            }
+            closedir(d);
+            qsort(files + first, m - first, sizeof *files, cmp_str);
+        }
+        if (m + 1 >= cap) {
+            char **f = realloc(files, sizeof *files * (cap *= 2));
+            if (!f) break;
+            files = f;
+        }
+    }
+    *n = m;
+    return files;
+}
+
+/* Writes one layer's result and prints its summary row. */
+static int report(const char *outdir, const char *file, const layer_out *o)
+{
+    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+    char name[512], path[1024];
+    snprintf(name, sizeof name, "%.*s", (int)(strlen(base) > 5 ? strlen(base) - 5 : strlen(base)), base);
+    if (!o->result) {
+        printf("| %s | | | | | %s: %s |\n", name, o->code, o->message);
+        return 1;
+    }
+    snprintf(path, sizeof path, "%s/%s.result.json", outdir, name);
+    json_error_t je;
+    json_t *r = json_loads(o->result, 0, &je);
+    json_t *z = json_object_get(json_object_get(r, "layer"), "z"), *im = json_object_get(r, "imbalance");
+    char zs[32] = "";
+    if (json_is_number(z)) snprintf(zs, sizeof zs, "%g", json_number_value(z));
+    printf("| %s | %s | %lld | %.4f | %.4f | %s |\n", name, zs, (long long)json_integer_value(json_object_get(r, "robots")),
+           json_number_value(json_object_get(im, "max_over_min")), json_number_value(json_object_get(im, "cv")), path);
+    json_decref(r);
+    return cli_write_atomic(path, NULL, NULL, o->result) ? 1 : 0;
+}
+
+int cli_part(int argc, char **argv)
+{
+    cli c = {0};
+    mp_params_init(&c.p);
+    int rc = cli_parse(argc, argv, &c, 1);
+    if (rc) return rc;
+    if (!c.server) return cli_fail(MP_EPARAM, "%s", "part needs --server HOST:PORT (a medialpartd spreads the layers over its workers)");
+    size_t n = 0;
+    char **files = collect(&c, &n);
+    char **texts = files ? calloc(n ? n : 1, sizeof *texts) : NULL;
+    if (!files || !texts) return cli_fail(MP_ENOMEM, "%s", "out of memory");
+    for (size_t k = 0; k < n && rc == 0; k++) {
+        size_t len;
+        int code;
+        char why[512];
+        if (!(texts[k] = cli_slurp(files[k], &len, &code, why, sizeof why))) rc = cli_fail(code, "%s", why);
+    }
+    if (rc == 0 && n == 0) rc = cli_fail(MP_EPARAM, "%s", "no layer files found");
+    remote r = {!c.quiet && isatty(2), NULL, 0};
+    if (rc == 0) rc = run(&c, &r, (const char *const *)texts, n, 1);
+    if (rc == 0) {
+        int bad = 0;
+        printf("| layer | z | robots | max/min | cv | result |\n|---|---|---|---|---|---|\n");
+        for (size_t k = 0; k < n; k++) bad += report(c.output ? c.output : ".", files[k], &r.out[k]);
+        rc = bad ? 1 : 0;
+    }
+    for (size_t k = 0; k < n; k++) {
+        free(files[k]);
+        free(texts[k]);
+        if (r.out) free(r.out[k].result);
+    }
+    free(files), free(texts), free(r.out);
+    return rc;
+}
