@@ -142,6 +142,7 @@ test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
 
 bench: $(BENCH_BIN)
 	CORPUS=$(CORPUS) $(BENCH_BIN)

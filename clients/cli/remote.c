@@ -90,6 +90,9 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
     if (rc == 0) rc = mpc_run(mc, -1);
     if (rc) fprintf(stderr, "medialpart: unreachable: %s\n", mpc_last_error(mc));
     if (r->bar) fputc('\n', stderr);
+    if (mpc_resubmissions(mc) > 0)
+        fprintf(stderr, "medialpart: the connection to %s dropped; reconnected and resubmitted %ld request(s)\n",
+                c->server, mpc_resubmissions(mc));
     mpc_close(mc);
     free(params);
     return rc ? 1 : 0;

@@ -1,0 +1,224 @@
+"""Python client for medialpartd (standard library only, Python >= 3.9).
+
+Two transports with one API:
+
+    from medialpart_client import Client
+    with Client.tcp("127.0.0.1", 7878) as c:          # JSON lines, events as they happen
+        result = c.partition(layer, alpha=0.2)        # blocking: returns the result dict
+        for event in c.events(c.submit(layer)):       # or iterate over the events
+            print(event["event"])
+    c = Client.http("http://127.0.0.1:7879")          # HTTP, same calls
+    results = c.partition_part([layer0, layer1])      # one result (or error) per layer
+
+A layer is what the daemon accepts: a GeoJSON Polygon/MultiPolygon dict, a
+Feature, or {"geometry": ..., "z": ...} (the corpus file format); use
+load_layer(path) for a file.  Errors from the daemon raise MedialpartError
+with .code (the protocol's error code) and .message.  See proto/PROTOCOL.md.
+"""
+import itertools
+import json
+import os
+import socket
+import urllib.error
+import urllib.request
+
+__all__ = ["Client", "MedialpartError", "load_layer"]
+__version__ = "0.1.0"
+
+
+class MedialpartError(Exception):
+    """An error event from the daemon (code as in proto/PROTOCOL.md)."""
+
+    def __init__(self, code, message, layer=None):
+        super().__init__("%s: %s" % (code, message))
+        self.code, self.message, self.layer = code, message, layer
+
+
+def load_layer(path):
+    """Reads a layer file (GeoJSON geometry or {"geometry", "z"} object)."""
+    with open(path) as f:
+        return json.load(f)
+
+
+class Client:
+    """A connection to medialpartd. Build with Client.tcp() or Client.http()."""
+
+    _ids = itertools.count(1)
+
+    def __init__(self, transport):
+        self._t = transport
+
+    @classmethod
+    def tcp(cls, host="127.0.0.1", port=7878, timeout=60.0, token=None):
+        """Connects to the JSON-lines protocol (raises OSError when unreachable)."""
+        return cls(_Tcp(host, port, timeout, token))
+
+    @classmethod
+    def http(cls, base="http://127.0.0.1:7879", timeout=60.0, token=None):
+        """Uses the HTTP API (POST /v1/partition, streaming ndjson)."""
+        return cls(_Http(base.rstrip("/"), timeout, token))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        """Closes the connection (TCP); jobs still running are canceled by the daemon."""
+        self._t.close()
+
+    def submit(self, layer=None, layers=None, id=None, publish=False, **params):
+        """Sends a partition request without waiting; returns its id.
+        Give layer (one) or layers (a whole part); params are the protocol's
+        (alpha, max_robots, robots, samples, population, generations, seed,
+        deadline_ms, mat, ...)."""
+        if (layer is None) == (layers is None):
+            raise ValueError("give exactly one of layer and layers")
+        id = id if id is not None else "py-%d-%d" % (os.getpid(), next(self._ids))
+        req = {"v": 1, "id": id, "op": "partition", "params": params, "publish": publish}
+        if layer is not None:
+            req["layer"] = layer
+        else:
+            req["layers"] = list(layers)
+        self._t.send(req, id)
+        return id
+
+    def events(self, id):
+        """Iterates over the events of request id (dicts) until every layer
+        has its terminal event ("result" or "error")."""
+        return self._t.events(id)
+
+    def partition(self, layer, **params):
+        """Partitions one layer and returns the result dict (README "Result JSON");
+        raises MedialpartError on an error event."""
+        result = None
+        for e in self.events(self.submit(layer=layer, **params)):
+            if e["event"] == "error":
+                raise MedialpartError(e["code"], e["message"])
+            if e["event"] == "result":
+                result = e["result"]
+        return result
+
+    def partition_part(self, layers, **params):
+        """Partitions every layer of a part (spread over the daemon's workers);
+        returns a list with, per layer, the result dict or a MedialpartError."""
+        layers = list(layers)
+        out = [None] * len(layers)
+        for e in self.events(self.submit(layers=layers, **params)):
+            if e["event"] == "result":
+                out[e["layer"]] = e["result"]
+            elif e["event"] == "error":
+                out[e.get("layer") or 0] = MedialpartError(e["code"], e["message"], e.get("layer"))
+        return out
+
+    def cancel(self, id):
+        """Asks the daemon to cancel request id (TCP only)."""
+        self._t.cancel(id)
+
+    def ping(self):
+        """True when the daemon answers."""
+        return self._t.ping()
+
+
+class _Tcp:
+    def __init__(self, host, port, timeout, token):
+        self.s = socket.create_connection((host, port), timeout=timeout)
+        self.f = self.s.makefile("rb")
+        self.pending = {}  # id -> events received for it, not yet consumed
+        self.layers = {}   # id -> terminal events expected
+        if token:
+            self._raw({"v": 1, "id": "hello", "op": "hello", "token": token})
+            e = self._read()
+            if e.get("event") != "hello":
+                raise MedialpartError(e.get("code", "unauthorized"), e.get("message", ""))
+
+    def _raw(self, obj):
+        self.s.sendall((json.dumps(obj) + "\n").encode())
+
+    def _read(self):
+        line = self.f.readline()
+        if not line:
+            raise ConnectionError("medialpartd closed the connection")
+        return json.loads(line)
+
+    def send(self, req, id):
+        self.layers[id] = len(req.get("layers", [None]))
+        self.pending[id] = []
+        self._raw(req)
+
+    def events(self, id):
+        left = self.layers[id]
+        while left:
+            if self.pending[id]:
+                e = self.pending[id].pop(0)
+            else:
+                e = self._read()
+                if e.get("id") != id:  # another request's event: keep it
+                    self.pending.setdefault(e.get("id"), []).append(e)
+                    continue
+            if e["event"] in ("result", "error"):
+                left -= 1
+            yield e
+        del self.pending[id], self.layers[id]
+
+    def cancel(self, id):
+        self._raw({"v": 1, "id": "cancel-%s" % id, "op": "cancel", "target": id})
+
+    def ping(self):
+        self._raw({"v": 1, "id": "ping", "op": "ping"})
+        while True:
+            e = self._read()
+            if e.get("id") == "ping":
+                return e.get("event") == "pong"
+            self.pending.setdefault(e.get("id"), []).append(e)
+
+    def close(self):
+        self.f.close()
+        self.s.close()
+
+
+class _Http:
+    def __init__(self, base, timeout, token):
+        self.base, self.timeout, self.token = base, timeout, token
+        self.reqs = {}
+
+    def send(self, req, id):
+        self.reqs[id] = req
+
+    def _open(self, path, body=None, accept="application/json"):
+        headers = {"Content-Type": "application/json", "Accept": accept}
+        if self.token:
+            headers["Authorization"] = "Bearer " + self.token
+        data = json.dumps(body).encode() if body is not None else None
+        return urllib.request.urlopen(urllib.request.Request(self.base + path, data=data, headers=headers),
+                                      timeout=self.timeout)
+
+    def events(self, id):
+        try:
+            with self._open("/v1/partition", self.reqs.pop(id), accept="application/x-ndjson") as r:
+                for line in r:
+                    if line.strip():
+                        yield json.loads(line)
+        except urllib.error.HTTPError as e:  # refused outright: the body is an error event
+            body = e.read().decode()
+            try:
+                ev = json.loads(body.splitlines()[0])
+            except (ValueError, IndexError):
+                ev = {}
+            err = ev.get("error", ev)
+            yield {"v": 1, "id": id, "event": "error", "code": err.get("code", "http_%d" % e.code),
+                   "message": err.get("message", body)}
+
+    def cancel(self, id):
+        raise NotImplementedError("cancel is a TCP operation; close the HTTP request instead")
+
+    def ping(self):
+        try:
+            with self._open("/healthz") as r:
+                return r.status == 200
+        except OSError:
+            return False
+
+    def close(self):
+        pass

@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Tests of the clients against the real daemon: the CLI's --server mode and
+`part` (the C client library underneath, including reconnect-and-resubmit),
+and the Python client over TCP and HTTP with its example script.
+Usage: client_test.py BIN_DIR   Last line: "clients: N passed, M failed"."""
+import json, os, signal, socket, subprocess, sys, tempfile, time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
+sys.argv[1:] = [os.path.join(BIN, "medialpartd")]  # the harness reads the daemon path from argv
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "clients", "python"))
+import harness as h  # noqa: E402
+from medialpart_client import Client, MedialpartError, load_layer  # noqa: E402
+
+CLI = os.path.join(BIN, "medialpart")
+FASTARGS = ["--samples", "200", "--population", "8", "--generations", "2", "--no-refine"]
+D = h.Daemon("--workers", "2")
+SERVER = "127.0.0.1:%d" % D.tcp
+
+
+def cli(*args, **kw):
+    return subprocess.run([CLI, *args], capture_output=True, text=True, timeout=120, **kw)
+
+
+def strip(path):
+    d = json.load(open(path))
+    d.pop("timing_ms")
+    return d
+
+
+@h.test
+def cli_server_gives_the_same_result_as_in_process():
+    t = tempfile.mkdtemp()
+    f = os.path.join(h.CORPUS, "real_bunny_z045.json")
+    a = cli("partition", f, "-q", "-o", t + "/local.json", "--generations", "30")
+    b = cli("partition", f, "-q", "-o", t + "/remote.json", "--generations", "30", "--server", SERVER)
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    assert strip(t + "/local.json") == strip(t + "/remote.json")
+
+
+@h.test
+def cli_server_errors_keep_their_codes():
+    t = tempfile.mkdtemp()
+    with open(t + "/bad.json", "w") as f:
+        f.write('{"type":"Polygon","coordinates":[[[0,0],[10,10],[10,0],[0,10]]]}')
+    r = cli("partition", t + "/bad.json", "-q", "-o", t + "/out.json", "--server", SERVER)
+    assert r.returncode == 2 and r.stderr.startswith("medialpart: self_intersection: ring 0"), r.stderr
+    assert not os.path.exists(t + "/out.json")
+    r = cli("partition", t + "/bad.json", "-q", "--server", "127.0.0.1:1")
+    assert r.returncode == 1 and "unreachable" in r.stderr, r.stderr
+
+
+@h.test
+def cli_part_writes_one_result_per_layer_and_a_summary():
+    t = tempfile.mkdtemp()
+    src = os.path.join(t, "layers")
+    os.mkdir(src)
+    for k, name in enumerate(["syn_T.json", "syn_L.json", "syn_triangle.json"]):
+        d = load_layer(os.path.join(h.CORPUS, name))
+        d["z"] = 0.2 * (k + 1)
+        json.dump(d, open(os.path.join(src, "layer%02d.json" % k), "w"))
+    r = cli("part", src, "--server", SERVER, "-o", t, *FASTARGS)
+    assert r.returncode == 0, r.stderr
+    rows = [l for l in r.stdout.splitlines() if l.startswith("| layer0")]
+    assert len(rows) == 3 and "| 0.2 |" in rows[0] and "| 0.6 |" in rows[2], r.stdout
+    for k in range(3):
+        res = json.load(open(os.path.join(t, "layer%02d.result.json" % k)))
+        assert abs(res["layer"]["z"] - 0.2 * (k + 1)) < 1e-12 and res["robots"] > 0
+
+
+@h.test
+def c_client_reconnects_and_resubmits():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    a = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", ""], stderr=subprocess.DEVNULL)
+    time.sleep(0.4)
+    t = tempfile.mkdtemp()
+    run = subprocess.Popen([CLI, "partition", os.path.join(h.CORPUS, "syn_H.json"), "-q", "-o", t + "/r.json",
+                            "--generations", "1500", "--stall", "1500", "--server", "127.0.0.1:%d" % port],
+                           stderr=subprocess.PIPE, text=True)
+    time.sleep(0.8)
+    a.kill(), a.wait()  # the daemon dies mid-job
+    b = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", ""], stderr=subprocess.DEVNULL)
+    try:
+        rc = run.wait(120)
+        err = run.stderr.read()
+        assert rc == 0 and "resubmitted 1 request" in err, (rc, err)
+        assert json.load(open(t + "/r.json"))["robots"] > 0
+    finally:
+        b.terminate(), b.wait()
+
+
+@h.test
+def python_client_tcp():
+    with Client.tcp("127.0.0.1", D.tcp) as c:
+        assert c.ping()
+        r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_T.json")), generations=5)
+        assert r["robots"] > 0 and len(r["cells"]) == r["robots"]
+        kinds = [e["event"] for e in c.events(c.submit(load_layer(os.path.join(h.CORPUS, "syn_L.json")), generations=3))]
+        assert kinds[0] == "accepted" and kinds[1] == "robots" and kinds[-1] == "result", kinds
+        try:
+            c.partition({"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]})
+            raise AssertionError("no error")
+        except MedialpartError as e:
+            assert e.code == "self_intersection"
+        part = c.partition_part([load_layer(os.path.join(h.CORPUS, n)) for n in ("syn_T.json", "syn_star5.json")],
+                                generations=3)
+        assert all(isinstance(x, dict) for x in part)
+        long = c.submit(load_layer(os.path.join(h.CORPUS, "syn_H.json")), generations=100000, stall=100000)
+        c.cancel(long)
+        assert [e for e in c.events(long)][-1]["code"] == "canceled"
+
+
+@h.test
+def python_client_http():
+    c = Client.http("http://127.0.0.1:%d" % D.http)
+    assert c.ping()
+    r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_T.json")), generations=5)
+    assert r["robots"] > 0
+    try:
+        c.partition({"type": "Point", "coordinates": [0, 0]})
+        raise AssertionError("no error")
+    except MedialpartError as e:
+        assert e.code == "invalid_geojson", e
+    part = c.partition_part([load_layer(os.path.join(h.CORPUS, "syn_T.json")),
+                             {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]}], generations=3)
+    assert isinstance(part[0], dict) and isinstance(part[1], MedialpartError) and part[1].code == "self_intersection"
+
+
+@h.test
+def python_example_script():
+    r = subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "..", "clients", "python", "partition_folder.py"),
+                        os.path.join(HERE, "..", "..", "examples"), "--port", str(D.tcp), "--generations", "10"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "syn_plus.json" in r.stdout and "robots" in r.stdout, (r.stdout, r.stderr)
+
+
+rc = D.stop()
+if rc != 0:
+    h.results["fail"] += 1
+    print("FAIL daemon exit status %d" % rc)
+print("clients: %d passed, %d failed" % (h.results["pass"], h.results["fail"]))
+sys.exit(1 if h.results["fail"] else 0)
