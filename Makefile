@@ -16,7 +16,7 @@ PREFIX ?= /usr/local
 CORPUS ?= ../shared/corpus
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
-  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial
+  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -58,7 +58,7 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e bench run install clean check-headers loadtest
+.PHONY: all deps test unit e2e bench run install clean check-headers loadtest scaletest
 .SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
@@ -143,6 +143,7 @@ test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
+	@tests/deploy/deploy_test.sh $(dir $(CLI))
 
 bench: $(BENCH_BIN)
 	CORPUS=$(CORPUS) $(BENCH_BIN)
@@ -152,12 +153,22 @@ bench: $(BENCH_BIN)
 run: $(DAEMON)
 	$(DAEMON)
 
+# make install [PREFIX=/usr/local] [DESTDIR=]: programs, libraries, headers,
+# pkg-config file, --help texts, docs and the example config.
+VERSION := $(shell sed -n 's/^#define MP_VERSION "\(.*\)"/\1/p' core/medialpart.h)
 install: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
-	@echo "built $(CLI), $(DAEMON), $(LIB) and $(CLIENT_LIB)"
-	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include/medialpart
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/medialpart \
+	  $(DESTDIR)$(PREFIX)/share/doc/medialpart $(DESTDIR)$(PREFIX)/etc/medialpart
 	install -m 755 $(CLI) $(DAEMON) $(DESTDIR)$(PREFIX)/bin/
-	install -m 644 $(LIB) $(DESTDIR)$(PREFIX)/lib/
-	install -m 644 core/medialpart.h $(DESTDIR)$(PREFIX)/include/medialpart/
+	install -m 644 $(LIB) $(CLIENT_LIB) $(DESTDIR)$(PREFIX)/lib/
+	install -m 644 core/medialpart.h clients/lib/mpclient.h $(DESTDIR)$(PREFIX)/include/medialpart/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' deploy/medialpart-client.pc.in \
+	  > $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart-client.pc
+	$(CLI) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpart.help.txt
+	$(DAEMON) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpartd.help.txt
+	install -m 644 README.md proto/PROTOCOL.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/
+	install -m 644 deploy/README.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/DEPLOY.md
+	install -m 644 deploy/medialpartd.conf $(DESTDIR)$(PREFIX)/etc/medialpart/medialpartd.conf.example
 
 clean:
 	rm -rf build bin lib out
@@ -167,3 +178,8 @@ clean:
 # Load test (prints figures; see README "Load test").
 loadtest: $(CLI) $(DAEMON)
 	CORPUS=$(CORPUS) /usr/bin/python3 tests/load/loadtest.py $(dir $(CLI))
+
+# Scale-out test (prints figures): three daemons behind HAProxy, one killed
+# mid-run and restarted; see README "Scale-out".
+scaletest: $(CLI) $(DAEMON)
+	CORPUS=$(CORPUS) /usr/bin/python3 tests/scale/scaletest.py $(dir $(CLI))

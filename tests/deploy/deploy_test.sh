@@ -1,0 +1,60 @@
+#!/bin/sh
+# Checks the deployment files without the engines that cannot run here
+# (Docker, Kubernetes): HAProxy's own config check, YAML parsing, the
+# systemd unit's keys, the example config against --print-config, and
+# `make install` into a scratch PREFIX with a program built through
+# pkg-config against the client library.  Usage: deploy_test.sh BIN_DIR
+BIN=${1:-bin}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+ko() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+if command -v haproxy >/dev/null 2>&1; then
+  MP_TCP_BIND=127.0.0.1:17878 MP_HTTP_BIND=127.0.0.1:17879 MP1_TCP=127.0.0.1:1 MP2_TCP=127.0.0.1:2 MP3_TCP=127.0.0.1:3 \
+  MP1_HTTP=127.0.0.1:4 MP2_HTTP=127.0.0.1:5 MP3_HTTP=127.0.0.1:6 haproxy -c -f deploy/haproxy.cfg > "$T/h" 2>&1 \
+    && ok || ko "haproxy -c: $(cat "$T/h")"
+else
+  ko "haproxy is not installed (make deps installs it)"
+fi
+
+/usr/bin/python3 - <<'PY' && ok || ko "k8s manifests"
+import yaml
+docs = list(yaml.safe_load_all(open("deploy/k8s/medialpartd.yaml")))
+kinds = {d["kind"]: d for d in docs}
+assert set(kinds) == {"Deployment", "Service", "HorizontalPodAutoscaler"}, kinds.keys()
+c = kinds["Deployment"]["spec"]["template"]["spec"]["containers"][0]
+assert c["readinessProbe"]["httpGet"]["path"] == "/readyz" and c["livenessProbe"]["httpGet"]["path"] == "/healthz"
+assert c["resources"]["requests"]["cpu"] and kinds["HorizontalPodAutoscaler"]["spec"]["metrics"][0]["resource"]["name"] == "cpu"
+assert kinds["Deployment"]["spec"]["template"]["spec"]["securityContext"]["runAsNonRoot"]
+PY
+
+for key in DynamicUser=yes ProtectSystem=strict NoNewPrivileges=yes Restart=on-failure; do
+  grep -q "^$key\$" deploy/medialpartd.service && ok || ko "medialpartd.service lacks $key"
+done
+if command -v systemd-analyze >/dev/null 2>&1 && [ -d /run/systemd/system ]; then
+  systemd-analyze verify deploy/medialpartd.service > "$T/s" 2>&1 && ok || ko "systemd-analyze: $(cat "$T/s")"
+fi
+grep -q "^FROM debian:12 AS build" deploy/Dockerfile && grep -q "^USER 10001" deploy/Dockerfile && ok || ko "Dockerfile"
+
+"$BIN/medialpartd" --print-config > "$T/conf" && cmp -s "$T/conf" deploy/medialpartd.conf && ok \
+  || ko "deploy/medialpartd.conf differs from medialpartd --print-config (regenerate it)"
+"$BIN/medialpartd" --config deploy/medialpartd.conf --tcp 127.0.0.1:0 --http "" --ports-file "$T/ports" 2>/dev/null &
+pid=$!; sleep 0.5; kill $pid 2>/dev/null; wait $pid && [ -s "$T/ports" ] && ok || ko "the example config does not start"
+
+make -s install PREFIX="$T/usr" > "$T/i" 2>&1 || ko "make install: $(cat "$T/i")"
+for f in bin/medialpart bin/medialpartd lib/libmedialpart.a lib/libmedialpart-client.a include/medialpart/mpclient.h \
+         include/medialpart/medialpart.h lib/pkgconfig/medialpart-client.pc share/doc/medialpart/medialpartd.help.txt \
+         etc/medialpart/medialpartd.conf.example; do
+  [ -e "$T/usr/$f" ] && ok || ko "make install did not install $f"
+done
+cat > "$T/c.c" <<'C'
+#include <mpclient.h>
+#include <stdio.h>
+int main(void) { char err[100]; mpc_client *c = mpc_connect("127.0.0.1:1", 200, NULL, NULL, NULL, err, sizeof err); printf("%s\n", c ? "connected?" : err); return c != NULL; }
+C
+PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" cc "$T/c.c" -o "$T/c" $(PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" pkg-config --cflags --libs --static medialpart-client) \
+  && "$T/c" | grep -q "cannot connect" && ok || ko "a program built with pkg-config medialpart-client"
+echo "deploy: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
