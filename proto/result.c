@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* A real, or null when it is not finite (JSON has no NaN/Infinity). */
 static json_t *num(double v)
@@ -119,4 +120,117 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
 char *mp_proto_dump(const json_t *j)
 {
     return json_dumps(j, JSON_REAL_PRECISION(12) | JSON_PRESERVE_ORDER | JSON_COMPACT);
+}
+
+/* --- reading a result back (clients that draw what a daemon computed) --- */
+
+static double getnum(const json_t *o, const char *k)
+{
+    return json_number_value(json_object_get(o, k));
+}
+
+/* Fills one cell polygon from GeoJSON rings (closing point dropped). */
+static int read_poly(const json_t *rings, mp_cell_poly *p)
+{
+    p->nrings = json_array_size(rings);
+    p->rings = calloc(p->nrings ? p->nrings : 1, sizeof *p->rings);
+    if (!p->rings) return -1;
+    for (size_t r = 0; r < p->nrings; r++) {
+        const json_t *ring = json_array_get(rings, r);
+        size_t n = json_array_size(ring);
+        if (n > 1) n--; /* closed in GeoJSON */
+        p->rings[r].pts = malloc(sizeof(mp_pt) * (n ? n : 1));
+        if (!p->rings[r].pts) return -1;
+        p->rings[r].n = n;
+        for (size_t k = 0; k < n; k++) {
+            const json_t *pt = json_array_get(ring, k);
+            p->rings[r].pts[k] = (mp_pt){json_number_value(json_array_get(pt, 0)), json_number_value(json_array_get(pt, 1))};
+        }
+    }
+    return 0;
+}
+
+static int read_cells(const json_t *cells, mp_result *r)
+{
+    for (int k = 0; k < r->robots; k++) {
+        const json_t *c = json_array_get(cells, (size_t)k), *g = json_object_get(c, "geometry");
+        const json_t *coords = json_object_get(g, "coordinates");
+        int multi = !strcmp(json_string_value(json_object_get(g, "type")) ? json_string_value(json_object_get(g, "type")) : "", "MultiPolygon");
+        mp_cell *cell = &r->cells[k];
+        cell->robot = (size_t)k;
+        cell->area = getnum(c, "area");
+        cell->share = getnum(c, "share");
+        cell->connected = json_is_true(json_object_get(c, "connected"));
+        cell->npolys = multi ? json_array_size(coords) : 1;
+        cell->polys = calloc(cell->npolys, sizeof *cell->polys);
+        if (!cell->polys) return -1;
+        for (size_t p = 0; p < cell->npolys; p++)
+            if (read_poly(multi ? json_array_get(coords, p) : coords, &cell->polys[p])) return -1;
+    }
+    return 0;
+}
+
+static int read_graph(const json_t *g, mp_result *r)
+{
+    const json_t *v = json_object_get(g, "vertices"), *e = json_object_get(g, "edges");
+    if (!g) return 0;
+    r->graph = calloc(1, sizeof *r->graph);
+    if (!r->graph) return -1;
+    r->graph->nv = json_array_size(v);
+    r->graph->ne = json_array_size(e);
+    r->graph->v = calloc(r->graph->nv ? r->graph->nv : 1, sizeof *r->graph->v);
+    r->graph->e = calloc(r->graph->ne ? r->graph->ne : 1, sizeof *r->graph->e);
+    if (!r->graph->v || !r->graph->e) return -1;
+    for (size_t k = 0; k < r->graph->nv; k++) {
+        const json_t *a = json_array_get(v, k);
+        r->graph->v[k] = (mp_mat_vertex){json_number_value(json_array_get(a, 0)), json_number_value(json_array_get(a, 1)),
+                                         json_number_value(json_array_get(a, 2)), (int)json_integer_value(json_array_get(a, 3))};
+    }
+    for (size_t k = 0; k < r->graph->ne; k++) {
+        const json_t *a = json_array_get(e, k);
+        size_t i = (size_t)json_integer_value(json_array_get(a, 0)), j = (size_t)json_integer_value(json_array_get(a, 1));
+        r->graph->e[k][0] = i < r->graph->nv ? i : 0;
+        r->graph->e[k][1] = j < r->graph->nv ? j : 0;
+    }
+    return 0;
+}
+
+int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
+{
+    *out = NULL;
+    const json_t *sel = json_object_get(doc, "selection"), *sites = json_object_get(doc, "sites"),
+                 *cells = json_object_get(doc, "cells"), *robots = json_object_get(doc, "robots");
+    if (!json_is_integer(robots) || !json_is_array(sites) || !json_is_array(cells) ||
+        json_array_size(sites) != (size_t)json_integer_value(robots) || json_array_size(cells) != json_array_size(sites))
+        return mp_error_set(err, MP_EJSON, "not a medialpart result (robots, sites, cells)");
+    mp_result *r = calloc(1, sizeof *r);
+    if (!r) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    r->robots = (int)json_integer_value(robots);
+    r->area = getnum(json_object_get(doc, "layer"), "area");
+    r->nselection = json_array_size(sel);
+    r->selection = calloc(r->nselection ? r->nselection : 1, sizeof *r->selection);
+    r->sites = calloc((size_t)r->robots + 1, sizeof *r->sites);
+    r->cells = calloc((size_t)r->robots + 1, sizeof *r->cells);
+    int bad = !r->selection || !r->sites || !r->cells;
+    for (size_t k = 0; !bad && k < r->nselection; k++) {
+        const json_t *p = json_array_get(sel, k);
+        r->selection[k] = (mp_pick){getnum(p, "x"), getnum(p, "y"), getnum(p, "r"),
+                                    (int)json_integer_value(json_object_get(p, "degree")), getnum(p, "f"), getnum(p, "ratio"), 0};
+    }
+    for (int k = 0; !bad && k < r->robots; k++) {
+        const json_t *s = json_array_get(sites, (size_t)k);
+        r->sites[k] = (mp_site){getnum(s, "x"), getnum(s, "y"), (size_t)json_integer_value(json_object_get(s, "ring")),
+                                getnum(s, "s"), 0};
+    }
+    const json_t *im = json_object_get(doc, "imbalance");
+    r->imbalance.max_over_min = getnum(im, "max_over_min");
+    r->imbalance.range_over_mean = getnum(im, "range_over_mean");
+    r->imbalance.cv = getnum(im, "cv");
+    r->imbalance.objective = getnum(im, "objective");
+    if (bad || read_cells(cells, r) || read_graph(json_object_get(json_object_get(doc, "mat"), "graph"), r)) {
+        mp_result_free(r);
+        return mp_error_set(err, MP_ENOMEM, "out of memory reading the result");
+    }
+    *out = r;
+    return MP_OK;
 }

@@ -23,6 +23,12 @@ json_t *mp_proto_result_json(const mp_result *r, int flags);
  * the robot count before the cells exist.  New reference or NULL. */
 json_t *mp_proto_selection_json(const mp_result *r);
 
+/* Reads a result document back into an mp_result (the fields the SVG
+ * writer uses: robots, selection, sites, cells, imbalance, area and the MAT
+ * graph when present).  Caller frees with mp_result_free.  MP_OK,
+ * MP_EJSON or MP_ENOMEM. */
+int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err);
+
 /* Serialises a JSON value with the project's number format; caller frees
  * the string with free(). */
 char *mp_proto_dump(const json_t *j);

@@ -11,7 +11,9 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "layer.h"
 #include "mpclient.h"
+#include "result.h"
 
 typedef struct layer_out {
     char *result;     /* result JSON text */
@@ -98,9 +100,43 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
     return rc ? 1 : 0;
 }
 
+/* The SVG of a daemon's result: the layer read here, the result (asked
+ * with the MAT graph) read back from JSON. */
+static int remote_svg(const cli *c, const char *layer_text, size_t len, const char *result_text)
+{
+    mp_proto_layer *layer = NULL;
+    mp_result *res = NULL;
+    mp_error err;
+    json_error_t je;
+    json_t *doc = json_loads(result_text, 0, &je);
+    int rc = mp_proto_layer_parse(layer_text, len, &layer, &err);
+    if (rc == MP_OK) rc = doc ? mp_proto_result_from_json(doc, &res, &err) : mp_error_set(&err, MP_EJSON, "%s", je.text);
+    if (rc == MP_OK && cli_write_atomic(c->svg, mp_proto_layer_view(layer), res, NULL))
+        rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->svg);
+    else if (rc != MP_OK)
+        rc = cli_fail(rc, "%s", err.msg);
+    json_decref(doc);
+    mp_result_free(res);
+    mp_proto_layer_free(layer);
+    return rc;
+}
+
+/* The result text as the in-process CLI writes it: the MAT graph (asked
+ * for the picture) only with --mat. */
+static char *output_text(const cli *c, int want_mat, const char *text)
+{
+    if (want_mat || !c->svg) return strdup(text);
+    json_error_t je;
+    json_t *doc = json_loads(text, JSON_PRESERVE_ORDER, &je);
+    json_object_del(json_object_get(doc, "mat"), "graph");
+    json_object_set_new(json_object_get(doc, "params"), "mat", json_false());
+    char *out = doc ? mp_proto_dump(doc) : NULL;
+    json_decref(doc);
+    return out;
+}
+
 int cli_remote_partition(cli *c)
 {
-    if (c->svg) return cli_fail(MP_EPARAM, "%s", "--svg needs the layer and result in-process; drop --server for a picture");
     size_t len;
     int code;
     char why[512];
@@ -108,14 +144,20 @@ int cli_remote_partition(cli *c)
     if (!buf) return cli_fail(code, "%s", why);
     const char *one = buf;
     remote r = {!c->quiet && isatty(2), NULL, 0};
+    int want_mat = c->p.want_mat;
+    if (c->svg) c->p.want_mat = 1; /* the picture draws the MAT */
     int rc = run(c, &r, &one, 1, 0);
-    free(buf);
+    char *text = !rc && r.out[0].result ? output_text(c, want_mat, r.out[0].result) : NULL;
     if (!rc && !r.out[0].result) rc = remote_error(&r.out[0]);
+    else if (!rc && !text) rc = cli_fail(MP_ENOMEM, "%s", "out of memory writing the result");
     else if (!rc && c->output && strcmp(c->output, "-")) {
-        if (cli_write_atomic(c->output, NULL, NULL, r.out[0].result)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->output);
-    } else if (!rc && puts(r.out[0].result) < 0) {
+        if (cli_write_atomic(c->output, NULL, NULL, text)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->output);
+    } else if (!rc && puts(text) < 0) {
         rc = 1;
     }
+    if (!rc && c->svg) rc = remote_svg(c, buf, len, r.out[0].result);
+    free(text);
+    free(buf);
     if (r.out) free(r.out[0].result);
     free(r.out);
     return rc;

@@ -37,6 +37,11 @@ def cli_server_gives_the_same_result_as_in_process():
     b = cli("partition", f, "-q", "-o", t + "/remote.json", "--generations", "30", "--server", SERVER)
     assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
     assert strip(t + "/local.json") == strip(t + "/remote.json")
+    a = cli("partition", f, "-q", "-o", t + "/l2.json", "--svg", t + "/local.svg", "--generations", "10")
+    b = cli("partition", f, "-q", "-o", t + "/r2.json", "--svg", t + "/remote.svg", "--generations", "10", "--server", SERVER)
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    assert open(t + "/local.svg").read() == open(t + "/remote.svg").read()  # the same picture
+    assert strip(t + "/l2.json") == strip(t + "/r2.json")
 
 
 @h.test
