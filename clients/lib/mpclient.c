@@ -1,0 +1,348 @@
+/*
+ * mpclient.c - the C client library (mpclient.h), on POSIX sockets and
+ * jansson.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "mpclient.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <jansson.h>
+#include <netdb.h>
+#include <poll.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#define MPC_RETRIES 8 /* reconnect attempts before mpc_run gives up */
+
+typedef struct job {
+    char *id;
+    char *request;   /* the request line, for resubmission */
+    size_t layers;   /* terminal events expected */
+    unsigned char *done; /* per layer */
+    size_t ndone;
+    struct job *next;
+} job;
+
+struct mpc_client {
+    char hostport[256];
+    char token[256];
+    int timeout_ms;
+    int fd;
+    mpc_event_fn cb;
+    void *user;
+    char *buf;
+    size_t len, cap;
+    job *jobs;
+    size_t open;
+    long resubmissions;
+    char err[256];
+};
+
+static int64_t now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static int fail(mpc_client *c, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(c->err, sizeof c->err, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* Connects c->fd within the timeout. */
+static int dial(mpc_client *c)
+{
+    char host[256];
+    const char *colon = strrchr(c->hostport, ':');
+    if (!colon) return fail(c, "'%s' is not HOST:PORT", c->hostport);
+    snprintf(host, sizeof host, "%.*s", (int)(colon - c->hostport), c->hostport);
+    struct addrinfo hints = {0}, *ai = NULL;
+    hints.ai_socktype = SOCK_STREAM;
+    int g = getaddrinfo(host, colon + 1, &hints, &ai);
+    if (g) return fail(c, "%s: %s", c->hostport, gai_strerror(g));
+    int fd = -1, ok = 0;
+    for (struct addrinfo *a = ai; a && !ok; a = a->ai_next) {
+        fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+        if (fd < 0) continue;
+        fcntl(fd, F_SETFL, O_NONBLOCK);
+        if (connect(fd, a->ai_addr, a->ai_addrlen) == 0 || errno == EINPROGRESS) {
+            struct pollfd p = {fd, POLLOUT, 0};
+            int soerr = 0;
+            socklen_t sl = sizeof soerr;
+            if (poll(&p, 1, c->timeout_ms) == 1 && getsockopt(fd, SOL_SOCKET, SO_ERROR, &soerr, &sl) == 0 && !soerr) ok = 1;
+        }
+        if (!ok) close(fd), fd = -1;
+    }
+    freeaddrinfo(ai);
+    if (!ok) return fail(c, "cannot connect to %s", c->hostport);
+    fcntl(fd, F_SETFL, 0);
+    c->fd = fd;
+    c->len = 0;
+    return 0;
+}
+
+static int send_all(mpc_client *c, const char *s, size_t n)
+{
+    while (n) {
+        ssize_t w = send(c->fd, s, n, MSG_NOSIGNAL);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return fail(c, "send to %s failed: %s", c->hostport, strerror(errno));
+        s += w, n -= (size_t)w;
+    }
+    return 0;
+}
+
+static int send_line(mpc_client *c, const char *line)
+{
+    if (c->fd < 0) return fail(c, "not connected");
+    return send_all(c, line, strlen(line)) || send_all(c, "\n", 1) ? -1 : 0;
+}
+
+static int hello(mpc_client *c)
+{
+    if (!c->token[0]) return 0;
+    json_t *h = json_pack("{s:i,s:s,s:s}", "v", 1, "op", "hello", "token", c->token);
+    char *t = h ? json_dumps(h, JSON_COMPACT) : NULL;
+    json_decref(h);
+    int rc = t ? send_line(c, t) : -1;
+    free(t);
+    return rc;
+}
+
+mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token, mpc_event_fn cb, void *user,
+                        char *err, size_t errlen)
+{
+    mpc_client *c = calloc(1, sizeof *c);
+    if (!c) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(c->hostport, sizeof c->hostport, "%s", hostport);
+    snprintf(c->token, sizeof c->token, "%s", token ? token : "");
+    c->timeout_ms = timeout_ms > 0 ? timeout_ms : 5000;
+    c->cb = cb, c->user = user, c->fd = -1;
+    if (dial(c) || hello(c)) {
+        snprintf(err, errlen, "%s", c->err);
+        mpc_close(c);
+        return NULL;
+    }
+    return c;
+}
+
+static job *find(mpc_client *c, const char *id)
+{
+    for (job *j = c->jobs; j; j = j->next)
+        if (!strcmp(j->id, id)) return j;
+    return NULL;
+}
+
+/* Builds and sends a request; registers it as open. */
+static int submit(mpc_client *c, const char *id, json_t *req, size_t layers)
+{
+    if (find(c, id)) {
+        json_decref(req);
+        return fail(c, "job id '%s' is already open", id);
+    }
+    char *text = json_dumps(req, JSON_COMPACT);
+    json_decref(req);
+    job *j = calloc(1, sizeof *j);
+    if (!text || !j || !(j->id = strdup(id)) || !(j->done = calloc(layers, 1))) {
+        free(text);
+        if (j) free(j->id), free(j->done);
+        free(j);
+        return fail(c, "out of memory");
+    }
+    j->request = text, j->layers = layers;
+    j->next = c->jobs, c->jobs = j;
+    c->open++;
+    return send_line(c, text);
+}
+
+static json_t *parse_obj(mpc_client *c, const char *text, const char *what)
+{
+    json_error_t je;
+    json_t *v = json_loads(text, JSON_REJECT_DUPLICATES, &je);
+    if (!json_is_object(v)) {
+        json_decref(v);
+        fail(c, "%s is not a JSON object (%s)", what, je.text);
+        return NULL;
+    }
+    return v;
+}
+
+int mpc_submit(mpc_client *c, const char *id, const char *layer_json, const char *params_json, int publish)
+{
+    json_t *layer = parse_obj(c, layer_json, "the layer");
+    json_t *params = params_json ? parse_obj(c, params_json, "params") : json_object();
+    if (!layer || !params) return json_decref(layer), json_decref(params), -1;
+    return submit(c, id, json_pack("{s:i,s:s,s:s,s:o,s:o,s:b}", "v", 1, "id", id, "op", "partition", "layer", layer,
+                                   "params", params, "publish", publish), 1);
+}
+
+int mpc_submit_part(mpc_client *c, const char *id, const char *const *layers_json, size_t n, const char *params_json)
+{
+    json_t *arr = json_array(), *params = params_json ? parse_obj(c, params_json, "params") : json_object();
+    for (size_t k = 0; k < n && arr; k++) {
+        json_t *l = parse_obj(c, layers_json[k], "a layer");
+        if (!l) return json_decref(arr), json_decref(params), -1;
+        json_array_append_new(arr, l);
+    }
+    if (!arr || !params || n == 0) return json_decref(arr), json_decref(params), fail(c, "empty part");
+    return submit(c, id, json_pack("{s:i,s:s,s:s,s:o,s:o}", "v", 1, "id", id, "op", "partition", "layers", arr,
+                                   "params", params), n);
+}
+
+int mpc_cancel(mpc_client *c, const char *id)
+{
+    json_t *r = json_pack("{s:i,s:s,s:s,s:s}", "v", 1, "id", "cancel", "op", "cancel", "target", id);
+    char *t = r ? json_dumps(r, JSON_COMPACT) : NULL;
+    json_decref(r);
+    int rc = t ? send_line(c, t) : fail(c, "out of memory");
+    free(t);
+    return rc;
+}
+
+static void finish_job(mpc_client *c, job *j)
+{
+    for (job **p = &c->jobs; *p; p = &(*p)->next)
+        if (*p == j) {
+            *p = j->next;
+            break;
+        }
+    free(j->id), free(j->request), free(j->done), free(j);
+    c->open--;
+}
+
+/* Handles one event line. */
+static void dispatch(mpc_client *c, const char *line)
+{
+    json_error_t je;
+    json_t *e = json_loads(line, 0, &je);
+    const char *ev = json_string_value(json_object_get(e, "event")), *id = json_string_value(json_object_get(e, "id"));
+    job *j = id ? find(c, id) : NULL;
+    if (!e || !ev || !j) { /* hello, canceled acks, or errors without a job */
+        json_decref(e);
+        return;
+    }
+    mpc_event m = {MPC_OTHER, id, -1, line, NULL, 0, 0, 0, 0, NULL, NULL};
+    json_t *layer = json_object_get(e, "layer");
+    m.layer = json_is_integer(layer) ? (long)json_integer_value(layer) : -1;
+    size_t slot = m.layer >= 0 ? (size_t)m.layer : 0;
+    int terminal = !strcmp(ev, "result") || !strcmp(ev, "error");
+    if (slot >= j->layers || j->done[slot]) { /* a resubmission's repeat */
+        json_decref(e);
+        return;
+    }
+    char *result = NULL;
+    if (!strcmp(ev, "accepted")) m.kind = MPC_ACCEPTED;
+    else if (!strcmp(ev, "robots")) m.kind = MPC_ROBOTS, m.robots = (int)json_integer_value(json_object_get(e, "robots"));
+    else if (!strcmp(ev, "progress")) {
+        m.kind = MPC_PROGRESS;
+        m.generation = (int)json_integer_value(json_object_get(e, "generation"));
+        m.generations = (int)json_integer_value(json_object_get(e, "generations"));
+        m.best = json_number_value(json_object_get(e, "best"));
+    } else if (!strcmp(ev, "result")) {
+        json_t *r = json_object_get(e, "result");
+        m.kind = MPC_RESULT;
+        m.robots = (int)json_integer_value(json_object_get(r, "robots"));
+        result = json_dumps(r, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+        m.result = result;
+    } else if (!strcmp(ev, "error")) {
+        m.kind = MPC_ERROR;
+        m.code = json_string_value(json_object_get(e, "code"));
+        m.message = json_string_value(json_object_get(e, "message"));
+    }
+    if (c->cb) c->cb(c->user, &m);
+    free(result);
+    if (terminal) {
+        j->done[slot] = 1;
+        if (++j->ndone == j->layers) finish_job(c, j);
+    }
+    json_decref(e);
+}
+
+/* Reconnects and resends every open job. */
+static int reconnect(mpc_client *c)
+{
+    if (c->fd >= 0) close(c->fd), c->fd = -1;
+    for (int k = 0; k < MPC_RETRIES; k++) {
+        struct timespec nap = {0, (long)(100 << (k < 4 ? k : 4)) * 1000000};
+        nanosleep(&nap, NULL);
+        if (dial(c) == 0 && hello(c) == 0) {
+            int ok = 1;
+            for (job *j = c->jobs; j && ok; j = j->next) ok = send_line(c, j->request) == 0, c->resubmissions++;
+            if (ok) return 0;
+        }
+        if (c->fd >= 0) close(c->fd), c->fd = -1;
+    }
+    return fail(c, "lost %s and could not reconnect: %s", c->hostport, c->err);
+}
+
+int mpc_run(mpc_client *c, int timeout_ms)
+{
+    int64_t end = timeout_ms < 0 ? -1 : now_ms() + timeout_ms;
+    while (c->open) {
+        int wait = end < 0 ? 1000 : (int)(end - now_ms());
+        if (end >= 0 && wait <= 0) return 1;
+        struct pollfd p = {c->fd, POLLIN, 0};
+        int r = c->fd >= 0 ? poll(&p, 1, wait > 1000 ? 1000 : wait) : -1;
+        if (r == 0) continue;
+        if (r < 0 && errno == EINTR) continue;
+        if (c->len + 65536 > c->cap) {
+            size_t cap = c->cap ? c->cap * 2 : 1 << 20;
+            char *b = realloc(c->buf, cap);
+            if (!b) return fail(c, "out of memory");
+            c->buf = b, c->cap = cap;
+        }
+        ssize_t n = r > 0 ? recv(c->fd, c->buf + c->len, c->cap - c->len - 1, 0) : -1;
+        if (n <= 0) {
+            if (reconnect(c)) return -1;
+            continue;
+        }
+        c->len += (size_t)n;
+        char *start = c->buf, *nl;
+        while ((nl = memchr(start, '\n', c->len - (size_t)(start - c->buf)))) {
+            *nl = 0;
+            dispatch(c, start);
+            start = nl + 1;
+        }
+        c->len -= (size_t)(start - c->buf);
+        memmove(c->buf, start, c->len);
+    }
+    return 0;
+}
+
+size_t mpc_open_jobs(const mpc_client *c)
+{
+    return c->open;
+}
+
+long mpc_resubmissions(const mpc_client *c)
+{
+    return c->resubmissions;
+}
+
+const char *mpc_last_error(const mpc_client *c)
+{
+    return c->err;
+}
+
+void mpc_close(mpc_client *c)
+{
+    if (!c) return;
+    if (c->fd >= 0) close(c->fd);
+    while (c->jobs) finish_job(c, c->jobs);
+    free(c->buf);
+    free(c);
+}
