@@ -207,7 +207,9 @@ def queue_full_gives_busy_and_429():
         for k in range(6):
             c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
         busy = [e for e in c.until(lambda e: e["event"] == "error" and e["id"] == "b5") if e["event"] == "error"]
-        assert [e["id"] for e in busy] == ["b3", "b4", "b5"] and all(e["code"] == "busy" for e in busy), busy
+        # queue 2 + the one the worker took (if it took it before the rest arrived)
+        ids = [e["id"] for e in busy]
+        assert ids in (["b2", "b3", "b4", "b5"], ["b3", "b4", "b5"]) and all(e["code"] == "busy" for e in busy), busy
         code, body = curl("-D", "-", "--data-binary", json.dumps({"layer": layer("syn_T.json")}),
                           "http://127.0.0.1:%d/v1/partition" % d.http)
         assert code == 429 and "Retry-After: 1" in body, (code, body[:300])
