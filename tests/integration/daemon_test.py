@@ -204,12 +204,12 @@ def queue_full_gives_busy_and_429():
     d = Daemon("--workers", "1", "--queue", "2")
     try:
         c = d.conn()
-        for k in range(6):
+        c.send({"v": 1, "id": "b0", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+        c.until(lambda e: e["event"] == "progress")  # the only worker is busy with b0 now
+        for k in range(1, 6):
             c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
         busy = [e for e in c.until(lambda e: e["event"] == "error" and e["id"] == "b5") if e["event"] == "error"]
-        # queue 2 + the one the worker took (if it took it before the rest arrived)
-        ids = [e["id"] for e in busy]
-        assert ids in (["b2", "b3", "b4", "b5"], ["b3", "b4", "b5"]) and all(e["code"] == "busy" for e in busy), busy
+        assert [e["id"] for e in busy] == ["b3", "b4", "b5"] and all(e["code"] == "busy" for e in busy), busy
         code, body = curl("-D", "-", "--data-binary", json.dumps({"layer": layer("syn_T.json")}),
                           "http://127.0.0.1:%d/v1/partition" % d.http)
         assert code == 429 and "Retry-After: 1" in body, (code, body[:300])
@@ -310,7 +310,9 @@ def sigterm_drains_every_accepted_job():
                     "params": {"generations": 40, "population": 32}})
         c.until(lambda e: e["event"] == "accepted" and e["id"] == "d7")
         d.p.send_signal(signal.SIGTERM)
-        time.sleep(0.05)
+        t0 = time.time()  # wait until the daemon has seen the signal
+        while curl("http://127.0.0.1:%d/readyz" % d.http)[0] != 503 and time.time() - t0 < 10:
+            time.sleep(0.02)
         c.send({"v": 1, "id": "late", "op": "partition", "layer": layer("syn_T.json"), "params": FAST})
         code, body = curl("--data-binary", json.dumps({"layer": layer("syn_T.json")}), "http://127.0.0.1:%d/v1/partition" % d.http)
         assert code == 503 and json.loads(body)["error"]["code"] == "shutting_down", (code, body)
