@@ -307,7 +307,7 @@ def sigterm_drains_every_accepted_job():
         c = d.conn()
         for k in range(8):
             c.send({"v": 1, "id": "d%d" % k, "op": "partition", "layer": layer("syn_L.json"),
-                    "params": {"generations": 40, "population": 32}})
+                    "params": {"generations": 200, "population": 32}})
         c.until(lambda e: e["event"] == "accepted" and e["id"] == "d7")
         d.p.send_signal(signal.SIGTERM)
         t0 = time.time()  # wait until the daemon has seen the signal
