@@ -3,7 +3,7 @@
 `part` (the C client library underneath, including reconnect-and-resubmit),
 and the Python client over TCP and HTTP with its example script.
 Usage: client_test.py BIN_DIR   Last line: "clients: N passed, M failed"."""
-import json, os, signal, socket, subprocess, sys, tempfile, time
+import json, os, subprocess, sys, tempfile, time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
@@ -76,10 +76,7 @@ def cli_part_writes_one_result_per_layer_and_a_summary():
 
 @h.test
 def c_client_reconnects_and_resubmits():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
+    port = h.free_port()
     a = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", ""], stderr=subprocess.DEVNULL)
     time.sleep(0.4)
     t = tempfile.mkdtemp()
@@ -143,9 +140,4 @@ def python_example_script():
     assert r.returncode == 0 and "syn_plus.json" in r.stdout and "robots" in r.stdout, (r.stdout, r.stderr)
 
 
-rc = D.stop()
-if rc != 0:
-    h.results["fail"] += 1
-    print("FAIL daemon exit status %d" % rc)
-print("clients: %d passed, %d failed" % (h.results["pass"], h.results["fail"]))
-sys.exit(1 if h.results["fail"] else 0)
+h.finish("clients", D)

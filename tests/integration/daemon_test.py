@@ -5,9 +5,9 @@ Usage: daemon_test.py PATH/TO/medialpartd   (CORPUS defaults to ../shared/corpus
 Each test starts the daemon it needs on free ports (port 0 + --ports-file)
 and prints one line; the last line is "daemon: N passed, M failed".
 """
-import json, os, signal, socket, subprocess, sys, tempfile, time
+import json, os, signal, socket, subprocess, tempfile, time
 
-from harness import DAEMON, FAST, SLOW, Daemon, curl, layer, results, terminal, test
+from harness import DAEMON, FAST, SLOW, Daemon, curl, finish, layer, terminal, test
 
 D = Daemon("--workers", "2", "--read-timeout-ms", "800", "--idle-timeout-ms", "3000")
 
@@ -352,9 +352,4 @@ def drain_timeout_cancels_with_a_terminal_event():
         d.stop()
 
 
-rc = D.stop()
-if rc != 0:
-    results["fail"] += 1
-    print("FAIL daemon exit status %d" % rc)
-print("daemon: %d passed, %d failed" % (results["pass"], results["fail"]))
-sys.exit(1 if results["fail"] else 0)
+finish("daemon", D)

@@ -1,6 +1,6 @@
 """Shared helpers of the integration tests: start medialpartd on free
 ports, talk JSON lines to it, run curl, count results."""
-import json, os, signal, socket, subprocess, sys, tempfile, threading, time
+import json, os, signal, socket, subprocess, sys, tempfile, time
 
 DAEMON = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin/medialpartd")
 CORPUS = os.environ.get("CORPUS", "../shared/corpus")
@@ -99,3 +99,22 @@ def terminal(e):
     return e.get("event") in ("result", "error")
 
 
+
+
+def free_port():
+    """A TCP port that was free a moment ago (for daemons restarted on the same port)."""
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def finish(name, daemon):
+    """Stops the suite's daemon, prints "NAME: N passed, M failed", exits."""
+    rc = daemon.stop()
+    if rc != 0:
+        results["fail"] += 1
+        print("FAIL daemon exit status %d" % rc)
+    print("%s: %d passed, %d failed" % (name, results["pass"], results["fail"]))
+    sys.exit(1 if results["fail"] else 0)

@@ -3,7 +3,7 @@
 mbpoll as the PLC/HMI in server mode, a pymodbus server as the PLC in
 client mode, and raw sockets for garbage.  Usage: modbus_test.py medialpartd
 Last line: "modbus: N passed, M failed"."""
-import json, os, re, shutil, socket, subprocess, sys, time
+import os, re, shutil, socket, subprocess, sys, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness as dt  # noqa: E402
@@ -36,14 +36,6 @@ def job(conn, id_, lay, publish=True, params=None):
     conn.send({"v": 1, "id": id_, "op": "partition", "layer": lay, "publish": publish,
                "params": params or {"generations": 10}})
     return conn.until(lambda e: e.get("id") == id_ and e["event"] in ("result", "error"))[-1]
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 def wait_for(pred, timeout):
@@ -138,7 +130,7 @@ def garbage_and_truncated_frames():
     g.sendall(b"\xff" * 300)  # unit 255, function 255, over and over
     try:
         reply = g.recv(100)
-        assert reply == b"" or (len(reply) == 9 and reply[8] == 1), reply  # dropped, or exception 1 (illegal function)
+        assert reply == b"" or (len(reply) >= 9 and reply[7] == 0x7f and reply[8] == 1), reply  # dropped, or exceptions 1 (illegal function)
     except ConnectionResetError:
         pass
     g.close()
@@ -167,7 +159,7 @@ def garbage_and_truncated_frames():
 
 @dt.test
 def client_mode_writes_and_reconnects():
-    port = free_port()
+    port = dt.free_port()
     plc = subprocess.Popen(["/usr/bin/python3", os.path.join(HERE, "plc_sim.py"), str(port)], stderr=subprocess.DEVNULL)
     time.sleep(1.0)
     d = dt.Daemon("--modbus-mode", "client", "--modbus-target", "127.0.0.1:%d" % port)
@@ -195,9 +187,4 @@ def client_mode_writes_and_reconnects():
         plc.kill()
 
 
-rc = S.stop()
-if rc != 0:
-    dt.results["fail"] += 1
-    print("FAIL daemon exit status %d" % rc)
-print("modbus: %d passed, %d failed" % (dt.results["pass"], dt.results["fail"]))
-sys.exit(1 if dt.results["fail"] else 0)
+dt.finish("modbus", S)

@@ -10,7 +10,7 @@ Every accepted job must get exactly one terminal event; the script exits 1
 if one does not, or if throughput is under 90 % of the baseline.
 Usage: loadtest.py BIN_DIR   (CORPUS defaults to ../shared/corpus)
 """
-import asyncio, json, os, re, shutil, statistics, subprocess, sys, tempfile, time
+import asyncio, json, os, re, shutil, subprocess, sys, tempfile, time
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "bin"
 CORPUS = os.environ.get("CORPUS", "../shared/corpus")

@@ -6,7 +6,7 @@ mid-run and restarted.  Clients reconnect through HAProxy and resubmit the
 jobs a dead instance dropped; every job must end with exactly one result.
 Prints a table; exits 1 if a job is lost or duplicated.
 Usage: scaletest.py BIN_DIR   (CORPUS defaults to ../shared/corpus)"""
-import asyncio, json, os, re, socket, subprocess, sys, tempfile, time
+import asyncio, json, os, re, socket, subprocess, sys, time
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "bin"
 CORPUS = os.environ.get("CORPUS", "../shared/corpus")
@@ -17,16 +17,11 @@ PARAMS = {"samples": 400, "population": 16, "generations": 20}
 SMALL = ["syn_L.json", "syn_T.json", "syn_triangle.json", "syn_star5.json", "syn_two_squares.json",
          "syn_dogbone.json", "real_elephant_x050.json", "real_bunny_y020.json"]
 LAYERS = [json.load(open(os.path.join(CORPUS, f))) for f in SMALL]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from harness import free_port  # noqa: E402
+
 EV = re.compile(rb'"id":"([^"]*)","event":"(\w+)"')
 CODE = re.compile(rb'"code":"(\w+)"')
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
 
 
 class Instance:
