@@ -27,7 +27,8 @@ int cli_parse(int argc, char **argv, cli *c, int many);
 /* Prints "medialpart: CODE: message" and returns the exit status (2 for
  * bad input, 1 for internal errors). */
 int cli_fail(int code, const char *fmt, const char *arg);
-/* Reads a whole file ("-" = stdin), at most 64 MiB; NULL with *code/why. */
+/* Reads a whole file ("-" = stdin), at most 64 MiB, NUL-terminated (caller
+ * frees); NULL with *code/why. */
 char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen);
 /* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text);

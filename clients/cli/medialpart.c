@@ -174,6 +174,7 @@ char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whyl
         goto fail;
     }
     if (f != stdin) fclose(f);
+    buf[n] = 0; /* the buffer has room for it: callers may treat it as a string */
     *len = n;
     return buf;
 fail:
