@@ -27,6 +27,9 @@ else
 BUILD := build/rel
 endif
 
+# Sanitizer builds keep their libraries apart from the release ones in lib/.
+LIBDIR := $(if $(filter 1,$(SANITIZE)),$(BUILD)/lib,lib)
+
 WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes
 CFLAGS ?= $(OPT) -g
 CXXFLAGS ?= $(OPT) -g
@@ -42,13 +45,13 @@ SERVER_C := log config queue pool metrics srv tcp http modbus medialpartd
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o
-CLIENT_LIB := lib/libmedialpart-client.a
+CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
 UNIT_TESTS := validate sample disks mat select cells partition proto
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
-LIB := lib/libmedialpart.a
+LIB := $(LIBDIR)/libmedialpart.a
 PROTO_LIB := $(BUILD)/libmedialpart-proto.a
 ifeq ($(SANITIZE),1)
 CLI := $(BUILD)/medialpart
@@ -143,7 +146,7 @@ test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
-	@tests/deploy/deploy_test.sh $(dir $(CLI))
+	@SANITIZE=$(SANITIZE) LINK_EXTRA="$(SAN_LD)" tests/deploy/deploy_test.sh $(dir $(CLI))
 
 bench: $(BENCH_BIN)
 	CORPUS=$(CORPUS) $(BENCH_BIN)

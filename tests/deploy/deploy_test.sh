@@ -3,7 +3,8 @@
 # (Docker, Kubernetes): HAProxy's own config check, YAML parsing, the
 # systemd unit's keys, the example config against --print-config, and
 # `make install` into a scratch PREFIX with a program built through
-# pkg-config against the client library.  Usage: deploy_test.sh BIN_DIR
+# pkg-config against the client library (LINK_EXTRA: sanitizer flags when
+# the installed build is a SANITIZE=1 one).  Usage: deploy_test.sh BIN_DIR
 BIN=${1:-bin}
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -43,7 +44,7 @@ grep -q "^FROM debian:12 AS build" deploy/Dockerfile && grep -q "^USER 10001" de
 "$BIN/medialpartd" --config deploy/medialpartd.conf --tcp 127.0.0.1:0 --http "" --ports-file "$T/ports" 2>/dev/null &
 pid=$!; sleep 0.5; kill $pid 2>/dev/null; wait $pid && [ -s "$T/ports" ] && ok || ko "the example config does not start"
 
-make -s install PREFIX="$T/usr" > "$T/i" 2>&1 || ko "make install: $(cat "$T/i")"
+make -s install SANITIZE="${SANITIZE:-}" PREFIX="$T/usr" > "$T/i" 2>&1 || ko "make install: $(cat "$T/i")"
 for f in bin/medialpart bin/medialpartd lib/libmedialpart.a lib/libmedialpart-client.a include/medialpart/mpclient.h \
          include/medialpart/medialpart.h lib/pkgconfig/medialpart-client.pc share/doc/medialpart/medialpartd.help.txt \
          etc/medialpart/medialpartd.conf.example; do
@@ -54,7 +55,7 @@ cat > "$T/c.c" <<'C'
 #include <stdio.h>
 int main(void) { char err[100]; mpc_client *c = mpc_connect("127.0.0.1:1", 200, NULL, NULL, NULL, err, sizeof err); printf("%s\n", c ? "connected?" : err); return c != NULL; }
 C
-PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" cc "$T/c.c" -o "$T/c" $(PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" pkg-config --cflags --libs --static medialpart-client) \
+PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" cc "$T/c.c" -o "$T/c" $(PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" pkg-config --cflags --libs --static medialpart-client) ${LINK_EXTRA:-} \
   && "$T/c" | grep -q "cannot connect" && ok || ko "a program built with pkg-config medialpart-client"
 echo "deploy: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
