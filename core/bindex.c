@@ -147,14 +147,13 @@ double mp__bindex_dist(const mp__bindex *b, mp_pt p)
         for (int r = cy - k; r <= cy + k; r++) {
             if (r < 0 || r >= b->ny) continue;
             int step = (r == cy - k || r == cy + k) ? 1 : 2 * k;
-            for (int c = cx - k; c <= cx + k; c += step ? step : 1) {
+            for (int c = cx - k; c <= cx + k; c += step) {
                 if (c < 0 || c >= b->nx) continue;
                 size_t cell = (size_t)r * b->nx + c;
                 for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
                     size_t i = b->cell_seg[j];
                     best = fmin(best, seg_dist2(p, A(b, i), B(b, i)));
                 }
-                if (step == 0) break;
             }
         }
         double reach = k * b->h;

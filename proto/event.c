@@ -67,6 +67,14 @@ char *mp_proto_event_error(const char *id, long layer, int code, const char *mes
     return finish(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message));
 }
 
+char *mp_proto_error_body(int code, const char *message)
+{
+    json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", message);
+    char *text = doc ? mp_proto_dump(doc) : NULL;
+    json_decref(doc);
+    return text;
+}
+
 char *mp_proto_event_reply(const char *id, const char *event, const char *members_json)
 {
     json_error_t je;

@@ -21,6 +21,8 @@ char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial
 char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best);
 char *mp_proto_event_result(const char *id, long layer, const mp_result *r);
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message);
+/* The HTTP error body {"error":{"code","message"}}, compact, no newline. */
+char *mp_proto_error_body(int code, const char *message);
 /* A reply with extra members given as a JSON object text (e.g. "{}"). */
 char *mp_proto_event_reply(const char *id, const char *event, const char *members_json);
 

@@ -91,9 +91,7 @@ static void respond(mp_http *h, struct evhttp_request *req, int status, const ch
 
 static void respond_error(mp_http *h, struct evhttp_request *req, int code, const char *msg)
 {
-    json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", msg);
-    char *text = doc ? json_dumps(doc, JSON_COMPACT) : NULL;
-    json_decref(doc);
+    char *text = mp_proto_error_body(code, msg);
     int status = mp_http_status(code);
     respond(h, req, status, "application/json", text ? text : "{}", text ? strlen(text) : 2);
     free(text);

@@ -116,9 +116,7 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
         if (j->format == MP_JOB_EVENTS) {
             m->text = mp_proto_event_error(j->id, j->layer, code, msg);
         } else {
-            json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", msg);
-            m->text = doc ? mp_proto_dump(doc) : NULL;
-            json_decref(doc);
+            m->text = mp_proto_error_body(code, msg);
         }
     }
     return m; /* text may be NULL under memory pressure: the I/O thread reports that */

@@ -97,9 +97,7 @@ void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, 
     if (format == MP_JOB_EVENTS) {
         m.text = mp_proto_event_error(id, layer, code, message);
     } else {
-        json_t *doc = json_pack("{s:{s:s,s:s}}", "error", "code", mp_proto_code_name(code), "message", message);
-        m.text = doc ? mp_proto_dump(doc) : NULL;
-        json_decref(doc);
+        m.text = mp_proto_error_body(code, message);
     }
     mp_metrics_job(&s->metrics, code, 0, NULL);
     k->ops->deliver(k, &j, &m);
