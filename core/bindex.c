@@ -182,14 +182,9 @@ int mp__bindex_inside(const mp__bindex *b, mp_pt p)
     return in;
 }
 
-static double orient(mp_pt a, mp_pt b, mp_pt c)
-{
-    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-}
-
 static int touches(mp_pt a, mp_pt b, mp_pt c, mp_pt d)
 {
-    double d1 = orient(c, d, a), d2 = orient(c, d, b), d3 = orient(a, b, c), d4 = orient(a, b, d);
+    double d1 = mp__orient(c, d, a), d2 = mp__orient(c, d, b), d3 = mp__orient(a, b, c), d4 = mp__orient(a, b, d);
     if (((d1 > 0 && d2 > 0) || (d1 < 0 && d2 < 0)) || ((d3 > 0 && d4 > 0) || (d3 < 0 && d4 < 0))) return 0;
     if (d1 == 0 && d2 == 0) /* collinear: do the boxes overlap? */
         return fmax(fmin(a.x, b.x), fmin(c.x, d.x)) <= fmin(fmax(a.x, b.x), fmax(c.x, d.x)) &&

@@ -36,11 +36,6 @@ void mp__layer_free(mp__layer *l)
     free(l);
 }
 
-static double orient(mp_pt a, mp_pt b, mp_pt c)
-{
-    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-}
-
 /* p collinear with a-b: is it within the segment's box? */
 static int within(mp_pt a, mp_pt b, mp_pt p)
 {
@@ -51,8 +46,8 @@ static int within(mp_pt a, mp_pt b, mp_pt p)
 /* 1 if segments ab and cd share a point; *at gets one such point. */
 static int seg_meet(mp_pt a, mp_pt b, mp_pt c, mp_pt d, mp_pt *at)
 {
-    double d1 = orient(c, d, a), d2 = orient(c, d, b);
-    double d3 = orient(a, b, c), d4 = orient(a, b, d);
+    double d1 = mp__orient(c, d, a), d2 = mp__orient(c, d, b);
+    double d3 = mp__orient(a, b, c), d4 = mp__orient(a, b, d);
     if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) {
         double t = d1 / (d1 - d2);
         at->x = a.x + t * (b.x - a.x);
@@ -81,7 +76,7 @@ double mp__ring_area(const mp__layer *l, size_t k)
     size_t n = ring_n(l, k);
     mp_pt o = ring_pt(l, k, 0);
     double a = 0;
-    for (size_t i = 1; i + 1 < n; i++) a += orient(o, ring_pt(l, k, i), ring_pt(l, k, i + 1));
+    for (size_t i = 1; i + 1 < n; i++) a += mp__orient(o, ring_pt(l, k, i), ring_pt(l, k, i + 1));
     return a / 2;
 }
 
@@ -197,13 +192,13 @@ static int check_pair(builder *b, const edge *e, const edge *f)
                                                    : ring_pt(l, e->ring, second->idx);
             mp_pt v = ring_pt(l, e->ring, second->idx == first->idx + 1 ? second->idx : 0);
             mp_pt q = ring_pt(l, e->ring, second->idx == first->idx + 1 ? second->idx + 1 : 1);
-            if (orient(p, v, q) == 0 && (v.x - p.x) * (q.x - v.x) + (v.y - p.y) * (q.y - v.y) < 0)
+            if (mp__orient(p, v, q) == 0 && (v.x - p.x) * (q.x - v.x) + (v.y - p.y) * (q.y - v.y) < 0)
                 return meet_error(b, e, f, v);
             return MP_OK;
         }
         if (adjacent) { /* triangle: every pair of edges is adjacent */
             mp_pt p0 = ring_pt(l, e->ring, 0), p1 = ring_pt(l, e->ring, 1), p2 = ring_pt(l, e->ring, 2);
-            if (orient(p0, p1, p2) == 0)
+            if (mp__orient(p0, p1, p2) == 0)
                 return mp__seterr(b->err, MP_EZEROAREA, "ring %zu encloses no area (vertices collinear)", e->ring);
             return MP_OK;
         }

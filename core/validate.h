@@ -37,6 +37,12 @@ void mp__layer_free(mp__layer *l);
 /* 1 if p is strictly inside ring k of l (even-odd test on that ring). */
 int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p);
 
+/* Twice the signed area of triangle abc: > 0 when it turns left. */
+static inline double mp__orient(mp_pt a, mp_pt b, mp_pt c)
+{
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
 /* Signed area of ring k (positive when counter-clockwise), mm^2. */
 double mp__ring_area(const mp__layer *l, size_t k);
 
