@@ -47,7 +47,7 @@ PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
-UNIT_TESTS := validate sample disks mat select cells partition proto
+UNIT_TESTS := validate sample disks mat select cells partition proto stability
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 

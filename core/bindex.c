@@ -10,10 +10,12 @@
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 struct mp__bindex {
     const mp__layer *l;
     size_t *nxt;      /* index of the second endpoint of edge i */
+    size_t *ring;     /* ring of edge i */
     size_t nseg;
     double x0, y0, h; /* grid origin and cell size, mm */
     int nx, ny;
@@ -79,10 +81,13 @@ int mp__bindex_build(const mp__layer *l, mp__bindex **out)
     b->l = l;
     b->nseg = l->npts;
     b->nxt = malloc(sizeof *b->nxt * b->nseg);
-    if (!b->nxt) goto fail;
+    b->ring = malloc(sizeof *b->ring * b->nseg);
+    if (!b->nxt || !b->ring) goto fail;
     for (size_t k = 0; k < l->nrings; k++)
-        for (size_t i = l->ring_off[k]; i < l->ring_off[k + 1]; i++)
+        for (size_t i = l->ring_off[k]; i < l->ring_off[k + 1]; i++) {
             b->nxt[i] = i + 1 < l->ring_off[k + 1] ? i + 1 : l->ring_off[k];
+            b->ring[i] = k;
+        }
     double w = l->bbox[2] - l->bbox[0], hgt = l->bbox[3] - l->bbox[1];
     b->h = sqrt(fmax(w * hgt, 1e-300) / (double)b->nseg);
     b->h = fmax(b->h, fmax(w, hgt) / 1024.0);
@@ -119,6 +124,7 @@ void mp__bindex_free(mp__bindex *b)
 {
     if (!b) return;
     free(b->nxt);
+    free(b->ring);
     free(b->cell_off);
     free(b->cell_seg);
     free(b);
@@ -207,3 +213,100 @@ int mp__bindex_hits(const mp__bindex *b, mp_pt p, mp_pt q)
     }
     return 0;
 }
+
+static int cmp_size(const void *a, const void *b)
+{
+    size_t x = *(const size_t *)a, y = *(const size_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+size_t mp__bindex_entries(const mp__bindex *b)
+{
+    return b->cell_off[(size_t)b->nx * b->ny];
+}
+
+/* Nearest point to c on edges e0, e0+1, ... (n of them, cyclic in ring k);
+ * returns its squared distance. */
+static double run_near(const mp__bindex *b, size_t k, size_t e0, size_t n, mp_pt c, mp_pt *near)
+{
+    size_t off = b->l->ring_off[k], m = b->l->ring_off[k + 1] - off;
+    double best = DBL_MAX;
+    for (size_t j = 0; j < n; j++) {
+        size_t i = off + (e0 - off + j) % m;
+        mp_pt p = A(b, i), q = B(b, i);
+        double dx = q.x - p.x, dy = q.y - p.y, L = dx * dx + dy * dy;
+        double t = L > 0 ? ((c.x - p.x) * dx + (c.y - p.y) * dy) / L : 0;
+        t = t < 0 ? 0 : t > 1 ? 1 : t;
+        mp_pt x = {p.x + t * dx, p.y + t * dy};
+        if (t == 1) x = q;
+        double d = (x.x - c.x) * (x.x - c.x) + (x.y - c.y) * (x.y - c.y);
+        if (d < best) best = d, *near = x;
+    }
+    return best;
+}
+
+double mp__bindex_piece_near(const mp__bindex *b, const mp__piece *pc, mp_pt c, mp_pt *near)
+{
+    return sqrt(run_near(b, pc->ring, pc->e0, pc->n, c, near));
+}
+
+static int in_run(const mp__bindex *b, const mp__piece *pc, size_t x)
+{
+    size_t off = b->l->ring_off[pc->ring], m = b->l->ring_off[pc->ring + 1] - off;
+    return b->ring[x] == pc->ring && (x - off + m - (pc->e0 - off)) % m < pc->n;
+}
+
+size_t mp__bindex_pieces(const mp__bindex *b, mp_pt c, double R, const size_t *at, size_t nat, mp__piece *out,
+                         size_t cap, size_t *scratch)
+{
+    int c0 = col_of(b, c.x - R), c1 = col_of(b, c.x + R), r0 = row_of(b, c.y - R), r1 = row_of(b, c.y + R);
+    size_t n = 0, u = 0, *e = scratch;
+    for (int r = r0; r <= r1; r++)
+        for (int k = c0; k <= c1; k++) {
+            size_t cell = (size_t)r * b->nx + k;
+            for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) e[n++] = b->cell_seg[j];
+        }
+    qsort(e, n, sizeof *e, cmp_size);
+    double R2 = R * R;
+    for (size_t i = 0; i < n; i++) { /* unique edges that meet the disk, ascending */
+        if (u > 0 && e[u - 1] == e[i]) continue;
+        mp_pt p = A(b, e[i]), q = B(b, e[i]);
+        double dp = (p.x - c.x) * (p.x - c.x) + (p.y - c.y) * (p.y - c.y);
+        double dq = (q.x - c.x) * (q.x - c.x) + (q.y - c.y) * (q.y - c.y);
+        if (dp <= R2 || dq <= R2 || seg_dist2(c, p, q) <= R2) e[u++] = e[i];
+    }
+    /* A piece starts on an edge whose first point is outside the disk and
+     * runs on through the following edges while they meet it.  Within a
+     * ring, a run that starts at the ring's first edge from an inside point
+     * continues the ring's last run. */
+    size_t np = 0;
+    for (size_t i = 0; i < u;) {
+        size_t k = b->ring[e[i]], off = b->l->ring_off[k], m = b->l->ring_off[k + 1] - off, j = i, first = np;
+        for (; j < u && b->ring[e[j]] == k; j++) {
+            mp_pt p = A(b, e[j]);
+            int out_pt = (p.x - c.x) * (p.x - c.x) + (p.y - c.y) * (p.y - c.y) > R2;
+            if (j == i || out_pt || e[j] != e[j - 1] + 1) {
+                if (np < cap) out[np] = (mp__piece){k, e[j], 0, {0, 0}, 0, 0};
+                np++;
+            }
+            if (np - 1 < cap) out[np - 1].n++;
+        }
+        size_t last = np - 1;
+        if (np > first + 1 && last < cap && out[first].e0 == off && out[last].e0 + out[last].n == off + m) {
+            mp_pt p = A(b, off);
+            if ((p.x - c.x) * (p.x - c.x) + (p.y - c.y) * (p.y - c.y) <= R2) { /* wraps: join */
+                out[last].n += out[first].n;
+                out[first] = out[last];
+                np--;
+            }
+        }
+        i = j;
+    }
+    for (size_t k = 0; k < np && k < cap; k++) {
+        mp__piece *pc = &out[k];
+        pc->d = sqrt(run_near(b, pc->ring, pc->e0, pc->n, c, &pc->near));
+        for (size_t q = 0; q < nat && !pc->held; q++) pc->held = in_run(b, pc, at[q]);
+    }
+    return np;
+}
+

@@ -1,9 +1,10 @@
 /*
  * bindex.h - a uniform-grid index of the boundary edges of a layer.
  *
- * Answers the three queries the MAT and the cells need, in time that does
- * not grow with the vertex count of typical layers: distance to the
- * boundary, point in layer, and whether a segment touches the boundary.
+ * Answers the queries the MAT and the cells need, in time that does not
+ * grow with the vertex count of typical layers: distance to the boundary,
+ * point in layer, whether a segment touches the boundary, and the pieces
+ * of the boundary a disk touches.
  */
 #ifndef MP_BINDEX_H
 #define MP_BINDEX_H
@@ -26,5 +27,29 @@ int mp__bindex_inside(const mp__bindex *b, mp_pt p);
 
 /* 1 if segment pq touches or crosses any boundary edge. */
 int mp__bindex_hits(const mp__bindex *b, mp_pt p, mp_pt q);
+
+/* A piece of the boundary near a point: consecutive edges of one ring. */
+typedef struct mp__piece {
+    size_t ring;
+    size_t e0, n;  /* its edges: e0, e0 + 1, ... (cyclic within the ring), n of
+                      them (an edge is named by the index of its first point) */
+    mp_pt near;    /* its nearest point to the centre asked about */
+    double d;      /* the distance to it, mm */
+    int held;      /* it holds one of the edges asked about */
+} mp__piece;
+
+/* The contact set of the disk (c, R), the boundary points within R of c,
+ * as connected pieces (a ring entirely within R is one piece).  Writes up
+ * to cap of them to out (with near, d and held: whether the piece holds
+ * one of the edges at[0..nat)) and returns how many there are.  scratch
+ * must hold mp__bindex_entries(b) elements. */
+size_t mp__bindex_pieces(const mp__bindex *b, mp_pt c, double R, const size_t *at, size_t nat, mp__piece *out,
+                         size_t cap, size_t *scratch);
+
+/* Distance from c to piece pc (its nearest point to *near), mm. */
+double mp__bindex_piece_near(const mp__bindex *b, const mp__piece *pc, mp_pt c, mp_pt *near);
+
+/* Size of the grid's edge lists (an upper bound of any query's edges). */
+size_t mp__bindex_entries(const mp__bindex *b);
 
 #endif

@@ -17,6 +17,12 @@
 
 #define TWO_PI (2 * MP_PI)
 
+/* sqrt(x^2 + y^2) (hypot is slow; disks here are far from overflow). */
+static inline double len2d(double x, double y)
+{
+    return sqrt(x * x + y * y);
+}
+
 typedef struct arc {
     double a, b;
 } arc;
@@ -70,7 +76,7 @@ static double inner_arcs(const mp__disk *u, size_t m, size_t i, arc *cov, arc *t
 {
     const mp__disk *di = &u[m]; /* u[m] is D0 relative to itself: centre 0 */
     const mp__disk *ci = &u[i];
-    double d0 = hypot(ci->x, ci->y), a0 = 0, len = TWO_PI;
+    double d0 = len2d(ci->x, ci->y), a0 = 0, len = TWO_PI;
     if (d0 + ci->r > di->r) { /* crosses circle 0: only the arc inside D0 */
         double mid = atan2(-ci->y, -ci->x), w = cover_half(ci->r, di->r, d0);
         a0 = mid - w;
@@ -80,7 +86,7 @@ static double inner_arcs(const mp__disk *u, size_t m, size_t i, arc *cov, arc *t
     for (size_t j = 0; j < m; j++) {
         if (j == i) continue;
         const mp__disk *cj = &u[j];
-        double dx = cj->x - ci->x, dy = cj->y - ci->y, d = hypot(dx, dy);
+        double dx = cj->x - ci->x, dy = cj->y - ci->y, d = len2d(dx, dy);
         if (d + ci->r <= cj->r) {
             if (d == 0 && cj->r == ci->r && j > i) continue; /* identical: the first one counts */
             return 0;
@@ -106,7 +112,7 @@ double mp__disk_gain(mp__disk d, const mp__disk *u, size_t n)
     if (!rel || !scratch) goto out;
     size_t m = 0;
     for (size_t i = 0; i < n; i++) { /* the disks that overlap D0, centred on D0 */
-        double dx = u[i].x - d.x, dy = u[i].y - d.y, dist = hypot(dx, dy);
+        double dx = u[i].x - d.x, dy = u[i].y - d.y, dist = len2d(dx, dy);
         if (u[i].r <= 0 || dist >= d.r + u[i].r) continue;
         if (dist + d.r <= u[i].r) {
             gain = 0;
@@ -122,7 +128,7 @@ double mp__disk_gain(mp__disk d, const mp__disk *u, size_t n)
     arc *cov = scratch, *tmp = scratch + (n + 1), *outa = scratch + 3 * (n + 1);
     size_t nc = 0;
     for (size_t i = 0; i < m; i++) {
-        double dist = hypot(rel[i].x, rel[i].y);
+        double dist = len2d(rel[i].x, rel[i].y);
         if (dist + rel[i].r <= d.r) continue; /* inside D0: does not cover circle 0 */
         cov[nc++] = (arc){atan2(rel[i].y, rel[i].x), cover_half(d.r, rel[i].r, dist)};
     }

@@ -9,6 +9,10 @@
 
 #define MP_PI 3.14159265358979323846
 
+/* A macro's value as a string literal. */
+#define MP_STR(x) MP__STR(x)
+#define MP__STR(x) #x
+
 /* Short internal name for mp_error_set (medialpart.h). */
 #define mp__seterr mp_error_set
 

@@ -38,10 +38,12 @@ typedef struct mp_geom_ridge {
 
 /* Voronoi diagram of n >= 3 points xy[2n] (not all collinear, distinct).
  * On success *vxy holds 2 * *nv doubles (circumcentres of the finite
- * Delaunay faces, in a canonical order that depends only on the input) and
- * *ridges holds *nr ridges between two finite faces.  Points are inserted
- * in the given order, so the result is deterministic. */
-int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
+ * Delaunay faces, in a canonical order that depends only on the input),
+ * *vsamples the 3 * *nv indices of the points each circle passes through
+ * (ascending per vertex), and *ridges holds *nr ridges between two finite
+ * faces.  Points are inserted in the given order, so the result is
+ * deterministic. */
+int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples, size_t *nv,
                     mp_geom_ridge **ridges, size_t *nr, char *msg,
                     size_t msglen) MP_GEOM_NOEXCEPT;
 

@@ -13,6 +13,7 @@
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <algorithm>
@@ -22,14 +23,14 @@
 #include <exception>
 #include <new>
 #include <stdexcept>
-#include <unordered_map>
 #include <vector>
 
 namespace {
 
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Triangulation_vertex_base_with_info_2<size_t, K> Vb;
-typedef CGAL::Triangulation_data_structure_2<Vb> Tds;
+typedef CGAL::Triangulation_face_base_with_info_2<size_t, K> Fb;
+typedef CGAL::Triangulation_data_structure_2<Vb, Fb> Tds;
 typedef CGAL::Delaunay_triangulation_2<K, Tds> DT;
 
 /* Inserts the points in the given order, each located from the face of
@@ -37,79 +38,71 @@ typedef CGAL::Delaunay_triangulation_2<K, Tds> DT;
  * with its index as info. */
 void insert_points(DT &dt, const double *xy, size_t n)
 {
-    DT::Face_handle hint;
-    for (size_t i = 0; i < n; i++) {
-        DT::Vertex_handle v = dt.insert(K::Point_2(xy[2 * i], xy[2 * i + 1]), hint);
-        v->info() = i;
-        hint = v->face();
-    }
+    std::vector<std::pair<K::Point_2, size_t>> pts;
+    pts.reserve(n);
+    for (size_t i = 0; i < n; i++) pts.emplace_back(K::Point_2(xy[2 * i], xy[2 * i + 1]), i);
+    dt.insert(pts.begin(), pts.end());
 }
 
 struct FaceRec {
     std::array<size_t, 3> key; /* sorted sample indices */
-    double cx, cy;
+    DT::Face_handle f;
 };
 
-int voronoi_body(const double *xy, size_t n, double **vxy, size_t *nv,
+int voronoi_body(const double *xy, size_t n, double **vxy, size_t **vsm, size_t *nv,
                  mp_geom_ridge **ridges, size_t *nr)
 {
     DT dt;
     insert_points(dt, xy, n);
     std::vector<FaceRec> faces;
-    std::vector<DT::Face_handle> handles;
+    faces.reserve(2 * n);
     for (DT::Finite_faces_iterator f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
         FaceRec r;
         for (int k = 0; k < 3; k++) r.key[k] = f->vertex(k)->info();
         std::sort(r.key.begin(), r.key.end());
-        K::Point_2 c = dt.circumcenter(f);
-        r.cx = c.x();
-        r.cy = c.y();
+        r.f = f;
         faces.push_back(r);
-        handles.push_back(f);
     }
-    std::vector<size_t> order(faces.size());
-    for (size_t i = 0; i < order.size(); i++) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return faces[a].key < faces[b].key; });
-    std::unordered_map<const void *, size_t> id; /* face -> canonical index */
-    id.reserve(faces.size() * 2);
-    for (size_t i = 0; i < order.size(); i++) id[&*handles[order[i]]] = i;
-
-    std::vector<mp_geom_ridge> out;
-    for (size_t i = 0; i < order.size(); i++) {
-        DT::Face_handle f = handles[order[i]];
-        for (int k = 0; k < 3; k++) {
-            DT::Face_handle g = f->neighbor(k);
-            if (dt.is_infinite(g)) continue;
-            size_t j = id.at(&*g);
-            if (j <= i) continue; /* each ridge once */
+    std::sort(faces.begin(), faces.end(), [](const FaceRec &a, const FaceRec &b) { return a.key < b.key; });
+    size_t m = faces.size();
+    for (DT::All_faces_iterator f = dt.all_faces_begin(); f != dt.all_faces_end(); ++f) f->info() = (size_t)-1;
+    for (size_t i = 0; i < m; i++) faces[i].f->info() = i; /* canonical index */
+    double *v = (double *)std::malloc(sizeof(double) * 2 * (m ? m : 1));
+    size_t *vs = (size_t *)std::malloc(sizeof(size_t) * 3 * (m ? m : 1));
+    mp_geom_ridge *rr = (mp_geom_ridge *)std::malloc(sizeof(mp_geom_ridge) * (3 * m / 2 + 1));
+    if (!v || !vs || !rr) {
+        std::free(v);
+        std::free(vs);
+        std::free(rr);
+        throw std::bad_alloc();
+    }
+    size_t ne = 0;
+    for (size_t i = 0; i < m; i++) {
+        DT::Face_handle f = faces[i].f;
+        K::Point_2 c = dt.circumcenter(f);
+        v[2 * i] = c.x();
+        v[2 * i + 1] = c.y();
+        for (int k = 0; k < 3; k++) vs[3 * i + k] = faces[i].key[k];
+        for (int k = 0; k < 3; k++) { /* ridges to later faces, so each once and sorted by (v0, v1) below */
+            size_t j = f->neighbor(k)->info();
+            if (j == (size_t)-1 || j <= i) continue;
             mp_geom_ridge r;
             r.v[0] = i;
             r.v[1] = j;
             r.s[0] = f->vertex(f->cw(k))->info();
             r.s[1] = f->vertex(f->ccw(k))->info();
             if (r.s[0] > r.s[1]) std::swap(r.s[0], r.s[1]);
-            out.push_back(r);
+            rr[ne++] = r;
         }
     }
-    std::sort(out.begin(), out.end(), [](const mp_geom_ridge &a, const mp_geom_ridge &b) {
+    std::sort(rr, rr + ne, [](const mp_geom_ridge &a, const mp_geom_ridge &b) {
         return a.v[0] != b.v[0] ? a.v[0] < b.v[0] : a.v[1] < b.v[1];
     });
-    double *v = (double *)std::malloc(sizeof(double) * 2 * (faces.size() ? faces.size() : 1));
-    mp_geom_ridge *rr = (mp_geom_ridge *)std::malloc(sizeof(mp_geom_ridge) * (out.size() ? out.size() : 1));
-    if (!v || !rr) {
-        std::free(v);
-        std::free(rr);
-        throw std::bad_alloc();
-    }
-    for (size_t i = 0; i < order.size(); i++) {
-        v[2 * i] = faces[order[i]].cx;
-        v[2 * i + 1] = faces[order[i]].cy;
-    }
-    if (!out.empty()) std::memcpy(rr, out.data(), sizeof(mp_geom_ridge) * out.size());
     *vxy = v;
-    *nv = faces.size();
+    *vsm = vs;
+    *nv = m;
     *ridges = rr;
-    *nr = out.size();
+    *nr = ne;
     return MP_GEOM_OK;
 }
 
@@ -140,13 +133,14 @@ extern "C" int mp_geom_delaunay_edges(const double *xy, size_t n, size_t *pairs,
                             "the Delaunay triangulation");
 }
 
-extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t *nv,
+extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples, size_t *nv,
                                mp_geom_ridge **ridges, size_t *nr, char *msg,
                                size_t msglen) noexcept
 {
     *vxy = nullptr;
+    *vsamples = nullptr;
     *ridges = nullptr;
     *nv = *nr = 0;
-    return mp_geom::guarded([&] { return voronoi_body(xy, n, vxy, nv, ridges, nr); }, msg, msglen,
+    return mp_geom::guarded([&] { return voronoi_body(xy, n, vxy, vsamples, nv, ridges, nr); }, msg, msglen,
                             "the Voronoi diagram");
 }

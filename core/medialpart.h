@@ -54,7 +54,8 @@
     X(MP_ECANCELED, "canceled", "the job was canceled")                      \
     X(MP_EDEADLINE, "deadline_exceeded", "the job ran past its deadline")    \
     X(MP_EGEOM, "geometry_failed", "a geometric construction failed")        \
-    X(MP_EINTERNAL, "internal", "internal error")
+    X(MP_EINTERNAL, "internal", "internal error")                             \
+    X(MP_ETHIN, "too_thin", "the layer is too thin for its boundary sample spacing")
 
 typedef enum mp_code {
 #define MP__ENUM(e, name, text) e,
@@ -119,8 +120,11 @@ typedef struct mp_params {
     int refine;          /* 1 = local search along the boundary after the GA */
     double prune_angle;  /* degrees; ridges whose samples subtend less are
                             dropped as boundary noise (0 = keep all), 10 */
-    uint64_t seed;       /* 1 */
+    uint64_t seed;       /* 1; drives the placement only, never N */
     int want_mat;        /* 1 = return the MAT graph in the result */
+    int select_hull;     /* 1 = MAT and selection on the layer's convex hull
+                            (a hint for slender layers); cells stay on the
+                            layer.  0 = on the layer itself */
 } mp_params;
 
 void mp_params_init(mp_params *p);
@@ -162,7 +166,8 @@ typedef struct mp_ctx {
 /* One selected medial-axis vertex, in selection order. */
 typedef struct mp_pick {
     double x, y, r;  /* centre and radius of the inscribed disk, mm */
-    int degree;      /* degree in the MAT graph = robots it asks for */
+    int degree;      /* pieces of boundary its disk touches = robots it
+                        asks for (paper section 3.2) */
     double f;        /* gain: new area covered, mm^2 */
     double ratio;    /* f / f(v_1) */
     size_t vertex;   /* index in the MAT graph */
@@ -171,7 +176,9 @@ typedef struct mp_pick {
 typedef struct mp_site {
     double x, y;     /* mm, on the boundary */
     size_t ring;     /* ring index (file order) */
-    double s;        /* arc length from the ring's first vertex, mm */
+    double s;        /* arc length from the ring's vertex 0 in the input, along
+                        the ring oriented outer counter-clockwise, holes
+                        clockwise, mm */
     size_t sample;   /* boundary sample index */
 } mp_site;
 
@@ -194,6 +201,19 @@ typedef struct mp_cell {
     mp_cell_poly *polys;
     size_t npolys;
 } mp_cell;
+
+/* One step of the robot count as a function of alpha: any alpha with
+ * from < alpha <= to selects `selected` vertices and gives `robots`. */
+typedef struct mp_alpha_step {
+    double from, to;
+    int robots;
+    size_t selected;
+} mp_alpha_step;
+
+/* Layers whose area exceeds this many times that of their largest
+ * inscribed disk are flagged slender (paper section 6.2: the medial axis
+ * gives no geometric hint there, N grows with the length). */
+#define MP_SLENDER_THINNESS 20.0
 
 typedef struct mp_mat_vertex {
     double x, y, r;
@@ -224,6 +244,13 @@ typedef struct mp_result {
                                 "exhausted" or "robots_given" (static) */
     double stop_f, stop_ratio; /* gain and ratio of the candidate that
                                   stopped it (0 when none) */
+    mp_alpha_step *alpha_curve;  /* N(alpha) over (0, 1], ascending alpha */
+    size_t nalpha;
+    double stop_margin;      /* how far alpha may move before N changes
+                                (HUGE_VAL when it never does) */
+    double thinness;         /* layer area / (pi r_max^2), r_max the radius
+                                of the largest inscribed disk */
+    int slender;             /* thinness > MP_SLENDER_THINNESS */
     mp_site *sites;          /* robots entries */
     mp_cell *cells;          /* robots entries */
     struct {

@@ -62,6 +62,7 @@ void mp_result_free(mp_result *r)
         free(r->graph);
     }
     free(r->selection);
+    free(r->alpha_curve);
     free(r->sites);
     if (r->cells)
         for (size_t k = 0; k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
@@ -76,6 +77,10 @@ typedef struct run {
     mp__bindex *bi;
     mp__samples *s;
     mp__mat *mat;
+    mp__layer *hull;      /* select_hull: the convex hull and its MAT */
+    mp__bindex *hbi;
+    mp__samples *hs;
+    mp__mat *hmat;
     int64_t t;
 } run;
 
@@ -99,18 +104,71 @@ static void on_generation(void *user, int gen, int gens, double best)
     report(user, MP_STAGE_PLACE, gen, gens, best);
 }
 
-static int copy_graph(run *u)
+static int copy_graph(mp_result *r, mp__mat *m)
 {
     mp_mat_graph *g = calloc(1, sizeof *g);
     if (!g) return MP_ENOMEM;
-    u->r->graph = g;
-    g->v = malloc(sizeof *g->v * (u->mat->nv ? u->mat->nv : 1));
-    g->e = malloc(sizeof *g->e * (u->mat->ne ? u->mat->ne : 1));
+    r->graph = g;
+    g->v = malloc(sizeof *g->v * (m->nv ? m->nv : 1));
+    g->e = malloc(sizeof *g->e * (m->ne ? m->ne : 1));
     if (!g->v || !g->e) return MP_ENOMEM;
-    memcpy(g->v, u->mat->v, sizeof *g->v * u->mat->nv);
-    memcpy(g->e, u->mat->e, sizeof *g->e * u->mat->ne);
-    g->nv = u->mat->nv;
-    g->ne = u->mat->ne;
+    for (size_t v = 0; v < m->nv; v++) mp__mat_degree(m, v);
+    memcpy(g->v, m->v, sizeof *g->v * m->nv);
+    memcpy(g->e, m->e, sizeof *g->e * m->ne);
+    g->nv = m->nv;
+    g->ne = m->ne;
+    return MP_OK;
+}
+
+/* Index, samples and MAT of layer l. */
+static int build_mat(const mp__layer *l, const mp_params *p, const mp_ctx *ctx, mp__bindex **bi, mp__samples **s,
+                     mp__mat **m, mp_error *err)
+{
+    int rc;
+    if (mp__bindex_build(l, bi) != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory indexing the boundary");
+    if ((rc = mp__samples_build(l, (size_t)p->samples, p->spacing, s, err)) != MP_OK) return rc;
+    return mp__mat_build(l, *bi, *s, p->prune_angle, ctx, m, err);
+}
+
+/* The layer's thinness: its area over that of its largest inscribed disk. */
+static void thinness(mp_result *r, const mp__mat *m)
+{
+    double rmax = 0;
+    for (size_t v = 0; v < m->nv; v++) rmax = fmax(rmax, m->v[v].r);
+    r->thinness = rmax > 0 ? r->area / (MP_PI * rmax * rmax) : HUGE_VAL;
+    r->slender = r->thinness > MP_SLENDER_THINNESS;
+}
+
+/* Selection on m; fills the robot count, the selection (unless robots
+ * are given), the alpha curve and the margin. */
+static int select_robots(run *u, mp__mat *m, mp_pt centroid, const mp_params *p, mp_error *err)
+{
+    mp_result *r = u->r;
+    mp__selection sel;
+    int rc = mp__select(m, centroid, p->alpha, p->max_robots, 1, u->ctx, &sel, err);
+    if (rc != MP_OK) return rc;
+    r->alpha_curve = malloc(sizeof *r->alpha_curve * (sel.nall ? sel.nall : 1));
+    if (!r->alpha_curve) {
+        mp__selection_clear(&sel);
+        return mp__seterr(err, MP_ENOMEM, "out of memory storing the selection");
+    }
+    r->nalpha = mp__select_curve(&sel, r->alpha_curve);
+    if (p->robots > 0) {
+        r->robots = p->robots;
+        r->stop_reason = "robots_given";
+        r->stop_margin = HUGE_VAL;
+    } else {
+        r->stop_margin = mp__select_margin(&sel, p->alpha);
+        r->selection = sel.picks;
+        sel.picks = NULL;
+        r->nselection = sel.n;
+        r->robots = sel.robots;
+        r->capped = sel.capped;
+        r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
+        r->stop_f = sel.next_f;
+        r->stop_ratio = sel.next_ratio;
+    }
+    mp__selection_clear(&sel);
     return MP_OK;
 }
 
@@ -119,31 +177,24 @@ static int stage_mat_select(run *u, const mp_params *p, mp_error *err)
 {
     mp_result *r = u->r;
     int rc;
-    if (mp__bindex_build(u->layer, &u->bi) != MP_OK)
-        return mp__seterr(err, MP_ENOMEM, "out of memory indexing the boundary");
-    if ((rc = mp__samples_build(u->layer, (size_t)p->samples, p->spacing, &u->s, err)) != MP_OK) return rc;
-    if ((rc = mp__mat_build(u->layer, u->bi, u->s, p->prune_angle, u->ctx, &u->mat, err)) != MP_OK) return rc;
-    r->samples = u->s->n;
-    r->mat_vertices = u->mat->nv;
-    r->mat_edges = u->mat->ne;
-    r->branch_points = u->mat->branch_points;
-    if (p->want_mat && copy_graph(u) != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory copying the MAT");
+    if ((rc = build_mat(u->layer, p, u->ctx, &u->bi, &u->s, &u->mat, err)) != MP_OK) return rc;
+    thinness(r, u->mat);
+    mp__mat *m = u->mat;
+    mp_pt centroid = u->layer->centroid;
+    if (p->select_hull) {
+        if ((rc = mp__layer_hull(u->layer, &u->hull, err)) != MP_OK) return rc;
+        if ((rc = build_mat(u->hull, p, u->ctx, &u->hbi, &u->hs, &u->hmat, err)) != MP_OK) return rc;
+        m = u->hmat;
+        centroid = u->hull->centroid;
+    }
+    r->samples = (p->select_hull ? u->hs : u->s)->n;
+    r->mat_vertices = m->nv;
+    r->mat_edges = m->ne;
+    r->branch_points = m->branch_points;
     r->timing_ms.mat = lap(u);
     report(u, MP_STAGE_MAT, 0, 0, 0);
-    if (p->robots > 0) {
-        r->robots = p->robots;
-        r->stop_reason = "robots_given";
-    } else {
-        mp__selection sel;
-        if ((rc = mp__select(u->mat, p->alpha, p->max_robots, p->seed, 1, u->ctx, &sel, err)) != MP_OK) return rc;
-        r->selection = sel.picks;
-        r->nselection = sel.n;
-        r->robots = sel.robots;
-        r->capped = sel.capped;
-        r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
-        r->stop_f = sel.next_f;
-        r->stop_ratio = sel.next_ratio;
-    }
+    if ((rc = select_robots(u, m, centroid, p, err)) != MP_OK) return rc;
+    if (p->want_mat && copy_graph(r, m) != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory copying the MAT");
     r->timing_ms.select = lap(u);
     report(u, MP_STAGE_SELECT, 0, 0, 0);
     if ((size_t)r->robots > u->s->n)
@@ -195,7 +246,10 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
     for (size_t k = 0; k < n; k++) {
         size_t g = pl.genes[k];
         pts[k] = u->s->pts[g];
-        r->sites[k] = (mp_site){pts[k].x, pts[k].y, u->s->ring[g], u->s->s[g], g};
+        size_t ring = u->s->ring[g];
+        double at = u->s->s[g] - u->layer->ring_s0[ring]; /* from the file's vertex 0 */
+        if (at < 0) at += u->s->perim[ring];
+        r->sites[k] = (mp_site){pts[k].x, pts[k].y, ring, at, g};
     }
     free(pl.genes);
     r->timing_ms.place = lap(u);
@@ -218,7 +272,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     if (err) err->code = MP_OK, err->msg[0] = 0;
     int rc = mp_params_check(params, err);
     if (rc != MP_OK) return rc;
-    run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, mp__now_ns()};
+    run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, mp__now_ns()};
     int64_t t0 = u.t;
     if (!u.r) return mp__seterr(err, MP_ENOMEM, "out of memory");
     u.r->params = *params;
@@ -238,6 +292,10 @@ done:
     mp__samples_free(u.s);
     mp__bindex_free(u.bi);
     mp__layer_free(u.layer);
+    mp__mat_free(u.hmat);
+    mp__samples_free(u.hs);
+    mp__bindex_free(u.hbi);
+    mp__layer_free(u.hull);
     if (rc != MP_OK) {
         mp_result_free(u.r);
         return rc;

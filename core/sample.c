@@ -14,6 +14,7 @@ void mp__samples_free(mp__samples *s)
     free(s->pts);
     free(s->s);
     free(s->ring);
+    free(s->edge);
     free(s->ring_off);
     free(s->perim);
     free(s);
@@ -84,7 +85,8 @@ int mp__samples_build(const mp__layer *l, size_t count, double spacing, mp__samp
     s->pts = malloc(sizeof *s->pts * s->n);
     s->s = malloc(sizeof *s->s * s->n);
     s->ring = malloc(sizeof *s->ring * s->n);
-    if (!s->pts || !s->s || !s->ring) goto nomem;
+    s->edge = malloc(sizeof *s->edge * s->n);
+    if (!s->pts || !s->s || !s->ring || !s->edge) goto nomem;
     for (size_t k = 0; k < l->nrings; k++) {
         size_t a = l->ring_off[k], b = l->ring_off[k + 1], i = a, m = cnt[k];
         double step = s->perim[k] / (double)m, at = 0; /* arc length at vertex i */
@@ -106,6 +108,7 @@ int mp__samples_build(const mp__layer *l, size_t count, double spacing, mp__samp
             if (t == 0) s->pts[o] = p; /* exactly on the vertex */
             s->s[o] = want;
             s->ring[o] = k;
+            s->edge[o] = i;
         }
     }
     s->spacing = total / (double)s->n;

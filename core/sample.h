@@ -17,6 +17,7 @@ typedef struct mp__samples {
     mp_pt *pts;       /* n samples, ring after ring */
     double *s;        /* arc length of each sample from its ring's vertex 0, mm */
     size_t *ring;     /* ring of each sample */
+    size_t *edge;     /* layer edge (index of its first point) of each sample */
     size_t n;
     size_t *ring_off; /* samples of ring k: ring_off[k] .. ring_off[k+1] */
     double *perim;    /* perimeter of each ring, mm */

@@ -33,6 +33,7 @@ void mp__layer_free(mp__layer *l)
     free(l->ring_off);
     free(l->ring_poly);
     free(l->ring_hole);
+    free(l->ring_s0);
     free(l);
 }
 
@@ -119,7 +120,8 @@ static int copy_rings(builder *b, const mp_layer_in *in)
     l->ring_off = malloc(sizeof *l->ring_off * (nrings + 1));
     l->ring_poly = malloc(sizeof *l->ring_poly * nrings);
     l->ring_hole = malloc(sizeof *l->ring_hole * nrings);
-    if (!l->pts || !b->orig || !l->ring_off || !l->ring_poly || !l->ring_hole)
+    l->ring_s0 = malloc(sizeof *l->ring_s0 * nrings);
+    if (!l->pts || !b->orig || !l->ring_off || !l->ring_poly || !l->ring_hole || !l->ring_s0)
         return mp__seterr(b->err, MP_ENOMEM, "out of memory copying the layer");
     l->npolys = in->npolys;
     size_t k = 0, np = 0;
@@ -302,8 +304,64 @@ static int check_nesting(builder *b)
     return rc;
 }
 
-/* Orients outer rings counter-clockwise and holes clockwise; computes the
- * area and the bounding box. */
+/* Reverses n points and their input indices in place. */
+static void reverse(mp_pt *r, size_t *o, size_t n)
+{
+    for (size_t i = 0, j = n - 1; i < j; i++, j--) {
+        mp_pt t = r[i];
+        size_t u = o[i];
+        r[i] = r[j];
+        r[j] = t;
+        o[i] = o[j];
+        o[j] = u;
+    }
+}
+
+/* Rotates ring k (already oriented) to start at its lowest vertex (least
+ * x, then least y), so that a ring listed from another vertex or in the
+ * other direction normalises to the same points in the same order; records
+ * in ring_s0[k] the arc length from that start to the file's vertex 0. */
+static void canonical_start(builder *b, size_t k)
+{
+    mp__layer *l = b->l;
+    mp_pt *r = l->pts + l->ring_off[k];
+    size_t *o = b->orig + l->ring_off[k], n = ring_n(l, k), m = 0;
+    for (size_t i = 1; i < n; i++)
+        if (r[i].x < r[m].x || (r[i].x == r[m].x && r[i].y < r[m].y)) m = i;
+    if (m > 0) { /* rotate left by m: three reversals */
+        reverse(r, o, m);
+        reverse(r + m, o + m, n - m);
+        reverse(r, o, n);
+    }
+    double s = 0;
+    l->ring_s0[k] = 0;
+    for (size_t i = 0; i < n && o[i] != 0; i++) {
+        s += hypot(r[(i + 1) % n].x - r[i].x, r[(i + 1) % n].y - r[i].y);
+        if (o[(i + 1) % n] == 0) l->ring_s0[k] = s;
+    }
+}
+
+/* Sets l->centroid from the oriented rings (holes count negatively),
+ * relative to the first vertex to keep the sums well conditioned. */
+static void centroid(mp__layer *l)
+{
+    mp_pt o = l->pts[0];
+    double cx = 0, cy = 0, a2 = 0;
+    for (size_t k = 0; k < l->nrings; k++) {
+        size_t n = ring_n(l, k);
+        for (size_t i = 0; i < n; i++) {
+            mp_pt p = ring_pt(l, k, i), q = ring_pt(l, k, i + 1);
+            double px = p.x - o.x, py = p.y - o.y, qx = q.x - o.x, qy = q.y - o.y, w = px * qy - qx * py;
+            cx += (px + qx) * w;
+            cy += (py + qy) * w;
+            a2 += w;
+        }
+    }
+    l->centroid = (mp_pt){o.x + cx / (3 * a2), o.y + cy / (3 * a2)};
+}
+
+/* Orients outer rings counter-clockwise and holes clockwise, starts every
+ * ring at its lowest vertex; computes the area and the bounding box. */
 static int normalise(builder *b)
 {
     mp__layer *l = b->l;
@@ -316,21 +374,14 @@ static int normalise(builder *b)
         if (fabs(a) <= 1e-12 * scale || a == 0)
             return mp__seterr(b->err, MP_EZEROAREA, "ring %zu encloses no area (vertices collinear)", k);
         if ((a < 0) != (l->ring_hole[k] != 0)) {
-            mp_pt *r = l->pts + l->ring_off[k];
-            size_t *o = b->orig + l->ring_off[k];
-            for (size_t i = 0, j = ring_n(l, k) - 1; i < j; i++, j--) {
-                mp_pt t = r[i];
-                size_t u = o[i];
-                r[i] = r[j];
-                r[j] = t;
-                o[i] = o[j];
-                o[j] = u;
-            }
+            reverse(l->pts + l->ring_off[k], b->orig + l->ring_off[k], ring_n(l, k));
             a = -a;
         }
+        canonical_start(b, k);
         l->area += a;
     }
     if (!(l->area > 0)) return mp__seterr(b->err, MP_EZEROAREA, "the layer has no area");
+    centroid(l);
     ring_bbox(l, 0, l->bbox);
     for (size_t k = 1; k < l->nrings; k++) {
         double bb[4];
@@ -361,4 +412,47 @@ int mp__layer_build(const mp_layer_in *in, mp__layer **out, mp_error *err)
     b.l->has_z = in->has_z;
     *out = b.l;
     return MP_OK;
+}
+
+static int cmp_pt(const void *a, const void *b)
+{
+    const mp_pt *p = a, *q = b;
+    if (p->x != q->x) return p->x < q->x ? -1 : 1;
+    return p->y < q->y ? -1 : p->y > q->y;
+}
+
+int mp__layer_hull(const mp__layer *l, mp__layer **out, mp_error *err)
+{
+    *out = NULL;
+    size_t n = 0;
+    for (size_t k = 0; k < l->nrings; k++)
+        if (!l->ring_hole[k]) n += ring_n(l, k);
+    mp_pt *p = malloc(sizeof *p * n), *h = malloc(sizeof *h * (2 * n + 1));
+    if (!p || !h) {
+        free(p);
+        free(h);
+        return mp__seterr(err, MP_ENOMEM, "out of memory building the convex hull");
+    }
+    n = 0;
+    for (size_t k = 0; k < l->nrings; k++)
+        if (!l->ring_hole[k])
+            for (size_t i = l->ring_off[k]; i < l->ring_off[k + 1]; i++) p[n++] = l->pts[i];
+    qsort(p, n, sizeof *p, cmp_pt);
+    size_t m = 0; /* Andrew's monotone chain, counter-clockwise, collinear points dropped */
+    for (size_t i = 0; i < n; i++) {
+        while (m >= 2 && mp__orient(h[m - 2], h[m - 1], p[i]) <= 0) m--;
+        h[m++] = p[i];
+    }
+    for (size_t i = n - 1, lo = m + 1; i-- > 0;) {
+        while (m >= lo && mp__orient(h[m - 2], h[m - 1], p[i]) <= 0) m--;
+        h[m++] = p[i];
+    }
+    m--; /* the last point repeats the first */
+    mp_ring_in ring = {h, m};
+    mp_polygon_in poly = {&ring, 1};
+    mp_layer_in in = {&poly, 1, l->z, l->has_z};
+    int rc = mp__layer_build(&in, out, err);
+    free(p);
+    free(h);
+    return rc;
 }

@@ -7,10 +7,15 @@
  * outer ring and not inside each other, parts of a MultiPolygon disjoint,
  * positive area, size limits) and returns an owned, normalised copy: closing
  * and repeated points removed, outer rings counter-clockwise, holes
- * clockwise (so the interior is always on the left of every edge).
+ * clockwise (so the interior is always on the left of every edge), every
+ * ring starting at its lowest vertex (least x, then least y), so that the
+ * same shape listed from another vertex or in the other direction gives
+ * the same normalised layer.
  */
 #ifndef MP_VALIDATE_H
 #define MP_VALIDATE_H
+
+#include <math.h>
 
 #include "medialpart.h"
 
@@ -21,8 +26,12 @@ typedef struct mp__layer {
     size_t nrings;     /* rings in file order: polygon 0 outer, its holes, ... */
     size_t *ring_poly; /* polygon of each ring */
     int *ring_hole;    /* 1 for holes */
+    double *ring_s0;   /* arc length from ring k's first point here to the
+                          file's vertex 0 of that ring, mm (rings start at
+                          their lowest vertex: least x, then least y) */
     size_t npolys;
     double area;       /* mm^2, > 0 */
+    mp_pt centroid;    /* area centroid, mm */
     double bbox[4];    /* xmin, ymin, xmax, ymax */
     double z;
     int has_z;
@@ -34,6 +43,10 @@ typedef struct mp__layer {
 int mp__layer_build(const mp_layer_in *in, mp__layer **out, mp_error *err);
 void mp__layer_free(mp__layer *l);
 
+/* The convex hull of l's outer rings as a layer of its own (owned, free with
+ * mp__layer_free).  Returns MP_OK, or an error code with err filled. */
+int mp__layer_hull(const mp__layer *l, mp__layer **out, mp_error *err);
+
 /* 1 if p is strictly inside ring k of l (even-odd test on that ring). */
 int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p);
 
@@ -41,6 +54,13 @@ int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p);
 static inline double mp__orient(mp_pt a, mp_pt b, mp_pt c)
 {
     return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+/* Length of (x, y): sqrt without hypot's care for overflow, which
+ * coordinates within MP_MAX_COORD never need (and hypot is slow). */
+static inline double mp__len(double x, double y)
+{
+    return sqrt(x * x + y * y);
 }
 
 /* Signed area of ring k (positive when counter-clockwise), mm^2. */

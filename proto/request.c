@@ -77,6 +77,11 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
             if (!json_is_boolean(v)) return mp_error_set(err, MP_EPARAM, "params.%s: expected true or false", key);
             if (!strcmp(key, "mat")) p->want_mat = json_is_true(v);
             else p->refine = json_is_true(v);
+        } else if (!strcmp(key, "select_on")) {
+            const char *on = json_string_value(v);
+            if (!on || (strcmp(on, "layer") && strcmp(on, "hull")))
+                return mp_error_set(err, MP_EPARAM, "params.select_on: expected \"layer\" or \"hull\"");
+            p->select_hull = !strcmp(on, "hull");
         } else if (!strcmp(key, "seed")) {
             if ((rc = int_param(v, key, 0, 9007199254740991LL, &i, err)) == MP_OK) p->seed = (uint64_t)i;
         } else if (!strcmp(key, "deadline_ms")) {

@@ -42,12 +42,23 @@ static json_t *cell_geometry(const mp_cell *c)
 
 static json_t *params_json(const mp_params *p)
 {
-    return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b}", "alpha", num(p->alpha), "max_robots",
+    return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s}", "alpha", num(p->alpha), "max_robots",
                      p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
                      p->robots ? json_integer(p->robots) : json_null(), "samples", p->samples, "spacing",
                      p->spacing > 0 ? num(p->spacing) : json_null(), "population", p->population, "generations",
                      p->generations, "stall", p->stall, "refine", p->refine, "prune_angle", num(p->prune_angle),
-                     "seed", (json_int_t)p->seed, "mat", p->want_mat);
+                     "seed", (json_int_t)p->seed, "mat", p->want_mat, "select_on", p->select_hull ? "hull" : "layer");
+}
+
+static json_t *curve_json(const mp_result *r)
+{
+    json_t *a = json_array();
+    for (size_t k = 0; k < r->nalpha; k++) {
+        const mp_alpha_step *c = &r->alpha_curve[k];
+        json_array_append_new(a, json_pack("{s:o,s:o,s:i,s:I}", "from", num(c->from), "to", num(c->to), "robots",
+                                           c->robots, "selected", (json_int_t)c->selected));
+    }
+    return a;
 }
 
 static json_t *graph_json(const mp_mat_graph *g)
@@ -79,8 +90,9 @@ static json_t *stop_json(const mp_result *r)
 
 json_t *mp_proto_selection_json(const mp_result *r)
 {
-    return json_pack("{s:i,s:b,s:o,s:o}", "robots", r->robots, "capped", r->capped, "selection",
-                     selection_array(r), "selection_stop", stop_json(r));
+    return json_pack("{s:i,s:b,s:o,s:o,s:o,s:o,s:o,s:b}", "robots", r->robots, "capped", r->capped, "selection",
+                     selection_array(r), "selection_stop", stop_json(r), "stop_margin", num(r->stop_margin),
+                     "alpha_curve", curve_json(r), "thinness", num(r->thinness), "slender", r->slender);
 }
 
 json_t *mp_proto_result_json(const mp_result *r, int flags)
@@ -100,10 +112,13 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
                                                "geometry", cell_geometry(c)));
     }
     json_t *doc = json_pack(
-        "{s:s,s:o,s:{s:o,s:I,s:I,s:o},s:o,s:o,s:o,s:i,s:b,s:o,s:o,s:{s:o,s:o,s:o,s:o},s:{s:i,s:I,s:o}}", "version",
+        "{s:s,s:o,s:{s:o,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:b,s:o,s:o,s:{s:o,s:o,s:o,s:o},s:{s:i,s:I,s:o}}",
+        "version",
         MP_VERSION, "params", params_json(&r->params), "layer", "area", num(r->area), "rings", (json_int_t)r->rings,
         "vertices", (json_int_t)r->vertices, "z", r->has_z ? num(r->z) : json_null(), "mat", mat, "selection",
-        selection_array(r), "selection_stop", stop_json(r), "robots", r->robots, "capped", r->capped, "sites", sites,
+        selection_array(r), "selection_stop", stop_json(r), "stop_margin", num(r->stop_margin), "alpha_curve",
+        curve_json(r), "thinness", num(r->thinness), "slender", r->slender, "robots", r->robots, "capped", r->capped,
+        "sites", sites,
         "cells", cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
         num(r->imbalance.range_over_mean), "cv", num(r->imbalance.cv), "objective", num(r->imbalance.objective),
         "search", "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations,
@@ -222,6 +237,21 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
         r->sites[k] = (mp_site){getnum(s, "x"), getnum(s, "y"), (size_t)json_integer_value(json_object_get(s, "ring")),
                                 getnum(s, "s"), 0};
     }
+    const json_t *curve = json_object_get(doc, "alpha_curve");
+    r->nalpha = json_array_size(curve);
+    r->alpha_curve = calloc(r->nalpha ? r->nalpha : 1, sizeof *r->alpha_curve);
+    bad |= !r->alpha_curve;
+    for (size_t k = 0; !bad && k < r->nalpha; k++) {
+        const json_t *c = json_array_get(curve, k);
+        r->alpha_curve[k] = (mp_alpha_step){getnum(c, "from"), getnum(c, "to"),
+                                            (int)json_integer_value(json_object_get(c, "robots")),
+                                            (size_t)json_integer_value(json_object_get(c, "selected"))};
+    }
+    const json_t *margin = json_object_get(doc, "stop_margin");
+    r->stop_margin = json_is_number(margin) ? json_number_value(margin) : HUGE_VAL;
+    r->thinness = getnum(doc, "thinness");
+    r->slender = json_is_true(json_object_get(doc, "slender"));
+    r->params.alpha = getnum(json_object_get(doc, "params"), "alpha");
     const json_t *im = json_object_get(doc, "imbalance");
     r->imbalance.max_over_min = getnum(im, "max_over_min");
     r->imbalance.range_over_mean = getnum(im, "range_over_mean");

@@ -102,6 +102,41 @@ static void labels(const view *v, const mp_result *r)
     }
 }
 
+/* N(alpha) as a step plot in a strip of height h below the layer (top at
+ * y = top, picture width W): alpha 0..1 across, robots up, the current
+ * alpha dashed. */
+static void curve_plot(FILE *f, const mp_result *r, double W, double top, double h, double u)
+{
+    int nmax = r->robots > 1 ? r->robots : 1; /* robots axis: up to the count at alpha 0.05, clipped */
+    for (size_t k = 0; k < r->nalpha; k++)
+        if (r->alpha_curve[k].to >= 0.05 && r->alpha_curve[k].robots > nmax) nmax = r->alpha_curve[k].robots;
+    double x0 = 0.12 * W, x1 = 0.96 * W, y0 = top + 0.82 * h, y1 = top + 0.12 * h;
+#define PX(a) (x0 + (a) * (x1 - x0))
+#define PY(n) (y0 - (double)((n) < nmax ? (n) : nmax) / nmax * (y0 - y1))
+    fprintf(f, "<g class=\"alpha-curve\" font-size=\"%.3f\">\n", 7 * u);
+    fprintf(f, "<path fill=\"none\" stroke=\"#888\" stroke-width=\"%.3f\" d=\"M%.3f %.3fL%.3f %.3fL%.3f %.3f\"/>\n", u,
+            x0, y1, x0, y0, x1, y0);
+    fprintf(f, "<path fill=\"none\" stroke=\"#06c\" stroke-width=\"%.3f\" d=\"", 1.5 * u);
+    for (size_t k = 0; k < r->nalpha; k++) {
+        const mp_alpha_step *c = &r->alpha_curve[k];
+        fprintf(f, "%c%.3f %.3fL%.3f %.3f", k ? 'L' : 'M', PX(c->from), PY(c->robots), PX(c->to), PY(c->robots));
+    }
+    fputs("\"/>\n", f);
+    double a = r->params.alpha;
+    if (a > 0 && a <= 1)
+        fprintf(f, "<line x1=\"%.3f\" y1=\"%.3f\" x2=\"%.3f\" y2=\"%.3f\" stroke=\"#c00\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\"/>\n",
+                PX(a), y1, PX(a), y0, 3 * u, u);
+    fprintf(f, "<text x=\"%.3f\" y=\"%.3f\">robots %d</text>\n", 0.01 * W, y1 + 3 * u, nmax);
+    fprintf(f, "<text x=\"%.3f\" y=\"%.3f\">0</text>\n", 0.06 * W, y0);
+    fprintf(f, "<text x=\"%.3f\" y=\"%.3f\" text-anchor=\"middle\">alpha 0</text>\n", x0, y0 + 9 * u);
+    fprintf(f, "<text x=\"%.3f\" y=\"%.3f\" text-anchor=\"middle\">1</text>\n", x1, y0 + 9 * u);
+    fprintf(f, "<text x=\"%.3f\" y=\"%.3f\" text-anchor=\"middle\">alpha %g: %d robots%s</text>\n", PX(a), y1 - 2 * u,
+            a, r->robots, r->slender ? " (slender layer: no geometric hint)" : "");
+    fputs("</g>\n", f);
+#undef PX
+#undef PY
+}
+
 int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
 {
     double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
@@ -113,10 +148,11 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
             }
     double m = 0.05 * fmax(x1 - x0, y1 - y0);
     view v = {f, x0 - m, y1 + m, fmax(x1 - x0, y1 - y0) / 400};
-    double W = x1 - x0 + 2 * m, H = y1 - y0 + 2 * m;
+    double W = x1 - x0 + 2 * m, H = y1 - y0 + 2 * m, strip = r->nalpha ? 0.25 * W : 0;
+    double Hall = H + strip;
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.3f %.3f\" font-family=\"sans-serif\">\n",
-            800.0, 800.0 * H / W, W, H);
-    fprintf(f, "<rect width=\"%.3f\" height=\"%.3f\" fill=\"#fff\"/>\n", W, H);
+            800.0, 800.0 * Hall / W, W, Hall);
+    fprintf(f, "<rect width=\"%.3f\" height=\"%.3f\" fill=\"#fff\"/>\n", W, Hall);
     fprintf(f, "<title>medialpart: %d robots, area %.1f mm², max/min %.3f</title>\n", r->robots, r->area,
             r->imbalance.max_over_min);
     cells(&v, r);
@@ -124,6 +160,7 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
     mat(&v, r);
     disks_and_sites(&v, r);
     labels(&v, r);
+    if (strip > 0) curve_plot(f, r, W, H, strip, v.w);
     fputs("</svg>\n", f);
     return ferror(f) ? -1 : 0;
 }

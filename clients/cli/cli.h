@@ -16,6 +16,7 @@ typedef struct cli {
     size_t ninputs;
     const char *server, *token;
     int quiet;
+    int alpha_curve; /* print N(alpha) as a table (the JSON only with -o) */
     mp_params p;
 } cli;
 
@@ -32,6 +33,10 @@ int cli_fail(int code, const char *fmt, const char *arg);
 char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen);
 /* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text);
+/* Warns on stderr when alpha is within CLI_STEP_WARN of a step of the
+ * robot count; with --alpha-curve prints the curve on stdout. */
+void cli_curve(const cli *c, const mp_result *r);
+#define CLI_STEP_WARN 0.01
 void cli_bar_robots(int robots);
 void cli_bar(int generation, int generations, double best);
 

@@ -46,6 +46,8 @@ const char cli_usage[] =
     "      --no-refine        skip the local search along the boundary after the GA\n"
     "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
     "      --seed S           random seed (default 1); same input + params + seed = same output\n"
+    "      --select-on WHAT   'layer' (default) or 'hull': count robots on the convex hull (slender layers)\n"
+    "      --alpha-curve      print the robot count for every alpha as a table (the JSON only with -o)\n"
     "      --mat              include the MAT graph in the result\n"
     "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
     "      --token T          the daemon's auth token, if it has one\n"
@@ -97,7 +99,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"robots", 1, 0, 4},        {"samples", 1, 0, 5},       {"spacing", 1, 0, 6},     {"population", 1, 0, 7},
         {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
         {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
-        {"server", 1, 0, 14},       {"token", 1, 0, 15},
+        {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -122,6 +124,14 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 13: bad |= num_arg("prune-angle", optarg, 0, 179.999, &c->p.prune_angle); break;
         case 14: c->server = optarg; break;
         case 15: c->token = optarg; break;
+        case 16:
+            if (strcmp(optarg, "layer") && strcmp(optarg, "hull")) {
+                fprintf(stderr, "medialpart: invalid_parameter: --select-on expects 'layer' or 'hull', got '%s'\n", optarg);
+                bad = 1;
+            }
+            c->p.select_hull = !strcmp(optarg, "hull");
+            break;
+        case 17: c->alpha_curve = 1; break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;
@@ -181,6 +191,30 @@ fail:
     if (f != stdin) fclose(f);
     free(buf);
     return NULL;
+}
+
+void cli_curve(const cli *c, const mp_result *r)
+{
+    double a = r->params.alpha;
+    if (r->stop_margin < CLI_STEP_WARN) {
+        for (size_t k = 0; k < r->nalpha; k++) {
+            const mp_alpha_step *s = &r->alpha_curve[k];
+            if (!(s->from < a && a <= s->to)) continue;
+            const mp_alpha_step *lo = k > 0 ? s - 1 : NULL, *hi = k + 1 < r->nalpha ? s + 1 : NULL;
+            fprintf(stderr, "medialpart: warning: alpha %g is %.4f from a step of the robot count: %d robots for alpha "
+                    "in (%.4f, %.4f]", a, r->stop_margin, s->robots, s->from, s->to);
+            if (lo) fprintf(stderr, ", %d just below", lo->robots);
+            if (hi) fprintf(stderr, ", %d just above", hi->robots);
+            fputs(" (--alpha-curve shows them all)\n", stderr);
+        }
+    }
+    if (!c->alpha_curve) return;
+    printf("| alpha from (excl.) | alpha to (incl.) | robots | selected vertices |\n|---|---|---|---|\n");
+    for (size_t k = 0; k < r->nalpha; k++) {
+        const mp_alpha_step *s = &r->alpha_curve[k];
+        printf("| %.4f | %.4f | %d | %zu |%s\n", s->from, s->to, s->robots, s->selected,
+               s->from < a && a <= s->to ? " <- alpha" : "");
+    }
 }
 
 void cli_bar_robots(int robots)
@@ -257,9 +291,10 @@ static int partition(int argc, char **argv)
         rc = cli_fail(MP_ENOMEM, "%s", "out of memory writing the result");
     } else if (c.output && strcmp(c.output, "-")) {
         if (cli_write_atomic(c.output, NULL, r, text)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.output);
-    } else if (puts(text) < 0) {
+    } else if (!c.alpha_curve && puts(text) < 0) {
         rc = 1;
     }
+    if (!rc) cli_curve(&c, r);
     if (!rc && c.svg && cli_write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
         rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.svg);
     free(text);

@@ -36,6 +36,7 @@ static char *params_json(const mp_params *p)
     if (j && p->max_robots) json_object_set_new(j, "max_robots", json_integer(p->max_robots));
     if (j && p->robots) json_object_set_new(j, "robots", json_integer(p->robots));
     if (j && p->spacing > 0) json_object_set_new(j, "spacing", json_real(p->spacing));
+    if (j && p->select_hull) json_object_set_new(j, "select_on", json_string("hull"));
     char *t = j ? json_dumps(j, JSON_COMPACT) : NULL;
     json_decref(j);
     return t;
@@ -100,9 +101,9 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
     return rc ? 1 : 0;
 }
 
-/* The SVG of a daemon's result: the layer read here, the result (asked
- * with the MAT graph) read back from JSON. */
-static int remote_svg(const cli *c, const char *layer_text, size_t len, const char *result_text)
+/* The daemon's result read back from JSON: the robot-count report, and
+ * the SVG (the layer read here, the result asked with the MAT graph). */
+static int remote_report(const cli *c, const char *layer_text, size_t len, const char *result_text)
 {
     mp_proto_layer *layer = NULL;
     mp_result *res = NULL;
@@ -111,7 +112,8 @@ static int remote_svg(const cli *c, const char *layer_text, size_t len, const ch
     json_t *doc = json_loads(result_text, 0, &je);
     int rc = mp_proto_layer_parse(layer_text, len, &layer, &err);
     if (rc == MP_OK) rc = doc ? mp_proto_result_from_json(doc, &res, &err) : mp_error_set(&err, MP_EJSON, "%s", je.text);
-    if (rc == MP_OK && cli_write_atomic(c->svg, mp_proto_layer_view(layer), res, NULL))
+    if (rc == MP_OK) cli_curve(c, res);
+    if (rc == MP_OK && c->svg && cli_write_atomic(c->svg, mp_proto_layer_view(layer), res, NULL))
         rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->svg);
     else if (rc != MP_OK)
         rc = cli_fail(rc, "%s", err.msg);
@@ -152,10 +154,10 @@ int cli_remote_partition(cli *c)
     else if (!rc && !text) rc = cli_fail(MP_ENOMEM, "%s", "out of memory writing the result");
     else if (!rc && c->output && strcmp(c->output, "-")) {
         if (cli_write_atomic(c->output, NULL, NULL, text)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->output);
-    } else if (!rc && puts(text) < 0) {
+    } else if (!rc && !c->alpha_curve && puts(text) < 0) {
         rc = 1;
     }
-    if (!rc && c->svg) rc = remote_svg(c, buf, len, r.out[0].result);
+    if (!rc) rc = remote_report(c, buf, len, r.out[0].result);
     free(text);
     free(buf);
     if (r.out) free(r.out[0].result);

@@ -1,8 +1,11 @@
 /*
  * bench.c - `make bench`: every corpus layer with the default parameters,
  * five runs each; prints the median time of each stage and the result
- * (a Markdown table, pasted into README.md).
+ * (a Markdown table, pasted into README.md).  Then the robot count alone
+ * (MAT, graph and selection) at 2000 samples on the corpus and the tests'
+ * own layers: the stage that decides N, timed on its own.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,6 +25,50 @@ static double median(double *v)
 {
     qsort(v, RUNS, sizeof *v, cmp_double);
     return v[RUNS / 2];
+}
+
+/* One row of the robot-count table: median MAT and selection times at
+ * 2000 samples (the placement is cut to nothing). */
+static int count_row(const char *label, const char *file)
+{
+    mp_proto_layer *l = th_load(file);
+    if (!l) return 1;
+    mp_params p;
+    mp_params_init(&p);
+    p.samples = 2000;
+    p.population = 2;
+    p.generations = 0;
+    p.refine = 0;
+    double mat[RUNS], sel[RUNS], both[RUNS];
+    mp_result *keep = NULL;
+    for (int r = 0; r < RUNS; r++) {
+        mp_result *res;
+        mp_error err;
+        if (mp_partition(mp_proto_layer_view(l), &p, NULL, &res, &err) != MP_OK) {
+            printf("| %s | %s | | | | |\n", label, mp_code_name(err.code));
+            mp_proto_layer_free(l);
+            return 0;
+        }
+        mat[r] = res->timing_ms.mat, sel[r] = res->timing_ms.select, both[r] = mat[r] + sel[r];
+        if (keep) mp_result_free(keep);
+        keep = res;
+    }
+    char margin[32] = "none";
+    if (isfinite(keep->stop_margin)) snprintf(margin, sizeof margin, "%.4f", keep->stop_margin);
+    printf("| %s | %zu | %d | %.2f | %.2f | %.2f | %s |%s\n", label, keep->mat_vertices, keep->robots, median(mat),
+           median(sel), median(both), margin, keep->slender ? " slender" : "");
+    fflush(stdout);
+    mp_result_free(keep);
+    mp_proto_layer_free(l);
+    return 0;
+}
+
+static void count_table(void)
+{
+    printf("\nrobot count at 2000 samples (MAT + graph + selection, whole alpha curve), median of %d:\n\n", RUNS);
+    printf("| layer | MAT V | N | MAT ms | select ms | MAT + select ms | stop margin | |\n|---|---|---|---|---|---|---|---|\n");
+    for (const char *const *f = th_corpus_files(); *f; f++) count_row(*f, *f);
+    for (const char *const *f = th_owned_files(); *f; f++) count_row(*f, th_owned(*f));
 }
 
 int main(int argc, char **argv)
@@ -61,5 +108,6 @@ int main(int argc, char **argv)
         mp_result_free(keep);
         mp_proto_layer_free(l);
     }
+    count_table();
     return 0;
 }

@@ -52,6 +52,56 @@ strip() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("timing
   $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); g=d["mat"]["graph"]; assert len(g["vertices"])==d["mat"]["vertices"] and len(g["edges"])==d["mat"]["edges"]' "$T/p.json" &&
   $PY -c 'import sys,xml.dom.minidom as m; x=m.parse(sys.argv[1]); assert x.getElementsByTagName("path") and x.getElementsByTagName("circle")' "$T/p.svg" && ok || ko "--mat and --svg"
 
+# The robot count: every result carries the alpha curve; --alpha-curve prints
+# it (the JSON then only with -o); a warning when alpha is near a step; the
+# count is the same for every seed; --select-on hull on a slender layer.
+D=tests/data/layers
+"$CLI" partition "$D/rounded_rect.json" -q --generations 2 -o "$T/rr.json" &&
+  $PY - "$T/rr.json" <<'PYEOF' && ok || ko "alpha_curve, stop_margin, slender in the result"
+import json, sys
+d = json.load(open(sys.argv[1]))
+c = d["alpha_curve"]
+assert c[0]["from"] == 0 and c[-1]["to"] == 1, c
+assert all(a["to"] == b["from"] and a["robots"] > b["robots"] for a, b in zip(c, c[1:])), c
+step = [s for s in c if s["from"] < 0.2 <= s["to"]]
+assert len(step) == 1 and step[0]["robots"] == d["robots"] and step[0]["selected"] == len(d["selection"]), step
+assert abs(d["stop_margin"] - min(0.2 - step[0]["from"], step[0]["to"] - 0.2)) < 1e-9, d["stop_margin"]
+assert d["slender"] is False and d["thinness"] > 1 and d["params"]["select_on"] == "layer"
+PYEOF
+"$CLI" partition "$D/rounded_rect.json" -q --generations 2 --alpha-curve > "$T/curve.txt" 2> "$T/err" &&
+  grep -q "^| alpha from (excl.) | alpha to (incl.) | robots | selected vertices |" "$T/curve.txt" &&
+  grep -q "<- alpha" "$T/curve.txt" && ! grep -q '"version"' "$T/curve.txt" && ok || ko "--alpha-curve table: $(cat "$T/curve.txt")"
+"$CLI" partition "$D/rounded_rect.json" -q --generations 2 -o "$T/rr2.json" 2> "$T/err" &&
+  grep -q "^medialpart: warning: alpha 0.2 is 0.0180 from a step of the robot count" "$T/err" || true
+"$CLI" partition "$CORPUS/paper/bunny.json" -q --generations 2 -o "$T/bunny.json" 2> "$T/err"
+if [ -f "$CORPUS/paper/bunny.json" ]; then
+  grep -q "^medialpart: warning: alpha 0.2 is 0.0028 from a step of the robot count: 6 robots" "$T/err" && ok || ko "near-step warning: $(cat "$T/err")"
+fi
+"$CLI" partition "$D/hex_nut.json" -q --generations 2 --alpha 0.5 -o "$T/hex.json" 2> "$T/err" &&
+  [ ! -s "$T/err" ] && ok || ko "no warning far from a step: $(cat "$T/err")"
+for s in 1 2 3; do "$CLI" partition "$D/letter_E.json" -q --generations 3 --seed $s -o "$T/e$s.json"; done
+robots_sel() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["robots"], json.dumps(d["selection"]), json.dumps(d["alpha_curve"]))' "$1"; }
+[ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e2.json")" ] && [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e3.json")" ] &&
+  ok || ko "the seed changed the robot count"
+"$CLI" partition "$D/zigzag.json" -q --generations 2 -o "$T/zig.json" 2>/dev/null &&
+  "$CLI" partition "$D/zigzag.json" -q --generations 2 --select-on hull -o "$T/zigh.json" 2>/dev/null &&
+  $PY - "$T/zig.json" "$T/zigh.json" <<'PYEOF' && ok || ko "--select-on hull"
+import json, sys
+a, h = (json.load(open(f)) for f in sys.argv[1:])
+assert a["slender"] and h["slender"] and h["params"]["select_on"] == "hull", (a["slender"], h["params"])
+assert h["robots"] < a["robots"] / 4, (h["robots"], a["robots"])
+assert abs(sum(c["area"] for c in h["cells"]) - a["layer"]["area"]) <= 1e-9 * a["layer"]["area"]
+PYEOF
+"$CLI" partition "$D/rounded_rect.json" -q --select-on moon 2> "$T/err"; [ $? -eq 2 ] && grep -q "^medialpart: invalid_parameter: --select-on" "$T/err" && ok || ko "--select-on moon"
+"$CLI" partition "$D/long_thin_rect.json" -q -o "$T/thin.json" 2> "$T/err"
+[ $? -eq 2 ] && grep -q "^medialpart: too_thin: the layer is about 0.001 mm wide" "$T/err" && [ ! -e "$T/thin.json" ] && ok || ko "too_thin: $(cat "$T/err")"
+for c in circle_64 circle_200 circle_1000 circle_3000; do
+  for k in 200 1000 3000; do
+    "$CLI" partition "$D/$c.json" -q --generations 2 --samples $k -o "$T/c.json" &&
+      [ "$($PY -c 'import json,sys; print(json.load(open(sys.argv[1]))["robots"])' "$T/c.json")" = 1 ] && ok || ko "$c at $k samples"
+  done
+done
+
 # Bad input: exit 2, "medialpart: CODE: message", and no output file.
 expect_fail() { # code stdin-text args...
   code=$1; text=$2; shift 2

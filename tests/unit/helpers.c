@@ -84,11 +84,11 @@ static int cmp_str(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-/* Appends the *.json files of dir (prefixed) to the list. */
-static void scan(const char *dir, const char *prefix, char **list, size_t *n, size_t cap)
+/* Appends the *.json files of root/dir (prefixed) to the list. */
+static void scan_in(const char *root, const char *dir, const char *prefix, char **list, size_t *n, size_t cap)
 {
     char path[1024];
-    snprintf(path, sizeof path, "%s/%s", th_corpus(), dir);
+    snprintf(path, sizeof path, "%s/%s", root, dir);
     DIR *d = opendir(path);
     if (!d) return;
     struct dirent *e;
@@ -100,6 +100,41 @@ static void scan(const char *dir, const char *prefix, char **list, size_t *n, si
         list[(*n)++] = s;
     }
     closedir(d);
+}
+
+static void scan(const char *dir, const char *prefix, char **list, size_t *n, size_t cap)
+{
+    scan_in(th_corpus(), dir, prefix, list, n, cap);
+}
+
+#define TH_OWNED_DIR "./tests/data/layers"
+
+const char *th_owned(const char *name)
+{
+    static char path[1024];
+    snprintf(path, sizeof path, "%s/%s", TH_OWNED_DIR, name);
+    return path;
+}
+
+const char *const *th_owned_files(void)
+{
+    static char *list[256];
+    static size_t n;
+    if (n == 0) {
+        scan_in(TH_OWNED_DIR, "", "", list, &n, 256);
+        qsort(list, n, sizeof *list, cmp_str);
+        list[n] = NULL;
+        if (n == 0) {
+            fprintf(stderr, "no test layers in %s (run the tests from the repository's top folder)\n", TH_OWNED_DIR);
+            exit(1);
+        }
+    }
+    return (const char *const *)list;
+}
+
+th_built th_build_owned(const char *name, size_t samples, double prune)
+{
+    return th_build(th_owned(name), samples, prune);
 }
 
 const char *const *th_corpus_files(void)

@@ -35,6 +35,17 @@ typedef struct th_built {
 } th_built;
 
 th_built th_build(const char *file, size_t samples, double prune);
+
+/* The same for a layer the tests own (tests/data/layers/NAME). */
+th_built th_build_owned(const char *name, size_t samples, double prune);
+
+/* Path of an owned layer: "./tests/data/layers/NAME" (static storage,
+ * valid until the next call). */
+const char *th_owned(const char *name);
+
+/* The owned layers (tests/data/layers/ *.json), names only, sorted,
+ * NULL-terminated, static storage. */
+const char *const *th_owned_files(void);
 void th_release(th_built *b);
 
 /* Corpus files: names relative to the corpus ("syn_H.json",

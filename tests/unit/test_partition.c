@@ -192,6 +192,202 @@ static void bad_geometry_gives_no_result(void **state)
     assert_string_equal(mp_code_name(err.code), "self_intersection");
 }
 
+/* Light GA settings: these tests are about the robot count. */
+static void light(mp_params *p)
+{
+    mp_params_init(p);
+    p->population = 8;
+    p->generations = 4;
+    p->refine = 0;
+}
+
+/* The seed drives the placement only: N, the selection and the alpha
+ * curve are the same for every seed. */
+static void seed_does_not_change_the_count(void **state)
+{
+    (void)state;
+    const char *files[] = {"syn_L.json", "syn_T.json", "syn_H.json", "syn_zbeam.json", "real_dragon_x050.json"};
+    const uint64_t seeds[] = {1, 2, 3, 7, 123456789};
+    for (int f = 0; f < 5; f++) {
+        mp_result *ref = NULL;
+        for (int k = 0; k < 5; k++) {
+            mp_params p;
+            light(&p);
+            p.seed = seeds[k];
+            int rc;
+            mp_error err;
+            mp_result *r = run(files[f], &p, NULL, &rc, &err);
+            assert_int_equal(rc, MP_OK);
+            if (!ref) {
+                ref = r;
+                continue;
+            }
+            if (r->robots != ref->robots) fail_msg("%s: seed %llu gives %d robots, seed 1 %d", files[f],
+                                                   (unsigned long long)seeds[k], r->robots, ref->robots);
+            assert_int_equal(r->nselection, ref->nselection);
+            for (size_t j = 0; j < r->nselection; j++) {
+                const mp_pick *a = &r->selection[j], *b = &ref->selection[j];
+                assert_true(a->x == b->x && a->y == b->y && a->r == b->r && a->f == b->f && a->degree == b->degree);
+            }
+            assert_int_equal(r->nalpha, ref->nalpha);
+            for (size_t j = 0; j < r->nalpha; j++) {
+                const mp_alpha_step *a = &r->alpha_curve[j], *b = &ref->alpha_curve[j];
+                assert_true(a->from == b->from && a->to == b->to && a->robots == b->robots && a->selected == b->selected);
+            }
+            mp_result_free(r);
+        }
+        mp_result_free(ref);
+    }
+}
+
+/* The same layer listed from another vertex or the other way round is
+ * the same layer: identical sites and cells; only s, measured from the
+ * file's vertex 0, moves with it. */
+static void listing_does_not_matter(void **state)
+{
+    (void)state;
+    mp_proto_layer *pl = th_load("real_dragon_x050.json");
+    const mp_layer_in *in = mp_proto_layer_view(pl);
+    const mp_ring_in *ring = &in->polys[0].rings[0];
+    size_t n = ring->n - (ring->pts[0].x == ring->pts[ring->n - 1].x && ring->pts[0].y == ring->pts[ring->n - 1].y);
+    mp_pt *rot = malloc(sizeof *rot * n), *rev = malloc(sizeof *rev * n);
+    for (size_t i = 0; i < n; i++) rot[i] = ring->pts[(i + n / 3) % n], rev[i] = ring->pts[n - 1 - i];
+    mp_params p;
+    light(&p);
+    mp_result *r[3];
+    for (int k = 0; k < 3; k++) {
+        mp_ring_in ri = k == 0 ? *ring : (mp_ring_in){k == 1 ? rot : rev, n};
+        mp_polygon_in poly = {&ri, 1};
+        mp_layer_in li = {&poly, 1, 0, 0};
+        mp_error err;
+        assert_int_equal(mp_partition(&li, &p, NULL, &r[k], &err), MP_OK);
+    }
+    double perim = 0;
+    for (size_t i = 0; i < n; i++) perim += hypot(rot[(i + 1) % n].x - rot[i].x, rot[(i + 1) % n].y - rot[i].y);
+    for (int k = 1; k < 3; k++) {
+        assert_int_equal(r[k]->robots, r[0]->robots);
+        for (int j = 0; j < r[0]->robots; j++) {
+            assert_true(r[k]->sites[j].x == r[0]->sites[j].x && r[k]->sites[j].y == r[0]->sites[j].y);
+            assert_true(r[k]->cells[j].area == r[0]->cells[j].area);
+            assert_true(r[k]->sites[j].s >= 0 && r[k]->sites[j].s < perim * (1 + 1e-12));
+        }
+    }
+    for (int j = 0; j < r[0]->robots; j++) { /* s moves with vertex 0: a third of the way round, along the ring */
+        double want = fmod(r[0]->sites[j].s - r[1]->sites[j].s + perim, perim), step = 0;
+        for (size_t i = 0; i < n / 3; i++)
+            step += hypot(ring->pts[i + 1].x - ring->pts[i].x, ring->pts[i + 1].y - ring->pts[i].y);
+        assert_true(fabs(want - step) < 1e-6 || fabs(want - step - perim) < 1e-6 || fabs(want - step + perim) < 1e-6);
+    }
+    for (int k = 0; k < 3; k++) mp_result_free(r[k]);
+    free(rot);
+    free(rev);
+    mp_proto_layer_free(pl);
+}
+
+/* alpha_curve covers (0, 1]; its step at alpha is the result; the margin
+ * is the distance to that step's ends. */
+static void alpha_curve_and_margin(void **state)
+{
+    (void)state;
+    const char *files[] = {"real_dragon_x050.json", "syn_plus.json", "real_coupling_z050.json"};
+    for (int f = 0; f < 3; f++) {
+        mp_params p;
+        light(&p);
+        int rc;
+        mp_error err;
+        mp_result *r = run(files[f], &p, NULL, &rc, &err);
+        assert_int_equal(rc, MP_OK);
+        assert_true(r->nalpha >= 1);
+        assert_true(r->alpha_curve[0].from == 0 && r->alpha_curve[r->nalpha - 1].to == 1);
+        int found = 0;
+        for (size_t k = 0; k < r->nalpha; k++) {
+            const mp_alpha_step *c = &r->alpha_curve[k];
+            if (k) assert_true(c->from == r->alpha_curve[k - 1].to);
+            if (c->from < p.alpha && p.alpha <= c->to) {
+                found = 1;
+                assert_int_equal(c->robots, r->robots);
+                assert_int_equal(c->selected, r->nselection);
+                double m = fmin(c->from > 0 ? p.alpha - c->from : HUGE_VAL, c->to < 1 ? c->to - p.alpha : HUGE_VAL);
+                assert_true(fabs(r->stop_margin - m) < 1e-12 || (isinf(m) && isinf(r->stop_margin)));
+            }
+            mp_params q = p; /* and a run at the step's middle agrees */
+            q.alpha = (c->from + c->to) / 2;
+            mp_result *s = run(files[f], &q, NULL, &rc, &err);
+            assert_int_equal(rc, MP_OK);
+            assert_int_equal(s->robots, c->robots);
+            mp_result_free(s);
+        }
+        assert_true(found);
+        mp_result_free(r);
+    }
+}
+
+/* Slender layers are flagged; the hull mode counts robots on the convex
+ * hull and keeps the cells on the layer. */
+static void slender_and_hull(void **state)
+{
+    (void)state;
+    mp_params p;
+    light(&p);
+    int rc;
+    mp_error err;
+    mp_result *beam = run("syn_zbeam.json", &p, NULL, &rc, &err), *dragon = run("real_dragon_x050.json", &p, NULL, &rc, &err);
+    assert_true(beam->slender && beam->thinness > MP_SLENDER_THINNESS);
+    assert_true(!dragon->slender && dragon->thinness < MP_SLENDER_THINNESS);
+    p.select_hull = 1;
+    mp_result *hull = run("syn_zbeam.json", &p, NULL, &rc, &err);
+    assert_int_equal(rc, MP_OK);
+    assert_true(hull->robots < beam->robots / 4);
+    assert_true(hull->slender); /* still the layer's property */
+    double sum = 0;
+    for (int k = 0; k < hull->robots; k++) sum += hull->cells[k].area;
+    assert_true(fabs(sum - beam->area) < 1e-9 * beam->area); /* cells tile the layer, not the hull */
+    assert_true(hull->params.select_hull);
+    mp_result_free(beam);
+    mp_result_free(dragon);
+    mp_result_free(hull);
+}
+
+/* A layer too thin for any sampling: its own code, a message naming the
+ * width, the spacing it would need and the limit. */
+static void too_thin(void **state)
+{
+    (void)state;
+    mp_params p;
+    light(&p);
+    int rc;
+    mp_error err;
+    mp_result *r = run(th_owned("long_thin_rect.json"), &p, NULL, &rc, &err);
+    assert_null(r);
+    assert_int_equal(rc, MP_ETHIN);
+    assert_string_equal(mp_code_name(rc), "too_thin");
+    assert_non_null(strstr(err.msg, "0.001 mm wide"));
+    assert_non_null(strstr(err.msg, "more than the limit"));
+}
+
+/* Circles and ellipses of 64 to 3000 vertices, anywhere: one N each
+ * whatever the sample count (a circle's maximal disk touches one piece). */
+static void smooth_shapes(void **state)
+{
+    (void)state;
+    const char *files[] = {"circle_64.json", "circle_200.json", "circle_1000.json", "circle_3000.json",
+                           "ellipse_2to1.json", "ellipse_near_circle.json"};
+    const int want[] = {1, 1, 1, 1, 6, 2};
+    const int samples[] = {200, 1000, 3000};
+    for (int f = 0; f < 6; f++)
+        for (int k = 0; k < 3; k++) {
+            mp_params p;
+            light(&p);
+            p.samples = samples[k];
+            int rc;
+            mp_error err;
+            mp_result *r = run(th_owned(files[f]), &p, NULL, &rc, &err);
+            if (rc != MP_OK) fail_msg("%s, %d samples: %s", files[f], samples[k], err.msg);
+            if (r->robots != want[f]) fail_msg("%s, %d samples: %d robots, want %d", files[f], samples[k], r->robots, want[f]);
+            mp_result_free(r);
+        }
+}
+
 static void codes_have_names(void **state)
 {
     (void)state;
@@ -209,7 +405,10 @@ int main(void)
         cmocka_unit_test(invariants),    cmocka_unit_test(deterministic),
         cmocka_unit_test(robot_centric), cmocka_unit_test(bad_params),
         cmocka_unit_test(progress_cancel_deadline), cmocka_unit_test(bad_geometry_gives_no_result),
-        cmocka_unit_test(codes_have_names),
+        cmocka_unit_test(codes_have_names),          cmocka_unit_test(seed_does_not_change_the_count),
+        cmocka_unit_test(listing_does_not_matter),   cmocka_unit_test(alpha_curve_and_margin),
+        cmocka_unit_test(slender_and_hull),          cmocka_unit_test(too_thin),
+        cmocka_unit_test(smooth_shapes),
     };
     return cmocka_run_group_tests_name("partition", tests, NULL, NULL);
 }
