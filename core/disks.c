@@ -104,28 +104,19 @@ double mp__disk_gain(mp__disk d, const mp__disk *u, size_t n)
 {
     double full = MP_PI * d.r * d.r;
     if (d.r <= 0) return 0;
-    mp__disk sbuf[65];
-    arc abuf[4 * 66];
-    mp__disk *rel = n < 65 ? sbuf : malloc(sizeof *rel * (n + 1));
-    arc *scratch = n < 65 ? abuf : malloc(sizeof *scratch * 4 * (n + 2));
-    double gain = -1;
-    if (!rel || !scratch) goto out;
+    if (n > MP_DISKS_MAX) return NAN;
+    mp__disk rel[MP_DISKS_MAX + 1];
+    arc scratch[4 * (MP_DISKS_MAX + 2)];
     size_t m = 0;
     for (size_t i = 0; i < n; i++) { /* the disks that overlap D0, centred on D0 */
         double dx = u[i].x - d.x, dy = u[i].y - d.y, dist = len2d(dx, dy);
         if (u[i].r <= 0 || dist >= d.r + u[i].r) continue;
-        if (dist + d.r <= u[i].r) {
-            gain = 0;
-            goto out;
-        }
+        if (dist + d.r <= u[i].r) return 0;
         rel[m++] = (mp__disk){dx, dy, u[i].r};
     }
-    if (m == 0) { /* nothing overlaps: the same value as the empty set */
-        gain = full;
-        goto out;
-    }
+    if (m == 0) return full; /* nothing overlaps: the same value as the empty set */
     rel[m] = (mp__disk){0, 0, d.r};
-    arc *cov = scratch, *tmp = scratch + (n + 1), *outa = scratch + 3 * (n + 1);
+    arc *cov = scratch, *tmp = scratch + (m + 1), *outa = scratch + 3 * (m + 1);
     size_t nc = 0;
     for (size_t i = 0; i < m; i++) {
         double dist = len2d(rel[i].x, rel[i].y);
@@ -136,20 +127,12 @@ double mp__disk_gain(mp__disk d, const mp__disk *u, size_t n)
     double sum = 0;
     for (size_t k = 0; k < nf; k++) sum += 0.5 * d.r * d.r * (outa[k].b - outa[k].a);
     for (size_t i = 0; i < m; i++) sum += inner_arcs(rel, m, i, cov, tmp, outa);
-    gain = sum < 0 ? 0 : sum > full ? full : sum;
-out:
-    if (rel != sbuf) free(rel);
-    if (scratch != abuf) free(scratch);
-    return gain;
+    return sum < 0 ? 0 : sum > full ? full : sum;
 }
 
 double mp__disk_union_area(const mp__disk *u, size_t n)
 {
     double a = 0;
-    for (size_t i = 0; i < n; i++) {
-        double g = mp__disk_gain(u[i], u, i);
-        if (g < 0) return -1;
-        a += g;
-    }
+    for (size_t i = 0; i < n; i++) a += mp__disk_gain(u[i], u, i);
     return a;
 }

@@ -41,8 +41,9 @@ typedef struct mp_geom_ridge {
  * Delaunay faces, in a canonical order that depends only on the input),
  * *vsamples the 3 * *nv indices of the points each circle passes through
  * (ascending per vertex), and *ridges holds *nr ridges between two finite
- * faces.  Points are inserted in the given order, so the result is
- * deterministic. */
+ * faces.  Points are inserted in CGAL's spatial order (a Hilbert sort
+ * after a shuffle by a generator with a fixed seed, local to the call), so
+ * the result depends on the input only. */
 int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples, size_t *nv,
                     mp_geom_ridge **ridges, size_t *nr, char *msg,
                     size_t msglen) MP_GEOM_NOEXCEPT;

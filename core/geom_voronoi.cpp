@@ -33,9 +33,8 @@ typedef CGAL::Triangulation_face_base_with_info_2<size_t, K> Fb;
 typedef CGAL::Triangulation_data_structure_2<Vb, Fb> Tds;
 typedef CGAL::Delaunay_triangulation_2<K, Tds> DT;
 
-/* Inserts the points in the given order, each located from the face of
- * the previous one (consecutive samples are neighbours on the boundary),
- * with its index as info. */
+/* Inserts the points with their indices as info, in CGAL's spatial order
+ * (deterministic: its shuffle uses a locally seeded generator). */
 void insert_points(DT &dt, const double *xy, size_t n)
 {
     std::vector<std::pair<K::Point_2, size_t>> pts;

@@ -6,9 +6,17 @@
  * not touch the boundary, and its two generating samples subtend at least
  * prune_angle at one of its ends (smaller angles come from neighbouring
  * samples around a shallow polygon vertex: boundary noise, not skeleton).
- * Voronoi vertices closer than MP_MAT_MERGE_TOL * spacing are merged, so
- * co-circular samples give one vertex of the true degree.  r(v) is the
- * exact distance from v to the boundary polygon.
+ * A vertex on no kept ridge is kept when its own samples spread over
+ * prune_angle (a circle's centre).  Voronoi vertices closer than
+ * MP_MAT_MERGE_TOL * spacing are merged.  r(v) is the exact distance from
+ * v to the boundary polygon.
+ *
+ * A vertex's degree is not its number of graph edges but the number of
+ * pieces of boundary its disk touches (mp__mat_degree).  A vertex whose
+ * generating samples lie on three or more pieces is a sampled junction:
+ * mp__mat_build moves it onto the polygon's exact junction (the point
+ * equidistant from those pieces) when there is one nearby, so junctions
+ * and their degrees do not depend on the sampling.
  */
 #ifndef MP_MAT_H
 #define MP_MAT_H

@@ -216,8 +216,8 @@ typedef struct mp_alpha_step {
 #define MP_SLENDER_THINNESS 20.0
 
 typedef struct mp_mat_vertex {
-    double x, y, r;
-    int degree;
+    double x, y, r;  /* centre and radius of the inscribed disk, mm */
+    int degree;      /* pieces of boundary the disk touches (paper 3.2) */
 } mp_mat_vertex;
 
 typedef struct mp_mat_graph {
@@ -234,7 +234,8 @@ typedef struct mp_result {
     double z;
     int has_z;
     size_t samples;
-    size_t mat_vertices, mat_edges, branch_points;
+    size_t mat_vertices, mat_edges, branch_points; /* branch points: vertices
+                                with three or more graph edges */
     mp_mat_graph *graph;     /* NULL unless params.want_mat */
     mp_pick *selection;
     size_t nselection;

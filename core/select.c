@@ -10,6 +10,8 @@
 #include "disks.h"
 #include "error.h"
 
+_Static_assert(MP_DISKS_MAX >= MP_MAX_ROBOTS, "a gain is taken against at most MP_MAX_ROBOTS disks");
+
 typedef struct state {
     mp__mat *m;
     mp_pt centroid;
@@ -28,16 +30,20 @@ static double eval(state *st, size_t v)
     return mp__disk_gain((mp__disk){p->x, p->y, p->r}, st->S, st->nS);
 }
 
-/* Tie rule 2: distance to the centroid in the first round (smaller is
- * better), then to the nearest chosen centre (larger is better); returned
- * as a key where larger is better. */
+/* Tie rule 2 at the point (x, y): the distance to the centroid in the
+ * first round (smaller is better), then to the nearest chosen centre
+ * (larger is better); returned as a key where larger is better. */
+static double spread_at(const state *st, double x, double y)
+{
+    if (st->nS == 0) return -mp__len(x - st->centroid.x, y - st->centroid.y);
+    double d = HUGE_VAL;
+    for (size_t k = 0; k < st->nS; k++) d = fmin(d, mp__len(x - st->S[k].x, y - st->S[k].y));
+    return d;
+}
+
 static double spread_key(const state *st, size_t v)
 {
-    const mp_mat_vertex *p = &st->m->v[v];
-    if (st->nS == 0) return -mp__len(p->x - st->centroid.x, p->y - st->centroid.y);
-    double d = HUGE_VAL;
-    for (size_t k = 0; k < st->nS; k++) d = fmin(d, mp__len(p->x - st->S[k].x, p->y - st->S[k].y));
-    return d;
+    return spread_at(st, st->m->v[v].x, st->m->v[v].y);
 }
 
 /* Is a preferred over b among tied candidates?  (select.h, rules 1-3.) */
@@ -163,11 +169,7 @@ static double polish_goal(state *st, mp__disk d, int plateau, double best, doubl
     *gain = mp__disk_gain(d, st->S, st->nS);
     st->evals++;
     if (!plateau) return *gain;
-    if (!tied(*gain, best)) return -HUGE_VAL;
-    if (st->nS == 0) return -mp__len(d.x - st->centroid.x, d.y - st->centroid.y);
-    double k = HUGE_VAL;
-    for (size_t i = 0; i < st->nS; i++) k = fmin(k, mp__len(d.x - st->S[i].x, d.y - st->S[i].y));
-    return k;
+    return tied(*gain, best) ? spread_at(st, d.x, d.y) : -HUGE_VAL;
 }
 
 /* Moves the pick v (degree <= 2) along the medial axis to its neighbours
@@ -182,7 +184,7 @@ static void polish(state *st, size_t v, double best, mp__disk *d, double *f)
     if (deg > 2) return; /* junctions are exact already */
     for (size_t k = m->adj_off[v]; k < m->adj_off[v + 1]; k++) {
         size_t u = m->adj[k];
-        if (u >= m->nv || mp__mat_degree(m, u) != deg) continue;
+        if (mp__mat_degree(m, u) != deg) continue;
         double g;
         int plateau = tied(mp__disk_gain(along(st, v, u, 0.5), st->S, st->nS), best) &&
                       tied(mp__disk_gain(along(st, v, u, 1), st->S, st->nS), best);

@@ -9,6 +9,11 @@
  *   2. in the first round the centre nearest the layer's centroid, later
  *      the centre farthest from the centres already chosen;
  *   3. the least x, then the least y (only mirror images get this far).
+ * A chosen vertex of degree <= 2 is then moved along its edges of the
+ * medial axis, by golden-section search, to where the rule that chose it
+ * is best: its gain, or on a plateau of tied gains its distance to the
+ * chosen centres (the sampled axis has vertices only every half spacing;
+ * later gains depend on where the earlier disks sit).
  * The order of picks does not depend on alpha, only where it stops does:
  * the whole order is computed once (until no vertex gains area or the
  * next pick would exceed the robot cap), the selection for alpha is its

@@ -93,7 +93,9 @@ static void random_sets_match_integration(void **state)
     }
 }
 
-static void many_disks_use_heap(void **state)
+/* As many disks as robots can be: the stack buffers hold them; one more is
+ * refused with NaN, never a wrong area. */
+static void many_disks(void **state)
 {
     (void)state;
     mp__disk u[100];
@@ -105,6 +107,11 @@ static void many_disks_use_heap(void **state)
     all[100] = c;
     assert_true(g > 0 && g < PI * 5.5 * 5.5);
     assert_true(fabs(mp__disk_union_area(u, 100) + g - mp__disk_union_area(all, 101)) < 1e-8 * PI * 40);
+    mp__disk ring[MP_DISKS_MAX + 1];
+    for (int i = 0; i <= MP_DISKS_MAX; i++) ring[i] = (mp__disk){cos(i * 0.0245) * 5, sin(i * 0.0245) * 5, 0.5};
+    double gm = mp__disk_gain(c, ring, MP_DISKS_MAX);
+    assert_true(gm > 0 && gm < PI * 5.5 * 5.5);
+    assert_true(isnan(mp__disk_gain(c, ring, MP_DISKS_MAX + 1)));
 }
 
 int main(void)
@@ -112,7 +119,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(single_and_contained), cmocka_unit_test(lens_closed_form),
         cmocka_unit_test(duplicates_count_once), cmocka_unit_test(random_sets_match_integration),
-        cmocka_unit_test(many_disks_use_heap),
+        cmocka_unit_test(many_disks),
     };
     return cmocka_run_group_tests_name("disks", tests, NULL, NULL);
 }
