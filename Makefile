@@ -37,8 +37,8 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lgmp -lmpfr -lm -pthread
 
-CORE_C := error rng validate bindex sample mat disks select cells place partition
-CORE_CXX := geom_voronoi geom_cells
+CORE_C := error rng validate bindex sample mat disks select faces place balance cells partition
+CORE_CXX := geom_voronoi
 PROTO_C := layer result svg request event
 SERVER_C := log config queue pool metrics srv tcp http modbus medialpartd
 

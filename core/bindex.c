@@ -29,13 +29,13 @@ static mp_pt B(const mp__bindex *b, size_t i) { return b->l->pts[b->nxt[i]]; }
 static int col_of(const mp__bindex *b, double x)
 {
     double c = floor((x - b->x0) / b->h);
-    return c < 0 ? 0 : c >= b->nx ? b->nx - 1 : (int)c;
+    return !(c >= 0) ? 0 : c >= b->nx ? b->nx - 1 : (int)c; /* NaN -> 0 */
 }
 
 static int row_of(const mp__bindex *b, double y)
 {
     double r = floor((y - b->y0) / b->h);
-    return r < 0 ? 0 : r >= b->ny ? b->ny - 1 : (int)r;
+    return !(r >= 0) ? 0 : r >= b->ny ? b->ny - 1 : (int)r;
 }
 
 /* Does edge i pass through cell (cx, cy)?  Conservative (a margin of a
@@ -310,3 +310,57 @@ size_t mp__bindex_pieces(const mp__bindex *b, mp_pt c, double R, const size_t *a
     return np;
 }
 
+
+void mp__bindex_along(const mp__bindex *b, mp_pt p, mp_pt q, void (*fn)(void *user, size_t edge, mp_pt a, mp_pt c),
+                      void *user)
+{
+    /* Clip pq to the grid's box (Liang-Barsky), then walk the cells it
+     * passes through (Amanatides-Woo). */
+    double x0 = b->x0, y0 = b->y0, x1 = b->x0 + b->nx * b->h, y1 = b->y0 + b->ny * b->h;
+    double dx = q.x - p.x, dy = q.y - p.y, t0 = 0, t1 = 1;
+    if (!isfinite(dx) || !isfinite(dy)) return; /* a Voronoi vertex at infinity: far from any edge */
+    const double P[4] = {-dx, dx, -dy, dy}, Q[4] = {p.x - x0, x1 - p.x, p.y - y0, y1 - p.y};
+    for (int k = 0; k < 4; k++) {
+        if (P[k] == 0) {
+            if (Q[k] < 0) return;
+            continue;
+        }
+        double r = Q[k] / P[k];
+        if (P[k] < 0 && r > t0) t0 = r;
+        if (P[k] > 0 && r < t1) t1 = r;
+    }
+    if (t0 > t1) return;
+    mp_pt a = {p.x + t0 * dx, p.y + t0 * dy};
+    int cx = col_of(b, a.x), cy = row_of(b, a.y);
+    int ex = col_of(b, p.x + t1 * dx), ey = row_of(b, p.y + t1 * dy);
+    int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    double tdx = dx != 0 ? b->h / fabs(dx) : HUGE_VAL, tdy = dy != 0 ? b->h / fabs(dy) : HUGE_VAL;
+    double nxb = b->x0 + (cx + (dx > 0)) * b->h, nyb = b->y0 + (cy + (dy > 0)) * b->h;
+    double tmx = dx != 0 ? (nxb - p.x) / dx : HUGE_VAL, tmy = dy != 0 ? (nyb - p.y) / dy : HUGE_VAL;
+    for (int guard = b->nx + b->ny + 2; guard-- > 0;) {
+        size_t cell = (size_t)cy * b->nx + cx;
+        for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
+            size_t i = b->cell_seg[j];
+            fn(user, i, A(b, i), B(b, i));
+        }
+        if (cx == ex && cy == ey) break;
+        if (tmx < tmy) {
+            if (tmx > t1) break;
+            cx += sx, tmx += tdx;
+        } else {
+            if (tmy > t1) break;
+            cy += sy, tmy += tdy;
+        }
+        if (cx < 0 || cy < 0 || cx >= b->nx || cy >= b->ny) break;
+    }
+}
+
+size_t mp__bindex_ring_of(const mp__bindex *b, size_t edge)
+{
+    return b->ring[edge];
+}
+
+size_t mp__bindex_next(const mp__bindex *b, size_t edge)
+{
+    return b->nxt[edge];
+}

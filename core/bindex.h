@@ -49,6 +49,16 @@ size_t mp__bindex_pieces(const mp__bindex *b, mp_pt c, double R, const size_t *a
 /* Distance from c to piece pc (its nearest point to *near), mm. */
 double mp__bindex_piece_near(const mp__bindex *b, const mp__piece *pc, mp_pt c, mp_pt *near);
 
+/* Calls fn for every boundary edge (index of its first point, its end
+ * points) listed in a grid cell that segment pq passes through; an edge
+ * may come more than once. */
+void mp__bindex_along(const mp__bindex *b, mp_pt p, mp_pt q, void (*fn)(void *user, size_t edge, mp_pt a, mp_pt c),
+                      void *user);
+
+/* The ring of an edge, and the index of the edge's second point. */
+size_t mp__bindex_ring_of(const mp__bindex *b, size_t edge);
+size_t mp__bindex_next(const mp__bindex *b, size_t edge);
+
 /* Size of the grid's edge lists (an upper bound of any query's edges). */
 size_t mp__bindex_entries(const mp__bindex *b);
 

@@ -1,41 +1,48 @@
 /*
- * cells.h - areas and polygons of the robots' cells.
+ * cells.h - the robots' cells of a layer: robots per part, sites, cells.
  *
- * A cell is the Voronoi cell of a robot site (a point on the boundary)
- * intersected with the layer.  Two ways to get them:
- *  - mp__cellarea_eval(): areas only, for the GA's fitness loop.  No
- *    polygon is built: the area of each cell comes from Green's theorem
- *    over the boundary pieces nearest to its site plus the Voronoi edges
- *    inside the layer (whose ends are the points where the nearest site
- *    changes along the boundary).  O(n + N^2) per call for n boundary
- *    vertices and N sites; a Sutherland-Hodgman area clip (exact for a
- *    convex window) is the fallback when the fast path's areas do not add
- *    up to the layer area.
- *  - mp__cells_exact(): the final cells as exact polygons (CGAL, geom.h).
+ * Given the robot count N, mp__cells_build splits it among the layer's
+ * parts (polygons) in proportion to their areas (largest remainder), every
+ * part of at least min_part_area of the layer getting one robot or more;
+ * smaller parts are islands, printed by the robot whose site is nearest.
+ * The robots of a part get sites on its boundary by the genetic algorithm
+ * (place.h) over the part's faces (faces.h): a cell is grown from each
+ * site, connected and inside its part.  With MP_BALANCE_EXACT, weights
+ * then make the cells of each part equal in area (balance.h).
  */
 #ifndef MP_CELLS_H
 #define MP_CELLS_H
 
 #include "bindex.h"
 
-typedef struct mp__cellarea mp__cellarea;
+/* Faces for the GA: about this share of the smallest cell each, with
+ * boundary samples (the sites it may pick) MP_CELLS_GA_FINE times closer
+ * than the faces' size; at least MP_CELLS_MIN_SAMPLES_PER_ROBOT samples
+ * per robot. */
+#define MP_CELLS_GA_SHARE (1.0 / 32)
+#define MP_CELLS_GA_FACES 6000.0 /* the grid has at most about this many faces */
+#define MP_CELLS_GA_FINE 2.0
+#define MP_CELLS_MIN_SAMPLES_PER_ROBOT 8
 
-/* An evaluator for up to nmax sites on layer l (borrowed, with its index).
- * Returns MP_OK or MP_ENOMEM. */
-int mp__cellarea_create(const mp__layer *l, const mp__bindex *bi, size_t nmax, mp__cellarea **out);
-void mp__cellarea_free(mp__cellarea *c);
+/* The exact balance: faces of this share of the smallest cell, Newton
+ * steps at most, and the max/min - 1 it stops at. */
+#define MP_CELLS_EXACT_SHARE (1.0 / 400)
+#define MP_CELLS_EXACT_FACES 40000.0
+#define MP_CELLS_EXACT_STEPS 30
+#define MP_CELLS_EXACT_TOL 0.004
 
-/* Areas (mm^2) of the n <= nmax cells of the distinct sites.  Returns the
- * number of fallbacks taken (0 or 1), for statistics. */
-int mp__cellarea_eval(mp__cellarea *c, const mp_pt *sites, size_t n, double *areas);
+/* Called once per GA generation, over all parts (generation counts up to
+ * generations). */
+typedef void (*mp__cells_progress_fn)(void *user, int generation, int generations, double best);
 
-/* The same areas by Sutherland-Hodgman clipping of every ring against
- * every cell: slower, used as the fallback and as the tests' reference. */
-void mp__cellarea_clip(mp__cellarea *c, const mp_pt *sites, size_t n, double *areas);
+/* Fills r->robots (and robots_from_selection), robots_by_part, sites,
+ * cells (and their polygons), search and balance_iterations for a layer
+ * that asks for `robots` robots.  Returns MP_OK, or an error code with
+ * err filled (r is then partially filled; mp_result_free releases it). */
+int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
+                    mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err);
 
-/* Final cells: cells[n] filled with polygons and exact areas (the caller
- * frees each with mp__cell_clear).  Returns MP_OK, MP_EGEOM or MP_ENOMEM. */
-int mp__cells_exact(const mp__layer *l, const mp_pt *sites, size_t n, mp_cell *cells, mp_error *err);
+/* Releases the polygons and islands of a cell (not the cell itself). */
 void mp__cell_clear(mp_cell *c);
 
 #endif

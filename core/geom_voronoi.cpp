@@ -68,7 +68,7 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t **vsm, size_t 
     for (size_t i = 0; i < m; i++) faces[i].f->info() = i; /* canonical index */
     double *v = (double *)std::malloc(sizeof(double) * 2 * (m ? m : 1));
     size_t *vs = (size_t *)std::malloc(sizeof(size_t) * 3 * (m ? m : 1));
-    mp_geom_ridge *rr = (mp_geom_ridge *)std::malloc(sizeof(mp_geom_ridge) * (3 * m / 2 + 1));
+    mp_geom_ridge *rr = (mp_geom_ridge *)std::malloc(sizeof(mp_geom_ridge) * (3 * m / 2 + n + 3));
     if (!v || !vs || !rr) {
         std::free(v);
         std::free(vs);
@@ -82,15 +82,15 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t **vsm, size_t 
         v[2 * i] = c.x();
         v[2 * i + 1] = c.y();
         for (int k = 0; k < 3; k++) vs[3 * i + k] = faces[i].key[k];
-        for (int k = 0; k < 3; k++) { /* ridges to later faces, so each once and sorted by (v0, v1) below */
+        for (int k = 0; k < 3; k++) { /* ridges to later faces (each once) and rays to the infinite ones */
             size_t j = f->neighbor(k)->info();
-            if (j == (size_t)-1 || j <= i) continue;
+            if (j != (size_t)-1 && j <= i) continue;
             mp_geom_ridge r;
             r.v[0] = i;
             r.v[1] = j;
-            r.s[0] = f->vertex(f->cw(k))->info();
-            r.s[1] = f->vertex(f->ccw(k))->info();
-            if (r.s[0] > r.s[1]) std::swap(r.s[0], r.s[1]);
+            r.s[0] = f->vertex(f->ccw(k))->info(); /* the edge with the (counter-clockwise) face on its left */
+            r.s[1] = f->vertex(f->cw(k))->info();
+            if (j != (size_t)-1 && r.s[0] > r.s[1]) std::swap(r.s[0], r.s[1]);
             rr[ne++] = r;
         }
     }
@@ -105,32 +105,7 @@ int voronoi_body(const double *xy, size_t n, double **vxy, size_t **vsm, size_t 
     return MP_GEOM_OK;
 }
 
-int delaunay_body(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne)
-{
-    DT dt;
-    insert_points(dt, xy, n);
-    size_t m = 0;
-    for (DT::Finite_edges_iterator e = dt.finite_edges_begin(); e != dt.finite_edges_end(); ++e) {
-        size_t a = e->first->vertex(e->first->cw(e->second))->info();
-        size_t b = e->first->vertex(e->first->ccw(e->second))->info();
-        if (m == cap) throw std::length_error("more Delaunay edges than the buffer holds");
-        pairs[2 * m] = a < b ? a : b;
-        pairs[2 * m + 1] = a < b ? b : a;
-        m++;
-    }
-    *ne = m;
-    return MP_GEOM_OK;
-}
-
 } // namespace
-
-extern "C" int mp_geom_delaunay_edges(const double *xy, size_t n, size_t *pairs, size_t cap, size_t *ne,
-                                      char *msg, size_t msglen) noexcept
-{
-    *ne = 0;
-    return mp_geom::guarded([&] { return delaunay_body(xy, n, pairs, cap, ne); }, msg, msglen,
-                            "the Delaunay triangulation");
-}
 
 extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples, size_t *nv,
                                mp_geom_ridge **ridges, size_t *nr, char *msg,

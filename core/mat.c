@@ -188,6 +188,7 @@ static void filter_ridges(const mp__bindex *bi, const mp__samples *s, const doub
     memset(inside, -1, nv);
     for (size_t i = 0; i < nr; i++) {
         keep[i] = 0;
+        if (rd[i].v[1] == MP_GEOM_RAY) continue; /* runs off to infinity: never medial */
         mp_pt a = {vxy[2 * rd[i].v[0]], vxy[2 * rd[i].v[0] + 1]};
         mp_pt b = {vxy[2 * rd[i].v[1]], vxy[2 * rd[i].v[1] + 1]};
         mp_pt p = s->pts[rd[i].s[0]], q = s->pts[rd[i].s[1]];

@@ -114,8 +114,8 @@ typedef struct mp_params {
     int robots;          /* > 0: use this N, skip selection (robot-centric) */
     int samples;         /* total boundary samples, 1000 (ignored if spacing) */
     double spacing;      /* mm between samples; 0 = use samples */
-    int population;      /* GA population, 64 */
-    int generations;     /* GA generations (max), 200 */
+    int population;      /* GA population, 60 */
+    int generations;     /* GA generations (max), 50 */
     int stall;           /* stop after this many generations without gain, 50 */
     int refine;          /* 1 = local search along the boundary after the GA */
     double prune_angle;  /* degrees; ridges whose samples subtend less are
@@ -125,7 +125,16 @@ typedef struct mp_params {
     int select_hull;     /* 1 = MAT and selection on the layer's convex hull
                             (a hint for slender layers); cells stay on the
                             layer.  0 = on the layer itself */
+    double min_part_area;/* parts with at least this share of the layer's
+                            area get robots of their own; smaller ones are
+                            printed by the nearest robot as islands; 0.01 */
+    int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
+                            weights make every cell of a part the same
+                            area) or MP_BALANCE_GA (the GA's cells as they
+                            are: the paper's method) */
 } mp_params;
+
+enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1 };
 
 void mp_params_init(mp_params *p);
 
@@ -193,13 +202,26 @@ typedef struct mp_cell_poly {
     size_t nrings;
 } mp_cell_poly;
 
+/* A small part (under min_part_area) that a robot prints besides its
+ * cell. */
+typedef struct mp_island {
+    size_t part;      /* polygon index (file order) */
+    double area;      /* mm^2 */
+    mp_cell_poly poly;
+} mp_island;
+
 typedef struct mp_cell {
     size_t robot;
-    double area;      /* mm^2 */
+    size_t part;      /* polygon index (file order) of the cell */
+    double area;      /* mm^2: the cell and its islands (the robot's work) */
     double share;     /* area / layer area */
-    int connected;    /* 1 if one polygon */
+    int connected;    /* 1 if the cell is one polygon (always, but for a
+                         failure of the construction) */
+    double weight;    /* mm^2, the exact balance's weight (0 otherwise) */
     mp_cell_poly *polys;
     size_t npolys;
+    mp_island *islands;
+    size_t nislands;
 } mp_cell;
 
 /* One step of the robot count as a function of alpha: any alpha with
@@ -252,15 +274,24 @@ typedef struct mp_result {
     double thinness;         /* layer area / (pi r_max^2), r_max the radius
                                 of the largest inscribed disk */
     int slender;             /* thinness > MP_SLENDER_THINNESS */
+    int robots_from_selection; /* N the selection (or params.robots) asked
+                                  for; robots differs when every part
+                                  needed a robot of its own */
+    size_t nparts;           /* polygons of the layer */
+    int *robots_by_part;     /* robots of each polygon (0: islands) */
+    int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */
     mp_site *sites;          /* robots entries */
     mp_cell *cells;          /* robots entries */
     struct {
-        double max_over_min, range_over_mean, cv, objective;
+        double max_over_min, range_over_mean, cv, objective; /* over all cells */
+        double within_parts; /* the largest max/min among the cells of one part */
     } imbalance;
     struct {
         int generations;     /* generations run */
         long evaluations;    /* fitness evaluations (GA + refinement) */
         double ga_objective; /* best objective when the GA stopped */
+        double objective;    /* of the sites it returned (the cells' before
+                                any weights), mm^4, summed over parts */
     } search;
     struct {
         double validate, mat, select, place, cells, total;

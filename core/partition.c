@@ -14,7 +14,6 @@
 #include "error.h"
 #include "mat.h"
 #include "medialpart.h"
-#include "place.h"
 #include "select.h"
 
 void mp_params_init(mp_params *p)
@@ -22,12 +21,14 @@ void mp_params_init(mp_params *p)
     memset(p, 0, sizeof *p);
     p->alpha = 0.2;
     p->samples = 1000;
-    p->population = 64;
-    p->generations = 200;
+    p->population = 60;
+    p->generations = 50;
     p->stall = 50;
     p->refine = 1;
     p->prune_angle = 10;
     p->seed = 1;
+    p->min_part_area = 0.01;
+    p->balance = MP_BALANCE_EXACT;
 }
 
 int mp_params_check(const mp_params *p, mp_error *err)
@@ -48,6 +49,11 @@ int mp_params_check(const mp_params *p, mp_error *err)
         return mp__seterr(err, MP_EPARAM, "generations must be in [0, %d], got %d", MP_MAX_GENERATIONS,
                           p->generations);
     if (p->stall < 1) return mp__seterr(err, MP_EPARAM, "stall must be >= 1, got %d", p->stall);
+    if (!(p->min_part_area >= 0 && p->min_part_area <= 1))
+        return mp__seterr(err, MP_EPARAM, "min_part_area must be in [0, 1] (a share of the layer's area), got %g",
+                          p->min_part_area);
+    if (p->balance != MP_BALANCE_GA && p->balance != MP_BALANCE_EXACT)
+        return mp__seterr(err, MP_EPARAM, "balance must be MP_BALANCE_GA or MP_BALANCE_EXACT, got %d", p->balance);
     if (!(p->prune_angle >= 0 && p->prune_angle < 180))
         return mp__seterr(err, MP_EPARAM, "prune_angle must be in [0, 180) degrees, got %g", p->prune_angle);
     return MP_OK;
@@ -63,6 +69,7 @@ void mp_result_free(mp_result *r)
     }
     free(r->selection);
     free(r->alpha_curve);
+    free(r->robots_by_part);
     free(r->sites);
     if (r->cells)
         for (size_t k = 0; k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
@@ -197,68 +204,17 @@ static int stage_mat_select(run *u, const mp_params *p, mp_error *err)
     if (p->want_mat && copy_graph(r, m) != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory copying the MAT");
     r->timing_ms.select = lap(u);
     report(u, MP_STAGE_SELECT, 0, 0, 0);
-    if ((size_t)r->robots > u->s->n)
-        return mp__seterr(err, MP_EPARAM, "%d robots need at least as many boundary samples; there are %zu",
-                          r->robots, u->s->n);
     return MP_OK;
-}
-
-static void imbalance(mp_result *r)
-{
-    size_t n = (size_t)r->robots;
-    double lo = HUGE_VAL, hi = 0, mean = 0, var = 0, *a = malloc(sizeof *a * n);
-    for (size_t k = 0; k < n; k++) {
-        double b = r->cells[k].area;
-        lo = fmin(lo, b);
-        hi = fmax(hi, b);
-        mean += b;
-        if (a) a[k] = b;
-    }
-    mean /= (double)n;
-    for (size_t k = 0; k < n; k++) var += (r->cells[k].area - mean) * (r->cells[k].area - mean);
-    var /= (double)n;
-    r->imbalance.max_over_min = lo > 0 ? hi / lo : HUGE_VAL;
-    r->imbalance.range_over_mean = (hi - lo) / mean;
-    r->imbalance.cv = sqrt(var) / mean;
-    r->imbalance.objective = a ? mp__imbalance_objective(a, n) : (double)n * (double)n * var;
-    free(a);
 }
 
 /* Stages from the robot count to the cells. */
 static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
 {
     mp_result *r = u->r;
-    size_t n = (size_t)r->robots;
-    mp__placement pl;
-    int rc = mp__place(u->layer, u->bi, u->s, n, p, u->ctx, on_generation, u, &pl, err);
+    int rc = mp__cells_build(u->layer, u->bi, r->robots, p, u->ctx, on_generation, u, r, err);
     if (rc != MP_OK) return rc;
-    r->search.generations = pl.generations;
-    r->search.evaluations = pl.evaluations;
-    r->search.ga_objective = pl.ga_objective;
-    r->sites = calloc(n, sizeof *r->sites);
-    r->cells = calloc(n, sizeof *r->cells);
-    mp_pt *pts = malloc(sizeof *pts * n);
-    if (!r->sites || !r->cells || !pts) {
-        free(pl.genes);
-        free(pts);
-        return mp__seterr(err, MP_ENOMEM, "out of memory storing the sites");
-    }
-    for (size_t k = 0; k < n; k++) {
-        size_t g = pl.genes[k];
-        pts[k] = u->s->pts[g];
-        size_t ring = u->s->ring[g];
-        double at = u->s->s[g] - u->layer->ring_s0[ring]; /* from the file's vertex 0 */
-        if (at < 0) at += u->s->perim[ring];
-        r->sites[k] = (mp_site){pts[k].x, pts[k].y, ring, at, g};
-    }
-    free(pl.genes);
-    r->timing_ms.place = lap(u);
-    if ((rc = mp__interrupted(u->ctx, err)) == MP_OK) rc = mp__cells_exact(u->layer, pts, n, r->cells, err);
-    free(pts);
-    if (rc != MP_OK) return rc;
-    for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / r->area;
-    imbalance(r);
-    r->timing_ms.cells = lap(u);
+    double both = lap(u); /* cells.c timed the cells (balance and polygons) */
+    r->timing_ms.place = both - r->timing_ms.cells;
     report(u, MP_STAGE_CELLS, 0, 0, 0);
     return MP_OK;
 }

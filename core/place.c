@@ -17,17 +17,20 @@
 #define MP_PLACE_ISLANDS 4
 
 /* Fitness evaluations of the refinement, all islands together, at most. */
-#define MP_PLACE_REFINE_MAX 8000
+#define MP_PLACE_REFINE_MAX 2000
 
 typedef struct ga {
     const mp__samples *s;
-    mp__cellarea *eval;
+    mp__faces *faces;
+    size_t part;       /* the layer polygon placed */
+    size_t lo, hi;     /* its samples: genes are in [lo, hi) */
+    size_t first_outer, outer_n; /* the part's outer ring: samples */
     size_t n;          /* sites */
-    mp_pt *pts;        /* scratch: site positions */
+    int *owner;        /* scratch: the faces' cells */
     double *areas;     /* scratch */
     char *used;        /* s->n marks, all zero between uses */
     mp__rng rng;
-    long evals, fallbacks;
+    long evals;
 } ga;
 
 double mp__imbalance_objective(const double *areas, size_t n)
@@ -41,8 +44,7 @@ double mp__imbalance_objective(const double *areas, size_t n)
 
 static double fitness(ga *g, const size_t *genes)
 {
-    for (size_t k = 0; k < g->n; k++) g->pts[k] = g->s->pts[genes[k]];
-    g->fallbacks += mp__cellarea_eval(g->eval, g->pts, g->n, g->areas);
+    mp__faces_grow(g->faces, g->part, genes, NULL, g->n, g->owner, g->areas);
     g->evals++;
     return mp__imbalance_objective(g->areas, g->n);
 }
@@ -53,11 +55,17 @@ static int cmp_size(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* A random sample of the part. */
+static size_t any_sample(ga *g)
+{
+    return g->lo + mp__rng_below(&g->rng, g->hi - g->lo);
+}
+
 /* Replaces repeated genes by random unused samples, then sorts. */
 static void repair(ga *g, size_t *genes)
 {
     for (size_t k = 0; k < g->n; k++) {
-        while (g->used[genes[k]]) genes[k] = mp__rng_below(&g->rng, g->s->n);
+        while (g->used[genes[k]]) genes[k] = any_sample(g);
         g->used[genes[k]] = 1;
     }
     for (size_t k = 0; k < g->n; k++) g->used[genes[k]] = 0;
@@ -72,61 +80,16 @@ static size_t slide(const mp__samples *s, size_t i, long steps)
     return a + (size_t)(li < 0 ? li + (long)m : li);
 }
 
-/* Sites per part for the outer-ring start: in proportion to the parts'
- * areas (largest remainder).  parts[] gets npolys counts summing to n. */
-static void share_parts(const mp__layer *l, size_t n, size_t *parts)
+/* Starting solutions: kind 0 random samples of the part; kind 1 evenly
+ * spaced along all its rings end to end, kind 2 along its outer ring only
+ * (an annulus balances best with every site outside), both with a random
+ * offset. */
+static void init_one(ga *g, size_t *genes, int kind)
 {
-    double *a = calloc(l->npolys, sizeof *a);
-    size_t used = 0;
-    if (!a) { /* all on the first part: still a valid start */
-        memset(parts, 0, sizeof *parts * l->npolys);
-        parts[0] = n;
-        return;
-    }
-    for (size_t k = 0; k < l->nrings; k++) a[l->ring_poly[k]] += mp__ring_area(l, k);
-    for (size_t p = 0; p < l->npolys; p++) {
-        parts[p] = (size_t)floor((double)n * a[p] / l->area);
-        used += parts[p];
-    }
-    while (used < n) {
-        size_t best = 0;
-        double gap = -HUGE_VAL;
-        for (size_t p = 0; p < l->npolys; p++) {
-            double g = (double)n * a[p] / l->area - (double)parts[p];
-            if (g > gap) gap = g, best = p;
-        }
-        parts[best]++;
-        used++;
-    }
-    free(a);
-}
-
-/* Starting solutions: kind 0 random samples; kind 1 evenly spaced along
- * the whole boundary (all rings end to end) with a random offset; kind 2
- * evenly spaced along the outer rings only, each part getting sites in
- * proportion to its area (an annulus, for one, balances best with every
- * site outside). */
-static void init_one(ga *g, const mp__layer *l, size_t *genes, int kind)
-{
-    const mp__samples *s = g->s;
-    if (kind == 2 && l->npolys <= g->n) {
-        size_t parts[64], *cnt = l->npolys <= 64 ? parts : malloc(sizeof *cnt * l->npolys), k = 0;
-        if (cnt) {
-            share_parts(l, g->n, cnt);
-            for (size_t r = 0; r < l->nrings; r++) {
-                if (l->ring_hole[r]) continue;
-                size_t m = s->ring_off[r + 1] - s->ring_off[r], c = cnt[l->ring_poly[r]];
-                double step = (double)m / (double)(c ? c : 1), off = mp__rng_unit(&g->rng) * step;
-                for (size_t j = 0; j < c; j++) genes[k++] = s->ring_off[r] + (size_t)(off + step * (double)j) % m;
-            }
-            if (cnt != parts) free(cnt);
-            repair(g, genes);
-            return;
-        }
-    }
-    double step = (double)s->n / (double)g->n, off = mp__rng_unit(&g->rng) * step;
+    size_t span = kind == 2 ? g->outer_n : g->hi - g->lo, base = kind == 2 ? g->first_outer : g->lo;
+    double step = (double)span / (double)g->n, off = mp__rng_unit(&g->rng) * step;
     for (size_t k = 0; k < g->n; k++)
-        genes[k] = kind == 1 ? (size_t)(off + step * (double)k) % s->n : mp__rng_below(&g->rng, s->n);
+        genes[k] = kind == 0 ? any_sample(g) : base + (size_t)(off + step * (double)k) % span;
     repair(g, genes);
 }
 
@@ -146,7 +109,7 @@ static void mutate(ga *g, size_t *genes)
     for (size_t k = 0; k < g->n; k++) {
         if (mp__rng_unit(&g->rng) >= pm) continue;
         if (mp__rng_unit(&g->rng) < 0.1) {
-            genes[k] = mp__rng_below(&g->rng, g->s->n);
+            genes[k] = any_sample(g);
             continue;
         }
         size_t r = g->s->ring[genes[k]], m = g->s->ring_off[r + 1] - g->s->ring_off[r];
@@ -235,7 +198,7 @@ static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
         rc = mp__seterr(err, MP_ENOMEM, "out of memory in the refinement");
         goto out;
     }
-    long start = g->evals, reach = (long)fmax(1.0, (double)g->s->n / (2.0 * (double)n));
+    long start = g->evals, reach = (long)fmax(1.0, (double)(g->hi - g->lo) / (2.0 * (double)n));
     double f0 = fitness(g, genes), lam = 1e-3;
     memcpy(w.B, g->areas, sizeof *w.B * n);
     while (g->evals - start + 2 * (long)n < budget) {
@@ -291,7 +254,7 @@ static int refine(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
 {
     size_t *trial = malloc(sizeof *trial * g->n);
     if (!trial) return mp__seterr(err, MP_ENOMEM, "out of memory in the refinement");
-    long reach = (long)fmax(1.0, (double)g->s->n / (2.0 * (double)g->n)), start = g->evals;
+    long reach = (long)fmax(1.0, (double)(g->hi - g->lo) / (2.0 * (double)g->n)), start = g->evals;
     int rc = MP_OK, improved = 1;
     while (improved && g->evals - start < budget) {
         improved = 0;
@@ -373,13 +336,12 @@ typedef struct progress {
 
 /* Runs one island for at most gens generations from a fresh population.
  * Returns MP_OK with its best individual in w->pop + w->rank[0] * n. */
-static int run_island(ga *g, const mp__layer *l, island *w, int gens, int stall_max, progress *pr,
-                      const mp_ctx *ctx, mp_error *err)
+static int run_island(ga *g, island *w, int gens, int stall_max, progress *pr, const mp_ctx *ctx, mp_error *err)
 {
     size_t n = g->n, P = w->P;
     int rc;
     for (size_t k = 0; k < P; k++) {
-        init_one(g, l, w->pop + k * n, k < (P + 7) / 8 ? 1 : k < (P + 3) / 4 ? 2 : 0);
+        init_one(g, w->pop + k * n, k < (P + 7) / 8 ? 1 : k < (P + 3) / 4 ? 2 : 0);
         w->fit[k] = fitness(g, w->pop + k * n);
     }
     rank_pop(w->fit, P, w->rank);
@@ -401,12 +363,13 @@ static int run_island(ga *g, const mp__layer *l, island *w, int gens, int stall_
     return MP_OK;
 }
 
-int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, size_t n,
-              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user,
-              mp__placement *out, mp_error *err)
+int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
+              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user, mp__placement *out,
+              mp_error *err)
 {
     size_t P = (size_t)p->population;
-    ga g = {s, NULL, n, malloc(sizeof(mp_pt) * n), malloc(sizeof(double) * n), calloc(s->n, 1), {{0}}, 0, 0};
+    ga g = {s, faces, part, lo, hi, lo, s->ring_off[s->ring[lo] + 1] - lo, n,
+            malloc(sizeof(int) * mp__faces_count(faces)), malloc(sizeof(double) * n), calloc(s->n, 1), {{0}}, 0};
     island w = {malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P),
                 malloc(sizeof(double) * P), malloc(sizeof(double) * P), P};
     size_t *cand = malloc(sizeof *cand * n);
@@ -414,12 +377,11 @@ int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, si
     int rc = MP_OK;
     memset(out, 0, sizeof *out);
     out->genes = malloc(sizeof *out->genes * n);
-    if (!g.pts || !g.areas || !g.used || !w.pop || !w.next || !w.rank || !w.fit || !w.nfit || !cand ||
-        !out->genes || mp__cellarea_create(l, bi, n, &g.eval) != MP_OK) {
+    if (!g.owner || !g.areas || !g.used || !w.pop || !w.next || !w.rank || !w.fit || !w.nfit || !cand || !out->genes) {
         rc = mp__seterr(err, MP_ENOMEM, "out of memory in the placement");
         goto out;
     }
-    mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL); /* a stream of its own */
+    mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL ^ (uint64_t)lo * 0x9e3779b97f4a7c15ULL); /* a stream per part */
     int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
     long budget = (long)fmin(MP_PLACE_REFINE_MAX, 2000.0 + 100.0 * (double)n) / MP_PLACE_ISLANDS;
     int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;
@@ -427,7 +389,7 @@ int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, si
     out->ga_objective = HUGE_VAL;
     for (int k = 0; k < MP_PLACE_ISLANDS; k++) {
         int gens = p->generations - k * per < per ? p->generations - k * per : per;
-        if ((rc = run_island(&g, l, &w, gens > 0 ? gens : 0, stall, &pr, ctx, err)) != MP_OK) goto out;
+        if ((rc = run_island(&g, &w, gens > 0 ? gens : 0, stall, &pr, ctx, err)) != MP_OK) goto out;
         memcpy(cand, w.pop + w.rank[0] * n, sizeof *cand * n);
         double f = w.fit[w.rank[0]];
         out->ga_objective = fmin(out->ga_objective, f);
@@ -445,13 +407,11 @@ int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, si
     out->n = n;
 out:
     out->evaluations = g.evals;
-    out->fallbacks = g.fallbacks;
     if (rc != MP_OK) {
         free(out->genes);
         out->genes = NULL;
     }
-    mp__cellarea_free(g.eval);
-    free(g.pts);
+    free(g.owner);
     free(g.areas);
     free(g.used);
     free(w.pop);

@@ -14,27 +14,28 @@
 #ifndef MP_PLACE_H
 #define MP_PLACE_H
 
-#include "cells.h"
+#include "faces.h"
 #include "sample.h"
 
 typedef struct mp__placement {
     size_t *genes;      /* N sample indices, ascending (caller frees) */
     size_t n;
-    double objective;   /* of the returned genes, mm^4 (fast areas) */
+    double objective;   /* of the returned genes, mm^4 */
     double ga_objective;/* best objective when the GA stopped */
     int generations;    /* generations run */
     long evaluations;   /* fitness evaluations, GA and refinement */
-    long fallbacks;     /* evaluations that needed the clipping fallback */
 } mp__placement;
 
 /* Called once per generation with the best objective so far. */
 typedef void (*mp__generation_fn)(void *user, int generation, int generations, double best);
 
-/* Places n sites (1 <= n <= s->n).  Returns MP_OK with out filled, or
- * MP_ENOMEM / MP_ECANCELED / MP_EDEADLINE with err filled. */
-int mp__place(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, size_t n,
-              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user,
-              mp__placement *out, mp_error *err);
+/* Places n sites on the samples [lo, hi) of s (all the rings of layer
+ * polygon `part`, the first its outer ring; 2 <= n <= hi - lo), the cells
+ * made of faces (built from the same samples).  Returns MP_OK with out
+ * filled, or MP_ENOMEM / MP_ECANCELED / MP_EDEADLINE with err filled. */
+int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
+              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user, mp__placement *out,
+              mp_error *err);
 
 /* The objective N * sum (B - mean)^2 of n areas. */
 double mp__imbalance_objective(const double *areas, size_t n);

@@ -71,6 +71,7 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
         if (!strcmp(key, "alpha")) rc = num_param(v, key, &p->alpha, err);
         else if (!strcmp(key, "spacing")) rc = num_param(v, key, &p->spacing, err);
         else if (!strcmp(key, "prune_angle")) rc = num_param(v, key, &p->prune_angle, err);
+        else if (!strcmp(key, "min_part_area")) rc = num_param(v, key, &p->min_part_area, err);
         else if (!strcmp(key, "max_robots") && json_is_null(v)) p->max_robots = 0;
         else if (!strcmp(key, "robots") && json_is_null(v)) p->robots = 0;
         else if (!strcmp(key, "mat") || !strcmp(key, "refine")) {
@@ -82,6 +83,11 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
             if (!on || (strcmp(on, "layer") && strcmp(on, "hull")))
                 return mp_error_set(err, MP_EPARAM, "params.select_on: expected \"layer\" or \"hull\"");
             p->select_hull = !strcmp(on, "hull");
+        } else if (!strcmp(key, "balance")) {
+            const char *b = json_string_value(v);
+            if (!b || (strcmp(b, "exact") && strcmp(b, "ga")))
+                return mp_error_set(err, MP_EPARAM, "params.balance: expected \"exact\" or \"ga\"");
+            p->balance = !strcmp(b, "exact") ? MP_BALANCE_EXACT : MP_BALANCE_GA;
         } else if (!strcmp(key, "seed")) {
             if ((rc = int_param(v, key, 0, 9007199254740991LL, &i, err)) == MP_OK) p->seed = (uint64_t)i;
         } else if (!strcmp(key, "deadline_ms")) {

@@ -23,15 +23,17 @@ static json_t *ring_json(const mp_pt *pts, size_t n)
     return a;
 }
 
+static json_t *poly_json(const mp_cell_poly *p)
+{
+    json_t *rings = json_array();
+    for (size_t r = 0; r < p->nrings; r++) json_array_append_new(rings, ring_json(p->rings[r].pts, p->rings[r].n));
+    return rings;
+}
+
 static json_t *cell_geometry(const mp_cell *c)
 {
     json_t *polys = json_array();
-    for (size_t p = 0; p < c->npolys; p++) {
-        json_t *rings = json_array();
-        for (size_t r = 0; r < c->polys[p].nrings; r++)
-            json_array_append_new(rings, ring_json(c->polys[p].rings[r].pts, c->polys[p].rings[r].n));
-        json_array_append_new(polys, rings);
-    }
+    for (size_t p = 0; p < c->npolys; p++) json_array_append_new(polys, poly_json(&c->polys[p]));
     if (c->npolys == 1) {
         json_t *one = json_incref(json_array_get(polys, 0));
         json_decref(polys);
@@ -40,14 +42,36 @@ static json_t *cell_geometry(const mp_cell *c)
     return json_pack("{s:s,s:o}", "type", "MultiPolygon", "coordinates", polys);
 }
 
+/* The islands a cell's robot prints besides its cell. */
+static json_t *islands_json(const mp_cell *c)
+{
+    json_t *a = json_array();
+    for (size_t k = 0; k < c->nislands; k++) {
+        const mp_island *is = &c->islands[k];
+        json_array_append_new(a, json_pack("{s:I,s:o,s:{s:s,s:o}}", "part", (json_int_t)is->part, "area",
+                                           num(is->area), "geometry", "type", "Polygon", "coordinates",
+                                           poly_json(&is->poly)));
+    }
+    return a;
+}
+
 static json_t *params_json(const mp_params *p)
 {
-    return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s}", "alpha", num(p->alpha), "max_robots",
-                     p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
+    return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s,s:o,s:s}", "alpha", num(p->alpha),
+                     "max_robots", p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
                      p->robots ? json_integer(p->robots) : json_null(), "samples", p->samples, "spacing",
                      p->spacing > 0 ? num(p->spacing) : json_null(), "population", p->population, "generations",
                      p->generations, "stall", p->stall, "refine", p->refine, "prune_angle", num(p->prune_angle),
-                     "seed", (json_int_t)p->seed, "mat", p->want_mat, "select_on", p->select_hull ? "hull" : "layer");
+                     "seed", (json_int_t)p->seed, "mat", p->want_mat, "select_on", p->select_hull ? "hull" : "layer",
+                     "min_part_area", num(p->min_part_area), "balance",
+                     p->balance == MP_BALANCE_EXACT ? "exact" : "ga");
+}
+
+static json_t *by_part_json(const mp_result *r)
+{
+    json_t *a = json_array();
+    for (size_t p = 0; p < r->nparts; p++) json_array_append_new(a, json_integer(r->robots_by_part[p]));
+    return a;
 }
 
 static json_t *curve_json(const mp_result *r)
@@ -107,22 +131,26 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         const mp_cell *c = &r->cells[k];
         json_array_append_new(sites, json_pack("{s:o,s:o,s:I,s:o}", "x", num(s->x), "y", num(s->y), "ring",
                                                (json_int_t)s->ring, "s", num(s->s)));
-        json_array_append_new(cells, json_pack("{s:I,s:o,s:o,s:b,s:o}", "robot", (json_int_t)c->robot, "area",
-                                               num(c->area), "share", num(c->share), "connected", c->connected,
-                                               "geometry", cell_geometry(c)));
+        json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:o,s:o,s:o}", "robot", (json_int_t)c->robot,
+                                               "part", (json_int_t)c->part, "area", num(c->area), "share",
+                                               num(c->share), "connected", c->connected, "weight", num(c->weight),
+                                               "geometry", cell_geometry(c), "islands", islands_json(c)));
     }
     json_t *doc = json_pack(
-        "{s:s,s:o,s:{s:o,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:b,s:o,s:o,s:{s:o,s:o,s:o,s:o},s:{s:i,s:I,s:o}}",
-        "version",
-        MP_VERSION, "params", params_json(&r->params), "layer", "area", num(r->area), "rings", (json_int_t)r->rings,
-        "vertices", (json_int_t)r->vertices, "z", r->has_z ? num(r->z) : json_null(), "mat", mat, "selection",
-        selection_array(r), "selection_stop", stop_json(r), "stop_margin", num(r->stop_margin), "alpha_curve",
-        curve_json(r), "thinness", num(r->thinness), "slender", r->slender, "robots", r->robots, "capped", r->capped,
-        "sites", sites,
-        "cells", cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
+        "{s:s,s:o,s:{s:o,s:I,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:i,s:o,s:b,s:o,s:o,"
+        "s:{s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i},s:{s:i,s:I,s:o,s:o}}",
+        "version", MP_VERSION, "params", params_json(&r->params), "layer", "area", num(r->area), "rings",
+        (json_int_t)r->rings, "vertices", (json_int_t)r->vertices, "parts", (json_int_t)r->nparts, "z",
+        r->has_z ? num(r->z) : json_null(), "mat", mat, "selection", selection_array(r), "selection_stop",
+        stop_json(r), "stop_margin", num(r->stop_margin), "alpha_curve", curve_json(r), "thinness",
+        num(r->thinness), "slender", r->slender, "robots", r->robots, "robots_from_selection",
+        r->robots_from_selection, "robots_by_part", by_part_json(r), "capped", r->capped, "sites", sites, "cells",
+        cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
         num(r->imbalance.range_over_mean), "cv", num(r->imbalance.cv), "objective", num(r->imbalance.objective),
-        "search", "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations,
-        "ga_objective", num(r->search.ga_objective));
+        "within_parts", num(r->imbalance.within_parts), "balance", "mode",
+        r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations, "search",
+        "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
+        num(r->search.ga_objective), "objective", num(r->search.objective));
     if (doc && !(flags & MP_PROTO_NO_TIMING))
         json_object_set_new(doc, "timing_ms",
                             json_pack("{s:o,s:o,s:o,s:o,s:o,s:o}", "validate", num(r->timing_ms.validate), "mat",
@@ -176,11 +204,24 @@ static int read_cells(const json_t *cells, mp_result *r)
         cell->area = getnum(c, "area");
         cell->share = getnum(c, "share");
         cell->connected = json_is_true(json_object_get(c, "connected"));
+        cell->part = (size_t)json_integer_value(json_object_get(c, "part"));
+        cell->weight = getnum(c, "weight");
         cell->npolys = multi ? json_array_size(coords) : 1;
         cell->polys = calloc(cell->npolys, sizeof *cell->polys);
         if (!cell->polys) return -1;
         for (size_t p = 0; p < cell->npolys; p++)
             if (read_poly(multi ? json_array_get(coords, p) : coords, &cell->polys[p])) return -1;
+        const json_t *islands = json_object_get(c, "islands");
+        cell->nislands = json_array_size(islands);
+        cell->islands = calloc(cell->nislands ? cell->nislands : 1, sizeof *cell->islands);
+        if (!cell->islands) return -1;
+        for (size_t i = 0; i < cell->nislands; i++) {
+            const json_t *is = json_array_get(islands, i);
+            cell->islands[i].part = (size_t)json_integer_value(json_object_get(is, "part"));
+            cell->islands[i].area = getnum(is, "area");
+            if (read_poly(json_object_get(json_object_get(is, "geometry"), "coordinates"), &cell->islands[i].poly))
+                return -1;
+        }
     }
     return 0;
 }
@@ -257,6 +298,18 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->imbalance.range_over_mean = getnum(im, "range_over_mean");
     r->imbalance.cv = getnum(im, "cv");
     r->imbalance.objective = getnum(im, "objective");
+    r->imbalance.within_parts = getnum(im, "within_parts");
+    const json_t *by_part = json_object_get(doc, "robots_by_part");
+    r->robots_from_selection = (int)json_integer_value(json_object_get(doc, "robots_from_selection"));
+    const json_t *balance = json_object_get(doc, "balance");
+    const char *mode = json_string_value(json_object_get(balance, "mode"));
+    r->balance_iterations = (int)json_integer_value(json_object_get(balance, "iterations"));
+    r->params.balance = mode && !strcmp(mode, "ga") ? MP_BALANCE_GA : MP_BALANCE_EXACT;
+    r->nparts = json_array_size(by_part);
+    r->robots_by_part = calloc(r->nparts ? r->nparts : 1, sizeof *r->robots_by_part);
+    bad |= !r->robots_by_part;
+    for (size_t q = 0; !bad && q < r->nparts; q++)
+        r->robots_by_part[q] = (int)json_integer_value(json_array_get(by_part, q));
     if (bad || read_cells(cells, r) || read_graph(json_object_get(json_object_get(doc, "mat"), "graph"), r)) {
         mp_result_free(r);
         return mp_error_set(err, MP_ENOMEM, "out of memory reading the result");

@@ -5,6 +5,8 @@
 #include "svg.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 typedef struct view {
     FILE *f;
@@ -26,17 +28,31 @@ static void hue(int k, int n, char *buf)
     sprintf(buf, "hsl(%d,70%%,60%%)", n ? (int)(360.0 * k / n + 0.5) % 360 : 0);
 }
 
+static void poly_path(const view *v, const mp_cell_poly *p)
+{
+    for (size_t q = 0; q < p->nrings; q++) ring_path(v, p->rings[q].pts, p->rings[q].n);
+}
+
+/* Cells in their robot's colour (a tooltip each), and the islands a robot
+ * prints besides its cell in the same colour, dashed. */
 static void cells(const view *v, const mp_result *r)
 {
     char col[32];
     for (int k = 0; k < r->robots; k++) {
         const mp_cell *c = &r->cells[k];
         hue(k, r->robots, col);
-        fprintf(v->f, "<path fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-width=\"%.3f\" d=\"",
+        fprintf(v->f, "<path class=\"cell\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-width=\"%.3f\" d=\"",
                 col, v->w * 0.6);
-        for (size_t p = 0; p < c->npolys; p++)
-            for (size_t q = 0; q < c->polys[p].nrings; q++) ring_path(v, c->polys[p].rings[q].pts, c->polys[p].rings[q].n);
-        fputs("\"/>\n", v->f);
+        for (size_t p = 0; p < c->npolys; p++) poly_path(v, &c->polys[p]);
+        fprintf(v->f, "\"><title>robot %d: %.1f mm² (%.1f%%), part %zu%s</title></path>\n", k, c->area,
+                100 * c->share, c->part, c->nislands ? ", with islands" : "");
+        for (size_t i = 0; i < c->nislands; i++) {
+            fprintf(v->f, "<path class=\"island\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\" d=\"",
+                    col, 2 * v->w, v->w * 0.8);
+            poly_path(v, &c->islands[i].poly);
+            fprintf(v->f, "\"><title>island: part %zu, %.1f mm², printed by robot %d</title></path>\n",
+                    c->islands[i].part, c->islands[i].area, k);
+        }
     }
 }
 
@@ -80,25 +96,96 @@ static void disks_and_sites(const view *v, const mp_result *r)
     }
 }
 
-/* Area labels at the centroid of each cell's largest polygon. */
+/* Area centroid of ring o (0 area: none). */
+static int ring_centroid(const mp_cell_ring *o, double *cx, double *cy, double *area)
+{
+    double a = 0, sx = 0, sy = 0;
+    for (size_t i = 0; i < o->n; i++) {
+        const mp_pt *s = &o->pts[i], *t = &o->pts[(i + 1) % o->n];
+        double w = s->x * t->y - t->x * s->y;
+        a += w, sx += (s->x + t->x) * w, sy += (s->y + t->y) * w;
+    }
+    if (a == 0) return 0;
+    *cx = sx / (3 * a), *cy = sy / (3 * a), *area = fabs(a) / 2;
+    return 1;
+}
+
+/* A label's box: text of `len` characters, font size fs, centred on x. */
+typedef struct box {
+    double x0, y0, x1, y1;
+} box;
+
+static box label_box(double x, double y, size_t len, double fs)
+{
+    double half = 0.3 * fs * (double)len; /* sans-serif averages ~0.6 em per character */
+    return (box){x - half, y - 0.8 * fs, x + half, y + 0.25 * fs};
+}
+
+static int overlaps(const box *a, const box *b)
+{
+    return a->x0 < b->x1 && b->x0 < a->x1 && a->y0 < b->y1 && b->y0 < a->y1;
+}
+
+/* Labels at the centroid of each cell's largest polygon: "#k area
+ * (share)" below MP_SVG_SHORT_LABELS robots, "#k" from there on (the
+ * tooltip has the rest).  A label that would overlap one already placed
+ * is shrunk, down to a third of its size, then left out. */
+#define MP_SVG_SHORT_LABELS 30
 static void labels(const view *v, const mp_result *r)
 {
-    for (int k = 0; k < r->robots; k++) {
+    box *placed = malloc(sizeof *placed * (size_t)(r->robots > 0 ? r->robots : 1));
+    size_t np = 0;
+    char text[96];
+    for (int k = 0; k < r->robots && placed; k++) {
         const mp_cell *c = &r->cells[k];
-        double best = -1, cx = 0, cy = 0;
-        for (size_t p = 0; p < c->npolys; p++) {
-            const mp_cell_ring *o = &c->polys[p].rings[0];
-            double a = 0, sx = 0, sy = 0;
-            for (size_t i = 0; i < o->n; i++) {
-                const mp_pt *s = &o->pts[i], *t = &o->pts[(i + 1) % o->n];
-                double w = s->x * t->y - t->x * s->y;
-                a += w, sx += (s->x + t->x) * w, sy += (s->y + t->y) * w;
-            }
-            if (fabs(a) > best && a != 0) best = fabs(a), cx = sx / (3 * a), cy = sy / (3 * a);
-        }
+        double best = -1, cx = 0, cy = 0, x, y, a;
+        for (size_t p = 0; p < c->npolys; p++)
+            if (ring_centroid(&c->polys[p].rings[0], &x, &y, &a) && a > best) best = a, cx = x, cy = y;
         if (best < 0) continue;
-        fprintf(v->f, "<text x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">#%d %.1f mm² (%.1f%%)</text>\n",
-                X(v, cx), Y(v, cy), 6 * v->w, k, c->area, 100 * c->share);
+        if (r->robots < MP_SVG_SHORT_LABELS)
+            snprintf(text, sizeof text, "#%d %.1f mm² (%.1f%%)", k, c->area, 100 * c->share);
+        else
+            snprintf(text, sizeof text, "#%d", k);
+        size_t len = strlen(text) - (r->robots < MP_SVG_SHORT_LABELS ? 1 : 0); /* "²" is two bytes */
+        double fs = fmin(6 * v->w, 0.6 * sqrt(best));
+        box b = label_box(X(v, cx), Y(v, cy), len, fs);
+        int clash = 1;
+        for (double f = fs; f >= fs / 3 && clash; f *= 0.8) {
+            b = label_box(X(v, cx), Y(v, cy), len, f);
+            clash = 0;
+            for (size_t i = 0; i < np && !clash; i++) clash = overlaps(&b, &placed[i]);
+            if (!clash) fs = f;
+        }
+        if (clash) continue;
+        placed[np++] = b;
+        fprintf(v->f, "<text class=\"label\" x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">%s</text>\n",
+                X(v, cx), Y(v, cy), fs, text);
+    }
+    free(placed);
+}
+
+/* The parts of a multi-part layer, outlined and labelled with their robots. */
+static void parts(const view *v, const mp_layer_in *layer, const mp_result *r)
+{
+    if (layer->npolys < 2) return;
+    for (size_t p = 0; p < layer->npolys; p++) {
+        const mp_polygon_in *poly = &layer->polys[p];
+        if (!poly->nrings) continue;
+        double x0 = HUGE_VAL, y1 = -HUGE_VAL, x1 = -HUGE_VAL;
+        for (size_t k = 0; k < poly->rings[0].n; k++) {
+            mp_pt q = poly->rings[0].pts[k];
+            x0 = fmin(x0, q.x), x1 = fmax(x1, q.x), y1 = fmax(y1, q.y);
+        }
+        int n = p < r->nparts && r->robots_by_part ? r->robots_by_part[p] : 0;
+        fprintf(v->f, "<path class=\"part\" fill=\"none\" stroke=\"#000\" stroke-width=\"%.3f\" stroke-dasharray=\"%.3f %.3f\" d=\"",
+                v->w * 2.5, 6 * v->w, 2 * v->w);
+        ring_path(v, poly->rings[0].pts, poly->rings[0].n);
+        fputs("\"/>\n", v->f);
+        char what[32];
+        if (n == 0) snprintf(what, sizeof what, "island");
+        else snprintf(what, sizeof what, "%d robot%s", n, n > 1 ? "s" : "");
+        fprintf(v->f, "<text class=\"part-label\" x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">part %zu: %s</text>\n",
+                X(v, (x0 + x1) / 2), Y(v, y1) - 2 * v->w, 5 * v->w, p, what);
     }
 }
 
@@ -157,6 +244,7 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
             r->imbalance.max_over_min);
     cells(&v, r);
     boundary(&v, layer);
+    parts(&v, layer, r);
     mat(&v, r);
     disks_and_sites(&v, r);
     labels(&v, r);

@@ -40,13 +40,15 @@ const char cli_usage[] =
     "      --robots N         use N robots, skip the selection (robot-centric mode)\n"
     "      --samples K        boundary samples in total (default 1000, range 16..200000)\n"
     "      --spacing H        boundary sample spacing in mm (instead of --samples)\n"
-    "      --population P     GA population (default 64, range 2..4096)\n"
-    "      --generations G    GA generations at most (default 200, range 0..100000)\n"
+    "      --population P     GA population (default 60, range 2..4096)\n"
+    "      --generations G    GA generations at most (default 50, range 0..100000)\n"
     "      --stall S          stop the GA after S generations without gain (default 50)\n"
     "      --no-refine        skip the local search along the boundary after the GA\n"
     "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
     "      --seed S           random seed (default 1); same input + params + seed = same output\n"
     "      --select-on WHAT   'layer' (default) or 'hull': count robots on the convex hull (slender layers)\n"
+    "      --balance MODE     'exact' (default: weights make the cells equal) or 'ga' (the GA's cells as they are)\n"
+    "      --min-part-area F  parts under this share of the layer are islands (default 0.01, range 0..1)\n"
     "      --alpha-curve      print the robot count for every alpha as a table (the JSON only with -o)\n"
     "      --mat              include the MAT graph in the result\n"
     "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
@@ -100,6 +102,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
         {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
         {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
+        {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -132,6 +135,14 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             c->p.select_hull = !strcmp(optarg, "hull");
             break;
         case 17: c->alpha_curve = 1; break;
+        case 18:
+            if (strcmp(optarg, "ga") && strcmp(optarg, "exact")) {
+                fprintf(stderr, "medialpart: invalid_parameter: --balance expects 'ga' or 'exact', got '%s'\n", optarg);
+                bad = 1;
+            }
+            c->p.balance = !strcmp(optarg, "exact") ? MP_BALANCE_EXACT : MP_BALANCE_GA;
+            break;
+        case 19: bad |= num_arg("min-part-area", optarg, 0, 1, &c->p.min_part_area); break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;

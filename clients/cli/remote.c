@@ -30,9 +30,11 @@ typedef struct remote {
 /* The effective parameters as the protocol's params object. */
 static char *params_json(const mp_params *p)
 {
-    json_t *j = json_pack("{s:f,s:i,s:i,s:i,s:i,s:b,s:f,s:I,s:b}", "alpha", p->alpha, "samples", p->samples,
+    json_t *j = json_pack("{s:f,s:i,s:i,s:i,s:i,s:b,s:f,s:I,s:b,s:f,s:s}", "alpha", p->alpha, "samples", p->samples,
                           "population", p->population, "generations", p->generations, "stall", p->stall, "refine",
-                          p->refine, "prune_angle", p->prune_angle, "seed", (json_int_t)p->seed, "mat", p->want_mat);
+                          p->refine, "prune_angle", p->prune_angle, "seed", (json_int_t)p->seed, "mat", p->want_mat,
+                          "min_part_area", p->min_part_area, "balance",
+                          p->balance == MP_BALANCE_EXACT ? "exact" : "ga");
     if (j && p->max_robots) json_object_set_new(j, "max_robots", json_integer(p->max_robots));
     if (j && p->robots) json_object_set_new(j, "robots", json_integer(p->robots));
     if (j && p->spacing > 0) json_object_set_new(j, "spacing", json_real(p->spacing));

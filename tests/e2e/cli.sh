@@ -20,15 +20,19 @@ for k in ("version", "params", "layer", "mat", "selection", "robots", "sites", "
 n = d["robots"]
 assert n >= 1 and len(d["sites"]) == n and len(d["cells"]) == n
 if d["params"]["robots"] is None:
-    assert n == sum(s["degree"] for s in d["selection"]) or d["capped"]
+    assert d["robots_from_selection"] == sum(s["degree"] for s in d["selection"]) or d["capped"]
+assert n == sum(d["robots_by_part"]) and len(d["robots_by_part"]) == d["layer"]["parts"]
 area = sum(c["area"] for c in d["cells"])
 assert abs(area - d["layer"]["area"]) <= 1e-9 * d["layer"]["area"], (area, d["layer"]["area"])
-for c in d["cells"]:
-    assert c["geometry"]["type"] in ("Polygon", "MultiPolygon")
-    assert c["connected"] == (c["geometry"]["type"] == "Polygon")
+for c in d["cells"]:  # one connected polygon per robot, in one part that has robots
+    assert c["geometry"]["type"] == "Polygon" and c["connected"], c["robot"]
+    assert d["robots_by_part"][c["part"]] >= 1
+    for i in c["islands"]:
+        assert d["robots_by_part"][i["part"]] == 0 and i["geometry"]["type"] == "Polygon"
 PYEOF
 }
 
+D0=tests/data/layers
 n=0
 for f in "$CORPUS"/*.json "$CORPUS"/paper/*.json; do
   [ -f "$f" ] || continue
@@ -44,6 +48,37 @@ strip() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("timing
 "$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/a.json" -q --seed 7
 "$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/b.json" -q --seed 7
 [ "$(strip "$T/a.json")" = "$(strip "$T/b.json")" ] && ok || ko "determinism"
+
+# The picture: islands and part outlines drawn; labels that do not overlap
+# with many robots (boxes as svg.c estimates them: 0.6 em per character).
+svg_check() {
+  $PY - "$1" "$2" "$3" <<'PYEOF'
+import sys, xml.dom.minidom as m
+x = m.parse(sys.argv[1]); want = sys.argv[2]
+paths = x.getElementsByTagName("path")
+cls = [p.getAttribute("class") for p in paths]
+if want == "islands": assert "island" in cls and "part" in cls, cls
+if want == "parts": assert cls.count("part") == 3, cls
+boxes = []
+for t in x.getElementsByTagName("text"):
+    if t.getAttribute("class") != "label": continue
+    s = t.firstChild.data; fs = float(t.getAttribute("font-size"))
+    n = len(s); cx = float(t.getAttribute("x")); cy = float(t.getAttribute("y"))
+    boxes.append((cx - 0.3 * fs * n, cy - 0.8 * fs, cx + 0.3 * fs * n, cy + 0.25 * fs))
+assert len(boxes) >= int(sys.argv[3]), len(boxes)
+for i, a in enumerate(boxes):
+    for b in boxes[:i]:
+        assert not (a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]), (a, b)
+PYEOF
+}
+if [ -f "$CORPUS/real_armadillo_z050.json" ]; then
+  "$CLI" partition "$CORPUS/real_armadillo_z050.json" -q --generations 5 --svg "$T/arm.svg" -o "$T/arm.json" &&
+    svg_check "$T/arm.svg" islands 4 && ok || ko "SVG: islands and parts"
+fi
+"$CLI" partition "$D0/three_discs.json" -q --robots 3 --generations 5 --svg "$T/td.svg" -o "$T/td.json" &&
+  svg_check "$T/td.svg" parts 3 && ok || ko "SVG: parts"
+"$CLI" partition "$D0/letter_E.json" -q --robots 48 --generations 3 --svg "$T/e.svg" -o "$T/e.json" &&
+  svg_check "$T/e.svg" labels 30 && ok || ko "SVG: 48 labels that do not overlap"
 
 # stdin, robot-centric mode, --mat, SVG.
 "$CLI" partition - -q --robots 5 --generations 20 < "$CORPUS/syn_H.json" > "$T/h.json" &&

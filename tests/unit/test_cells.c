@@ -1,154 +1,273 @@
 /*
- * test_cells.c - the GA's area-only cells against Sutherland-Hodgman
- * clipping and against the exact CGAL cells.
+ * test_cells.c - the robots' cells: faces that tile the layer, one
+ * connected cell per robot inside one part, a robot for every part, the
+ * islands, the exact balance, and the objective being the cells returned.
+ * Runs on every layer the tests own and, when it is there, on every layer
+ * of the shared corpus.
  */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <cmocka.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
-#include "cells.h"
+#include "bindex.h"
+#include "faces.h"
 #include "helpers.h"
-#include "rng.h"
+#include "medialpart.h"
 #include "sample.h"
 
-/* n random distinct samples of s. */
-static void pick_sites(mp__rng *r, const mp__samples *s, size_t n, mp_pt *out)
+/* Every layer: the owned ones (paths), then the corpus ones (names). */
+static const char **all_layers(size_t *n)
 {
-    size_t idx[64];
-    for (size_t k = 0; k < n; k++) {
-        int again;
-        do {
-            idx[k] = mp__rng_below(r, s->n);
-            again = 0;
-            for (size_t j = 0; j < k; j++) again |= idx[j] == idx[k];
-        } while (again);
-        out[k] = s->pts[idx[k]];
+    static const char *list[256];
+    static char owned[128][300];
+    size_t k = 0;
+    for (const char *const *f = th_owned_files(); *f && k < 128; f++) {
+        snprintf(owned[k], sizeof owned[k], "%s", th_owned(*f));
+        list[k] = owned[k];
+        k++;
     }
+    for (const char *const *f = th_corpus_files(); *f && k < 255; f++) list[k++] = *f;
+    list[k] = NULL;
+    *n = k;
+    return list;
 }
 
-/* Layer, index, 1000 samples and an evaluator for nmax sites. */
-typedef struct fixture {
-    mp__layer *l;
-    mp__bindex *bi;
-    mp__samples *s;
-    mp__cellarea *c;
-} fixture;
-
-static fixture setup(const char *file, size_t nmax)
+static int present(const char *file)
 {
-    fixture f = {th_layer(file), NULL, NULL, NULL};
+    mp_proto_layer *l = th_load(file);
+    mp_proto_layer_free(l);
+    return l != NULL;
+}
+
+/* The result for a layer; NULL for one too thin for the robots it asks
+ * (MP_ETHIN, or MP_EGEOM saying so: documented answers). */
+static mp_result *run(const char *file, const mp_params *p)
+{
+    mp_proto_layer *pl = th_load(file);
+    assert_non_null(pl);
+    mp_result *r = NULL;
     mp_error err;
-    assert_non_null(f.l);
-    assert_int_equal(mp__bindex_build(f.l, &f.bi), MP_OK);
-    assert_int_equal(mp__samples_build(f.l, 1000, 0, &f.s, &err), MP_OK);
-    assert_int_equal(mp__cellarea_create(f.l, f.bi, nmax, &f.c), MP_OK);
-    return f;
-}
-
-static void teardown(fixture *f)
-{
-    mp__cellarea_free(f->c);
-    mp__samples_free(f->s);
-    mp__bindex_free(f->bi);
-    mp__layer_free(f->l);
-}
-
-static void fast_areas_match_clipping(void **state)
-{
-    (void)state;
-    mp__rng r;
-    mp__rng_seed(&r, 42);
-    long fallbacks = 0, evals = 0;
-    for (const char *const *f = th_corpus_files(); *f; f++) {
-        fixture fx = setup(*f, 40);
-        mp__layer *l = fx.l;
-        mp__samples *s = fx.s;
-        mp__cellarea *c = fx.c;
-        for (int trial = 0; trial < 30; trial++) {
-            size_t n = 2 + mp__rng_below(&r, 38);
-            mp_pt sites[64];
-            double fast[64], ref[64], sum = 0;
-            pick_sites(&r, s, n, sites);
-            fallbacks += mp__cellarea_eval(c, sites, n, fast);
-            evals++;
-            mp__cellarea_clip(c, sites, n, ref);
-            for (size_t k = 0; k < n; k++) {
-                if (fabs(fast[k] - ref[k]) > 1e-7 * l->area)
-                    fail_msg("%s trial %d site %zu: fast %.12g, clipped %.12g", *f, trial, k, fast[k], ref[k]);
-                sum += fast[k];
-            }
-            assert_true(fabs(sum - l->area) < 1e-7 * l->area);
-        }
-        teardown(&fx);
+    int rc = mp_partition(mp_proto_layer_view(pl), p, NULL, &r, &err);
+    mp_proto_layer_free(pl);
+    if (rc == MP_ETHIN || (rc == MP_EGEOM && strstr(err.msg, "too thin"))) {
+        fprintf(stderr, "  %s: %s (%s)\n", file, mp_code_name(rc), err.msg);
+        return NULL;
     }
-    /* The fallback exists for rare degenerate cases, not as the main path. */
-    assert_true(fallbacks * 20 < evals);
+    if (rc != MP_OK) fail_msg("%s: %s", file, err.msg);
+    return r;
 }
 
-static void exact_cells_tile_the_layer(void **state)
+/* Light search: the cells' guarantees do not depend on it. */
+static void light(mp_params *p)
+{
+    mp_params_init(p);
+    p->population = 16;
+    p->generations = 8;
+    p->refine = 0;
+}
+
+static void faces_tile_the_layer(void **state)
 {
     (void)state;
-    const char *files[] = {"syn_annulus.json", "real_coupling_z050.json", "syn_two_squares.json", "syn_zbeam.json"};
-    mp__rng r;
-    mp__rng_seed(&r, 3);
-    for (int f = 0; f < 4; f++) {
-        fixture fx = setup(files[f], 12);
-        mp__layer *l = fx.l;
-        mp__cellarea *c = fx.c;
+    size_t n;
+    const char **files = all_layers(&n);
+    for (size_t f = 0; f < n; f++) {
+        mp__layer *l = th_layer(files[f]);
+        assert_non_null(l);
+        mp__bindex *bi;
+        mp__samples *s;
+        mp__faces *fc;
         mp_error err;
-        mp_pt sites[12];
-        double fast[12];
-        mp_cell cells[12] = {{0}};
-        pick_sites(&r, fx.s, 12, sites);
-        mp__cellarea_eval(c, sites, 12, fast);
-        assert_int_equal(mp__cells_exact(l, sites, 12, cells, &err), MP_OK);
+        assert_int_equal(mp__bindex_build(l, &bi), MP_OK);
+        assert_int_equal(mp__samples_build(l, 400, 0, &s, &err), MP_OK);
+        int rc = mp__faces_build(l, bi, s, l->area / 500, &fc, &err);
+        if (rc != MP_OK) fail_msg("%s: %s", files[f], err.msg);
         double sum = 0;
-        for (int k = 0; k < 12; k++) {
-            double a = 0; /* area from the returned polygons themselves */
-            for (size_t p = 0; p < cells[k].npolys; p++)
-                for (size_t q = 0; q < cells[k].polys[p].nrings; q++) {
-                    const mp_cell_ring *ring = &cells[k].polys[p].rings[q];
-                    for (size_t i = 0; i < ring->n; i++) {
-                        const mp_pt *u = &ring->pts[i], *v = &ring->pts[(i + 1) % ring->n];
-                        a += (u->x * v->y - v->x * u->y) / 2;
-                    }
-                }
-            assert_true(fabs(a - cells[k].area) < 1e-9 * l->area);
-            assert_true(fabs(fast[k] - cells[k].area) < 1e-7 * l->area);
-            assert_int_equal(cells[k].connected, cells[k].npolys == 1);
-            sum += cells[k].area;
-            mp__cell_clear(&cells[k]);
+        for (size_t i = 0; i < mp__faces_count(fc); i++) {
+            assert_true(mp__faces_area(fc, i) > 0);
+            sum += mp__faces_area(fc, i);
         }
-        assert_true(fabs(sum - l->area) < 1e-9 * l->area);
-        teardown(&fx);
+        if (!(fabs(sum - l->area) <= 1e-9 * l->area)) fail_msg("%s: faces %.9g, layer %.9g", files[f], sum, l->area);
+        mp__faces_free(fc);
+        mp__samples_free(s);
+        mp__bindex_free(bi);
+        mp__layer_free(l);
     }
 }
 
-static void disconnected_cell(void **state)
+/* The part (polygon index) that holds boundary point p of l. */
+static size_t part_of_site(const mp__layer *l, const mp_site *s)
+{
+    return l->ring_poly[s->ring];
+}
+
+static void one_connected_cell_per_robot_and_a_robot_per_part(void **state)
 {
     (void)state;
-    /* Both sites on the left square: the cell of the right-hand site takes
-     * the right half of that square and the whole other square. */
-    mp__layer *l = th_layer("syn_two_squares.json");
-    mp_pt sites[2] = {{0, 20}, {40, 20}}; /* both on the left square */
-    mp_cell cells[2] = {{0}};
+    size_t n, split = 0, cells = 0;
+    const char **files = all_layers(&n);
+    mp_params p;
+    light(&p);
+    for (size_t f = 0; f < n; f++) {
+        mp_result *r = run(files[f], &p);
+        if (!r) continue;
+        mp__layer *l = th_layer(files[f]);
+        double sum = 0;
+        assert_int_equal(r->nparts, l->npolys);
+        for (size_t q = 0; q < l->npolys; q++) { /* a part of 1 % or more has robots of its own */
+            double a = 0;
+            for (size_t k = 0; k < l->nrings; k++) {
+                if (l->ring_poly[k] != q) continue;
+                for (size_t i = l->ring_off[k], b = l->ring_off[k + 1]; i < b; i++) {
+                    mp_pt u = l->pts[i], v = l->pts[i + 1 < b ? i + 1 : l->ring_off[k]];
+                    a += (u.x * v.y - v.x * u.y) / 2;
+                }
+            }
+            if (a >= p.min_part_area * l->area && !(r->robots_by_part[q] >= 1))
+                fail_msg("%s: part %zu (%.1f %%) has no robot", files[f], q, 100 * a / l->area);
+        }
+        int total = 0;
+        for (size_t q = 0; q < r->nparts; q++) total += r->robots_by_part[q];
+        assert_int_equal(total, r->robots);
+        for (int k = 0; k < r->robots; k++) {
+            const mp_cell *c = &r->cells[k];
+            cells++;
+            if (c->npolys != 1 || !c->connected) {
+                split++;
+                fprintf(stderr, "  %s: cell %d in %zu pieces\n", files[f], k, c->npolys);
+            }
+            assert_int_equal(c->part, part_of_site(l, &r->sites[k]));
+            assert_true(r->robots_by_part[c->part] >= 1);
+            double own = c->area;
+            for (size_t i = 0; i < c->nislands; i++) {
+                assert_int_equal(r->robots_by_part[c->islands[i].part], 0); /* islands: parts with no robot */
+                own -= c->islands[i].area;
+            }
+            if (!(own > 0)) fail_msg("%s: cell %d has area %g", files[f], k, own);
+            sum += c->area;
+        }
+        if (!(fabs(sum - r->area) <= 1e-9 * r->area)) fail_msg("%s: cells %.9g, layer %.9g", files[f], sum, r->area);
+        mp__layer_free(l);
+        mp_result_free(r);
+    }
+    fprintf(stderr, "  %zu layers, %zu cells, %zu split\n", n, cells, split);
+    assert_int_equal(split, 0);
+}
+
+/* Three squares: 60 %, 39.5 % and 0.5 % of the area: the first two get
+ * robots, the third is an island of the robot whose site is nearest. */
+static void small_parts_are_islands(void **state)
+{
+    (void)state;
+    static const double big[] = {0, 0, 60, 0, 60, 50, 0, 50};
+    static const double mid[] = {80, 0, 127.4, 0, 127.4, 41.6, 80, 41.6};
+    static const double tiny[] = {0, 70, 5, 70, 5, 75, 0, 75};
+    mp_pt pts[3][4];
+    const double *xy[] = {big, mid, tiny};
+    mp_ring_in ring[3];
+    mp_polygon_in poly[3];
+    for (int q = 0; q < 3; q++) {
+        for (int i = 0; i < 4; i++) pts[q][i] = (mp_pt){xy[q][2 * i], xy[q][2 * i + 1]};
+        ring[q] = (mp_ring_in){pts[q], 4};
+        poly[q] = (mp_polygon_in){&ring[q], 1};
+    }
+    mp_layer_in in = {poly, 3, 0, 0};
+    mp_params p;
+    light(&p);
+    p.robots = 5;
+    mp_result *r = NULL;
     mp_error err;
-    assert_int_equal(mp__cells_exact(l, sites, 2, cells, &err), MP_OK);
-    assert_false(cells[1].connected); /* right half of the left square + the whole right square */
-    assert_int_equal(cells[1].npolys, 2);
-    assert_true(cells[0].connected);
-    mp__cell_clear(&cells[0]);
-    mp__cell_clear(&cells[1]);
-    mp__layer_free(l);
+    assert_int_equal(mp_partition(&in, &p, NULL, &r, &err), MP_OK);
+    assert_int_equal(r->robots, 5);
+    assert_int_equal(r->robots_from_selection, 5);
+    assert_int_equal(r->robots_by_part[0], 3);
+    assert_int_equal(r->robots_by_part[1], 2);
+    assert_int_equal(r->robots_by_part[2], 0);
+    size_t islands = 0;
+    for (int k = 0; k < r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        for (size_t i = 0; i < c->nislands; i++) {
+            islands++;
+            assert_int_equal(c->islands[i].part, 2);
+            assert_true(fabs(c->islands[i].area - 25) < 1e-9);
+            assert_int_equal(c->part, 0); /* the big square's robots are nearer */
+        }
+    }
+    assert_int_equal(islands, 1);
+    mp_result_free(r);
+
+    p.robots = 1; /* fewer robots asked than parts that need one: N grows */
+    assert_int_equal(mp_partition(&in, &p, NULL, &r, &err), MP_OK);
+    assert_int_equal(r->robots, 2);
+    assert_int_equal(r->robots_from_selection, 1);
+    mp_result_free(r);
+}
+
+/* The exact mode: within a part, max/min <= 1.01 (the issue's figure, for
+ * layers with up to 64 robots), the weights and iterations reported,
+ * cells still connected. */
+static void exact_balance(void **state)
+{
+    (void)state;
+    const char *owned[] = {"letter_E.json", "gear20.json", "plate_4holes.json", "crescent.json", "hex_nut.json"};
+    const char *corpus[] = {"real_dragon_x050.json", "paper/horse.json", "paper/benchy.json", "syn_plus.json"};
+    mp_params p;
+    mp_params_init(&p);
+    p.balance = MP_BALANCE_EXACT;
+    for (size_t f = 0; f < 9; f++) {
+        const char *file = f < 5 ? th_owned(owned[f]) : corpus[f - 5];
+        if (f >= 5 && !present(file)) continue;
+        mp_result *r = run(file, &p);
+        if (r->robots > 1) {
+            if (!(r->imbalance.within_parts <= 1.01))
+                fail_msg("%s: %d robots, max/min %.4f", file, r->robots, r->imbalance.within_parts);
+            int weighted = 0;
+            for (int k = 0; k < r->robots; k++) {
+                assert_int_equal(r->cells[k].npolys, 1);
+                weighted |= r->cells[k].weight != 0;
+            }
+            assert_true(weighted || r->balance_iterations == 0);
+        }
+        fprintf(stderr, "  %s: %d robots, max/min %.4f, %d iterations\n", file, r->robots, r->imbalance.max_over_min,
+                r->balance_iterations);
+        mp_result_free(r);
+    }
+}
+
+/* In ga mode the optimiser's objective is that of the cells returned. */
+static void objective_is_the_cells_returned(void **state)
+{
+    (void)state;
+    const char *owned[] = {"letter_E.json", "bean.json", "plate_hole.json"};
+    mp_params p;
+    light(&p);
+    p.balance = MP_BALANCE_GA;
+    for (size_t f = 0; f < 3; f++) {
+        mp_result *r = run(th_owned(owned[f]), &p);
+        double mean = 0, v = 0;
+        for (int k = 0; k < r->robots; k++) mean += r->cells[k].area / r->robots;
+        for (int k = 0; k < r->robots; k++) v += (r->cells[k].area - mean) * (r->cells[k].area - mean);
+        double cells = r->robots * v;
+        if (!(fabs(r->search.objective - cells) <= 1e-9 * fmax(cells, 1) + 1e-9))
+            fail_msg("%s: optimiser %.12g, cells %.12g", owned[f], r->search.objective, cells);
+        assert_true(fabs(r->imbalance.objective - cells) <= 1e-9 * fmax(cells, 1) + 1e-9);
+        mp_result_free(r);
+    }
 }
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {cmocka_unit_test(fast_areas_match_clipping),
-                                       cmocka_unit_test(exact_cells_tile_the_layer),
-                                       cmocka_unit_test(disconnected_cell)};
-    return cmocka_run_group_tests_name("cells", tests, NULL, NULL);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(faces_tile_the_layer),
+        cmocka_unit_test(one_connected_cell_per_robot_and_a_robot_per_part),
+        cmocka_unit_test(small_parts_are_islands),
+        cmocka_unit_test(exact_balance),
+        cmocka_unit_test(objective_is_the_cells_returned),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -128,9 +128,19 @@ static void bad_params(void **state)
     mp_params_init(&p), p.robots = MP_MAX_ROBOTS + 1;
     run("syn_L.json", &p, NULL, &rc, &err);
     assert_int_equal(rc, MP_EPARAM);
-    mp_params_init(&p), p.robots = 200, p.samples = 100; /* more robots than samples */
+    mp_params_init(&p), p.balance = 7;
     assert_null(run("syn_L.json", &p, NULL, &rc, &err));
     assert_int_equal(rc, MP_EPARAM);
+    assert_non_null(strstr(err.msg, "balance"));
+    mp_params_init(&p), p.min_part_area = 1.5;
+    assert_null(run("syn_L.json", &p, NULL, &rc, &err));
+    assert_int_equal(rc, MP_EPARAM);
+    assert_non_null(strstr(err.msg, "min_part_area"));
+    mp_params_init(&p), p.robots = 120, p.samples = 100, p.generations = 2, p.population = 4;
+    mp_result *r = run("syn_L.json", &p, NULL, &rc, &err); /* the sites have samples of their own */
+    assert_int_equal(rc, MP_OK);
+    assert_int_equal(r->robots, 120);
+    mp_result_free(r);
 }
 
 typedef struct seen {
