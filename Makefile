@@ -39,16 +39,18 @@ LDLIBS := -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select faces place balance cells partition
 CORE_CXX := geom_voronoi
-PROTO_C := layer result svg request event
-SERVER_C := log config queue pool metrics srv tcp http modbus medialpartd
+PROTO_C := jsonmem layer result svg request event
+SERVER_C := log config queue pool metrics srv addr conn parser tcp http mbframe modbus medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
-UNIT_TESTS := validate sample disks mat select cells partition proto stability
+UNIT_TESTS := validate sample disks mat select cells partition proto stability oom
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
+FUZZ_TARGETS := request layer mbframe
+FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
 LIB := $(LIBDIR)/libmedialpart.a
@@ -61,7 +63,7 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e bench run install clean check-headers loadtest scaletest
+.PHONY: all deps test unit e2e bench run install clean check-headers loadtest scaletest fuzz fuzz-replay attack oom
 .SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
@@ -128,8 +130,31 @@ $(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson $(LDLIBS)
 
+# Allocation-failure injection: the allocators wrapped at link time.
+OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZdlPvm,--wrap=_ZdaPv
+$(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+
+$(BUILD)/tests/unit/%.o: tests/unit/%.cpp | deps
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_CXXFLAGS) -c $< -o $@
+
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+
+# The fuzz targets over their seeds and past crashes (tests/fuzz/README.md),
+# with the ordinary compiler: part of make test.
+$(BUILD)/tests/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(BUILD)/tests/fuzz/driver.o $(BUILD)/server/mbframe.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
+
+$(BUILD)/tests/fuzz/%.o: tests/fuzz/%.c | deps
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -c $< -o $@
+
+fuzz-replay: $(FUZZ_REPLAY)
+	@for t in $(FUZZ_TARGETS); do \
+	  $(BUILD)/tests/fuzz_$$t tests/fuzz/seeds/$$t $$(ls -d tests/fuzz/crashes/$$t 2>/dev/null) || exit 1; \
+	done
 
 $(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
@@ -140,10 +165,11 @@ check-headers: | deps
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -fsyntax-only tests/c11_headers.c
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
 
-test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON)
+test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON) fuzz-replay
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/hardening_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
 	@SANITIZE=$(SANITIZE) LINK_EXTRA="$(SAN_LD)" tests/deploy/deploy_test.sh $(dir $(CLI))
@@ -177,6 +203,38 @@ clean:
 	rm -rf build bin lib out
 
 -include $(shell find build -name '*.d' 2>/dev/null)
+
+# make fuzz [FUZZ_SECONDS=60]: each libFuzzer target for that long, with
+# ASan+UBSan (clang from Debian); crashes land in build/fuzz/ (keep them in
+# tests/fuzz/crashes/TARGET/).  The CGAL file comes from the release build.
+FUZZ_SECONDS ?= 60
+FUZZ_CC := clang
+FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+FUZZ_SRC := $(CORE_C:%=core/%.c) $(PROTO_C:%=proto/%.c) server/mbframe.c
+fuzz: build/rel/core/geom_voronoi.o
+	@for p in clang libclang-rt-14-dev; do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
+	  { SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; $$SUDO apt-get install -y -qq $$p; }; done
+	@mkdir -p build/fuzz
+	@for t in $(FUZZ_TARGETS); do \
+	  $(FUZZ_CC) $(FUZZ_FLAGS) -fsanitize=fuzzer -Icore -Iproto -Iserver -o build/fuzz/fuzz_$$t tests/fuzz/fuzz_$$t.c \
+	    $(FUZZ_SRC) build/rel/core/geom_voronoi.o -ljansson $(LDLIBS) -lstdc++ || exit 1; \
+	done
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build/fuzz/corpus/$$t; dict=""; case $$t in request|layer) dict=-dict=tests/fuzz/json.dict;; esac; \
+	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
+	  (cd build/fuzz && ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -rss_limit_mb=2048 \
+	    $$(echo $$dict | sed 's|=|=../../|') -artifact_prefix=./$$t- corpus/$$t ../../tests/fuzz/seeds/$$t \
+	    2>&1 | grep -E "^#[0-9]+ +DONE|ERROR|SUMMARY|Done [0-9]+ runs" ) ; \
+	  ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* 2>/dev/null && exit 1; \
+	done; echo "fuzz: no crash"
+
+# Allocation-failure injection at every allocation (make test tries a stride).
+oom: $(BUILD)/tests/test_oom
+	MP_OOM_FULL=1 $(BUILD)/tests/test_oom
+
+# Attack suite (prints figures, about 3 minutes; README "Attack suite").
+attack: $(CLI) $(DAEMON)
+	CORPUS=$(CORPUS) /usr/bin/python3 tests/attack/attack.py $(dir $(CLI))
 
 # Load test (prints figures; see README "Load test").
 loadtest: $(CLI) $(DAEMON)

@@ -27,14 +27,9 @@ static double spread(const double *a, size_t n)
 
 /* Solves the n x n system H x = b (H row-major, overwritten) by Gaussian
  * elimination with partial pivoting; rows whose pivot vanishes get x = 0
- * (a cell with no border moves nothing).  b becomes x. */
-static void solve(double *H, double *b, size_t n)
+ * (a cell with no border moves nothing).  b becomes x; piv is n scratch. */
+static void solve(double *H, double *b, size_t n, size_t *piv)
 {
-    size_t *piv = malloc(sizeof *piv * n);
-    if (!piv) {
-        memset(b, 0, sizeof *b * n);
-        return;
-    }
     for (size_t c = 0; c < n; c++) {
         size_t best = c;
         for (size_t r = c + 1; r < n; r++)
@@ -64,7 +59,6 @@ static void solve(double *H, double *b, size_t n)
         for (size_t k = c + 1; k < n; k++) v -= H[c * n + k] * b[k];
         b[c] = fabs(H[c * n + c]) < 1e-300 ? 0 : v / H[c * n + c];
     }
-    free(piv);
 }
 
 int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, size_t n, double target, int max_iter,
@@ -76,7 +70,8 @@ int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, 
     double *tw = malloc(sizeof *tw * n), *ta = malloc(sizeof *ta * n); /* a trial */
     double *cw = malloc(sizeof *cw * n), *ca = malloc(sizeof *ca * n); /* the current iterate */
     int *town = malloc(sizeof *town * nf), *cown = malloc(sizeof *cown * nf);
-    if (!L || !H || !x || !tw || !ta || !cw || !ca || !town || !cown) {
+    size_t *piv = malloc(sizeof *piv * n);
+    if (!L || !H || !x || !tw || !ta || !cw || !ca || !town || !cown || !piv) {
         steps = -1;
         goto out;
     }
@@ -97,7 +92,7 @@ int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, 
             }
         }
         for (size_t k = 0; k < n; k++) H[k * n + k] += 1e-12 * (H[k * n + k] + 1); /* the gauge: sum of weights */
-        solve(H, x, n);
+        solve(H, x, n, piv);
         int moved = 0;
         for (double t = 1; t > 1.0 / 64 && !moved; t /= 2) { /* damped: the first step that lowers the merit */
             for (size_t k = 0; k < n; k++) tw[k] = cw[k] + t * x[k];
@@ -118,6 +113,6 @@ int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, 
         if (!moved) break;
     }
 out:
-    free(L), free(H), free(x), free(tw), free(ta), free(cw), free(ca), free(town), free(cown);
+    free(L), free(H), free(x), free(tw), free(ta), free(cw), free(ca), free(town), free(cown), free(piv);
     return steps;
 }

@@ -78,28 +78,46 @@ static int measure_parts(job *j)
     return 0;
 }
 
-/* Robots per part (module comment); returns the total. */
+/* Robots per part (module comment); returns the total.  The parts that get
+ * robots are those of at least min_part_area of the layer, or, when there
+ * is none, the `robots` largest ones. */
 static int share_robots(job *j, int robots)
 {
     const mp__layer *l = j->l;
-    size_t np = l->npolys, eligible = 0, biggest = 0;
+    size_t np = l->npolys, eligible = 0;
     int *n = j->r->robots_by_part;
     double want = 0;
     for (size_t p = 0; p < np; p++) {
         n[p] = 0;
-        if (j->part_area[p] > j->part_area[biggest]) biggest = p;
-        if (j->part_area[p] >= j->p->min_part_area * l->area) eligible++, want += j->part_area[p];
+        eligible += j->part_area[p] >= j->p->min_part_area * l->area;
     }
-    if (eligible == 0) want = j->part_area[biggest]; /* every part is small: the biggest still gets robots */
+    size_t *order = malloc(sizeof *order * np);
+    if (!order) return -1;
+    for (size_t p = 0; p < np; p++) order[p] = p;
+    if (eligible == 0) { /* every part is small: the largest ones get a robot each */
+        size_t m = 0; /* a partial selection sort: only the first robots matter */
+        eligible = (size_t)robots < np ? (size_t)robots : np;
+        for (; m < eligible; m++) {
+            size_t best = m;
+            for (size_t q = m + 1; q < np; q++)
+                if (j->part_area[order[q]] > j->part_area[order[best]]) best = q;
+            size_t t = order[m];
+            order[m] = order[best], order[best] = t;
+        }
+    } else {
+        size_t m = 0;
+        for (size_t p = 0; p < np; p++)
+            if (j->part_area[p] >= j->p->min_part_area * l->area) order[m++] = p;
+    }
+    for (size_t k = 0; k < eligible; k++) want += j->part_area[order[k]];
     int used = 0;
-    for (size_t p = 0; p < np; p++) {
-        int ok = eligible ? j->part_area[p] >= j->p->min_part_area * l->area : p == biggest;
-        if (!ok) continue;
+    for (size_t k = 0; k < eligible; k++) {
+        size_t p = order[k];
         n[p] = (int)floor((double)robots * j->part_area[p] / want);
         if (n[p] < 1) n[p] = 1;
         used += n[p];
     }
-    while (used < robots) { /* the rest to the largest remainders */
+    while (used < robots) { /* the rest to the largest remainders (the first part on ties) */
         size_t best = np;
         double gap = -HUGE_VAL;
         for (size_t p = 0; p < np; p++) {
@@ -110,6 +128,7 @@ static int share_robots(job *j, int robots)
         n[best]++;
         used++;
     }
+    free(order);
     return used;
 }
 
@@ -171,9 +190,9 @@ static int island_of(const job *j, size_t p, mp_island *is)
     size_t r0 = j->first_ring[p], r1 = j->first_ring[p + 1];
     is->part = p;
     is->area = j->part_area[p];
-    is->poly.nrings = r1 - r0;
     is->poly.rings = calloc(r1 - r0, sizeof *is->poly.rings);
     if (!is->poly.rings) return -1;
+    is->poly.nrings = r1 - r0; /* (zeroed: mp__cell_clear copes with rings not yet copied) */
     for (size_t k = r0; k < r1; k++) {
         mp_cell_ring *ring = &is->poly.rings[k - r0];
         ring->n = l->ring_off[k + 1] - l->ring_off[k];
@@ -226,17 +245,18 @@ nomem:
     return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
 }
 
-/* The balance of the cells' areas. */
-static void imbalance(mp_result *r)
+/* The balance of the cells' areas: 0, or -1 when memory runs out. */
+static int imbalance(mp_result *r)
 {
     size_t n = (size_t)r->robots;
     double lo = HUGE_VAL, hi = 0, mean = 0, var = 0, *a = malloc(sizeof *a * n);
+    if (!a) return -1;
     for (size_t k = 0; k < n; k++) {
         double b = r->cells[k].area;
         lo = fmin(lo, b);
         hi = fmax(hi, b);
         mean += b;
-        if (a) a[k] = b;
+        a[k] = b;
     }
     mean /= (double)n;
     for (size_t k = 0; k < n; k++) var += (r->cells[k].area - mean) * (r->cells[k].area - mean);
@@ -244,7 +264,7 @@ static void imbalance(mp_result *r)
     r->imbalance.max_over_min = lo > 0 ? hi / lo : HUGE_VAL;
     r->imbalance.range_over_mean = (hi - lo) / mean;
     r->imbalance.cv = sqrt(var) / mean;
-    r->imbalance.objective = a ? mp__imbalance_objective(a, n) : (double)n * (double)n * var;
+    r->imbalance.objective = mp__imbalance_objective(a, n);
     r->imbalance.within_parts = 1;
     for (size_t p = 0; p < r->nparts; p++) { /* cells are listed part by part */
         double plo = HUGE_VAL, phi = 0;
@@ -253,6 +273,7 @@ static void imbalance(mp_result *r)
         if (phi > 0) r->imbalance.within_parts = fmax(r->imbalance.within_parts, plo > 0 ? phi / plo : HUGE_VAL);
     }
     free(a);
+    return 0;
 }
 
 /* The placement samples and their faces: faces of about `share` of the
@@ -352,6 +373,27 @@ static int balance_parts(job *j, double *w, int steps, double tol, mp_error *err
     return mp__interrupted(j->ctx, err);
 }
 
+/* The cost model: the placement's work is, per part with a GA, its faces
+ * times the evaluations (population x (generations + 1), plus the
+ * refinement's budget); past ctx->max_work (MP_DEFAULT_MAX_WORK when 0)
+ * the job is refused before it starts, with the figures and what to change. */
+static int check_work(job *j, mp_error *err)
+{
+    const mp_params *p = j->p;
+    double evals = (double)p->population * (p->generations + 1) + (p->refine ? mp__place_refine_budget() : 0);
+    double work = 0;
+    size_t faces = 0;
+    double limit = j->ctx && j->ctx->max_work > 0 ? j->ctx->max_work : MP_DEFAULT_MAX_WORK;
+    for (size_t q = 0; q < j->l->npolys; q++)
+        if (j->r->robots_by_part[q] >= 2) work += (double)mp__faces_in_part(j->faces, q) * evals, faces += mp__faces_in_part(j->faces, q);
+    if (work <= limit) return MP_OK;
+    return mp__seterr(err, MP_ETOOLARGE,
+                      "placing %d robots would take about %.2g face evaluations (%zu faces x %.0f evaluations; the "
+                      "limit is %.3g, max_work): lower population or generations, turn refine off, or ask for "
+                      "fewer robots",
+                      j->r->robots, work, faces, evals, limit);
+}
+
 /* The cells of all the robots, part by part, into j->owner and j->areas. */
 static int grow_all(job *j, const double *w)
 {
@@ -382,12 +424,14 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     if (!r->robots_by_part || measure_parts(&j)) goto nomem;
     r->robots_from_selection = robots;
     r->robots = share_robots(&j, robots);
+    if (r->robots < 0) goto nomem;
     if (r->robots > MP_MAX_ROBOTS) {
         rc = mp__seterr(err, MP_ETOOLARGE, "%d parts need robots of their own (%d robots); the limit is %d",
                         r->robots, r->robots, MP_MAX_ROBOTS);
         goto out;
     }
     if ((rc = make_faces(&j, MP_CELLS_GA_SHARE, MP_CELLS_GA_FINE, MP_CELLS_GA_FACES, err)) != MP_OK) goto out;
+    if ((rc = check_work(&j, err)) != MP_OK) goto out;
     j.site = malloc(sizeof *j.site * (size_t)r->robots);
     j.areas = malloc(sizeof *j.areas * (size_t)r->robots);
     j.owner = malloc(sizeof *j.owner * mp__faces_count(j.faces));
@@ -401,7 +445,7 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
         if ((rc = balance_parts(&j, w, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, err)) != MP_OK) goto out;
     }
     if (grow_all(&j, w)) goto nomem;
-    if ((rc = fill_result(&j, w, err)) == MP_OK) imbalance(r);
+    if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
     r->timing_ms.cells = (double)(mp__now_ns() - t_cells) / 1e6;
     goto out;
 nomem:

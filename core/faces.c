@@ -90,6 +90,11 @@ size_t mp__faces_count(const mp__faces *f)
     return f->n;
 }
 
+size_t mp__faces_in_part(const mp__faces *f, size_t p)
+{
+    return f->poff[p + 1] - f->poff[p];
+}
+
 double mp__faces_area(const mp__faces *f, size_t i)
 {
     return f->area[i];
@@ -162,6 +167,17 @@ static int cmp_t(const void *a, const void *b)
     return x->t < y->t ? -1 : x->t > y->t;
 }
 
+/* An edge parameter this close to an end is that end: a ridge through a
+ * boundary vertex (as when samples sit symmetrically about a corner) must
+ * cross both edges there at the vertex itself, not neither edge nor two
+ * points a rounding error apart. */
+#define MEET_EPS 1e-9
+
+static double snap_end(double u)
+{
+    return fabs(u) < MEET_EPS ? 0 : fabs(u - 1) < MEET_EPS ? 1 : u;
+}
+
 /* Where segment pq meets segment ac (proper or touching, not collinear):
  * 1 and *t, *u their parameters. */
 static int meet(mp_pt p, mp_pt q, mp_pt a, mp_pt c, double *t, double *u)
@@ -171,7 +187,7 @@ static int meet(mp_pt p, mp_pt q, mp_pt a, mp_pt c, double *t, double *u)
     if (den == 0) return 0;
     double wx = a.x - p.x, wy = a.y - p.y;
     *t = (wx * sy - wy * sx) / den;
-    *u = (wx * ry - wy * rx) / den;
+    *u = snap_end((wx * ry - wy * rx) / den);
     return *t >= 0 && *t <= 1 && *u >= 0 && *u <= 1;
 }
 
@@ -1084,9 +1100,9 @@ int mp__faces_cell(const mp__faces *f, const int *owner, int k, mp_cell *cell)
         if (ring_points(g, ring, next, n, r, &rings[r])) goto nomem;
         nouter += ar[r] > 0;
     }
-    cell->npolys = nouter;
     cell->polys = calloc(nouter ? nouter : 1, sizeof *cell->polys);
     if (!cell->polys) goto nomem;
+    cell->npolys = nouter; /* (zeroed: mp__cell_clear copes with a half-filled list) */
     size_t pi = 0;
     for (long r = 0; r < nr; r++) { /* each outer ring with the holes inside it */
         if (ar[r] <= 0) continue;

@@ -46,8 +46,9 @@ int mp__faces_build(const mp__layer *l, const mp__bindex *bi, const mp__samples 
                     mp__faces **out, mp_error *err);
 void mp__faces_free(mp__faces *f);
 
-/* Number of faces, and the area (mm^2) of face i. */
+/* Number of faces (of part p), and the area (mm^2) of face i. */
 size_t mp__faces_count(const mp__faces *f);
+size_t mp__faces_in_part(const mp__faces *f, size_t p);
 double mp__faces_area(const mp__faces *f, size_t i);
 
 /* The cells of the n >= 1 sites (face indices site[k], distinct, all

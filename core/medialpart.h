@@ -170,7 +170,15 @@ typedef struct mp_ctx {
     void *user;
     const atomic_int *cancel; /* nonzero = stop */
     int64_t deadline_ns;      /* CLOCK_MONOTONIC, 0 = none */
+    double max_work;          /* the cost model's limit: a layer whose
+                                 placement would take more face evaluations
+                                 (faces x fitness evaluations, summed over
+                                 the parts) is refused with MP_ETOOLARGE
+                                 before it starts; 0 = MP_DEFAULT_MAX_WORK */
 } mp_ctx;
+
+/* About 2 to 5 s of placement on one core of the development machine. */
+#define MP_DEFAULT_MAX_WORK 6e7
 
 /* One selected medial-axis vertex, in selection order. */
 typedef struct mp_pick {

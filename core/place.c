@@ -33,6 +33,11 @@ typedef struct ga {
     long evals;
 } ga;
 
+long mp__place_refine_budget(void)
+{
+    return MP_PLACE_REFINE_MAX;
+}
+
 double mp__imbalance_objective(const double *areas, size_t n)
 {
     double mean = 0, v = 0;

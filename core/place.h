@@ -37,6 +37,9 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
               const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user, mp__placement *out,
               mp_error *err);
 
+/* Fitness evaluations the refinement spends at most (all islands). */
+long mp__place_refine_budget(void);
+
 /* The objective N * sum (B - mean)^2 of n areas. */
 double mp__imbalance_objective(const double *areas, size_t n);
 

@@ -2,6 +2,7 @@
  * event.c - event serialisation (event.h).
  */
 #include "event.h"
+#include "jsonmem.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -12,7 +13,7 @@
 
 /* {"v":1,"id":<id>,"event":<name>[,"layer":n]} with body's members merged
  * in (body is stolen), as a line. */
-static char *finish(const char *id, const char *name, long layer, json_t *body)
+static char *finish(const char *id, const char *name, long layer, json_t *body, unsigned long failures)
 {
     json_error_t je;
     json_t *idv = json_loads(id, JSON_DECODE_ANY, &je);
@@ -20,7 +21,7 @@ static char *finish(const char *id, const char *name, long layer, json_t *body)
     char *out = NULL;
     if (e && layer >= 0) json_object_set_new(e, "layer", json_integer(layer));
     if (e && body) json_object_update(e, body);
-    char *text = e ? mp_proto_dump(e) : NULL;
+    char *text = e && mp_proto__json_failures() == failures ? mp_proto_dump(e) : NULL; /* never with a member missing */
     if (text) {
         size_t n = strlen(text);
         out = malloc(n + 2);
@@ -34,11 +35,13 @@ static char *finish(const char *id, const char *name, long layer, json_t *body)
 
 char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position)
 {
-    return finish(id, "accepted", layer, json_pack("{s:I}", "queue_position", (json_int_t)queue_position));
+    unsigned long failures = mp_proto__json_failures();
+    return finish(id, "accepted", layer, json_pack("{s:I}", "queue_position", (json_int_t)queue_position), failures);
 }
 
 char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial)
 {
+    unsigned long failures = mp_proto__json_failures();
     json_t *b = mp_proto_selection_json(partial);
     if (b) {
         json_object_set_new(b, "z", partial->has_z ? json_real(partial->z) : json_null());
@@ -46,25 +49,28 @@ char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial
                                                 (json_int_t)partial->mat_edges, "branch_points",
                                                 (json_int_t)partial->branch_points));
     }
-    return finish(id, "robots", layer, b);
+    return finish(id, "robots", layer, b, failures);
 }
 
 char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best)
 {
+    unsigned long failures = mp_proto__json_failures();
     return finish(id, "progress", layer,
                   json_pack("{s:i,s:i,s:o}", "generation", generation, "generations", generations, "best",
-                            isfinite(best) ? json_real(best) : json_null()));
+                            isfinite(best) ? json_real(best) : json_null()), failures);
 }
 
 char *mp_proto_event_result(const char *id, long layer, const mp_result *r)
 {
+    unsigned long failures = mp_proto__json_failures();
     json_t *res = mp_proto_result_json(r, 0);
-    return res ? finish(id, "result", layer, json_pack("{s:o}", "result", res)) : NULL;
+    return res ? finish(id, "result", layer, json_pack("{s:o}", "result", res), failures) : NULL;
 }
 
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message)
 {
-    return finish(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message));
+    unsigned long failures = mp_proto__json_failures();
+    return finish(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message), failures);
 }
 
 char *mp_proto_error_body(int code, const char *message)
@@ -77,7 +83,8 @@ char *mp_proto_error_body(int code, const char *message)
 
 char *mp_proto_event_reply(const char *id, const char *event, const char *members_json)
 {
+    unsigned long failures = mp_proto__json_failures();
     json_error_t je;
     json_t *b = json_loads(members_json ? members_json : "{}", 0, &je);
-    return finish(id, event, -1, b);
+    return finish(id, event, -1, b, failures);
 }

@@ -2,6 +2,7 @@
  * request.c - request parsing (request.h).
  */
 #include "request.h"
+#include "jsonmem.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -207,7 +208,10 @@ int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *l
     json_error_t je;
     *out = NULL;
     snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
+    unsigned long failures = mp_proto__json_failures();
     json_t *doc = json_loadb(buf, len, JSON_REJECT_DUPLICATES, &je);
+    if (!doc && (json_error_code(&je) == json_error_out_of_memory || mp_proto__json_failures() != failures))
+        return mp_error_set(err, MP_ENOMEM, "out of memory reading the JSON");
     if (!doc) return mp_error_set(err, MP_EJSON, "line %d column %d: %s", je.line, je.column, je.text);
     int rc = mp_proto_request_from_json(doc, lim, out, id_out, err);
     json_decref(doc);

@@ -2,6 +2,7 @@
  * result.c - result JSON writer (result.h).
  */
 #include "result.h"
+#include "jsonmem.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -112,15 +113,27 @@ static json_t *stop_json(const mp_result *r)
                      num(r->stop_ratio));
 }
 
+/* doc, or NULL (doc released) when an allocation failed since the count
+ * was `failures`: jansson's setters fail silently, leaving members out. */
+static json_t *complete(json_t *doc, unsigned long failures)
+{
+    if (doc && mp_proto__json_failures() == failures) return doc;
+    json_decref(doc);
+    return NULL;
+}
+
 json_t *mp_proto_selection_json(const mp_result *r)
 {
-    return json_pack("{s:i,s:b,s:o,s:o,s:o,s:o,s:o,s:b}", "robots", r->robots, "capped", r->capped, "selection",
+    unsigned long failures = mp_proto__json_failures();
+    json_t *doc = json_pack("{s:i,s:b,s:o,s:o,s:o,s:o,s:o,s:b}", "robots", r->robots, "capped", r->capped, "selection",
                      selection_array(r), "selection_stop", stop_json(r), "stop_margin", num(r->stop_margin),
                      "alpha_curve", curve_json(r), "thinness", num(r->thinness), "slender", r->slender);
+    return complete(doc, failures);
 }
 
 json_t *mp_proto_result_json(const mp_result *r, int flags)
 {
+    unsigned long failures = mp_proto__json_failures();
     json_t *mat = json_pack("{s:I,s:I,s:I,s:I}", "samples", (json_int_t)r->samples, "vertices",
                             (json_int_t)r->mat_vertices, "edges", (json_int_t)r->mat_edges, "branch_points",
                             (json_int_t)r->branch_points);
@@ -157,12 +170,18 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
                                       num(r->timing_ms.mat), "select", num(r->timing_ms.select), "place",
                                       num(r->timing_ms.place), "cells", num(r->timing_ms.cells), "total",
                                       num(r->timing_ms.total)));
-    return doc;
+    return complete(doc, failures);
 }
 
 char *mp_proto_dump(const json_t *j)
 {
-    return json_dumps(j, JSON_REAL_PRECISION(12) | JSON_PRESERVE_ORDER | JSON_COMPACT);
+    unsigned long failures = mp_proto__json_failures();
+    char *text = json_dumps(j, JSON_REAL_PRECISION(12) | JSON_PRESERVE_ORDER | JSON_COMPACT);
+    if (text && mp_proto__json_failures() != failures) { /* jansson can drop a key and go on */
+        free(text);
+        return NULL;
+    }
+    return text;
 }
 
 /* --- reading a result back (clients that draw what a daemon computed) --- */

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "addr.h"
 #include "log.h"
 #include "medialpart.h"
 
@@ -32,15 +33,19 @@ static const option table[] = {
     L(workers, 0, 0, 256, "worker threads (0 = one per core)"),
     L(queue, 256, 1, 1000000, "jobs waiting for a worker, at most; more get 'busy'"),
     L(max_request_bytes, 16 << 20, 1024, 1L << 30, "bytes of one request line or HTTP body"),
-    L(max_connections, 1024, 1, 100000, "TCP connections at once; more are refused"),
+    L(max_connections, 1024, 1, 100000, "TCP connections at once; a newcomer replaces the stalest idle one, else is refused"),
+    L(max_http_connections, 256, 1, 100000, "HTTP connections at once (same rule)"),
     L(max_layers, 10000, 1, 1000000, "layers in one request"),
     L(max_inflight, 100000, 1, 100000000, "jobs queued or running for one connection"),
     L(idle_timeout_ms, 300000, 100, 86400000, "close a TCP connection idle this long (no job, no data)"),
-    L(read_timeout_ms, 10000, 100, 3600000, "drop a started request line with no new byte for this long (also HTTP)"),
+    L(read_timeout_ms, 10000, 100, 3600000, "a request (line, or HTTP headers and body) must be complete this long after its first byte, plus 1 s per MiB"),
+    L(write_timeout_ms, 30000, 100, 3600000, "close a connection whose unsent output moves for none of this long"),
+    L(max_work, 60000000, 100000, 1000000000000000L, "cost model: a layer whose placement needs more face evaluations is refused 'too_large' before it starts (6e7 = a few seconds)"),
     L(max_deadline_ms, 600000, 0, 86400000, "default and cap of a job's deadline_ms (0 = none)"),
     L(drain_timeout_ms, 30000, 0, 3600000, "on SIGTERM, time running jobs get before they are canceled"),
     L(progress_ms, 250, 0, 60000, "progress events per job at most this often"),
     L(max_output_bytes, 256L << 20, 1 << 16, 1L << 34, "unsent output of one connection before it is dropped"),
+    L(max_buffered_bytes, 512L << 20, 1 << 20, 1L << 36, "input and output held by all connections; past it the greediest is dropped"),
     S(log_level, "info", "error, warn, info or debug"),
     S(auth_token, "", "shared token: HTTP 'Authorization: Bearer', TCP {\"op\":\"hello\"} first (\"\" = none)"),
     S(ports_file, "", "write the bound ports to this file (tcp=, http=, modbus= lines)"),
@@ -50,6 +55,7 @@ static const option table[] = {
     L(modbus_unit, 1, 0, 255, "Modbus unit id"),
     L(modbus_base, 0, 0, 65535 - 201, "first holding register of the block"),
     S(modbus_publish, "tagged", "publish jobs with \"publish\": true (tagged) or every job (all)"),
+    L(modbus_idle_timeout_ms, 60000, 100, 86400000, "server mode: close a PLC connection silent this long"),
 };
 #define NOPT (sizeof table / sizeof table[0])
 
@@ -81,6 +87,12 @@ static int set(mp_srv_config *c, const option *o, const char *value, char *msg, 
     if (o->type == T_STR) {
         if (strlen(value) >= o->size) return snprintf(msg, len, "%s: longer than %zu bytes", o->name, o->size - 1), -1;
         snprintf(field, o->size, "%s", value);
+        int is_addr = !strcmp(o->name, "tcp") || !strcmp(o->name, "http") || !strcmp(o->name, "modbus_listen") ||
+                      !strcmp(o->name, "modbus_target");
+        mp_addr a;
+        char why[200];
+        if (is_addr && value[0] && mp_addr_parse(value, &a, why, sizeof why))
+            return snprintf(msg, len, "%s: %s", o->name, why), -1;
         if (!strcmp(o->name, "log_level") && mp_log_parse_level(value) < 0)
             return snprintf(msg, len, "log_level: '%s' is not error, warn, info or debug", value), -1;
         if (!strcmp(o->name, "modbus_mode") && strcmp(value, "off") && strcmp(value, "server") && strcmp(value, "client"))

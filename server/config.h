@@ -20,6 +20,7 @@ typedef struct mp_srv_config {
     long max_request_bytes; /* one request line or HTTP body */
     long max_connections;   /* TCP connections at once */
     long max_layers;        /* layers per request */
+    long max_work;          /* cost model limit, face evaluations per layer */
     long max_inflight;      /* jobs queued or running per connection */
     long idle_timeout_ms;   /* a TCP connection with no job and no data is closed */
     long read_timeout_ms;   /* a started line or HTTP request must complete within */
@@ -27,6 +28,9 @@ typedef struct mp_srv_config {
     long drain_timeout_ms;  /* SIGTERM: time for running jobs before they are canceled */
     long progress_ms;       /* progress events at most this often per job */
     long max_output_bytes;  /* unsent output per connection before it is dropped */
+    long max_buffered_bytes;/* input and output held by all connections together */
+    long max_http_connections; /* HTTP connections at once */
+    long write_timeout_ms;  /* unsent output that moves for none of this long closes the connection */
     char log_level[16];
     char auth_token[256];   /* "" = no authentication */
     char ports_file[512];   /* write the bound ports here (tests, supervisors) */
@@ -36,6 +40,7 @@ typedef struct mp_srv_config {
     long modbus_unit;       /* unit id */
     long modbus_base;       /* first register of the block */
     char modbus_publish[16];/* tagged | all */
+    long modbus_idle_timeout_ms; /* server mode: a silent PLC is closed */
 } mp_srv_config;
 
 /* Fills c with the built-in defaults. */

@@ -1,44 +1,76 @@
 /*
- * http.c - HTTP front end (http.h).
+ * http.c - the HTTP/1.1 front end on conn.c's connections (http.h).
+ *
+ * A small HTTP/1.1 server for this API only: one request at a time per
+ * connection (pipelined ones wait their turn), keep-alive, Content-Length
+ * or chunked request bodies, "Expect: 100-continue", chunked streaming of
+ * events.  Header names are checked strictly (RFC 9112 5.1: no white space
+ * before the colon, no line folding); a Transfer-Encoding other than
+ * chunked is refused, never ignored.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "http.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <event2/buffer.h>
-#include <event2/bufferevent.h>
-#include <sys/socket.h>
 #include <event2/event.h>
-#include <event2/http.h>
-#include <event2/keyvalq_struct.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/socket.h>
 
+#include "conn.h"
 #include "event.h"
 #include "log.h"
+#include "parser.h"
 #include "tcp.h"
 
-/* One POST /v1/partition in progress. */
-typedef struct hreq {
+#define MAX_HEAD (64 << 10)   /* request line and headers */
+#define MAX_CHUNK_LINE 256
+
+enum { HEAD, BODY, CHUNK_SIZE, CHUNK_DATA, CHUNK_END, TRAILER, BUSY };
+
+typedef struct hreq hreq;
+
+/* One HTTP client connection and its current request. */
+typedef struct hconn {
+    mp_conn *c;
+    mp_http *h;
+    int state;
+    size_t scanned;           /* head bytes already searched for its end */
+    /* the request being read or answered */
+    char method[8], path[128];
+    int http11, keep_alive, head_only, ndjson, expect, chunked;
+    char auth[300];
+    long long length;         /* Content-Length, -1 = none */
+    size_t left;              /* body or chunk bytes still to read */
+    struct evbuffer *body;
+    hreq *active;             /* a partition in progress */
+    mp_parse *parsing;        /* its large body on the parser thread */
+    int eof, probed;          /* the client shut its side; we sent 102 to see if it is there */
+} hconn;
+
+/* A POST /v1/partition being computed. */
+struct hreq {
     mp_sink sink;
-    struct mp_http *h;
-    struct evhttp_request *req; /* NULL once the client is gone */
+    mp_http *h;
+    hconn *hc;                /* NULL once the client is gone */
     int stream, started;
     size_t nlayers, ndone;
     int multi;
     char id[MP_PROTO_MAX_ID + 1];
-    char **bodies;              /* sync: per-layer body */
-    int first_code;             /* sync single: outcome */
-    struct event *done;         /* finishes the request outside callbacks */
-    struct hreq *prev, *next;
-} hreq;
+    char **bodies;            /* sync: per-layer body */
+    int first_code;           /* sync single: outcome */
+    struct event *done;       /* finishes the request outside callbacks */
+    hreq *prev, *next;
+};
 
 struct mp_http {
     mp_srv *s;
-    struct evhttp *http;
-    struct event *watch;   /* looks for clients that left while we compute */
+    mp_listener *l;
+    struct event *watch;      /* half-closed clients: still there? */
     hreq *active;
     size_t nactive;
 };
@@ -61,77 +93,130 @@ int mp_http_status(int code)
 static const char *reason(int status)
 {
     switch (status) {
+    case 100: return "Continue";
+    case 102: return "Processing";
     case 200: return "OK";
     case 400: return "Bad Request";
     case 401: return "Unauthorized";
     case 404: return "Not Found";
     case 405: return "Method Not Allowed";
+    case 408: return "Request Timeout";
     case 413: return "Payload Too Large";
     case 429: return "Too Many Requests";
+    case 431: return "Request Header Fields Too Large";
     case 500: return "Internal Server Error";
+    case 501: return "Not Implemented";
     case 503: return "Service Unavailable";
     case 504: return "Gateway Timeout";
+    case 505: return "HTTP Version Not Supported";
     default: return "Error";
     }
 }
 
-/* Sends a complete reply with a text body. */
-static void respond(mp_http *h, struct evhttp_request *req, int status, const char *type, const char *body,
-                    size_t len)
+/* --- responses --- */
+
+/* The next request may be read (or the connection closed). */
+static void request_done(hconn *hc)
 {
-    struct evkeyvalq *hd = evhttp_request_get_output_headers(req);
-    evhttp_add_header(hd, "Content-Type", type);
-    if (status == 429 || status == 503) evhttp_add_header(hd, "Retry-After", "1");
-    struct evbuffer *b = evbuffer_new();
-    if (b && body) evbuffer_add(b, body, len);
-    evhttp_send_reply(req, status, reason(status), b);
-    if (b) evbuffer_free(b);
-    mp_metrics_http(&h->s->metrics, status);
+    if (hc->body) evbuffer_free(hc->body);
+    hc->body = NULL;
+    hc->active = NULL;
+    hc->state = HEAD;
+    if (!hc->keep_alive || hc->eof) mp_conn_close_after_flush(hc->c);
+    else mp_conn_hold(hc->c, 0);
 }
 
-static void respond_error(mp_http *h, struct evhttp_request *req, int code, const char *msg)
+/* Status line and headers; a body of len bytes follows unless streaming. */
+static void head(hconn *hc, int status, const char *type, long long len)
+{
+    char buf[512];
+    int n = snprintf(buf, sizeof buf, "HTTP/1.1 %d %s\r\nContent-Type: %s\r\n", status, reason(status), type);
+    if (len >= 0) n += snprintf(buf + n, sizeof buf - (size_t)n, "Content-Length: %lld\r\n", len);
+    else if (hc->http11) n += snprintf(buf + n, sizeof buf - (size_t)n, "Transfer-Encoding: chunked\r\n");
+    if (status == 429 || status == 503) n += snprintf(buf + n, sizeof buf - (size_t)n, "Retry-After: 1\r\n");
+    if (!hc->keep_alive || (len < 0 && !hc->http11)) n += snprintf(buf + n, sizeof buf - (size_t)n, "Connection: close\r\n");
+    n += snprintf(buf + n, sizeof buf - (size_t)n, "\r\n");
+    mp_conn_send(hc->c, buf, (size_t)n);
+    mp_metrics_http(&hc->h->s->metrics, status);
+}
+
+/* A complete response; the request is done. */
+static void respond(hconn *hc, int status, const char *type, const char *body, size_t len)
+{
+    head(hc, status, type, (long long)len);
+    if (!hc->head_only && len) mp_conn_send(hc->c, body, len);
+    request_done(hc);
+}
+
+static void respond_error(hconn *hc, int code, const char *msg)
 {
     char *text = mp_proto_error_body(code, msg);
-    int status = mp_http_status(code);
-    respond(h, req, status, "application/json", text ? text : "{}", text ? strlen(text) : 2);
+    respond(hc, mp_http_status(code), "application/json", text ? text : "{}", text ? strlen(text) : 2);
     free(text);
 }
 
-static void on_close(struct evhttp_connection *evcon, void *arg)
+/* An answer to a request we cannot read further: then the connection
+ * closes (its body, if any, is not read). */
+static void refuse_request(hconn *hc, int status, const char *msg)
 {
-    (void)evcon;
-    hreq *q = arg;
-    mp_log(MP_LOG_DEBUG, "http: client of request %s went away", q->id);
-    q->req = NULL; /* libevent frees it */
-    event_active(q->done, EV_READ, 0); /* finish() cancels what is left */
+    char *text = mp_proto_error_body(status == 413 ? MP_ETOOLARGE : MP_EREQUEST, msg);
+    hc->keep_alive = 0;
+    respond(hc, status, "application/json", text ? text : "{}", text ? strlen(text) : 2);
+    free(text);
 }
 
-/* Ends q: replies if the client is still there, cancels leftover jobs,
+static void chunk(hconn *hc, const char *p, size_t n)
+{
+    if (!hc->http11) { /* HTTP/1.0: the body runs to the close */
+        mp_conn_send(hc->c, p, n);
+        return;
+    }
+    char size[32];
+    int k = snprintf(size, sizeof size, "%zx\r\n", n);
+    mp_conn_send(hc->c, size, (size_t)k);
+    mp_conn_send(hc->c, p, n);
+    mp_conn_send(hc->c, "\r\n", 2);
+}
+
+/* --- partition requests --- */
+
+static void finish(hreq *q);
+
+static void on_done(evutil_socket_t fd, short what, void *arg)
+{
+    (void)fd, (void)what;
+    finish(arg);
+}
+
+/* Ends q: answers if the client is still there, cancels leftover jobs,
  * frees it. */
 static void finish(hreq *q)
 {
     mp_http *h = q->h;
-    if (q->req) {
-        struct evhttp_connection *evcon = evhttp_request_get_connection(q->req);
-        if (evcon) evhttp_connection_set_closecb(evcon, NULL, NULL);
+    hconn *hc = q->hc;
+    if (hc) {
+        hc->active = NULL;
         if (q->stream) {
-            evhttp_send_reply_end(q->req);
-            mp_metrics_http(&h->s->metrics, 200);
+            if (hc->http11) mp_conn_send(hc->c, "0\r\n\r\n", 5);
+            else hc->keep_alive = 0;
+            request_done(hc);
         } else if (!q->multi) {
             const char *b = q->bodies[0] ? q->bodies[0] : "{\"error\":{\"code\":\"out_of_memory\",\"message\":\"\"}}";
-            respond(h, q->req, mp_http_status(q->first_code), "application/json", b, strlen(b));
+            respond(hc, mp_http_status(q->first_code), "application/json", b, strlen(b));
         } else {
             struct evbuffer *b = evbuffer_new();
-            evbuffer_add_printf(b, "{\"v\":%d,\"id\":%s,\"results\":[", MP_PROTO_VERSION, q->id);
-            for (size_t k = 0; k < q->nlayers; k++)
-                evbuffer_add_printf(b, "%s%s", k ? "," : "", q->bodies[k] ? q->bodies[k] : "null");
-            evbuffer_add(b, "]}", 2);
-            evhttp_add_header(evhttp_request_get_output_headers(q->req), "Content-Type", "application/json");
-            evhttp_send_reply(q->req, 200, "OK", b);
-            evbuffer_free(b);
-            mp_metrics_http(&h->s->metrics, 200);
+            if (b) {
+                evbuffer_add_printf(b, "{\"v\":%d,\"id\":%s,\"results\":[", MP_PROTO_VERSION, q->id);
+                for (size_t k = 0; k < q->nlayers; k++)
+                    evbuffer_add_printf(b, "%s%s", k ? "," : "", q->bodies[k] ? q->bodies[k] : "null");
+                evbuffer_add(b, "]}", 2);
+                size_t n = evbuffer_get_length(b);
+                respond(hc, 200, "application/json", (const char *)evbuffer_pullup(b, -1), n);
+                evbuffer_free(b);
+            } else {
+                respond_error(hc, MP_ENOMEM, "out of memory writing the results");
+            }
         }
-        q->req = NULL;
     }
     mp_sink_close(h->s, &q->sink);
     event_free(q->done);
@@ -144,38 +229,26 @@ static void finish(hreq *q)
     free(q);
 }
 
-static void on_done(evutil_socket_t fd, short what, void *arg)
-{
-    (void)fd, (void)what;
-    finish(arg);
-}
-
 static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
 {
     hreq *q = k->owner;
-    if (!q->req) return;
+    hconn *hc = q->hc;
+    if (!hc) return;
     if (q->stream) {
         if (!q->started) {
             if (m->terminal && m->code != MP_OK && q->nlayers == 1) { /* refused outright: a real status */
                 q->ndone = 1;
+                q->hc = NULL;
+                hc->active = NULL;
                 const char *t = m->text ? m->text : "";
-                struct evhttp_connection *evcon = evhttp_request_get_connection(q->req);
-                if (evcon) evhttp_connection_set_closecb(evcon, NULL, NULL);
-                respond(q->h, q->req, mp_http_status(m->code), "application/x-ndjson", t, strlen(t));
-                q->req = NULL;
+                respond(hc, mp_http_status(m->code), "application/x-ndjson", t, strlen(t));
                 event_active(q->done, EV_READ, 0);
                 return;
             }
-            evhttp_add_header(evhttp_request_get_output_headers(q->req), "Content-Type", "application/x-ndjson");
-            evhttp_send_reply_start(q->req, 200, "OK");
+            head(hc, 200, "application/x-ndjson", -1);
             q->started = 1;
         }
-        if (m->text) {
-            struct evbuffer *b = evbuffer_new();
-            evbuffer_add(b, m->text, strlen(m->text));
-            evhttp_send_reply_chunk(q->req, b);
-            evbuffer_free(b);
-        }
+        if (m->text && !hc->head_only) chunk(hc, m->text, strlen(m->text));
     } else if (m->terminal) {
         size_t at = j->layer >= 0 ? (size_t)j->layer : 0;
         if (at < q->nlayers && !q->bodies[at] && m->text) q->bodies[at] = strdup(m->text);
@@ -186,34 +259,62 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
 
 static const mp_sink_ops http_sink = {deliver};
 
-static int authorized(mp_http *h, struct evhttp_request *req)
+/* 1 when the request carries the right token; a wrong one counts against
+ * the client's address. */
+static int authorized(hconn *hc)
 {
-    const char *want = h->s->cfg.auth_token;
+    const char *want = hc->h->s->cfg.auth_token;
     if (!want[0]) return 1;
-    const char *a = evhttp_find_header(evhttp_request_get_input_headers(req), "Authorization");
-    return a && !strncasecmp(a, "Bearer ", 7) && mp_tcp_token_equal(a + 7, want);
+    if (mp_conn_auth_blocked(hc->c)) return 0;
+    int ok = !strncasecmp(hc->auth, "Bearer ", 7) && mp_tcp_token_equal(hc->auth + 7, want);
+    if (!ok) mp_conn_auth_failed(hc->c);
+    return ok;
 }
 
-static void partition(mp_http *h, struct evhttp_request *req)
+static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_error *err);
+
+/* A large body comes back from the parser thread. */
+static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, const mp_error *err)
 {
+    (void)id;
+    hconn *hc = user;
+    hc->parsing = NULL;
+    start_partition(hc, rc, r, err);
+}
+
+static void partition(hconn *hc)
+{
+    mp_http *h = hc->h;
     mp_srv *s = h->s;
     atomic_fetch_add(&s->metrics.requests_http, 1);
-    if (!authorized(h, req)) return respond_error(h, req, MP_EAUTH, "missing or wrong 'Authorization: Bearer' token");
-    if (s->draining) return respond_error(h, req, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
-    struct evbuffer *in = evhttp_request_get_input_buffer(req);
-    size_t len = evbuffer_get_length(in);
-    const char *body = (const char *)evbuffer_pullup(in, -1);
+    if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
+    size_t len = evbuffer_get_length(hc->body);
     mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms};
+    if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
+        char *copy = malloc(len);
+        if (copy) evbuffer_remove(hc->body, copy, len);
+        if (copy && (hc->parsing = mp_parser_submit(s->parser, copy, len, &lim, on_parsed, hc))) return;
+        if (copy) evbuffer_add(hc->body, copy, len);
+        free(copy);
+    }
+    const char *body = (const char *)evbuffer_pullup(hc->body, -1);
     mp_proto_request *r;
     mp_error err;
     char id[MP_PROTO_MAX_ID + 1];
     int rc = mp_proto_request_parse(body ? body : "", len, &lim, &r, id, &err);
-    if (rc != MP_OK) return respond_error(h, req, rc, err.msg);
+    start_partition(hc, rc, r, &err);
+}
+
+/* The parsed request of a POST /v1/partition: its jobs are submitted. */
+static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_error *err)
+{
+    mp_http *h = hc->h;
+    mp_srv *s = h->s;
+    if (rc != MP_OK) return respond_error(hc, rc, err->msg);
     if (r->op != MP_OP_PARTITION) {
         mp_proto_request_free(r);
-        return respond_error(h, req, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest");
+        return respond_error(hc, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest");
     }
-    const char *acc = evhttp_find_header(evhttp_request_get_input_headers(req), "Accept");
     hreq *q = calloc(1, sizeof *q);
     if (q) q->bodies = calloc(r->nlayers, sizeof *q->bodies);
     if (q) q->done = event_new(s->base, -1, 0, on_done, q);
@@ -222,135 +323,404 @@ static void partition(mp_http *h, struct evhttp_request *req)
         if (q && q->done) event_free(q->done);
         free(q);
         mp_proto_request_free(r);
-        return respond_error(h, req, MP_ENOMEM, "out of memory");
+        return respond_error(hc, MP_ENOMEM, "out of memory");
     }
-    q->h = h, q->req = req, q->nlayers = r->nlayers, q->multi = r->multi;
-    q->stream = acc && strstr(acc, "application/x-ndjson") != NULL;
+    q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->ndjson;
     memcpy(q->id, r->id, sizeof q->id);
     q->next = h->active;
     if (h->active) h->active->prev = q;
     h->active = q;
     h->nactive++;
+    hc->active = q;
     mp_sink_open(s, &q->sink, &http_sink, q);
-    struct evhttp_connection *evcon = evhttp_request_get_connection(req);
-    if (evcon) evhttp_connection_set_closecb(evcon, on_close, q);
     mp_srv_submit(s, &q->sink, r, q->stream ? MP_JOB_EVENTS : MP_JOB_BODY);
     mp_proto_request_free(r);
 }
 
-static void on_request(struct evhttp_request *req, void *arg)
+/* --- routing --- */
+
+static void route(hconn *hc)
 {
-    mp_http *h = arg;
-    const char *uri = evhttp_request_get_uri(req);
-    enum evhttp_cmd_type cmd = evhttp_request_get_command(req);
-    char path[64];
-    size_t n = strcspn(uri, "?");
-    snprintf(path, sizeof path, "%.*s", (int)(n < sizeof path ? n : sizeof path - 1), uri);
-    int get = cmd == EVHTTP_REQ_GET || cmd == EVHTTP_REQ_HEAD;
+    mp_http *h = hc->h;
+    const char *m = hc->method, *path = hc->path;
+    int get = !strcmp(m, "GET") || !strcmp(m, "HEAD");
     if (!strcmp(path, "/v1/partition")) {
-        if (cmd != EVHTTP_REQ_POST) return respond_error(h, req, MP_EREQUEST, "use POST"), (void)0;
-        return partition(h, req);
+        if (strcmp(m, "POST")) return respond_error(hc, MP_EREQUEST, "use POST");
+        if (!authorized(hc)) {
+            hc->keep_alive = 0;
+            return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
+                                                   ? "too many wrong tokens from this address; try again in a minute"
+                                                   : "missing or wrong 'Authorization: Bearer' token");
+        }
+        return partition(hc);
     }
-    if (!get && (!strcmp(path, "/healthz") || !strcmp(path, "/readyz") || !strcmp(path, "/metrics") ||
-                 !strcmp(path, "/v1/version"))) {
-        respond(h, req, 405, "text/plain", "use GET\n", 8);
-        return;
-    }
-    if (!strcmp(path, "/healthz")) return respond(h, req, 200, "text/plain", "ok\n", 3);
+    int known = !strcmp(path, "/healthz") || !strcmp(path, "/readyz") || !strcmp(path, "/metrics") ||
+                !strcmp(path, "/v1/version");
+    if (known && !get) return respond(hc, 405, "text/plain", "use GET\n", 8);
+    if (!strcmp(path, "/healthz")) return respond(hc, 200, "text/plain", "ok\n", 3);
     if (!strcmp(path, "/readyz")) {
         int ready = !h->s->draining && mp_queue_length(h->s->queue) < mp_queue_capacity(h->s->queue);
         const char *t = ready ? "ready\n" : h->s->draining ? "draining\n" : "queue full\n";
-        return respond(h, req, ready ? 200 : 503, "text/plain", t, strlen(t));
+        return respond(hc, ready ? 200 : 503, "text/plain", t, strlen(t));
     }
     if (!strcmp(path, "/metrics")) {
-        char *m = mp_metrics_render(&h->s->metrics, mp_queue_length(h->s->queue), mp_queue_capacity(h->s->queue),
-                                    h->s->draining);
-        respond(h, req, m ? 200 : 503, "text/plain; version=0.0.4", m ? m : "", m ? strlen(m) : 0);
-        free(m);
+        char *text = mp_metrics_render(&h->s->metrics, mp_queue_length(h->s->queue), mp_queue_capacity(h->s->queue),
+                                       h->s->draining);
+        respond(hc, text ? 200 : 503, "text/plain; version=0.0.4", text ? text : "", text ? strlen(text) : 0);
+        free(text);
         return;
     }
     if (!strcmp(path, "/v1/version")) {
         char v[96];
         snprintf(v, sizeof v, "{\"version\":\"%s\",\"protocol\":%d}", MP_VERSION, MP_PROTO_VERSION);
-        return respond(h, req, 200, "application/json", v, strlen(v));
+        return respond(hc, 200, "application/json", v, strlen(v));
     }
-    respond_error(h, req, MP_ENOTFOUND, "no such resource (POST /v1/partition, GET /healthz /readyz /metrics /v1/version)");
+    respond_error(hc, MP_ENOTFOUND, "no such resource (POST /v1/partition, GET /healthz /readyz /metrics /v1/version)");
 }
 
-
-/* 1 if the client of req has closed its side: evhttp does not read from a
- * connection while its request is being answered, so it would not notice. */
-static int client_left(struct evhttp_request *req)
+/* The request is read: answer it, reading nothing more until then. */
+static void dispatch(hconn *hc)
 {
-    struct evhttp_connection *evcon = evhttp_request_get_connection(req);
-    struct bufferevent *bev = evcon ? evhttp_connection_get_bufferevent(evcon) : NULL;
-    evutil_socket_t fd = bev ? bufferevent_getfd(bev) : -1;
-    char c;
-    if (fd < 0) return 0;
-    ssize_t n = recv(fd, &c, 1, MSG_PEEK | MSG_DONTWAIT);
-    return n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
+    hc->state = BUSY;
+    mp_conn_end(hc->c);
+    mp_conn_hold(hc->c, 1);
+    route(hc);
 }
 
-/* Every 250 ms: requests whose client has gone are canceled. */
+/* --- parsing --- */
+
+static int is_tchar(int ch)
+{
+    return isalnum(ch) || (ch && strchr("!#$%&'*+-.^_`|~", ch));
+}
+
+/* 1 if the comma-separated list v holds token t (any case). */
+static int has_token(const char *v, const char *t)
+{
+    size_t n = strlen(t);
+    while (*v) {
+        while (*v == ' ' || *v == '\t' || *v == ',') v++;
+        size_t k = strcspn(v, ", \t");
+        if (k == n && !strncasecmp(v, t, n)) return 1;
+        v += k;
+    }
+    return 0;
+}
+
+/* One header line "Name: value" (no CRLF); 0, or an HTTP status. */
+static int header(hconn *hc, char *line)
+{
+    char *colon = strchr(line, ':');
+    if (!colon || colon == line) return 400;
+    for (char *p = line; p < colon; p++)
+        if (!is_tchar((unsigned char)*p)) return 400; /* "Transfer-Encoding : chunked" is not a header */
+    *colon = 0;
+    char *v = colon + 1, *e = v + strlen(v);
+    while (*v == ' ' || *v == '\t') v++;
+    while (e > v && (e[-1] == ' ' || e[-1] == '\t')) *--e = 0;
+    if (!strcasecmp(line, "Content-Length")) {
+        if (!*v || strspn(v, "0123456789") != strlen(v) || strlen(v) > 15) return 400;
+        long long n = atoll(v);
+        if (hc->length >= 0 && hc->length != n) return 400;
+        hc->length = n;
+    } else if (!strcasecmp(line, "Transfer-Encoding")) {
+        if (strcasecmp(v, "chunked")) return 501;
+        if (hc->chunked) return 400;
+        hc->chunked = 1;
+    } else if (!strcasecmp(line, "Connection")) {
+        if (has_token(v, "close")) hc->keep_alive = 0;
+        else if (has_token(v, "keep-alive")) hc->keep_alive = 1;
+    } else if (!strcasecmp(line, "Expect")) {
+        if (strcasecmp(v, "100-continue")) return 417;
+        hc->expect = 1;
+    } else if (!strcasecmp(line, "Accept")) {
+        hc->ndjson = strstr(v, "application/x-ndjson") != NULL;
+    } else if (!strcasecmp(line, "Authorization")) {
+        snprintf(hc->auth, sizeof hc->auth, "%s", v);
+    }
+    return 0;
+}
+
+/* The request line and headers in text (NUL-terminated, CRLF or LF line
+ * ends, without the blank line): 0, or an HTTP status. */
+static int parse_head(hconn *hc, char *text)
+{
+    char *save = NULL, *line = strtok_r(text, "\n", &save);
+    if (!line) return 400;
+    size_t n = strlen(line);
+    if (n && line[n - 1] == '\r') line[--n] = 0;
+    char target[1024], version[16];
+    if (sscanf(line, "%7s %1023s %15s", hc->method, target, version) != 3) return 400;
+    if (strncmp(version, "HTTP/1.", 7) || (version[7] != '0' && version[7] != '1') || version[8]) return 505;
+    hc->http11 = version[7] == '1';
+    hc->keep_alive = hc->http11;
+    for (const char *p = hc->method; *p; p++)
+        if (!isupper((unsigned char)*p)) return 400;
+    size_t plen = strcspn(target, "?");
+    snprintf(hc->path, sizeof hc->path, "%.*s", (int)(plen < sizeof hc->path ? plen : sizeof hc->path - 1), target);
+    hc->head_only = !strcmp(hc->method, "HEAD");
+    while ((line = strtok_r(NULL, "\n", &save))) {
+        n = strlen(line);
+        if (n && line[n - 1] == '\r') line[--n] = 0;
+        if (!n) break;
+        if (line[0] == ' ' || line[0] == '\t') return 400; /* obsolete line folding */
+        int st = header(hc, line);
+        if (st) return st;
+    }
+    if (hc->chunked && hc->length >= 0) return 400;
+    return 0;
+}
+
+static void start_request(hconn *hc)
+{
+    hc->method[0] = hc->path[0] = hc->auth[0] = 0;
+    hc->http11 = hc->keep_alive = hc->head_only = hc->ndjson = hc->expect = hc->chunked = 0;
+    hc->length = -1;
+    hc->left = 0;
+    hc->scanned = 0;
+    hc->body = evbuffer_new();
+}
+
+/* Reads the head when it is complete; 1 when it is. */
+static int read_head(hconn *hc, struct evbuffer *in)
+{
+    size_t have = evbuffer_get_length(in);
+    struct evbuffer_ptr from;
+    evbuffer_ptr_set(in, &from, hc->scanned > 3 ? hc->scanned - 3 : 0, EVBUFFER_PTR_SET);
+    struct evbuffer_ptr end = evbuffer_search(in, "\r\n\r\n", 4, &from);
+    size_t skip = 4;
+    if (end.pos < 0) { /* bare LF line ends, which RFC 9112 lets a server accept */
+        end = evbuffer_search(in, "\n\n", 2, &from);
+        skip = 2;
+    }
+    if (end.pos < 0) {
+        if (have > MAX_HEAD) return refuse_request(hc, 431, "request line and headers over 64 KiB"), 0;
+        hc->scanned = have;
+        if (have) mp_conn_begin(hc->c);
+        return 0;
+    }
+    size_t n = (size_t)end.pos;
+    if (n > MAX_HEAD) return refuse_request(hc, 431, "request line and headers over 64 KiB"), 0;
+    char *text = malloc(n + 1);
+    if (!text) return refuse_request(hc, 503, "out of memory reading the request"), 0;
+    evbuffer_remove(in, text, n);
+    evbuffer_drain(in, skip);
+    text[n] = 0;
+    if (!hc->body) start_request(hc);
+    int st = hc->body ? parse_head(hc, text) : 503;
+    free(text);
+    if (st) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "malformed request (%d %s)", st, reason(st));
+        return refuse_request(hc, st, msg), 0;
+    }
+    long max = hc->h->s->cfg.max_request_bytes;
+    if (hc->length > max) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "the body is over %ld bytes", max);
+        return refuse_request(hc, 413, msg), 0;
+    }
+    if (hc->expect && (hc->length > 0 || hc->chunked)) {
+        char cont[64];
+        int k = snprintf(cont, sizeof cont, "HTTP/1.1 100 Continue\r\n\r\n");
+        mp_conn_send(hc->c, cont, (size_t)k);
+    }
+    hc->state = hc->chunked ? CHUNK_SIZE : BODY;
+    hc->left = hc->length > 0 ? (size_t)hc->length : 0;
+    return 1;
+}
+
+/* One chunk-size line; 1 when read. */
+static int read_chunk_size(hconn *hc, struct evbuffer *in)
+{
+    size_t eol = 0;
+    struct evbuffer_ptr p = evbuffer_search_eol(in, NULL, &eol, EVBUFFER_EOL_CRLF);
+    if (p.pos < 0) {
+        if (evbuffer_get_length(in) > MAX_CHUNK_LINE) refuse_request(hc, 400, "chunk size line too long");
+        return 0;
+    }
+    char line[MAX_CHUNK_LINE + 1];
+    size_t n = (size_t)p.pos;
+    if (n > MAX_CHUNK_LINE) return refuse_request(hc, 400, "chunk size line too long"), 0;
+    evbuffer_remove(in, line, n);
+    evbuffer_drain(in, eol);
+    line[n] = 0;
+    char *end;
+    errno = 0;
+    unsigned long long size = strtoull(line, &end, 16);
+    if (end == line || errno || (*end && *end != ';' && *end != ' ' && *end != '\t'))
+        return refuse_request(hc, 400, "malformed chunk size"), 0;
+    if (size + evbuffer_get_length(hc->body) > (unsigned long long)hc->h->s->cfg.max_request_bytes) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "the body is over %ld bytes", hc->h->s->cfg.max_request_bytes);
+        return refuse_request(hc, 413, msg), 0;
+    }
+    hc->left = (size_t)size;
+    hc->state = size ? CHUNK_DATA : TRAILER;
+    return 1;
+}
+
+/* What the input holds of the current request, state by state. */
+static void on_data(mp_conn *c)
+{
+    hconn *hc = mp_conn_user(c);
+    struct evbuffer *in = mp_conn_input(c);
+    while (mp_conn_ready(c) && hc->state != BUSY) {
+        size_t have = evbuffer_get_length(in);
+        if (hc->state == HEAD) {
+            if (!read_head(hc, in)) return;
+        } else if (hc->state == BODY || hc->state == CHUNK_DATA) {
+            size_t take = have < hc->left ? have : hc->left;
+            if (take) evbuffer_remove_buffer(in, hc->body, take), hc->left -= take;
+            if (hc->left) {
+                mp_conn_begin(c);
+                return;
+            }
+            if (hc->state == BODY) dispatch(hc);
+            else hc->state = CHUNK_END;
+        } else if (hc->state == CHUNK_SIZE) {
+            if (!read_chunk_size(hc, in)) return mp_conn_begin(c);
+        } else if (hc->state == CHUNK_END || hc->state == TRAILER) {
+            size_t eol = 0;
+            struct evbuffer_ptr p = evbuffer_search_eol(in, NULL, &eol, EVBUFFER_EOL_CRLF);
+            if (p.pos < 0) {
+                if (have > MAX_CHUNK_LINE) refuse_request(hc, 400, "malformed chunked body");
+                return mp_conn_begin(c);
+            }
+            size_t n = (size_t)p.pos;
+            evbuffer_drain(in, n + eol);
+            if (hc->state == CHUNK_END) {
+                if (n) return refuse_request(hc, 400, "chunk data longer than its size");
+                hc->state = CHUNK_SIZE;
+            } else if (n == 0) {
+                dispatch(hc); /* trailer fields (n > 0) are skipped */
+            }
+        }
+    }
+}
+
+/* --- connection hooks --- */
+
+static int on_open(mp_conn *c)
+{
+    hconn *hc = calloc(1, sizeof *hc);
+    if (!hc) return -1;
+    hc->c = c;
+    hc->h = mp_conn_arg(c);
+    hc->state = HEAD;
+    mp_conn_set_user(c, hc);
+    mp_conn_authed(c); /* HTTP checks the token per request, before reading a body */
+    return 0;
+}
+
+/* The client shut down its side.  A request being answered still gets its
+ * answer (a half-closed client is there); to tell that from a client gone
+ * for good, a sync request gets a "102 Processing": a closed socket
+ * answers it with a reset, which the watch sees. */
+static void on_eof(mp_conn *c)
+{
+    hconn *hc = mp_conn_user(c);
+    hc->eof = 1;
+    if (hc->state != BUSY) {
+        on_data(c);
+        if (hc->state != BUSY) {
+            mp_conn_close_after_flush(c);
+            return;
+        }
+    }
+    if (hc->active && !hc->active->stream && hc->http11 && !hc->probed) {
+        static const char probe[] = "HTTP/1.1 102 Processing\r\n\r\n";
+        mp_conn_send(c, probe, sizeof probe - 1);
+        hc->probed = 1;
+    }
+}
+
+static void on_close(mp_conn *c)
+{
+    hconn *hc = mp_conn_user(c);
+    if (!hc) return;
+    if (hc->active) {
+        hreq *q = hc->active;
+        q->hc = NULL;
+        hc->active = NULL;
+        mp_log(MP_LOG_INFO, "http: client of request %s went away; canceling its jobs", q->id);
+        finish(q);
+    }
+    if (hc->parsing) mp_parse_abandon(hc->parsing);
+    if (hc->body) evbuffer_free(hc->body);
+    free(hc);
+}
+
+static int busy(const mp_conn *c)
+{
+    const hconn *hc = mp_conn_user(c);
+    return hc && hc->state == BUSY;
+}
+
+static void on_timeout(mp_conn *c, long ms)
+{
+    hconn *hc = mp_conn_user(c);
+    char msg[96];
+    snprintf(msg, sizeof msg, "request incomplete after %ld ms", ms);
+    hc->state = BUSY; /* nothing more is read */
+    refuse_request(hc, 408, msg);
+}
+
+static void refuse(int fd, void *arg)
+{
+    mp_http *h = arg;
+    char *text = mp_proto_error_body(MP_ETOOLARGE, "too many HTTP connections; try later");
+    char buf[512];
+    size_t blen = text ? strlen(text) : 0;
+    int n = snprintf(buf, sizeof buf,
+                     "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nContent-Length: %zu\r\n"
+                     "Retry-After: 1\r\nConnection: close\r\n\r\n%s",
+                     blen, text ? text : "");
+    free(text);
+    if (n > 0) {
+        ssize_t w = send(fd, buf, (size_t)n < sizeof buf ? (size_t)n : sizeof buf - 1, MSG_NOSIGNAL);
+        (void)w;
+    }
+    mp_metrics_http(&h->s->metrics, 503);
+}
+
+static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse};
+
+/* Every 250 ms: a half-closed client that was sent the probe and answered
+ * it with a reset is gone: its connection closes (and its jobs end). */
 static void on_watch(evutil_socket_t fd, short what, void *arg)
 {
     (void)fd, (void)what;
     mp_http *h = arg;
-    for (hreq *q = h->active; q; q = q->next) {
-        if (!q->req || !client_left(q->req)) continue;
-        mp_log(MP_LOG_INFO, "http: client of request %s went away; canceling its jobs", q->id);
-        struct evhttp_connection *evcon = evhttp_request_get_connection(q->req);
-        if (evcon) evhttp_connection_set_closecb(evcon, NULL, NULL);
-        if (q->started) evhttp_send_reply_end(q->req); /* lets libevent tear the connection down */
-        else respond_error(h, q->req, MP_ECANCELED, "the client went away");
-        q->req = NULL;
-        event_active(q->done, EV_READ, 0);
+    for (hreq *q = h->active, *next; q; q = next) {
+        next = q->next;
+        hconn *hc = q->hc;
+        if (!hc || !hc->eof) continue;
+        int e = 0; /* after the FIN, recv() says 0 whatever came next: the reset shows in SO_ERROR */
+        socklen_t el = sizeof e;
+        if (getsockopt(mp_conn_fd(hc->c), SOL_SOCKET, SO_ERROR, &e, &el) == 0 && e) mp_conn_close(hc->c);
     }
 }
 
-mp_http *mp_http_start(mp_srv *s, const char *hostport, int *port)
+mp_http *mp_http_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
 {
-    char host[128];
-    const char *colon = strrchr(hostport, ':');
-    if (!colon || colon == hostport) {
-        mp_log(MP_LOG_ERROR, "http: cannot parse address '%s' (HOST:PORT)", hostport);
-        return NULL;
-    }
-    snprintf(host, sizeof host, "%.*s", (int)(colon - hostport), hostport);
-    if (host[0] == '[') { /* [v6] */
-        memmove(host, host + 1, strlen(host));
-        host[strcspn(host, "]")] = 0;
-    }
     mp_http *h = calloc(1, sizeof *h);
     if (!h) return NULL;
     h->s = s;
-    h->http = evhttp_new(s->base);
-    if (!h->http) {
+    h->l = mp_listen(g, hostport, s->cfg.max_http_connections, &http_ops, h, port);
+    h->watch = h->l ? event_new(s->base, -1, EV_PERSIST, on_watch, h) : NULL;
+    if (!h->l || !h->watch) {
         free(h);
         return NULL;
     }
-    evhttp_set_max_body_size(h->http, s->cfg.max_request_bytes);
-    evhttp_set_max_headers_size(h->http, 64 * 1024);
-    evhttp_set_timeout(h->http, (int)((s->cfg.read_timeout_ms + 999) / 1000));
-    evhttp_set_allowed_methods(h->http, EVHTTP_REQ_GET | EVHTTP_REQ_POST | EVHTTP_REQ_HEAD | EVHTTP_REQ_PUT |
-                                            EVHTTP_REQ_DELETE);
-    evhttp_set_gencb(h->http, on_request, h);
-    struct evhttp_bound_socket *bs = evhttp_bind_socket_with_handle(h->http, host, (ev_uint16_t)atoi(colon + 1));
-    if (!bs) {
-        mp_log(MP_LOG_ERROR, "http: cannot listen on %s", hostport);
-        evhttp_free(h->http);
-        free(h);
-        return NULL;
-    }
-    struct sockaddr_storage got;
-    socklen_t gl = sizeof got;
-    getsockname(evhttp_bound_socket_get_fd(bs), (struct sockaddr *)&got, &gl);
-    *port = ntohs(got.ss_family == AF_INET6 ? ((struct sockaddr_in6 *)&got)->sin6_port
-                                            : ((struct sockaddr_in *)&got)->sin_port);
-    h->watch = event_new(s->base, -1, EV_PERSIST, on_watch, h);
     struct timeval tv = {0, 250000};
-    if (h->watch) event_add(h->watch, &tv);
+    event_add(h->watch, &tv);
     return h;
+}
+
+void mp_http_stop_accepting(mp_http *h)
+{
+    if (h) mp_listener_disable(h->l);
 }
 
 size_t mp_http_active(mp_http *h)
@@ -362,10 +732,9 @@ void mp_http_free(mp_http *h)
 {
     if (!h) return;
     while (h->active) {
-        h->active->req = NULL;
+        h->active->hc = NULL;
         finish(h->active);
     }
     if (h->watch) event_free(h->watch);
-    evhttp_free(h->http);
     free(h);
 }

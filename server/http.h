@@ -1,5 +1,5 @@
 /*
- * http.h - the HTTP front end on libevent's evhttp (server http).
+ * http.h - the HTTP/1.1 front end (server http).
  *
  *   POST /v1/partition   the request object of the TCP protocol; 200 with
  *                        the result (or {"v","id","results":[...]} for
@@ -11,21 +11,29 @@
  *   GET /v1/version      {"version": ..., "protocol": 1}
  *
  * Errors carry {"error": {"code", "message"}} and a status that means
- * what it says: 400 bad input, 401 unauthorized, 404, 405, 413 too large,
- * 429 busy (with Retry-After), 503 shutting down, 504 deadline exceeded.
+ * what it says: 400 bad input, 401 unauthorized, 404, 405, 408 request
+ * timeout, 413 too large, 429 busy (with Retry-After), 431 headers too
+ * large, 501 a Transfer-Encoding other than chunked, 503 shutting down or
+ * full, 504 deadline exceeded.  At most max_http_connections at once (the
+ * connection limits are conn.h's); a client that shuts down its side
+ * after its request still gets the answer.
  */
 #ifndef MP_SRV_HTTP_H
 #define MP_SRV_HTTP_H
 
 #include <stddef.h>
 
+#include "conn.h"
 #include "srv.h"
 
 typedef struct mp_http mp_http;
 
-mp_http *mp_http_start(mp_srv *s, const char *hostport, int *port);
+/* Listens on hostport with connections from g; NULL on failure (logged). */
+mp_http *mp_http_start(mp_srv *s, mp_conns *g, const char *hostport, int *port);
+void mp_http_stop_accepting(mp_http *h);
 /* Requests still being answered. */
 size_t mp_http_active(mp_http *h);
+/* Frees the front end (after mp_conns_free closed its connections). */
 void mp_http_free(mp_http *h);
 
 /* HTTP status for an outcome code. */

@@ -27,6 +27,7 @@ typedef struct mp_job {
     mp_proto_layer *input;         /* owned */
     mp_params params;
     int64_t deadline_ns;           /* CLOCK_MONOTONIC, 0 = none */
+    double max_work;               /* cost model limit (config max_work) */
     int64_t progress_ns;           /* minimum gap between progress events */
     mp_job_format format;
     int publish;

@@ -16,7 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "conn.h"
 #include "http.h"
+#include "jsonmem.h"
 #include "log.h"
 #include "modbus.h"
 #include "srv.h"
@@ -24,6 +26,7 @@
 
 typedef struct daemon {
     mp_srv s;
+    mp_conns *conns;
     mp_tcp *tcp;
     mp_http *http;
     struct event *drain_timer;
@@ -36,7 +39,7 @@ static void on_drain_tick(evutil_socket_t fd, short what, void *arg)
     (void)fd, (void)what;
     daemon_t *d = arg;
     int64_t waited = mp_srv_now_ns() - d->drain_start, limit = (int64_t)d->s.cfg.drain_timeout_ms * 1000000;
-    if (d->s.live_jobs == 0 && mp_http_active(d->http) == 0 && mp_tcp_pending(d->tcp) == 0) {
+    if (d->s.live_jobs == 0 && mp_http_active(d->http) == 0 && mp_conns_unsent(d->conns) == 0) {
         mp_log(MP_LOG_INFO, "drained after %.0f ms; exiting", (double)waited / 1e6);
         event_base_loopexit(d->s.base, NULL);
         return;
@@ -86,6 +89,7 @@ int main(int argc, char **argv)
 {
     mp_srv_config cfg;
     char msg[512];
+    mp_proto_json_install(); /* before any thread: out of memory reads as out_of_memory (jsonmem.h) */
     mp_srv_config_defaults(&cfg);
     int rc = mp_srv_config_args(&cfg, argc, argv, msg, sizeof msg);
     if (rc > 0) return 0;
@@ -100,10 +104,10 @@ int main(int argc, char **argv)
     daemon_t d;
     memset(&d, 0, sizeof d);
     struct event_base *base = event_base_new();
-    if (!base || mp_srv_init(&d.s, &cfg, base) != 0) return 1;
+    if (!base || mp_srv_init(&d.s, &cfg, base) != 0 || !(d.conns = mp_conns_new(&d.s))) return 1;
     int tport = 0, hport = 0, mport = 0, mfail = 0;
-    if (cfg.tcp[0] && !(d.tcp = mp_tcp_start(&d.s, cfg.tcp, &tport))) return 1;
-    if (cfg.http[0] && !(d.http = mp_http_start(&d.s, cfg.http, &hport))) return 1;
+    if (cfg.tcp[0] && !(d.tcp = mp_tcp_start(&d.s, d.conns, cfg.tcp, &tport))) return 1;
+    if (cfg.http[0] && !(d.http = mp_http_start(&d.s, d.conns, cfg.http, &hport))) return 1;
     mp_modbus *bridge = mp_modbus_start(&d.s, &mport, &mfail);
     if (mfail) return 1;
     struct event *sigterm = evsignal_new(base, SIGTERM, on_signal, &d), *sigint = evsignal_new(base, SIGINT, on_signal, &d);
@@ -118,6 +122,7 @@ int main(int argc, char **argv)
         mp_log(MP_LOG_WARN, "cannot write the ports file %s", cfg.ports_file);
     event_base_dispatch(base);
     mp_modbus_stop(bridge);
+    mp_conns_free(d.conns); /* every connection (their jobs end) before the front ends */
     mp_tcp_free(d.tcp);
     mp_http_free(d.http);
     mp_srv_fini(&d.s);

@@ -11,7 +11,7 @@
 #include "request.h"
 
 static const double bounds_ms[MP_METRICS_BUCKETS - 1] = {5, 10, 25, 50, 100, 250, 500, 1000, 2500, 5000, 10000, 30000, 60000};
-static const int statuses[MP_METRICS_STATUSES] = {200, 400, 401, 404, 405, 408, 413, 429, 499, 500, 503, 504};
+static const int statuses[MP_METRICS_STATUSES] = {200, 400, 401, 404, 405, 408, 413, 429, 431, 500, 501, 503, 504, 505};
 static const char *const stages[5] = {"validate", "mat", "select", "place", "cells"};
 
 void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result *r)
@@ -95,6 +95,13 @@ char *mp_metrics_render(mp_metrics *m, size_t queue_len, size_t queue_cap, int d
     put(&t, "# HELP medialpart_http_responses_total HTTP responses by status.\n# TYPE medialpart_http_responses_total counter\n");
     for (int k = 0; k < MP_METRICS_STATUSES; k++)
         put(&t, "medialpart_http_responses_total{status=\"%d\"} %ld\n", statuses[k], atomic_load(&m->http_status[k]));
+    put(&t, "# HELP medialpart_connections_closed_total Connections the daemon closed to protect itself: evicted for a "
+            "newcomer when full, shed over a buffer budget, timed out; and accepts dropped for want of descriptors.\n"
+            "# TYPE medialpart_connections_closed_total counter\n");
+    put(&t, "medialpart_connections_closed_total{why=\"evicted\"} %ld\nmedialpart_connections_closed_total{why=\"shed\"} %ld\n"
+            "medialpart_connections_closed_total{why=\"timeout\"} %ld\nmedialpart_connections_closed_total{why=\"emfile\"} %ld\n",
+        atomic_load(&m->conn_evicted), atomic_load(&m->conn_shed), atomic_load(&m->conn_timeouts),
+        atomic_load(&m->accept_emfile));
     put(&t, "# HELP medialpart_events_dropped_total Events for clients already gone.\n# TYPE medialpart_events_dropped_total counter\nmedialpart_events_dropped_total %ld\n",
         atomic_load(&m->events_dropped));
     put(&t, "# HELP medialpart_modbus_plcs Connected PLCs (Modbus bridge).\n# TYPE medialpart_modbus_plcs gauge\nmedialpart_modbus_plcs %ld\n",

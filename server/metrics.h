@@ -13,7 +13,7 @@
 
 #define MP_METRICS_CODES 128   /* job outcome codes are < this (core and proto) */
 #define MP_METRICS_BUCKETS 14  /* job latency histogram */
-#define MP_METRICS_STATUSES 12 /* HTTP statuses counted */
+#define MP_METRICS_STATUSES 14 /* HTTP statuses counted */
 
 typedef struct mp_metrics {
     atomic_long requests_tcp, requests_http;
@@ -25,6 +25,7 @@ typedef struct mp_metrics {
     atomic_long tcp_open, tcp_total, tcp_refused;
     atomic_long http_status[MP_METRICS_STATUSES];
     atomic_long events_dropped;             /* events for a client already gone */
+    atomic_long conn_evicted, conn_shed, conn_timeouts, accept_emfile; /* conn.c */
     atomic_long modbus_plcs, modbus_reads, modbus_writes, modbus_errors, modbus_reconnects;
 } mp_metrics;
 

@@ -17,15 +17,17 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "addr.h"
 #include "log.h"
+#include "mbframe.h"
+#include "request.h"
 
-enum { R_N = 0, R_STATUS = 1, R_SEQ = 2, R_Z = 4, R_HEART = 6, R_ERROR = 7, R_NSITES = 8, R_SITES = 16,
-       R_AVAIL = 200, R_SIZE = 201 };
 
 typedef struct plc {
     int fd;
     pthread_t th;
     int done;
+    int64_t last;            /* last request (or the connection), ms; under b->mu */
     struct mp_modbus *b;
     struct plc *next;
 } plc;
@@ -35,7 +37,7 @@ struct mp_modbus {
     int client, unit, base;
     pthread_mutex_t mu;
     pthread_cond_t cv;
-    uint16_t regs[R_SIZE];   /* the block, relative addresses */
+    uint16_t regs[MP_MB_SIZE];   /* the block, relative addresses */
     uint32_t seq;
     int stop;
     pthread_t heart, worker; /* worker: accept loop (server) or writer (client) */
@@ -43,15 +45,8 @@ struct mp_modbus {
     plc *plcs;
     char host[128];
     int port;
+    long idle_ms;            /* server mode: a PLC silent this long is closed */
 };
-
-/* Is every register of [rel, rel + n) a mapped one? */
-static int readable(long rel, long n)
-{
-    for (long r = rel; r < rel + n; r++)
-        if (!(r >= 0 && (r <= R_NSITES || (r >= R_SITES && r < R_SITES + 4 * MP_MODBUS_SITES) || r == R_AVAIL))) return 0;
-    return 1;
-}
 
 static void put32(uint16_t *r, int32_t v)
 {
@@ -65,32 +60,64 @@ static int32_t um(double mm)
     return v > 2147483647.0 ? 2147483647 : v < -2147483648.0 ? INT32_MIN : (int32_t)v;
 }
 
+/* Register 7: a fixed number per error (by wire name, so that the order
+ * of the C enums never shows; README "Modbus TCP bridge" has the same
+ * table): the core's codes from 1, the daemon's from 101, 255 for any
+ * code not listed. */
+static const struct {
+    const char *name;
+    uint16_t reg;
+} error_regs[] = {
+    {"invalid_parameter", 1}, {"invalid_json", 2},    {"invalid_geojson", 3},   {"non_finite", 4},
+    {"coordinate_out_of_range", 5}, {"too_few_vertices", 6}, {"zero_area", 7}, {"self_intersection", 8},
+    {"rings_cross", 9},       {"hole_outside", 10},   {"holes_overlap", 11},    {"parts_overlap", 12},
+    {"too_large", 13},        {"out_of_memory", 14},  {"canceled", 15},         {"deadline_exceeded", 16},
+    {"geometry_failed", 17},  {"internal", 18},       {"too_thin", 19},         {"invalid_request", 101},
+    {"unknown_op", 102},      {"unsupported_version", 103}, {"busy", 104},      {"shutting_down", 105},
+    {"unauthorized", 106},    {"not_found", 107},     {"timeout", 108},
+};
+
+uint16_t mp_modbus_error_register(int code)
+{
+    const char *name = mp_proto_code_name(code);
+    for (size_t k = 0; k < sizeof error_regs / sizeof error_regs[0]; k++)
+        if (!strcmp(error_regs[k].name, name)) return error_regs[k].reg;
+    return 255;
+}
+
+static int64_t now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
 void mp_modbus_publish(void *bridge, const mp_job *j, const mp_msg *m)
 {
     mp_modbus *b = bridge;
     (void)j;
     pthread_mutex_lock(&b->mu);
     if (!m) {
-        b->regs[R_STATUS] = 1;
+        b->regs[MP_MB_STATUS] = 1;
     } else if (m->code != MP_OK) {
-        b->regs[R_STATUS] = 3;
-        b->regs[R_ERROR] = (uint16_t)m->code;
+        b->regs[MP_MB_STATUS] = 3;
+        b->regs[MP_MB_ERROR] = mp_modbus_error_register(m->code);
         b->seq++;
-        put32(&b->regs[R_SEQ], (int32_t)b->seq);
+        put32(&b->regs[MP_MB_SEQ], (int32_t)b->seq);
     } else {
-        size_t n = m->nsites < MP_MODBUS_SITES ? m->nsites : MP_MODBUS_SITES;
-        b->regs[R_N] = (uint16_t)m->robots;
-        b->regs[R_STATUS] = 2;
-        b->regs[R_ERROR] = 0;
-        put32(&b->regs[R_Z], m->has_z ? um(m->z) : 0);
-        b->regs[R_NSITES] = (uint16_t)n;
-        memset(&b->regs[R_SITES], 0, sizeof(uint16_t) * 4 * MP_MODBUS_SITES);
+        size_t n = m->nsites < MP_MB_MAX_SITES ? m->nsites : MP_MB_MAX_SITES;
+        b->regs[MP_MB_N] = (uint16_t)m->robots;
+        b->regs[MP_MB_STATUS] = 2;
+        b->regs[MP_MB_ERROR] = 0;
+        put32(&b->regs[MP_MB_Z], m->has_z ? um(m->z) : 0);
+        b->regs[MP_MB_NSITES] = (uint16_t)n;
+        memset(&b->regs[MP_MB_SITES], 0, sizeof(uint16_t) * 4 * MP_MB_MAX_SITES);
         for (size_t k = 0; k < n; k++) {
-            put32(&b->regs[R_SITES + 4 * k], um(m->sites[2 * k]));
-            put32(&b->regs[R_SITES + 4 * k + 2], um(m->sites[2 * k + 1]));
+            put32(&b->regs[MP_MB_SITES + 4 * k], um(m->sites[2 * k]));
+            put32(&b->regs[MP_MB_SITES + 4 * k + 2], um(m->sites[2 * k + 1]));
         }
         b->seq++;
-        put32(&b->regs[R_SEQ], (int32_t)b->seq);
+        put32(&b->regs[MP_MB_SEQ], (int32_t)b->seq);
     }
     pthread_cond_broadcast(&b->cv);
     pthread_mutex_unlock(&b->mu);
@@ -99,7 +126,7 @@ void mp_modbus_publish(void *bridge, const mp_job *j, const mp_msg *m)
 static void set_available(mp_modbus *b, uint16_t v)
 {
     pthread_mutex_lock(&b->mu);
-    b->regs[R_AVAIL] = v;
+    b->regs[MP_MB_AVAIL] = v;
     pthread_mutex_unlock(&b->mu);
     atomic_store(&b->s->max_robots_override, v > MP_MAX_ROBOTS ? MP_MAX_ROBOTS : v);
 }
@@ -114,43 +141,24 @@ static void *heartbeat(void *arg)
         next.tv_sec += 1; /* a fixed schedule: wake-ups for other reasons do not delay it */
         while (!b->stop && pthread_cond_timedwait(&b->cv, &b->mu, &next) != ETIMEDOUT) {}
         if (b->stop) break;
-        b->regs[R_HEART]++;
+        b->regs[MP_MB_HEART]++;
         pthread_cond_broadcast(&b->cv);
     }
     pthread_mutex_unlock(&b->mu);
     return NULL;
 }
 
-/* Answers one validated request from PLC connection ctx. */
-static void answer(mp_modbus *b, modbus_t *ctx, modbus_mapping_t *map, const uint8_t *q, int len)
+/* Answers request q (checked by mp_mb_check as rq) from PLC connection ctx. */
+static void answer(mp_modbus *b, modbus_t *ctx, modbus_mapping_t *map, const uint8_t *q, int len, mp_mb_request rq)
 {
     mp_metrics *mt = &b->s->metrics;
-    int hl = modbus_get_header_length(ctx), fc = q[hl];
-    long addr = len >= hl + 5 ? (q[hl + 1] << 8) | q[hl + 2] : -1, cnt = len >= hl + 5 ? (q[hl + 3] << 8) | q[hl + 4] : 0;
-    long rel = addr - b->base;
-    int exc = 0;
-    if (fc == MODBUS_FC_READ_HOLDING_REGISTERS) {
-        if (len < hl + 5 || cnt < 1 || cnt > MODBUS_MAX_READ_REGISTERS) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
-        else if (!readable(rel, cnt)) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
-        else atomic_fetch_add(&mt->modbus_reads, 1);
-    } else if (fc == MODBUS_FC_WRITE_SINGLE_REGISTER) {
-        if (len < hl + 5) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
-        else if (rel != R_AVAIL) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
-        else set_available(b, (uint16_t)cnt), atomic_fetch_add(&mt->modbus_writes, 1);
-    } else if (fc == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) {
-        int bytes = len >= hl + 6 ? q[hl + 5] : -1;
-        if (len < hl + 6 || cnt < 1 || cnt > MODBUS_MAX_WRITE_REGISTERS || bytes != 2 * cnt || len < hl + 6 + bytes)
-            exc = MODBUS_EXCEPTION_ILLEGAL_DATA_VALUE;
-        else if (rel != R_AVAIL || cnt != 1) exc = MODBUS_EXCEPTION_ILLEGAL_DATA_ADDRESS;
-        else set_available(b, (uint16_t)((q[hl + 6] << 8) | q[hl + 7])), atomic_fetch_add(&mt->modbus_writes, 1);
-    } else {
-        exc = MODBUS_EXCEPTION_ILLEGAL_FUNCTION;
-    }
-    if (exc) {
+    if (rq.action == MP_MB_EXCEPTION) {
         atomic_fetch_add(&mt->modbus_errors, 1);
-        modbus_reply_exception(ctx, q, (unsigned int)exc);
+        modbus_reply_exception(ctx, q, (unsigned int)rq.exception);
         return;
     }
+    if (rq.action == MP_MB_WRITE) set_available(b, rq.value), atomic_fetch_add(&mt->modbus_writes, 1);
+    else atomic_fetch_add(&mt->modbus_reads, 1);
     pthread_mutex_lock(&b->mu); /* one consistent snapshot of the block */
     memcpy(map->tab_registers, b->regs, sizeof b->regs);
     pthread_mutex_unlock(&b->mu);
@@ -162,32 +170,61 @@ static void *serve_plc(void *arg)
     plc *p = arg;
     mp_modbus *b = p->b;
     modbus_t *ctx = modbus_new_tcp("127.0.0.1", 502); /* address unused: the socket is given */
-    modbus_mapping_t *map = modbus_mapping_new_start_address(0, 0, 0, 0, (unsigned)b->base, R_SIZE, 0, 0);
+    modbus_mapping_t *map = modbus_mapping_new_start_address(0, 0, 0, 0, (unsigned)b->base, MP_MB_SIZE, 0, 0);
     uint8_t q[MODBUS_TCP_MAX_ADU_LENGTH];
+    const char *why = "closed";
     if (ctx && map) {
         modbus_set_socket(ctx, p->fd);
         modbus_set_slave(ctx, b->unit);
+        modbus_set_indication_timeout(ctx, (uint32_t)(b->idle_ms / 1000), (uint32_t)(b->idle_ms % 1000) * 1000);
+        modbus_set_byte_timeout(ctx, 1, 0); /* a frame begun must be finished within a second of each byte */
         for (;;) {
             int len = modbus_receive(ctx, q);
-            if (len < 0) break; /* closed, malformed or stalled mid-frame: drop this PLC only */
+            if (len < 0) { /* closed, idle past the timeout, malformed or stalled mid-frame: drop this PLC only */
+                why = errno == ETIMEDOUT ? "idle or stalled" : "closed or malformed";
+                break;
+            }
             if (len == 0) continue;
-            int hl = modbus_get_header_length(ctx);
-            if (len <= hl || (q[hl - 1] != b->unit && q[hl - 1] != 0xff)) { /* not for us */
+            mp_mb_request rq = mp_mb_check(q, (size_t)len, b->unit, b->base);
+            if (rq.action == MP_MB_GARBAGE) {
+                atomic_fetch_add(&b->s->metrics.modbus_errors, 1);
+                why = "not a Modbus TCP request";
+                break;
+            }
+            if (rq.action == MP_MB_IGNORE) { /* for another unit */
                 atomic_fetch_add(&b->s->metrics.modbus_errors, 1);
                 continue;
             }
-            answer(b, ctx, map, q, len);
+            pthread_mutex_lock(&b->mu);
+            p->last = now_ms();
+            pthread_mutex_unlock(&b->mu);
+            answer(b, ctx, map, q, len, rq);
         }
     }
     if (map) modbus_mapping_free(map);
     if (ctx) modbus_free(ctx);
     close(p->fd);
     atomic_fetch_sub(&b->s->metrics.modbus_plcs, 1);
-    mp_log(MP_LOG_INFO, "modbus: PLC disconnected");
+    mp_log(MP_LOG_INFO, "modbus: PLC disconnected (%s)", why);
     pthread_mutex_lock(&b->mu);
     p->done = 1;
     pthread_mutex_unlock(&b->mu);
     return NULL;
+}
+
+/* When every slot is taken: the connection idle longest is shut down (its
+ * thread then ends), so that idle peers cannot lock the PLCs out.  Returns
+ * 1 if one was. */
+static int evict_idle(mp_modbus *b)
+{
+    plc *old = NULL;
+    pthread_mutex_lock(&b->mu);
+    for (plc *p = b->plcs; p; p = p->next)
+        if (!p->done && (!old || p->last <= old->last)) old = p; /* ties: the older, later in the list */
+    if (old) shutdown(old->fd, SHUT_RDWR);
+    pthread_mutex_unlock(&b->mu);
+    if (old) mp_log(MP_LOG_WARN, "modbus: %d PLC connections, the most: closing the one idle longest", MP_MODBUS_MAX_PLCS);
+    return old != NULL;
 }
 
 /* Joins finished PLC threads (under b->mu held by the caller? no: alone). */
@@ -223,16 +260,22 @@ static void *accept_loop(void *arg)
         if (fd < 0) continue;
         reap(b, 0);
         if (atomic_load(&b->s->metrics.modbus_plcs) >= MP_MODBUS_MAX_PLCS) {
-            mp_log(MP_LOG_WARN, "modbus: more than %d PLC connections; refusing one", MP_MODBUS_MAX_PLCS);
-            close(fd);
-            continue;
+            if (!evict_idle(b)) {
+                close(fd);
+                continue;
+            }
+            for (int k = 0; k < 100 && atomic_load(&b->s->metrics.modbus_plcs) >= MP_MODBUS_MAX_PLCS; k++) {
+                struct timespec ts = {0, 10000000};
+                nanosleep(&ts, NULL); /* its thread closes it */
+            }
+            reap(b, 0);
         }
         plc *p = calloc(1, sizeof *p);
         if (!p) {
             close(fd);
             continue;
         }
-        p->fd = fd, p->b = b;
+        p->fd = fd, p->b = b, p->last = now_ms();
         atomic_fetch_add(&b->s->metrics.modbus_plcs, 1);
         if (pthread_create(&p->th, NULL, serve_plc, p) != 0) {
             atomic_fetch_sub(&b->s->metrics.modbus_plcs, 1);
@@ -254,11 +297,11 @@ static void *accept_loop(void *arg)
  * sequence number is seen only once its sites are there). */
 static int write_block(mp_modbus *b, modbus_t *ctx, const uint16_t *regs)
 {
-    int n = regs[R_NSITES];
-    if (n && modbus_write_registers(ctx, b->base + R_SITES, 4 * n, regs + R_SITES) != 4 * n) return -1;
-    if (modbus_write_registers(ctx, b->base, R_NSITES + 1, regs) != R_NSITES + 1) return -1;
+    int n = regs[MP_MB_NSITES];
+    if (n && modbus_write_registers(ctx, b->base + MP_MB_SITES, 4 * n, regs + MP_MB_SITES) != 4 * n) return -1;
+    if (modbus_write_registers(ctx, b->base, MP_MB_NSITES + 1, regs) != MP_MB_NSITES + 1) return -1;
     uint16_t avail;
-    if (modbus_read_registers(ctx, b->base + R_AVAIL, 1, &avail) == 1) set_available(b, avail);
+    if (modbus_read_registers(ctx, b->base + MP_MB_AVAIL, 1, &avail) == 1) set_available(b, avail);
     atomic_fetch_add(&b->s->metrics.modbus_writes, 1);
     return 0;
 }
@@ -268,11 +311,11 @@ static void *client_loop(void *arg)
     mp_modbus *b = arg;
     modbus_t *ctx = NULL;
     uint32_t written = (uint32_t)-1;
-    uint16_t heart_sent = 0, regs[R_SIZE];
+    uint16_t heart_sent = 0, regs[MP_MB_SIZE];
     int backoff_ms = 100, up = 0, was_up = -1;
     pthread_mutex_lock(&b->mu);
     while (!b->stop) {
-        if (up && b->seq == written && b->regs[R_HEART] == heart_sent) {
+        if (up && b->seq == written && b->regs[MP_MB_HEART] == heart_sent) {
             pthread_cond_wait(&b->cv, &b->mu);
             continue;
         }
@@ -292,8 +335,8 @@ static void *client_loop(void *arg)
         }
         int ok = up;
         if (ok && seq != written) ok = write_block(b, ctx, regs) == 0, written = ok ? seq : written;
-        if (ok && regs[R_HEART] != heart_sent)
-            ok = modbus_write_register(ctx, b->base + R_HEART, regs[R_HEART]) == 1, heart_sent = regs[R_HEART];
+        if (ok && regs[MP_MB_HEART] != heart_sent)
+            ok = modbus_write_register(ctx, b->base + MP_MB_HEART, regs[MP_MB_HEART]) == 1, heart_sent = regs[MP_MB_HEART];
         if (up && !ok) {
             mp_log(MP_LOG_WARN, "modbus: PLC %s:%d lost (%s); reconnecting", b->host, b->port, modbus_strerror(errno));
             atomic_fetch_add(&b->s->metrics.modbus_errors, 1);
@@ -316,18 +359,6 @@ static void *client_loop(void *arg)
     return NULL;
 }
 
-static int split(const char *hostport, char *host, size_t len, int *port)
-{
-    const char *colon = strrchr(hostport, ':');
-    if (!colon || colon == hostport || (size_t)(colon - hostport) >= len) return -1;
-    snprintf(host, len, "%.*s", (int)(colon - hostport), hostport);
-    char *end;
-    long p = strtol(colon + 1, &end, 10);
-    if (*end || end == colon + 1 || p < 0 || p > 65535) return -1;
-    *port = (int)p;
-    return 0;
-}
-
 mp_modbus *mp_modbus_start(mp_srv *s, int *port, int *failed)
 {
     const mp_srv_config *c = &s->cfg;
@@ -340,11 +371,16 @@ mp_modbus *mp_modbus_start(mp_srv *s, int *port, int *failed)
     pthread_mutex_init(&b->mu, NULL);
     pthread_cond_init(&b->cv, NULL);
     const char *addr = b->client ? c->modbus_target : c->modbus_listen;
-    if (split(addr, b->host, sizeof b->host, &b->port)) {
-        mp_log(MP_LOG_ERROR, "modbus: cannot parse %s '%s' (HOST:PORT)", b->client ? "modbus_target" : "modbus_listen", addr);
+    mp_addr a;
+    char msg[256];
+    if (mp_addr_parse(addr, &a, msg, sizeof msg)) {
+        mp_log(MP_LOG_ERROR, "modbus: %s: %s", b->client ? "modbus_target" : "modbus_listen", msg);
         free(b);
         return *failed = 1, NULL;
     }
+    snprintf(b->host, sizeof b->host, "%s", a.host);
+    b->port = a.port;
+    b->idle_ms = c->modbus_idle_timeout_ms;
     if (!b->client) {
         modbus_t *lc = modbus_new_tcp(b->host, b->port);
         b->listen_fd = lc ? modbus_tcp_listen(lc, 16) : -1;

@@ -8,8 +8,9 @@
  *   2-3    result sequence number (uint32, high word first)
  *   4-5    layer z in um (int32, high word first; 0 without z)
  *   6      heartbeat, +1 every second
- *   7      error code of the last failed job (0 none)
- *   8      sites published (<= MP_MODBUS_SITES)
+ *   7      error of the last failed job (0 none): a fixed number per error
+ *          code, see mp_modbus_error_register (README "Modbus TCP bridge")
+ *   8      sites published (<= MP_MB_MAX_SITES)
  *   16...  site k: x at 16+4k (int32 um), y at 18+4k
  *   200    written by the PLC: robots available (0 = no limit), used as
  *          max_robots for published jobs
@@ -19,8 +20,12 @@
  *
  * server mode: listens (default 127.0.0.1:1502); one thread and one
  * libmodbus context per PLC connection, so a slow or half-open PLC stalls
- * only itself.  Requests are validated (function, address range, counts,
- * byte count against the frame) before libmodbus builds any reply.
+ * only itself.  A frame must be well formed (protocol id 0, an MBAP length
+ * that matches, a function code below 0x80) or the connection closes;
+ * requests are validated (function, address range, counts, byte count
+ * against the frame; mbframe.h) before libmodbus builds any reply.  A PLC silent for
+ * modbus_idle_timeout_ms is closed, and when all MP_MODBUS_MAX_PLCS slots
+ * are taken a newcomer replaces the connection idle longest.
  * client mode: one thread connects to the PLC and writes the block
  * (function 16) after each published result and the heartbeat each
  * second, reading back register 200; it reconnects with capped
@@ -30,12 +35,16 @@
 #ifndef MP_SRV_MODBUS_H
 #define MP_SRV_MODBUS_H
 
+#include "mbframe.h"
 #include "srv.h"
 
-#define MP_MODBUS_SITES 46   /* 16 + 4 * 46 = 200: sites stop before register 200 */
 #define MP_MODBUS_MAX_PLCS 16 /* PLC connections at once in server mode */
 
 typedef struct mp_modbus mp_modbus;
+
+/* The register-7 number of an error code (core or protocol): a fixed table
+ * by wire name, 255 for a code it does not list. */
+uint16_t mp_modbus_error_register(int code);
 
 /* Starts the bridge described by s->cfg (NULL without error when the mode
  * is off).  *port gets the bound port in server mode.  On failure returns

@@ -132,7 +132,7 @@ static void *worker(void *arg)
         j->started_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
         atomic_fetch_add(&p->metrics->running, 1);
         run r = {p, j};
-        mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns};
+        mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns, j->max_work};
         mp_result *res = NULL;
         mp_error err = {0, ""};
         int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")

@@ -3,6 +3,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "srv.h"
+#include "parser.h"
 
 #include <event2/event.h>
 #include <event2/thread.h>
@@ -120,6 +121,7 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     long dl = r->deadline_ms ? r->deadline_ms : s->cfg.max_deadline_ms;
     j->queued_ns = mp_srv_now_ns();
     j->deadline_ns = dl > 0 ? j->queued_ns + (int64_t)dl * 1000000 : 0;
+    j->max_work = (double)s->cfg.max_work;
     j->progress_ns = (int64_t)s->cfg.progress_ms * 1000000;
     j->format = format;
     atomic_init(&j->cancel, 0);
@@ -272,6 +274,10 @@ int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base)
         mp_log(MP_LOG_ERROR, "cannot start %ld worker threads", workers);
         return -1;
     }
+    if (!(s->parser = mp_parser_new(base))) {
+        mp_log(MP_LOG_ERROR, "cannot start the parser thread");
+        return -1;
+    }
     return 0;
 }
 
@@ -280,6 +286,8 @@ void mp_srv_fini(mp_srv *s)
     if (s->queue) mp_queue_close(s->queue);
     mp_pool_free(s->pool); /* joins the workers */
     s->pool = NULL;
+    mp_parser_free(s->parser);
+    s->parser = NULL;
     if (s->wake) event_free(s->wake);
     mp_queue_free(s->queue);
 }

@@ -54,6 +54,7 @@ typedef struct mp_srv {
     struct event_base *base;
     mp_queue *queue;
     mp_pool *pool;
+    struct mp_parser *parser; /* large requests, off the I/O thread (parser.h) */
     mp_metrics metrics;
     struct event *wake;          /* activated by workers: the mailbox has mail */
     mp_sink *reg[1024];          /* sinks by id */

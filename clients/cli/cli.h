@@ -17,6 +17,7 @@ typedef struct cli {
     const char *server, *token;
     int quiet;
     int alpha_curve; /* print N(alpha) as a table (the JSON only with -o) */
+    double max_work; /* cost model limit (in-process only); 0 = default */
     mp_params p;
 } cli;
 

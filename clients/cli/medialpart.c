@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "jsonmem.h"
 #include "layer.h"
 #include "medialpart.h"
 #include "result.h"
@@ -49,6 +50,8 @@ const char cli_usage[] =
     "      --select-on WHAT   'layer' (default) or 'hull': count robots on the convex hull (slender layers)\n"
     "      --balance MODE     'exact' (default: weights make the cells equal) or 'ga' (the GA's cells as they are)\n"
     "      --min-part-area F  parts under this share of the layer are islands (default 0.01, range 0..1)\n"
+    "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
+    "                         evaluations (default 6e7, a few seconds; in-process only)\n"
     "      --alpha-curve      print the robot count for every alpha as a table (the JSON only with -o)\n"
     "      --mat              include the MAT graph in the result\n"
     "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
@@ -102,7 +105,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
         {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
         {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
-        {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19},
+        {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -143,6 +146,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             c->p.balance = !strcmp(optarg, "exact") ? MP_BALANCE_EXACT : MP_BALANCE_GA;
             break;
         case 19: bad |= num_arg("min-part-area", optarg, 0, 1, &c->p.min_part_area); break;
+        case 20: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;
@@ -282,6 +286,7 @@ static int partition(int argc, char **argv)
     int want_mat = c.p.want_mat;
     if (c.svg) c.p.want_mat = 1; /* the picture draws the MAT */
     mp_ctx ctx = {0};
+    ctx.max_work = c.max_work;
     if (!c.quiet && isatty(2)) ctx.progress = progress_bar;
     mp_result *r;
     code = mp_partition(mp_proto_layer_view(layer), &c.p, &ctx, &r, &err);
@@ -316,6 +321,7 @@ static int partition(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    mp_proto_json_install(); /* out of memory reads as out_of_memory (jsonmem.h) */
     if (argc >= 2 && strcmp(argv[1], "partition") == 0) return partition(argc - 1, argv + 1);
     if (argc >= 2 && strcmp(argv[1], "part") == 0) return cli_part(argc - 1, argv + 1);
     if (argc >= 2 && strcmp(argv[1], "--version") == 0) {

@@ -224,6 +224,23 @@ static void finish_job(mpc_client *c, job *j)
     c->open--;
 }
 
+/* An error the daemon could not tie to a request (it has "id": null):
+ * every open job ends with it, layer by layer, rather than wait forever. */
+static void fail_all(mpc_client *c, json_t *e, const char *line)
+{
+    while (c->jobs) {
+        job *j = c->jobs;
+        for (size_t k = 0; k < j->layers; k++) {
+            if (j->done[k]) continue;
+            mpc_event m = {MPC_ERROR, j->id, j->layers > 1 ? (long)k : -1, line, NULL, 0, 0, 0, 0, NULL, NULL};
+            m.code = json_string_value(json_object_get(e, "code"));
+            m.message = json_string_value(json_object_get(e, "message"));
+            if (c->cb) c->cb(c->user, &m);
+        }
+        finish_job(c, j);
+    }
+}
+
 /* Handles one event line. */
 static void dispatch(mpc_client *c, const char *line)
 {
@@ -231,7 +248,12 @@ static void dispatch(mpc_client *c, const char *line)
     json_t *e = json_loads(line, 0, &je);
     const char *ev = json_string_value(json_object_get(e, "event")), *id = json_string_value(json_object_get(e, "id"));
     job *j = id ? find(c, id) : NULL;
-    if (!e || !ev || !j) { /* hello, canceled acks, or errors without a job */
+    if (e && ev && !strcmp(ev, "error") && json_is_null(json_object_get(e, "id"))) {
+        fail_all(c, e, line); /* a request the daemon could not read (too long, refused): ours */
+        json_decref(e);
+        return;
+    }
+    if (!e || !ev || !j) { /* hello, canceled acks, or errors of other requests */
         json_decref(e);
         return;
     }

@@ -15,7 +15,7 @@ from medialpart_client import Client, MedialpartError, load_layer  # noqa: E402
 
 CLI = os.path.join(BIN, "medialpart")
 FASTARGS = ["--samples", "200", "--population", "8", "--generations", "2", "--no-refine"]
-D = h.Daemon("--workers", "2")
+D = h.Daemon("--workers", "2", *h.UNBOUNDED)  # long jobs to cancel
 SERVER = "127.0.0.1:%d" % D.tcp
 
 
@@ -77,7 +77,7 @@ def cli_part_writes_one_result_per_layer_and_a_summary():
 @h.test
 def c_client_reconnects_and_resubmits():
     port = h.free_port()
-    a = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", ""], stderr=subprocess.DEVNULL)
+    a = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", "", *h.UNBOUNDED], stderr=subprocess.DEVNULL)
     time.sleep(0.4)
     t = tempfile.mkdtemp()
     run = subprocess.Popen([CLI, "partition", os.path.join(h.CORPUS, "syn_H.json"), "-q", "-o", t + "/r.json",
@@ -85,7 +85,7 @@ def c_client_reconnects_and_resubmits():
                            stderr=subprocess.PIPE, text=True)
     time.sleep(0.8)
     a.kill(), a.wait()  # the daemon dies mid-job
-    b = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", ""], stderr=subprocess.DEVNULL)
+    b = subprocess.Popen([h.DAEMON, "--tcp", "127.0.0.1:%d" % port, "--http", "", *h.UNBOUNDED], stderr=subprocess.DEVNULL)
     try:
         rc = run.wait(120)
         err = run.stderr.read()

@@ -7,9 +7,9 @@ and prints one line; the last line is "daemon: N passed, M failed".
 """
 import json, os, signal, socket, subprocess, tempfile, time
 
-from harness import DAEMON, FAST, SLOW, Daemon, curl, finish, layer, terminal, test
+from harness import DAEMON, FAST, SLOW, UNBOUNDED, Daemon, curl, finish, layer, terminal, test
 
-D = Daemon("--workers", "2", "--read-timeout-ms", "800", "--idle-timeout-ms", "3000")
+D = Daemon("--workers", "2", "--read-timeout-ms", "800", "--idle-timeout-ms", "3000", *UNBOUNDED)
 
 
 @test
@@ -173,7 +173,7 @@ def http_api_with_curl():
 
 @test
 def http_client_leaving_cancels_its_job():
-    d = Daemon("--workers", "1")
+    d = Daemon("--workers", "1", *UNBOUNDED)
     try:
         body = json.dumps({"layer": layer("syn_H.json"), "params": SLOW})
         url = "http://127.0.0.1:%d/v1/partition" % d.http
@@ -201,7 +201,7 @@ def log_has_one_line_per_job():
 
 @test
 def queue_full_gives_busy_and_429():
-    d = Daemon("--workers", "1", "--queue", "2")
+    d = Daemon("--workers", "1", "--queue", "2", *UNBOUNDED)
     try:
         c = d.conn()
         c.send({"v": 1, "id": "b0", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
@@ -235,7 +235,7 @@ def queue_full_gives_busy_and_429():
 
 @test
 def limits_body_and_connections():
-    d = Daemon("--max-request-bytes", "4096", "--max-connections", "2")
+    d = Daemon("--max-request-bytes", "4096", "--max-connections", "2", *UNBOUNDED)
     try:
         code, body = curl("--data-binary", json.dumps({"layer": layer("real_dragon_x050.json")}),
                           "http://127.0.0.1:%d/v1/partition" % d.http)
@@ -243,10 +243,17 @@ def limits_body_and_connections():
         a, b = d.conn(), d.conn()
         a.send({"v": 1, "id": 1, "op": "ping"}), b.send({"v": 1, "id": 2, "op": "ping"})
         assert a.recv()["event"] == "pong" and b.recv()["event"] == "pong"
-        third = d.conn()
-        e = third.recv()
-        assert e["event"] == "error" and e["code"] == "too_large" and third.recv() is None, e
-        a.close(), b.close()
+        third = d.conn()  # full of idle connections: the stalest (a) makes room
+        third.send({"v": 1, "id": 3, "op": "ping"})
+        assert third.recv()["event"] == "pong"
+        assert a.recv() is None  # closed for the newcomer
+        slow = {"v": 1, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW}
+        b.send(dict(slow, id="b")), third.send(dict(slow, id="t"))  # both busy now
+        assert b.recv()["event"] == "accepted" and third.recv()["event"] == "accepted"
+        fourth = d.conn()
+        e = fourth.recv()
+        assert e["event"] == "error" and e["code"] == "too_large" and fourth.recv() is None, e
+        b.close(), third.close()
     finally:
         d.stop()
 
@@ -338,7 +345,7 @@ def sigterm_drains_every_accepted_job():
 
 @test
 def drain_timeout_cancels_with_a_terminal_event():
-    d = Daemon("--workers", "1", "--drain-timeout-ms", "300")
+    d = Daemon("--workers", "1", "--drain-timeout-ms", "300", *UNBOUNDED)
     try:
         c = d.conn()
         c.send({"v": 1, "id": "run", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})

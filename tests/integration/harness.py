@@ -5,7 +5,8 @@ import json, os, signal, socket, subprocess, sys, tempfile, time
 DAEMON = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin/medialpartd")
 CORPUS = os.environ.get("CORPUS", "../shared/corpus")
 FAST = {"samples": 200, "population": 8, "generations": 2, "refine": False}
-SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline
+SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline ...
+UNBOUNDED = ("--max-work", "1000000000000000")  # ... on a daemon started with these (else too_large)
 results = {"pass": 0, "fail": 0}
 
 
@@ -15,18 +16,23 @@ def layer(name):
 
 
 class Daemon:
-    def __init__(self, *args):
+    """medialpartd on free ports; nofile: its RLIMIT_NOFILE.  self.ports has
+    every bound port by name (tcp, http, modbus)."""
+
+    def __init__(self, *args, nofile=None):
+        import resource
         self.dir = tempfile.mkdtemp()
         ports = os.path.join(self.dir, "ports")
         self.log = open(os.path.join(self.dir, "log"), "w+")
+        limit = (lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (nofile, nofile))) if nofile else None
         self.p = subprocess.Popen([DAEMON, "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0", "--ports-file", ports,
-                                   *args], stderr=self.log, stdout=self.log)
+                                   *args], stderr=self.log, stdout=self.log, preexec_fn=limit)
         for _ in range(200):
             if os.path.exists(ports):
                 break
             time.sleep(0.02)
-        kv = dict(l.strip().split("=") for l in open(ports))
-        self.tcp, self.http = int(kv["tcp"]), int(kv["http"])
+        self.ports = {k: int(v) for k, v in (l.strip().split("=") for l in open(ports))}
+        self.tcp, self.http = self.ports["tcp"], self.ports["http"]
 
     def conn(self):
         return Conn(self.tcp)

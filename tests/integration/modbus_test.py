@@ -51,8 +51,7 @@ def wait_for(pred, timeout):
 class ModbusServerDaemon(dt.Daemon):
     def __init__(self, *extra):
         super().__init__("--modbus-mode", "server", "--modbus-listen", "127.0.0.1:0", *extra)
-        kv = dict(l.strip().split("=") for l in open(os.path.join(self.dir, "ports")))
-        self.modbus = int(kv["modbus"])
+        self.modbus = self.ports["modbus"]
 
 
 S = ModbusServerDaemon()
@@ -154,6 +153,67 @@ def garbage_and_truncated_frames():
     c = S.conn()
     c.send({"v": 1, "id": "alive", "op": "ping"})
     assert c.recv()["event"] == "pong"
+    c.close()
+
+
+def closes(sock, timeout=5):
+    """True when the peer closes sock (EOF or reset) within timeout, with no reply."""
+    sock.settimeout(timeout)
+    try:
+        return sock.recv(100) == b""
+    except ConnectionResetError:
+        return True
+    except socket.timeout:
+        return False
+
+
+@dt.test
+def malformed_mbap_closes_the_connection():
+    frames = {
+        "protocol id 1": bytes([0, 1, 0, 1, 0, 6, 1, 3, 0, 0, 0, 1]),
+        "length 2 for a 6-byte request": bytes([0, 1, 0, 0, 0, 2, 1, 3, 0, 0, 0, 1]),
+        "length 9, 6 bytes then silence": bytes([0, 1, 0, 0, 0, 9, 1, 3, 0, 0, 0, 1]),
+        "function 0xff (an exception code)": bytes([0, 1, 0, 0, 0, 2, 1, 0xFF]),
+        "function 0x83": bytes([0, 1, 0, 0, 0, 6, 1, 0x83, 0, 0, 0, 1]),
+    }
+    for what, frame in frames.items():
+        g = socket.create_connection(("127.0.0.1", S.modbus), timeout=5)
+        g.sendall(frame)
+        assert closes(g), what
+        g.close()
+    rc, regs, out = mbpoll(S.modbus, 0, 1)
+    assert rc == 0, out
+
+
+@dt.test
+def idle_plcs_cannot_lock_the_others_out():
+    held = [socket.create_connection(("127.0.0.1", S.modbus), timeout=5) for _ in range(16)]
+    time.sleep(0.3)
+    rc, regs, out = mbpoll(S.modbus, 0, 1)  # every slot taken by idle peers: the oldest makes room
+    assert rc == 0, out
+    assert closes(held[0], 3), "the longest idle connection is still open"
+    for h in held:
+        h.close()
+    d = ModbusServerDaemon("--modbus-idle-timeout-ms", "400")
+    try:
+        idle = socket.create_connection(("127.0.0.1", d.modbus), timeout=5)
+        t0 = time.time()
+        assert closes(idle, 5) and time.time() - t0 < 4.5, time.time() - t0
+        idle.close()
+        assert mbpoll(d.modbus, 0, 1)[0] == 0
+    finally:
+        d.stop()
+
+
+@dt.test
+def error_register_numbers_are_fixed_by_name():
+    c = S.conn()
+    e = job(c, "big", dt.layer("syn_H.json"), params={"generations": 5000, "stall": 5000})
+    assert e["code"] == "too_large", e
+    assert mbpoll(S.modbus, 0, 9)[1][7] == 13  # too_large (README table)
+    e = job(c, "thin", {"type": "Polygon", "coordinates": [[[0, 0], [1e7, 0], [1e7, 1e-3], [0, 1e-3], [0, 0]]]})
+    assert e["code"] == "too_thin", e
+    assert mbpoll(S.modbus, 0, 9)[1][7] == 19
     c.close()
 
 

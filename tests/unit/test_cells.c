@@ -100,6 +100,45 @@ static void faces_tile_the_layer(void **state)
     }
 }
 
+/* Samples evenly spaced about a corner put the bisector of the two beside
+ * it exactly through the corner; rounding must not let that ridge slip
+ * between the two edges (seen on a grid of 1000 squares: a face with no
+ * boundary and a negative area; a 10 mm square at (20, 20) with 38
+ * samples does it too).  Squares on a grid, many counts. */
+static void ridges_through_corners(void **state)
+{
+    (void)state;
+    int bad = 0, runs = 0;
+    for (int gx = 0; gx < 4; gx++)
+        for (int gy = 0; gy < 4; gy++)
+            for (size_t per = 8; per <= 60; per += 2) {
+                double x = 20.0 * gx, y = 20.0 * gy;
+                double xy[8] = {x, y, x + 10, y, x + 10, y + 10, x, y + 10};
+                mp__layer *l = th_ring_layer(xy, 4);
+                assert_non_null(l);
+                mp__bindex *bi;
+                mp__samples *s;
+                mp__faces *fc = NULL;
+                mp_error err;
+                assert_int_equal(mp__bindex_build(l, &bi), MP_OK);
+                assert_int_equal(mp__samples_build(l, per, 0, &s, &err), MP_OK);
+                if (mp__faces_build(l, bi, s, l->area / 40, &fc, &err) != MP_OK) {
+                    fprintf(stderr, "  square at (%g, %g), %zu samples: %s\n", x, y, per, err.msg);
+                    bad++;
+                } else {
+                    double sum = 0;
+                    for (size_t i = 0; i < mp__faces_count(fc); i++) sum += mp__faces_area(fc, i);
+                    if (!(fabs(sum - 100) <= 1e-9 * 100)) bad++;
+                }
+                runs++;
+                mp__faces_free(fc);
+                mp__samples_free(s);
+                mp__bindex_free(bi);
+                mp__layer_free(l);
+            }
+    if (bad) fail_msg("%d of %d squares", bad, runs);
+}
+
 /* The part (polygon index) that holds boundary point p of l. */
 static size_t part_of_site(const mp__layer *l, const mp_site *s)
 {
@@ -264,6 +303,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(faces_tile_the_layer),
+        cmocka_unit_test(ridges_through_corners),
         cmocka_unit_test(one_connected_cell_per_robot_and_a_robot_per_part),
         cmocka_unit_test(small_parts_are_islands),
         cmocka_unit_test(exact_balance),

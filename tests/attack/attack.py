@@ -1,0 +1,373 @@
+#!/usr/bin/python3
+"""make attack: every attack of issue 10 against the real daemon, at full
+size, with figures (RSS peak, slots, log lines, the latency a real client
+sees).  Bounded in time (about 3 minutes).  Prints a Markdown table (the
+README's "Attack suite" table is this output) and exits 1 when a defence
+does not hold.  Usage: attack.py BIN_DIR"""
+import json, os, socket, statistics, subprocess, sys, threading, time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "integration"))
+BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
+sys.argv = [sys.argv[0], os.path.join(BIN, "medialpartd")]
+import harness as h  # noqa: E402
+
+ROWS, FAILED = [], []
+SQUARE = {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 100], [0, 100], [0, 0]]]}
+
+
+def row(item, what, before, after, ok):
+    ROWS.append((item, what, before, after, "held" if ok else "**NOT HELD**"))
+    if not ok:
+        FAILED.append(item)
+    print("  %-4s %-58s %s" % ("ok" if ok else "FAIL", what, after), flush=True)
+
+
+def rss(pid, field="VmHWM"):
+    with open("/proc/%d/status" % pid) as f:
+        for line in f:
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) // 1024
+    return -1
+
+
+def is_open(s):
+    """False once the peer has closed s (reads what is pending)."""
+    s.setblocking(False)
+    try:
+        while True:
+            if s.recv(65536) == b"":
+                return False
+    except BlockingIOError:
+        return True
+    except OSError:
+        return False
+
+
+def ping_ms(port, timeout=5):
+    t0 = time.time()
+    try:
+        s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+        s.sendall(b'{"v":1,"id":1,"op":"ping"}\n')
+        ok = b"pong" in s.recv(4096)
+        s.close()
+        return (time.time() - t0) * 1000 if ok else None
+    except OSError:
+        return None
+
+
+def curl_ms(url):
+    t0 = time.time()
+    code, _ = h.curl("--max-time", "5", url)
+    return (time.time() - t0) * 1000 if code == 200 else None
+
+
+def watch(probe, seconds, every=0.5):
+    """Runs probe() every `every` s for `seconds`; (median ms, max ms, failures)."""
+    got, fails, t0 = [], 0, time.time()
+    while time.time() - t0 < seconds:
+        v = probe()
+        if v is None:
+            fails += 1
+        else:
+            got.append(v)
+        time.sleep(every)
+    return (statistics.median(got) if got else float("nan"), max(got) if got else float("nan"), fails)
+
+
+def strip(r):
+    r = dict(r)
+    r.pop("timing_ms", None)
+    return json.dumps(r, sort_keys=True)
+
+
+def determinism():
+    lay, other = h.layer("syn_L.json"), h.layer("syn_T.json")
+    for workers in ("1", "2"):
+        d = h.Daemon("--workers", workers)
+        c = d.conn()
+        for k in range(12):
+            c.send({"v": 1, "id": "a%d" % k, "op": "partition", "layer": lay})
+            c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": other, "params": {"generations": 2 + k}})
+        got = {}
+        while len(got) < 24:
+            e = c.recv()
+            if h.terminal(e):
+                got[e["id"]] = e
+        n = len({strip(got["a%d" % k]["result"]) for k in range(12)})
+        ev = sorted({got["a%d" % k]["result"]["search"]["evaluations"] for k in range(12)})
+        row("1", "syn_L x12 on one connection, %s worker(s), interleaved" % workers, "2-3 distinct results",
+            "%d distinct (evaluations %s)" % (n, ev), n == 1)
+        c.close()
+        d.stop()
+
+
+def flood(port, line, conns, seconds):
+    """conns connections that send line over and over and never read."""
+    socks = [socket.create_connection(("127.0.0.1", port), timeout=5) for _ in range(conns)]
+    for s in socks:
+        s.setblocking(False)
+    data, t0, closed = line * 2000, time.time(), 0
+    while time.time() - t0 < seconds and closed < len(socks):
+        for s in socks:
+            if s.fileno() < 0:
+                continue
+            try:
+                s.send(data)
+            except BlockingIOError:
+                pass
+            except OSError:
+                s.close()
+                closed += 1
+        time.sleep(0.005)
+    for s in socks:
+        s.close()
+    return closed
+
+
+def memory():
+    d = h.Daemon()
+    base = rss(d.p.pid, "VmRSS")
+    closed = flood(d.tcp, b'{"op":"stats"}\n', 4, 10)
+    peak = rss(d.p.pid)
+    row("2", "4 connections pipelining stats, never reading, 10 s: RSS peak", "5 MB -> 1.06 GB",
+        "%d MB -> %d MB, %d of 4 dropped" % (base, peak, closed), peak < 200)
+    d.stop()
+    d = h.Daemon("--auth-token", "s3cret")
+    base = rss(d.p.pid, "VmRSS")
+    closed = flood(d.tcp, b'{"op":"ping"}\n', 1, 5)
+    peak = rss(d.p.pid)
+    row("2", "1 unauthenticated connection sending pings, 5 s: RSS peak", "270 MB",
+        "%d MB -> %d MB, dropped: %s" % (base, peak, "yes" if closed else "no"), peak < 64 and closed == 1)
+    d.stop()
+
+
+def trickle(port, n, head, seconds, probe):
+    """n connections that send `head` one byte every 3 s; probe() meanwhile."""
+    socks = []
+    for _ in range(n):
+        try:
+            socks.append(socket.create_connection(("127.0.0.1", port), timeout=5))
+        except OSError:
+            pass
+    result, t0, pos = {}, time.time(), 0
+
+    def drip():
+        nonlocal pos
+        while time.time() - t0 < seconds:
+            for s in socks:
+                try:
+                    s.send(head[pos % len(head):pos % len(head) + 1])
+                except OSError:
+                    pass
+            pos += 1
+            time.sleep(3)
+
+    th = threading.Thread(target=drip)
+    th.start()
+    result["probe"] = watch(probe, seconds)
+    th.join()
+    alive = sum(is_open(s) for s in socks)
+    for s in socks:
+        s.close()
+    return len(socks), alive, result["probe"]
+
+
+def slots():
+    d = h.Daemon()
+    n, alive, (med, worst, fails) = trickle(d.tcp, 1030, b'{"op":"ping"}', 15, lambda: ping_ms(d.tcp))
+    row("3", "TCP: %d connections trickling a byte every 3 s, 15 s" % n, "all 1,024 slots held, clients refused",
+        "real client ping median %.1f ms, max %.0f ms, %d refused; %d tricklers left" % (med, worst, fails, alive),
+        fails == 0 and alive < 50)
+    n, alive, (med, worst, fails) = trickle(d.http, 300, b"GET /healthz HTTP/1.1\r\nHost: x\r\n", 15,
+                                            lambda: curl_ms("http://127.0.0.1:%d/healthz" % d.http))
+    row("3", "HTTP: %d connections sending headers a byte every 3 s, 15 s" % n, "no cap, header lives past 28 s",
+        "curl median %.1f ms, max %.0f ms, %d failed; %d slow ones left" % (med, worst, fails, alive),
+        fails == 0 and alive < 50)
+    d.stop()
+
+
+def fds():
+    d = h.Daemon(nofile=256)
+    time.sleep(0.1)
+    lines0 = len(d.logtext().splitlines())
+    socks = []
+    for _ in range(400):
+        try:
+            socks.append(socket.create_connection(("127.0.0.1", d.http), timeout=2))
+        except OSError:
+            pass
+    time.sleep(6)
+    lines = len(d.logtext().splitlines()) - lines0
+    stat = open("/proc/%d/stat" % d.p.pid).read().split(")")[1].split()
+    cpu = (float(stat[11]) + float(stat[12])) / os.sysconf("SC_CLK_TCK")
+    for s in socks:
+        s.close()
+    time.sleep(0.3)
+    ok = curl_ms("http://127.0.0.1:%d/healthz" % d.http)
+    row("4", "RLIMIT_NOFILE 256, 400 HTTP connections, 6 s", "1.46 M log lines, busy loop",
+        "%d log lines, %.2f s CPU, healthz after: %s" % (lines, cpu, "%.0f ms" % ok if ok else "failed"),
+        lines < 30 and ok is not None and cpu < 3)
+    d.stop()
+
+
+def mbpoll_ms(port):
+    t0 = time.time()
+    r = subprocess.run(["mbpoll", "-m", "tcp", "-a", "1", "-0", "-r", "0", "-t", "4", "-1", "-o", "2", "-p", str(port),
+                        "-c", "1", "127.0.0.1"], capture_output=True, timeout=20)
+    return (time.time() - t0) * 1000 if r.returncode == 0 else None
+
+
+def modbus():
+    d = h.Daemon("--modbus-mode", "server", "--modbus-listen", "127.0.0.1:0", "--modbus-idle-timeout-ms", "3000")
+    mb = d.ports["modbus"]
+    idle = [socket.create_connection(("127.0.0.1", mb), timeout=5) for _ in range(16)]
+    time.sleep(0.3)
+    t = mbpoll_ms(mb)
+    time.sleep(4)
+    left = sum(is_open(s) for s in idle)
+    for s in idle:
+        s.close()
+    row("5", "Modbus: 16 idle connections, then a PLC (mbpoll)", "every PLC locked out",
+        "mbpoll %s; idle ones left after 4 s (timeout 3 s): %d" % ("%.0f ms" % t if t else "failed", left),
+        t is not None and left == 0)
+    d.stop()
+
+
+def auth():
+    d = h.Daemon("--auth-token", "s3cret")
+    s = socket.create_connection(("127.0.0.1", d.tcp), timeout=10)
+    lines = [json.dumps({"v": 1, "id": k, "op": "hello", "token": "g%d" % k}) for k in range(95)]
+    s.sendall(("\n".join(lines + [json.dumps({"v": 1, "id": "r", "op": "hello", "token": "s3cret"}),
+                                  json.dumps({"v": 1, "id": "p", "op": "ping"})]) + "\n").encode())
+    answers = [json.loads(l) for l in s.makefile("rb")]
+    s.close()
+    pong = any(a.get("event") == "pong" for a in answers)
+    row("6", "95 wrong hellos + the right one + ping, in one write", "all answered, then authenticated",
+        "%d answers, then closed; authenticated: %s" % (len(answers), "yes" if pong else "no"),
+        len(answers) == 3 and not pong)
+    t0, guesses, blocked = time.time(), 0, 0
+    while time.time() - t0 < 3:
+        c = socket.create_connection(("127.0.0.1", d.tcp), timeout=5)
+        c.sendall(b'{"v":1,"id":1,"op":"hello","token":"guess"}\n')
+        msg = c.recv(4096)
+        blocked += b"too many" in msg
+        guesses += b"wrong token" in msg and b"too many" not in msg
+        c.close()
+    row("6", "reconnecting guesses from one address, 3 s", "~5,000 guesses/s",
+        "%d guesses checked in 3 s, %d refused unchecked" % (guesses, blocked), guesses <= 12)
+    d.stop()
+
+
+def expensive():
+    d = h.Daemon()
+    holes = [[[10 * (k % 100) + 4, 10 * (k // 100) + 4], [10 * (k % 100) + 4, 10 * (k // 100) + 6],
+              [10 * (k % 100) + 6, 10 * (k // 100) + 6], [10 * (k % 100) + 6, 10 * (k // 100) + 4],
+              [10 * (k % 100) + 4, 10 * (k // 100) + 4]] for k in range(9999)]
+    layers = {"9,999 holes": {"type": "Polygon", "coordinates": [[[0, 0], [1000, 0], [1000, 1000], [0, 1000], [0, 0]], *holes]},
+              "1,000 parts": {"type": "MultiPolygon", "coordinates": [
+                  [[[20 * (k % 40), 20 * (k // 40)], [20 * (k % 40) + 10, 20 * (k // 40)],
+                    [20 * (k % 40) + 10, 20 * (k // 40) + 10], [20 * (k % 40), 20 * (k // 40) + 10],
+                    [20 * (k % 40), 20 * (k // 40)]]] for k in range(1000)]}}
+    c = d.conn()
+    for name, lay in layers.items():
+        t0 = time.time()
+        c.send({"v": 1, "id": name, "op": "partition", "layer": lay})
+        e = c.until(h.terminal)[-1]
+        dt = time.time() - t0
+        what = e.get("code") or "result, %d robots" % e["result"]["robots"]
+        row("7", "a layer with %s (inside the limits)" % name, "> 300 s, a worker held",
+            "%s in %.1f s" % (what, dt), dt < 10 and e["event"] in ("result", "error") and what != "deadline_exceeded")
+    c.close()
+    d.stop()
+
+
+def small_ones():
+    d = h.Daemon()
+    body = json.dumps({"layer": SQUARE, "params": h.FAST}).encode()
+    s = socket.create_connection(("127.0.0.1", d.http), timeout=30)
+    s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(body) + body)
+    s.shutdown(socket.SHUT_WR)
+    reply = b"".join(iter(lambda: s.recv(65536), b""))
+    s.close()
+    while reply.startswith(b"HTTP/1.1 1"):  # interim responses (102 Processing)
+        reply = reply.split(b"\r\n\r\n", 1)[1]
+    status = reply.split(b"\r\n", 1)[0].decode()
+    row("8", "HTTP POST then shutdown(SHUT_WR)", "503 canceled", status, " 200 " in status + " ")
+    s = socket.create_connection(("127.0.0.1", d.http), timeout=10)
+    s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nTransfer-Encoding : chunked\r\n\r\n0\r\n\r\n")
+    status = s.recv(4096).split(b"\r\n", 1)[0].decode()
+    s.close()
+    row("9", "'Transfer-Encoding : chunked' (space before the colon)", "treated as absent", status, " 400 " in status)
+    big = b'{"op":"ping","pad":"' + b"x" * (15 << 20) + b'"}\n'
+    lat = []
+    done = threading.Event()
+
+    def send_big():
+        b = socket.create_connection(("127.0.0.1", d.tcp), timeout=30)
+        b.sendall(big)
+        b.recv(100)
+        b.close()
+        done.set()
+
+    p = d.conn()
+    p.s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+    def one_ping():
+        t0 = time.time()
+        p.s.sendall(b'{"v":1,"id":1,"op":"ping"}\n')  # one write: no Nagle wait
+        p.recv()
+        return (time.time() - t0) * 1000
+    base = [one_ping() for _ in range(20)]
+    th = threading.Thread(target=send_big)
+    th.start()
+    while not done.is_set():
+        lat.append(one_ping())
+        time.sleep(0.005)
+    th.join()
+    p.close()
+    row("9", "a 15 MiB line on one connection: another's ping latency", "I/O thread stalls ~0.3 s",
+        "max %.0f ms, median %.2f ms over %d pings (%.2f ms before)" % (max(lat), statistics.median(lat), len(lat),
+                                                                       statistics.median(base)), max(lat) < 200)
+    r = subprocess.run([h.DAEMON, "--http", "127.0.0.1:78x9"], capture_output=True, text=True, timeout=10)
+    row("9", "--http 127.0.0.1:78x9", "listens on port 78", "exit %d: %s" % (r.returncode, r.stderr.strip()[:70]),
+        r.returncode == 2)
+    d.stop()
+    d = h.Daemon("--max-request-bytes", "4096")
+    t0 = time.time()
+    r = subprocess.run([os.path.join(BIN, "medialpart"), "partition", "-q", "--server", "127.0.0.1:%d" % d.tcp,
+                        os.path.join(h.CORPUS, "real_dragon_x050.json")], capture_output=True, text=True, timeout=60)
+    row("9", "medialpart partition --server, line over the daemon's limit", "hangs forever",
+        "exit %d in %.1f s (%s)" % (r.returncode, time.time() - t0, r.stderr.split(":")[1].strip() if ":" in r.stderr else ""),
+        r.returncode == 2)
+    d.stop()
+    d = h.Daemon("--modbus-mode", "server", "--modbus-listen", "127.0.0.1:0")
+    mb = d.ports["modbus"]
+    g = socket.create_connection(("127.0.0.1", mb), timeout=5)
+    g.sendall(bytes([0, 1, 0, 7, 0, 2, 1, 0xFF]))
+    try:
+        got = g.recv(100)
+    except ConnectionResetError:
+        got = b""
+    g.close()
+    row("9", "Modbus frame with protocol id 7 and function 0xFF", "malformed exception reply",
+        "closed" if got == b"" else "answered %r" % got, got == b"")
+    d.stop()
+
+
+def main():
+    t0 = time.time()
+    for part in (determinism, memory, slots, fds, modbus, auth, expensive, small_ones):
+        print(part.__name__, flush=True)
+        try:
+            part()
+        except Exception as e:  # noqa: BLE001 - a report
+            row("-", part.__name__, "", "crashed: %r" % e, False)
+    print("\n| # | attack | before (issue 10) | now | |\n|---|---|---|---|---|")
+    for r in ROWS:
+        print("| %s | %s | %s | %s | %s |" % r)
+    print("\nattack: %d checks, %d not held, %.0f s" % (len(ROWS), len(FAILED), time.time() - t0))
+    sys.exit(1 if FAILED else 0)
+
+
+main()

@@ -1,0 +1,393 @@
+#!/usr/bin/python3
+"""Integration tests of the daemon's defences (issue 10): the same answer
+for the same request whatever ran before, the cost model, the request
+deadline and the connection reserve, the write timeout and the global
+output budget, fd exhaustion, the auth limits, HTTP half-close and strict
+headers, one HOST:PORT parser, and the CLI facing an oversized-line
+refusal.  Each check is quick; `make attack` runs the same attacks at full
+size with figures.  Usage: hardening_test.py medialpartd (bin/ beside it).
+Last line: "hardening: N passed, M failed"."""
+import json, os, socket, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from harness import DAEMON, FAST, Daemon, curl, finish, layer, terminal, test  # noqa: E402
+
+BIN = os.path.dirname(DAEMON)
+CLI = os.path.join(BIN, "medialpart")
+D = Daemon("--workers", "2")
+SQUARE = {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 100], [0, 100], [0, 0]]]}
+
+
+def strip_timing(r):
+    r = dict(r)
+    r.pop("timing_ms", None)
+    return json.dumps(r, sort_keys=True)
+
+
+def cli_result(path, params):
+    out = tempfile.mktemp(suffix=".json")
+    args = [CLI, "partition", path, "-q", "-o", out]
+    for k, v in params.items():
+        args += ["--" + k, str(v)]
+    subprocess.run(args, check=True, capture_output=True, timeout=120)
+    with open(out) as f:
+        r = json.load(f)
+    os.unlink(out)
+    return r
+
+
+def rss_kb(pid, field="VmHWM"):
+    with open("/proc/%d/status" % pid) as f:
+        for line in f:
+            if line.startswith(field + ":"):
+                return int(line.split()[1])
+    return -1
+
+
+def asan(pid):
+    """1 for a daemon built with ASan: its quarantine holds freed memory, so RSS says nothing there."""
+    with open("/proc/%d/maps" % pid) as f:
+        return "libasan" in f.read()
+
+
+def closed(sock, timeout=10):
+    """Reads until EOF or reset; returns (bytes read, True) or (n, False) on timeout."""
+    sock.settimeout(timeout)
+    n = 0
+    try:
+        while True:
+            b = sock.recv(1 << 16)
+            if not b:
+                return n, True
+            n += len(b)
+    except ConnectionResetError:
+        return n, True
+    except socket.timeout:
+        return n, False
+
+
+def stats(d):
+    c = d.conn()
+    c.send({"v": 1, "id": "st", "op": "stats"})
+    st = c.recv()["stats"]
+    c.close()
+    return st
+
+
+@test
+def same_request_same_answer_on_one_and_two_workers():
+    params = {"generations": 20, "seed": 3}
+    want = strip_timing(cli_result(os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "syn_L.json"), params))
+    lay, other = layer("syn_L.json"), layer("syn_T.json")
+    for workers in ("1", "2"):
+        d = Daemon("--workers", workers)
+        try:
+            c = d.conn()
+            for k in range(6):  # interleaved with another layer and other parameters
+                c.send({"v": 1, "id": "a%d" % k, "op": "partition", "layer": lay, "params": params})
+                c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": other,
+                        "params": {"generations": 3 + k, "population": 10 + k}})
+            got = {}
+            while len(got) < 12:
+                e = c.recv()
+                if terminal(e):
+                    got[e["id"]] = e
+            outs = {strip_timing(got["a%d" % k]["result"]) for k in range(6)}
+            assert outs == {want}, ("workers", workers, len(outs), [o[:120] for o in outs])
+            c.close()
+        finally:
+            d.stop()
+
+
+def grid_of_holes(n):
+    """A 1000 mm square with n tiny square holes on a grid (n < 10 000)."""
+    side = 100
+    holes = []
+    for k in range(n):
+        x, y = 10 * (k % side) + 4, 10 * (k // side) + 4
+        holes.append([[x, y], [x, y + 2], [x + 2, y + 2], [x + 2, y], [x, y]])
+    return {"type": "Polygon", "coordinates": [[[0, 0], [1000, 0], [1000, 1000], [0, 1000], [0, 0]], *holes]}
+
+
+def many_parts(n):
+    polys = []
+    for k in range(n):
+        x, y = 20 * (k % 40), 20 * (k // 40)
+        polys.append([[[x, y], [x + 10, y], [x + 10, y + 10], [x, y + 10], [x, y]]])
+    return {"type": "MultiPolygon", "coordinates": polys}
+
+
+@test
+def expensive_layers_are_refused_or_bounded():
+    c = D.conn()
+    t0 = time.time()
+    c.send({"v": 1, "id": "holes", "op": "partition", "layer": grid_of_holes(9999)})
+    e = c.until(terminal)[-1]
+    assert e["event"] == "error" and e["code"] == "too_large" and "face evaluations" in e["message"], e
+    assert time.time() - t0 < 120, "9,999 holes: %.1f s" % (time.time() - t0)  # a hang guard, not a speed claim
+    c.send({"v": 1, "id": "parts", "op": "partition", "layer": many_parts(1000)})
+    e = c.until(terminal)[-1]
+    assert e["event"] == "result", e
+    r = e["result"]
+    assert r["robots"] == 256 and sum(r["robots_by_part"]) == 256, (r["robots"], sum(r["robots_by_part"]))
+    assert sum(len(cell.get("islands", [])) for cell in r["cells"]) == 744
+    c.close()
+
+
+@test
+def cost_limit_is_a_documented_option():
+    c = D.conn()
+    c.send({"v": 1, "id": "big", "op": "partition", "layer": layer("syn_H.json"),
+            "params": {"generations": 5000, "stall": 5000}})
+    e = c.until(terminal)[-1]
+    assert e["code"] == "too_large" and "limit is 6e+07" in e["message"], e
+    c.close()
+    r = subprocess.run([CLI, "partition", "-q", "--generations", "5000", "--stall", "5000", "--max-work", "1e5",
+                        os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "syn_T.json")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "too_large" in r.stderr and "max_work" in r.stderr, r.stderr
+
+
+@test
+def http_half_close_still_gets_its_result():
+    body = json.dumps({"layer": layer("syn_T.json"), "params": FAST}).encode()
+    s = socket.create_connection(("127.0.0.1", D.http), timeout=60)
+    s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: %d\r\n\r\n"
+              % len(body) + body)
+    s.shutdown(socket.SHUT_WR)
+    data = b""
+    while True:
+        b = s.recv(65536)
+        if not b:
+            break
+        data += b
+    s.close()
+    head, _, rest = data.partition(b"\r\n\r\n")
+    # a 102 Processing probe may come first while the job runs
+    while head.startswith(b"HTTP/1.1 102"):
+        head, _, rest = rest.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 200"), data[:300]
+    assert json.loads(rest)["robots"] > 0
+
+
+def raw_http(port, text):
+    s = socket.create_connection(("127.0.0.1", port), timeout=10)
+    s.sendall(text)
+    data = b""
+    try:
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            data += b
+    except (ConnectionResetError, socket.timeout):
+        pass
+    s.close()
+    return data
+
+
+@test
+def strict_http_headers():
+    r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nTransfer-Encoding : chunked\r\n\r\n0\r\n\r\n")
+    assert r.startswith(b"HTTP/1.1 400"), r[:200]
+    r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip\r\n\r\n")
+    assert r.startswith(b"HTTP/1.1 501"), r[:200]
+    r = raw_http(D.http, b"GET /healthz HTTP/1.1\r\nHost: x\r\nX: " + b"a" * 70000 + b"\r\n\r\n")
+    assert r.startswith(b"HTTP/1.1 431"), r[:200]
+    r = raw_http(D.http, b"GET /healthz HTTP/2.0\r\nHost: x\r\n\r\n")
+    assert r.startswith(b"HTTP/1.1 505"), r[:200]
+    chunked = json.dumps({"layer": SQUARE, "params": FAST}).encode()
+    r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\nConnection: close\r\n\r\n"
+                 + b"%x\r\n" % 10 + chunked[:10] + b"\r\n" + b"%x\r\n" % (len(chunked) - 10) + chunked[10:]
+                 + b"\r\n0\r\n\r\n")
+    assert r.startswith(b"HTTP/1.1 200") and b'"robots"' in r, r[:300]
+
+
+@test
+def pipelined_wrong_tokens_close_at_the_third():
+    d = Daemon("--auth-token", "s3cret")
+    try:
+        s = socket.create_connection(("127.0.0.1", d.tcp), timeout=10)
+        lines = [json.dumps({"v": 1, "id": k, "op": "hello", "token": "guess%d" % k}) for k in range(95)]
+        lines += [json.dumps({"v": 1, "id": "right", "op": "hello", "token": "s3cret"}),
+                  json.dumps({"v": 1, "id": "p", "op": "ping"})]
+        s.sendall(("\n".join(lines) + "\n").encode())
+        f = s.makefile("rb")
+        evs = [json.loads(l) for l in f]
+        assert len(evs) == 3 and all(e["code"] == "unauthorized" for e in evs), evs
+        s.close()
+        for _ in range(3):  # 3 x 3 wrong = 9 (+3 above): this address is blocked now
+            c = d.conn()
+            for k in range(3):
+                c.send({"v": 1, "id": k, "op": "hello", "token": "nope"})
+            c.until(lambda e: False)
+            c.close()
+        c = d.conn()
+        c.send({"v": 1, "id": "late", "op": "hello", "token": "s3cret"})
+        e = c.recv()
+        assert e["code"] == "unauthorized" and "too many wrong tokens" in e["message"], e
+        c.close()
+        code, body = curl("-H", "Authorization: Bearer s3cret", "--data-binary", json.dumps({"layer": SQUARE}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 401 and "too many wrong tokens" in body, (code, body)
+    finally:
+        d.stop()
+
+
+@test
+def preauth_connections_get_almost_nothing():
+    d = Daemon("--auth-token", "s3cret")
+    try:
+        s = socket.create_connection(("127.0.0.1", d.tcp), timeout=10)
+        try:
+            s.sendall(b'{"op":"ping"}\n' * 20000)  # 280 KB of pings, never reading
+        except (BrokenPipeError, ConnectionResetError):
+            pass
+        n, gone = closed(s)
+        assert gone and n <= 16384, (n, gone)
+        assert asan(d.p.pid) or rss_kb(d.p.pid) < 100000, rss_kb(d.p.pid)
+        s.close()
+    finally:
+        d.stop()
+
+
+@test
+def request_deadline_and_reserve_against_slow_clients():
+    d = Daemon("--max-connections", "8", "--read-timeout-ms", "1000")
+    try:
+        slow = []
+        for _ in range(12):  # more than the slots, each trickling a request
+            try:
+                s = socket.create_connection(("127.0.0.1", d.tcp), timeout=5)
+                s.sendall(b"{")
+                slow.append(s)
+            except OSError:
+                pass
+        c = d.conn()  # a real client still gets in: the stalest trickler makes room
+        c.send({"v": 1, "id": "real", "op": "ping"})
+        assert c.recv()["event"] == "pong"
+        c.close()
+        t0, alive = time.time(), slow[-1]
+        try:
+            while time.time() - t0 < 5:  # one byte every 0.2 s does not keep it alive
+                alive.sendall(b" ")
+                time.sleep(0.2)
+        except (BrokenPipeError, ConnectionResetError):
+            pass
+        n, gone = closed(alive, 5)
+        assert gone and time.time() - t0 < 5, time.time() - t0
+        for s in slow:
+            s.close()
+        assert stats(d)  # still serving
+    finally:
+        d.stop()
+
+
+@test
+def clients_that_never_read_are_dropped_and_memory_stays_bounded():
+    import re
+    d = Daemon("--write-timeout-ms", "500", "--max-buffered-bytes", str(3 << 20))
+    try:
+        base = rss_kb(d.p.pid, "VmRSS")
+        socks = []
+        for _ in range(4):
+            s = socket.create_connection(("127.0.0.1", d.tcp), timeout=5)
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+            s.setblocking(False)
+            socks.append(s)
+        line = b'{"op":"stats"}\n' * 4000
+        t0 = time.time()
+        while time.time() - t0 < 2:  # as much as they take, never reading
+            for s in socks:
+                try:
+                    s.send(line)
+                except OSError:  # full (EAGAIN), or already dropped
+                    pass
+            time.sleep(0.01)
+
+        def dropped():
+            body = curl("http://127.0.0.1:%d/metrics" % d.http)[1]
+            return sum(int(n) for n in re.findall(r'connections_closed_total\{why="(?:shed|timeout)"\} (\d+)', body))
+        while dropped() < 4 and time.time() - t0 < 120:  # not read from meanwhile: reading would let them go on
+            time.sleep(0.2)
+        assert dropped() >= 4, "%d of 4 clients that never read dropped after %.1f s" % (dropped(), time.time() - t0)
+        for s in socks:
+            n, gone = closed(s, 5)
+            assert gone
+            s.close()
+        peak = rss_kb(d.p.pid)
+        assert asan(d.p.pid) or peak - base < 64000, (base, peak)
+        c = d.conn()
+        c.send({"v": 1, "id": "fresh", "op": "ping"})
+        assert c.recv()["event"] == "pong"
+        c.close()
+    finally:
+        d.stop()
+
+
+@test
+def fd_exhaustion_backs_off_and_logs_once_a_second():
+    d = Daemon(nofile=64)
+    try:
+        socks = []
+        for _ in range(100):
+            try:
+                socks.append(socket.create_connection(("127.0.0.1", d.http), timeout=5))
+            except OSError:
+                pass
+        time.sleep(2)
+        text = d.logtext()
+        lines = [l for l in text.splitlines() if "descriptor" in l]
+        assert 1 <= len(lines) <= 6, (len(lines), text[-500:])
+        for s in socks:
+            s.close()
+        time.sleep(0.5)
+        assert curl("http://127.0.0.1:%d/healthz" % d.http) == (200, "ok")
+    finally:
+        d.stop()
+
+
+@test
+def large_requests_are_parsed_off_the_io_thread_in_order():
+    import math
+    ring = [[round(50 * math.cos(2 * math.pi * k / 30000), 9), round(50 * math.sin(2 * math.pi * k / 30000), 9)]
+            for k in range(30000)]
+    big = {"type": "Polygon", "coordinates": [ring + [ring[0]]]}
+    line = json.dumps({"v": 1, "id": "big", "op": "partition", "layer": big, "params": FAST})
+    assert len(line) > 600000
+    c = D.conn()
+    c.send(line + "\n" + json.dumps({"v": 1, "id": "after", "op": "ping"}) + "\n")
+    evs = c.until(lambda e: e.get("id") == "big" and terminal(e))
+    order = [(e["id"], e["event"]) for e in evs]
+    assert order[0] == ("big", "accepted") and ("after", "pong") in order, order[:4]
+    assert evs[-1]["event"] == "result", evs[-1]
+    c.close()
+    path = tempfile.mktemp(suffix=".json")
+    with open(path, "w") as f:
+        json.dump({"layer": big, "params": FAST}, f)
+    code, body = curl("--data-binary", "@" + path, "http://127.0.0.1:%d/v1/partition" % D.http)
+    os.unlink(path)
+    assert code == 200 and json.loads(body)["robots"] >= 1, (code, body[:200])
+
+
+@test
+def one_strict_hostport_parser():
+    for opt, bad in (("--http", "127.0.0.1:78x9"), ("--tcp", "127.0.0.1:"), ("--tcp", "127.0.0.1:99999"),
+                     ("--modbus-listen", "localhost:1502x")):
+        r = subprocess.run([DAEMON, opt, bad], capture_output=True, text=True, timeout=10)
+        assert r.returncode == 2 and bad.split(":")[-1] in r.stderr, (opt, bad, r.returncode, r.stderr)
+
+
+@test
+def cli_server_reports_an_oversized_line_instead_of_hanging():
+    d = Daemon("--max-request-bytes", "4096")
+    try:
+        path = os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "real_dragon_x050.json")
+        r = subprocess.run([CLI, "partition", path, "-q", "--server", "127.0.0.1:%d" % d.tcp],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and "too_large" in r.stderr, (r.returncode, r.stderr)
+    finally:
+        d.stop()
+
+
+finish("hardening", D)

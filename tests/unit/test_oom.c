@@ -1,0 +1,270 @@
+/*
+ * test_oom.c - allocation-failure injection over the whole pipeline: the
+ * request is parsed, the layer partitioned and the result written while
+ * the n-th allocation fails, for every n until a run makes no more
+ * allocations than that.  Every run must end in MP_OK with the very same
+ * result text as without failure, or in a clean MP_ENOMEM (a message, no
+ * result) - never another code, never a different answer - and hold no
+ * more blocks afterwards than before (counted by the wrappers; under ASan,
+ * LeakSanitizer checks the same at exit).
+ *
+ * The allocators of the core, proto and CGAL objects are wrapped at link
+ * time (-Wl,--wrap= malloc, calloc, realloc, free and operator new and
+ * delete; oom_new.cpp throws std::bad_alloc for operator new), and jansson allocates through them
+ * (mp_proto_json_install, as the daemon and the CLI do).
+ * Two modes: the n-th allocation alone fails (transient), and it and all
+ * after it fail (exhausted).
+ *
+ * One exception, counted and printed, not failed: CGAL's containers are
+ * not exception-safe under std::bad_alloc (Compact_container's
+ * allocate_new_block loses the block it just made when recording it
+ * throws), so a failed operator new inside CGAL may leak a block.  The
+ * code and the answer are still checked there.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+#include <execinfo.h>
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jsonmem.h"
+#include "medialpart.h"
+#include "request.h"
+#include "result.h"
+
+/* --- the failing allocator --- */
+
+static long oom_count;    /* allocations since armed */
+static long oom_fail_at;  /* 0 = never */
+static int oom_sticky;    /* fail every allocation from oom_fail_at on */
+
+static long oom_live;      /* blocks allocated through the wrappers, not freed */
+
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t m, size_t n);
+void *__real_realloc(void *p, size_t n);
+void __real_free(void *p);
+void *__wrap_malloc(size_t n);
+void *__wrap_calloc(size_t m, size_t n);
+void *__wrap_realloc(void *p, size_t n);
+void __wrap_free(void *p);
+int mp_oom_fail_now(int cxx);
+void mp_oom_count(long delta);
+
+static void *oom_where[16]; /* the call stack of the first failed allocation */
+static int oom_depth;
+static int oom_cxx;         /* ... which was an operator new (in CGAL) */
+
+int mp_oom_fail_now(int cxx)
+{
+    if (!oom_fail_at) return 0;
+    long k = ++oom_count;
+    if (k == oom_fail_at) {
+        long keep = oom_fail_at;
+        oom_cxx = cxx;
+        oom_fail_at = 0; /* backtrace() may allocate */
+        oom_depth = backtrace(oom_where, 16);
+        oom_fail_at = keep;
+    }
+    return k == oom_fail_at || (oom_sticky && k > oom_fail_at);
+}
+
+void mp_oom_count(long delta)
+{
+    oom_live += delta;
+}
+
+/* Prints where the failed allocation was made (addr2line -e BINARY turns
+ * the addresses into lines). */
+static void where(void)
+{
+    backtrace_symbols_fd(oom_where, oom_depth, 2);
+}
+
+void *__wrap_malloc(size_t n)
+{
+    void *p = mp_oom_fail_now(0) ? NULL : __real_malloc(n);
+    oom_live += p != NULL;
+    return p;
+}
+
+void *__wrap_calloc(size_t m, size_t n)
+{
+    void *p = mp_oom_fail_now(0) ? NULL : __real_calloc(m, n);
+    oom_live += p != NULL;
+    return p;
+}
+
+void *__wrap_realloc(void *p, size_t n)
+{
+    if (mp_oom_fail_now(0)) return NULL;
+    void *q = __real_realloc(p, n);
+    oom_live += (q != NULL) - (p != NULL && (q != NULL || n == 0));
+    return q;
+}
+
+void __wrap_free(void *p)
+{
+    oom_live -= p != NULL;
+    __real_free(p);
+}
+
+/* --- one run of the pipeline --- */
+
+/* Parses line, partitions its layer with its params and writes the result
+ * (no timings) into *text; the first failing code, MP_OK with *text. */
+static int pipeline(const char *line, char **text, mp_error *err)
+{
+    mp_proto_limits lim = {16, 0};
+    mp_proto_request *req = NULL;
+    char id[MP_PROTO_MAX_ID + 1];
+    *text = NULL;
+    int rc = mp_proto_request_parse(line, strlen(line), &lim, &req, id, err);
+    if (rc != MP_OK) return rc;
+    mp_result *r = NULL;
+    rc = mp_partition(mp_proto_layer_view(req->layers[0]), &req->params, NULL, &r, err);
+    if (rc == MP_OK) {
+        json_t *j = mp_proto_result_json(r, MP_PROTO_NO_TIMING);
+        *text = j ? mp_proto_dump(j) : NULL;
+        json_decref(j);
+        if (!*text) rc = mp_error_set(err, MP_ENOMEM, "out of memory writing the result");
+    }
+    mp_result_free(r);
+    mp_proto_request_free(req);
+    return rc;
+}
+
+/* The failure points tried: every n up to MP_OOM_HEAD, then every stride-th
+ * n so that about MP_OOM_RUNS are tried per mode (the stride is odd and
+ * the points shift with it, so every region is hit); MP_OOM_FULL=1 in the
+ * environment (make oom) tries every n. */
+#define MP_OOM_HEAD 300
+#define MP_OOM_RUNS 900
+
+static long next_point(long n, long stride)
+{
+    return n < MP_OOM_HEAD ? n + 1 : n + stride;
+}
+
+/* Both modes at the failure points; returns the allocations of one clean
+ * run.  MP_OOM_ONLY=TEXT runs only the scenarios whose name has TEXT. */
+static long sweep(const char *name, const char *line)
+{
+    const char *only = getenv("MP_OOM_ONLY");
+    if (only && !strstr(name, only)) return 0;
+    char *want;
+    mp_error err;
+    oom_fail_at = 0, oom_sticky = 0;
+    if (pipeline(line, &want, &err) != MP_OK) fail_msg("%s: %s without any failure", name, err.msg);
+    free(want);
+    assert_int_equal(pipeline(line, &want, &err), MP_OK); /* warm: lazily built tables */
+    oom_fail_at = -1, oom_count = 0, oom_sticky = 0;       /* count, never fail */
+    char *again;
+    assert_int_equal(pipeline(line, &again, &err), MP_OK);
+    long total = oom_count;
+    oom_fail_at = 0;
+    assert_string_equal(again, want);
+    free(again);
+    long ok = 0, nomem = 0, cgal_leaks = 0, tried = 0;
+    const char *full = getenv("MP_OOM_FULL");
+    long stride = full && *full == '1' ? 1 : (total - MP_OOM_HEAD) / (MP_OOM_RUNS - MP_OOM_HEAD) | 1;
+    for (int sticky = 0; sticky <= 1; sticky++) {
+        for (long n = 1; n <= total; n = next_point(n, stride)) {
+            tried++;
+            long before = oom_live;
+            oom_count = 0, oom_fail_at = n, oom_sticky = sticky;
+            char *got = NULL;
+            mp_error e = {0, ""};
+            int rc = pipeline(line, &got, &e);
+            oom_fail_at = 0;
+            if (rc == MP_OK) {
+                if (strcmp(got, want) != 0) {
+                    size_t d = 0;
+                    while (got[d] && got[d] == want[d]) d++;
+                    fprintf(stderr, "differs at byte %zu: got ...%.60s... want ...%.60s...\n", d, got + (d > 20 ? d - 20 : 0),
+                            want + (d > 20 ? d - 20 : 0));
+                    where();
+                }
+                if (strcmp(got, want) != 0)
+                    fail_msg("%s: allocation %ld of %ld failed (%s) and the result changed", name, n, total,
+                             sticky ? "and all after" : "alone");
+                ok++;
+            } else {
+                if (rc != MP_ENOMEM || !e.msg[0]) where();
+                if (rc != MP_ENOMEM || !e.msg[0])
+                    fail_msg("%s: allocation %ld of %ld failed (%s): %s (%s) instead of out_of_memory", name, n,
+                             total, sticky ? "and all after" : "alone", mp_code_name(rc), e.msg);
+                if (got) fail_msg("%s: a result text with an error", name);
+                nomem++;
+            }
+            free(got);
+            long after = oom_live;
+            if (after != before && oom_cxx) { /* CGAL is not exception-safe there: counted, see above */
+                cgal_leaks++;
+                continue;
+            }
+            if (after != before) where();
+            if (after != before)
+                fail_msg("%s: allocation %ld of %ld failed (%s): %ld blocks still held", name, n, total,
+                         sticky ? "and all after" : "alone", after - before);
+        }
+    }
+    free(want);
+    fprintf(stderr, "  %s: %ld allocations; %ld failure points (alone, and with all after; every %s): %ld "
+                    "out_of_memory, %ld same result, %ld CGAL leaks\n", name, total, tried,
+            stride == 1 ? "n" : "n to 300, then every stride-th", nomem, ok, cgal_leaks);
+    return total;
+}
+
+#define L_SHAPE "[[0,0],[60,0],[60,20],[20,20],[20,50],[0,50],[0,0]]"
+
+static void one_part_ga_refine_exact(void **state)
+{
+    (void)state;
+    sweep("L-shape, GA + refine + exact balance",
+          "{\"op\":\"partition\",\"layer\":{\"type\":\"Polygon\",\"coordinates\":[" L_SHAPE "]},"
+          "\"params\":{\"samples\":160,\"population\":6,\"generations\":2,\"robots\":4}}");
+}
+
+static void parts_holes_islands_and_mat(void **state)
+{
+    (void)state;
+    sweep("two parts, a hole, an island, the MAT",
+          "{\"op\":\"partition\",\"layer\":{\"type\":\"MultiPolygon\",\"coordinates\":["
+          "[[[0,0],[40,0],[40,30],[0,30],[0,0]],[[10,10],[10,20],[20,20],[20,10],[10,10]]],"
+          "[[[50,0],[80,0],[80,25],[50,25],[50,0]]],[[[90,0],[92,0],[92,2],[90,2],[90,0]]]]},"
+          "\"params\":{\"samples\":200,\"population\":4,\"generations\":1,\"refine\":false,\"mat\":true,"
+          "\"balance\":\"ga\"}}");
+}
+
+static void selection_by_the_medial_axis(void **state)
+{
+    (void)state;
+    sweep("selection, the alpha curve, a plus shape",
+          "{\"op\":\"partition\",\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[10,0],[20,0],[20,10],[30,10],"
+          "[30,20],[20,20],[20,30],[10,30],[10,20],[0,20],[0,10],[10,10],[10,0]]]},"
+          "\"params\":{\"samples\":120,\"population\":4,\"generations\":1,\"refine\":false}}");
+}
+
+/* Under ASan: LeakSanitizer is told about the CGAL leak described above
+ * (and only that one). */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void)
+{
+    return "leak:CGAL::Compact_container\n";
+}
+
+int main(void)
+{
+    mp_proto_json_install(); /* its malloc is wrapped too */
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(one_part_ga_refine_exact),
+        cmocka_unit_test(parts_holes_islands_and_mat),
+        cmocka_unit_test(selection_by_the_medial_axis),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
