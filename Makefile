@@ -37,19 +37,19 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lgmp -lmpfr -lm -pthread
 
-CORE_C := error rng validate bindex sample mat disks select faces place balance cells partition
-CORE_CXX := geom_voronoi
+CORE_C := error rng validate bindex sample mat disks select faces place balance cells partition mesh
+CORE_CXX := geom_voronoi geom_mesh
 PROTO_C := jsonmem layer result svg request event
 SERVER_C := log config queue pool metrics srv addr conn parser tcp http mbframe modbus medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o
+CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
-FUZZ_TARGETS := request layer mbframe
+FUZZ_TARGETS := request layer mbframe mesh
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
@@ -153,6 +153,7 @@ $(BUILD)/tests/fuzz/%.o: tests/fuzz/%.c | deps
 
 fuzz-replay: $(FUZZ_REPLAY)
 	@for t in $(FUZZ_TARGETS); do \
+	  ASAN_OPTIONS=allocator_may_return_null=1 \
 	  $(BUILD)/tests/fuzz_$$t tests/fuzz/seeds/$$t $$(ls -d tests/fuzz/crashes/$$t 2>/dev/null) || exit 1; \
 	done
 
@@ -168,6 +169,7 @@ check-headers: | deps
 test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON) fuzz-replay
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
+	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/hardening_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
@@ -211,18 +213,18 @@ FUZZ_SECONDS ?= 60
 FUZZ_CC := clang
 FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
 FUZZ_SRC := $(CORE_C:%=core/%.c) $(PROTO_C:%=proto/%.c) server/mbframe.c
-fuzz: build/rel/core/geom_voronoi.o
+fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
 	@for p in clang libclang-rt-14-dev; do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; $$SUDO apt-get install -y -qq $$p; }; done
 	@mkdir -p build/fuzz
 	@for t in $(FUZZ_TARGETS); do \
 	  $(FUZZ_CC) $(FUZZ_FLAGS) -fsanitize=fuzzer -Icore -Iproto -Iserver -o build/fuzz/fuzz_$$t tests/fuzz/fuzz_$$t.c \
-	    $(FUZZ_SRC) build/rel/core/geom_voronoi.o -ljansson $(LDLIBS) -lstdc++ || exit 1; \
+	    $(FUZZ_SRC) build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o -ljansson $(LDLIBS) -lstdc++ || exit 1; \
 	done
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p build/fuzz/corpus/$$t; dict=""; case $$t in request|layer) dict=-dict=tests/fuzz/json.dict;; esac; \
 	  echo "fuzz_$$t: $(FUZZ_SECONDS) s"; \
-	  (cd build/fuzz && ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -rss_limit_mb=2048 \
+	  (cd build/fuzz && ASAN_OPTIONS=allocator_may_return_null=1 ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=65536 -rss_limit_mb=2048 \
 	    $$(echo $$dict | sed 's|=|=../../|') -artifact_prefix=./$$t- corpus/$$t ../../tests/fuzz/seeds/$$t \
 	    2>&1 | grep -E "^#[0-9]+ +DONE|ERROR|SUMMARY|Done [0-9]+ runs" ) ; \
 	  ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* 2>/dev/null && exit 1; \

@@ -20,6 +20,7 @@
 
 #include "error.h"
 #include "geom.h"
+#include "validate.h"
 
 /* A directed piece of a face's border: ridge (other = the face across) or
  * boundary (other = NONE). */
@@ -652,16 +653,6 @@ static int repair(mp__faces *f)
 
 /* --- building --- */
 
-/* Even-odd test of p against the ring r[0..n). */
-static int in_ring(const mp_pt *r, size_t n, mp_pt p)
-{
-    int in = 0;
-    for (size_t i = 0, j = n - 1; i < n; j = i++)
-        if ((r[i].y > p.y) != (r[j].y > p.y) && p.x < r[j].x + (p.y - r[j].y) * (r[i].x - r[j].x) / (r[i].y - r[j].y))
-            in = !in;
-    return in;
-}
-
 /* Copies ring r of the linked pieces into a cell ring, in linking order. */
 static int ring_points(seg *const *g, const long *ring, const size_t *next, size_t n, long r, mp_cell_ring *out)
 {
@@ -1111,7 +1102,7 @@ int mp__faces_cell(const mp__faces *f, const int *owner, int k, mp_cell *cell)
         if (!poly->rings) goto nomem;
         poly->rings[poly->nrings++] = rings[r], rings[r].pts = NULL;
         for (long h = 0; h < nr; h++)
-            if (ar[h] < 0 && rings[h].pts && in_ring(poly->rings[0].pts, poly->rings[0].n, rings[h].pts[0]))
+            if (ar[h] < 0 && rings[h].pts && mp__pt_in_ring(poly->rings[0].pts, poly->rings[0].n, rings[h].pts[0]))
                 poly->rings[poly->nrings++] = rings[h], rings[h].pts = NULL;
         cell->area += ar[r];
     }

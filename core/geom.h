@@ -1,9 +1,11 @@
 /*
  * geom.h - the narrow C boundary in front of CGAL.
  *
- * Everything CGAL does for medialpart goes through this function: the
- * Delaunay/Voronoi diagram of a point set (geom_voronoi.cpp), the boundary
- * samples for the medial axis and the faces' points for the cells.  Only plain C types cross: no CGAL or
+ * Everything CGAL does for medialpart goes through these functions: the
+ * Delaunay/Voronoi diagram of a point set (geom_voronoi.cpp) - the
+ * boundary samples for the medial axis and the faces' points for the
+ * cells - and reading and slicing meshes (geom_mesh.cpp).  Only plain C
+ * types cross: no CGAL or
  * std:: type, no exception.  Every function returns 0 on success or a
  * negative MP_GEOM_* code, with a message copied into the caller's buffer.
  * Arrays handed out are malloc'ed; the caller frees them.
@@ -49,6 +51,29 @@ typedef struct mp_geom_ridge {
 int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples, size_t *nv,
                     mp_geom_ridge **ridges, size_t *nr, char *msg,
                     size_t msglen) MP_GEOM_NOEXCEPT;
+
+/* A triangle soup read from a mesh file with CGAL's readers: STL (binary
+ * or ASCII), OBJ or OFF, format "stl", "obj" or "off" (mesh.c reads OFF
+ * and OBJ itself: CGAL's readers reserve what a file's counts say).  Faces with more than three vertices
+ * are triangulated as fans.  *xyz holds 3 * *nv doubles, *tri 3 * *nt
+ * vertex indices. */
+int mp_geom_mesh_read(const char *data, size_t len, const char *format, double **xyz, size_t *nv, size_t **tri,
+                      size_t *nt, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
+
+/* A closed triangle mesh built from a soup, for slicing: an AABB tree
+ * over its triangles (CGAL's Polygon_mesh_slicer).  *closed tells whether
+ * every edge has two triangles (after orienting the soup); *h is the
+ * handle, freed with mp_geom_slicer_free. */
+int mp_geom_slicer_new(const double *xyz, size_t nv, const size_t *tri, size_t nt, int *closed, void **h, char *msg,
+                       size_t msglen) MP_GEOM_NOEXCEPT;
+void mp_geom_slicer_free(void *h) MP_GEOM_NOEXCEPT;
+
+/* The cut of the mesh by the plane axis = z (axis 0 x, 1 y, 2 z): the
+ * polylines, in the plane's coordinates (y, z for x; z, x for y; x, y for
+ * z).  *xy holds 2 * *npts doubles, polyline k is points off[k] ..
+ * off[k + 1] - 1, *open[k] 1 when it does not close (an open mesh). */
+int mp_geom_slice(void *h, int axis, double z, double **xy, size_t *npts, size_t **off, int **open, size_t *nlines,
+                  char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
 
 #ifdef __cplusplus
 }

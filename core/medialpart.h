@@ -55,7 +55,9 @@
     X(MP_EDEADLINE, "deadline_exceeded", "the job ran past its deadline")    \
     X(MP_EGEOM, "geometry_failed", "a geometric construction failed")        \
     X(MP_EINTERNAL, "internal", "internal error")                             \
-    X(MP_ETHIN, "too_thin", "the layer is too thin for its boundary sample spacing")
+    X(MP_ETHIN, "too_thin", "the layer is too thin for its boundary sample spacing") \
+    X(MP_EMESH, "invalid_mesh", "the mesh cannot be read or has no triangles") \
+    X(MP_EMESHOPEN, "mesh_not_closed", "the mesh is not closed, so its layers have no inside")
 
 typedef enum mp_code {
 #define MP__ENUM(e, name, text) e,

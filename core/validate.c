@@ -81,10 +81,8 @@ double mp__ring_area(const mp__layer *l, size_t k)
     return a / 2;
 }
 
-int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p)
+int mp__pt_in_ring(const mp_pt *r, size_t n, mp_pt p)
 {
-    size_t n = ring_n(l, k);
-    const mp_pt *r = l->pts + l->ring_off[k];
     int in = 0;
     for (size_t i = 0, j = n - 1; i < n; j = i++) {
         if ((r[i].y > p.y) != (r[j].y > p.y)) {
@@ -93,6 +91,11 @@ int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p)
         }
     }
     return in;
+}
+
+int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p)
+{
+    return mp__pt_in_ring(l->pts + l->ring_off[k], ring_n(l, k), p);
 }
 
 /* Copies the input rings, dropping closing and repeated points, checking

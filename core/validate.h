@@ -49,6 +49,8 @@ int mp__layer_hull(const mp__layer *l, mp__layer **out, mp_error *err);
 
 /* 1 if p is strictly inside ring k of l (even-odd test on that ring). */
 int mp__ring_contains(const mp__layer *l, size_t k, mp_pt p);
+/* The same test against any ring r[0..n). */
+int mp__pt_in_ring(const mp_pt *r, size_t n, mp_pt p);
 
 /* Twice the signed area of triangle abc: > 0 when it turns left. */
 static inline double mp__orient(mp_pt a, mp_pt b, mp_pt c)

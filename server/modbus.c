@@ -72,7 +72,8 @@ static const struct {
     {"coordinate_out_of_range", 5}, {"too_few_vertices", 6}, {"zero_area", 7}, {"self_intersection", 8},
     {"rings_cross", 9},       {"hole_outside", 10},   {"holes_overlap", 11},    {"parts_overlap", 12},
     {"too_large", 13},        {"out_of_memory", 14},  {"canceled", 15},         {"deadline_exceeded", 16},
-    {"geometry_failed", 17},  {"internal", 18},       {"too_thin", 19},         {"invalid_request", 101},
+    {"geometry_failed", 17},  {"internal", 18},       {"too_thin", 19},         {"invalid_mesh", 20},
+    {"mesh_not_closed", 21},  {"invalid_request", 101},
     {"unknown_op", 102},      {"unsupported_version", 103}, {"busy", 104},      {"shutting_down", 105},
     {"unauthorized", 106},    {"not_found", 107},     {"timeout", 108},
 };

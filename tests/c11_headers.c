@@ -3,4 +3,5 @@
 #include "result.h"
 #include "svg.h"
 #include "geom.h"
+#include "mesh.h"
 int main(void) { return 0; }

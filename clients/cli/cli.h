@@ -18,6 +18,9 @@ typedef struct cli {
     int quiet;
     int alpha_curve; /* print N(alpha) as a table (the JSON only with -o) */
     double max_work; /* cost model limit (in-process only); 0 = default */
+    double layer_height, first_z; /* part: slicing a mesh (0 = default) */
+    int has_first_z, axis, jobs;
+    const char *zs;  /* part: explicit heights "z1,z2,..." */
     mp_params p;
 } cli;
 
@@ -44,5 +47,8 @@ void cli_bar(int generation, int generations, double best);
 /* partition --server, and part. */
 int cli_remote_partition(cli *c);
 int cli_part(int argc, char **argv);
+/* part in-process (part.c): the layers of files[0..n) - meshes are sliced
+ * - partitioned on c->jobs threads; results, summary.json, the table. */
+int cli_part_local(cli *c, char **files, size_t n);
 
 #endif

@@ -19,6 +19,7 @@
 #include "jsonmem.h"
 #include "layer.h"
 #include "medialpart.h"
+#include "mesh.h"
 #include "result.h"
 #include "svg.h"
 
@@ -26,7 +27,7 @@
 
 const char cli_usage[] =
     "usage: medialpart partition LAYER.json [options] [--server HOST:PORT]\n"
-    "       medialpart part LAYERS_DIR_OR_FILES... --server HOST:PORT [-o OUTDIR] [options]\n"
+    "       medialpart part MODEL.stl|.obj|.off | LAYERS_DIR_OR_FILES... [-o OUTDIR] [--server HOST:PORT] [options]\n"
     "       medialpart --version | --help\n"
     "\n"
     "Splits one printing layer among robots from its medial axis (MedialPart).\n"
@@ -58,9 +59,16 @@ const char cli_usage[] =
     "      --token T          the daemon's auth token, if it has one\n"
     "  -q, --quiet            no progress bar\n"
     "\n"
-    "part sends every layer (files, or the *.json files of folders, in name order) as one\n"
-    "request, writes OUTDIR/NAME.result.json per layer (default: the current folder) and\n"
-    "prints a summary table: z, robots, imbalance.\n";
+    "part partitions every layer of a whole part: a mesh (STL binary or ASCII, OBJ, OFF) is\n"
+    "sliced into layers; GeoJSON layers are files, or the *.json files of folders, in name\n"
+    "order.  In-process on --jobs threads (default one per core), or on a medialpartd with\n"
+    "--server.  Writes OUTDIR/NAME.result.json per layer and OUTDIR/summary.json (default\n"
+    "OUTDIR: the current folder) and prints a table: z, robots, imbalance.\n"
+    "      --layer-height H   slice a mesh every H mm (default 1), the first layer at H/2\n"
+    "      --first-z Z        the first layer's height instead\n"
+    "      --z Z1,Z2,...      slice at these heights instead\n"
+    "      --axis x|y|z       the build direction (default z)\n"
+    "      --jobs J           layers partitioned at once (default: one per core)\n";
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -106,6 +114,8 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
         {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
         {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
+        {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
+        {"jobs", 1, 0, 25},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -147,6 +157,18 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             break;
         case 19: bad |= num_arg("min-part-area", optarg, 0, 1, &c->p.min_part_area); break;
         case 20: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
+        case 21: bad |= num_arg("layer-height", optarg, 1e-3, 1e6, &c->layer_height); break;
+        case 22: bad |= num_arg("first-z", optarg, -1e7, 1e7, &c->first_z), c->has_first_z = 1; break;
+        case 23: c->zs = optarg; break;
+        case 24:
+            if (strlen(optarg) != 1 || !strchr("xyz", optarg[0])) {
+                fprintf(stderr, "medialpart: invalid_parameter: --axis expects x, y or z, got '%s'\n", optarg);
+                bad = 1;
+            } else {
+                c->axis = optarg[0] - 'x';
+            }
+            break;
+        case 25: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;
@@ -278,6 +300,15 @@ static int partition(int argc, char **argv)
     char why[512];
     char *buf = cli_slurp(c.input, &len, &code, why, sizeof why);
     if (!buf) return cli_fail(code, "%s", why);
+    const char *kind = mp_mesh_sniff(buf, len);
+    if (kind) {
+        free(buf);
+        return cli_fail(MP_EGEOJSON, !strcmp(kind, "svg")
+                                         ? "'%s' is an SVG picture, not a GeoJSON layer"
+                                         : "'%s' is a mesh, not a GeoJSON layer: 'medialpart part MODEL --layer-height H' "
+                                           "slices it and partitions every layer",
+                        c.input);
+    }
     mp_error err;
     mp_proto_layer *layer;
     code = mp_proto_layer_parse(buf, len, &layer, &err);

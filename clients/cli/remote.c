@@ -235,11 +235,17 @@ int cli_part(int argc, char **argv)
 {
     cli c = {0};
     mp_params_init(&c.p);
+    c.axis = 2; /* z */
     int rc = cli_parse(argc, argv, &c, 1);
     if (rc) return rc;
-    if (!c.server) return cli_fail(MP_EPARAM, "%s", "part needs --server HOST:PORT (a medialpartd spreads the layers over its workers)");
     size_t n = 0;
     char **files = collect(&c, &n);
+    if (files && !c.server) {
+        rc = cli_part_local(&c, files, n);
+        for (size_t k = 0; k < n; k++) free(files[k]);
+        free(files);
+        return rc;
+    }
     char **texts = files ? calloc(n ? n : 1, sizeof *texts) : NULL;
     if (!files || !texts) return cli_fail(MP_ENOMEM, "%s", "out of memory");
     for (size_t k = 0; k < n && rc == 0; k++) {

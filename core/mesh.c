@@ -1,0 +1,450 @@
+/*
+ * mesh.c - meshes read and cut into layers (mesh.h).
+ */
+#include "mesh.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "error.h"
+#include "geom.h"
+#include "validate.h"
+
+#define MESH_SMALL (64u << 20) /* a file this small cannot need gigabytes */
+
+struct mp_mesh {
+    double *xyz;
+    size_t nv, nt;
+    size_t *tri;
+    void *slicer;
+    double lo[3], hi[3];
+};
+
+static int starts(const char *p, size_t len, const char *word)
+{
+    size_t n = strlen(word);
+    return len >= n && !memcmp(p, word, n);
+}
+
+const char *mp_mesh_sniff(const void *data, size_t len)
+{
+    const char *p = data;
+    size_t skip = 0;
+    while (skip < len && (p[skip] == ' ' || p[skip] == '\t' || p[skip] == '\r' || p[skip] == '\n')) skip++;
+    const char *q = p + skip;
+    size_t n = len - skip;
+    if (len >= 84) { /* binary STL: an 80-byte header, a count, 50 bytes a triangle */
+        const unsigned char *u = data;
+        unsigned long count = u[80] | (unsigned long)u[81] << 8 | (unsigned long)u[82] << 16 | (unsigned long)u[83] << 24;
+        if (84 + 50 * (unsigned long long)count == len) return "stl";
+    }
+    if (starts(q, n, "solid") && (n == 5 || q[5] == ' ' || q[5] == '\n' || q[5] == '\r')) return "stl";
+    for (size_t i = 0; i < len && i < 512; i++) /* binary, not JSON: a (truncated?) binary STL */
+        if ((unsigned char)p[i] < 9 || ((unsigned char)p[i] > 13 && (unsigned char)p[i] < 32)) return "stl";
+    if (starts(q, n, "OFF") || starts(q, n, "COFF") || starts(q, n, "NOFF")) return "off";
+    if (starts(q, n, "<?xml") || starts(q, n, "<svg")) return "svg";
+    if (n && (q[0] == '{' || q[0] == '[')) return NULL;
+    /* OBJ: lines of "v x y z", "f ...", comments */
+    for (size_t i = 0; i + 2 < n && i < 4096; i++)
+        if ((i == 0 || q[i - 1] == '\n') && q[i] == 'v' && q[i + 1] == ' ') return "obj";
+    return NULL;
+}
+
+/* --- OFF and OBJ, read here line by line: every count is checked against
+ * the file before anything is reserved (CGAL's stream readers trust them:
+ * a 320-byte OFF had them allocate 2 GB, found by fuzz_mesh) --- */
+
+typedef struct soup {
+    double *xyz;
+    size_t nv, capv;
+    size_t *tri;
+    size_t nt, capt;
+} soup;
+
+static int add_vertex(soup *s, const double *p)
+{
+    if (s->nv == s->capv) {
+        size_t cap = s->capv ? 2 * s->capv : 1024;
+        double *x = realloc(s->xyz, sizeof *x * 3 * cap);
+        if (!x) return -1;
+        s->xyz = x, s->capv = cap;
+    }
+    memcpy(s->xyz + 3 * s->nv++, p, sizeof *p * 3);
+    return 0;
+}
+
+static int add_triangle(soup *s, size_t a, size_t b, size_t c)
+{
+    if (s->nt == s->capt) {
+        size_t cap = s->capt ? 2 * s->capt : 1024;
+        size_t *t = realloc(s->tri, sizeof *t * 3 * cap);
+        if (!t) return -1;
+        s->tri = t, s->capt = cap;
+    }
+    s->tri[3 * s->nt] = a, s->tri[3 * s->nt + 1] = b, s->tri[3 * s->nt + 2] = c, s->nt++;
+    return 0;
+}
+
+/* The next line of [*p, end) into buf (NUL-terminated, at most n - 1
+ * bytes, the rest of a longer line skipped); 0 at the end. */
+static int next_line(const char **p, const char *end, char *buf, size_t n, long *lineno)
+{
+    if (*p >= end) return 0;
+    size_t k = 0;
+    while (*p < end && **p != '\n') {
+        if (k + 1 < n) buf[k++] = **p;
+        (*p)++;
+    }
+    if (*p < end) (*p)++;
+    buf[k] = 0;
+    char *hash = strchr(buf, '#');
+    if (hash) *hash = 0;
+    (*lineno)++;
+    return 1;
+}
+
+static int blank(const char *s)
+{
+    while (*s == ' ' || *s == '\t' || *s == '\r') s++;
+    return !*s;
+}
+
+/* A face of n vertex indices (0-based, checked) as a fan of triangles. */
+static int add_face(soup *s, const size_t *ids, size_t n)
+{
+    for (size_t j = 2; j < n; j++)
+        if (add_triangle(s, ids[0], ids[j - 1], ids[j])) return -1;
+    return 0;
+}
+
+#define FACE_MAX 1024 /* vertices of one face */
+
+static int read_off(const char *p, size_t len, soup *s, mp_error *err)
+{
+    const char *end = p + len;
+    char line[4096];
+    long no = 0;
+    unsigned long long nv = 0, nf = 0;
+    int stage = 0; /* 0 "OFF", 1 counts, 2 vertices, 3 faces */
+    size_t ids[FACE_MAX];
+    while (next_line(&p, end, line, sizeof line, &no)) {
+        if (blank(line)) continue;
+        char *q = line;
+        if (stage == 0) {
+            while (*q == ' ' || *q == '\t') q++;
+            if (strncmp(q, "OFF", 3) && strncmp(q + 1, "OFF", 3) && strncmp(q + 2, "OFF", 3))
+                return mp__seterr(err, MP_EMESH, "OFF: line %ld: expected the OFF keyword", no);
+            q = strstr(q, "OFF") + 3;
+            stage = 1;
+            if (blank(q)) continue;
+        }
+        if (stage == 1) {
+            char *e;
+            nv = strtoull(q, &e, 10);
+            nf = strtoull(e, &e, 10);
+            if (e == q || nv > len / 6 || nf > len / 8)
+                return mp__seterr(err, MP_EMESH, "OFF: line %ld: counts %llu vertices, %llu faces: not what %zu bytes "
+                                                 "can hold", no, nv, nf, len);
+            stage = nv ? 2 : 3;
+            continue;
+        }
+        if (stage == 2) {
+            double v[3];
+            char *e = q;
+            for (int k = 0; k < 3; k++) {
+                char *f;
+                v[k] = strtod(e, &f);
+                if (f == e) return mp__seterr(err, MP_EMESH, "OFF: line %ld: a vertex needs x y z", no);
+                e = f;
+            }
+            if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+            if (s->nv == nv) stage = 3;
+            continue;
+        }
+        char *e;
+        unsigned long long n = strtoull(q, &e, 10);
+        if (e == q || n < 3 || n > FACE_MAX)
+            return mp__seterr(err, MP_EMESH, "OFF: line %ld: a face of %llu vertices (3 to %d)", no, n, FACE_MAX);
+        for (size_t k = 0; k < n; k++) {
+            char *f;
+            unsigned long long id = strtoull(e, &f, 10);
+            if (f == e || id >= nv)
+                return mp__seterr(err, MP_EMESH, "OFF: line %ld: vertex index %llu of %llu vertices", no, id, nv);
+            ids[k] = (size_t)id, e = f;
+        }
+        if (add_face(s, ids, n)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+        if (--nf == 0) break;
+    }
+    if (stage < 3 || s->nv != nv) return mp__seterr(err, MP_EMESH, "OFF: the file ends before its %llu vertices", nv);
+    return MP_OK;
+}
+
+static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
+{
+    const char *end = p + len;
+    char line[4096];
+    long no = 0;
+    size_t ids[FACE_MAX];
+    while (next_line(&p, end, line, sizeof line, &no)) {
+        char *q = line;
+        while (*q == ' ' || *q == '\t') q++;
+        if (q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
+            double v[3];
+            char *e = q + 1;
+            for (int k = 0; k < 3; k++) {
+                char *f;
+                v[k] = strtod(e, &f);
+                if (f == e) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a vertex needs x y z", no);
+                e = f;
+            }
+            if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+        } else if (q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
+            size_t n = 0;
+            char *e = q + 1;
+            for (;;) {
+                while (*e == ' ' || *e == '\t' || *e == '\r') e++;
+                if (!*e) break;
+                char *f;
+                long long id = strtoll(e, &f, 10);
+                if (f == e) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a face needs vertex numbers", no);
+                if (id < 0) id += (long long)s->nv + 1; /* relative */
+                if (id < 1 || (unsigned long long)id > s->nv || n == FACE_MAX)
+                    return mp__seterr(err, MP_EMESH, "OBJ: line %ld: vertex %lld of %zu so far", no, id, s->nv);
+                ids[n++] = (size_t)(id - 1);
+                while (*f && *f != ' ' && *f != '\t' && *f != '\r') f++; /* "/texture/normal" */
+                e = f;
+            }
+            if (n < 3) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a face of %zu vertices", no, n);
+            if (add_face(s, ids, n)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+        }
+    }
+    return MP_OK;
+}
+
+int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
+{
+    *out = NULL;
+    if (!format) format = mp_mesh_sniff(data, len);
+    if (!format || !strcmp(format, "svg"))
+        return mp__seterr(err, MP_EMESH, "not a mesh: expected STL (binary or ASCII), OBJ or OFF");
+    if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))
+        return mp__seterr(err, MP_EPARAM, "format: expected stl, obj or off, got '%s'", format);
+    const unsigned char *u = data;
+    if (!strcmp(format, "stl") && len >= 84 && !starts(data, len, "solid")) { /* binary: the size is known */
+        unsigned long count = u[80] | (unsigned long)u[81] << 8 | (unsigned long)u[82] << 16 | (unsigned long)u[83] << 24;
+        if (84 + 50 * (unsigned long long)count != len)
+            return mp__seterr(err, MP_EMESH, "binary STL: the header says %lu triangles (%llu bytes), the file has %zu "
+                                             "bytes (truncated?)", count, 84 + 50 * (unsigned long long)count, len);
+    } else if (!strcmp(format, "stl") && len < 84 && !starts(data, len, "solid")) {
+        return mp__seterr(err, MP_EMESH, "binary STL: %zu bytes, less than its 84-byte header", len);
+    }
+    mp_mesh *m = calloc(1, sizeof *m);
+    if (!m) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+    char msg[256] = "";
+    int g = MP_GEOM_OK, rc = MP_OK;
+    if (!strcmp(format, "stl")) {
+        g = mp_geom_mesh_read(data, len, format, &m->xyz, &m->nv, &m->tri, &m->nt, msg, sizeof msg);
+    } else {
+        soup sp = {0};
+        rc = !strcmp(format, "off") ? read_off(data, len, &sp, err) : read_obj(data, len, &sp, err);
+        m->xyz = sp.xyz, m->nv = sp.nv, m->tri = sp.tri, m->nt = sp.nt;
+        if (rc != MP_OK) {
+            mp_mesh_free(m);
+            return rc;
+        }
+    }
+    if (g == MP_GEOM_ENOMEM && len < MESH_SMALL) /* CGAL's readers reserve what a count says (fuzz_mesh) */
+        rc = mp__seterr(err, MP_EMESH, "%s: a count in this %zu-byte file asks for more memory than there is "
+                                       "(corrupt?)", format, len);
+    else if (g == MP_GEOM_ENOMEM)
+        rc = mp__seterr(err, MP_ENOMEM, "%s", msg);
+    else if (g != MP_GEOM_OK) rc = mp__seterr(err, MP_EMESH, "%s: %s", format, msg);
+    else if (m->nt == 0) rc = mp__seterr(err, MP_EMESH, "%s: no triangles (an empty or truncated file?)", format);
+    else if (m->nt > MP_MAX_MESH_TRIANGLES)
+        rc = mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %d", m->nt, MP_MAX_MESH_TRIANGLES);
+    for (size_t i = 0; rc == MP_OK && i < 3 * m->nv; i++)
+        if (!isfinite(m->xyz[i])) rc = mp__seterr(err, MP_ENONFINITE, "vertex %zu is not finite", i / 3);
+    if (rc == MP_OK) {
+        for (int a = 0; a < 3; a++) m->lo[a] = HUGE_VAL, m->hi[a] = -HUGE_VAL;
+        for (size_t i = 0; i < m->nv; i++)
+            for (int a = 0; a < 3; a++) m->lo[a] = fmin(m->lo[a], m->xyz[3 * i + a]), m->hi[a] = fmax(m->hi[a], m->xyz[3 * i + a]);
+        int closed = 0;
+        g = mp_geom_slicer_new(m->xyz, m->nv, m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
+        if (g == MP_GEOM_ENOMEM) rc = mp__seterr(err, MP_ENOMEM, "%s", msg);
+        else if (g != MP_GEOM_OK) rc = mp__seterr(err, MP_EMESH, "%s: %s", format, msg);
+        else if (!closed)
+            rc = mp__seterr(err, MP_EMESHOPEN, "%s: %zu triangles, and some edge has only one: the mesh has a hole, so "
+                                               "its layers have no inside (close it in the modeller)", format, m->nt);
+    }
+    if (rc != MP_OK) {
+        mp_mesh_free(m);
+        return rc;
+    }
+    *out = m;
+    return MP_OK;
+}
+
+void mp_mesh_free(mp_mesh *m)
+{
+    if (!m) return;
+    mp_geom_slicer_free(m->slicer);
+    free(m->xyz), free(m->tri), free(m);
+}
+
+size_t mp_mesh_triangles(const mp_mesh *m)
+{
+    return m->nt;
+}
+
+void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi)
+{
+    *lo = m->lo[axis], *hi = m->hi[axis];
+}
+
+void mp_slice_clear(mp_slice *s)
+{
+    free(s->polys), free(s->rings), free(s->pts);
+    memset(s, 0, sizeof *s);
+}
+
+static double ring_area(const mp_pt *p, size_t n)
+{
+    double a = 0;
+    for (size_t i = 0, j = n - 1; i < n; j = i++) a += (p[j].x - p[0].x) * (p[i].y - p[0].y) - (p[i].x - p[0].x) * (p[j].y - p[0].y);
+    return a / 2;
+}
+
+/* Removes from ring p[0..n) points within eps of the one before (cyclic)
+ * and spikes (a point whose neighbours coincide): the cut of a plane
+ * through or very near a mesh vertex.  Returns the new count. */
+static size_t clean_ring(mp_pt *p, size_t n, double eps)
+{
+    int changed = 1;
+    while (changed && n >= 3) {
+        changed = 0;
+        size_t m = 0;
+        for (size_t i = 0; i < n; i++) {
+            mp_pt q = p[i];
+            if (m && hypot(q.x - p[m - 1].x, q.y - p[m - 1].y) <= eps) {
+                changed = 1;
+                continue;
+            }
+            p[m++] = q;
+        }
+        while (m >= 2 && hypot(p[m - 1].x - p[0].x, p[m - 1].y - p[0].y) <= eps) m--, changed = 1;
+        n = m;
+        for (size_t i = 0; n >= 3 && i < n; i++) { /* a spike: a -> b -> a */
+            mp_pt a = p[(i + n - 1) % n], c = p[(i + 1) % n];
+            if (hypot(a.x - c.x, a.y - c.y) <= eps) {
+                memmove(p + i, p + i + 1, sizeof *p * (n - i - 1));
+                n--, changed = 1;
+                break;
+            }
+        }
+    }
+    return n;
+}
+
+typedef struct loop {
+    size_t first, n;
+    double area; /* signed */
+    long parent; /* enclosing loop, -1 none */
+    int depth;
+    size_t poly; /* outer loops: polygon index */
+} loop;
+
+static int by_area(const void *a, const void *b)
+{
+    double x = fabs(((const loop *)a)->area), y = fabs(((const loop *)b)->area);
+    return x > y ? -1 : x < y;
+}
+
+/* The loops of one cut into polygons with holes, by nesting. */
+static int nest(mp_slice *s, loop *L, size_t nl, mp_error *err)
+{
+    qsort(L, nl, sizeof *L, by_area);
+    size_t npoly = 0;
+    for (size_t k = 0; k < nl; k++) {
+        L[k].parent = -1, L[k].depth = 0;
+        for (size_t j = k; j-- > 0;) /* the smallest loop around it: the last bigger one that holds a point */
+            if (mp__pt_in_ring(s->pts + L[j].first, L[j].n, s->pts[L[k].first])) {
+                L[k].parent = (long)j, L[k].depth = L[j].depth + 1;
+                break;
+            }
+        if (L[k].depth % 2 == 0) L[k].poly = npoly++;
+        else s->holes++;
+    }
+    s->polys = calloc(npoly ? npoly : 1, sizeof *s->polys);
+    s->rings = calloc(nl ? nl : 1, sizeof *s->rings);
+    size_t *count = calloc(npoly ? npoly : 1, sizeof *count), *at = calloc(npoly ? npoly : 1, sizeof *at);
+    if (!s->polys || !s->rings || !count || !at) {
+        free(count), free(at);
+        return mp__seterr(err, MP_ENOMEM, "out of memory slicing the mesh");
+    }
+    for (size_t k = 0; k < nl; k++) count[L[k].depth % 2 ? L[L[k].parent].poly : L[k].poly]++;
+    for (size_t p = 1; p < npoly; p++) at[p] = at[p - 1] + count[p - 1];
+    for (size_t p = 0; p < npoly; p++) s->polys[p].rings = s->rings + at[p], s->polys[p].nrings = 0;
+    for (size_t pass = 0; pass < 2; pass++) /* outer ring first, then its holes */
+        for (size_t k = 0; k < nl; k++) {
+            int hole = L[k].depth % 2;
+            if ((size_t)hole != pass) continue;
+            mp_polygon_in *poly = &s->polys[hole ? L[L[k].parent].poly : L[k].poly];
+            mp_ring_in *r = (mp_ring_in *)&poly->rings[poly->nrings++];
+            r->pts = s->pts + L[k].first, r->n = L[k].n;
+            s->area += hole ? -fabs(L[k].area) : fabs(L[k].area);
+        }
+    free(count), free(at);
+    s->layer.polys = s->polys, s->layer.npolys = npoly;
+    return MP_OK;
+}
+
+int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *err)
+{
+    memset(s, 0, sizeof *s);
+    s->layer.z = z, s->layer.has_z = 1;
+    if (axis < 0 || axis > 2) return mp__seterr(err, MP_EPARAM, "axis: expected x, y or z");
+    double *xy = NULL;
+    size_t npts = 0, *off = NULL, nlines = 0;
+    int *open = NULL;
+    char msg[256] = "";
+    int g = mp_geom_slice(m->slicer, axis, z, &xy, &npts, &off, &open, &nlines, msg, sizeof msg);
+    if (g != MP_GEOM_OK)
+        return mp__seterr(err, g == MP_GEOM_ENOMEM ? MP_ENOMEM : MP_EGEOM, "slicing at %g: %s", z, msg);
+    int rc = MP_OK;
+    loop *L = malloc(sizeof *L * (nlines ? nlines : 1));
+    s->pts = malloc(sizeof *s->pts * (npts ? npts : 1));
+    if (!L || !s->pts) rc = mp__seterr(err, MP_ENOMEM, "out of memory slicing the mesh");
+    double box[4] = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; rc == MP_OK && i < npts; i++)
+        box[0] = fmin(box[0], xy[2 * i]), box[1] = fmin(box[1], xy[2 * i + 1]), box[2] = fmax(box[2], xy[2 * i]),
+        box[3] = fmax(box[3], xy[2 * i + 1]);
+    double tiny = MP_MESH_SLIVER * (box[2] - box[0]) * (box[3] - box[1]);
+    double eps = MP_MESH_SNAP * hypot(box[2] - box[0], box[3] - box[1]);
+    size_t nl = 0, np = 0;
+    for (size_t k = 0; rc == MP_OK && k < nlines; k++) {
+        if (open[k]) {
+            rc = mp__seterr(err, MP_EMESHOPEN, "the layer at %g does not close near (%.6g, %.6g)", z, xy[2 * off[k]],
+                            xy[2 * off[k] + 1]);
+            break;
+        }
+        size_t first = np;
+        for (size_t i = off[k]; i + 1 < off[k + 1]; i++) /* the closing point is not repeated */
+            s->pts[np++] = (mp_pt){xy[2 * i], xy[2 * i + 1]};
+        size_t n = clean_ring(s->pts + first, np - first, eps);
+        np = first + n;
+        double a = n >= 3 ? ring_area(s->pts + first, n) : 0;
+        if (n < 3 || !(fabs(a) > tiny)) {
+            np = first, s->dropped++;
+            continue;
+        }
+        L[nl++] = (loop){first, n, a, -1, 0, 0};
+    }
+    if (rc == MP_OK) rc = nest(s, L, nl, err);
+    free(xy), free(off), free(open), free(L);
+    if (rc != MP_OK) {
+        mp_slice_clear(s);
+        s->layer.z = z, s->layer.has_z = 1;
+    }
+    return rc;
+}

@@ -1,0 +1,65 @@
+/*
+ * mesh.h - whole parts: a mesh read from STL (binary or ASCII), OBJ or OFF
+ * and cut into printing layers (core mesh; CGAL behind geom.h).
+ *
+ * A layer is the cut of the mesh by the plane axis = z: the cut's closed
+ * loops become rings, nested by containment (even depth: an outer ring,
+ * odd depth: a hole of the ring around it), so one layer can hold several
+ * parts with holes.  Loops whose area is under MP_MESH_SLIVER times the
+ * layer's bounding-box area, or with fewer than 3 distinct points, are
+ * numerical noise (a plane through a vertex or along a face) and are
+ * dropped; the slice counts them.  In a loop, points within MP_MESH_SNAP
+ * times the layer's bounding-box diagonal of the one before, and spikes
+ * (a point whose two neighbours coincide), are removed first.
+ *
+ * Ownership: mp_mesh_read returns a mesh the caller frees with
+ * mp_mesh_free; a slice owns its points and rings until mp_slice_clear.
+ * A mesh may be sliced from several threads at once.
+ */
+#ifndef MP_MESH_H
+#define MP_MESH_H
+
+#include <stddef.h>
+
+#include "medialpart.h"
+
+#define MP_MAX_MESH_TRIANGLES 5000000
+#define MP_MESH_SLIVER 1e-9
+#define MP_MESH_SNAP 1e-9
+
+enum { MP_AXIS_X = 0, MP_AXIS_Y = 1, MP_AXIS_Z = 2 };
+
+typedef struct mp_mesh mp_mesh;
+
+/* "stl", "obj" or "off" when data looks like that mesh format, "svg" for
+ * an SVG picture, else NULL (JSON, or unknown). */
+const char *mp_mesh_sniff(const void *data, size_t len);
+
+/* Reads a mesh of len bytes; format "stl", "obj", "off" or NULL (sniffed).
+ * MP_OK, or MP_EMESH (unreadable, no triangles; the message says which),
+ * MP_EMESHOPEN (not closed: some edge has one triangle), MP_ETOOLARGE
+ * (more than MP_MAX_MESH_TRIANGLES), MP_ENOMEM. */
+int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err);
+void mp_mesh_free(mp_mesh *m);
+
+size_t mp_mesh_triangles(const mp_mesh *m);
+/* The mesh's extent along axis, mm. */
+void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi);
+
+/* One layer: layer is a view of the rings below (valid until the clear). */
+typedef struct mp_slice {
+    mp_layer_in layer;     /* npolys 0: the plane misses the mesh */
+    double area;           /* mm^2, holes subtracted */
+    size_t holes, dropped; /* holes; noise loops dropped */
+    mp_polygon_in *polys;
+    mp_ring_in *rings;
+    mp_pt *pts;
+} mp_slice;
+
+/* The layer at height z along axis (coordinates in the plane: y, z for x;
+ * z, x for y; x, y for z).  MP_OK (possibly empty), MP_EMESHOPEN when the
+ * cut does not close, MP_ENOMEM, MP_EGEOM. */
+int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *out, mp_error *err);
+void mp_slice_clear(mp_slice *s);
+
+#endif

@@ -1,0 +1,279 @@
+#!/usr/bin/python3
+"""End-to-end tests of whole parts from meshes: `medialpart part MODEL`
+on meshes built here (a frame with a square through-hole beside a block:
+two parts, one hole, known areas) written as binary and ASCII STL, OBJ and
+OFF; layer areas against the exact ones, parts and holes, summary.json;
+bad meshes each with its code; `partition` pointing a mesh to `part`.
+Usage: mesh_test.py BIN_DIR.  Last line: "mesh: N passed, M failed"."""
+import json, os, struct, subprocess, sys, tempfile
+
+BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
+CLI = os.path.join(BIN, "medialpart")
+T = tempfile.mkdtemp()
+results = {"pass": 0, "fail": 0}
+
+
+def test(fn):
+    try:
+        fn()
+        results["pass"] += 1
+        print("ok   " + fn.__name__)
+    except Exception as e:  # noqa: BLE001 - a test report
+        results["fail"] += 1
+        print("FAIL %s: %r" % (fn.__name__, e))
+    sys.stdout.flush()
+    return fn
+
+
+def prism(outer, inner, h):
+    """Triangles of a prism of height h over the region between the square
+    rings outer and inner (4 corners each, counter-clockwise), or a solid
+    box when inner is None."""
+    tris = []
+    if inner is None:
+        bot = [(x, y, 0) for x, y in outer]
+        top = [(x, y, h) for x, y in outer]
+        tris += [(bot[0], bot[2], bot[1]), (bot[0], bot[3], bot[2]), (top[0], top[1], top[2]), (top[0], top[2], top[3])]
+    else:
+        for k in range(4):
+            o0, o1, i0, i1 = outer[k], outer[(k + 1) % 4], inner[k], inner[(k + 1) % 4]
+            for z, up in ((0, False), (h, True)):
+                a, b, c, d = (o0 + (z,)), (o1 + (z,)), (i1 + (z,)), (i0 + (z,))
+                quad = [(a, b, c), (a, c, d)] if up else [(a, c, b), (a, d, c)]
+                tris += quad
+        for k in range(4):  # inner walls face inwards (towards the hole)
+            p, q = inner[k], inner[(k + 1) % 4]
+            tris += [(q + (0,), p + (0,), p + (h,)), (q + (0,), p + (h,), q + (h,))]
+    for k in range(4):
+        p, q = outer[k], outer[(k + 1) % 4]
+        tris += [(p + (0,), q + (0,), q + (h,)), (p + (0,), q + (h,), p + (h,))]
+    return tris
+
+
+FRAME = prism([(0, 0), (40, 0), (40, 30), (0, 30)], [(15, 10), (25, 10), (25, 20), (15, 20)], 10)
+BLOCK = prism([(50, 0), (60, 0), (60, 10), (50, 10)], None, 10)
+TRIS = FRAME + BLOCK
+AREA = 40 * 30 - 10 * 10 + 10 * 10  # per layer, mm^2
+
+
+def write_stl_binary(path, tris):
+    with open(path, "wb") as f:
+        f.write(b"medialpart test mesh".ljust(80, b" "))
+        f.write(struct.pack("<I", len(tris)))
+        for t in tris:
+            f.write(struct.pack("<3f", 0, 0, 0))
+            for p in t:
+                f.write(struct.pack("<3f", *p))
+            f.write(b"\0\0")
+
+
+def write_stl_ascii(path, tris):
+    with open(path, "w") as f:
+        f.write("solid test\n")
+        for t in tris:
+            f.write(" facet normal 0 0 0\n  outer loop\n")
+            for p in t:
+                f.write("   vertex %r %r %r\n" % p)
+            f.write("  endloop\n endfacet\n")
+        f.write("endsolid test\n")
+
+
+def indexed(tris):
+    pts, index, faces = [], {}, []
+    for t in tris:
+        face = []
+        for p in t:
+            if p not in index:
+                index[p] = len(pts)
+                pts.append(p)
+            face.append(index[p])
+        faces.append(face)
+    return pts, faces
+
+
+def write_obj(path, tris):
+    pts, faces = indexed(tris)
+    with open(path, "w") as f:
+        f.write("# test\n")
+        for p in pts:
+            f.write("v %r %r %r\n" % p)
+        for fc in faces:
+            f.write("f %d %d %d\n" % tuple(i + 1 for i in fc))
+
+
+def write_off(path, tris):
+    pts, faces = indexed(tris)
+    with open(path, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (len(pts), len(faces)))
+        for p in pts:
+            f.write("%r %r %r\n" % p)
+        for fc in faces:
+            f.write("3 %d %d %d\n" % tuple(fc))
+
+
+def part(*args):
+    return subprocess.run([CLI, "part", "-q", *args], capture_output=True, text=True, timeout=300)
+
+
+FAST = ["--samples", "300", "--population", "8", "--generations", "3", "--no-refine"]
+
+
+@test
+def every_format_gives_the_same_layers():
+    counts = None
+    for name, writer in (("b.stl", write_stl_binary), ("a.stl", write_stl_ascii), ("m.obj", write_obj),
+                         ("m.off", write_off)):
+        path = os.path.join(T, name)
+        writer(path, TRIS)
+        out = os.path.join(T, "out_" + name.replace(".", "_"))
+        r = part(path, "-o", out, "--layer-height", "2.5", *FAST)
+        assert r.returncode == 0, (name, r.stderr)
+        s = json.load(open(os.path.join(out, "summary.json")))
+        assert [round(l["z"], 9) for l in s["layers"]] == [1.25, 3.75, 6.25, 8.75], s["layers"]
+        for l in s["layers"]:
+            assert abs(l["area"] - AREA) <= 1e-3 * AREA and l["parts"] == 2 and l["robots"] >= 2, l
+            res = json.load(open(l["file"]))
+            assert res["layer"]["parts"] == 2 and res["layer"]["rings"] == 3 and abs(res["layer"]["z"] - l["z"]) < 1e-12
+        got = [l["robots"] for l in s["layers"]]
+        assert s["robots_max"] == max(got)
+        counts = counts or got
+        assert got == counts, (name, got, counts)  # same geometry, same robots whatever the format
+
+
+@test
+def explicit_heights_axis_and_empty_layers():
+    path = os.path.join(T, "b.stl")
+    out = os.path.join(T, "out_z")
+    r = part(path, "-o", out, "--z", "5,20", *FAST)
+    assert r.returncode == 0, r.stderr
+    s = json.load(open(os.path.join(out, "summary.json")))
+    assert s["layers"][0]["robots"] >= 2 and s["layers"][1].get("empty") and s["layers"][1]["robots"] == 0, s
+    r = part(path, "-o", os.path.join(T, "out_x"), "--axis", "x", "--z", "20", *FAST)
+    assert r.returncode == 0, r.stderr
+    l = json.load(open(os.path.join(T, "out_x", "summary.json")))["layers"][0]
+    assert abs(l["area"] - (30 * 10 - 10 * 10)) < 1e-3 and l["parts"] == 2, l  # the frame cut across: two bars
+
+
+@test
+def bad_meshes_have_their_own_codes():
+    open_mesh = os.path.join(T, "open.stl")
+    write_stl_binary(open_mesh, TRIS[:-1])
+    trunc = os.path.join(T, "trunc.stl")
+    data = open(os.path.join(T, "b.stl"), "rb").read()
+    open(trunc, "wb").write(data[:84 + 50 * 10 + 7])
+    empty = os.path.join(T, "empty.off")
+    open(empty, "w").write("OFF\n0 0 0\n")
+    text = os.path.join(T, "notes.obj")
+    open(text, "w").write("v 1 2\nthis is not a mesh\n")
+    for path, code in ((open_mesh, "mesh_not_closed"), (trunc, "invalid_mesh"), (empty, "invalid_mesh"),
+                       (text, "invalid_mesh")):
+        r = part(path, "-o", os.path.join(T, "bad"))
+        assert r.returncode == 2 and ("medialpart: %s:" % code) in r.stderr, (path, r.returncode, r.stderr)
+
+
+@test
+def partition_points_a_mesh_to_part():
+    r = subprocess.run([CLI, "partition", os.path.join(T, "b.stl")], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "is a mesh" in r.stderr and "medialpart part" in r.stderr, r.stderr
+    svg = os.path.join(T, "x.svg")
+    open(svg, "w").write("<svg xmlns='http://www.w3.org/2000/svg'></svg>")
+    r = subprocess.run([CLI, "partition", svg], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "SVG" in r.stderr, r.stderr
+
+
+@test
+def same_part_same_output_whatever_the_jobs():
+    path = os.path.join(T, "b.stl")
+    outs = []
+    for jobs in ("1", "2"):
+        out = os.path.join(T, "out_j" + jobs)
+        r = part(path, "-o", out, "--layer-height", "2.5", "--jobs", jobs, *FAST)
+        assert r.returncode == 0, r.stderr
+        outs.append([open(os.path.join(out, f)).read() for f in sorted(os.listdir(out)) if f.endswith(".result.json")])
+    assert outs[0] == outs[1] and len(outs[0]) == 4
+
+
+CGAL_DATA = "/usr/share/doc/libcgal-dev/data.tar.gz"  # from libcgal-dev (make deps)
+
+
+def off_mesh(name):
+    """A mesh of CGAL's data (OFF): vertices and triangles (fans for larger faces)."""
+    import tarfile
+    with tarfile.open(CGAL_DATA) as t:
+        f = t.extractfile("data/meshes/%s.off" % name).read().decode().split()
+    nv, nf = int(f[1]), int(f[2])
+    v = [tuple(map(float, f[4 + 3 * k:7 + 3 * k])) for k in range(nv)]
+    o, tris = 4 + 3 * nv, []
+    for _ in range(nf):
+        n = int(f[o])
+        ids = [int(x) for x in f[o + 1:o + 1 + n]]
+        tris += [(v[ids[0]], v[ids[j - 1]], v[ids[j]]) for j in range(2, n)]
+        o += 1 + n
+    return tris
+
+
+def section_area(tris, z):
+    """The area of the cut at z, independently of CGAL: each triangle's
+    segment oriented by its normal, summed with the shoelace formula
+    (Green's theorem needs no loops)."""
+    a = 0.0
+    for t in tris:
+        side = [p[2] - z for p in t]
+        pts = []
+        for i in range(3):
+            p, q, dp, dq = t[i], t[(i + 1) % 3], side[i], side[(i + 1) % 3]
+            if (dp < 0) != (dq < 0):
+                s = dp / (dp - dq)
+                pts.append((p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])))
+        if len(pts) != 2:
+            continue
+        ux, uy, uz = (t[1][k] - t[0][k] for k in range(3))
+        vx, vy, vz = (t[2][k] - t[0][k] for k in range(3))
+        nx, ny = uy * vz - uz * vy, uz * vx - ux * vz
+        (x1, y1), (x2, y2) = pts
+        if (x2 - x1) * -ny + (y2 - y1) * nx < 0:
+            (x1, y1), (x2, y2) = (x2, y2), (x1, y1)
+        a += (x1 * y2 - x2 * y1) / 2
+    return abs(a)
+
+
+@test
+def a_real_mesh_from_cgal_data():
+    if not os.path.exists(CGAL_DATA):
+        raise AssertionError("%s is missing (make deps installs libcgal-dev)" % CGAL_DATA)
+    tris = off_mesh("bull")
+    path = os.path.join(T, "bull.stl")
+    write_stl_binary(path, tris)
+    out = os.path.join(T, "out_bull")
+    r = part(path, "-o", out, "--layer-height", "0.02", *FAST)
+    s = json.load(open(os.path.join(out, "summary.json")))
+    layers = s["layers"]
+    assert len(layers) == 40, len(layers)
+    done = [l for l in layers if "robots" in l and not l.get("empty")]
+    failed = [l for l in layers if "error" in l]
+    assert len(done) >= 38 and all(l["error"]["code"] == "self_intersection" for l in failed), failed
+    for l in layers[::7]:  # float32 coordinates in the STL: 0.1 %
+        want = section_area([tuple(tuple(struct.unpack("<3f", struct.pack("<3f", *p))) for p in t) for t in tris],
+                            l["z"])
+        assert abs(l["area"] - want) <= 1e-3 * want, (l["z"], l["area"], want)
+    assert r.returncode in (0, 1)  # 1 when some layer failed, as the table says
+
+
+@test
+def geojson_layers_in_process():
+    src = os.path.join(T, "layers")
+    os.mkdir(src)
+    for k in range(2):
+        json.dump({"z": 0.5 * (k + 1), "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [60, 0], [60, 20],
+                                                                                          [0, 20], [0, 0]]]}},
+                  open(os.path.join(src, "l%d.json" % k), "w"))
+    out = os.path.join(T, "out_layers")
+    r = part(src, "-o", out, *FAST)
+    assert r.returncode == 0, r.stderr
+    s = json.load(open(os.path.join(out, "summary.json")))
+    assert [l["z"] for l in s["layers"]] == [0.5, 1.0] and all(l["robots"] >= 1 for l in s["layers"]), s
+    assert os.path.exists(os.path.join(out, "l0.result.json"))
+
+
+print("mesh: %d passed, %d failed" % (results["pass"], results["fail"]))
+sys.exit(1 if results["fail"] else 0)
