@@ -16,7 +16,7 @@ PREFIX ?= /usr/local
 CORPUS ?= ../shared/corpus
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
-  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml
+  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san

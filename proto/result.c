@@ -173,6 +173,34 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
     return complete(doc, failures);
 }
 
+json_t *mp_proto_result_geojson(const mp_result *r)
+{
+    unsigned long failures = mp_proto__json_failures();
+    json_t *features = json_array();
+    for (int k = 0; k < r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        json_array_append_new(features, json_pack("{s:s,s:o,s:{s:s,s:I,s:o,s:o,s:I,s:b,s:I}}", "type", "Feature",
+                                                  "geometry", cell_geometry(c), "properties", "kind", "cell", "robot",
+                                                  (json_int_t)c->robot, "area", num(c->area), "share", num(c->share),
+                                                  "part", (json_int_t)c->part, "connected", c->connected, "islands",
+                                                  (json_int_t)c->nislands));
+    }
+    for (int k = 0; k < r->robots; k++)
+        json_array_append_new(features, json_pack("{s:s,s:{s:s,s:[o,o]},s:{s:s,s:i}}", "type", "Feature", "geometry",
+                                                  "type", "Point", "coordinates", num(r->sites[k].x),
+                                                  num(r->sites[k].y), "properties", "kind", "site", "robot", k));
+    for (size_t k = 0; k < r->nselection; k++) {
+        const mp_pick *v = &r->selection[k];
+        json_array_append_new(features, json_pack("{s:s,s:{s:s,s:[o,o]},s:{s:s,s:I,s:o,s:i}}", "type", "Feature",
+                                                  "geometry", "type", "Point", "coordinates", num(v->x), num(v->y),
+                                                  "properties", "kind", "selected_vertex", "order", (json_int_t)k,
+                                                  "radius", num(v->r), "degree", v->degree));
+    }
+    json_t *doc = json_pack("{s:s,s:o,s:{s:i,s:o}}", "type", "FeatureCollection", "features", features, "properties",
+                            "robots", r->robots, "z", r->has_z ? num(r->z) : json_null());
+    return complete(doc, failures);
+}
+
 char *mp_proto_dump(const json_t *j)
 {
     unsigned long failures = mp_proto__json_failures();

@@ -23,6 +23,14 @@ json_t *mp_proto_result_json(const mp_result *r, int flags);
  * the robot count before the cells exist.  New reference or NULL. */
 json_t *mp_proto_selection_json(const mp_result *r);
 
+/* The result as a GeoJSON FeatureCollection (opens in GIS tools): one
+ * Feature per cell (Polygon or MultiPolygon; properties kind "cell",
+ * robot, area, share, part, connected, islands), one Point per site (kind
+ * "site", robot), one Point per selected medial-axis vertex (kind
+ * "selected_vertex", order, radius, degree); the collection's properties
+ * hold robots and z.  New reference, or NULL when memory runs out. */
+json_t *mp_proto_result_geojson(const mp_result *r);
+
 /* Reads a result document back into an mp_result (the fields the SVG
  * writer uses: robots, selection, sites, cells, imbalance, area and the MAT
  * graph when present).  Caller frees with mp_result_free.  MP_OK,

@@ -11,7 +11,7 @@
 #include "medialpart.h"
 
 typedef struct cli {
-    const char *input, *output, *svg;
+    const char *input, *output, *svg, *geojson;
     const char *const *inputs; /* all positional arguments (part) */
     size_t ninputs;
     const char *server, *token;
@@ -35,6 +35,8 @@ int cli_fail(int code, const char *fmt, const char *arg);
 /* Reads a whole file ("-" = stdin), at most 64 MiB, NUL-terminated (caller
  * frees); NULL with *code/why. */
 char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen);
+/* Writes r as a GeoJSON FeatureCollection to path; 0 or the exit status. */
+int cli_write_geojson(const char *path, const mp_result *r);
 /* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text);
 /* Warns on stderr when alpha is within CLI_STEP_WARN of a step of the

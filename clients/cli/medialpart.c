@@ -37,6 +37,7 @@ const char cli_usage[] =
     "options:\n"
     "  -o, --output FILE      write the result JSON to FILE (default: standard output)\n"
     "      --svg FILE         write a picture of the partition\n"
+    "      --geojson FILE     write the cells, sites and selected vertices as a GeoJSON FeatureCollection\n"
     "      --alpha A          selection stops when f(v_k)/f(v_1) < A (default 0.2, range 0..1)\n"
     "      --max-robots M     never suggest more than M robots (default: no cap, limit 256)\n"
     "      --robots N         use N robots, skip the selection (robot-centric mode)\n"
@@ -115,7 +116,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
         {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
         {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
-        {"jobs", 1, 0, 25},
+        {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -169,6 +170,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             }
             break;
         case 25: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
+        case 26: c->geojson = optarg; break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;
@@ -274,6 +276,18 @@ static void progress_bar(void *user, const mp_progress *p)
     if (p->stage == MP_STAGE_PLACE) cli_bar(p->generation, p->generations, p->best);
 }
 
+int cli_write_geojson(const char *path, const mp_result *r)
+{
+    json_t *g = mp_proto_result_geojson(r);
+    char *text = g ? mp_proto_dump(g) : NULL;
+    json_decref(g);
+    int rc = !text ? cli_fail(MP_ENOMEM, "%s", "out of memory writing the GeoJSON")
+             : cli_write_atomic(path, NULL, NULL, text) ? cli_fail(MP_EPARAM, "cannot write '%s'", path)
+                                                         : 0;
+    free(text);
+    return rc;
+}
+
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
 {
     char tmp[4096];
@@ -344,6 +358,7 @@ static int partition(int argc, char **argv)
     if (!rc) cli_curve(&c, r);
     if (!rc && c.svg && cli_write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
         rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.svg);
+    if (!rc && c.geojson) rc = cli_write_geojson(c.geojson, r);
     free(text);
     mp_result_free(r);
     mp_proto_layer_free(layer);

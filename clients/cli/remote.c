@@ -117,6 +117,8 @@ static int remote_report(const cli *c, const char *layer_text, size_t len, const
     if (rc == MP_OK) cli_curve(c, res);
     if (rc == MP_OK && c->svg && cli_write_atomic(c->svg, mp_proto_layer_view(layer), res, NULL))
         rc = cli_fail(MP_EPARAM, "cannot write '%s'", c->svg);
+    else if (rc == MP_OK && c->geojson)
+        rc = cli_write_geojson(c->geojson, res);
     else if (rc != MP_OK)
         rc = cli_fail(rc, "%s", err.msg);
     json_decref(doc);

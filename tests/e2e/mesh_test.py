@@ -275,5 +275,28 @@ def geojson_layers_in_process():
     assert os.path.exists(os.path.join(out, "l0.result.json"))
 
 
+@test
+def geojson_output_opens_in_shapely():
+    from shapely.geometry import shape
+    from shapely.ops import unary_union
+    lay = os.path.join(T, "frame_layer.json")
+    json.dump({"z": 1, "geometry": {"type": "Polygon", "coordinates": [
+        [[0, 0], [40, 0], [40, 30], [0, 30], [0, 0]], [[15, 10], [15, 20], [25, 20], [25, 10], [15, 10]]]}},
+        open(lay, "w"))
+    g = os.path.join(T, "frame.geojson")
+    r = subprocess.run([CLI, "partition", lay, "-q", "-o", os.path.join(T, "frame.result.json"), "--geojson", g, *FAST],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    doc = json.load(open(g))
+    cells = [f for f in doc["features"] if f["properties"]["kind"] == "cell"]
+    sites = [f for f in doc["features"] if f["properties"]["kind"] == "site"]
+    assert doc["type"] == "FeatureCollection" and len(cells) == len(sites) == doc["properties"]["robots"] >= 2
+    shapes = [shape(f["geometry"]) for f in cells]
+    assert all(s.is_valid and s.geom_type == "Polygon" for s in shapes), [s.geom_type for s in shapes]
+    assert abs(unary_union(shapes).area - 1100) < 1e-6 and abs(sum(s.area for s in shapes) - 1100) < 1e-6
+    for f, s in zip(cells, shapes):
+        assert abs(f["properties"]["area"] - s.area) < 1e-6 * 1100, (f["properties"]["area"], s.area)
+
+
 print("mesh: %d passed, %d failed" % (results["pass"], results["fail"]))
 sys.exit(1 if results["fail"] else 0)
