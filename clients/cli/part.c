@@ -21,6 +21,7 @@
 #include "medialpart.h"
 #include "mesh.h"
 #include "result.h"
+#include "svg.h"
 
 #define MAX_LAYERS 100000 /* layers of one part */
 
@@ -46,6 +47,8 @@ typedef struct job {
     char *text;           /* result JSON */
     int robots;
     double max_over_min;
+    int picture;          /* keep the result for part.svg */
+    mp_result *r;
 } job;
 
 typedef struct work {
@@ -76,7 +79,8 @@ static void *worker(void *arg)
             } else {
                 snprintf(j->msg, sizeof j->msg, "%s", err.msg);
             }
-            mp_result_free(r);
+            if (j->picture && j->code == MP_OK) j->r = r;
+            else mp_result_free(r);
         }
         size_t d = atomic_fetch_add(&w->done, 1) + 1;
         if (!w->c->quiet && isatty(2)) fprintf(stderr, "\rlayers %zu / %zu", d, w->n);
@@ -213,6 +217,69 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
     return bad ? 1 : 0;
 }
 
+#define PICTURES 4
+
+/* One layer's picture, nested at (x, y) in a w x h box. */
+static void nest_picture(FILE *f, const job *j, double x, double y, double w, double h)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&buf, &len);
+    if (!m) return;
+    int bad = mp_proto_svg_write(m, j->layer, j->r);
+    fclose(m);
+    const char *root = buf ? strstr(buf, "<svg") : NULL;
+    double pw = 0, ph = 0;
+    const char *wp = root ? strstr(root, "width=\"") : NULL, *hp = root ? strstr(root, "height=\"") : NULL;
+    if (!bad && wp && hp && sscanf(wp, "width=\"%lf", &pw) == 1 && sscanf(hp, "height=\"%lf", &ph) == 1 && pw > 0 && ph > 0) {
+        double k = fmin(w / pw, (h - 20) / ph);
+        fprintf(f, "<g transform=\"translate(%.1f %.1f) scale(%.5f)\">\n%s</g>\n", x, y, k, root);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"13\">z = %g: %d robots</text>\n", x, y + h - 4, j->z,
+                j->robots);
+    }
+    free(buf);
+}
+
+/* OUTDIR/part.svg: robots and area along z, and a few layers. */
+static int write_svg(const char *dir, job *jobs, size_t n)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/part.svg", dir);
+    FILE *f = fopen(path, "w");
+    if (!f) return 1;
+    double zlo = HUGE_VAL, zhi = -HUGE_VAL, amax = 0;
+    int rmax = 1;
+    for (size_t k = 0; k < n; k++)
+        if (jobs[k].has_z) {
+            zlo = fmin(zlo, jobs[k].z), zhi = fmax(zhi, jobs[k].z), amax = fmax(amax, jobs[k].area);
+            if (jobs[k].robots > rmax) rmax = jobs[k].robots;
+        }
+    if (!(zhi > zlo)) zlo -= 0.5, zhi += 0.5;
+    if (!(amax > 0)) amax = 1;
+    const double W = 900, X0 = 60, X1 = 840, Y0 = 40, Y1 = 260;
+    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" "
+               "height=\"600\" viewBox=\"0 0 %.0f 600\" font-family=\"sans-serif\">\n<rect width=\"100%%\" height=\"100%%\" "
+               "fill=\"white\"/>\n", W, W);
+    fprintf(f, "<text x=\"%.0f\" y=\"24\" font-size=\"15\">robots (blue, 0..%d) and layer area (grey, 0..%.4g mm&#178;) "
+               "along z (%g..%g mm)</text>\n", X0, rmax, amax, zlo, zhi);
+    fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n", X0, Y0,
+            X1 - X0, Y1 - Y0);
+    for (int pass = 0; pass < 2; pass++) {
+        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" points=\"", pass ? "#1f5fbf" : "#aaa");
+        for (size_t k = 0; k < n; k++) {
+            if (!jobs[k].has_z) continue;
+            double v = pass ? (double)jobs[k].robots / rmax : jobs[k].area / amax;
+            fprintf(f, "%.1f,%.1f ", X0 + (X1 - X0) * (jobs[k].z - zlo) / (zhi - zlo), Y1 - (Y1 - Y0) * v);
+        }
+        fprintf(f, "\"/>\n");
+    }
+    size_t shown = 0;
+    for (size_t k = 0; k < n; k++)
+        if (jobs[k].r) nest_picture(f, &jobs[k], 20 + 220 * (double)shown++, 290, 210, 300);
+    fprintf(f, "</svg>\n");
+    return fclose(f) != 0;
+}
+
 int cli_part_local(cli *c, char **files, size_t n)
 {
     job *jobs = NULL;
@@ -237,6 +304,14 @@ int cli_part_local(cli *c, char **files, size_t n)
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         size_t nt = (size_t)(c->jobs > 0 ? c->jobs : cores > 0 ? cores : 1);
         if (nt > nj) nt = nj ? nj : 1;
+        size_t with = 0; /* the pictures: layers with polygons, evenly spaced */
+        for (size_t k = 0; k < nj; k++) with += jobs[k].layer && jobs[k].layer->npolys;
+        for (size_t q = 0, seen = 0; q < nj; q++)
+            if (jobs[q].layer && jobs[q].layer->npolys) {
+                for (size_t p = 0; p < PICTURES; p++)
+                    if (seen == (with * (2 * p + 1)) / (2 * PICTURES)) jobs[q].picture = 1;
+                seen++;
+            }
         work w = {c, jobs, nj, 0, 0};
         t0 = now_ms();
         pthread_t th[256];
@@ -247,8 +322,10 @@ int cli_part_local(cli *c, char **files, size_t n)
         for (size_t k = 0; k < started; k++) pthread_join(th[k], NULL);
         if (!c->quiet && isatty(2)) fputc('\n', stderr);
         rc = write_out(c, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
+        if (write_svg(c->output ? c->output : ".", jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");
     }
     for (size_t k = 0; k < nj; k++) {
+        mp_result_free(jobs[k].r);
         mp_slice_clear(&jobs[k].slice);
         mp_proto_layer_free(jobs[k].pl);
         free(jobs[k].text);

@@ -136,6 +136,9 @@ def every_format_gives_the_same_layers():
             assert res["layer"]["parts"] == 2 and res["layer"]["rings"] == 3 and abs(res["layer"]["z"] - l["z"]) < 1e-12
         got = [l["robots"] for l in s["layers"]]
         assert s["robots_max"] == max(got)
+        import xml.dom.minidom
+        svg = xml.dom.minidom.parse(os.path.join(out, "part.svg"))  # the plot and the layers' pictures
+        assert len(svg.getElementsByTagName("polyline")) == 2 and len(svg.getElementsByTagName("svg")) == 1 + 4
         counts = counts or got
         assert got == counts, (name, got, counts)  # same geometry, same robots whatever the format
 
