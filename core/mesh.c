@@ -21,6 +21,13 @@ struct mp_mesh {
     double lo[3], hi[3];
 };
 
+/* The triangle count of a binary STL (little-endian, after the 80-byte
+ * header; the caller checked that 84 bytes are there). */
+static unsigned long stl_count(const unsigned char *u)
+{
+    return u[80] | (unsigned long)u[81] << 8 | (unsigned long)u[82] << 16 | (unsigned long)u[83] << 24;
+}
+
 static int starts(const char *p, size_t len, const char *word)
 {
     size_t n = strlen(word);
@@ -36,7 +43,7 @@ const char *mp_mesh_sniff(const void *data, size_t len)
     size_t n = len - skip;
     if (len >= 84) { /* binary STL: an 80-byte header, a count, 50 bytes a triangle */
         const unsigned char *u = data;
-        unsigned long count = u[80] | (unsigned long)u[81] << 8 | (unsigned long)u[82] << 16 | (unsigned long)u[83] << 24;
+        unsigned long count = stl_count(u);
         if (84 + 50 * (unsigned long long)count == len) return "stl";
     }
     if (starts(q, n, "solid") && (n == 5 || q[5] == ' ' || q[5] == '\n' || q[5] == '\r')) return "stl";
@@ -232,7 +239,7 @@ int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out
         return mp__seterr(err, MP_EPARAM, "format: expected stl, obj or off, got '%s'", format);
     const unsigned char *u = data;
     if (!strcmp(format, "stl") && len >= 84 && !starts(data, len, "solid")) { /* binary: the size is known */
-        unsigned long count = u[80] | (unsigned long)u[81] << 8 | (unsigned long)u[82] << 16 | (unsigned long)u[83] << 24;
+        unsigned long count = stl_count(u);
         if (84 + 50 * (unsigned long long)count != len)
             return mp__seterr(err, MP_EMESH, "binary STL: the header says %lu triangles (%llu bytes), the file has %zu "
                                              "bytes (truncated?)", count, 84 + 50 * (unsigned long long)count, len);

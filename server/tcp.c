@@ -51,12 +51,18 @@ static void send_error(tconn *t, const char *id, int code, const char *msg)
     free(e);
 }
 
+/* A client that shut its side is closed once nothing of it is pending. */
+static void close_if_done(tconn *t)
+{
+    if (t->eof && t->sink.njobs == 0 && !t->parsing) mp_conn_close_after_flush(t->c);
+}
+
 static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
 {
     tconn *t = k->owner;
     if (m->text) send_text(t, m->text);
     else send_error(t, j->id, MP_ENOMEM, "out of memory writing the result");
-    if (m->terminal && t->eof && k->njobs == 0 && !t->parsing) mp_conn_close_after_flush(t->c);
+    if (m->terminal) close_if_done(t);
 }
 
 static const mp_sink_ops tcp_sink = {deliver};
@@ -126,7 +132,7 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
     tconn *t = user;
     t->parsing = NULL;
     handle_request(t, rc, r, id, err);
-    if (t->eof && t->sink.njobs == 0 && !mp_conn_closing(t->c)) mp_conn_close_after_flush(t->c);
+    close_if_done(t);
     mp_conn_hold(t->c, 0);
 }
 
@@ -227,7 +233,7 @@ static void on_eof(mp_conn *c)
     tconn *t = mp_conn_user(c);
     t->eof = 1;
     on_data(c); /* a last line without its newline is not a request */
-    if (t->sink.njobs == 0 && !t->parsing) mp_conn_close_after_flush(c);
+    close_if_done(t);
 }
 
 static void on_close(mp_conn *c)

@@ -35,6 +35,9 @@ int cli_fail(int code, const char *fmt, const char *arg);
 /* Reads a whole file ("-" = stdin), at most 64 MiB, NUL-terminated (caller
  * frees); NULL with *code/why. */
 char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen);
+/* A layer's name from its file: the base name without its last 5
+ * characters (".json"), into name (n bytes). */
+void cli_layer_name(const char *file, char *name, size_t n);
 /* Writes r as a GeoJSON FeatureCollection to path; 0 or the exit status. */
 int cli_write_geojson(const char *path, const mp_result *r);
 /* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */

@@ -276,6 +276,13 @@ static void progress_bar(void *user, const mp_progress *p)
     if (p->stage == MP_STAGE_PLACE) cli_bar(p->generation, p->generations, p->best);
 }
 
+void cli_layer_name(const char *file, char *name, size_t n)
+{
+    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+    size_t len = strlen(base);
+    snprintf(name, n, "%.*s", (int)(len > 5 ? len - 5 : len), base);
+}
+
 int cli_write_geojson(const char *path, const mp_result *r)
 {
     json_t *g = mp_proto_result_geojson(r);

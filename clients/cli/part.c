@@ -155,8 +155,7 @@ static int add_layer(const char *file, char *text, size_t len, job **jobs, size_
     *jobs = all;
     job *j = &all[(*n)++];
     memset(j, 0, sizeof *j);
-    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
-    snprintf(j->name, sizeof j->name, "%.*s", (int)(strlen(base) > 5 ? strlen(base) - 5 : strlen(base)), base);
+    cli_layer_name(file, j->name, sizeof j->name);
     j->file = file;
     mp_error err;
     j->code = mp_proto_layer_parse(text, len, &j->pl, &err);

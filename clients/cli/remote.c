@@ -214,9 +214,8 @@ static char **collect(cli *c, size_t *n)
 /* Writes one layer's result and prints its summary row. */
 static int report(const char *outdir, const char *file, const layer_out *o)
 {
-    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
     char name[512], path[1024];
-    snprintf(name, sizeof name, "%.*s", (int)(strlen(base) > 5 ? strlen(base) - 5 : strlen(base)), base);
+    cli_layer_name(file, name, sizeof name);
     if (!o->result) {
         printf("| %s | | | | | %s: %s |\n", name, o->code, o->message);
         return 1;

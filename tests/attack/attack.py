@@ -144,12 +144,7 @@ def memory():
 
 def trickle(port, n, head, seconds, probe):
     """n connections that send `head` one byte every 3 s; probe() meanwhile."""
-    socks = []
-    for _ in range(n):
-        try:
-            socks.append(socket.create_connection(("127.0.0.1", port), timeout=5))
-        except OSError:
-            pass
+    socks = h.connect_many(port, n)
     result, t0, pos = {}, time.time(), 0
 
     def drip():
@@ -191,12 +186,7 @@ def fds():
     d = h.Daemon(nofile=256)
     time.sleep(0.1)
     lines0 = len(d.logtext().splitlines())
-    socks = []
-    for _ in range(400):
-        try:
-            socks.append(socket.create_connection(("127.0.0.1", d.http), timeout=2))
-        except OSError:
-            pass
+    socks = h.connect_many(d.http, 400, timeout=2)
     time.sleep(6)
     lines = len(d.logtext().splitlines()) - lines0
     stat = open("/proc/%d/stat" % d.p.pid).read().split(")")[1].split()

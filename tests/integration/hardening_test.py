@@ -10,7 +10,7 @@ Last line: "hardening: N passed, M failed"."""
 import json, os, socket, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import DAEMON, FAST, Daemon, curl, finish, layer, terminal, test  # noqa: E402
+from harness import DAEMON, FAST, Daemon, connect_many, curl, finish, layer, terminal, test  # noqa: E402
 
 BIN = os.path.dirname(DAEMON)
 CLI = os.path.join(BIN, "medialpart")
@@ -329,12 +329,7 @@ def clients_that_never_read_are_dropped_and_memory_stays_bounded():
 def fd_exhaustion_backs_off_and_logs_once_a_second():
     d = Daemon(nofile=64)
     try:
-        socks = []
-        for _ in range(100):
-            try:
-                socks.append(socket.create_connection(("127.0.0.1", d.http), timeout=5))
-            except OSError:
-                pass
+        socks = connect_many(d.http, 100)
         time.sleep(2)
         text = d.logtext()
         lines = [l for l in text.splitlines() if "descriptor" in l]

@@ -82,6 +82,17 @@ class Conn:
         self.s.close()
 
 
+def connect_many(port, n, timeout=5):
+    """Up to n TCP connections to port (those the daemon or the kernel refuse are left out)."""
+    socks = []
+    for _ in range(n):
+        try:
+            socks.append(socket.create_connection(("127.0.0.1", port), timeout=timeout))
+        except OSError:
+            pass
+    return socks
+
+
 def curl(*args):
     r = subprocess.run(["curl", "-s", "-S", "-o", "-", "-w", "\n%{http_code}", *args], capture_output=True, text=True,
                        timeout=60)
