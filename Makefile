@@ -13,7 +13,9 @@ CC ?= cc
 CXX ?= g++
 OPT ?= -O2
 PREFIX ?= /usr/local
-CORPUS ?= ../shared/corpus
+# The layers the tests read: the shared corpus when it is beside the clone
+# (it adds the paper's sections), else the tests' own copy.
+CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/data/corpus)
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely
@@ -37,9 +39,9 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lgmp -lmpfr -lm -pthread
 
-CORE_C := error rng validate bindex sample mat disks select faces place balance cells partition mesh
+CORE_C := error rng validate bindex sample mat disks select faces place balance cells follow partition mesh
 CORE_CXX := geom_voronoi geom_mesh
-PROTO_C := jsonmem layer result svg request event
+PROTO_C := jsonmem layer result svg request event part
 SERVER_C := log config queue pool metrics srv addr conn parser tcp http mbframe modbus medialpartd
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
@@ -176,8 +178,13 @@ test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON) fuzz-replay
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
 	@SANITIZE=$(SANITIZE) LINK_EXTRA="$(SAN_LD)" tests/deploy/deploy_test.sh $(dir $(CLI))
 
-bench: $(BENCH_BIN)
-	CORPUS=$(CORPUS) $(BENCH_BIN)
+# The whole-part table slices a real mesh from Debian's CGAL data.
+CGAL_DATA := /usr/share/doc/libcgal-dev/data.tar.gz
+$(BUILD)/data/bull.off: | deps
+	mkdir -p $(@D) && tar -xzOf $(CGAL_DATA) --wildcards '*/meshes/bull.off' > $@.tmp && mv $@.tmp $@
+
+bench: $(BENCH_BIN) $(BUILD)/data/bull.off
+	CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
 
 # Builds and starts the daemon in the foreground with its built-in defaults
 # (TCP 127.0.0.1:7878, HTTP 127.0.0.1:7879); Ctrl-C drains and stops it.

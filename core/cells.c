@@ -153,6 +153,27 @@ static size_t middle_sample(const job *j, size_t p)
     return best;
 }
 
+/* The warm start of part p (samples [lo, hi)): the nearest sample of the
+ * layer to each of the warm result's sites, when it is in the part, at
+ * most n, in the warm result's robot order.  Returns how many. */
+static size_t warm_genes(const job *j, size_t lo, size_t hi, size_t n, size_t *genes)
+{
+    const mp_result *w = j->ctx ? j->ctx->warm : NULL;
+    size_t m = 0;
+    for (size_t k = 0; w && k < (size_t)w->robots && m < n; k++) {
+        size_t best = 0;
+        double bd = HUGE_VAL;
+        for (size_t i = 0; i < j->s->n; i++) {
+            double d = mp__len(j->s->pts[i].x - w->sites[k].x, j->s->pts[i].y - w->sites[k].y);
+            if (d < bd) bd = d, best = i;
+        }
+        int seen = best < lo || best >= hi;
+        for (size_t q = 0; q < m && !seen; q++) seen = genes[q] == best;
+        if (!seen) genes[m++] = best;
+    }
+    return m;
+}
+
 /* Sites for every part: the GA where a part has two robots or more. */
 static int place_all(job *j, mp_error *err)
 {
@@ -169,7 +190,8 @@ static int place_all(job *j, mp_error *err)
             return mp__seterr(err, MP_EPARAM, "part %zu needs %d robots and has %zu boundary samples: use more samples",
                               p, n, hi - lo);
         mp__placement pl;
-        int rc = mp__place(j->faces, j->s, p, lo, hi, (size_t)n, j->p, j->ctx, on_generation, j, &pl, err);
+        mp__warm warm = {j->site + k, warm_genes(j, lo, hi, (size_t)n, j->site + k)};
+        int rc = mp__place(j->faces, j->s, p, lo, hi, (size_t)n, j->p, j->ctx, &warm, on_generation, j, &pl, err);
         if (rc != MP_OK) return rc;
         memcpy(j->site + k, pl.genes, sizeof *j->site * (size_t)n);
         k += (size_t)n;

@@ -177,6 +177,11 @@ typedef struct mp_ctx {
                                  (faces x fitness evaluations, summed over
                                  the parts) is refused with MP_ETOOLARGE
                                  before it starts; 0 = MP_DEFAULT_MAX_WORK */
+    const struct mp_result *warm; /* a warm start, e.g. the layer below's
+                                 result (borrowed): the placement of each
+                                 part starts from its sites moved to the
+                                 nearest boundary sample of this layer
+                                 (see mp_result_follow for the robot ids) */
 } mp_ctx;
 
 /* About 2 to 5 s of placement on one core of the development machine. */
@@ -306,6 +311,9 @@ typedef struct mp_result {
     struct {
         double validate, mat, select, place, cells, total;
     } timing_ms;
+    double carried;          /* after mp_result_follow: the share of the
+                                layer's area printed by the robot with the
+                                same id in the layer below; -1 otherwise */
 } mp_result;
 
 /* Runs the whole pipeline on one layer.  Returns MP_OK and sets *out (the
@@ -313,6 +321,13 @@ typedef struct mp_result {
  * filled and *out NULL.  ctx may be NULL. */
 int mp_partition(const mp_layer_in *layer, const mp_params *params,
                  const mp_ctx *ctx, mp_result **out, mp_error *err);
+
+/* Robots that keep their place: renumbers cur's robots (sites and cells)
+ * so that robot k prints as much as possible of what robot k of prev (the
+ * layer below) printed, the largest overlaps matched first; robots left
+ * over take the free ids.  Sets cur->carried.  MP_OK, or MP_ENOMEM (cur
+ * unchanged). */
+int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err);
 
 /* Releases a result; NULL is a no-op. */
 void mp_result_free(mp_result *r);

@@ -232,6 +232,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     int64_t t0 = u.t;
     if (!u.r) return mp__seterr(err, MP_ENOMEM, "out of memory");
     u.r->params = *params;
+    u.r->carried = -1;
     if ((rc = mp__layer_build(layer, &u.layer, err)) != MP_OK) goto done;
     u.r->area = u.layer->area;
     u.r->rings = u.layer->nrings;

@@ -339,14 +339,26 @@ typedef struct progress {
     double best;
 } progress;
 
-/* Runs one island for at most gens generations from a fresh population.
- * Returns MP_OK with its best individual in w->pop + w->rank[0] * n. */
-static int run_island(ga *g, island *w, int gens, int stall_max, progress *pr, const mp_ctx *ctx, mp_error *err)
+/* A warm individual: the warm genes, random samples for the rest, and
+ * (mutated) a neighbour of them. */
+static void init_warm(ga *g, size_t *genes, const mp__warm *warm, int mutated)
+{
+    for (size_t k = 0; k < g->n; k++) genes[k] = k < warm->n ? warm->genes[k] : any_sample(g);
+    if (mutated) mutate(g, genes);
+    repair(g, genes);
+}
+
+/* Runs one island for at most gens generations from a fresh population
+ * (a quarter of it around warm, when given).  Returns MP_OK with its best
+ * individual in w->pop + w->rank[0] * n. */
+static int run_island(ga *g, island *w, const mp__warm *warm, int gens, int stall_max, progress *pr,
+                      const mp_ctx *ctx, mp_error *err)
 {
     size_t n = g->n, P = w->P;
     int rc;
     for (size_t k = 0; k < P; k++) {
-        init_one(g, w->pop + k * n, k < (P + 7) / 8 ? 1 : k < (P + 3) / 4 ? 2 : 0);
+        if (warm && k < (P + 3) / 4) init_warm(g, w->pop + k * n, warm, k > 0);
+        else init_one(g, w->pop + k * n, k < (P + 7) / 8 ? 1 : k < (P + 3) / 4 ? 2 : 0);
         w->fit[k] = fitness(g, w->pop + k * n);
     }
     rank_pop(w->fit, P, w->rank);
@@ -369,8 +381,8 @@ static int run_island(ga *g, island *w, int gens, int stall_max, progress *pr, c
 }
 
 int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
-              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user, mp__placement *out,
-              mp_error *err)
+              const mp_params *p, const mp_ctx *ctx, const mp__warm *warm, mp__generation_fn cb, void *cb_user,
+              mp__placement *out, mp_error *err)
 {
     size_t P = (size_t)p->population;
     ga g = {s, faces, part, lo, hi, lo, s->ring_off[s->ring[lo] + 1] - lo, n,
@@ -390,11 +402,14 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
     int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
     long budget = (long)fmin(MP_PLACE_REFINE_MAX, 2000.0 + 100.0 * (double)n) / MP_PLACE_ISLANDS;
     int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;
-    double best = HUGE_VAL;
+    double best = HUGE_VAL, warm_f = HUGE_VAL;
+    if (warm && warm->n == 0) warm = NULL;
     out->ga_objective = HUGE_VAL;
-    for (int k = 0; k < MP_PLACE_ISLANDS; k++) {
+    int islands = warm && warm->n == n ? 1 : MP_PLACE_ISLANDS; /* a complete warm start needs no restarts */
+    for (int k = 0; k < islands; k++) {
         int gens = p->generations - k * per < per ? p->generations - k * per : per;
-        if ((rc = run_island(&g, &w, gens > 0 ? gens : 0, stall, &pr, ctx, err)) != MP_OK) goto out;
+        if ((rc = run_island(&g, &w, k == 0 ? warm : NULL, gens > 0 ? gens : 0, stall, &pr, ctx, err)) != MP_OK)
+            goto out;
         memcpy(cand, w.pop + w.rank[0] * n, sizeof *cand * n);
         double f = w.fit[w.rank[0]];
         out->ga_objective = fmin(out->ga_objective, f);
@@ -402,7 +417,8 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
             if ((rc = newton(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
             if ((rc = refine(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
         }
-        if (f < best) {
+        if (warm && k == 0) warm_f = f; /* the warm island's answer stands unless clearly beaten */
+        if (k == 0 || f < fmin(best, MP_PLACE_WARM_KEEP * warm_f)) {
             best = f;
             memcpy(out->genes, cand, sizeof *out->genes * n);
         }

@@ -29,13 +29,25 @@ typedef struct mp__placement {
 /* Called once per generation with the best objective so far. */
 typedef void (*mp__generation_fn)(void *user, int generation, int generations, double best);
 
+/* A warm start: sample indices in [lo, hi) (at most n; the rest are
+ * chosen at random) that the first island starts from, for example the
+ * previous layer's sites.  The warm island's answer is kept unless another
+ * island's objective is below MP_PLACE_WARM_KEEP times its own. */
+typedef struct mp__warm {
+    const size_t *genes;
+    size_t n;
+} mp__warm;
+
+#define MP_PLACE_WARM_KEEP 0.5
+
 /* Places n sites on the samples [lo, hi) of s (all the rings of layer
  * polygon `part`, the first its outer ring; 2 <= n <= hi - lo), the cells
- * made of faces (built from the same samples).  Returns MP_OK with out
- * filled, or MP_ENOMEM / MP_ECANCELED / MP_EDEADLINE with err filled. */
+ * made of faces (built from the same samples), from warm when not NULL.
+ * Returns MP_OK with out filled, or MP_ENOMEM / MP_ECANCELED /
+ * MP_EDEADLINE with err filled. */
 int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
-              const mp_params *p, const mp_ctx *ctx, mp__generation_fn cb, void *cb_user, mp__placement *out,
-              mp_error *err);
+              const mp_params *p, const mp_ctx *ctx, const mp__warm *warm, mp__generation_fn cb, void *cb_user,
+              mp__placement *out, mp_error *err);
 
 /* Fitness evaluations the refinement spends at most (all islands). */
 long mp__place_refine_budget(void);

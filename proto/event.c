@@ -67,6 +67,12 @@ char *mp_proto_event_result(const char *id, long layer, const mp_result *r)
     return res ? finish(id, "result", layer, json_pack("{s:o}", "result", res), failures) : NULL;
 }
 
+char *mp_proto_event_result_doc(const char *id, long layer, json_t *result)
+{
+    unsigned long failures = mp_proto__json_failures();
+    return finish(id, "result", layer, json_pack("{s:o}", "result", result), failures);
+}
+
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message)
 {
     unsigned long failures = mp_proto__json_failures();

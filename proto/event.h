@@ -11,6 +11,7 @@
 #ifndef MP_PROTO_EVENT_H
 #define MP_PROTO_EVENT_H
 
+#include <jansson.h>
 #include <stddef.h>
 
 #include "medialpart.h"
@@ -20,6 +21,9 @@ char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position)
 char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial);
 char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best);
 char *mp_proto_event_result(const char *id, long layer, const mp_result *r);
+/* The same with the result already as JSON (a result object or GeoJSON;
+ * stolen). */
+char *mp_proto_event_result_doc(const char *id, long layer, json_t *result);
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message);
 /* The HTTP error body {"error":{"code","message"}}, compact, no newline. */
 char *mp_proto_error_body(int code, const char *message);

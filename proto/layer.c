@@ -75,6 +75,16 @@ static int locate(const json_t *doc, const char *where, const json_t **geom, con
     if (!json_is_object(doc)) return fail(err, MP_EGEOJSON, "%s: expected a JSON object", where[0] ? where : "layer");
     const json_t *type = json_object_get(doc, "type");
     *z = json_object_get(doc, "z");
+    if (json_is_string(type) && strcmp(json_string_value(type), "FeatureCollection") == 0) { /* QGIS, shapely */
+        const json_t *fs = json_object_get(doc, "features");
+        if (!json_is_array(fs) || json_array_size(fs) != 1)
+            return fail(err, MP_EGEOJSON, "%s%sfeatures: a FeatureCollection layer needs exactly one Feature, got %zu "
+                        "(merge them into one MultiPolygon)", where, where[0] ? "." : "", json_array_size(fs));
+        doc = json_array_get(fs, 0);
+        type = json_object_get(doc, "type");
+        if (!json_is_object(doc) || !json_is_string(type) || strcmp(json_string_value(type), "Feature"))
+            return fail(err, MP_EGEOJSON, "%s%sfeatures[0]: expected a GeoJSON Feature", where, where[0] ? "." : "");
+    }
     if (json_is_string(type) && strcmp(json_string_value(type), "Feature") == 0) {
         *geom = json_object_get(doc, "geometry");
         const json_t *props = json_object_get(doc, "properties");
@@ -97,21 +107,26 @@ int mp_proto_layer_from_json(const json_t *doc, const char *where, mp_proto_laye
     *out = NULL;
     int rc = locate(doc, where, &geom, &z, err);
     if (rc != MP_OK) return rc;
-    snprintf(path, sizeof path, "%s%sgeometry", where, where[0] ? "." : "");
+    /* the geometry's path, as a prefix: "" for a bare geometry at the top */
+    if (geom == doc) snprintf(path, sizeof path, "%s%s", where, where[0] ? "." : "");
+    else if (json_is_object(doc) && json_object_get(doc, "features"))
+        snprintf(path, sizeof path, "%s%sfeatures[0].geometry.", where, where[0] ? "." : "");
+    else snprintf(path, sizeof path, "%s%sgeometry.", where, where[0] ? "." : "");
     const json_t *type = json_object_get(geom, "type"), *coords = json_object_get(geom, "coordinates");
     if (!json_is_object(geom) || !json_is_string(type))
-        return fail(err, MP_EGEOJSON, "%s: expected a GeoJSON geometry object with a \"type\"", path);
+        return fail(err, MP_EGEOJSON, "%.*s: expected a GeoJSON geometry object with a \"type\"",
+                    path[0] ? (int)strlen(path) - 1 : 5, path[0] ? path : "layer");
     int multi = strcmp(json_string_value(type), "MultiPolygon") == 0;
     if (!multi && strcmp(json_string_value(type), "Polygon") != 0)
-        return fail(err, MP_EGEOJSON, "%s.type: \"%.40s\" is not supported (Polygon or MultiPolygon)", path,
+        return fail(err, MP_EGEOJSON, "%stype: \"%.40s\" is not supported (Polygon or MultiPolygon)", path,
                     json_string_value(type));
     if (!json_is_array(coords) || json_array_size(coords) == 0)
-        return fail(err, MP_EGEOJSON, "%s.coordinates: expected a non-empty array", path);
+        return fail(err, MP_EGEOJSON, "%scoordinates: expected a non-empty array", path);
     size_t npoly = multi ? json_array_size(coords) : 1, nr = 0, np = 0;
     char sub[200];
     for (size_t p = 0; p < npoly; p++) {
-        if (multi) snprintf(sub, sizeof sub, "%s.coordinates[%zu]", path, p);
-        else snprintf(sub, sizeof sub, "%s.coordinates", path);
+        if (multi) snprintf(sub, sizeof sub, "%scoordinates[%zu]", path, p);
+        else snprintf(sub, sizeof sub, "%scoordinates", path);
         if ((rc = count_polygon(multi ? json_array_get(coords, p) : coords, sub, &nr, &np, err)) != MP_OK) return rc;
     }
     mp_proto_layer *l = calloc(1, sizeof *l);
@@ -126,8 +141,8 @@ int mp_proto_layer_from_json(const json_t *doc, const char *where, mp_proto_laye
     size_t ri = 0, pi = 0;
     for (size_t p = 0; p < npoly; p++) {
         const json_t *rings = multi ? json_array_get(coords, p) : coords;
-        if (multi) snprintf(sub, sizeof sub, "%s.coordinates[%zu]", path, p);
-        else snprintf(sub, sizeof sub, "%s.coordinates", path);
+        if (multi) snprintf(sub, sizeof sub, "%scoordinates[%zu]", path, p);
+        else snprintf(sub, sizeof sub, "%scoordinates", path);
         l->polys[p].rings = l->rings + ri;
         l->polys[p].nrings = json_array_size(rings);
         if ((rc = read_polygon(l, rings, sub, &ri, &pi, err)) != MP_OK) {
@@ -155,4 +170,37 @@ int mp_proto_layer_parse(const char *buf, size_t len, mp_proto_layer **out, mp_e
     int rc = mp_proto_layer_from_json(doc, "", out, err);
     json_decref(doc);
     return rc;
+}
+
+int mp_proto_layer_copy(const mp_layer_in *in, mp_proto_layer **out)
+{
+    size_t nr = 0, np = 0;
+    for (size_t p = 0; p < in->npolys; p++) {
+        nr += in->polys[p].nrings;
+        for (size_t r = 0; r < in->polys[p].nrings; r++) np += in->polys[p].rings[r].n;
+    }
+    mp_proto_layer *l = calloc(1, sizeof *l);
+    *out = NULL;
+    if (!l) return -1;
+    l->polys = calloc(in->npolys ? in->npolys : 1, sizeof *l->polys);
+    l->rings = calloc(nr ? nr : 1, sizeof *l->rings);
+    l->pts = malloc(sizeof *l->pts * (np ? np : 1));
+    if (!l->polys || !l->rings || !l->pts) {
+        mp_proto_layer_free(l);
+        return -1;
+    }
+    size_t ri = 0, pi = 0;
+    for (size_t p = 0; p < in->npolys; p++) {
+        l->polys[p].rings = l->rings + ri;
+        l->polys[p].nrings = in->polys[p].nrings;
+        for (size_t r = 0; r < in->polys[p].nrings; r++, ri++) {
+            const mp_ring_in *g = &in->polys[p].rings[r];
+            memcpy(l->pts + pi, g->pts, sizeof *g->pts * g->n);
+            l->rings[ri] = (mp_ring_in){l->pts + pi, g->n};
+            pi += g->n;
+        }
+    }
+    l->view = (mp_layer_in){l->polys, in->npolys, in->z, in->has_z};
+    *out = l;
+    return 0;
 }

@@ -2,6 +2,7 @@
  * request.c - request parsing (request.h).
  */
 #include "request.h"
+#include "part.h"
 #include "jsonmem.h"
 
 #include <math.h>
@@ -38,6 +39,7 @@ void mp_proto_request_free(mp_proto_request *r)
     if (!r) return;
     for (size_t k = 0; k < r->nlayers; k++) mp_proto_layer_free(r->layers[k]);
     free(r->layers);
+    mp_proto_part_free(r->part);
     free(r);
 }
 
@@ -147,8 +149,93 @@ static int read_id(const json_t *doc, char *id, mp_error *err)
     return MP_OK;
 }
 
+/* "format": "result" (default) or "geojson". */
+static int read_format(const json_t *doc, mp_proto_request *r, mp_error *err)
+{
+    const json_t *f = json_object_get(doc, "format");
+    const char *name = f ? json_string_value(f) : "result";
+    if (!name || (strcmp(name, "result") && strcmp(name, "geojson")))
+        return mp_error_set(err, MP_EREQUEST, "format: expected \"result\" or \"geojson\"");
+    r->geojson = !strcmp(name, "geojson");
+    return MP_OK;
+}
+
+/* partition and partition_mesh: the members they share. */
+static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_proto_request *r, mp_error *err)
+{
+    r->op = MP_OP_PARTITION;
+    const json_t *pub = json_object_get(doc, "publish");
+    if (pub && !json_is_boolean(pub)) return mp_error_set(err, MP_EREQUEST, "publish: expected true or false");
+    r->publish = json_is_true(pub);
+    int rc = read_params(json_object_get(doc, "params"), lim, r, err);
+    return rc == MP_OK ? read_format(doc, r, err) : rc;
+}
+
+/* partition_mesh: the mesh from mesh (HTTP body) or doc's mesh_base64. */
+static int read_mesh(const json_t *doc, const void *mesh, size_t len, const mp_proto_limits *lim,
+                     mp_proto_request *r, mp_error *err)
+{
+    unsigned char *bytes = NULL;
+    if (!mesh) {
+        const json_t *b = json_object_get(doc, "mesh_base64");
+        size_t bad;
+        if (!json_is_string(b)) return mp_error_set(err, MP_EREQUEST, "partition_mesh needs \"mesh_base64\": the mesh file in base64");
+        if (!(bytes = mp_proto_base64_decode(json_string_value(b), json_string_length(b), &len, &bad)))
+            return bad == (size_t)-1 ? mp_error_set(err, MP_ENOMEM, "out of memory decoding the mesh")
+                                     : mp_error_set(err, MP_EREQUEST, "mesh_base64: not base64 at character %zu", bad);
+        mesh = bytes;
+    }
+    int rc = mp_proto__part_slice(doc, mesh, len, lim, r, err);
+    free(bytes);
+    return rc;
+}
+
+static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const mp_proto_limits *lim,
+                     mp_proto_request **out, char *id_out, mp_error *err);
+
+/* Unknown members are errors, not ignored: {"layer": ..., "alpha": 0.5}
+ * would otherwise run with alpha 0.2.  known: the op's members, space
+ * separated, besides v, id and op. */
+static int check_members(const json_t *doc, const char *op, const char *known, mp_error *err)
+{
+    const char *key;
+    json_t *v;
+    json_object_foreach((json_t *)doc, key, v) {
+        size_t n = strlen(key);
+        const char *p = known;
+        int found = !strcmp(key, "v") || !strcmp(key, "id") || !strcmp(key, "op");
+        while (!found && (p = strstr(p, key))) {
+            found = (p == known || p[-1] == ' ') && (p[n] == ' ' || !p[n]);
+            p += n;
+        }
+        static const char params[] = " alpha max_robots robots samples spacing population generations stall refine "
+                                     "prune_angle seed mat select_on balance min_part_area deadline_ms ";
+        char padded[72];
+        snprintf(padded, sizeof padded, " %.60s ", key);
+        if (!found)
+            return mp_error_set(err, MP_EREQUEST, "%.60s: unknown member of a %s request (its members: v id op %s)%s", key,
+                                op, known, strstr(params, padded) ? "; parameters go in \"params\"" : "");
+    }
+    return MP_OK;
+}
+
+#define PARTITION_MEMBERS "layer layers params publish format"
+#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format"
+
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)
+{
+    return from_json(doc, NULL, 0, lim, out, id_out, err);
+}
+
+int mp_proto_part_request(const json_t *args, const void *mesh, size_t len, const mp_proto_limits *lim,
+                          mp_proto_request **out, char *id_out, mp_error *err)
+{
+    return from_json(args, mesh ? mesh : "", len, lim, out, id_out, err);
+}
+
+static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const mp_proto_limits *lim,
+                     mp_proto_request **out, char *id_out, mp_error *err)
 {
     *out = NULL;
     snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
@@ -161,20 +248,27 @@ int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp
     const json_t *v = json_object_get(doc, "v"), *op = json_object_get(doc, "op");
     if (rc == MP_OK && v && (!json_is_integer(v) || json_integer_value(v) != MP_PROTO_VERSION))
         rc = mp_error_set(err, MP_EVERSION, "v: this daemon speaks version %d", MP_PROTO_VERSION);
-    const char *name = json_is_string(op) ? json_string_value(op) : op ? NULL : "partition";
+    const char *name = json_is_string(op) ? json_string_value(op) : op ? NULL : mesh ? "partition_mesh" : "partition";
     if (rc == MP_OK && !name) rc = mp_error_set(err, MP_EREQUEST, "op: expected a string");
     if (rc == MP_OK) {
-        if (!strcmp(name, "partition")) {
-            r->op = MP_OP_PARTITION;
-            const json_t *pub = json_object_get(doc, "publish");
-            if (pub && !json_is_boolean(pub)) rc = mp_error_set(err, MP_EREQUEST, "publish: expected true or false");
-            r->publish = json_is_true(pub);
-            if (rc == MP_OK) rc = read_params(json_object_get(doc, "params"), lim, r, err);
+        if (mesh && strcmp(name, "partition_mesh")) {
+            rc = mp_error_set(err, MP_EOP, "a mesh upload is a partition_mesh request");
+        } else if (!strcmp(name, "partition")) {
+            rc = check_members(doc, name, PARTITION_MEMBERS, err);
+            if (rc == MP_OK) rc = read_partition(doc, lim, r, err);
             if (rc == MP_OK) rc = read_layers(doc, lim, r, err);
+        } else if (!strcmp(name, "partition_mesh")) {
+            rc = check_members(doc, name, MESH_MEMBERS, err);
+            if (rc == MP_OK) rc = read_partition(doc, lim, r, err);
+            if (rc == MP_OK) rc = read_mesh(doc, mesh, mesh_len, lim, r, err);
         } else if (!strcmp(name, "ping")) {
             r->op = MP_OP_PING;
+            rc = check_members(doc, name, "", err);
         } else if (!strcmp(name, "stats")) {
             r->op = MP_OP_STATS;
+            rc = check_members(doc, name, "", err);
+        } else if (!strcmp(name, "cancel") && (rc = check_members(doc, name, "target", err)) != MP_OK) {
+        } else if (!strcmp(name, "hello") && (rc = check_members(doc, name, "token", err)) != MP_OK) {
         } else if (!strcmp(name, "cancel")) {
             r->op = MP_OP_CANCEL;
             json_t *t = json_object_get(doc, "target");
@@ -191,7 +285,7 @@ int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp
             else
                 snprintf(r->token, sizeof r->token, "%s", json_string_value(tok));
         } else {
-            rc = mp_error_set(err, MP_EOP, "op \"%.40s\" is not known (partition, ping, cancel, stats, hello)", name);
+            rc = mp_error_set(err, MP_EOP, "op \"%.40s\" is not known (partition, partition_mesh, ping, cancel, stats, hello)", name);
         }
     }
     if (rc != MP_OK) {

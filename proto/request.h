@@ -43,10 +43,13 @@ const char *mp_proto_strerror(int code);
 
 typedef enum mp_op { MP_OP_PARTITION, MP_OP_PING, MP_OP_CANCEL, MP_OP_STATS, MP_OP_HELLO } mp_op;
 
+struct mp_proto_part;
+
 /* Limits applied while reading a request. */
 typedef struct mp_proto_limits {
     size_t max_layers;      /* layers per request */
     int64_t max_deadline_ms; /* cap on deadline_ms; 0 = none */
+    size_t max_triangles;   /* triangles of a mesh request; 0 = MP_MAX_MESH_TRIANGLES */
 } mp_proto_limits;
 
 /* A parsed request.  Owned; free with mp_proto_request_free. */
@@ -61,6 +64,8 @@ typedef struct mp_proto_request {
     size_t nlayers;
     char target[MP_PROTO_MAX_ID + 1]; /* cancel: the id to cancel, as JSON text */
     char token[256];              /* hello */
+    int geojson;                  /* "format": "geojson": results as FeatureCollections */
+    struct mp_proto_part *part;   /* partition_mesh (op is then MP_OP_PARTITION): the mesh's layers (part.h) */
 } mp_proto_request;
 
 /* Parses one request from len bytes of JSON.  Returns MP_OK and *out, or

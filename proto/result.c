@@ -164,6 +164,7 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations, "search",
         "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
         num(r->search.ga_objective), "objective", num(r->search.objective));
+    if (doc && r->carried >= 0) json_object_set_new(doc, "carried", num(r->carried));
     if (doc && !(flags & MP_PROTO_NO_TIMING))
         json_object_set_new(doc, "timing_ms",
                             json_pack("{s:o,s:o,s:o,s:o,s:o,s:o}", "validate", num(r->timing_ms.validate), "mat",
@@ -339,6 +340,7 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->stop_margin = json_is_number(margin) ? json_number_value(margin) : HUGE_VAL;
     r->thinness = getnum(doc, "thinness");
     r->slender = json_is_true(json_object_get(doc, "slender"));
+    r->carried = json_is_number(json_object_get(doc, "carried")) ? getnum(doc, "carried") : -1;
     r->params.alpha = getnum(json_object_get(doc, "params"), "alpha");
     const json_t *im = json_object_get(doc, "imbalance");
     r->imbalance.max_over_min = getnum(im, "max_over_min");

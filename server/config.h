@@ -20,6 +20,7 @@ typedef struct mp_srv_config {
     long max_request_bytes; /* one request line or HTTP body */
     long max_connections;   /* TCP connections at once */
     long max_layers;        /* layers per request */
+    long max_mesh_triangles; /* triangles of one mesh request */
     long max_work;          /* cost model limit, face evaluations per layer */
     long max_inflight;      /* jobs queued or running per connection */
     long idle_timeout_ms;   /* a TCP connection with no job and no data is closed */

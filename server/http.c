@@ -13,6 +13,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <math.h>
 #include <event2/buffer.h>
 #include <event2/event.h>
 #include <stdio.h>
@@ -25,6 +26,8 @@
 #include "event.h"
 #include "log.h"
 #include "parser.h"
+#include "part.h"
+#include "result.h"
 #include "tcp.h"
 
 #define MAX_HEAD (64 << 10)   /* request line and headers */
@@ -42,6 +45,8 @@ typedef struct hconn {
     size_t scanned;           /* head bytes already searched for its end */
     /* the request being read or answered */
     char method[8], path[128];
+    char query[1024];         /* after '?', undecoded */
+    char ctype[128];          /* Content-Type */
     int http11, keep_alive, head_only, ndjson, expect, chunked;
     char auth[300];
     long long length;         /* Content-Length, -1 = none */
@@ -62,6 +67,8 @@ struct hreq {
     int multi;
     char id[MP_PROTO_MAX_ID + 1];
     char **bodies;            /* sync: per-layer body */
+    int mesh;                 /* POST /v1/parts */
+    char *summary;            /* sync mesh: the summary event */
     int first_code;           /* sync single: outcome */
     struct event *done;       /* finishes the request outside callbacks */
     hreq *prev, *next;
@@ -188,6 +195,26 @@ static void on_done(evutil_socket_t fd, short what, void *arg)
     finish(arg);
 }
 
+/* The body of a synchronous POST /v1/parts: {"v","id","layers":[layer
+ * events],"summary"}. */
+static void finish_mesh(hconn *hc, hreq *q)
+{
+    struct evbuffer *b = evbuffer_new();
+    if (!b) return respond_error(hc, MP_ENOMEM, "out of memory writing the results");
+    evbuffer_add_printf(b, "{\"v\":%d,\"id\":%s,\"layers\":[", MP_PROTO_VERSION, q->id);
+    for (size_t k = 0; k < q->nlayers; k++)
+        evbuffer_add_printf(b, "%s%s", k ? "," : "", q->bodies[k] ? q->bodies[k] : "null");
+    json_error_t je;
+    json_t *ev = q->summary ? json_loads(q->summary, 0, &je) : NULL;
+    char *sum = ev ? mp_proto_dump(json_object_get(ev, "summary")) : NULL;
+    evbuffer_add_printf(b, "],\"summary\":%s}", sum ? sum : "null");
+    free(sum);
+    json_decref(ev);
+    size_t len = evbuffer_get_length(b);
+    respond(hc, 200, "application/json", (const char *)evbuffer_pullup(b, -1), len);
+    evbuffer_free(b);
+}
+
 /* Ends q: answers if the client is still there, cancels leftover jobs,
  * frees it. */
 static void finish(hreq *q)
@@ -200,6 +227,8 @@ static void finish(hreq *q)
             if (hc->http11) mp_conn_send(hc->c, "0\r\n\r\n", 5);
             else hc->keep_alive = 0;
             request_done(hc);
+        } else if (q->mesh) {
+            finish_mesh(hc, q);
         } else if (!q->multi) {
             const char *b = q->bodies[0] ? q->bodies[0] : "{\"error\":{\"code\":\"out_of_memory\",\"message\":\"\"}}";
             respond(hc, mp_http_status(q->first_code), "application/json", b, strlen(b));
@@ -222,6 +251,7 @@ static void finish(hreq *q)
     event_free(q->done);
     for (size_t k = 0; k < q->nlayers; k++) free(q->bodies[k]);
     free(q->bodies);
+    free(q->summary);
     if (q->prev) q->prev->next = q->next;
     else h->active = q->next;
     if (q->next) q->next->prev = q->prev;
@@ -234,9 +264,22 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
     hreq *q = k->owner;
     hconn *hc = q->hc;
     if (!hc) return;
+    if (q->mesh && m->terminal && j->layer < 0) { /* a mesh refused as a whole: its status */
+        q->ndone = q->nlayers;
+        q->hc = NULL;
+        hc->active = NULL;
+        const char *t = m->text ? m->text : "";
+        respond(hc, mp_http_status(m->code), q->stream ? "application/x-ndjson" : "application/json", t, strlen(t));
+        event_active(q->done, EV_READ, 0);
+        return;
+    }
+    if (q->mesh && !m->terminal && j->layer < 0 && !q->stream) { /* the summary */
+        if (!q->summary && m->text) q->summary = strdup(m->text);
+        return;
+    }
     if (q->stream) {
         if (!q->started) {
-            if (m->terminal && m->code != MP_OK && q->nlayers == 1) { /* refused outright: a real status */
+            if (m->terminal && m->code != MP_OK && q->nlayers == 1 && !q->mesh) { /* refused outright: a real status */
                 q->ndone = 1;
                 q->hc = NULL;
                 hc->active = NULL;
@@ -273,7 +316,7 @@ static int authorized(hconn *hc)
 
 static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_error *err);
 
-/* A large body comes back from the parser thread. */
+/* A large body, or a mesh, comes back from the parser thread. */
 static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, const mp_error *err)
 {
     (void)id;
@@ -289,7 +332,7 @@ static void partition(hconn *hc)
     atomic_fetch_add(&s->metrics.requests_http, 1);
     if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
     size_t len = evbuffer_get_length(hc->body);
-    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms};
+    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
     if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
         char *copy = malloc(len);
         if (copy) evbuffer_remove(hc->body, copy, len);
@@ -316,7 +359,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         return respond_error(hc, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest");
     }
     hreq *q = calloc(1, sizeof *q);
-    if (q) q->bodies = calloc(r->nlayers, sizeof *q->bodies);
+    if (q) q->bodies = calloc(r->part ? r->part->nrows : r->nlayers, sizeof *q->bodies);
     if (q) q->done = event_new(s->base, -1, 0, on_done, q);
     if (!q || !q->bodies || !q->done) {
         if (q) free(q->bodies);
@@ -326,6 +369,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         return respond_error(hc, MP_ENOMEM, "out of memory");
     }
     q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->ndjson;
+    if (r->part) q->mesh = 1, q->nlayers = r->part->nrows;
     memcpy(q->id, r->id, sizeof q->id);
     q->next = h->active;
     if (h->active) h->active->prev = q;
@@ -335,6 +379,108 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
     mp_sink_open(s, &q->sink, &http_sink, q);
     mp_srv_submit(s, &q->sink, r, q->stream ? MP_JOB_EVENTS : MP_JOB_BODY);
     mp_proto_request_free(r);
+}
+
+/* --- POST /v1/parts --- */
+
+static int hexval(int c)
+{
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+}
+
+/* Percent-decodes s[0..n) ('+' is a space) into out (size m); -1 if bad. */
+static int unescape(const char *s, size_t n, char *out, size_t m)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        int c = (unsigned char)s[i];
+        if (c == '%') {
+            if (i + 2 >= n || hexval(s[i + 1]) < 0 || hexval(s[i + 2]) < 0) return -1;
+            c = hexval(s[i + 1]) * 16 + hexval(s[i + 2]), i += 2;
+        } else if (c == '+') {
+            c = ' ';
+        }
+        if (k + 1 >= m || c == 0) return -1;
+        out[k++] = (char)c;
+    }
+    out[k] = 0;
+    return 0;
+}
+
+/* A query value as JSON: a number, true/false/null, else a string. */
+static json_t *query_value(const char *v)
+{
+    char *end;
+    double d = strtod(v, &end);
+    if (*v && !*end && end != v) return d == (double)(long long)d && fabs(d) < 9e15 ? json_integer((json_int_t)d) : json_real(d);
+    if (!strcmp(v, "true") || !strcmp(v, "false")) return json_boolean(!strcmp(v, "true"));
+    if (!strcmp(v, "null")) return json_null();
+    return json_string(v);
+}
+
+/* The request's members from the query and Content-Type: slicing and id
+ * at the top, everything else into params.  NULL with *why on error. */
+static json_t *mesh_args(const hconn *hc, char *why, size_t n)
+{
+    static const char *const top[] = {"id", "layer_height", "first_z", "axis", "publish", "output", "format", "z"};
+    json_t *args = json_pack("{s:s,s:{}}", "op", "partition_mesh", "params");
+    const char *ct = hc->ctype;
+    const char *fmt = !strncasecmp(ct, "model/stl", 9) ? "stl" : !strncasecmp(ct, "model/obj", 9) ? "obj"
+                    : !strncasecmp(ct, "model/off", 9) || !strncasecmp(ct, "model/x-off", 11) ? "off" : NULL;
+    if (args && fmt) json_object_set_new(args, "mesh_format", json_string(fmt));
+    for (const char *q = hc->query; args && *q;) {
+        size_t len = strcspn(q, "&"), eq = strcspn(q, "=");
+        char key[64], val[512];
+        if (eq > len) eq = len;
+        if (unescape(q, eq, key, sizeof key) || unescape(q + (eq < len ? eq + 1 : eq), eq < len ? len - eq - 1 : 0, val, sizeof val)) {
+            snprintf(why, n, "query: '%.*s' is not a valid key=value", (int)(len < 60 ? len : 60), q);
+            json_decref(args);
+            return NULL;
+        }
+        size_t t = 0;
+        while (t < sizeof top / sizeof *top && strcmp(key, top[t])) t++;
+        json_t *v = query_value(val);
+        if (!strcmp(key, "z")) { /* z=0.1,0.3,... */
+            json_decref(v);
+            v = json_array();
+            for (char *p = val, *e; v && *p; p = *e ? e + 1 : e) {
+                e = p + strcspn(p, ",");
+                char c = *e;
+                *e = 0;
+                json_array_append_new(v, query_value(p));
+                *e = c;
+            }
+        }
+        if (!strcmp(key, "format")) json_object_set_new(args, "mesh_format", v); /* ?format= names the mesh's */
+        else if (!strcmp(key, "output")) json_object_set_new(args, "format", v);
+        else if (t < sizeof top / sizeof *top) json_object_set_new(args, key, v);
+        else json_object_set_new(json_object_get(args, "params"), key, v);
+        q += len + (q[len] == '&');
+    }
+    if (!args) snprintf(why, n, "out of memory");
+    return args;
+}
+
+static void parts(hconn *hc)
+{
+    mp_http *h = hc->h;
+    mp_srv *s = h->s;
+    atomic_fetch_add(&s->metrics.requests_http, 1);
+    if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
+    char why[160];
+    json_t *args = mesh_args(hc, why, sizeof why);
+    if (!args) return respond_error(hc, MP_EREQUEST, why);
+    char *text = mp_proto_dump(args);
+    json_decref(args);
+    size_t len = evbuffer_get_length(hc->body);
+    char *mesh = malloc(len ? len : 1);
+    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+    if (text && mesh) {
+        evbuffer_remove(hc->body, mesh, len);
+        if ((hc->parsing = mp_parser_submit_mesh(s->parser, mesh, len, text, &lim, on_parsed, hc))) return;
+    }
+    free(text), free(mesh);
+    respond_error(hc, MP_ENOMEM, "out of memory reading the mesh (or the parser is full: retry)");
 }
 
 /* --- routing --- */
@@ -354,6 +500,16 @@ static void route(hconn *hc)
         }
         return partition(hc);
     }
+    if (!strcmp(path, "/v1/parts")) {
+        if (strcmp(m, "POST")) return respond_error(hc, MP_EREQUEST, "use POST with the mesh as the body");
+        if (!authorized(hc)) {
+            hc->keep_alive = 0;
+            return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
+                                                   ? "too many wrong tokens from this address; try again in a minute"
+                                                   : "missing or wrong 'Authorization: Bearer' token");
+        }
+        return parts(hc);
+    }
     int known = !strcmp(path, "/healthz") || !strcmp(path, "/readyz") || !strcmp(path, "/metrics") ||
                 !strcmp(path, "/v1/version");
     if (known && !get) return respond(hc, 405, "text/plain", "use GET\n", 8);
@@ -364,7 +520,7 @@ static void route(hconn *hc)
         return respond(hc, ready ? 200 : 503, "text/plain", t, strlen(t));
     }
     if (!strcmp(path, "/metrics")) {
-        char *text = mp_metrics_render(&h->s->metrics, mp_queue_length(h->s->queue), mp_queue_capacity(h->s->queue),
+        char *text = mp_metrics_render(&h->s->metrics, &h->s->cfg, mp_queue_length(h->s->queue), mp_queue_capacity(h->s->queue),
                                        h->s->draining);
         respond(hc, text ? 200 : 503, "text/plain; version=0.0.4", text ? text : "", text ? strlen(text) : 0);
         free(text);
@@ -375,7 +531,7 @@ static void route(hconn *hc)
         snprintf(v, sizeof v, "{\"version\":\"%s\",\"protocol\":%d}", MP_VERSION, MP_PROTO_VERSION);
         return respond(hc, 200, "application/json", v, strlen(v));
     }
-    respond_error(hc, MP_ENOTFOUND, "no such resource (POST /v1/partition, GET /healthz /readyz /metrics /v1/version)");
+    respond_error(hc, MP_ENOTFOUND, "no such resource (POST /v1/partition /v1/parts, GET /healthz /readyz /metrics /v1/version)");
 }
 
 /* The request is read: answer it, reading nothing more until then. */
@@ -435,6 +591,8 @@ static int header(hconn *hc, char *line)
         hc->expect = 1;
     } else if (!strcasecmp(line, "Accept")) {
         hc->ndjson = strstr(v, "application/x-ndjson") != NULL;
+    } else if (!strcasecmp(line, "Content-Type")) {
+        snprintf(hc->ctype, sizeof hc->ctype, "%s", v);
     } else if (!strcasecmp(line, "Authorization")) {
         snprintf(hc->auth, sizeof hc->auth, "%s", v);
     }
@@ -458,6 +616,7 @@ static int parse_head(hconn *hc, char *text)
         if (!isupper((unsigned char)*p)) return 400;
     size_t plen = strcspn(target, "?");
     snprintf(hc->path, sizeof hc->path, "%.*s", (int)(plen < sizeof hc->path ? plen : sizeof hc->path - 1), target);
+    snprintf(hc->query, sizeof hc->query, "%s", target[plen] ? target + plen + 1 : "");
     hc->head_only = !strcmp(hc->method, "HEAD");
     while ((line = strtok_r(NULL, "\n", &save))) {
         n = strlen(line);
@@ -473,7 +632,7 @@ static int parse_head(hconn *hc, char *text)
 
 static void start_request(hconn *hc)
 {
-    hc->method[0] = hc->path[0] = hc->auth[0] = 0;
+    hc->method[0] = hc->path[0] = hc->auth[0] = hc->query[0] = hc->ctype[0] = 0;
     hc->http11 = hc->keep_alive = hc->head_only = hc->ndjson = hc->expect = hc->chunked = 0;
     hc->length = -1;
     hc->left = 0;

@@ -31,6 +31,8 @@ typedef struct mp_job {
     int64_t progress_ns;           /* minimum gap between progress events */
     mp_job_format format;
     int publish;
+    int geojson;                   /* results as GeoJSON FeatureCollections */
+    struct mp_proto_part *part;    /* a mesh request's layer: one `layer` event, no others (part.h) */
     atomic_int cancel;
     int64_t queued_ns, started_ns;
     struct mp_job *qnext;          /* queue link (under the queue's lock) */

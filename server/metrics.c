@@ -59,9 +59,17 @@ static void put(text *t, const char *fmt, ...)
     }
 }
 
-char *mp_metrics_render(mp_metrics *m, size_t queue_len, size_t queue_cap, int draining)
+char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_len, size_t queue_cap, int draining)
 {
     text t = {0};
+    put(&t, "# HELP medialpart_limit The daemon's limits (PROTOCOL.md, Limits).\n# TYPE medialpart_limit gauge\n");
+    const struct { const char *name; long v; } lim[] = {
+        {"max_request_bytes", cfg->max_request_bytes}, {"max_layers", cfg->max_layers},
+        {"max_mesh_triangles", cfg->max_mesh_triangles}, {"max_work", cfg->max_work},
+        {"max_connections", cfg->max_connections}, {"max_http_connections", cfg->max_http_connections},
+        {"max_inflight", cfg->max_inflight}, {"max_deadline_ms", cfg->max_deadline_ms}};
+    for (size_t k = 0; k < sizeof lim / sizeof *lim; k++)
+        put(&t, "medialpart_limit{name=\"%s\"} %ld\n", lim[k].name, lim[k].v);
     put(&t, "# HELP medialpart_requests_total Requests received, by front end.\n# TYPE medialpart_requests_total counter\n");
     put(&t, "medialpart_requests_total{proto=\"tcp\"} %ld\nmedialpart_requests_total{proto=\"http\"} %ld\n",
         atomic_load(&m->requests_tcp), atomic_load(&m->requests_http));

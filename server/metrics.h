@@ -9,6 +9,7 @@
 #include <stdatomic.h>
 #include <stddef.h>
 
+#include "config.h"
 #include "medialpart.h"
 
 #define MP_METRICS_CODES 128   /* job outcome codes are < this (core and proto) */
@@ -36,6 +37,6 @@ void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result 
 void mp_metrics_http(mp_metrics *m, int status);
 
 /* The exposition text (malloc'ed). */
-char *mp_metrics_render(mp_metrics *m, size_t queue_len, size_t queue_cap, int draining);
+char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_len, size_t queue_cap, int draining);
 
 #endif

@@ -40,6 +40,12 @@ void mp_parser_free(mp_parser *p);
  * is then still the caller's). */
 mp_parse *mp_parser_submit(mp_parser *p, char *text, size_t len, const mp_proto_limits *lim, mp_parse_done done,
                            void *user);
+/* A mesh upload (HTTP POST /v1/parts): mesh[0..len) and args, the
+ * request's other members as JSON text (both taken), read and sliced by
+ * mp_proto_part_request on the parser thread - always, whatever the
+ * size: slicing takes tens of milliseconds. */
+mp_parse *mp_parser_submit_mesh(mp_parser *p, char *mesh, size_t len, char *args, const mp_proto_limits *lim,
+                                mp_parse_done done, void *user);
 /* The requester is gone: done will not run for t (I/O thread only). */
 void mp_parse_abandon(mp_parse *t);
 

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "event.h"
+#include "part.h"
 #include "result.h"
 
 struct mp_pool {
@@ -74,7 +75,7 @@ static void on_progress(void *user, const mp_progress *pr)
 {
     run *r = user;
     mp_job *j = r->job;
-    if (j->format != MP_JOB_EVENTS) return;
+    if (j->format != MP_JOB_EVENTS || j->part) return;
     if (pr->stage == MP_STAGE_SELECT) {
         post_line(r->pool, j, mp_proto_event_robots(j->id, j->layer, pr->partial));
     } else if (pr->stage == MP_STAGE_PLACE) {
@@ -88,6 +89,25 @@ static void on_progress(void *user, const mp_progress *pr)
     }
 }
 
+/* The result as the job wants it: the result object or GeoJSON. */
+static json_t *result_doc(const mp_job *j, const mp_result *res)
+{
+    return j->geojson ? mp_proto_result_geojson(res) : mp_proto_result_json(res, 0);
+}
+
+/* A mesh request's layer event (its text for both formats). */
+static char *layer_text(const mp_job *j, int code, const mp_result *res, const char *msg)
+{
+    const mp_proto_row *known = &j->part->rows[j->layer];
+    mp_proto_row row = *known;
+    row.decided = 1, row.code = code;
+    if (code == MP_OK) row.robots = res->robots, row.max_over_min = res->imbalance.max_over_min;
+    else snprintf(row.msg, sizeof row.msg, "%s", msg);
+    json_t *doc = code == MP_OK ? result_doc(j, res) : NULL;
+    if (code == MP_OK && !doc) return NULL;
+    return mp_proto_event_layer(j->id, (size_t)j->layer, &row, doc);
+}
+
 /* The terminal message: result or error, in the job's format. */
 static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_error *err)
 {
@@ -98,22 +118,29 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
     m->code = code;
     if (code == MP_OK) {
         m->robots = res->robots;
+        m->max_over_min = res->imbalance.max_over_min;
         m->z = res->z;
         m->has_z = res->has_z;
         m->nsites = (size_t)res->robots < MP_MSG_MAX_SITES ? (size_t)res->robots : MP_MSG_MAX_SITES;
         for (size_t k = 0; k < m->nsites; k++) m->sites[2 * k] = res->sites[k].x, m->sites[2 * k + 1] = res->sites[k].y;
-        if (j->format == MP_JOB_EVENTS) {
-            m->text = mp_proto_event_result(j->id, j->layer, res);
+        if (j->part) {
+            m->text = layer_text(j, code, res, NULL);
+        } else if (j->format == MP_JOB_EVENTS) {
+            json_t *doc = result_doc(j, res);
+            m->text = doc ? mp_proto_event_result_doc(j->id, j->layer, doc) : NULL;
         } else {
-            json_t *doc = mp_proto_result_json(res, 0);
+            json_t *doc = result_doc(j, res);
             m->text = doc ? mp_proto_dump(doc) : NULL;
             json_decref(doc);
         }
         if (!m->text) code = m->code = MP_ENOMEM;
     }
     if (code != MP_OK) {
-        const char *msg = code == MP_ENOMEM && !err ? "out of memory writing the result" : err->msg;
-        if (j->format == MP_JOB_EVENTS) {
+        const char *msg = code == MP_ENOMEM && (!err || m->code != err->code) ? "out of memory writing the result" : err->msg;
+        snprintf(m->error, sizeof m->error, "%s", msg);
+        if (j->part) {
+            m->text = layer_text(j, code, NULL, msg);
+        } else if (j->format == MP_JOB_EVENTS) {
             m->text = mp_proto_event_error(j->id, j->layer, code, msg);
         } else {
             m->text = mp_proto_error_body(code, msg);
@@ -132,7 +159,7 @@ static void *worker(void *arg)
         j->started_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
         atomic_fetch_add(&p->metrics->running, 1);
         run r = {p, j};
-        mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns, j->max_work};
+        mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns, j->max_work, NULL};
         mp_result *res = NULL;
         mp_error err = {0, ""};
         int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")

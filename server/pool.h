@@ -25,6 +25,8 @@ typedef struct mp_msg {
     int terminal;    /* the job's last message: the I/O thread frees the job */
     int code;        /* terminal: outcome (MP_OK or an error code) */
     int robots;      /* terminal, ok: N */
+    double max_over_min; /* terminal, ok: the cells' balance */
+    char error[256];  /* terminal, failed: the message */
     double z;        /* terminal, ok: layer z (has_z) */
     int has_z;
     size_t nsites;   /* terminal, ok: up to MP_MSG_MAX_SITES sites */

@@ -15,6 +15,7 @@
 
 #include "event.h"
 #include "log.h"
+#include "part.h"
 #include "result.h"
 
 int64_t mp_srv_now_ns(void)
@@ -49,6 +50,7 @@ void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner)
 
 static void free_job(mp_srv *s, mp_job *j)
 {
+    if (j->part && --j->part->refs == 0) mp_proto_part_free(j->part);
     mp_proto_layer_free(j->input);
     free(j);
     s->live_jobs--;
@@ -105,6 +107,23 @@ void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, 
     free(m.text);
 }
 
+static void row_decided(mp_sink *k, const char *id, mp_proto_part *p, size_t row, const mp_msg *m);
+
+/* Ends job j (not run, or not to be delivered) with code: its error
+ * event, or for a mesh request's layer, that layer's event. */
+static void reject_job(mp_srv *s, mp_sink *k, mp_job *j, int code, const char *why)
+{
+    if (!j->part) {
+        mp_srv_reject(s, k, j->format, j->id, j->layer, code, why);
+        return;
+    }
+    mp_proto_row *w = &j->part->rows[j->layer];
+    w->decided = 1, w->code = code;
+    snprintf(w->msg, sizeof w->msg, "%s", why);
+    mp_metrics_job(&s->metrics, code, 0, NULL);
+    row_decided(k, j->id, j->part, (size_t)j->layer, NULL);
+}
+
 /* A job for layer k of r. */
 static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer, mp_job_format format)
 {
@@ -112,8 +131,9 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     if (!j) return NULL;
     j->sink = k->id;
     memcpy(j->id, r->id, sizeof j->id);
-    j->layer = r->multi ? (long)layer : -1;
+    j->layer = r->part ? (long)r->part->job_row[layer] : r->multi ? (long)layer : -1;
     j->params = r->params;
+    j->geojson = r->geojson;
     j->publish = r->publish || s->publish_all;
     int cap = atomic_load(&s->max_robots_override);
     if (j->publish && cap > 0 && r->params.robots == 0 && (j->params.max_robots == 0 || j->params.max_robots > cap))
@@ -128,6 +148,64 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     return j;
 }
 
+/* A row of a mesh request is decided: its layer event (rows decided by the
+ * slicing: empty, or the cut did not close), and the summary after the
+ * last one. */
+static void row_decided(mp_sink *k, const char *id, mp_proto_part *p, size_t row, const mp_msg *m)
+{
+    mp_proto_row *w = &p->rows[row];
+    if (m) {
+        w->decided = 1, w->code = m->code;
+        w->robots = m->robots, w->max_over_min = m->max_over_min;
+        if (m->code != MP_OK) snprintf(w->msg, sizeof w->msg, "%s", m->error);
+    }
+    if (!m && k) { /* decided by the slicing: a message of its own */
+        mp_job j = {0};
+        mp_msg fake = {0};
+        snprintf(j.id, sizeof j.id, "%s", id);
+        j.layer = (long)row;
+        j.format = MP_JOB_EVENTS;
+        fake.job = &j, fake.terminal = 1, fake.code = w->code;
+        fake.text = mp_proto_event_layer(id, row, w, NULL);
+        k->ops->deliver(k, &j, &fake);
+        free(fake.text);
+    }
+    if (++p->ndecided == p->nrows && k) {
+        mp_job j = {0};
+        mp_msg sum = {0};
+        snprintf(j.id, sizeof j.id, "%s", id);
+        j.layer = -1;
+        sum.job = &j;
+        sum.text = mp_proto_event_summary(id, p);
+        k->ops->deliver(k, &j, &sum);
+        free(sum.text);
+    }
+}
+
+/* The mesh part of a submission: one accepted event, the rows the slicing
+ * decided; the part then lives as long as its jobs (refs). */
+static void submit_part(mp_sink *k, mp_proto_request *r, mp_job **jobs, size_t ahead, mp_job_format format)
+{
+    mp_proto_part *p = r->part;
+    r->part = NULL;
+    p->refs = (long)r->nlayers;
+    for (size_t i = 0; i < r->nlayers; i++) jobs[i]->part = p;
+    if (format == MP_JOB_EVENTS) {
+        char members[160];
+        snprintf(members, sizeof members, "{\"queue_position\":%zu,\"layers\":%zu,\"jobs\":%zu,\"triangles\":%zu}", ahead,
+                 p->nrows, r->nlayers, p->triangles);
+        mp_msg m = {0};
+        m.job = jobs[0];
+        m.text = mp_proto_event_reply(r->id, "accepted", members);
+        if (m.text) k->ops->deliver(k, jobs[0], &m);
+        free(m.text);
+    }
+    p->ndecided = 0; /* counted again as they are sent */
+    for (size_t row = 0; row < p->nrows; row++)
+        if (p->rows[row].decided) row_decided(k, r->id, p, row, NULL);
+    if (r->nlayers == 0) mp_proto_part_free(p);
+}
+
 size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
 {
     size_t n = r->nlayers, ahead = 0;
@@ -138,6 +216,11 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
     else if (k->njobs + n > (size_t)s->cfg.max_inflight) {
         snprintf(buf, sizeof buf, "this connection already has %zu jobs in flight; the limit is %ld", k->njobs,
                  s->cfg.max_inflight);
+        code = MP_ETOOLARGE, why = buf;
+    }
+    if (code == MP_OK && n > mp_queue_capacity(s->queue)) {
+        snprintf(buf, sizeof buf, "%zu layers; the queue holds %zu jobs (option queue)%s", n, mp_queue_capacity(s->queue),
+                 r->part ? ": use a larger layer_height" : "");
         code = MP_ETOOLARGE, why = buf;
     }
     mp_job **jobs = code == MP_OK ? calloc(n, sizeof *jobs) : NULL;
@@ -154,7 +237,9 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
         if (jobs)
             for (size_t i = 0; i < n; i++) free(jobs[i]);
         free(jobs);
-        for (size_t i = 0; i < n; i++) mp_srv_reject(s, k, format, r->id, r->multi ? (long)i : -1, code, why);
+        if (r->part) mp_srv_reject(s, k, format, r->id, -1, code, why); /* a mesh: refused as a whole */
+        else
+            for (size_t i = 0; i < n; i++) mp_srv_reject(s, k, format, r->id, r->multi ? (long)i : -1, code, why);
         return 0;
     }
     for (size_t i = 0; i < n; i++) {
@@ -170,6 +255,11 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
         if (jobs[i]->publish && s->publish) s->publish(s->publish_user, jobs[i], NULL);
     /* The queue may already have handed jobs to workers, but their events
      * go through the mailbox, drained on this thread after we return. */
+    if (r->part) {
+        submit_part(k, r, jobs, ahead, format);
+        free(jobs);
+        return n;
+    }
     for (size_t i = 0; i < n && format == MP_JOB_EVENTS; i++) {
         mp_msg m = {0};
         m.job = jobs[i];
@@ -190,7 +280,7 @@ size_t mp_srv_cancel(mp_srv *s, mp_sink *k, const char *target)
         found++;
         if (mp_queue_remove(s->queue, j)) {
             unlink_job(k, j);
-            mp_srv_reject(s, k, j->format, j->id, j->layer, MP_ECANCELED, "canceled by the client before it started");
+            reject_job(s, k, j, MP_ECANCELED, "canceled by the client before it started");
             free_job(s, j);
         } else {
             atomic_store(&j->cancel, 1);
@@ -206,7 +296,7 @@ void mp_srv_cancel_all(mp_srv *s)
         mp_sink *k = lookup(s, j->sink);
         if (k) {
             unlink_job(k, j);
-            mp_srv_reject(s, k, j->format, j->id, j->layer, MP_EDRAIN, "the daemon stopped before this job ran");
+            reject_job(s, k, j, MP_EDRAIN, "the daemon stopped before this job ran");
         }
         free_job(s, j);
     }
@@ -245,6 +335,7 @@ static void on_wake(evutil_socket_t fd, short what, void *arg)
         } else {
             atomic_fetch_add(&s->metrics.events_dropped, 1);
         }
+        if (m->terminal && j->part) row_decided(k, j->id, j->part, (size_t)j->layer, m);
         if (m->terminal) free_job(s, j);
         mp_msg_free(m);
     }

@@ -20,7 +20,10 @@ typedef struct cli {
     double max_work; /* cost model limit (in-process only); 0 = default */
     double layer_height, first_z; /* part: slicing a mesh (0 = default) */
     int has_first_z, axis, jobs;
+    int coherent;    /* part: robots keep their place from layer to layer (default 1) */
     const char *zs;  /* part: explicit heights "z1,z2,..." */
+    const void *mesh; size_t mesh_len; /* part --server: the mesh to send */
+    const char *slicing; /* part --server: the slicing members, JSON text */
     mp_params p;
 } cli;
 
@@ -49,11 +52,29 @@ void cli_curve(const cli *c, const mp_result *r);
 void cli_bar_robots(int robots);
 void cli_bar(int generation, int generations, double best);
 
+/* One layer as the daemon answered it: result JSON text (owned), or an
+ * error, or empty; where it is (meshes). */
+typedef struct cli_remote_out {
+    char *result;
+    char code[64];
+    char message[512];
+    double z, area;
+    size_t parts;
+    int empty;
+} cli_remote_out;
+
+/* The layers' results from c->server (*out: n entries, caller frees them
+ * and their results); 0, or 1 when the daemon could not be reached. */
+int cli_remote_layers(cli *c, const char *const *layers, size_t n, cli_remote_out **out);
+/* The same for c->mesh, cut by the daemon as c->slicing says; *n layers. */
+int cli_remote_mesh(cli *c, cli_remote_out **out, size_t *n);
+
 /* partition --server, and part. */
 int cli_remote_partition(cli *c);
 int cli_part(int argc, char **argv);
-/* part in-process (part.c): the layers of files[0..n) - meshes are sliced
- * - partitioned on c->jobs threads; results, summary.json, the table. */
+/* part (part.c): the layers of files[0..n) - meshes are sliced -
+ * partitioned on c->jobs threads, or by c->server; results, summary.json,
+ * part.svg, the table. */
 int cli_part_local(cli *c, char **files, size_t n);
 
 #endif

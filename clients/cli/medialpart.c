@@ -69,7 +69,12 @@ const char cli_usage[] =
     "      --first-z Z        the first layer's height instead\n"
     "      --z Z1,Z2,...      slice at these heights instead\n"
     "      --axis x|y|z       the build direction (default z)\n"
-    "      --jobs J           layers partitioned at once (default: one per core)\n";
+    "      --jobs J           layers partitioned at once (default: one per core)\n"
+    "      --coherent         robots keep their place from layer to layer (the default): each\n"
+    "                         layer starts from the sites of the one below (in runs of 16 layers)\n"
+    "                         and robot ids follow the largest overlap; 'carried' in the table\n"
+    "                         is the share of a layer printed by the same robot as below\n"
+    "      --no-coherent      every layer on its own\n";
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -116,7 +121,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
         {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
         {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
-        {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},
+        {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},      {"coherent", 0, 0, 27},   {"no-coherent", 0, 0, 28},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -171,6 +176,8 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             break;
         case 25: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
         case 26: c->geojson = optarg; break;
+        case 27: c->coherent = 1; break;
+        case 28: c->coherent = 0; break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         default: return 2;

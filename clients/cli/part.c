@@ -36,6 +36,7 @@ static double now_ms(void)
 typedef struct job {
     char name[64];
     const char *file;     /* GeoJSON source, or NULL for a slice */
+    const char *src;      /* its text */
     mp_slice slice;
     mp_proto_layer *pl;
     const mp_layer_in *layer;
@@ -43,49 +44,232 @@ typedef struct job {
     int has_z;
     size_t parts;
     int code;             /* outcome */
-    char msg[256];
+    char msg[512];
     char *text;           /* result JSON */
     int robots;
     double max_over_min;
-    int picture;          /* keep the result for part.svg */
-    mp_result *r;
+    int picture;          /* drawn in part.svg */
+    int remote;           /* computed by the daemon (--server): text is its answer */
+    mp_result *r;         /* owned */
 } job;
+
+/* With --coherent, layers are partitioned in runs of this many
+ * consecutive layers, each layer of a run warm-started from the one below;
+ * the runs go in parallel.  Fixed, so the output does not depend on
+ * --jobs. */
+#define COHERENT_RUN 16
 
 typedef struct work {
     cli *c;
     job *jobs;
-    size_t n;
+    size_t n, run;       /* layers; layers per task */
+    int phase;           /* 0 partition, 1 write the result JSON */
     atomic_size_t next, done;
 } work;
+
+/* Partitions layer j, warm-started from warm (or not). */
+static void partition_one(const cli *c, job *j, const mp_result *warm)
+{
+    mp_ctx ctx = {0};
+    ctx.max_work = c->max_work;
+    ctx.warm = warm;
+    mp_error err;
+    j->code = mp_partition(j->layer, &c->p, &ctx, &j->r, &err);
+    if (j->code == MP_OK) j->robots = j->r->robots, j->max_over_min = j->r->imbalance.max_over_min;
+    else snprintf(j->msg, sizeof j->msg, "%s", err.msg);
+}
+
+static void write_one(job *j)
+{
+    if (!j->r || j->text) return;
+    json_t *doc = mp_proto_result_json(j->r, MP_PROTO_NO_TIMING);
+    j->text = doc ? mp_proto_dump(doc) : NULL;
+    json_decref(doc);
+    if (!j->text) j->code = MP_ENOMEM, snprintf(j->msg, sizeof j->msg, "out of memory writing the result");
+}
+
+static int has_result(const job *j)
+{
+    return j->code == MP_OK && j->r && j->r->robots > 0;
+}
 
 static void *worker(void *arg)
 {
     work *w = arg;
-    size_t k;
-    while ((k = atomic_fetch_add(&w->next, 1)) < w->n) {
-        job *j = &w->jobs[k];
-        if (j->code == MP_OK && j->layer && j->layer->npolys) {
-            mp_ctx ctx = {0};
-            ctx.max_work = w->c->max_work;
-            mp_result *r = NULL;
-            mp_error err;
-            j->code = mp_partition(j->layer, &w->c->p, &ctx, &r, &err);
-            if (j->code == MP_OK) {
-                json_t *doc = mp_proto_result_json(r, MP_PROTO_NO_TIMING);
-                j->text = doc ? mp_proto_dump(doc) : NULL;
-                json_decref(doc);
-                if (!j->text) j->code = MP_ENOMEM, snprintf(j->msg, sizeof j->msg, "out of memory writing the result");
-                j->robots = r->robots, j->max_over_min = r->imbalance.max_over_min;
-            } else {
-                snprintf(j->msg, sizeof j->msg, "%s", err.msg);
+    size_t t, tasks = (w->n + w->run - 1) / w->run;
+    while ((t = atomic_fetch_add(&w->next, 1)) < tasks) {
+        for (size_t k = t * w->run; k < w->n && k < (t + 1) * w->run; k++) {
+            job *j = &w->jobs[k];
+            if (w->phase == 1) {
+                write_one(j);
+                continue;
             }
-            if (j->picture && j->code == MP_OK) j->r = r;
-            else mp_result_free(r);
+            if (j->code == MP_OK && j->layer && j->layer->npolys && !j->remote) {
+                const job *below = k > t * w->run ? &w->jobs[k - 1] : NULL;
+                partition_one(w->c, j, below && has_result(below) ? below->r : NULL);
+            }
+            size_t d = atomic_fetch_add(&w->done, 1) + 1;
+            if (!w->c->quiet && isatty(2)) fprintf(stderr, "\rlayers %zu / %zu", d, w->n);
         }
-        size_t d = atomic_fetch_add(&w->done, 1) + 1;
-        if (!w->c->quiet && isatty(2)) fprintf(stderr, "\rlayers %zu / %zu", d, w->n);
     }
     return NULL;
+}
+
+/* Runs phase of w on nt threads. */
+static void run_phase(work *w, size_t nt, int phase)
+{
+    pthread_t th[256];
+    size_t started = 0;
+    w->phase = phase;
+    atomic_store(&w->next, 0);
+    for (; started < nt; started++)
+        if (pthread_create(&th[started], NULL, worker, w)) break;
+    if (started == 0) worker(w);
+    for (size_t k = 0; k < started; k++) pthread_join(th[k], NULL);
+}
+
+/* A daemon's result renumbered as j->r now is (sites moved from before):
+ * its sites and cells permuted, "carried" added. */
+static void renumber_text(job *j, const mp_site *before)
+{
+    json_error_t je;
+    json_t *doc = json_loads(j->text, JSON_PRESERVE_ORDER, &je), *sites = json_object_get(doc, "sites"),
+           *cells = json_object_get(doc, "cells"), *ns = json_array(), *nc = json_array();
+    size_t n = (size_t)j->r->robots;
+    for (size_t k = 0; k < n && ns && nc; k++) {
+        size_t o = 0;
+        while (o + 1 < n && (before[o].x != j->r->sites[k].x || before[o].y != j->r->sites[k].y)) o++;
+        json_t *cell = json_deep_copy(json_array_get(cells, o));
+        json_object_set_new(cell, "robot", json_integer((json_int_t)k));
+        json_array_append(ns, json_array_get(sites, o));
+        json_array_append_new(nc, cell);
+    }
+    json_object_set(doc, "sites", ns);
+    json_object_set(doc, "cells", nc);
+    json_object_set_new(doc, "carried", json_real(j->r->carried));
+    char *text = doc ? mp_proto_dump(doc) : NULL;
+    if (text) free(j->text), j->text = text;
+    json_decref(ns), json_decref(nc), json_decref(doc);
+}
+
+/* --coherent: robot ids follow the layer below, in layer order. */
+static void follow_all(job *jobs, size_t n)
+{
+    for (size_t k = 1; k < n; k++) {
+        mp_error err;
+        if (!has_result(&jobs[k - 1]) || !has_result(&jobs[k])) continue;
+        mp_site *before = jobs[k].remote ? malloc(sizeof *before * (size_t)jobs[k].r->robots) : NULL;
+        if (before) memcpy(before, jobs[k].r->sites, sizeof *before * (size_t)jobs[k].r->robots);
+        if (mp_result_follow(jobs[k - 1].r, jobs[k].r, &err) != MP_OK) {
+            jobs[k].code = err.code;
+            snprintf(jobs[k].msg, sizeof jobs[k].msg, "%s", err.msg);
+        } else if (before) {
+            renumber_text(&jobs[k], before);
+        }
+        free(before);
+    }
+}
+
+/* The code of a wire name (MP_EINTERNAL when unknown). */
+static int code_of(const char *name)
+{
+    for (int k = 0; k < MP__NCODES; k++)
+        if (!strcmp(mp_code_name(k), name)) return k;
+    return MP_EINTERNAL;
+}
+
+/* A layer the daemon computed: its result (kept as text, read back for
+ * the ids and the table), error, or nothing (empty). */
+static void take_remote(job *j, cli_remote_out *o)
+{
+    j->remote = 1;
+    if (o->result) {
+        json_error_t je;
+        json_t *doc = json_loads(o->result, 0, &je);
+        mp_error err;
+        j->code = doc ? mp_proto_result_from_json(doc, &j->r, &err) : MP_EJSON;
+        json_decref(doc);
+        if (j->code == MP_OK) j->robots = j->r->robots, j->max_over_min = j->r->imbalance.max_over_min;
+        else snprintf(j->msg, sizeof j->msg, "the daemon's result cannot be read");
+        j->text = o->result;
+        o->result = NULL;
+    } else if (o->code[0]) {
+        j->code = code_of(o->code);
+        snprintf(j->msg, sizeof j->msg, "%s", o->message);
+    }
+}
+
+/* The slicing members of a mesh request, from the options. */
+static char *slicing_json(const cli *c, int *rc)
+{
+    json_t *s = json_pack("{s:s}", "axis", c->axis == 0 ? "x" : c->axis == 1 ? "y" : "z");
+    if (s && c->layer_height > 0) json_object_set_new(s, "layer_height", json_real(c->layer_height));
+    if (s && c->has_first_z) json_object_set_new(s, "first_z", json_real(c->first_z));
+    if (s && c->zs) {
+        json_t *z = json_array();
+        for (const char *p = c->zs; z && *p;) {
+            char *end;
+            double v = strtod(p, &end);
+            if (end == p || (*end && *end != ',')) {
+                *rc = cli_fail(MP_EPARAM, "--z expects heights separated by commas, got '%s'", c->zs);
+                break;
+            }
+            json_array_append_new(z, json_real(v));
+            p = *end ? end + 1 : end;
+        }
+        json_object_set_new(s, "z", z);
+    }
+    char *text = s && !*rc ? mp_proto_dump(s) : NULL;
+    json_decref(s);
+    return text;
+}
+
+/* Appends the layers of a mesh cut and partitioned by the daemon. */
+static int add_remote_mesh(cli *c, const char *file, const char *text, size_t len, job **jobs, size_t *n)
+{
+    int rc = 0;
+    char *slicing = slicing_json(c, &rc);
+    if (rc) return rc;
+    c->mesh = text, c->mesh_len = len, c->slicing = slicing;
+    cli_remote_out *out = NULL;
+    size_t m = 0;
+    rc = cli_remote_mesh(c, &out, &m);
+    free(slicing);
+    c->slicing = NULL;
+    if (!rc && m == 1 && !out[0].result && out[0].code[0] && !out[0].empty && out[0].parts == 0 && out[0].area == 0) {
+        rc = cli_fail(code_of(out[0].code), "%s", out[0].message); /* refused as a whole */
+        m = 0;
+    }
+    job *all = !rc ? realloc(*jobs, sizeof *all * (*n + m + 1)) : NULL;
+    if (!rc && !all) rc = cli_fail(MP_ENOMEM, "%s", "out of memory");
+    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+    for (size_t k = 0; all && k < m; k++) {
+        job *j = &all[(*n)++];
+        memset(j, 0, sizeof *j);
+        snprintf(j->name, sizeof j->name, "%.40s_%04zu", base, k);
+        j->z = out[k].z, j->has_z = 1, j->area = out[k].area, j->parts = out[k].parts;
+        take_remote(j, &out[k]);
+    }
+    if (all) *jobs = all;
+    for (size_t k = 0; out && k < m; k++) free(out[k].result);
+    free(out);
+    return rc;
+}
+
+/* --server: the GeoJSON layers among jobs, computed by the daemon. */
+static int remote_layers(cli *c, job *jobs, size_t n)
+{
+    size_t m = 0, *at = malloc(sizeof *at * (n ? n : 1));
+    const char **sent = malloc(sizeof *sent * (n ? n : 1));
+    int rc = at && sent ? 0 : cli_fail(MP_ENOMEM, "%s", "out of memory");
+    for (size_t k = 0; !rc && k < n; k++)
+        if (jobs[k].file && !jobs[k].remote) at[m] = k, sent[m++] = jobs[k].src;
+    cli_remote_out *out = NULL;
+    if (!rc && m) rc = cli_remote_layers(c, sent, m, &out);
+    for (size_t q = 0; !rc && q < m; q++) take_remote(&jobs[at[q]], &out[q]);
+    for (size_t q = 0; out && q < m; q++) free(out[q].result);
+    free(out), free(at), free(sent);
+    return rc;
 }
 
 /* The heights to slice at: --z, else every H from first-z (H/2) to the top. */
@@ -156,7 +340,7 @@ static int add_layer(const char *file, char *text, size_t len, job **jobs, size_
     job *j = &all[(*n)++];
     memset(j, 0, sizeof *j);
     cli_layer_name(file, j->name, sizeof j->name);
-    j->file = file;
+    j->file = file, j->src = text;
     mp_error err;
     j->code = mp_proto_layer_parse(text, len, &j->pl, &err);
     if (j->code != MP_OK) return cli_fail(j->code, "%s", err.msg);
@@ -177,7 +361,7 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
     mkdir(dir, 0777);
     json_t *layers = json_array();
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
-    printf("| layer | z | parts | robots | max/min | result |\n|---|---|---|---|---|---|\n");
+    printf("| layer | z | parts | robots | max/min | carried | result |\n|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
         job *j = &jobs[k];
         char path[1024], z[32] = "";
@@ -186,18 +370,22 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
         json_t *row = json_pack("{s:I,s:o,s:f,s:I}", "index", (json_int_t)k, "z", j->has_z ? json_real(j->z) : json_null(),
                                 "area", j->area, "parts", (json_int_t)j->parts);
         if (j->code != MP_OK) {
-            printf("| %s | %s | %zu | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
+            printf("| %s | %s | %zu | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
             json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_code_name(j->code), "message", j->msg));
             bad++;
         } else if (!j->text) {
-            printf("| %s | %s | 0 | 0 | | empty: the plane misses the part |\n", j->name, z);
+            printf("| %s | %s | 0 | 0 | | | empty: the plane misses the part |\n", j->name, z);
             json_object_set_new(row, "robots", json_integer(0));
             json_object_set_new(row, "empty", json_true());
         } else {
             if (cli_write_atomic(path, NULL, NULL, j->text)) bad++;
-            printf("| %s | %s | %zu | %d | %.4f | %s |\n", j->name, z, j->parts, j->robots, j->max_over_min, path);
+            char carried[16] = "";
+            if (j->r->carried >= 0) snprintf(carried, sizeof carried, "%.3f", j->r->carried);
+            printf("| %s | %s | %zu | %d | %.4f | %s | %s |\n", j->name, z, j->parts, j->robots, j->max_over_min,
+                   carried, path);
             json_object_set_new(row, "robots", json_integer(j->robots));
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
+            json_object_set_new(row, "carried", j->r->carried >= 0 ? json_real(j->r->carried) : json_null());
             json_object_set_new(row, "file", json_string(path));
             if (robots) robots[nr++] = j->robots;
             if (j->robots > most) most = j->robots;
@@ -274,7 +462,7 @@ static int write_svg(const char *dir, job *jobs, size_t n)
     }
     size_t shown = 0;
     for (size_t k = 0; k < n; k++)
-        if (jobs[k].r) nest_picture(f, &jobs[k], 20 + 220 * (double)shown++, 290, 210, 300);
+        if (jobs[k].r && jobs[k].picture && jobs[k].layer) nest_picture(f, &jobs[k], 20 + 220 * (double)shown++, 290, 210, 300);
     fprintf(f, "</svg>\n");
     return fclose(f) != 0;
 }
@@ -296,9 +484,11 @@ int cli_part_local(cli *c, char **files, size_t n)
             rc = cli_fail(code, "%s", why);
             break;
         }
-        rc = mp_mesh_sniff(texts[k], len) ? add_mesh(c, files[k], texts[k], len, &meshes[k], &jobs, &nj, &read_ms)
-                                          : add_layer(files[k], texts[k], len, &jobs, &nj);
+        if (!mp_mesh_sniff(texts[k], len)) rc = add_layer(files[k], texts[k], len, &jobs, &nj);
+        else if (c->server) rc = add_remote_mesh(c, files[k], texts[k], len, &jobs, &nj);
+        else rc = add_mesh(c, files[k], texts[k], len, &meshes[k], &jobs, &nj, &read_ms);
     }
+    if (rc == 0 && c->server) rc = remote_layers(c, jobs, nj);
     if (rc == 0) {
         long cores = sysconf(_SC_NPROCESSORS_ONLN);
         size_t nt = (size_t)(c->jobs > 0 ? c->jobs : cores > 0 ? cores : 1);
@@ -311,14 +501,12 @@ int cli_part_local(cli *c, char **files, size_t n)
                     if (seen == (with * (2 * p + 1)) / (2 * PICTURES)) jobs[q].picture = 1;
                 seen++;
             }
-        work w = {c, jobs, nj, 0, 0};
+        work w = {c, jobs, nj, c->coherent ? COHERENT_RUN : 1, 0, 0, 0};
         t0 = now_ms();
-        pthread_t th[256];
-        size_t started = 0;
-        for (; started < nt; started++)
-            if (pthread_create(&th[started], NULL, worker, &w)) break;
-        if (started == 0) worker(&w);
-        for (size_t k = 0; k < started; k++) pthread_join(th[k], NULL);
+        run_phase(&w, nt, 0);
+        if (c->coherent) follow_all(jobs, nj);
+        w.run = 1;
+        run_phase(&w, nt, 1);
         if (!c->quiet && isatty(2)) fputc('\n', stderr);
         rc = write_out(c, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
         if (write_svg(c->output ? c->output : ".", jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");

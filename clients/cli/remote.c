@@ -15,16 +15,13 @@
 #include "mpclient.h"
 #include "result.h"
 
-typedef struct layer_out {
-    char *result;     /* result JSON text */
-    char code[64];
-    char message[512];
-} layer_out;
+typedef cli_remote_out layer_out;
 
 typedef struct remote {
     int bar;
     layer_out *out;
     size_t n;
+    int mesh;         /* out grows with the accepted event's layers */
 } remote;
 
 /* The effective parameters as the protocol's params object. */
@@ -44,11 +41,45 @@ static char *params_json(const mp_params *p)
     return t;
 }
 
+/* A mesh's accepted event: room for its layers. */
+static void mesh_accepted(remote *r, const char *line)
+{
+    json_error_t je;
+    json_t *e = json_loads(line, 0, &je);
+    size_t n = (size_t)json_integer_value(json_object_get(e, "layers"));
+    json_decref(e);
+    layer_out *o = n > r->n ? realloc(r->out, sizeof *o * n) : NULL;
+    if (o) memset(o + r->n, 0, sizeof *o * (n - r->n)), r->out = o, r->n = n;
+}
+
+/* A mesh's layer event: where it is, its result or error. */
+static void mesh_layer(remote *r, size_t k, const mpc_event *e)
+{
+    json_error_t je;
+    json_t *ev = json_loads(e->line, 0, &je);
+    layer_out *o = &r->out[k];
+    o->z = json_number_value(json_object_get(ev, "z")), o->area = json_number_value(json_object_get(ev, "area"));
+    o->parts = (size_t)json_integer_value(json_object_get(ev, "parts"));
+    o->empty = json_is_true(json_object_get(ev, "empty"));
+    json_decref(ev);
+    if (e->result) o->result = strdup(e->result);
+    if (e->code) snprintf(o->code, sizeof o->code, "%s", e->code);
+    if (e->message) snprintf(o->message, sizeof o->message, "%s", e->message);
+    if (r->bar) fprintf(stderr, "\rlayers %zu", k + 1);
+}
+
 static void on_event(void *user, const mpc_event *e)
 {
     remote *r = user;
     size_t k = e->layer >= 0 ? (size_t)e->layer : 0;
+    if (r->mesh && e->kind == MPC_ACCEPTED) mesh_accepted(r, e->line);
+    if (r->mesh && e->kind == MPC_ERROR && e->layer < 0) { /* refused as a whole */
+        free(r->out), r->n = 0;
+        r->out = calloc(1, sizeof *r->out);
+        if (r->out) r->n = 1;
+    }
     if (k >= r->n) return;
+    if (e->kind == MPC_LAYER) return mesh_layer(r, k, e);
     if (e->kind == MPC_ROBOTS && r->bar) cli_bar_robots(e->robots);
     else if (e->kind == MPC_PROGRESS && r->bar) cli_bar(e->generation, e->generations, e->best);
     else if (e->kind == MPC_RESULT) r->out[k].result = strdup(e->result);
@@ -80,7 +111,7 @@ static int remote_error(const layer_out *o)
 static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
 {
     char err[300], *params = params_json(&c->p);
-    r->out = calloc(n, sizeof *r->out);
+    r->out = calloc(n ? n : 1, sizeof *r->out);
     r->n = n;
     if (!params || !r->out) return fprintf(stderr, "medialpart: out_of_memory: \n"), 1;
     mpc_client *mc = mpc_connect(c->server, 5000, c->token, on_event, r, err, sizeof err);
@@ -91,7 +122,9 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
     }
     char id[64];
     snprintf(id, sizeof id, "medialpart-%ld", (long)getpid());
-    int rc = part ? mpc_submit_part(mc, id, layers, n, params) : mpc_submit(mc, id, layers[0], params, 0);
+    int rc = r->mesh ? mpc_submit_mesh(mc, id, c->mesh, c->mesh_len, c->slicing, params)
+             : part  ? mpc_submit_part(mc, id, layers, n, params)
+                     : mpc_submit(mc, id, layers[0], params, 0);
     if (rc == 0) rc = mpc_run(mc, -1);
     if (rc) fprintf(stderr, "medialpart: unreachable: %s\n", mpc_last_error(mc));
     if (r->bar) fputc('\n', stderr);
@@ -149,7 +182,7 @@ int cli_remote_partition(cli *c)
     char *buf = cli_slurp(c->input, &len, &code, why, sizeof why);
     if (!buf) return cli_fail(code, "%s", why);
     const char *one = buf;
-    remote r = {!c->quiet && isatty(2), NULL, 0};
+    remote r = {!c->quiet && isatty(2), NULL, 0, 0};
     int want_mat = c->p.want_mat;
     if (c->svg) c->p.want_mat = 1; /* the picture draws the MAT */
     int rc = run(c, &r, &one, 1, 0);
@@ -211,25 +244,20 @@ static char **collect(cli *c, size_t *n)
     return files;
 }
 
-/* Writes one layer's result and prints its summary row. */
-static int report(const char *outdir, const char *file, const layer_out *o)
+int cli_remote_layers(cli *c, const char *const *layers, size_t n, cli_remote_out **out)
 {
-    char name[512], path[1024];
-    cli_layer_name(file, name, sizeof name);
-    if (!o->result) {
-        printf("| %s | | | | | %s: %s |\n", name, o->code, o->message);
-        return 1;
-    }
-    snprintf(path, sizeof path, "%s/%s.result.json", outdir, name);
-    json_error_t je;
-    json_t *r = json_loads(o->result, 0, &je);
-    json_t *z = json_object_get(json_object_get(r, "layer"), "z"), *im = json_object_get(r, "imbalance");
-    char zs[32] = "";
-    if (json_is_number(z)) snprintf(zs, sizeof zs, "%g", json_number_value(z));
-    printf("| %s | %s | %lld | %.4f | %.4f | %s |\n", name, zs, (long long)json_integer_value(json_object_get(r, "robots")),
-           json_number_value(json_object_get(im, "max_over_min")), json_number_value(json_object_get(im, "cv")), path);
-    json_decref(r);
-    return cli_write_atomic(path, NULL, NULL, o->result) ? 1 : 0;
+    remote r = {!c->quiet && isatty(2), NULL, 0, 0};
+    int rc = run(c, &r, layers, n, 1);
+    *out = r.out;
+    return rc;
+}
+
+int cli_remote_mesh(cli *c, cli_remote_out **out, size_t *n)
+{
+    remote r = {!c->quiet && isatty(2), NULL, 0, 1};
+    int rc = run(c, &r, NULL, 0, 1);
+    *out = r.out, *n = r.n;
+    return rc;
 }
 
 int cli_part(int argc, char **argv)
@@ -237,38 +265,14 @@ int cli_part(int argc, char **argv)
     cli c = {0};
     mp_params_init(&c.p);
     c.axis = 2; /* z */
+    c.coherent = 1;
     int rc = cli_parse(argc, argv, &c, 1);
     if (rc) return rc;
     size_t n = 0;
     char **files = collect(&c, &n);
-    if (files && !c.server) {
-        rc = cli_part_local(&c, files, n);
-        for (size_t k = 0; k < n; k++) free(files[k]);
-        free(files);
-        return rc;
-    }
-    char **texts = files ? calloc(n ? n : 1, sizeof *texts) : NULL;
-    if (!files || !texts) return cli_fail(MP_ENOMEM, "%s", "out of memory");
-    for (size_t k = 0; k < n && rc == 0; k++) {
-        size_t len;
-        int code;
-        char why[512];
-        if (!(texts[k] = cli_slurp(files[k], &len, &code, why, sizeof why))) rc = cli_fail(code, "%s", why);
-    }
-    if (rc == 0 && n == 0) rc = cli_fail(MP_EPARAM, "%s", "no layer files found");
-    remote r = {!c.quiet && isatty(2), NULL, 0};
-    if (rc == 0) rc = run(&c, &r, (const char *const *)texts, n, 1);
-    if (rc == 0) {
-        int bad = 0;
-        printf("| layer | z | robots | max/min | cv | result |\n|---|---|---|---|---|---|\n");
-        for (size_t k = 0; k < n; k++) bad += report(c.output ? c.output : ".", files[k], &r.out[k]);
-        rc = bad ? 1 : 0;
-    }
-    for (size_t k = 0; k < n; k++) {
-        free(files[k]);
-        free(texts[k]);
-        if (r.out) free(r.out[k].result);
-    }
-    free(files), free(texts), free(r.out);
+    if (!files) return cli_fail(MP_ENOMEM, "%s", "out of memory");
+    rc = cli_part_local(&c, files, n);
+    for (size_t k = 0; k < n; k++) free(files[k]);
+    free(files);
     return rc;
 }

@@ -24,6 +24,7 @@ typedef struct job {
     char *id;
     char *request;   /* the request line, for resubmission */
     size_t layers;   /* terminal events expected */
+    int mesh;        /* a mesh: layers known from its accepted event, done at its summary */
     unsigned char *done; /* per layer */
     size_t ndone;
     struct job *next;
@@ -203,6 +204,39 @@ int mpc_submit_part(mpc_client *c, const char *id, const char *const *layers_jso
                                    "params", params), n);
 }
 
+static char *base64(const unsigned char *p, size_t n)
+{
+    static const char a[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    char *out = malloc((n + 2) / 3 * 4 + 1), *o = out;
+    for (size_t i = 0; out && i < n; i += 3) {
+        unsigned v = (unsigned)p[i] << 16 | (i + 1 < n ? (unsigned)p[i + 1] << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
+        *o++ = a[v >> 18 & 63], *o++ = a[v >> 12 & 63];
+        *o++ = i + 1 < n ? a[v >> 6 & 63] : '=';
+        *o++ = i + 2 < n ? a[v & 63] : '=';
+    }
+    if (out) *o = 0;
+    return out;
+}
+
+int mpc_submit_mesh(mpc_client *c, const char *id, const void *mesh, size_t len, const char *slicing_json,
+                    const char *params_json)
+{
+    json_t *req = slicing_json ? parse_obj(c, slicing_json, "the slicing") : json_object();
+    json_t *params = params_json ? parse_obj(c, params_json, "params") : json_object();
+    char *b64 = base64(mesh, len);
+    if (!req || !params || !b64) return json_decref(req), json_decref(params), free(b64), fail(c, "bad slicing, params or out of memory");
+    json_object_set_new(req, "v", json_integer(1));
+    json_object_set_new(req, "id", json_string(id));
+    json_object_set_new(req, "op", json_string("partition_mesh"));
+    json_object_set_new(req, "params", params);
+    json_object_set_new(req, "mesh_base64", json_string(b64));
+    free(b64);
+    int rc = submit(c, id, req, 1);
+    job *j = find(c, id);
+    if (rc == 0 && j) j->mesh = 1;
+    return rc;
+}
+
 int mpc_cancel(mpc_client *c, const char *id)
 {
     json_t *r = json_pack("{s:i,s:s,s:s,s:s}", "v", 1, "id", "cancel", "op", "cancel", "target", id);
@@ -262,7 +296,19 @@ static void dispatch(mpc_client *c, const char *line)
     m.layer = json_is_integer(layer) ? (long)json_integer_value(layer) : -1;
     size_t slot = m.layer >= 0 ? (size_t)m.layer : 0;
     int terminal = !strcmp(ev, "result") || !strcmp(ev, "error");
-    if (slot >= j->layers || j->done[slot]) { /* a resubmission's repeat */
+    if (j->mesh && !strcmp(ev, "accepted") && !j->ndone) { /* now the layers are known */
+        size_t n = (size_t)json_integer_value(json_object_get(e, "layers"));
+        unsigned char *d = calloc(n ? n : 1, 1);
+        if (d) free(j->done), j->done = d, j->layers = n ? n : 1;
+    }
+    if (j->mesh) terminal = !strcmp(ev, "summary") || (!strcmp(ev, "error") && m.layer < 0);
+    if (j->mesh && !strcmp(ev, "layer")) { /* one per layer; a resubmission repeats them */
+        if (slot >= j->layers || j->done[slot]) {
+            json_decref(e);
+            return;
+        }
+        j->done[slot] = 1;
+    } else if (!j->mesh && (slot >= j->layers || j->done[slot])) { /* a resubmission's repeat */
         json_decref(e);
         return;
     }
@@ -284,10 +330,22 @@ static void dispatch(mpc_client *c, const char *line)
         m.kind = MPC_ERROR;
         m.code = json_string_value(json_object_get(e, "code"));
         m.message = json_string_value(json_object_get(e, "message"));
+    } else if (!strcmp(ev, "layer")) {
+        json_t *r = json_object_get(e, "result"), *er = json_object_get(e, "error");
+        m.kind = MPC_LAYER;
+        m.robots = (int)json_integer_value(json_object_get(e, "robots"));
+        result = r ? json_dumps(r, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12)) : NULL;
+        m.result = result;
+        m.code = json_string_value(json_object_get(er, "code"));
+        m.message = json_string_value(json_object_get(er, "message"));
+    } else if (!strcmp(ev, "summary")) {
+        m.kind = MPC_SUMMARY;
     }
     if (c->cb) c->cb(c->user, &m);
     free(result);
-    if (terminal) {
+    if (terminal && j->mesh) {
+        finish_job(c, j);
+    } else if (terminal) {
         j->done[slot] = 1;
         if (++j->ndone == j->layers) finish_job(c, j);
     }

@@ -22,7 +22,9 @@ extern "C" {
 typedef struct mpc_client mpc_client;
 
 typedef enum mpc_kind {
-    MPC_ACCEPTED, MPC_ROBOTS, MPC_PROGRESS, MPC_RESULT, MPC_ERROR, MPC_OTHER
+    MPC_ACCEPTED, MPC_ROBOTS, MPC_PROGRESS, MPC_RESULT, MPC_ERROR, MPC_OTHER,
+    MPC_LAYER,   /* a mesh's layer: result (or code/message, or neither when empty), robots */
+    MPC_SUMMARY  /* a mesh's summary (line): the job is done */
 } mpc_kind;
 
 typedef struct mpc_event {
@@ -30,11 +32,11 @@ typedef struct mpc_event {
     const char *id;          /* the job's id as given to mpc_submit */
     long layer;              /* layer index for parts, -1 otherwise */
     const char *line;        /* the whole event, JSON text */
-    const char *result;      /* MPC_RESULT: the result object, JSON text */
+    const char *result;      /* MPC_RESULT, MPC_LAYER: the result object, JSON text */
     int robots;              /* MPC_ROBOTS, MPC_RESULT */
     int generation, generations; /* MPC_PROGRESS */
     double best;             /* MPC_PROGRESS: objective, mm^4 */
-    const char *code, *message; /* MPC_ERROR */
+    const char *code, *message; /* MPC_ERROR, MPC_LAYER (a layer that failed) */
 } mpc_event;
 
 typedef void (*mpc_event_fn)(void *user, const mpc_event *e);
@@ -51,6 +53,14 @@ int mpc_submit(mpc_client *c, const char *id, const char *layer_json, const char
 
 /* Submits a whole part: n layers, one job each, tagged with their index. */
 int mpc_submit_part(mpc_client *c, const char *id, const char *const *layers_json, size_t n, const char *params_json);
+
+/* Submits a mesh (STL, OBJ or OFF bytes) to be cut into layers and
+ * partitioned: slicing_json holds the request's slicing members
+ * ({"layer_height":..,"first_z":..,"z":[..],"axis":..}, or NULL for the
+ * defaults).  Events: MPC_ACCEPTED, one MPC_LAYER per layer, MPC_SUMMARY
+ * (or one MPC_ERROR when refused as a whole). */
+int mpc_submit_mesh(mpc_client *c, const char *id, const void *mesh, size_t len, const char *slicing_json,
+                    const char *params_json);
 
 /* Asks the daemon to cancel job id (its error event "canceled" follows). */
 int mpc_cancel(mpc_client *c, const char *id);

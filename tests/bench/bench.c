@@ -7,15 +7,21 @@
  * 2000 samples on the corpus and the tests' own layers: the stage that
  * decides N, timed on its own.
  */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "helpers.h"
 #include "medialpart.h"
+#include "mesh.h"
 
 #define RUNS 5
+#ifndef RUN
+#define RUN 16 /* --coherent: layers per warm-started run (part.c) */
+#endif
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -110,12 +116,91 @@ static void speed_table(void)
     }
 }
 
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+}
+
+/* A whole part: MESH sliced every 1/150 of its height; reading and
+ * slicing (median of RUNS), then the layers partitioned one after the
+ * other on one thread, three ways: each on its own, each on its own with
+ * the robot ids matched afterwards, and --coherent (warm start in runs
+ * of 16, ids matched). */
+static void mesh_table(const char *path)
+{
+    FILE *f = path ? fopen(path, "rb") : NULL;
+    if (!f) {
+        printf("\n(no MESH file: the whole-part table is skipped)\n");
+        return;
+    }
+    static char buf[64 << 20];
+    size_t len = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    enum { LAYERS = 150 };
+    double t[RUNS], lo, hi;
+    mp_slice *sl = calloc(LAYERS, sizeof *sl);
+    mp_mesh *m = NULL;
+    for (int r = 0; r < RUNS; r++) {
+        double t0 = now_ms();
+        mp_error err;
+        if (m) mp_mesh_free(m);
+        if (mp_mesh_read(buf, len, NULL, &m, &err) != MP_OK) {
+            printf("%s: %s\n", path, err.msg);
+            free(sl);
+            return;
+        }
+        mp_mesh_range(m, MP_AXIS_Z, &lo, &hi);
+        for (int k = 0; k < LAYERS; k++) {
+            mp_slice_clear(&sl[k]);
+            mp_mesh_slice(m, MP_AXIS_Z, lo + (hi - lo) * (k + 0.5) / LAYERS, &sl[k], &err);
+        }
+        t[r] = now_ms() - t0;
+    }
+    printf("\n%s: %zu triangles, %d layers: read and slice %.1f ms (median of %d)\n\n", path,
+           mp_mesh_triangles(m), LAYERS, median(t), RUNS);
+    printf("| mode | layers partitioned | per layer ms (median) | total ms | max/min (median) | carried (median) |\n");
+    printf("|---|---|---|---|---|---|\n");
+    const char *modes[] = {"each layer alone", "alone, ids matched", "coherent (warm, ids matched)"};
+    mp_params p;
+    mp_params_init(&p);
+    for (int mode = 0; mode < 3; mode++) {
+        mp_result **res = calloc(LAYERS, sizeof *res);
+        double ms[LAYERS], mm[LAYERS], car[LAYERS], total = 0;
+        int n = 0, nc = 0;
+        for (int k = 0; k < LAYERS; k++) {
+            mp_ctx ctx = {0};
+            ctx.warm = mode == 2 && k % RUN && res[k - 1] ? res[k - 1] : NULL;
+            mp_error err;
+            double t0 = now_ms();
+            if (!sl[k].layer.npolys || mp_partition(&sl[k].layer, &p, &ctx, &res[k], &err) != MP_OK) continue;
+            if (mode && k && res[k - 1]) mp_result_follow(res[k - 1], res[k], &err);
+            ms[n] = now_ms() - t0, total += ms[n], mm[n++] = res[k]->imbalance.max_over_min;
+            if (res[k]->carried >= 0) car[nc++] = res[k]->carried;
+        }
+        qsort(ms, (size_t)n, sizeof *ms, cmp_double);
+        qsort(mm, (size_t)n, sizeof *mm, cmp_double);
+        qsort(car, (size_t)nc, sizeof *car, cmp_double);
+        char c[16] = "-";
+        if (nc) snprintf(c, sizeof c, "%.3f", car[nc / 2]);
+        printf("| %s | %d | %.1f | %.0f | %.4f | %s |\n", modes[mode], n, n ? ms[n / 2] : 0, total, n ? mm[n / 2] : 0, c);
+        fflush(stdout);
+        for (int k = 0; k < LAYERS; k++) mp_result_free(res[k]);
+        free(res);
+    }
+    for (int k = 0; k < LAYERS; k++) mp_slice_clear(&sl[k]);
+    free(sl);
+    mp_mesh_free(m);
+}
+
 int main(int argc, char **argv)
 {
     mp_params p;
     mp_params_init(&p);
     int runs = argc > 1 ? atoi(argv[1]) : RUNS;
     if (runs != RUNS) runs = RUNS;
+    if (getenv("MESH_ONLY")) return mesh_table(getenv("MESH")), 0;
     printf("| layer | vertices | N | robots by part | validate ms | MAT ms | select ms | place ms | cells ms | total ms | max/min | within parts | split cells |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const char *const *f = th_corpus_files(); *f; f++) {
@@ -151,7 +236,7 @@ int main(int argc, char **argv)
         mp_result_free(keep);
         mp_proto_layer_free(l);
     }
-    speed_table();
-    count_table();
+    if (!getenv("MESH_ONLY")) speed_table(), count_table();
+    mesh_table(getenv("MESH"));
     return 0;
 }

@@ -1,8 +1,8 @@
 #!/bin/sh
 # End-to-end tests of bin/medialpart on the shared corpus and on bad input.
-# Usage: tests/e2e/cli.sh bin/medialpart   (CORPUS defaults to ../shared/corpus)
+# Usage: tests/e2e/cli.sh bin/medialpart   (CORPUS defaults to ../shared/corpus, else tests/data/corpus)
 CLI=${1:-bin/medialpart}
-CORPUS=${CORPUS:-../shared/corpus}
+if [ -z "${CORPUS:-}" ]; then if [ -f ../shared/corpus/syn_L.json ]; then CORPUS=../shared/corpus; else CORPUS=tests/data/corpus; fi; fi
 PY=/usr/bin/python3
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT

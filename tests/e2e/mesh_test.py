@@ -5,7 +5,7 @@ two parts, one hole, known areas) written as binary and ASCII STL, OBJ and
 OFF; layer areas against the exact ones, parts and holes, summary.json;
 bad meshes each with its code; `partition` pointing a mesh to `part`.
 Usage: mesh_test.py BIN_DIR.  Last line: "mesh: N passed, M failed"."""
-import json, os, struct, subprocess, sys, tempfile
+import json, os, struct, subprocess, sys, tempfile, time
 
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
 CLI = os.path.join(BIN, "medialpart")
@@ -299,6 +299,115 @@ def geojson_output_opens_in_shapely():
     assert abs(unary_union(shapes).area - 1100) < 1e-6 and abs(sum(s.area for s in shapes) - 1100) < 1e-6
     for f, s in zip(cells, shapes):
         assert abs(f["properties"]["area"] - s.area) < 1e-6 * 1100, (f["properties"]["area"], s.area)
+
+
+@test
+def coherent_robots_keep_their_place():
+    """A prism: every layer is the same, so with --coherent (the default)
+    each robot prints what it printed below (carried 1 but for the
+    overlay's discretisation); --no-coherent reports no carried."""
+    path = os.path.join(T, "frame_only.stl")
+    write_stl_binary(path, FRAME)
+    for flag, want in (("--coherent", True), ("--no-coherent", False)):
+        out = os.path.join(T, "out_coh" + flag)
+        r = part(path, "-o", out, "--layer-height", "1", flag, *FAST)
+        assert r.returncode == 0, r.stderr
+        layers = json.load(open(os.path.join(out, "summary.json")))["layers"]
+        assert len(layers) == 10 and layers[0]["carried"] is None, layers[0]
+        for l in layers[1:]:
+            res = json.load(open(l["file"]))
+            assert [c["robot"] for c in res["cells"]] == list(range(res["robots"]))
+            if want:
+                assert l["carried"] >= 0.99 and abs(res["carried"] - l["carried"]) < 1e-12, l
+            else:
+                assert l["carried"] is None and "carried" not in res, l
+
+
+def start_daemon():
+    ports = os.path.join(T, "ports")
+    if os.path.exists(ports):
+        os.remove(ports)
+    d = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
+                          "--ports-file", ports], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(250):
+        if os.path.exists(ports) and open(ports).read().count("\n") >= 2:
+            break
+        time.sleep(0.02)
+    return d, {k: int(v) for k, v in (l.strip().split("=") for l in open(ports))}
+
+
+def curl(url, *args):
+    r = subprocess.run(["curl", "-s", "-w", "\n%{http_code}", *args, url], capture_output=True, timeout=120)
+    body, _, code = r.stdout.rpartition(b"\n")
+    return int(code), body
+
+
+QUERY = "samples=300&population=8&generations=3&refine=false"
+
+
+@test
+def the_daemon_takes_meshes():
+    d, ports = start_daemon()
+    try:
+        url = "http://127.0.0.1:%d/v1/parts?layer_height=2.5&%s" % (ports["http"], QUERY)
+        path = os.path.join(T, "b.stl")
+        code, body = curl(url, "--data-binary", "@" + path, "-H", "Content-Type: model/stl")
+        assert code == 200, (code, body[:300])
+        doc = json.loads(body)
+        rows = doc["summary"]["layers"]
+        assert [round(l["z"], 9) for l in rows] == [1.25, 3.75, 6.25, 8.75] and doc["summary"]["triangles"] == len(TRIS)
+        assert all(abs(l["area"] - AREA) <= 1e-3 * AREA and l["parts"] == 2 and l["robots"] >= 2 for l in rows), rows
+        assert [l["layer"] for l in doc["layers"]] == [0, 1, 2, 3] and all(l["result"]["robots"] == l["robots"]
+                                                                         for l in doc["layers"])
+        # the same in-process, each layer alone: the same robots and balance
+        out = os.path.join(T, "out_srv_local")
+        r = part(path, "-o", out, "--layer-height", "2.5", "--no-coherent", *FAST)
+        local = json.load(open(os.path.join(out, "summary.json")))["layers"]
+        assert [l["robots"] for l in local] == [l["robots"] for l in rows]
+        assert all(abs(a["max_over_min"] - b["max_over_min"]) < 1e-9 for a, b in zip(local, rows)), (local, rows)
+        # streamed: accepted, a layer event per layer, then the summary; the OBJ by ?format=
+        obj = os.path.join(T, "m.obj")
+        code, body = curl(url + "&format=obj&output=geojson", "--data-binary", "@" + obj, "-H",
+                          "Content-Type: application/octet-stream", "-H", "Accept: application/x-ndjson")
+        ev = [json.loads(l) for l in body.decode().splitlines()]
+        assert code == 200 and ev[0]["event"] == "accepted" and ev[0]["layers"] == 4 and ev[-1]["event"] == "summary"
+        assert sorted(e["layer"] for e in ev[1:-1]) == [0, 1, 2, 3] and all(e["event"] == "layer" for e in ev[1:-1])
+        assert all(e["result"]["type"] == "FeatureCollection" for e in ev[1:-1])
+        # over TCP, base64; then part --server gives the in-process table
+        import base64, socket
+        s = socket.create_connection(("127.0.0.1", ports["tcp"]), timeout=60)
+        f = s.makefile("rb")
+        s.sendall((json.dumps({"id": "m", "op": "partition_mesh", "layer_height": 2.5, "params": dict(
+            samples=300, population=8, generations=3, refine=False),
+            "mesh_base64": base64.b64encode(open(path, "rb").read()).decode()}) + "\n").encode())
+        got = []
+        while not got or got[-1]["event"] not in ("summary", "error"):
+            got.append(json.loads(f.readline()))
+        assert got[-1]["event"] == "summary" and got[-1]["summary"]["layers"] == rows, got[-1]
+        s.close()
+        out = os.path.join(T, "out_srv")
+        r = part(path, "-o", out, "--layer-height", "2.5", "--server", "127.0.0.1:%d" % ports["tcp"], *FAST)
+        assert r.returncode == 0, r.stderr
+        remote = json.load(open(os.path.join(out, "summary.json")))["layers"]
+        assert [l["robots"] for l in remote] == [l["robots"] for l in rows] and remote[1]["carried"] >= 0.99, remote
+        assert r.stdout.splitlines()[0] == "| layer | z | parts | robots | max/min | carried | result |"
+        # bad meshes: each its code and status
+        text = os.path.join(T, "notes.txt")
+        open(text, "w").write("just some notes\n")
+        for body_file, ctype, status, wire in ((os.path.join(T, "open.stl"), "model/stl", 400, "mesh_not_closed"),
+                                               (os.path.join(T, "trunc.stl"), "model/stl", 400, "invalid_mesh"),
+                                               (text, "text/plain", 400, "invalid_mesh")):
+            code, body = curl(url, "--data-binary", "@" + body_file, "-H", "Content-Type: " + ctype)
+            assert code == status and json.loads(body)["error"]["code"] == wire, (body_file, code, body)
+        code, body = curl(url.replace("layer_height=2.5", "layer_height=0.001&first_z=-10"), "--data-binary", "@" + path)
+        assert code == 413 and "limit" in json.loads(body)["error"]["message"], (code, body)
+        code, body = curl(url + "&alfa=2", "--data-binary", "@" + path)
+        assert code == 400 and json.loads(body)["error"]["code"] == "invalid_parameter", (code, body)
+        code, body = curl("http://127.0.0.1:%d/metrics" % ports["http"])
+        assert b'medialpart_limit{name="max_mesh_triangles"} 2000000' in body, body[-600:]
+    finally:
+        d.terminate()
+        d.wait(30)
 
 
 print("mesh: %d passed, %d failed" % (results["pass"], results["fail"]))

@@ -9,7 +9,7 @@
 # Usage: valgrind.sh BUILD_DIR CLI
 BUILD=${1:-build/rel}
 CLI=${2:-bin/medialpart}
-CORPUS=${CORPUS:-../shared/corpus}
+if [ -z "${CORPUS:-}" ]; then if [ -f ../shared/corpus/syn_L.json ]; then CORPUS=../shared/corpus; else CORPUS=tests/data/corpus; fi; fi
 export CORPUS
 if ! command -v valgrind >/dev/null 2>&1; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo

@@ -77,7 +77,7 @@ def stats(d):
 @test
 def same_request_same_answer_on_one_and_two_workers():
     params = {"generations": 20, "seed": 3}
-    want = strip_timing(cli_result(os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "syn_L.json"), params))
+    want = strip_timing(cli_result(os.path.join(os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus"), "syn_L.json"), params))
     lay, other = layer("syn_L.json"), layer("syn_T.json")
     for workers in ("1", "2"):
         d = Daemon("--workers", workers)
@@ -143,7 +143,7 @@ def cost_limit_is_a_documented_option():
     assert e["code"] == "too_large" and "limit is 6e+07" in e["message"], e
     c.close()
     r = subprocess.run([CLI, "partition", "-q", "--generations", "5000", "--stall", "5000", "--max-work", "1e5",
-                        os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "syn_T.json")],
+                        os.path.join(os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus"), "syn_T.json")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "too_large" in r.stderr and "max_work" in r.stderr, r.stderr
 
@@ -377,7 +377,7 @@ def one_strict_hostport_parser():
 def cli_server_reports_an_oversized_line_instead_of_hanging():
     d = Daemon("--max-request-bytes", "4096")
     try:
-        path = os.path.join(os.environ.get("CORPUS", "../shared/corpus"), "real_dragon_x050.json")
+        path = os.path.join(os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus"), "real_dragon_x050.json")
         r = subprocess.run([CLI, "partition", path, "-q", "--server", "127.0.0.1:%d" % d.tcp],
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 2 and "too_large" in r.stderr, (r.returncode, r.stderr)

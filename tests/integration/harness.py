@@ -3,7 +3,7 @@ ports, talk JSON lines to it, run curl, count results."""
 import json, os, signal, socket, subprocess, sys, tempfile, time
 
 DAEMON = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin/medialpartd")
-CORPUS = os.environ.get("CORPUS", "../shared/corpus")
+CORPUS = os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus")
 FAST = {"samples": 200, "population": 8, "generations": 2, "refine": False}
 SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline ...
 UNBOUNDED = ("--max-work", "1000000000000000")  # ... on a daemon started with these (else too_large)

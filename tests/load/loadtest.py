@@ -8,12 +8,12 @@
 4. HTTP: wrk with a Lua body script against POST /v1/partition.
 Every accepted job must get exactly one terminal event; the script exits 1
 if one does not, or if throughput is under 90 % of the baseline.
-Usage: loadtest.py BIN_DIR   (CORPUS defaults to ../shared/corpus)
+Usage: loadtest.py BIN_DIR   (CORPUS defaults to ../shared/corpus, else tests/data/corpus)
 """
 import asyncio, json, os, re, shutil, subprocess, sys, tempfile, time
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "bin"
-CORPUS = os.environ.get("CORPUS", "../shared/corpus")
+CORPUS = os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus")
 WORKERS = int(os.environ.get("WORKERS", os.cpu_count() or 1))
 JOBS = int(os.environ.get("JOBS", 5000))
 CONNS = 64

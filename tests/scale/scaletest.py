@@ -5,11 +5,11 @@ through 3 instances; in the 3-instance run one instance is killed (SIGKILL)
 mid-run and restarted.  Clients reconnect through HAProxy and resubmit the
 jobs a dead instance dropped; every job must end with exactly one result.
 Prints a table; exits 1 if a job is lost or duplicated.
-Usage: scaletest.py BIN_DIR   (CORPUS defaults to ../shared/corpus)"""
+Usage: scaletest.py BIN_DIR   (CORPUS defaults to ../shared/corpus, else tests/data/corpus)"""
 import asyncio, json, os, re, socket, subprocess, sys, time
 
 BIN = sys.argv[1] if len(sys.argv) > 1 else "bin"
-CORPUS = os.environ.get("CORPUS", "../shared/corpus")
+CORPUS = os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../shared/corpus/syn_L.json") else "tests/data/corpus")
 JOBS = int(os.environ.get("JOBS", 1500))
 CONNS = 16
 WINDOW = 4

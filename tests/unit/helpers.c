@@ -14,7 +14,10 @@
 const char *th_corpus(void)
 {
     const char *c = getenv("CORPUS");
-    return c && *c ? c : "../shared/corpus";
+    if (c && *c) return c;
+    FILE *f = fopen("../shared/corpus/syn_L.json", "r"); /* the shared corpus when it is there, else ours */
+    if (f) fclose(f);
+    return f ? "../shared/corpus" : "tests/data/corpus";
 }
 
 static char *read_all(const char *path, size_t *len)
@@ -43,7 +46,10 @@ mp_proto_layer *th_load(const char *name)
         snprintf(path, sizeof path, "%s/%s", th_corpus(), name);
     size_t len;
     char *buf = read_all(path, &len);
-    if (!buf) return NULL;
+    if (!buf) { /* a fixture that is not there: say which, and stop (never a crash further on) */
+        fprintf(stderr, "test fixture missing: %s (CORPUS=%s; run from the repository's root)\n", path, th_corpus());
+        exit(1);
+    }
     mp_proto_layer *l = NULL;
     mp_error err;
     if (mp_proto_layer_parse(buf, len, &l, &err) != MP_OK) {

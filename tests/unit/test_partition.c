@@ -409,6 +409,48 @@ static void codes_have_names(void **state)
     assert_string_equal(mp_code_name(-1), "unknown");
 }
 
+/* Warm start and robot ids that follow the layer below (owned layer). */
+static void warm_start_and_follow(void **state)
+{
+    (void)state;
+    mp_params p;
+    mp_params_init(&p);
+    int rc;
+    mp_error err;
+    const char *file = th_owned("plate_4holes.json");
+    mp_result *a = run(file, &p, NULL, &rc, &err), *b = run(file, &p, NULL, &rc, &err);
+    assert_int_equal(rc, MP_OK);
+    assert_true(a->robots >= 4 && a->carried == -1);
+    /* b is a with its robots listed backwards: following a puts them back */
+    for (int k = 0; k < b->robots / 2; k++) {
+        mp_site ts = b->sites[k];
+        mp_cell tc = b->cells[k];
+        b->sites[k] = b->sites[b->robots - 1 - k], b->cells[k] = b->cells[b->robots - 1 - k];
+        b->sites[b->robots - 1 - k] = ts, b->cells[b->robots - 1 - k] = tc;
+    }
+    assert_int_equal(mp_result_follow(a, b, &err), MP_OK);
+    for (int k = 0; k < a->robots; k++) {
+        assert_true(a->sites[k].x == b->sites[k].x && a->sites[k].y == b->sites[k].y);
+        assert_int_equal(b->cells[k].robot, k);
+    }
+    assert_true(b->carried > 0.995 && b->carried <= 1);
+    char *tb = dump(b);
+    assert_non_null(strstr(tb, "\"carried\""));
+    /* warm-started from a: the same layer keeps its robots, and the same
+     * warm start gives the same answer */
+    mp_ctx ctx = {0};
+    ctx.warm = a;
+    mp_result *w1 = run(file, &p, &ctx, &rc, &err), *w2 = run(file, &p, &ctx, &rc, &err);
+    assert_int_equal(rc, MP_OK);
+    char *t1 = dump(w1), *t2 = dump(w2);
+    assert_string_equal(t1, t2);
+    assert_int_equal(mp_result_follow(a, w1, &err), MP_OK);
+    assert_true(w1->carried > 0.9);
+    assert_true(w1->imbalance.max_over_min < 1.02);
+    free(tb), free(t1), free(t2);
+    mp_result_free(a), mp_result_free(b), mp_result_free(w1), mp_result_free(w2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -418,7 +460,7 @@ int main(void)
         cmocka_unit_test(codes_have_names),          cmocka_unit_test(seed_does_not_change_the_count),
         cmocka_unit_test(listing_does_not_matter),   cmocka_unit_test(alpha_curve_and_margin),
         cmocka_unit_test(slender_and_hull),          cmocka_unit_test(too_thin),
-        cmocka_unit_test(smooth_shapes),
+        cmocka_unit_test(smooth_shapes),             cmocka_unit_test(warm_start_and_follow),
     };
     return cmocka_run_group_tests_name("partition", tests, NULL, NULL);
 }

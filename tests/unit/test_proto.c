@@ -10,6 +10,7 @@
 
 #include "helpers.h"
 #include "layer.h"
+#include "request.h"
 #include "result.h"
 
 static int parse(const char *text, mp_error *err, mp_proto_layer **out)
@@ -43,10 +44,24 @@ static void geojson_errors(void **state)
     mp_error err;
     assert_int_equal(parse("{\"type\":\"Point\",\"coordinates\":[0,0]}", &err, NULL), MP_EGEOJSON);
     assert_non_null(strstr(err.msg, "\"Point\" is not supported"));
+    assert_true(!strncmp(err.msg, "type: ", 6)); /* a bare geometry: its members are at the top */
     assert_int_equal(parse("{\"type\":\"Polygon\"}", &err, NULL), MP_EGEOJSON);
-    assert_non_null(strstr(err.msg, "geometry.coordinates"));
+    assert_true(!strncmp(err.msg, "coordinates: ", 13));
     assert_int_equal(parse("{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,\"a\"],[1,1]]]}", &err, NULL), MP_EGEOJSON);
+    assert_true(!strncmp(err.msg, "coordinates[0][1]", 17));
+    assert_int_equal(parse("{\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,\"a\"],[1,1]]]}}", &err, NULL),
+                     MP_EGEOJSON);
     assert_non_null(strstr(err.msg, "geometry.coordinates[0][1]"));
+    /* a FeatureCollection of one Feature (what QGIS and shapely write) is a layer; of two, an error */
+    assert_int_equal(parse("{\"type\":\"FeatureCollection\",\"features\":[{\"type\":\"Feature\",\"properties\":{\"z\":2},"
+                           "\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]}}]}", &err, NULL),
+                     MP_OK);
+    assert_int_equal(parse("{\"type\":\"FeatureCollection\",\"features\":[{\"type\":\"Feature\",\"properties\":{},"
+                           "\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,\"a\"],[1,1]]]}}]}", &err, NULL),
+                     MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "features[0].geometry.coordinates[0][1]"));
+    assert_int_equal(parse("{\"type\":\"FeatureCollection\",\"features\":[]}", &err, NULL), MP_EGEOJSON);
+    assert_non_null(strstr(err.msg, "exactly one Feature, got 0"));
     assert_int_equal(parse("{\"type\":\"MultiPolygon\",\"coordinates\":[[[[0,0],[1,0],[1,1]]], 5]}", &err, NULL), MP_EGEOJSON);
     assert_non_null(strstr(err.msg, "coordinates[1]"));
     assert_int_equal(parse("[1,2,3]", &err, NULL), MP_EGEOJSON);
@@ -105,9 +120,40 @@ static void result_names(void **state)
     mp_proto_layer_free(l);
 }
 
+/* Requests: unknown members are errors that name them. */
+static void strict_requests(void **state)
+{
+    (void)state;
+    static const char *const bad[][2] = {
+        {"{\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]},\"alpha\":0.5}", "alpha: unknown member"},
+        {"{\"op\":\"ping\",\"extra\":1}", "extra: unknown member of a ping request"},
+        {"{\"op\":\"cancel\",\"target\":\"a\",\"targte\":1}", "targte"},
+        {"{\"op\":\"partition_mesh\",\"mesh_base64\":\"\",\"layer_hieght\":1}", "layer_hieght"}};
+    for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+        mp_proto_request *r = NULL;
+        mp_error err;
+        char id[MP_PROTO_MAX_ID + 1];
+        assert_int_equal(mp_proto_request_parse(bad[k][0], strlen(bad[k][0]), NULL, &r, id, &err), MP_EREQUEST);
+        assert_null(r);
+        assert_non_null(strstr(err.msg, bad[k][1]));
+    }
+    mp_proto_request *r = NULL;
+    mp_error err;
+    char id[MP_PROTO_MAX_ID + 1];
+    const char *ok = "{\"v\":1,\"id\":7,\"op\":\"partition\",\"format\":\"geojson\",\"publish\":false,\"params\":{\"alpha\":0.5},"
+                     "\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]}}";
+    assert_int_equal(mp_proto_request_parse(ok, strlen(ok), NULL, &r, id, &err), MP_OK);
+    assert_true(r->geojson && r->params.alpha == 0.5);
+    mp_proto_request_free(r);
+    const char *hint = "{\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]},\"alpha\":0.5}";
+    assert_int_equal(mp_proto_request_parse(hint, strlen(hint), NULL, &r, id, &err), MP_EREQUEST);
+    assert_non_null(strstr(err.msg, "parameters go in \"params\""));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(json_errors), cmocka_unit_test(geojson_errors),
-                                       cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names)};
+                                       cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
+                                       cmocka_unit_test(strict_requests)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }

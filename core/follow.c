@@ -1,0 +1,188 @@
+/*
+ * follow.c - robot ids matched between consecutive layers (follow.h).
+ */
+#include "follow.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "error.h"
+
+/* One span of a row: [x0, x1) printed by robot k. */
+typedef struct span {
+    double x0, x1;
+    size_t k;
+} span;
+
+typedef struct row {
+    span *s;
+    size_t n, cap;
+    double *xs;  /* scratch: crossings of one robot */
+    size_t nx, xcap;
+} row;
+
+static int push(void **a, size_t *cap, size_t n, size_t size)
+{
+    if (n < *cap) return 0;
+    size_t c = *cap ? *cap * 2 : 64;
+    void *p = realloc(*a, c * size);
+    if (!p) return -1;
+    *a = p, *cap = c;
+    return 0;
+}
+
+static int crossings(row *w, const mp_cell_poly *poly, double y)
+{
+    for (size_t r = 0; r < poly->nrings; r++) {
+        const mp_cell_ring *g = &poly->rings[r];
+        for (size_t i = 0; i < g->n; i++) {
+            mp_pt a = g->pts[i], b = g->pts[(i + 1) % g->n];
+            if ((a.y > y) == (b.y > y)) continue;
+            if (push((void **)&w->xs, &w->xcap, w->nx, sizeof *w->xs)) return -1;
+            w->xs[w->nx++] = a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y);
+        }
+    }
+    return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int cmp_span(const void *a, const void *b)
+{
+    const span *p = a, *q = b;
+    return p->x0 < q->x0 ? -1 : p->x0 > q->x0 ? 1 : (p->k > q->k) - (p->k < q->k);
+}
+
+/* The spans of every robot of r along the line at height y, by x. */
+static int spans(row *w, const mp_result *r, double y)
+{
+    w->n = 0;
+    for (size_t k = 0; k < (size_t)r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        w->nx = 0;
+        for (size_t p = 0; p < c->npolys; p++)
+            if (crossings(w, &c->polys[p], y)) return -1;
+        for (size_t i = 0; i < c->nislands; i++)
+            if (crossings(w, &c->islands[i].poly, y)) return -1;
+        qsort(w->xs, w->nx, sizeof *w->xs, cmp_double);
+        for (size_t i = 0; i + 1 < w->nx; i += 2) {
+            if (push((void **)&w->s, &w->cap, w->n, sizeof *w->s)) return -1;
+            w->s[w->n++] = (span){w->xs[i], w->xs[i + 1], k};
+        }
+    }
+    qsort(w->s, w->n, sizeof *w->s, cmp_span);
+    return 0;
+}
+
+/* The y extent of r's cells. */
+static void extent(const mp_result *r, double *lo, double *hi)
+{
+    for (size_t k = 0; k < (size_t)r->robots; k++)
+        for (size_t p = 0; p < r->cells[k].npolys; p++)
+            for (size_t q = 0; q < r->cells[k].polys[p].nrings; q++) {
+                const mp_cell_ring *g = &r->cells[k].polys[p].rings[q];
+                for (size_t i = 0; i < g->n; i++) *lo = fmin(*lo, g->pts[i].y), *hi = fmax(*hi, g->pts[i].y);
+            }
+}
+
+int mp__follow_overlap(const mp_result *prev, const mp_result *cur, double *overlap)
+{
+    size_t nc = (size_t)cur->robots;
+    memset(overlap, 0, sizeof *overlap * (size_t)prev->robots * nc);
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    extent(cur, &lo, &hi);
+    if (!(hi > lo)) return 0;
+    double dy = (hi - lo) / MP_FOLLOW_ROWS;
+    row a = {0}, b = {0};
+    int rc = 0;
+    for (int i = 0; i < MP_FOLLOW_ROWS && rc == 0; i++) {
+        double y = lo + dy * (i + 0.5);
+        if (spans(&a, prev, y) || spans(&b, cur, y)) {
+            rc = -1;
+            break;
+        }
+        /* Each layer's spans are disjoint: merge the two lists by x. */
+        for (size_t p = 0, q = 0; p < a.n && q < b.n;) {
+            double len = fmin(a.s[p].x1, b.s[q].x1) - fmax(a.s[p].x0, b.s[q].x0);
+            if (len > 0) overlap[a.s[p].k * nc + b.s[q].k] += len * dy;
+            if (a.s[p].x1 < b.s[q].x1) p++;
+            else q++;
+        }
+    }
+    free(a.s), free(a.xs), free(b.s), free(b.xs);
+    return rc;
+}
+
+typedef struct pair {
+    double area;
+    size_t i, j;
+} pair;
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const pair *p = a, *q = b;
+    if (p->area != q->area) return p->area > q->area ? -1 : 1;
+    if (p->i != q->i) return p->i < q->i ? -1 : 1;
+    return (p->j > q->j) - (p->j < q->j);
+}
+
+/* id[j] for cur's robots: matched robots take their match's id when it
+ * is below cur->robots; the others the free ids in ascending order. */
+static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, size_t *id)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < np; i++)
+        for (size_t j = 0; j < nc; j++)
+            if (overlap[i * nc + j] > 0) pairs[n++] = (pair){overlap[i * nc + j], i, j};
+    qsort(pairs, n, sizeof *pairs, cmp_pair);
+    char *taken = calloc(np + nc, 1); /* [0, np): prev matched; [np, np + nc): cur matched */
+    char *used = calloc(nc, 1);       /* ids given */
+    for (size_t j = 0; j < nc; j++) id[j] = (size_t)-1;
+    for (size_t t = 0; taken && used && t < n; t++) {
+        size_t i = pairs[t].i, j = pairs[t].j;
+        if (taken[i] || taken[np + j]) continue;
+        taken[i] = taken[np + j] = 1;
+        if (i < nc) id[j] = i, used[i] = 1;
+    }
+    for (size_t j = 0, next = 0; j < nc; j++) {
+        if (id[j] != (size_t)-1) continue;
+        while (used && used[next]) next++;
+        id[j] = used ? next : j;
+        if (used) used[next] = 1;
+    }
+    free(taken), free(used);
+}
+
+int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
+{
+    size_t np = (size_t)prev->robots, nc = (size_t)cur->robots, nn = np * nc > 0 ? np * nc : 1;
+    double *overlap = malloc(sizeof *overlap * nn);
+    pair *pairs = malloc(sizeof *pairs * nn);
+    size_t *id = malloc(sizeof *id * (nc ? nc : 1));
+    mp_site *sites = malloc(sizeof *sites * (nc ? nc : 1));
+    mp_cell *cells = malloc(sizeof *cells * (nc ? nc : 1));
+    int rc = MP_OK;
+    if (!overlap || !pairs || !id || !sites || !cells || mp__follow_overlap(prev, cur, overlap)) {
+        rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
+        goto out;
+    }
+    assign(overlap, np, nc, pairs, id);
+    double same = 0;
+    for (size_t j = 0; j < nc; j++) {
+        sites[id[j]] = cur->sites[j];
+        cells[id[j]] = cur->cells[j];
+        cells[id[j]].robot = id[j];
+        if (id[j] < np) same += overlap[id[j] * nc + j];
+    }
+    memcpy(cur->sites, sites, sizeof *sites * nc);
+    memcpy(cur->cells, cells, sizeof *cells * nc);
+    cur->carried = cur->area > 0 ? fmin(1.0, same / cur->area) : 0;
+out:
+    free(overlap), free(pairs), free(id), free(sites), free(cells);
+    return rc;
+}

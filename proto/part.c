@@ -1,0 +1,259 @@
+/*
+ * part.c - mesh requests: slicing into layers, layer and summary events
+ * (part.h).
+ */
+#include "part.h"
+#include "jsonmem.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "layer.h"
+#include "mesh.h"
+#include "result.h"
+
+void mp_proto_part_free(mp_proto_part *p)
+{
+    if (!p) return;
+    free(p->rows);
+    free(p->job_row);
+    free(p);
+}
+
+unsigned char *mp_proto_base64_decode(const char *text, size_t n, size_t *len, size_t *bad)
+{
+    while (n && text[n - 1] == '=') n--;
+    unsigned char *out = malloc(n / 4 * 3 + 3);
+    *len = 0, *bad = (size_t)-1;
+    if (!out) return NULL;
+    unsigned v = 0;
+    int bits = 0;
+    for (size_t i = 0; i < n; i++) {
+        int c = (unsigned char)text[i], d = c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26
+                                          : c >= '0' && c <= '9' ? c - '0' + 52 : c == '+' ? 62 : c == '/' ? 63 : -1;
+        if (d < 0) {
+            free(out);
+            *bad = i;
+            return NULL;
+        }
+        v = (v << 6) | (unsigned)d, bits += 6;
+        if (bits >= 8) bits -= 8, out[(*len)++] = (unsigned char)(v >> bits);
+    }
+    return out;
+}
+
+/* A finite number member of doc, or def when absent; -1 when not a number. */
+static int num_member(const json_t *doc, const char *key, double lo, double hi, double *out, mp_error *err)
+{
+    const json_t *v = json_object_get(doc, key);
+    if (!v) return 0;
+    double d = json_number_value(v);
+    if (!json_is_number(v) || !(d >= lo && d <= hi))
+        return mp_error_set(err, MP_EPARAM, "%s: expected a number in [%g, %g]", key, lo, hi), -1;
+    *out = d;
+    return 1;
+}
+
+/* The heights to slice at (malloc'ed), from the z array or every
+ * layer_height from first_z. */
+static double *heights(const json_t *doc, double lo, double hi, size_t max, size_t *n, mp_error *err)
+{
+    const json_t *zs = json_object_get(doc, "z");
+    double h = 1, z0 = 0;
+    *n = 0;
+    int rc_h = num_member(doc, "layer_height", 1e-3, 1e6, &h, err), rc_z = num_member(doc, "first_z", -1e7, 1e7, &z0, err);
+    if (rc_h < 0 || rc_z < 0) return NULL;
+    if (zs && (!json_is_array(zs) || json_array_size(zs) == 0)) {
+        mp_error_set(err, MP_EREQUEST, "z: expected a non-empty array of heights");
+        return NULL;
+    }
+    size_t m = zs ? json_array_size(zs) : 0;
+    if (!zs) {
+        if (!rc_z) z0 = lo + h / 2;
+        double count = hi > z0 ? ceil((hi - z0) / h) : 0;
+        if (count > (double)max) {
+            mp_error_set(err, MP_ETOOLARGE, "layer_height %g gives %.0f layers from z = %g to %g; the limit is %zu per request",
+                         h, count, z0, hi, max);
+            return NULL;
+        }
+        m = (size_t)count;
+    } else if (m > max) {
+        mp_error_set(err, MP_ETOOLARGE, "z: %zu heights; the limit is %zu layers per request", m, max);
+        return NULL;
+    }
+    double *z = calloc(m ? m : 1, sizeof *z);
+    if (!z) {
+        mp_error_set(err, MP_ENOMEM, "out of memory");
+        return NULL;
+    }
+    for (size_t k = 0; k < m; k++) {
+        const json_t *v = zs ? json_array_get(zs, k) : NULL;
+        if (zs && (!json_is_number(v) || !isfinite(json_number_value(v)))) {
+            mp_error_set(err, MP_EREQUEST, "z[%zu]: expected a number", k);
+            free(z);
+            return NULL;
+        }
+        z[k] = zs ? json_number_value(v) : z0 + h * (double)k;
+    }
+    *n = m;
+    return z;
+}
+
+/* A copy of a slice as a request layer. */
+static int copy_layer(const mp_slice *s, mp_proto_layer **out, mp_error *err)
+{
+    return mp_proto_layer_copy(&s->layer, out) ? mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh") : MP_OK;
+}
+
+/* Cuts m at every height into r's layers and p's rows. */
+static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, mp_proto_request *r, mp_proto_part *p,
+               mp_error *err)
+{
+    p->rows = calloc(nz ? nz : 1, sizeof *p->rows);
+    p->job_row = calloc(nz ? nz : 1, sizeof *p->job_row);
+    r->layers = calloc(nz ? nz : 1, sizeof *r->layers);
+    if (!p->rows || !p->job_row || !r->layers) return mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh");
+    p->nrows = nz;
+    for (size_t k = 0; k < nz; k++) {
+        mp_proto_row *row = &p->rows[k];
+        mp_slice s;
+        mp_error e;
+        row->z = z[k];
+        row->code = mp_mesh_slice(m, axis, z[k], &s, &e);
+        if (row->code == MP_ENOMEM) return mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh");
+        if (row->code != MP_OK) {
+            snprintf(row->msg, sizeof row->msg, "%s", e.msg);
+            row->decided = 1, p->ndecided++;
+            continue;
+        }
+        row->area = s.area, row->parts = s.layer.npolys, row->holes = s.holes;
+        if (s.layer.npolys == 0) {
+            row->empty = row->decided = 1, p->ndecided++;
+        } else {
+            s.layer.z = z[k], s.layer.has_z = 1;
+            int rc = copy_layer(&s, &r->layers[r->nlayers], err);
+            if (rc != MP_OK) {
+                mp_slice_clear(&s);
+                return rc;
+            }
+            p->job_row[r->nlayers++] = k;
+        }
+        mp_slice_clear(&s);
+    }
+    return MP_OK;
+}
+
+int mp_proto__part_slice(const json_t *doc, const void *mesh, size_t len, const mp_proto_limits *lim,
+                         mp_proto_request *r, mp_error *err)
+{
+    const json_t *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
+    const char *format = fmt ? json_string_value(fmt) : NULL, *axis = ax ? json_string_value(ax) : "z";
+    if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))))
+        return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\" or \"off\"");
+    if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
+        return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
+    if (!format && !(format = mp_mesh_sniff(mesh, len)))
+        return mp_error_set(err, MP_EMESH, "the mesh is not STL, OBJ or OFF (%zu bytes); give mesh_format if it is", len);
+    if (!strcmp(format, "svg")) return mp_error_set(err, MP_EMESH, "the mesh is an SVG picture, not STL, OBJ or OFF");
+    mp_proto_part *p = calloc(1, sizeof *p);
+    if (!p) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    r->part = p;
+    r->multi = 1;
+    snprintf(p->format, sizeof p->format, "%s", format);
+    mp_mesh *m = NULL;
+    int rc = mp_mesh_read(mesh, len, format, &m, err);
+    if (rc != MP_OK) return rc;
+    p->triangles = mp_mesh_triangles(m);
+    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES;
+    if (p->triangles > most) {
+        mp_mesh_free(m);
+        return mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
+    }
+    double lo, hi;
+    mp_mesh_range(m, axis[0] - 'x', &lo, &hi);
+    size_t nz = 0;
+    double *z = NULL;
+    z = heights(doc, lo, hi, lim && lim->max_layers ? lim->max_layers : 100000, &nz, err);
+    rc = z ? cut(m, axis[0] - 'x', z, nz, r, p, err) : err->code;
+    if (rc == MP_OK && nz == 0) rc = mp_error_set(err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g)", lo, hi);
+    free(z);
+    mp_mesh_free(m);
+    return rc;
+}
+
+/* The members of a row: z, area, parts, and its outcome when decided. */
+static json_t *row_json(const mp_proto_row *row, size_t index)
+{
+    json_t *o = json_pack("{s:I,s:f,s:f,s:I,s:I}", "index", (json_int_t)index, "z", row->z, "area", row->area,
+                          "parts", (json_int_t)row->parts, "holes", (json_int_t)row->holes);
+    if (!o) return NULL;
+    if (row->empty) {
+        json_object_set_new(o, "robots", json_integer(0));
+        json_object_set_new(o, "empty", json_true());
+    } else if (row->decided && row->code != MP_OK) {
+        json_object_set_new(o, "error", json_pack("{s:s,s:s}", "code", mp_proto_code_name(row->code), "message", row->msg));
+    } else if (row->decided) {
+        json_object_set_new(o, "robots", json_integer(row->robots));
+        json_object_set_new(o, "max_over_min", json_real(row->max_over_min));
+    }
+    return o;
+}
+
+/* As event.c's: {"v","id","event"} and body's members, as a line. */
+static char *line(const char *id, const char *name, json_t *body, unsigned long failures)
+{
+    json_error_t je;
+    json_t *idv = json_loads(id, JSON_DECODE_ANY, &je);
+    json_t *e = body ? json_pack("{s:i,s:o,s:s}", "v", MP_PROTO_VERSION, "id", idv ? idv : json_null(), "event", name)
+                     : (json_decref(idv), NULL);
+    if (e) json_object_update(e, body);
+    char *text = e && mp_proto__json_failures() == failures ? mp_proto_dump(e) : NULL, *out = NULL;
+    if (text && (out = malloc(strlen(text) + 2))) sprintf(out, "%s\n", text);
+    free(text);
+    json_decref(e);
+    json_decref(body);
+    return out;
+}
+
+char *mp_proto_event_layer(const char *id, size_t index, const mp_proto_row *row, json_t *result_json)
+{
+    unsigned long failures = mp_proto__json_failures();
+    json_t *b = row_json(row, index);
+    if (b) {
+        json_object_del(b, "index");
+        json_object_del(b, "max_over_min");
+        json_object_set_new(b, "layer", json_integer((json_int_t)index));
+        if (result_json) json_object_set(b, "result", result_json);
+    }
+    json_decref(result_json);
+    return line(id, "layer", b, failures);
+}
+
+static int cmp_int(const void *a, const void *b)
+{
+    return *(const int *)a - *(const int *)b;
+}
+
+char *mp_proto_event_summary(const char *id, const mp_proto_part *p)
+{
+    unsigned long failures = mp_proto__json_failures();
+    json_t *layers = json_array();
+    int *robots = malloc(sizeof *robots * (p->nrows ? p->nrows : 1)), most = 0;
+    size_t n = 0, failed = 0;
+    for (size_t k = 0; k < p->nrows; k++) {
+        const mp_proto_row *row = &p->rows[k];
+        json_array_append_new(layers, row_json(row, k));
+        if (row->code != MP_OK) failed++;
+        if (row->code != MP_OK || row->empty) continue;
+        if (robots) robots[n++] = row->robots;
+        if (row->robots > most) most = row->robots;
+    }
+    if (robots) qsort(robots, n, sizeof *robots, cmp_int);
+    json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I}}", "summary", "source", p->format, "triangles",
+                          (json_int_t)p->triangles, "layers", layers, "robots_max", most, "robots_median",
+                          n && robots ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed);
+    free(robots);
+    return line(id, "summary", s, failures);
+}

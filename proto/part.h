@@ -1,0 +1,77 @@
+/*
+ * part.h - whole parts on the wire: a mesh cut into the layers of one
+ * request, and the per-layer bookkeeping of its summary (proto part).
+ *
+ * A partition_mesh request (TCP, mesh_base64) or POST /v1/parts (HTTP,
+ * the mesh as the body) is read by mp_proto_part_request: the mesh is
+ * read and sliced (core mesh.h) and every layer with polygons becomes one
+ * of the request's layers; layers the plane misses, or whose cut does not
+ * close, are rows already decided.  The daemon fills in each row as its
+ * job ends and sends mp_proto_event_summary when every row is decided.
+ *
+ * Ownership: a part belongs to its request until the daemon takes it
+ * (request->part = NULL); mp_proto_part_free releases it.
+ */
+#ifndef MP_PROTO_PART_H
+#define MP_PROTO_PART_H
+
+#include <jansson.h>
+#include <stddef.h>
+
+#include "medialpart.h"
+#include "request.h"
+
+/* One layer of the part. */
+typedef struct mp_proto_row {
+    double z, area;   /* mm, mm^2 (holes subtracted) */
+    size_t parts, holes;
+    int decided;      /* its outcome is known */
+    int empty;        /* the plane misses the mesh */
+    int code;         /* outcome; MP_OK with robots, or an error code */
+    char msg[256];    /* the error's message */
+    int robots;
+    double max_over_min;
+} mp_proto_row;
+
+typedef struct mp_proto_part {
+    char format[8];   /* "stl", "obj", "off" */
+    size_t triangles;
+    mp_proto_row *rows;
+    size_t nrows, ndecided;
+    size_t *job_row;  /* the row of each of the request's layers */
+    long refs;        /* the daemon's: jobs still holding the part */
+} mp_proto_part;
+
+/* Reads args - a partition_mesh request without its mesh_base64 (id,
+ * params, publish, format, mesh_format, layer_height, first_z, z, axis) -
+ * and the mesh bytes into a partition request with r->part set (HTTP
+ * POST /v1/parts; over TCP mp_proto_request_parse does the same from
+ * mesh_base64).  lim->max_triangles caps the mesh.  Codes and id_out as
+ * in mp_proto_request_from_json. */
+int mp_proto_part_request(const json_t *args, const void *mesh, size_t len, const mp_proto_limits *lim,
+                          mp_proto_request **out, char *id_out, mp_error *err);
+
+/* request.c's half: slices mesh into r (layers, part) per doc's slicing
+ * members. */
+int mp_proto__part_slice(const json_t *doc, const void *mesh, size_t len, const mp_proto_limits *lim,
+                         mp_proto_request *r, mp_error *err);
+
+/* Decodes base64 text (RFC 4648, padding optional, no line breaks) into
+ * a malloc'ed buffer; NULL when it is not base64 (*bad = offset) or
+ * memory runs out (*bad = (size_t)-1). */
+unsigned char *mp_proto_base64_decode(const char *text, size_t n, size_t *len, size_t *bad);
+
+void mp_proto_part_free(mp_proto_part *p);
+
+/* {"v":1,"id":..,"event":"layer","layer":i,"z":..,"area":..,"parts":..}
+ * with "robots" and "result" (r, or result_json: a GeoJSON or result
+ * object, stolen), or "empty": true, or "error": {"code","message"}; as a
+ * line (malloc'ed) or NULL when memory runs out. */
+char *mp_proto_event_layer(const char *id, size_t index, const mp_proto_row *row, json_t *result_json);
+
+/* {"v":1,"id":..,"event":"summary","summary":{"source","triangles",
+ * "layers":[{"index","z","area","parts","robots","max_over_min"|"empty"|
+ * "error"}...],"robots_max","robots_median"}} as a line. */
+char *mp_proto_event_summary(const char *id, const mp_proto_part *p);
+
+#endif
