@@ -1,14 +1,16 @@
 # medialpart - top-level, non-recursive Makefile.
 #
-#   make            build bin/medialpart and lib/libmedialpart.a
+#   make            build bin/medialpart, bin/medialpartd and the libraries in lib/
 #   make deps       install missing Debian packages (apt-get; no-op when present)
-#   make test       unit tests (cmocka) + end-to-end CLI tests
+#   make run        build everything and start the daemon with its defaults
+#   make test       every tier: unit e2e integration deploy-test (each a target)
 #   make test SANITIZE=1   the same under ASan+UBSan (C) and ASan (CGAL C++)
-#   make bench      per-stage timings on the corpus (prints a table)
-#   make run        build and run the CLI on an example layer
-#   make install    PREFIX=/usr/local DESTDIR=
+#   make bench      timings on the corpus and a whole mesh (prints tables)
+#   make golden     regenerate tests/golden/ after an intended change
+#   make install / make uninstall    PREFIX=/usr/local DESTDIR=
 #   make clean
 
+VERSION := $(shell sed -n 's/^#define MP_VERSION "\(.*\)"/\1/p' core/medialpart.h)
 CC ?= cc
 CXX ?= g++
 OPT ?= -O2
@@ -56,6 +58,8 @@ FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
 LIB := $(LIBDIR)/libmedialpart.a
+SONAME := libmedialpart.so.$(firstword $(subst ., ,$(VERSION)))
+SHLIB := $(LIBDIR)/libmedialpart.so.$(VERSION)
 PROTO_LIB := $(BUILD)/libmedialpart-proto.a
 ifeq ($(SANITIZE),1)
 CLI := $(BUILD)/medialpart
@@ -65,11 +69,11 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e bench run install clean check-headers loadtest scaletest fuzz fuzz-replay attack oom
+.PHONY: all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom
 .SECONDARY:
 
-all: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
-	@echo "built $(CLI), $(DAEMON), $(LIB) and $(CLIENT_LIB)"
+all: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
+	@echo "built $(CLI), $(DAEMON), $(LIB), $(SHLIB) and $(CLIENT_LIB)"
 
 deps:
 	@missing=""; for p in $(DEB_PACKAGES); do \
@@ -81,13 +85,15 @@ deps:
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq$$missing; \
 	fi
 
+# The core is position-independent: the same objects make the static and
+# the shared library.
 $(BUILD)/core/%.o: core/%.c | deps
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Icore -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -fPIC -Icore -c $< -o $@
 
 $(BUILD)/core/%.o: core/%.cpp | deps
 	@mkdir -p $(@D)
-	$(CXX) $(ALL_CXXFLAGS) -Icore -c $< -o $@
+	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -c $< -o $@
 
 $(BUILD)/proto/%.o: proto/%.c | deps
 	@mkdir -p $(@D)
@@ -123,6 +129,14 @@ $(PROTO_LIB): $(PROTO_OBJS)
 $(LIB): $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	cp $< $@
+
+# libmedialpart.so.VERSION, soname libmedialpart.so.MAJOR: the functions of
+# medialpart.h only (core/medialpart.map).
+$(SHLIB): $(CORE_OBJS) core/medialpart.map
+	@mkdir -p $(@D)
+	$(CXX) $(SAN_LD) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=core/medialpart.map -Wl,-z,defs \
+	  -o $@ $(CORE_OBJS) $(LDLIBS)
+	ln -sf $(@F) $(@D)/$(SONAME) && ln -sf $(@F) $(@D)/libmedialpart.so
 
 $(CLI): $(CLI_OBJS) $(BUILD)/libmedialpart-client.a $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
@@ -168,15 +182,36 @@ check-headers: | deps
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -fsyntax-only tests/c11_headers.c
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
 
-test: check-headers $(UNIT_BINS) $(CLI) $(DAEMON) fuzz-replay
+# make test = every tier below, in this order; each tier is a target too.
+test: unit e2e integration deploy-test
+
+# The library: headers, cmocka unit tests, the fuzz targets' seeds and crashes.
+unit: check-headers $(UNIT_BINS) fuzz-replay
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
+
+# The command line: every corpus layer, errors, meshes, golden results; and
+# the suite must fail for a CLI that does nothing (it cannot pass vacuously).
+e2e: $(CLI)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
+	@if CORPUS=$(CORPUS) tests/e2e/cli.sh /bin/false > /dev/null 2>&1; then \
+	  echo "FAIL: tests/e2e/cli.sh passes with CLI=/bin/false"; exit 1; else echo "cli self-check: fails for /bin/false, as it must"; fi
+	@tests/e2e/golden.sh $(CLI)
 	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))
+
+# The daemon with real sockets, curl, Modbus peers and the client libraries.
+integration: $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/daemon_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/hardening_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
+
+# Packaging and deployment: install, the example config, systemd, k8s.
+deploy-test: $(CLI) $(DAEMON)
 	@SANITIZE=$(SANITIZE) LINK_EXTRA="$(SAN_LD)" tests/deploy/deploy_test.sh $(dir $(CLI))
+
+# Regenerates tests/golden/ (review the diff before committing it).
+golden: $(CLI)
+	tests/e2e/golden.sh $(CLI) --update
 
 # The whole-part table slices a real mesh from Debian's CGAL data.
 CGAL_DATA := /usr/share/doc/libcgal-dev/data.tar.gz
@@ -186,27 +221,41 @@ $(BUILD)/data/bull.off: | deps
 bench: $(BENCH_BIN) $(BUILD)/data/bull.off
 	CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
 
-# Builds and starts the daemon in the foreground with its built-in defaults
-# (TCP 127.0.0.1:7878, HTTP 127.0.0.1:7879); Ctrl-C drains and stops it.
-run: $(DAEMON)
+# Builds everything (the CLI and the libraries too) and starts the daemon in
+# the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP
+# 127.0.0.1:7879); Ctrl-C drains and stops it.
+run: all
 	$(DAEMON)
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: programs, libraries, headers,
 # pkg-config file, --help texts, docs and the example config.
-VERSION := $(shell sed -n 's/^#define MP_VERSION "\(.*\)"/\1/p' core/medialpart.h)
-install: $(CLI) $(DAEMON) $(LIB) $(CLIENT_LIB)
+install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/medialpart \
 	  $(DESTDIR)$(PREFIX)/share/doc/medialpart $(DESTDIR)$(PREFIX)/etc/medialpart
 	install -m 755 $(CLI) $(DAEMON) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(CLIENT_LIB) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(SHLIB) $(DESTDIR)$(PREFIX)/lib/
+	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
+	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/libmedialpart.so
 	install -m 644 core/medialpart.h clients/lib/mpclient.h $(DESTDIR)$(PREFIX)/include/medialpart/
-	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' deploy/medialpart-client.pc.in \
-	  > $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart-client.pc
+	for pc in medialpart medialpart-client; do \
+	  sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' deploy/$$pc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/$$pc.pc; \
+	done
 	$(CLI) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpart.help.txt
 	$(DAEMON) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpartd.help.txt
 	install -m 644 README.md proto/PROTOCOL.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/
 	install -m 644 deploy/README.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/DEPLOY.md
 	install -m 644 deploy/medialpartd.conf $(DESTDIR)$(PREFIX)/etc/medialpart/medialpartd.conf.example
+
+# make uninstall [PREFIX=] [DESTDIR=]: removes what install put there.
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/bin/medialpart $(DESTDIR)$(PREFIX)/bin/medialpartd
+	rm -f $(DESTDIR)$(PREFIX)/lib/libmedialpart.a $(DESTDIR)$(PREFIX)/lib/libmedialpart-client.a
+	rm -f $(DESTDIR)$(PREFIX)/lib/libmedialpart.so $(DESTDIR)$(PREFIX)/lib/$(SONAME) \
+	  $(DESTDIR)$(PREFIX)/lib/libmedialpart.so.$(VERSION)
+	rm -f $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart-client.pc
+	rm -rf $(DESTDIR)$(PREFIX)/include/medialpart $(DESTDIR)$(PREFIX)/share/doc/medialpart \
+	  $(DESTDIR)$(PREFIX)/etc/medialpart
 
 clean:
 	rm -rf build bin lib out

@@ -18,9 +18,17 @@
 #ifndef MEDIALPART_H
 #define MEDIALPART_H
 
-#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
+
+#ifdef __cplusplus
+#include <atomic>
+typedef std::atomic<int> mp_atomic_int; /* the same object as C's atomic_int */
+extern "C" {
+#else
+#include <stdatomic.h>
+typedef atomic_int mp_atomic_int;
+#endif
 
 #define MP_VERSION "0.1.0"
 
@@ -170,7 +178,7 @@ typedef struct mp_progress {
 typedef struct mp_ctx {
     void (*progress)(void *user, const mp_progress *p);
     void *user;
-    const atomic_int *cancel; /* nonzero = stop */
+    const mp_atomic_int *cancel; /* nonzero = stop */
     int64_t deadline_ns;      /* CLOCK_MONOTONIC, 0 = none */
     double max_work;          /* the cost model's limit: a layer whose
                                  placement would take more face evaluations
@@ -331,5 +339,9 @@ int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err);
 
 /* Releases a result; NULL is a no-op. */
 void mp_result_free(mp_result *r);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

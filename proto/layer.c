@@ -102,7 +102,7 @@ static int locate(const json_t *doc, const char *where, const json_t **geom, con
 
 int mp_proto_layer_from_json(const json_t *doc, const char *where, mp_proto_layer **out, mp_error *err)
 {
-    const json_t *geom, *z;
+    const json_t *geom = NULL, *z = NULL;
     char path[160];
     *out = NULL;
     int rc = locate(doc, where, &geom, &z, err);

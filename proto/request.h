@@ -27,7 +27,8 @@
     X(MP_EDRAIN, "shutting_down", "the daemon is shutting down")                \
     X(MP_EAUTH, "unauthorized", "authentication is required or failed")        \
     X(MP_ENOTFOUND, "not_found", "no such job")                                 \
-    X(MP_ETIMEOUT, "timeout", "the client was too slow")
+    X(MP_ETIMEOUT, "timeout", "the client was too slow")                        \
+    X(MP_EFILE, "cannot_read", "a file cannot be opened or read (command line)")
 
 enum {
     MP_PROTO_FIRST = 100,

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -20,6 +21,7 @@
 #include "layer.h"
 #include "medialpart.h"
 #include "mesh.h"
+#include "request.h"
 #include "result.h"
 #include "svg.h"
 
@@ -78,7 +80,7 @@ const char cli_usage[] =
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
-    fprintf(stderr, "medialpart: %s: ", mp_code_name(code));
+    fprintf(stderr, "medialpart: %s: ", mp_proto_code_name(code));
     fprintf(stderr, fmt, arg);
     fputc('\n', stderr);
     return code == MP_ENOMEM || code == MP_EINTERNAL || code == MP_EGEOM ? 1 : 2;
@@ -110,6 +112,48 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
     return 0;
 }
 
+/* Edit distance of a and b (short strings), for "did you mean". */
+static size_t distance(const char *a, const char *b)
+{
+    size_t n = strlen(b), row[64];
+    if (n >= 64) return 99;
+    for (size_t j = 0; j <= n; j++) row[j] = j;
+    for (size_t i = 1; a[i - 1]; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= n; j++) {
+            size_t up = row[j], best = diag + (a[i - 1] != b[j - 1]);
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            diag = up, row[j] = best;
+        }
+    }
+    return row[n];
+}
+
+/* The error for an option getopt refused: unknown (with the nearest
+ * known one) or missing its value.  Returns 2. */
+static int bad_option(const struct option *opts, const char *arg, int missing)
+{
+    const char *name = arg;
+    while (*name == '-') name++;
+    char base[64];
+    snprintf(base, sizeof base, "%.*s", (int)strcspn(name, "="), name);
+    if (missing) {
+        fprintf(stderr, "medialpart: invalid_parameter: %s needs a value (see medialpart --help)\n", arg);
+        return 2;
+    }
+    const char *near = NULL;
+    size_t best = 3;
+    for (const struct option *o = opts; o->name; o++) {
+        size_t d = distance(base, o->name);
+        if (d < best || (d == best && near && strlen(o->name) < strlen(near))) best = d, near = o->name;
+    }
+    if (near) fprintf(stderr, "medialpart: invalid_parameter: unknown option '%s' (did you mean --%s?)\n", arg, near);
+    else fprintf(stderr, "medialpart: invalid_parameter: unknown option '%s' (medialpart --help lists them)\n", arg);
+    return 2;
+}
+
 /* Parses the options of `partition`; returns 0, or the exit status. */
 int cli_parse(int argc, char **argv, cli *c, int many)
 {
@@ -125,7 +169,8 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
-    while ((o = getopt_long(argc, argv, "o:qh", opts, NULL)) != -1) {
+    opterr = 0; /* the messages below name the option and say what to do */
+    while ((o = getopt_long(argc, argv, ":o:qh", opts, NULL)) != -1) {
         switch (o) {
         case 'o': c->output = optarg; break;
         case 1: c->svg = optarg; break;
@@ -180,7 +225,11 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 28: c->coherent = 0; break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
-        default: return 2;
+        case ':': return bad_option(opts, argv[optind - 1], 1);
+        default: {
+            char shortopt[3] = {'-', (char)optopt, 0};
+            return bad_option(opts, optopt ? shortopt : argv[optind - 1], 0);
+        }
         }
     }
     if (bad) return 2;
@@ -197,10 +246,17 @@ int cli_parse(int argc, char **argv, cli *c, int many)
 
 char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen)
 {
+    struct stat st;
+    if (strcmp(path, "-") && stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
+        *code = MP_EPARAM;
+        snprintf(why, whylen, "'%s' is a folder, not a layer file: 'medialpart part %s' partitions every layer in it",
+                 path, path);
+        return NULL;
+    }
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     char *buf = NULL;
     size_t cap = 0, n = 0;
-    *code = MP_EPARAM;
+    *code = MP_EFILE;
     if (!f) {
         snprintf(why, whylen, "cannot open '%s': %s", path, strerror(errno));
         return NULL;
@@ -392,6 +448,20 @@ int main(int argc, char **argv)
         fputs(cli_usage, stdout);
         return 0;
     }
-    fputs(cli_usage, stderr);
+    if (argc < 2) {
+        fputs(cli_usage, stderr);
+        return 2;
+    }
+    if (argv[1][0] == '-') {
+        fprintf(stderr, "medialpart: invalid_parameter: '%s' before a command: options follow the command, as in "
+                "'medialpart partition [options] LAYER.json' (medialpart --help)\n", argv[1]);
+        return 2;
+    }
+    const char *near = distance(argv[1], "partition") <= 2 ? "partition" : distance(argv[1], "part") <= 1 ? "part" : NULL;
+    if (near)
+        fprintf(stderr, "medialpart: invalid_parameter: unknown command '%s' (did you mean '%s'?)\n", argv[1], near);
+    else
+        fprintf(stderr, "medialpart: invalid_parameter: '%s' is not a command: 'medialpart partition %s' partitions a "
+                "layer, 'medialpart part %s' a whole part (medialpart --help)\n", argv[1], argv[1], argv[1]);
     return 2;
 }

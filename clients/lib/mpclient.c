@@ -72,21 +72,29 @@ static int dial(mpc_client *c)
     hints.ai_socktype = SOCK_STREAM;
     int g = getaddrinfo(host, colon + 1, &hints, &ai);
     if (g) return fail(c, "%s: %s", c->hostport, gai_strerror(g));
-    int fd = -1, ok = 0;
+    int fd = -1, ok = 0, why = 0;
     for (struct addrinfo *a = ai; a && !ok; a = a->ai_next) {
         fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
-        if (fd < 0) continue;
+        if (fd < 0) {
+            why = errno;
+            continue;
+        }
         fcntl(fd, F_SETFL, O_NONBLOCK);
         if (connect(fd, a->ai_addr, a->ai_addrlen) == 0 || errno == EINPROGRESS) {
             struct pollfd p = {fd, POLLOUT, 0};
-            int soerr = 0;
+            int soerr = 0, n = poll(&p, 1, c->timeout_ms);
             socklen_t sl = sizeof soerr;
-            if (poll(&p, 1, c->timeout_ms) == 1 && getsockopt(fd, SOL_SOCKET, SO_ERROR, &soerr, &sl) == 0 && !soerr) ok = 1;
+            if (n == 1 && getsockopt(fd, SOL_SOCKET, SO_ERROR, &soerr, &sl) == 0 && !soerr) ok = 1;
+            else why = n == 0 ? ETIMEDOUT : soerr ? soerr : errno;
+        } else {
+            why = errno;
         }
         if (!ok) close(fd), fd = -1;
     }
     freeaddrinfo(ai);
-    if (!ok) return fail(c, "cannot connect to %s", c->hostport);
+    if (!ok)
+        return fail(c, "cannot connect to %s: %s%s", c->hostport, strerror(why),
+                    why == ECONNREFUSED ? " (is medialpartd running there? 'make run' starts one on 127.0.0.1:7878)" : "");
     fcntl(fd, F_SETFL, 0);
     c->fd = fd;
     c->len = 0;

@@ -47,7 +47,8 @@ pid=$!; sleep 0.5; kill $pid 2>/dev/null; wait $pid && [ -s "$T/ports" ] && ok |
 make -s install SANITIZE="${SANITIZE:-}" PREFIX="$T/usr" > "$T/i" 2>&1 || ko "make install: $(cat "$T/i")"
 for f in bin/medialpart bin/medialpartd lib/libmedialpart.a lib/libmedialpart-client.a include/medialpart/mpclient.h \
          include/medialpart/medialpart.h lib/pkgconfig/medialpart-client.pc share/doc/medialpart/medialpartd.help.txt \
-         etc/medialpart/medialpartd.conf.example; do
+         etc/medialpart/medialpartd.conf.example lib/pkgconfig/medialpart.pc lib/libmedialpart.so lib/libmedialpart.so.0 \
+         lib/libmedialpart.so.0.1.0; do
   [ -e "$T/usr/$f" ] && ok || ko "make install did not install $f"
 done
 cat > "$T/c.c" <<'C'
@@ -57,5 +58,37 @@ int main(void) { char err[100]; mpc_client *c = mpc_connect("127.0.0.1:1", 200, 
 C
 PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" cc "$T/c.c" -o "$T/c" $(PKG_CONFIG_PATH="$T/usr/lib/pkgconfig" pkg-config --cflags --libs --static medialpart-client) ${LINK_EXTRA:-} \
   && "$T/c" | grep -q "cannot connect" && ok || ko "a program built with pkg-config medialpart-client"
+# The core from C (shared library, pkg-config medialpart) and from C++
+# (both headers, static libraries, pkg-config --static): a square, partitioned.
+cat > "$T/core.c" <<'C'
+#include <medialpart.h>
+#include <stdio.h>
+int main(void)
+{
+    mp_pt sq[] = {{0, 0}, {40, 0}, {40, 40}, {0, 40}};
+    mp_ring_in ring = {sq, 4};
+    mp_polygon_in poly = {&ring, 1};
+    mp_layer_in layer = {&poly, 1, 0, 0};
+    mp_params p;
+    mp_params_init(&p);
+    p.generations = 5;
+    mp_result *r;
+    mp_error err;
+    if (mp_partition(&layer, &p, NULL, &r, &err) != MP_OK) return printf("%s: %s\n", mp_code_name(err.code), err.msg), 1;
+    printf("robots %d\n", r->robots);
+    mp_result_free(r);
+    return 0;
+}
+C
+PC="$T/usr/lib/pkgconfig"
+cc -std=c11 -Wall -Werror "$T/core.c" -o "$T/core_c" $(PKG_CONFIG_PATH="$PC" pkg-config --cflags --libs medialpart) ${LINK_EXTRA:-} &&
+  LD_LIBRARY_PATH="$T/usr/lib" "$T/core_c" | grep -q "^robots [1-9]" && LD_LIBRARY_PATH="$T/usr/lib" ldd "$T/core_c" | grep -q "libmedialpart.so.0 => $T/usr/lib/" \
+  && ok || ko "a C program against the installed libmedialpart.so (pkg-config medialpart)"
+{ echo '#include <medialpart.h>'; echo '#include <mpclient.h>'; echo '#include <cstdio>'; sed -n '/^int main/,$p' "$T/core.c"; } > "$T/core.cpp"
+g++ -std=c++17 -Wall -Werror "$T/core.cpp" -o "$T/core_cxx" $(PKG_CONFIG_PATH="$PC" pkg-config --cflags medialpart medialpart-client) \
+  "$T/usr/lib/libmedialpart.a" "$T/usr/lib/libmedialpart-client.a" $(PKG_CONFIG_PATH="$PC" pkg-config --static --libs-only-l medialpart medialpart-client | sed 's/-lmedialpart-client//; s/-lmedialpart//') ${LINK_EXTRA:-} &&
+  "$T/core_cxx" | grep -q "^robots [1-9]" && ok || ko "a C++ program against both installed headers and the static libraries"
+make -s uninstall PREFIX="$T/usr" > "$T/u" 2>&1 && [ -z "$(find "$T/usr" -type f -o -type l)" ] && ok ||
+  ko "make uninstall left: $(find "$T/usr" -type f -o -type l | head -5)"
 echo "deploy: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

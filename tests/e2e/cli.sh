@@ -45,9 +45,11 @@ done
 
 # Determinism: same input, parameters and seed -> the same JSON but timings.
 strip() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); d.pop("timing_ms"); print(json.dumps(d, sort_keys=True))' "$1"; }
-"$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/a.json" -q --seed 7
-"$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/b.json" -q --seed 7
-[ "$(strip "$T/a.json")" = "$(strip "$T/b.json")" ] && ok || ko "determinism"
+# (Both runs must succeed and give a result: a CLI that prints nothing is no pass.)
+"$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/a.json" -q --seed 7 &&
+  "$CLI" partition "$CORPUS/real_bunny_z045.json" -o "$T/b.json" -q --seed 7 &&
+  check_result "$T/a.json" && [ -n "$(strip "$T/a.json")" ] &&
+  [ "$(strip "$T/a.json")" = "$(strip "$T/b.json")" ] && ok || ko "determinism"
 
 # The picture: islands and part outlines drawn; labels that do not overlap
 # with many robots (boxes as svg.c estimates them: 0.6 em per character).
@@ -106,18 +108,17 @@ PYEOF
 "$CLI" partition "$D/rounded_rect.json" -q --generations 2 --alpha-curve > "$T/curve.txt" 2> "$T/err" &&
   grep -q "^| alpha from (excl.) | alpha to (incl.) | robots | selected vertices |" "$T/curve.txt" &&
   grep -q "<- alpha" "$T/curve.txt" && ! grep -q '"version"' "$T/curve.txt" && ok || ko "--alpha-curve table: $(cat "$T/curve.txt")"
-"$CLI" partition "$D/rounded_rect.json" -q --generations 2 -o "$T/rr2.json" 2> "$T/err" &&
-  grep -q "^medialpart: warning: alpha 0.2 is 0.0180 from a step of the robot count" "$T/err" || true
 "$CLI" partition "$CORPUS/paper/bunny.json" -q --generations 2 -o "$T/bunny.json" 2> "$T/err"
 if [ -f "$CORPUS/paper/bunny.json" ]; then
   grep -q "^medialpart: warning: alpha 0.2 is 0.0028 from a step of the robot count: 6 robots" "$T/err" && ok || ko "near-step warning: $(cat "$T/err")"
 fi
 "$CLI" partition "$D/hex_nut.json" -q --generations 2 --alpha 0.5 -o "$T/hex.json" 2> "$T/err" &&
   [ ! -s "$T/err" ] && ok || ko "no warning far from a step: $(cat "$T/err")"
-for s in 1 2 3; do "$CLI" partition "$D/letter_E.json" -q --generations 3 --seed $s -o "$T/e$s.json"; done
+seeds=0
+for s in 1 2 3; do "$CLI" partition "$D/letter_E.json" -q --generations 3 --seed $s -o "$T/e$s.json" && seeds=$((seeds + 1)); done
 robots_sel() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["robots"], json.dumps(d["selection"]), json.dumps(d["alpha_curve"]))' "$1"; }
-[ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e2.json")" ] && [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e3.json")" ] &&
-  ok || ko "the seed changed the robot count"
+[ $seeds -eq 3 ] && [ -n "$(robots_sel "$T/e1.json")" ] && [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e2.json")" ] &&
+  [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e3.json")" ] && ok || ko "the seed changed the robot count"
 "$CLI" partition "$D/zigzag.json" -q --generations 2 -o "$T/zig.json" 2>/dev/null &&
   "$CLI" partition "$D/zigzag.json" -q --generations 2 --select-on hull -o "$T/zigh.json" 2>/dev/null &&
   $PY - "$T/zig.json" "$T/zigh.json" <<'PYEOF' && ok || ko "--select-on hull"
@@ -157,7 +158,27 @@ expect_fail parts_overlap '{"type":"MultiPolygon","coordinates":[[[[0,0],[10,0],
 expect_fail rings_cross '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]],[[5,5],[15,5],[15,6],[5,6]]]}'
 expect_fail invalid_parameter '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]]]}' --alpha 2
 expect_fail invalid_parameter '{"type":"Polygon","coordinates":[[[0,0],[10,0],[10,10],[0,10]]]}' --samples abc
-"$CLI" partition "$T/does-not-exist.json" -q 2> "$T/err"; [ $? -eq 2 ] && grep -q "cannot open" "$T/err" && ok || ko "missing file"
+# Command-line mistakes: the documented "medialpart: CODE: message" form, with what to do.
+cli_err() { # want-substring args...
+  want=$1; shift
+  "$CLI" "$@" > /dev/null 2> "$T/err"; rc=$?
+  if [ $rc -eq 2 ] && grep -q "^medialpart: [a-z_]*: " "$T/err" && grep -qF -- "$want" "$T/err"; then ok; else ko "$* (rc $rc): $(cat "$T/err")"; fi
+}
+cli_err "cannot_read: cannot open" partition "$T/does-not-exist.json" -q
+cli_err "unknown option '--alfa' (did you mean --alpha?)" partition "$CORPUS/syn_L.json" --alfa 0.3
+cli_err "--alpha needs a value" partition "$CORPUS/syn_L.json" --alpha
+cli_err "is not a command: 'medialpart partition $CORPUS/syn_L.json'" "$CORPUS/syn_L.json"
+cli_err "unknown command 'partiton' (did you mean 'partition'?)" partiton "$CORPUS/syn_L.json"
+cli_err "is a folder, not a layer file: 'medialpart part $D'" partition "$D"
+cli_err "options follow the command" --alpha 0.3 "$CORPUS/syn_L.json"
+"$CLI" partition "$CORPUS/syn_L.json" -q --server 127.0.0.1:1 2> "$T/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "^medialpart: unreachable: cannot connect to 127.0.0.1:1: Connection refused" "$T/err" && ok ||
+  ko "unreachable (rc $rc): $(cat "$T/err")"
+# A FeatureCollection of one Feature (as QGIS and shapely export) is a layer.
+$PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps({"type":"FeatureCollection","features":[{"type":"Feature","properties":{"z":3},"geometry":d["geometry"]}]}))' \
+  "$CORPUS/syn_L.json" > "$T/fc.json"
+"$CLI" partition "$T/fc.json" -q --generations 2 -o "$T/fc.result.json" && check_result "$T/fc.result.json" &&
+  $PY -c 'import json,sys; assert json.load(open(sys.argv[1]))["layer"]["z"] == 3' "$T/fc.result.json" && ok || ko "one-feature FeatureCollection"
 "$CLI" frobnicate 2> /dev/null; [ $? -eq 2 ] && ok || ko "unknown command"
 "$CLI" --version | grep -q "^medialpart [0-9]" && ok || ko "--version"
 
