@@ -20,7 +20,8 @@ PREFIX ?= /usr/local
 CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/data/corpus)
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
-  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely
+  libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
+  python3-venv python3-pip python3-setuptools python3-wheel
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -204,6 +205,7 @@ integration: $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/hardening_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
+	@/usr/bin/python3 tests/integration/readme_test.py $(dir $(CLI))
 
 # Packaging and deployment: install, the example config, systemd, k8s.
 deploy-test: $(CLI) $(DAEMON)

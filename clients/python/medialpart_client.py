@@ -8,7 +8,7 @@ Two transports with one API:
         for event in c.events(c.submit(layer)):       # or iterate over the events
             print(event["event"])
     c = Client.http("http://127.0.0.1:7879")          # HTTP, same calls
-    results = c.partition_part([layer0, layer1])      # one result (or error) per layer
+    results = c.partition_part([load_layer("a.json"), load_layer("b.json")])  # one result (or error) per layer
 
 A layer is what the daemon accepts: a GeoJSON Polygon/MultiPolygon dict, a
 Feature, or {"geometry": ..., "z": ...} (the corpus file format); use

@@ -1,0 +1,177 @@
+#!/usr/bin/python3
+"""README.md's commands, run as written (from a scratch folder holding the
+repository's bin/, examples/ and clients/, so nothing lands in the clone;
+the daemon on free ports, substituted for 7878/7879), and its usage blocks
+and package list against the tools.  --update rewrites the usage blocks
+from --help.  Usage: readme_test.py BIN_DIR [--update].
+Last line: "readme: N passed, M failed"."""
+import json, os, re, shutil, subprocess, sys, tempfile, time
+
+BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+README = os.path.join(ROOT, "README.md")
+results = {"pass": 0, "fail": 0}
+
+
+def test(fn):
+    try:
+        fn()
+        results["pass"] += 1
+        print("ok   " + fn.__name__)
+    except Exception as e:  # noqa: BLE001 - a test report
+        results["fail"] += 1
+        print("FAIL %s: %r" % (fn.__name__, e))
+    sys.stdout.flush()
+    return fn
+
+
+def text():
+    return open(README).read()
+
+
+def block_after(doc, marker):
+    """The fenced block that follows marker: (start, end, body)."""
+    at = doc.index(marker)
+    start = doc.index("```", at)
+    body_start = doc.index("\n", start) + 1
+    end = doc.index("```", body_start)
+    return body_start, end, doc[body_start:end]
+
+
+def helps():
+    cli = subprocess.run([os.path.join(BIN, "medialpart"), "--help"], capture_output=True, text=True).stdout
+    daemon = subprocess.run([os.path.join(BIN, "medialpartd"), "--help"], capture_output=True, text=True).stdout
+    return cli, daemon
+
+
+MARKERS = ("## Command line", "Options (`--help`")
+
+if "--update" in sys.argv:
+    doc = text()
+    for marker, help_text in zip(MARKERS, helps()):
+        a, b, _ = block_after(doc, marker)
+        doc = doc[:a] + help_text + doc[b:]
+    open(README, "w").write(doc)
+    print("README.md: usage blocks regenerated from --help")
+    sys.exit(0)
+
+
+@test
+def usage_blocks_are_the_tools_help():
+    doc = text()
+    for marker, help_text in zip(MARKERS, helps()):
+        assert block_after(doc, marker)[2] == help_text, "README block after %r differs from --help " \
+            "(tests/integration/readme_test.py bin --update regenerates it)" % marker
+
+
+@test
+def the_package_list_is_make_deps():
+    mk = open(os.path.join(ROOT, "Makefile")).read()
+    want = re.search(r"DEB_PACKAGES := (.*?)\n\n", mk, re.S).group(1).replace("\\\n", " ").split()
+    got = re.search(r"`make deps` \(run by every other target\) installs what is missing with `apt-get`: `([^`]*)`",
+                    text()).group(1).split()
+    assert got == want, (got, want)
+
+
+# A scratch folder that looks like the clone for the commands.
+W = tempfile.mkdtemp()
+for name in ("examples", "clients"):
+    shutil.copytree(os.path.join(ROOT, name), os.path.join(W, name),
+                    ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+os.mkdir(os.path.join(W, "bin"))
+for name in ("medialpart", "medialpartd"):  # the build under test (build/san/ with SANITIZE=1)
+    os.symlink(os.path.join(BIN, name), os.path.join(W, "bin", name))
+PORTS = os.path.join(W, "ports")
+daemon = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
+                           "--ports-file", PORTS], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+for _ in range(250):
+    if os.path.exists(PORTS) and open(PORTS).read().count("\n") >= 2:
+        break
+    time.sleep(0.02)
+PORT = {k: v for k, v in (l.strip().split("=") for l in open(PORTS))}
+
+
+def ported(cmd):
+    return cmd.replace("7878", PORT["tcp"]).replace("7879", PORT["http"])
+
+
+# Debian's python3 first, as on the Debian 12 machine the README is for
+ENV = dict(os.environ, PATH="/usr/bin:/bin:" + os.environ.get("PATH", ""))
+
+
+def sh(cmd, shell="sh", timeout=120):
+    return subprocess.run([shell, "-c", ported(cmd)], cwd=W, capture_output=True, text=True, timeout=timeout, env=ENV)
+
+
+def quick_start():
+    _, _, body = block_after(text(), "## Quick start")
+    return [l.split("  #")[0].strip() for l in body.splitlines() if l.strip()]
+
+
+@test
+def quick_start_cli_and_curl():
+    cmds = quick_start()
+    assert cmds[0] == "make run" and cmds[1] == "make test", cmds  # (these two are what CI and this suite run)
+    cli = [c for c in cmds if c.startswith("./bin/medialpart")]
+    assert len(cli) == 1
+    r = sh(cli[0])
+    assert r.returncode == 0, r.stderr
+    assert json.load(open(os.path.join(W, "out.json")))["robots"] >= 1 and os.path.getsize(os.path.join(W, "out.svg"))
+    curl = [c for c in cmds if c.startswith("curl")]
+    assert len(curl) == 1
+    r = sh(curl[0])
+    assert r.returncode == 0 and json.loads(r.stdout)["robots"] >= 1, (r.returncode, r.stdout[:300])
+
+
+@test
+def the_daemon_session_prints_what_it_shows():
+    _, _, body = block_after(text(), "`bin/medialpartd` serves the same pipeline")
+    lines = body.splitlines()
+    cmds = [l[2:].split("  #")[0].strip() for l in lines if l.startswith("$ ")]
+    tcp = [c for c in cmds if c.startswith("exec 3<>") or c.startswith("echo ")]
+    assert len(tcp) == 2, tcp
+    r = sh("; ".join(tcp), shell="bash", timeout=60)
+    assert r.returncode == 0, r.stderr
+    got = [json.loads(l) for l in r.stdout.splitlines()]
+    shown = [l for l in lines[lines.index(next(l for l in lines if l.startswith("$ echo"))) + 1:] if l.startswith("{")]
+    kinds = [re.search(r'"event":"(\w+)"', l).group(1) for l in shown]
+    assert [e["event"] for e in got] == kinds, ([e["event"] for e in got], kinds)
+    for e, l in zip(got, shown):  # the numbers the README prints are the daemon's
+        for key in ("robots", "generation", "generations", "queue_position", "best"):
+            m = re.search(r'"%s":([0-9.]+)' % key, l)
+            if m and key in e:
+                assert abs(e[key] - float(m.group(1))) < 1e-6, (key, e[key], l)
+    assert got[-1]["result"]["robots"] == got[1]["robots"]
+    for c in cmds:
+        if c.startswith("curl"):
+            r = sh(c)
+            assert r.returncode == 0 and r.stdout, (c, r.stderr)
+            if "ndjson" in c:
+                assert [json.loads(l)["event"] for l in r.stdout.splitlines()][-1] == "result"
+
+
+@test
+def the_python_client_installs_and_its_example_runs():
+    doc = text()
+    _, _, install = block_after(doc, "**Python (integrators).**")
+    r = sh(install.split("  #")[0].strip(), timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    at = doc.index("**Python (integrators).**")
+    _, _, example = block_after(doc[doc.index("```python", at) - 1:], "\n")
+    open(os.path.join(W, "example.py"), "w").write(ported(example))
+    r = subprocess.run([os.path.join(W, "venv", "bin", "python"), "example.py"], cwd=W, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    out = r.stdout.splitlines()
+    assert out[0].endswith(" robots") and out[1] == "accepted" and out[-2] == "result", out
+    assert all(n >= 1 for n in json.loads(out[-1])), out
+    line = re.search(r"`(python3 clients/python/partition_folder.py [^`]*)`", doc).group(1)
+    r = sh(line)
+    assert r.returncode == 0 and "robots" in r.stdout.lower(), (r.stdout, r.stderr)
+
+
+daemon.terminate()
+daemon.wait(30)
+shutil.rmtree(W, ignore_errors=True)
+print("readme: %d passed, %d failed" % (results["pass"], results["fail"]))
+sys.exit(1 if results["fail"] else 0)
