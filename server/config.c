@@ -48,6 +48,7 @@ static const option table[] = {
     L(max_output_bytes, 256L << 20, 1 << 16, 1L << 34, "unsent output of one connection before it is dropped"),
     L(max_buffered_bytes, 512L << 20, 1 << 20, 1L << 36, "input and output held by all connections; past it the greediest is dropped"),
     S(log_level, "info", "error, warn, info or debug"),
+    S(log_format, "text", "text, or json: one JSON object per line (ts, level, msg)"),
     S(auth_token, "", "shared token: HTTP 'Authorization: Bearer', TCP {\"op\":\"hello\"} first (\"\" = none)"),
     S(ports_file, "", "write the bound ports to this file (tcp=, http=, modbus= lines)"),
     S(modbus_mode, "off", "Modbus TCP bridge: off, server (the PLC polls us) or client (we write to the PLC)"),
@@ -94,6 +95,8 @@ static int set(mp_srv_config *c, const option *o, const char *value, char *msg, 
         char why[200];
         if (is_addr && value[0] && mp_addr_parse(value, &a, why, sizeof why))
             return snprintf(msg, len, "%s: %s", o->name, why), -1;
+        if (!strcmp(o->name, "log_format") && strcmp(value, "text") && strcmp(value, "json"))
+            return snprintf(msg, len, "log_format: '%s' is not text or json", value), -1;
         if (!strcmp(o->name, "log_level") && mp_log_parse_level(value) < 0)
             return snprintf(msg, len, "log_level: '%s' is not error, warn, info or debug", value), -1;
         if (!strcmp(o->name, "modbus_mode") && strcmp(value, "off") && strcmp(value, "server") && strcmp(value, "client"))
@@ -189,6 +192,26 @@ static void usage(void)
     printf("  %-22s read options from FILE first\n  %-22s print this help\n  %-22s print the version\n"
            "  %-22s print a config file with every option and its default\n",
            "--config FILE", "--help", "--version", "--print-config");
+    printf("\nEvery option can also come from the environment as MEDIALPARTD_<OPTION>\n"
+           "(MEDIALPARTD_AUTH_TOKEN, MEDIALPARTD_MAX_LAYERS, ...): the config file first,\n"
+           "then the environment, then the flags.\n");
+}
+
+/* MEDIALPARTD_<OPTION> variables (MEDIALPARTD_AUTH_TOKEN, ...): after the
+ * config file, before the flags, so a Kubernetes Secret can hold the
+ * token. */
+static int config_env(mp_srv_config *c, char *msg, size_t len)
+{
+    for (size_t k = 0; k < NOPT; k++) {
+        char var[64] = "MEDIALPARTD_";
+        size_t n = strlen(var);
+        for (const char *p = table[k].name; *p && n + 1 < sizeof var; p++) var[n++] = (char)toupper((unsigned char)*p);
+        var[n] = 0;
+        const char *v = getenv(var);
+        char why[256];
+        if (v && set(c, &table[k], v, why, sizeof why)) return snprintf(msg, len, "%s: %s", var, why), -1;
+    }
+    return 0;
 }
 
 int mp_srv_config_args(mp_srv_config *c, int argc, char **argv, char *msg, size_t len)
@@ -201,6 +224,7 @@ int mp_srv_config_args(mp_srv_config *c, int argc, char **argv, char *msg, size_
             if (mp_srv_config_file(c, argv[i + 1], msg, len)) return -1;
         }
     }
+    if (config_env(c, msg, len)) return -1;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--config")) {
             i++;

@@ -33,6 +33,7 @@ typedef struct mp_srv_config {
     long max_http_connections; /* HTTP connections at once */
     long write_timeout_ms;  /* unsent output that moves for none of this long closes the connection */
     char log_level[16];
+    char log_format[8];     /* "text" or "json" */
     char auth_token[256];   /* "" = no authentication */
     char ports_file[512];   /* write the bound ports here (tests, supervisors) */
     char modbus_mode[16];   /* off | server | client */

@@ -38,6 +38,7 @@ struct mp_conn {
     int64_t last_active;         /* last byte either way, or end of a request */
     int64_t last_progress;       /* last input byte or completed request: eviction order */
     char peer[64];
+    int64_t opened;              /* accept time */
     mp_conn *prev, *next;
 };
 
@@ -88,7 +89,8 @@ static void free_conn(mp_conn *c)
     bufferevent_free(c->bev);
     event_free(c->reaper);
     event_free(c->kick);
-    mp_log(MP_LOG_DEBUG, "%s %s closed", l->ops->name, c->peer);
+    mp_log(MP_LOG_INFO, "%s %s closed after %.1f s: %llu bytes in, %llu out", l->ops->name, c->peer,
+           (double)(now_ns() - c->opened) / 1e9, (unsigned long long)c->in_total, (unsigned long long)c->out_queued);
     free(c);
 }
 
@@ -457,7 +459,7 @@ static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct soc
         return;
     }
     c->g = l->g, c->l = l, c->bev = bev;
-    c->last_active = c->last_progress = c->write_progress = now_ns();
+    c->opened = c->last_active = c->last_progress = c->write_progress = now_ns();
     c->authed = !s->cfg.auth_token[0];
     peer_name(sa, fd, c->peer, sizeof c->peer);
     c->next = l->conns;
@@ -466,7 +468,7 @@ static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct soc
     l->open++;
     bufferevent_setcb(bev, on_read, on_write, on_event, c);
     bufferevent_enable(bev, EV_READ | EV_WRITE);
-    mp_log(MP_LOG_DEBUG, "%s %s connected", l->ops->name, c->peer);
+    mp_log(MP_LOG_INFO, "%s %s connected", l->ops->name, c->peer);
     if (l->ops->open(c) != 0) mp_conn_close(c);
 }
 

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/socket.h>
+#include <time.h>
 
 #include "conn.h"
 #include "event.h"
@@ -47,6 +48,7 @@ typedef struct hconn {
     char method[8], path[128];
     char query[1024];         /* after '?', undecoded */
     char ctype[128];          /* Content-Type */
+    char reqid[72];           /* X-Request-Id: the client's (checked) or generated; the job id if it has none */
     int http11, keep_alive, head_only, ndjson, expect, chunked;
     char auth[300];
     long long length;         /* Content-Length, -1 = none */
@@ -76,6 +78,7 @@ struct hreq {
 
 struct mp_http {
     mp_srv *s;
+    long long started;        /* start time (s): request ids */
     mp_listener *l;
     struct event *watch;      /* half-closed clients: still there? */
     hreq *active;
@@ -141,6 +144,7 @@ static void head(hconn *hc, int status, const char *type, long long len)
     if (len >= 0) n += snprintf(buf + n, sizeof buf - (size_t)n, "Content-Length: %lld\r\n", len);
     else if (hc->http11) n += snprintf(buf + n, sizeof buf - (size_t)n, "Transfer-Encoding: chunked\r\n");
     if (status == 429 || status == 503) n += snprintf(buf + n, sizeof buf - (size_t)n, "Retry-After: 1\r\n");
+    if (hc->reqid[0]) n += snprintf(buf + n, sizeof buf - (size_t)n, "X-Request-Id: %s\r\n", hc->reqid);
     if (!hc->keep_alive || (len < 0 && !hc->http11)) n += snprintf(buf + n, sizeof buf - (size_t)n, "Connection: close\r\n");
     n += snprintf(buf + n, sizeof buf - (size_t)n, "\r\n");
     mp_conn_send(hc->c, buf, (size_t)n);
@@ -157,6 +161,8 @@ static void respond(hconn *hc, int status, const char *type, const char *body, s
 
 static void respond_error(hconn *hc, int code, const char *msg)
 {
+    mp_log(MP_LOG_INFO, "http %s %s %s rejected request_id=%s status=%d %s: %s", mp_conn_peer(hc->c), hc->method,
+           hc->path, hc->reqid, mp_http_status(code), mp_proto_code_name(code), msg);
     char *text = mp_proto_error_body(code, msg);
     respond(hc, mp_http_status(code), "application/json", text ? text : "{}", text ? strlen(text) : 2);
     free(text);
@@ -358,6 +364,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         mp_proto_request_free(r);
         return respond_error(hc, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest");
     }
+    if (!strcmp(r->id, "null")) snprintf(r->id, sizeof r->id, "\"%s\"", hc->reqid); /* the job's id */
     hreq *q = calloc(1, sizeof *q);
     if (q) q->bodies = calloc(r->part ? r->part->nrows : r->nlayers, sizeof *q->bodies);
     if (q) q->done = event_new(s->base, -1, 0, on_done, q);
@@ -537,6 +544,9 @@ static void route(hconn *hc)
 /* The request is read: answer it, reading nothing more until then. */
 static void dispatch(hconn *hc)
 {
+    static unsigned long long counter;
+    if (!hc->reqid[0]) /* unique in this process, distinct across restarts */
+        snprintf(hc->reqid, sizeof hc->reqid, "mp-%llx-%llu", (unsigned long long)hc->h->started, ++counter);
     hc->state = BUSY;
     mp_conn_end(hc->c);
     mp_conn_hold(hc->c, 1);
@@ -591,6 +601,10 @@ static int header(hconn *hc, char *line)
         hc->expect = 1;
     } else if (!strcasecmp(line, "Accept")) {
         hc->ndjson = strstr(v, "application/x-ndjson") != NULL;
+    } else if (!strcasecmp(line, "X-Request-Id")) {
+        size_t n = strlen(v);
+        if (n && n < 64 && strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") == n)
+            snprintf(hc->reqid, sizeof hc->reqid, "%s", v); /* anything else is replaced by a generated one */
     } else if (!strcasecmp(line, "Content-Type")) {
         snprintf(hc->ctype, sizeof hc->ctype, "%s", v);
     } else if (!strcasecmp(line, "Authorization")) {
@@ -632,7 +646,7 @@ static int parse_head(hconn *hc, char *text)
 
 static void start_request(hconn *hc)
 {
-    hc->method[0] = hc->path[0] = hc->auth[0] = hc->query[0] = hc->ctype[0] = 0;
+    hc->method[0] = hc->path[0] = hc->auth[0] = hc->query[0] = hc->ctype[0] = hc->reqid[0] = 0;
     hc->http11 = hc->keep_alive = hc->head_only = hc->ndjson = hc->expect = hc->chunked = 0;
     hc->length = -1;
     hc->left = 0;
@@ -866,6 +880,7 @@ mp_http *mp_http_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
     mp_http *h = calloc(1, sizeof *h);
     if (!h) return NULL;
     h->s = s;
+    h->started = (long long)time(NULL);
     h->l = mp_listen(g, hostport, s->cfg.max_http_connections, &http_ops, h, port);
     h->watch = h->l ? event_new(s->base, -1, EV_PERSIST, on_watch, h) : NULL;
     if (!h->l || !h->watch) {

@@ -98,6 +98,7 @@ int main(int argc, char **argv)
         return 2;
     }
     mp_log_set_level((mp_log_level)mp_log_parse_level(cfg.log_level));
+    mp_log_set_json(!strcmp(cfg.log_format, "json"));
     signal(SIGPIPE, SIG_IGN);
     json_object_seed(0); /* before any thread: jansson's hash seed */
     evthread_use_pthreads();

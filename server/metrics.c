@@ -1,9 +1,13 @@
 /*
  * metrics.c - Prometheus text exposition (metrics.h).
  */
+#define _POSIX_C_SOURCE 200809L
 #include "metrics.h"
 
+#include <dirent.h>
 #include <stdarg.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +25,12 @@ void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result 
     while (b < MP_METRICS_BUCKETS - 1 && latency_ms > bounds_ms[b]) b++;
     atomic_fetch_add(&m->latency[b], 1);
     atomic_fetch_add(&m->latency_sum_us, (long)(latency_ms * 1000));
+    if (r && code == 0) {
+        int rb = 0;
+        while (rb < MP_METRICS_ROBOT_BUCKETS - 1 && r->robots > (1 << rb)) rb++;
+        atomic_fetch_add(&m->robots[rb], 1);
+        atomic_fetch_add(&m->robots_sum, r->robots);
+    }
     if (r) {
         const double t[5] = {r->timing_ms.validate, r->timing_ms.mat, r->timing_ms.select, r->timing_ms.place,
                              r->timing_ms.cells};
@@ -59,6 +69,37 @@ static void put(text *t, const char *fmt, ...)
     }
 }
 
+/* The standard process_* metrics, from getrusage and /proc/self. */
+static void process_metrics(text *t, const mp_metrics *m)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    double cpu = (double)ru.ru_utime.tv_sec + (double)ru.ru_utime.tv_usec / 1e6 + (double)ru.ru_stime.tv_sec +
+                 (double)ru.ru_stime.tv_usec / 1e6;
+    long pages = 0, rss = 0, fds = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (f) {
+        if (fscanf(f, "%ld %ld", &pages, &rss) != 2) rss = 0;
+        fclose(f);
+    }
+    DIR *d = opendir("/proc/self/fd");
+    for (struct dirent *e; d && (e = readdir(d));) fds += e->d_name[0] != '.';
+    if (d) closedir(d), fds--; /* the directory's own descriptor */
+    struct rlimit nofile;
+    getrlimit(RLIMIT_NOFILE, &nofile);
+    put(t, "# HELP process_cpu_seconds_total User and system CPU time.\n# TYPE process_cpu_seconds_total counter\n"
+           "process_cpu_seconds_total %.3f\n", cpu);
+    put(t, "# HELP process_resident_memory_bytes Resident memory.\n# TYPE process_resident_memory_bytes gauge\n"
+           "process_resident_memory_bytes %ld\n", rss * sysconf(_SC_PAGESIZE));
+    put(t, "# HELP process_virtual_memory_bytes Virtual memory.\n# TYPE process_virtual_memory_bytes gauge\n"
+           "process_virtual_memory_bytes %ld\n", pages * sysconf(_SC_PAGESIZE));
+    put(t, "# HELP process_open_fds Open file descriptors.\n# TYPE process_open_fds gauge\nprocess_open_fds %ld\n", fds);
+    put(t, "# HELP process_max_fds The file descriptor limit.\n# TYPE process_max_fds gauge\nprocess_max_fds %ld\n",
+        (long)nofile.rlim_cur);
+    put(t, "# HELP process_start_time_seconds Start time, Unix seconds.\n# TYPE process_start_time_seconds gauge\n"
+           "process_start_time_seconds %.3f\n", m->start_time);
+}
+
 char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_len, size_t queue_cap, int draining)
 {
     text t = {0};
@@ -70,6 +111,18 @@ char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_le
         {"max_inflight", cfg->max_inflight}, {"max_deadline_ms", cfg->max_deadline_ms}};
     for (size_t k = 0; k < sizeof lim / sizeof *lim; k++)
         put(&t, "medialpart_limit{name=\"%s\"} %ld\n", lim[k].name, lim[k].v);
+    put(&t, "# HELP medialpart_build_info The running version.\n# TYPE medialpart_build_info gauge\n"
+            "medialpart_build_info{version=\"%s\"} 1\n", MP_VERSION);
+    process_metrics(&t, m);
+    put(&t, "# HELP medialpart_job_robots Robots per successful job.\n# TYPE medialpart_job_robots histogram\n");
+    long acc = 0, total = 0;
+    for (int b = 0; b < MP_METRICS_ROBOT_BUCKETS; b++) total += atomic_load(&m->robots[b]);
+    for (int b = 0; b < MP_METRICS_ROBOT_BUCKETS - 1; b++) {
+        acc += atomic_load(&m->robots[b]);
+        put(&t, "medialpart_job_robots_bucket{le=\"%d\"} %ld\n", 1 << b, acc);
+    }
+    put(&t, "medialpart_job_robots_bucket{le=\"+Inf\"} %ld\nmedialpart_job_robots_sum %ld\nmedialpart_job_robots_count %ld\n",
+        total, atomic_load(&m->robots_sum), total);
     put(&t, "# HELP medialpart_requests_total Requests received, by front end.\n# TYPE medialpart_requests_total counter\n");
     put(&t, "medialpart_requests_total{proto=\"tcp\"} %ld\nmedialpart_requests_total{proto=\"http\"} %ld\n",
         atomic_load(&m->requests_tcp), atomic_load(&m->requests_http));

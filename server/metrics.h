@@ -15,6 +15,7 @@
 #define MP_METRICS_CODES 128   /* job outcome codes are < this (core and proto) */
 #define MP_METRICS_BUCKETS 14  /* job latency histogram */
 #define MP_METRICS_STATUSES 14 /* HTTP statuses counted */
+#define MP_METRICS_ROBOT_BUCKETS 10 /* robots per job: 1 2 4 ... 256, +Inf */
 
 typedef struct mp_metrics {
     atomic_long requests_tcp, requests_http;
@@ -28,6 +29,9 @@ typedef struct mp_metrics {
     atomic_long events_dropped;             /* events for a client already gone */
     atomic_long conn_evicted, conn_shed, conn_timeouts, accept_emfile; /* conn.c */
     atomic_long modbus_plcs, modbus_reads, modbus_writes, modbus_errors, modbus_reconnects;
+    atomic_long robots[MP_METRICS_ROBOT_BUCKETS]; /* robots per successful job */
+    atomic_long robots_sum;
+    double start_time;                      /* the process's start, Unix seconds (set once) */
 } mp_metrics;
 
 /* Records a finished job: outcome code, latency, stage times (r may be NULL). */

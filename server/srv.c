@@ -91,6 +91,8 @@ void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, 
 {
     mp_job j = {0};
     mp_msg m = {0};
+    mp_log(MP_LOG_INFO, "job id=%s%s rejected outcome=%s: %s", id, layer >= 0 ? " (a layer)" : "",
+           mp_proto_code_name(code), message);
     snprintf(j.id, sizeof j.id, "%s", id);
     j.layer = layer;
     j.format = format;
@@ -349,6 +351,9 @@ static void wake(void *arg)
 int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base)
 {
     memset(s, 0, sizeof *s);
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    s->metrics.start_time = (double)now.tv_sec + (double)now.tv_nsec / 1e9;
     s->cfg = *cfg;
     s->base = base;
     long workers = cfg->workers > 0 ? cfg->workers : sysconf(_SC_NPROCESSORS_ONLN);

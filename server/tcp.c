@@ -46,6 +46,7 @@ static void send_text(tconn *t, const char *text)
 
 static void send_error(tconn *t, const char *id, int code, const char *msg)
 {
+    mp_log(MP_LOG_INFO, "tcp %s rejected id=%s %s: %s", mp_conn_peer(t->c), id, mp_proto_code_name(code), msg);
     char *e = mp_proto_event_error(id, -1, code, msg);
     send_text(t, e);
     free(e);

@@ -1,5 +1,16 @@
-# Kubernetes manifests for medialpartd: Deployment, Service, HorizontalPodAutoscaler.
-# Kubernetes cannot run on the development machine; a test parses this file.
+# Kubernetes manifests for medialpartd: Secret (the auth token), Deployment,
+# Service, HorizontalPodAutoscaler.  Kubernetes cannot run on the development
+# machine; a test parses this file.  Set the token before applying:
+#   kubectl create secret generic medialpartd-auth --from-literal=token="$(openssl rand -hex 24)"
+# (or edit the Secret below); the daemon reads it from MEDIALPARTD_AUTH_TOKEN.
+apiVersion: v1
+kind: Secret
+metadata:
+  name: medialpartd-auth
+type: Opaque
+stringData:
+  token: "replace-me-with-a-long-random-token"
+---
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -20,7 +31,11 @@ spec:
       containers:
         - name: medialpartd
           image: medialpartd:0.1.0
-          args: ["--workers", "2", "--queue", "256"]
+          args: ["--workers", "2", "--log-format", "json"]
+          env:
+            - name: MEDIALPARTD_AUTH_TOKEN      # every option can come from MEDIALPARTD_<OPTION>
+              valueFrom:
+                secretKeyRef: {name: medialpartd-auth, key: token}
           ports:
             - {name: tcp, containerPort: 7878}
             - {name: http, containerPort: 7879}

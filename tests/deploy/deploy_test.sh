@@ -24,8 +24,11 @@ fi
 import yaml
 docs = list(yaml.safe_load_all(open("deploy/k8s/medialpartd.yaml")))
 kinds = {d["kind"]: d for d in docs}
-assert set(kinds) == {"Deployment", "Service", "HorizontalPodAutoscaler"}, kinds.keys()
+assert set(kinds) == {"Secret", "Deployment", "Service", "HorizontalPodAutoscaler"}, kinds.keys()
 c = kinds["Deployment"]["spec"]["template"]["spec"]["containers"][0]
+env = {e["name"]: e for e in c["env"]}
+ref = env["MEDIALPARTD_AUTH_TOKEN"]["valueFrom"]["secretKeyRef"]
+assert ref["name"] == kinds["Secret"]["metadata"]["name"] and ref["key"] in kinds["Secret"]["stringData"]
 assert c["readinessProbe"]["httpGet"]["path"] == "/readyz" and c["livenessProbe"]["httpGet"]["path"] == "/healthz"
 assert c["resources"]["requests"]["cpu"] and kinds["HorizontalPodAutoscaler"]["spec"]["metrics"][0]["resource"]["name"] == "cpu"
 assert kinds["Deployment"]["spec"]["template"]["spec"]["securityContext"]["runAsNonRoot"]
@@ -38,6 +41,8 @@ if command -v systemd-analyze >/dev/null 2>&1 && [ -d /run/systemd/system ]; the
   systemd-analyze verify deploy/medialpartd.service > "$T/s" 2>&1 && ok || ko "systemd-analyze: $(cat "$T/s")"
 fi
 grep -q "^FROM debian:12 AS build" deploy/Dockerfile && grep -q "^USER 10001" deploy/Dockerfile && ok || ko "Dockerfile"
+for p in build bin lib .git; do grep -qx "$p" .dockerignore && ok || ko ".dockerignore lacks $p"; done
+[ -s LICENSE ] && grep -q "Permission is hereby granted" LICENSE && ok || ko "LICENSE"
 
 "$BIN/medialpartd" --print-config > "$T/conf" && cmp -s "$T/conf" deploy/medialpartd.conf && ok \
   || ko "deploy/medialpartd.conf differs from medialpartd --print-config (regenerate it)"

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
 """Integration tests of medialpartd: real daemon, real sockets, real curl.
 
-Usage: daemon_test.py PATH/TO/medialpartd   (CORPUS defaults to ../shared/corpus)
+Usage: daemon_test.py PATH/TO/medialpartd   (CORPUS defaults to ../shared/corpus, else tests/data/corpus)
 Each test starts the daemon it needs on free ports (port 0 + --ports-file)
 and prints one line; the last line is "daemon: N passed, M failed".
 """
-import json, os, signal, socket, subprocess, tempfile, time
+import json, os, re, signal, socket, subprocess, tempfile, time
 
 from harness import DAEMON, FAST, SLOW, UNBOUNDED, Daemon, curl, finish, layer, terminal, test
 
@@ -355,6 +355,50 @@ def drain_timeout_cancels_with_a_terminal_event():
         codes = {e["id"]: e["code"] for e in c.until(lambda e: False) if terminal(e)}
         assert codes == {"run": "canceled", "wait": "shutting_down"}, codes
         assert d.p.wait(30) == 0
+    finally:
+        d.stop()
+
+
+@test
+def operations_request_ids_logs_metrics_environment():
+    """X-Request-Id (generated, or the client's) answered and used as the
+    job id; JSON log lines with connections (peer address) and rejected
+    requests; process_* metrics, build_info, robots per job; the token from
+    MEDIALPARTD_AUTH_TOKEN."""
+    d = Daemon("--log-format", "json", env={"MEDIALPARTD_AUTH_TOKEN": "s3cret", "MEDIALPARTD_MAX_LAYERS": "7"})
+    try:
+        url = "http://127.0.0.1:%d" % d.http
+        req = json.dumps({"layer": layer("syn_T.json"), "params": FAST})
+        r = subprocess.run(["curl", "-s", "-i", url + "/v1/partition", "-d", req], capture_output=True, text=True)
+        assert r.stdout.startswith("HTTP/1.1 401"), r.stdout[:200]  # the environment's token is required
+        auth = ["-H", "Authorization: Bearer s3cret"]
+        r = subprocess.run(["curl", "-s", "-i", *auth, url + "/v1/partition", "-d", req], capture_output=True, text=True)
+        head = r.stdout.split("\n\n")[0]  # (text mode: CRLF read as LF)
+        gen = [l.split(": ")[1] for l in head.split("\n") if l.lower().startswith("x-request-id:")]
+        assert r.stdout.startswith("HTTP/1.1 200") and len(gen) == 1 and gen[0].startswith("mp-"), head
+        r = subprocess.run(["curl", "-s", "-i", *auth, "-H", "X-Request-Id: slicer-7.layer-3", url + "/v1/partition",
+                            "-d", req], capture_output=True, text=True)
+        assert "X-Request-Id: slicer-7.layer-3" in r.stdout.split("\n\n")[0].split("\n"), r.stdout[:300]
+        many = json.dumps({"layers": [layer("syn_T.json")] * 8, "params": FAST})
+        code, body = curl(*auth, url + "/v1/partition", "-d", many)
+        assert code == 413 and "limit is 7" in body, (code, body)  # MEDIALPARTD_MAX_LAYERS
+        code, metrics = curl(url + "/metrics")
+        for name in ("process_cpu_seconds_total", "process_resident_memory_bytes", "process_open_fds",
+                     "process_start_time_seconds", 'medialpart_build_info{version="0.1.0"} 1',
+                     "medialpart_job_robots_count 2", 'medialpart_limit{name="max_layers"} 7'):
+            assert name in metrics, name
+        rss = int(re.search(r"^process_resident_memory_bytes (\d+)$", metrics, re.M).group(1))
+        assert 1 << 20 < rss < 1 << 32, rss
+        time.sleep(0.2)
+        lines = [json.loads(l) for l in d.logtext().splitlines() if l.strip()]
+        assert all(set(l) == {"ts", "level", "msg"} for l in lines)
+        msgs = [l["msg"] for l in lines]
+        assert any(m.startswith("job id=\"%s\" " % gen[0]) for m in msgs), msgs  # the generated id is the job's
+        assert any(m.startswith("job id=\"slicer-7.layer-3\" ") for m in msgs), msgs
+        assert any(re.match(r"http 127\.0\.0\.1:\d+ connected$", m) for m in msgs), msgs
+        assert any(re.match(r"http 127\.0\.0\.1:\d+ POST /v1/partition rejected request_id=mp-\S+ status=401 unauthorized", m)
+                   for m in msgs), msgs
+        assert any(re.match(r"http 127\.0\.0\.1:\d+ closed after [0-9.]+ s: \d+ bytes in, \d+ out$", m) for m in msgs)
     finally:
         d.stop()
 
