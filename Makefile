@@ -21,7 +21,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
-  python3-venv python3-pip python3-setuptools python3-wheel
+  python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -46,12 +46,13 @@ CORE_C := error rng validate bindex sample mat disks select faces place balance 
 CORE_CXX := geom_voronoi geom_mesh
 PROTO_C := jsonmem layer result svg request event part
 SERVER_C := log config queue pool metrics srv addr conn parser tcp http mbframe modbus medialpartd
+WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
-SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o)
+SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
 FUZZ_TARGETS := request layer mbframe mesh
@@ -103,6 +104,14 @@ $(BUILD)/proto/%.o: proto/%.c | deps
 $(BUILD)/server/%.o: server/%.c | deps
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -c $< -o $@
+
+# The web page, compiled in (server/web.h).
+$(BUILD)/server/webfiles.c: $(WEB_FILES) tools/embed.py | deps
+	@mkdir -p $(@D)
+	/usr/bin/python3 tools/embed.py $@ $(WEB_FILES)
+
+$(BUILD)/server/webfiles.o: $(BUILD)/server/webfiles.c
+	$(CC) $(ALL_CFLAGS) -Iserver -c $< -o $@
 
 $(BUILD)/clients/%.o: clients/%.c | deps
 	@mkdir -p $(@D)
@@ -206,6 +215,7 @@ integration: $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
 	@/usr/bin/python3 tests/integration/readme_test.py $(dir $(CLI))
+	@/usr/bin/python3 tests/e2e/web_test.py $(dir $(CLI)) $(BUILD)
 
 # Packaging and deployment: install, the example config, systemd, k8s.
 deploy-test: $(CLI) $(DAEMON)

@@ -167,6 +167,9 @@ static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_prot
     const json_t *pub = json_object_get(doc, "publish");
     if (pub && !json_is_boolean(pub)) return mp_error_set(err, MP_EREQUEST, "publish: expected true or false");
     r->publish = json_is_true(pub);
+    const json_t *svg = json_object_get(doc, "svg");
+    if (svg && !json_is_boolean(svg)) return mp_error_set(err, MP_EREQUEST, "svg: expected true or false");
+    r->svg = json_is_true(svg);
     int rc = read_params(json_object_get(doc, "params"), lim, r, err);
     return rc == MP_OK ? read_format(doc, r, err) : rc;
 }
@@ -219,8 +222,8 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
     return MP_OK;
 }
 
-#define PARTITION_MEMBERS "layer layers params publish format"
-#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format"
+#define PARTITION_MEMBERS "layer layers params publish format svg"
+#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg"
 
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)

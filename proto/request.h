@@ -28,7 +28,8 @@
     X(MP_EAUTH, "unauthorized", "authentication is required or failed")        \
     X(MP_ENOTFOUND, "not_found", "no such job")                                 \
     X(MP_ETIMEOUT, "timeout", "the client was too slow")                        \
-    X(MP_EFILE, "cannot_read", "a file cannot be opened or read (command line)")
+    X(MP_EFILE, "cannot_read", "a file cannot be opened or read (command line)") \
+    X(MP_EMETHOD, "method_not_allowed", "the HTTP method is not allowed on this path")
 
 enum {
     MP_PROTO_FIRST = 100,
@@ -66,6 +67,7 @@ typedef struct mp_proto_request {
     char target[MP_PROTO_MAX_ID + 1]; /* cancel: the id to cancel, as JSON text */
     char token[256];              /* hello */
     int geojson;                  /* "format": "geojson": results as FeatureCollections */
+    int svg;                      /* "svg": true: the result object gains "svg", the CLI's picture */
     struct mp_proto_part *part;   /* partition_mesh (op is then MP_OP_PARTITION): the mesh's layers (part.h) */
 } mp_proto_request;
 

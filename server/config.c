@@ -49,6 +49,7 @@ static const option table[] = {
     L(max_buffered_bytes, 512L << 20, 1 << 20, 1L << 36, "input and output held by all connections; past it the greediest is dropped"),
     S(log_level, "info", "error, warn, info or debug"),
     S(log_format, "text", "text, or json: one JSON object per line (ts, level, msg)"),
+    S(cors_origin, "", "HTTP: let pages from this origin call the API (Access-Control-Allow-Origin; \"*\" = any; \"\" = none)"),
     S(auth_token, "", "shared token: HTTP 'Authorization: Bearer', TCP {\"op\":\"hello\"} first (\"\" = none)"),
     S(ports_file, "", "write the bound ports to this file (tcp=, http=, modbus= lines)"),
     S(modbus_mode, "off", "Modbus TCP bridge: off, server (the PLC polls us) or client (we write to the PLC)"),

@@ -34,6 +34,7 @@ typedef struct mp_srv_config {
     long write_timeout_ms;  /* unsent output that moves for none of this long closes the connection */
     char log_level[16];
     char log_format[8];     /* "text" or "json" */
+    char cors_origin[256];  /* Access-Control-Allow-Origin, "" = no CORS headers */
     char auth_token[256];   /* "" = no authentication */
     char ports_file[512];   /* write the bound ports here (tests, supervisors) */
     char modbus_mode[16];   /* off | server | client */

@@ -27,6 +27,7 @@
 #include "event.h"
 #include "log.h"
 #include "parser.h"
+#include "web.h"
 #include "part.h"
 #include "result.h"
 #include "tcp.h"
@@ -49,6 +50,7 @@ typedef struct hconn {
     char query[1024];         /* after '?', undecoded */
     char ctype[128];          /* Content-Type */
     char reqid[72];           /* X-Request-Id: the client's (checked) or generated; the job id if it has none */
+    const char *allow;        /* the answer's Allow header (405, OPTIONS) */
     int http11, keep_alive, head_only, ndjson, expect, chunked;
     char auth[300];
     long long length;         /* Content-Length, -1 = none */
@@ -95,6 +97,7 @@ int mp_http_status(int code)
     case MP_EDEADLINE: return 504;
     case MP_EAUTH: return 401;
     case MP_ENOTFOUND: return 404;
+    case MP_EMETHOD: return 405;
     case MP_EINTERNAL: case MP_EGEOM: return 500;
     default: return 400;
     }
@@ -106,6 +109,7 @@ static const char *reason(int status)
     case 100: return "Continue";
     case 102: return "Processing";
     case 200: return "OK";
+    case 204: return "No Content";
     case 400: return "Bad Request";
     case 401: return "Unauthorized";
     case 404: return "Not Found";
@@ -145,6 +149,16 @@ static void head(hconn *hc, int status, const char *type, long long len)
     else if (hc->http11) n += snprintf(buf + n, sizeof buf - (size_t)n, "Transfer-Encoding: chunked\r\n");
     if (status == 429 || status == 503) n += snprintf(buf + n, sizeof buf - (size_t)n, "Retry-After: 1\r\n");
     if (hc->reqid[0]) n += snprintf(buf + n, sizeof buf - (size_t)n, "X-Request-Id: %s\r\n", hc->reqid);
+    if (hc->allow) n += snprintf(buf + n, sizeof buf - (size_t)n, "Allow: %s\r\n", hc->allow);
+    const char *origin = hc->h->s->cfg.cors_origin;
+    if (origin[0]) /* only when the operator allows other origins */
+        n += snprintf(buf + n, sizeof buf - (size_t)n,
+                      "Access-Control-Allow-Origin: %.200s\r\nAccess-Control-Expose-Headers: X-Request-Id, Retry-After\r\n"
+                      "Vary: Origin\r\n", origin);
+    if (origin[0] && hc->allow && !strcmp(hc->method, "OPTIONS"))
+        n += snprintf(buf + n, sizeof buf - (size_t)n,
+                      "Access-Control-Allow-Methods: %s\r\nAccess-Control-Allow-Headers: Authorization, Content-Type, "
+                      "Accept, X-Request-Id\r\nAccess-Control-Max-Age: 600\r\n", hc->allow);
     if (!hc->keep_alive || (len < 0 && !hc->http11)) n += snprintf(buf + n, sizeof buf - (size_t)n, "Connection: close\r\n");
     n += snprintf(buf + n, sizeof buf - (size_t)n, "\r\n");
     mp_conn_send(hc->c, buf, (size_t)n);
@@ -492,34 +506,27 @@ static void parts(hconn *hc)
 
 /* --- routing --- */
 
-static void route(hconn *hc)
+/* The methods each path allows. */
+static const char *const post_paths[] = {"/v1/partition", "/v1/parts"};
+static const char *const get_paths[] = {"/healthz", "/readyz", "/metrics", "/v1/version"};
+
+/* The POST endpoints: authorized, then run. */
+static void post(hconn *hc, void (*run)(hconn *))
+{
+    if (!authorized(hc)) {
+        hc->keep_alive = 0;
+        return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
+                                               ? "too many wrong tokens from this address; try again in a minute"
+                                               : "missing or wrong 'Authorization: Bearer' token");
+    }
+    run(hc);
+}
+
+/* GET of a probe, the metrics or the version. */
+static void get_resource(hconn *hc)
 {
     mp_http *h = hc->h;
-    const char *m = hc->method, *path = hc->path;
-    int get = !strcmp(m, "GET") || !strcmp(m, "HEAD");
-    if (!strcmp(path, "/v1/partition")) {
-        if (strcmp(m, "POST")) return respond_error(hc, MP_EREQUEST, "use POST");
-        if (!authorized(hc)) {
-            hc->keep_alive = 0;
-            return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
-                                                   ? "too many wrong tokens from this address; try again in a minute"
-                                                   : "missing or wrong 'Authorization: Bearer' token");
-        }
-        return partition(hc);
-    }
-    if (!strcmp(path, "/v1/parts")) {
-        if (strcmp(m, "POST")) return respond_error(hc, MP_EREQUEST, "use POST with the mesh as the body");
-        if (!authorized(hc)) {
-            hc->keep_alive = 0;
-            return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
-                                                   ? "too many wrong tokens from this address; try again in a minute"
-                                                   : "missing or wrong 'Authorization: Bearer' token");
-        }
-        return parts(hc);
-    }
-    int known = !strcmp(path, "/healthz") || !strcmp(path, "/readyz") || !strcmp(path, "/metrics") ||
-                !strcmp(path, "/v1/version");
-    if (known && !get) return respond(hc, 405, "text/plain", "use GET\n", 8);
+    const char *path = hc->path;
     if (!strcmp(path, "/healthz")) return respond(hc, 200, "text/plain", "ok\n", 3);
     if (!strcmp(path, "/readyz")) {
         int ready = !h->s->draining && mp_queue_length(h->s->queue) < mp_queue_capacity(h->s->queue);
@@ -527,18 +534,40 @@ static void route(hconn *hc)
         return respond(hc, ready ? 200 : 503, "text/plain", t, strlen(t));
     }
     if (!strcmp(path, "/metrics")) {
-        char *text = mp_metrics_render(&h->s->metrics, &h->s->cfg, mp_queue_length(h->s->queue), mp_queue_capacity(h->s->queue),
-                                       h->s->draining);
+        char *text = mp_metrics_render(&h->s->metrics, &h->s->cfg, mp_queue_length(h->s->queue),
+                                       mp_queue_capacity(h->s->queue), h->s->draining);
         respond(hc, text ? 200 : 503, "text/plain; version=0.0.4", text ? text : "", text ? strlen(text) : 0);
         free(text);
         return;
     }
-    if (!strcmp(path, "/v1/version")) {
-        char v[96];
-        snprintf(v, sizeof v, "{\"version\":\"%s\",\"protocol\":%d}", MP_VERSION, MP_PROTO_VERSION);
-        return respond(hc, 200, "application/json", v, strlen(v));
+    char v[96];
+    snprintf(v, sizeof v, "{\"version\":\"%s\",\"protocol\":%d}", MP_VERSION, MP_PROTO_VERSION);
+    respond(hc, 200, "application/json", v, strlen(v));
+}
+
+static void route(hconn *hc)
+{
+    const char *m = hc->method, *path = hc->path;
+    const mp_web_file *page = mp_web_find(path);
+    int is_post = 0, known = page != NULL, cors = hc->h->s->cfg.cors_origin[0] != 0;
+    for (size_t k = 0; k < 2; k++) is_post |= !strcmp(path, post_paths[k]);
+    for (size_t k = 0; k < 4; k++) known |= !strcmp(path, get_paths[k]);
+    if (!known && !is_post)
+        return respond_error(hc, MP_ENOTFOUND, "no such resource (GET / for the page; POST /v1/partition /v1/parts; "
+                                               "GET /healthz /readyz /metrics /v1/version)");
+    /* OPTIONS is a method here only when other origins may call (CORS) */
+    hc->allow = is_post ? (cors ? "POST, OPTIONS" : "POST") : cors ? "GET, HEAD, OPTIONS" : "GET, HEAD";
+    if (!strcmp(m, "OPTIONS") && cors) return respond(hc, 204, "text/plain", "", 0); /* a preflight */
+    int get = !strcmp(m, "GET") || !strcmp(m, "HEAD");
+    if (is_post ? strcmp(m, "POST") : !get) {
+        char why[200];
+        snprintf(why, sizeof why, "%s is not allowed on %s: use %s", m, path, hc->allow);
+        return respond_error(hc, MP_EMETHOD, why);
     }
-    respond_error(hc, MP_ENOTFOUND, "no such resource (POST /v1/partition /v1/parts, GET /healthz /readyz /metrics /v1/version)");
+    hc->allow = NULL;
+    if (page) return respond(hc, 200, page->type, (const char *)page->data, page->len);
+    if (is_post) return post(hc, !strcmp(path, "/v1/parts") ? parts : partition);
+    get_resource(hc);
 }
 
 /* The request is read: answer it, reading nothing more until then. */
@@ -647,6 +676,7 @@ static int parse_head(hconn *hc, char *text)
 static void start_request(hconn *hc)
 {
     hc->method[0] = hc->path[0] = hc->auth[0] = hc->query[0] = hc->ctype[0] = hc->reqid[0] = 0;
+    hc->allow = NULL;
     hc->http11 = hc->keep_alive = hc->head_only = hc->ndjson = hc->expect = hc->chunked = 0;
     hc->length = -1;
     hc->left = 0;

@@ -32,6 +32,7 @@ typedef struct mp_job {
     mp_job_format format;
     int publish;
     int geojson;                   /* results as GeoJSON FeatureCollections */
+    int svg;                       /* the result object gains "svg" (the CLI's picture) */
     struct mp_proto_part *part;    /* a mesh request's layer: one `layer` event, no others (part.h) */
     atomic_int cancel;
     int64_t queued_ns, started_ns;

@@ -15,7 +15,7 @@
 #include "request.h"
 
 static const double bounds_ms[MP_METRICS_BUCKETS - 1] = {5, 10, 25, 50, 100, 250, 500, 1000, 2500, 5000, 10000, 30000, 60000};
-static const int statuses[MP_METRICS_STATUSES] = {200, 400, 401, 404, 405, 408, 413, 429, 431, 500, 501, 503, 504, 505};
+static const int statuses[MP_METRICS_STATUSES] = {200, 204, 400, 401, 404, 405, 408, 413, 429, 431, 500, 501, 503, 504, 505};
 static const char *const stages[5] = {"validate", "mat", "select", "place", "cells"};
 
 void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result *r)

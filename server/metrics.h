@@ -14,7 +14,7 @@
 
 #define MP_METRICS_CODES 128   /* job outcome codes are < this (core and proto) */
 #define MP_METRICS_BUCKETS 14  /* job latency histogram */
-#define MP_METRICS_STATUSES 14 /* HTTP statuses counted */
+#define MP_METRICS_STATUSES 15 /* HTTP statuses counted */
 #define MP_METRICS_ROBOT_BUCKETS 10 /* robots per job: 1 2 4 ... 256, +Inf */
 
 typedef struct mp_metrics {

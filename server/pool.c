@@ -11,6 +11,7 @@
 #include "event.h"
 #include "part.h"
 #include "result.h"
+#include "svg.h"
 
 struct mp_pool {
     mp_queue *q;
@@ -89,10 +90,30 @@ static void on_progress(void *user, const mp_progress *pr)
     }
 }
 
-/* The result as the job wants it: the result object or GeoJSON. */
+/* The CLI's picture of the job's result (malloc'ed), or NULL. */
+static char *picture(const mp_job *j, const mp_result *res)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return NULL;
+    int bad = mp_proto_svg_write(f, mp_proto_layer_view(j->input), res);
+    if (fclose(f) || bad) free(buf), buf = NULL;
+    return buf;
+}
+
+/* The result as the job wants it: the result object (with "svg" when
+ * asked) or GeoJSON; NULL when memory runs out. */
 static json_t *result_doc(const mp_job *j, const mp_result *res)
 {
-    return j->geojson ? mp_proto_result_geojson(res) : mp_proto_result_json(res, 0);
+    if (j->geojson) return mp_proto_result_geojson(res);
+    json_t *doc = mp_proto_result_json(res, 0);
+    if (doc && j->svg) {
+        char *svg = picture(j, res);
+        if (!svg || json_object_set_new(doc, "svg", json_string(svg))) json_decref(doc), doc = NULL;
+        free(svg);
+    }
+    return doc;
 }
 
 /* A mesh request's layer event (its text for both formats). */

@@ -135,7 +135,9 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     memcpy(j->id, r->id, sizeof j->id);
     j->layer = r->part ? (long)r->part->job_row[layer] : r->multi ? (long)layer : -1;
     j->params = r->params;
+    j->part = r->part; /* before a worker can see the job (its events depend on it) */
     j->geojson = r->geojson;
+    j->svg = r->svg && !r->geojson;
     j->publish = r->publish || s->publish_all;
     int cap = atomic_load(&s->max_robots_override);
     if (j->publish && cap > 0 && r->params.robots == 0 && (j->params.max_robots == 0 || j->params.max_robots > cap))
@@ -190,16 +192,19 @@ static void submit_part(mp_sink *k, mp_proto_request *r, mp_job **jobs, size_t a
 {
     mp_proto_part *p = r->part;
     r->part = NULL;
-    p->refs = (long)r->nlayers;
-    for (size_t i = 0; i < r->nlayers; i++) jobs[i]->part = p;
+    p->refs = (long)r->nlayers; /* (each job's part was set before it was queued) */
     if (format == MP_JOB_EVENTS) {
         char members[160];
         snprintf(members, sizeof members, "{\"queue_position\":%zu,\"layers\":%zu,\"jobs\":%zu,\"triangles\":%zu}", ahead,
                  p->nrows, r->nlayers, p->triangles);
+        mp_job whole = {0}; /* the part as a whole: no layer */
         mp_msg m = {0};
-        m.job = jobs[0];
+        snprintf(whole.id, sizeof whole.id, "%s", r->id);
+        whole.layer = -1;
+        whole.format = format;
+        m.job = r->nlayers ? jobs[0] : &whole;
         m.text = mp_proto_event_reply(r->id, "accepted", members);
-        if (m.text) k->ops->deliver(k, jobs[0], &m);
+        if (m.text) k->ops->deliver(k, m.job, &m);
         free(m.text);
     }
     p->ndecided = 0; /* counted again as they are sent */
@@ -225,7 +230,7 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
                  r->part ? ": use a larger layer_height" : "");
         code = MP_ETOOLARGE, why = buf;
     }
-    mp_job **jobs = code == MP_OK ? calloc(n, sizeof *jobs) : NULL;
+    mp_job **jobs = code == MP_OK ? calloc(n ? n : 1, sizeof *jobs) : NULL;
     if (code == MP_OK && !jobs) code = MP_ENOMEM, why = "out of memory queueing the job";
     for (size_t i = 0; code == MP_OK && i < n; i++) {
         if (!(jobs[i] = make_job(s, k, r, i, format))) code = MP_ENOMEM, why = "out of memory queueing the job";

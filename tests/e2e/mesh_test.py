@@ -19,8 +19,10 @@ def test(fn):
         results["pass"] += 1
         print("ok   " + fn.__name__)
     except Exception as e:  # noqa: BLE001 - a test report
+        import traceback
         results["fail"] += 1
-        print("FAIL %s: %r" % (fn.__name__, e))
+        line = traceback.extract_tb(e.__traceback__)[-1]
+        print("FAIL %s (line %d: %s): %r" % (fn.__name__, line.lineno, line.line, e))
     sys.stdout.flush()
     return fn
 
@@ -371,7 +373,7 @@ def the_daemon_takes_meshes():
                           "Content-Type: application/octet-stream", "-H", "Accept: application/x-ndjson")
         ev = [json.loads(l) for l in body.decode().splitlines()]
         assert code == 200 and ev[0]["event"] == "accepted" and ev[0]["layers"] == 4 and ev[-1]["event"] == "summary"
-        assert sorted(e["layer"] for e in ev[1:-1]) == [0, 1, 2, 3] and all(e["event"] == "layer" for e in ev[1:-1])
+        assert sorted(e["layer"] for e in ev[1:-1]) == [0, 1, 2, 3] and all(e["event"] == "layer" for e in ev[1:-1]), [(e["event"], e.get("layer")) for e in ev]
         assert all(e["result"]["type"] == "FeatureCollection" for e in ev[1:-1])
         # over TCP, base64; then part --server gives the in-process table
         import base64, socket

@@ -1,0 +1,221 @@
+#!/usr/bin/python3
+"""The operator's web page in a real browser: headless Chromium (Debian's
+chromium and chromium-driver, through python3-selenium) on the page a real
+medialpartd serves.  A layer through the file input, its robots and cells,
+a click on the alpha curve, a self-intersecting layer's error, a mesh, a
+busy daemon, a daemon with a token; screenshots at 1280x800 and on a
+390-px phone in build/.  Usage: web_test.py BIN_DIR [SHOTS_DIR].
+Last line: "web: N passed, M failed"."""
+import json, os, socket, struct, subprocess, sys, tempfile, time
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+
+BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
+SHOTS = os.path.abspath(sys.argv[2] if len(sys.argv) > 2 else "build")
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+LAYER = os.path.join(ROOT, "tests", "data", "corpus", "real_dragon_x050.json")
+T = tempfile.mkdtemp()
+results = {"pass": 0, "fail": 0}
+
+
+def test(fn):
+    try:
+        fn()
+        results["pass"] += 1
+        print("ok   " + fn.__name__)
+    except Exception as e:  # noqa: BLE001 - a test report
+        import traceback
+        results["fail"] += 1
+        line = traceback.extract_tb(e.__traceback__)[-1]
+        print("FAIL %s (line %d: %s): %r" % (fn.__name__, line.lineno, line.line, getattr(e, "msg", None) or e))
+    sys.stdout.flush()
+    return fn
+
+
+def daemon(*args):
+    ports = os.path.join(T, "ports%d" % len(os.listdir(T)))
+    p = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
+                          "--ports-file", ports, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(250):
+        if os.path.exists(ports) and open(ports).read().count("\n") >= 2:
+            break
+        time.sleep(0.02)
+    return p, {k: int(v) for k, v in (l.strip().split("=") for l in open(ports))}
+
+
+def browser():
+    o = webdriver.ChromeOptions()
+    o.binary_location = "/usr/bin/chromium"
+    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu", "--window-size=1280,800"):
+        o.add_argument(a)
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+
+
+def wait_state(b, states=("done", "error"), timeout=120):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        s = b.find_element(By.TAG_NAME, "body").get_attribute("data-state")
+        if s in states:
+            return s
+        time.sleep(0.05)
+    raise AssertionError("the page stayed %r: %s" % (s, b.find_element(By.ID, "status").text))
+
+
+def run_file(b, input_id, path):
+    b.find_element(By.ID, input_id).send_keys(path)
+    b.find_element(By.ID, "run").click()
+    time.sleep(0.05)
+    return wait_state(b)
+
+
+def cli(*args):
+    r = subprocess.run([os.path.join(BIN, "medialpart"), *args], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+D, PORTS = daemon()
+URL = "http://127.0.0.1:%d/" % PORTS["http"]
+B = browser()
+
+
+@test
+def a_layer_runs_in_the_browser():
+    B.get(URL)
+    assert B.find_element(By.ID, "version").text.startswith("v")
+    assert run_file(B, "layer-file", LAYER) == "done", B.find_element(By.ID, "status").text
+    out = os.path.join(T, "cli.json")
+    cli("partition", LAYER, "-q", "-o", out, "--svg", os.path.join(T, "cli.svg"))
+    want = json.load(open(out))
+    n = int(B.find_element(By.ID, "robots").text)
+    assert n == want["robots"], (n, want["robots"])
+    cells = B.find_elements(By.CSS_SELECTOR, "svg#view .cell")
+    assert len(cells) == n, (len(cells), n)
+    tips = [c.find_element(By.TAG_NAME, "title").get_attribute("textContent") for c in cells]
+    assert all(" mm² (" in t and " %)" in t for t in tips), tips[:3]
+    assert B.find_elements(By.CSS_SELECTOR, "svg#view .mat") and B.find_elements(By.CSS_SELECTOR, "svg#view .disk")
+    assert len(B.find_elements(By.CSS_SELECTOR, "svg#curve .step")) == len(want["alpha_curve"])
+    state = B.execute_script("return window.medialpartState.result")
+    assert state["robots"] == n and state["imbalance"] == want["imbalance"], (state["imbalance"], want["imbalance"])
+    assert state["svg"] == open(os.path.join(T, "cli.svg")).read()  # the download is the CLI's picture
+    for k in ("dl-json", "dl-svg", "dl-geojson"):
+        assert B.find_element(By.ID, k).is_enabled(), k
+    B.save_screenshot(os.path.join(SHOTS, "web-1280x800.png"))
+
+
+@test
+def the_mat_toggle_and_a_click_on_the_curve():
+    B.find_element(By.ID, "show-mat").click()
+    assert not B.find_elements(By.CSS_SELECTOR, "svg#view .mat")
+    B.find_element(By.ID, "show-mat").click()
+    curve = B.execute_script("return window.medialpartState.result.alpha_curve")
+    pick = max(range(len(curve)), key=lambda k: curve[k]["to"] - curve[k]["from"])  # the widest step
+    steps = B.find_elements(By.CSS_SELECTOR, "svg#curve .step")
+    B.execute_script("arguments[0].dispatchEvent(new MouseEvent('click', {bubbles: true}))", steps[pick])
+    time.sleep(0.05)
+    assert wait_state(B) == "done"
+    n = int(B.find_element(By.ID, "robots").text)
+    assert n == curve[pick]["robots"], (n, curve[pick])
+    assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell")) == n
+
+
+@test
+def a_bad_layer_shows_the_daemons_error():
+    bad = os.path.join(T, "bowtie.json")
+    json.dump({"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]]]}, open(bad, "w"))
+    assert run_file(B, "layer-file", bad) == "error"
+    text = B.find_element(By.ID, "status").text
+    assert text.startswith("self_intersection: ring 0 self-intersects near (5, 5)"), text
+
+
+def box_stl(path):
+    """A 40 x 20 x 3 box as binary STL."""
+    v = [(x, y, z) for z in (0, 3) for y in (0, 20) for x in (0, 40)]
+    quads = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+    with open(path, "wb") as f:
+        f.write(b"\0" * 80 + struct.pack("<I", len(tris)))
+        for t in tris:
+            f.write(struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *v[i]) for i in t) + b"\0\0")
+
+
+@test
+def a_whole_part_with_a_z_slider():
+    stl = os.path.join(T, "box.stl")
+    box_stl(stl)
+    B.get(URL)
+    B.find_element(By.ID, "layer-height").clear()
+    B.find_element(By.ID, "layer-height").send_keys("1")
+    assert run_file(B, "mesh-file", stl) == "done", B.find_element(By.ID, "status").text
+    assert B.find_element(By.ID, "part").is_displayed()
+    slider = B.find_element(By.ID, "z-slider")
+    assert slider.get_attribute("max") == "2", slider.get_attribute("max")  # z = 0.5, 1.5, 2.5
+    assert B.find_elements(By.CSS_SELECTOR, "svg#part-plot polyline")
+    B.execute_script("arguments[0].value = 2; arguments[0].dispatchEvent(new Event('input'))", slider)
+    assert B.find_element(By.ID, "z-label").text.startswith("z = 2.500 mm:")
+    assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell")) >= 1
+
+
+@test
+def a_phone_screen():
+    B.get(URL)
+    B.set_window_size(390, 844)
+    assert run_file(B, "layer-file", LAYER) == "done"
+    width = B.execute_script("return document.documentElement.scrollWidth")
+    assert width <= 390, width  # nothing wider than the screen
+    view = B.find_element(By.ID, "view").size
+    assert view["width"] > 300, view
+    B.execute_script("document.getElementById('view').scrollIntoView()")
+    B.save_screenshot(os.path.join(SHOTS, "web-390-phone.png"))
+    B.set_window_size(1280, 800)
+
+
+@test
+def a_busy_daemon_says_so():
+    d, ports = daemon("--workers", "1", "--queue", "1", "--max-work", "1000000000000000", "--drain-timeout-ms", "100")
+    try:
+        s = socket.create_connection(("127.0.0.1", ports["tcp"]))
+        slow = {"generations": 100000, "stall": 100000}
+        for k in range(2):  # one running, one queued: the queue is full
+            s.sendall((json.dumps({"id": k, "layer": json.load(open(LAYER)), "params": slow}) + "\n").encode())
+        f = s.makefile("rb")
+        while json.loads(f.readline()).get("event") != "progress":
+            pass
+        B.get("http://127.0.0.1:%d/" % ports["http"])
+        assert run_file(B, "layer-file", LAYER) == "error"
+        text = B.find_element(By.ID, "status").text
+        assert text.startswith("busy: ") and text.endswith("(retry after 1 s)"), text
+        s.close()
+    finally:
+        d.terminate()
+        d.wait(30)
+
+
+@test
+def a_daemon_with_a_token():
+    d, ports = daemon("--auth-token", "s3cret")
+    try:
+        B.get("http://127.0.0.1:%d/" % ports["http"])
+        B.execute_script("sessionStorage.clear()")
+        B.get("http://127.0.0.1:%d/" % ports["http"])
+        assert run_file(B, "layer-file", LAYER) == "error"
+        assert B.find_element(By.ID, "status").text.startswith("unauthorized: ")
+        assert B.find_element(By.ID, "auth").is_displayed()
+        B.find_element(By.ID, "token").send_keys("s3cret")
+        B.find_element(By.ID, "save-token").click()
+        B.find_element(By.ID, "run").click()
+        time.sleep(0.05)
+        assert wait_state(B) == "done", B.find_element(By.ID, "status").text
+        assert int(B.find_element(By.ID, "robots").text) == len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell"))
+    finally:
+        d.terminate()
+        d.wait(30)
+
+
+B.quit()
+D.terminate()
+D.wait(30)
+print("web: %d passed, %d failed (screenshots in %s)" % (results["pass"], results["fail"], SHOTS))
+sys.exit(1 if results["fail"] else 0)

@@ -1,0 +1,145 @@
+// draw.js - pictures from results: the partition (cells, layer, medial
+// axis, disks, sites), the robot count against alpha, N and area along z.
+
+const NS = "http://www.w3.org/2000/svg";
+
+function el(name, attrs, parent) {
+  const e = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs || {})) e.setAttribute(k, v);
+  if (parent) parent.appendChild(e);
+  return e;
+}
+
+export function clear(svg) {
+  while (svg.firstChild) svg.removeChild(svg.firstChild);
+}
+
+// The robots' colours: evenly spaced hues, the same as k grows.
+export function colour(k) {
+  return `hsl(${(k * 137.508) % 360}, 62%, 62%)`;
+}
+
+function ringPath(ring) {
+  return "M" + ring.map((p) => `${p[0]},${p[1]}`).join("L") + "Z";
+}
+
+function polygonPath(geometry) {
+  const polys = geometry.type === "MultiPolygon" ? geometry.coordinates : [geometry.coordinates];
+  return polys.map((rings) => rings.map(ringPath).join("")).join("");
+}
+
+// The layer's rings from a layer file (bare geometry, Feature, corpus form, one-Feature collection).
+export function layerGeometry(doc) {
+  if (!doc) return null;
+  if (doc.type === "FeatureCollection" && doc.features && doc.features.length === 1) doc = doc.features[0];
+  if (doc.type === "Polygon" || doc.type === "MultiPolygon") return doc;
+  return doc.geometry || null;
+}
+
+function extent(result, geometry) {
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  const add = (p) => { x0 = Math.min(x0, p[0]); y0 = Math.min(y0, p[1]); x1 = Math.max(x1, p[0]); y1 = Math.max(y1, p[1]); };
+  for (const c of result.cells) polygonPathPoints(c.geometry).forEach(add);
+  if (geometry) polygonPathPoints(geometry).forEach(add);
+  if (!(x1 > x0)) { x1 = x0 + 1; }
+  if (!(y1 > y0)) { y1 = y0 + 1; }
+  return { x0, y0, x1, y1 };
+}
+
+function polygonPathPoints(g) {
+  const polys = g.type === "MultiPolygon" ? g.coordinates : [g.coordinates];
+  return polys.flat(2);
+}
+
+// The partition of one layer in svg: one path of class "cell" per robot
+// (its islands included), with its area and share as a tooltip.
+export function drawPartition(svg, result, geometry, opts) {
+  clear(svg);
+  const b = extent(result, geometry);
+  const pad = 0.03 * Math.max(b.x1 - b.x0, b.y1 - b.y0);
+  svg.setAttribute("viewBox", `${b.x0 - pad} ${-b.y1 - pad} ${b.x1 - b.x0 + 2 * pad} ${b.y1 - b.y0 + 2 * pad}`);
+  const g = el("g", { transform: "scale(1,-1)" }, svg);
+  const cells = el("g", { class: "cells" }, g);
+  for (const c of result.cells) {
+    let d = polygonPath(c.geometry);
+    for (const is of c.islands || []) d += polygonPath(is.geometry);
+    const p = el("path", { class: "cell", d, fill: colour(c.robot), "fill-rule": "evenodd", "data-robot": c.robot }, cells);
+    el("title", {}, p).textContent =
+      `robot ${c.robot}: ${c.area.toFixed(1)} mm² (${(100 * c.share).toFixed(2)} %)` +
+      ((c.islands || []).length ? `, ${c.islands.length} island(s)` : "");
+  }
+  if (geometry) el("path", { class: "outline", d: polygonPath(geometry), "fill-rule": "evenodd" }, g);
+  const graph = result.mat && result.mat.graph;
+  if (opts.mat && graph) {
+    const rmax = Math.max(...graph.vertices.map((v) => v[2]), 1e-12);
+    const mat = el("g", { class: "mat-graph" }, g);
+    for (const [a, c] of graph.edges) {
+      const u = graph.vertices[a], v = graph.vertices[c];
+      const hue = 240 - 240 * ((u[2] + v[2]) / 2 / rmax);
+      el("line", { class: "mat", x1: u[0], y1: u[1], x2: v[0], y2: v[1], stroke: `hsl(${hue}, 80%, 42%)` }, mat);
+    }
+  }
+  if (opts.disks) {
+    const disks = el("g", { class: "disks" }, g);
+    for (const s of result.selection) el("circle", { class: "disk", cx: s.x, cy: s.y, r: s.r }, disks);
+  }
+  const r = 0.008 * Math.max(b.x1 - b.x0, b.y1 - b.y0);
+  const sites = el("g", { class: "sites" }, g);
+  result.sites.forEach((s, k) => {
+    const c = el("circle", { class: "site", cx: s.x, cy: s.y, r }, sites);
+    el("title", {}, c).textContent = `site of robot ${k}`;
+  });
+}
+
+// N(alpha) as steps; onPick(alpha) when one is clicked.
+export function drawCurve(svg, curve, alpha, onPick) {
+  clear(svg);
+  if (!curve || !curve.length) return;
+  const W = 400, H = 140, L = 34, B = 20, T = 8;
+  const nmax = Math.max(...curve.map((s) => s.robots), 1);
+  const x = (a) => L + (W - L - 8) * a, y = (n) => H - B - (H - B - T) * (n / nmax);
+  el("line", { x1: L, y1: H - B, x2: W - 8, y2: H - B, stroke: "#999" }, svg);
+  el("line", { x1: L, y1: T, x2: L, y2: H - B, stroke: "#999" }, svg);
+  el("text", { class: "axis", x: L, y: H - 6 }, svg).textContent = "0";
+  el("text", { class: "axis", x: W - 16, y: H - 6 }, svg).textContent = "1";
+  el("text", { class: "axis", x: 2, y: T + 8 }, svg).textContent = String(nmax);
+  el("text", { class: "axis", x: W / 2 - 12, y: H - 6 }, svg).textContent = "alpha";
+  for (const s of curve) {
+    const w = Math.max(x(s.to) - x(s.from), 1.5);
+    const rect = el("rect", { class: "step" + (s.from < alpha && alpha <= s.to ? " current" : ""), x: x(s.from),
+      y: y(s.robots), width: w, height: H - B - y(s.robots) }, svg);
+    el("title", {}, rect).textContent = `${s.robots} robots for alpha in (${s.from.toFixed(4)}, ${s.to.toFixed(4)}]`;
+    rect.addEventListener("click", () => onPick((s.from + s.to) / 2));
+  }
+}
+
+// Robots (blue) and area (grey) along z for a whole part.
+export function drawPart(svg, rows, current) {
+  clear(svg);
+  const W = 400, H = 120, L = 30, B = 16, T = 6;
+  const zs = rows.map((r) => r.z), z0 = Math.min(...zs), z1 = Math.max(...zs, z0 + 1e-9);
+  const nmax = Math.max(...rows.map((r) => r.robots || 0), 1), amax = Math.max(...rows.map((r) => r.area || 0), 1e-12);
+  const x = (z) => L + (W - L - 8) * (z1 > z0 ? (z - z0) / (z1 - z0) : 0.5);
+  const line = (f, colourName) => el("polyline", { fill: "none", stroke: colourName, "stroke-width": 2,
+    points: rows.map((r) => `${x(r.z)},${H - B - (H - B - T) * f(r)}`).join(" ") }, svg);
+  line((r) => (r.area || 0) / amax, "#aaa");
+  line((r) => (r.robots || 0) / nmax, "#1f5fbf");
+  el("text", { class: "axis", x: 2, y: T + 8 }, svg).textContent = String(nmax);
+  el("text", { class: "axis", x: L, y: H - 3 }, svg).textContent = `z ${z0.toFixed(2)}`;
+  el("text", { class: "axis", x: W - 60, y: H - 3 }, svg).textContent = `${z1.toFixed(2)} mm`;
+  if (current !== undefined && rows[current]) {
+    el("line", { x1: x(rows[current].z), y1: T, x2: x(rows[current].z), y2: H - B, stroke: "#b00020" }, svg);
+  }
+}
+
+// The result as GeoJSON, as medialpart partition --geojson writes it.
+export function geojson(result) {
+  const features = result.cells.map((c) => ({ type: "Feature", geometry: c.geometry, properties: {
+    kind: "cell", robot: c.robot, area: c.area, share: c.share, part: c.part, connected: c.connected,
+    islands: (c.islands || []).length } }));
+  result.sites.forEach((s, k) => features.push({ type: "Feature", geometry: { type: "Point", coordinates: [s.x, s.y] },
+    properties: { kind: "site", robot: k } }));
+  result.selection.forEach((s, k) => features.push({ type: "Feature", geometry: { type: "Point", coordinates: [s.x, s.y] },
+    properties: { kind: "selected_vertex", order: k, radius: s.r, degree: s.degree } }));
+  return { type: "FeatureCollection", properties: { robots: result.robots }, features };
+}

@@ -1,0 +1,180 @@
+// main.js - the page's controls: read the inputs, run a layer or a part,
+// show what arrives, offer the downloads.
+import { ApiError, partitionLayer, partitionMesh, setToken, version } from "./api.js";
+import { drawCurve, drawPart, drawPartition, geojson, layerGeometry } from "./draw.js";
+
+const $ = (id) => document.getElementById(id);
+const state = { layer: null, layerName: "layer", mesh: null, result: null, rows: [], results: [] };
+
+function status(text, isError) {
+  $("status").textContent = text;
+  $("status").classList.toggle("error", !!isError);
+}
+
+function params() {
+  const p = { alpha: Number($("alpha").value), samples: Number($("samples").value), balance: $("balance").value };
+  if ($("max-robots").value) p.max_robots = Number($("max-robots").value);
+  if ($("robots-given").value) p.robots = Number($("robots-given").value);
+  return p;
+}
+
+function opts() {
+  return { mat: $("show-mat").checked, disks: $("show-disks").checked };
+}
+
+function showError(e) {
+  if (e instanceof ApiError) {
+    if (e.code === "unauthorized") $("auth").hidden = false;
+    const retry = e.code === "busy" && e.retryAfter ? ` (retry after ${e.retryAfter} s)` : "";
+    status(`${e.message}${retry}`, true); // "code: message", as the daemon said it
+  } else {
+    status(String(e.message || e), true);
+  }
+  document.body.dataset.state = "error";
+}
+
+function downloads(on) {
+  for (const id of ["dl-json", "dl-svg", "dl-geojson"]) $(id).disabled = !on;
+}
+
+function show(result, geometry) {
+  state.result = result;
+  drawPartition($("view"), result, geometry, opts());
+  drawCurve($("curve"), result.alpha_curve, result.params.alpha, (a) => {
+    $("alpha").value = a.toFixed(4);
+    run();
+  });
+  $("robots").textContent = String(result.robots);
+  downloads(true);
+}
+
+async function runLayer() {
+  const geometry = layerGeometry(state.layer);
+  await partitionLayer(state.layer, params(), (e) => {
+    if (e.event === "accepted") status(`queued (position ${e.queue_position})`);
+    else if (e.event === "robots") {
+      $("robots").textContent = String(e.robots);
+      status(`${e.robots} robots; placing their sites…`);
+    } else if (e.event === "progress") $("progress").value = e.generation / Math.max(e.generations, 1);
+    else if (e.event === "result") {
+      $("progress").value = 1;
+      show(e.result, geometry);
+      const r = e.result;
+      status(`done: ${r.robots} robots, max/min area ${r.imbalance.max_over_min.toFixed(4)}` +
+        (r.slender ? " (a slender layer: many robots are expected)" : ""));
+    } else if (e.event === "error") throw new ApiError(e.code, e.message, 200, null);
+  });
+}
+
+function showRow(k) {
+  const row = state.rows[k], res = state.results[k];
+  $("z-label").textContent = row ? `z = ${row.z.toFixed(3)} mm: ${row.error ? row.error.code : (row.robots || 0) + " robots"}` : "";
+  drawPart($("part-plot"), state.rows, k);
+  if (res) show(res, null);
+}
+
+async function runMesh() {
+  state.rows = [];
+  state.results = [];
+  $("part").hidden = false;
+  const q = { layer_height: $("layer-height").value, ...params() };
+  let total = 0, done = 0;
+  await partitionMesh(state.mesh, q, (e) => {
+    if (e.event === "accepted") {
+      total = e.layers;
+      status(`${e.layers} layers (${e.triangles} triangles) queued`);
+    } else if (e.event === "layer") {
+      state.rows[e.layer] = { z: e.z, area: e.area, robots: e.robots || 0, error: e.error };
+      if (e.result) state.results[e.layer] = e.result;
+      done++;
+      $("progress").value = done / Math.max(total, 1);
+      status(`layer ${done} / ${total}`);
+    } else if (e.event === "summary") {
+      state.rows = e.summary.layers;
+      const s = $("z-slider");
+      s.max = String(state.rows.length - 1);
+      const first = state.results.findIndex((r) => r);
+      s.value = String(Math.max(first, 0));
+      showRow(Number(s.value));
+      status(`done: ${state.rows.length} layers, robots up to ${e.summary.robots_max} (median ${e.summary.robots_median})` +
+        (e.summary.failed ? `, ${e.summary.failed} failed` : ""));
+    }
+  });
+}
+
+async function run() {
+  $("progress").value = 0;
+  $("robots").textContent = "–";
+  downloads(false);
+  document.body.dataset.state = "running";
+  if (!state.layer && !state.mesh) return status("Choose a layer or a part first.", true);
+  $("run").disabled = true;
+  try {
+    if (state.mesh) await runMesh();
+    else await runLayer();
+    document.body.dataset.state = "done";
+  } catch (e) {
+    showError(e);
+  } finally {
+    $("run").disabled = false;
+  }
+}
+
+async function readLayer(file) {
+  state.mesh = null;
+  $("part").hidden = true;
+  state.layerName = file.name.replace(/\.(geo)?json$/i, "");
+  try {
+    state.layer = JSON.parse(await file.text());
+    status(`${file.name}: ready`);
+  } catch (e) {
+    state.layer = null;
+    status(`invalid_json: ${file.name}: ${e.message}`, true);
+  }
+}
+
+function readMesh(file) {
+  state.layer = null;
+  state.mesh = file;
+  state.layerName = file.name.replace(/\.[a-z]+$/i, "");
+  status(`${file.name}: ready (${(file.size / 1024).toFixed(0)} KiB)`);
+}
+
+function save(name, type, text) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+$("layer-file").addEventListener("change", (e) => e.target.files[0] && readLayer(e.target.files[0]));
+$("mesh-file").addEventListener("change", (e) => e.target.files[0] && readMesh(e.target.files[0]));
+$("run").addEventListener("click", run);
+for (const id of ["show-mat", "show-disks"])
+  $(id).addEventListener("change", () => state.result && drawPartition($("view"), state.result, layerGeometry(state.layer), opts()));
+$("z-slider").addEventListener("input", (e) => showRow(Number(e.target.value)));
+$("save-token").addEventListener("click", () => {
+  setToken($("token").value);
+  $("auth").hidden = true;
+  status("token set; Run again.");
+});
+$("dl-json").addEventListener("click", () => {
+  const { svg, ...plain } = state.result;
+  save(state.layerName + ".result.json", "application/json", JSON.stringify(plain, null, 1));
+});
+$("dl-svg").addEventListener("click", () => save(state.layerName + ".svg", "image/svg+xml", state.result.svg || ""));
+$("dl-geojson").addEventListener("click", () =>
+  save(state.layerName + ".geojson", "application/geo+json", JSON.stringify(geojson(state.result))));
+const drop = $("drop");
+drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
+drop.addEventListener("dragleave", () => drop.classList.remove("over"));
+drop.addEventListener("drop", (e) => {
+  e.preventDefault();
+  drop.classList.remove("over");
+  const f = e.dataTransfer.files[0];
+  if (f) (/\.(stl|obj|off)$/i.test(f.name) ? readMesh(f) : readLayer(f));
+});
+version().then((v) => { $("version").textContent = v ? "v" + v : ""; });
+document.body.dataset.state = "idle";
+window.medialpartState = state; // for the browser test and the curious
