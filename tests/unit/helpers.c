@@ -37,13 +37,27 @@ static char *read_all(const char *path, size_t *len)
     return buf;
 }
 
+static void resolve(const char *name, char *path, size_t n)
+{
+    if (name[0] == '/' || name[0] == '.')
+        snprintf(path, n, "%s", name);
+    else
+        snprintf(path, n, "%s/%s", th_corpus(), name);
+}
+
+int th_exists(const char *name)
+{
+    char path[1024];
+    resolve(name, path, sizeof path);
+    FILE *f = fopen(path, "rb");
+    if (f) fclose(f);
+    return f != NULL;
+}
+
 mp_proto_layer *th_load(const char *name)
 {
     char path[1024];
-    if (name[0] == '/' || name[0] == '.')
-        snprintf(path, sizeof path, "%s", name);
-    else
-        snprintf(path, sizeof path, "%s/%s", th_corpus(), name);
+    resolve(name, path, sizeof path);
     size_t len;
     char *buf = read_all(path, &len);
     if (!buf) { /* a fixture that is not there: say which, and stop (never a crash further on) */

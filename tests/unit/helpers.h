@@ -15,8 +15,13 @@
 const char *th_corpus(void);
 
 /* Loads a layer file (path relative to the corpus unless it starts with
- * '/' or '.'); NULL if the file is missing or invalid. */
+ * '/' or '.'); NULL if it is invalid.  A missing file is a missing
+ * fixture: the run stops with a message naming it (exit 1). */
 mp_proto_layer *th_load(const char *name);
+
+/* 1 if the layer file is there (for fixtures that only add cases, such as
+ * the paper's sections). */
+int th_exists(const char *name);
 
 /* Loads and validates; NULL on failure. */
 mp__layer *th_layer(const char *name);

@@ -39,9 +39,7 @@ static const char **all_layers(size_t *n)
 
 static int present(const char *file)
 {
-    mp_proto_layer *l = th_load(file);
-    mp_proto_layer_free(l);
-    return l != NULL;
+    return th_exists(file);
 }
 
 /* The result for a layer; NULL for one too thin for the robots it asks
