@@ -56,9 +56,7 @@ static int num_member(const json_t *doc, const char *key, double lo, double hi, 
     return 1;
 }
 
-/* The heights to slice at (malloc'ed), from the z array or every
- * layer_height from first_z. */
-static double *heights(const json_t *doc, double lo, double hi, size_t max, size_t *n, mp_error *err)
+double *mp_proto_part_heights(const json_t *doc, double lo, double hi, size_t max, size_t *n, mp_error *err)
 {
     const json_t *zs = json_object_get(doc, "z");
     double h = 1, z0 = 0;
@@ -175,7 +173,7 @@ int mp_proto__part_slice(const json_t *doc, const void *mesh, size_t len, const 
     mp_mesh_range(m, axis[0] - 'x', &lo, &hi);
     size_t nz = 0;
     double *z = NULL;
-    z = heights(doc, lo, hi, lim && lim->max_layers ? lim->max_layers : 100000, &nz, err);
+    z = mp_proto_part_heights(doc, lo, hi, lim && lim->max_layers ? lim->max_layers : 100000, &nz, err);
     rc = z ? cut(m, axis[0] - 'x', z, nz, r, p, err) : err->code;
     if (rc == MP_OK && nz == 0) rc = mp_error_set(err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g)", lo, hi);
     free(z);

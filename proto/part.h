@@ -61,6 +61,12 @@ int mp_proto__part_slice(const json_t *doc, const void *mesh, size_t len, const 
  * memory runs out (*bad = (size_t)-1). */
 unsigned char *mp_proto_base64_decode(const char *text, size_t n, size_t *len, size_t *bad);
 
+/* The heights to cut a mesh spanning [lo, hi] at (malloc'ed, *n of them):
+ * doc's "z" array, or every "layer_height" (default 1) from "first_z"
+ * (default lo + layer_height / 2) below hi.  NULL with err on a bad
+ * member or more than max heights (MP_ETOOLARGE). */
+double *mp_proto_part_heights(const json_t *doc, double lo, double hi, size_t max, size_t *n, mp_error *err);
+
 void mp_proto_part_free(mp_proto_part *p);
 
 /* {"v":1,"id":..,"event":"layer","layer":i,"z":..,"area":..,"parts":..}

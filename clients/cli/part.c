@@ -20,6 +20,7 @@
 #include "layer.h"
 #include "medialpart.h"
 #include "mesh.h"
+#include "part.h"
 #include "result.h"
 #include "svg.h"
 
@@ -272,33 +273,6 @@ static int remote_layers(cli *c, job *jobs, size_t n)
     return rc;
 }
 
-/* The heights to slice at: --z, else every H from first-z (H/2) to the top. */
-static double *heights(const cli *c, double lo, double hi, size_t *n, int *rc)
-{
-    *n = 0, *rc = 0;
-    double *z = malloc(sizeof *z * MAX_LAYERS);
-    if (!z) return NULL;
-    if (c->zs) {
-        const char *p = c->zs;
-        while (*p && *n < MAX_LAYERS) {
-            char *end;
-            errno = 0;
-            double v = strtod(p, &end);
-            if (end == p || errno || !isfinite(v) || (*end && *end != ',')) {
-                *rc = cli_fail(MP_EPARAM, "--z expects heights separated by commas, got '%s'", c->zs);
-                break;
-            }
-            z[(*n)++] = v;
-            p = *end ? end + 1 : end;
-        }
-        return z;
-    }
-    double h = c->layer_height > 0 ? c->layer_height : 1.0, z0 = c->has_first_z ? c->first_z : lo + h / 2;
-    for (double v = z0; v < hi && *n < MAX_LAYERS; v = z0 + h * (double)*n) z[(*n)++] = v;
-    if (*n == MAX_LAYERS) *rc = cli_fail(MP_ETOOLARGE, "%s", "more than 100000 layers: use a larger --layer-height");
-    return z;
-}
-
 /* Appends the slices of one mesh file to jobs. */
 static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_mesh **keep, job **jobs, size_t *n,
                     double *ms)
@@ -309,9 +283,15 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     if (rc != MP_OK) return cli_fail(rc, "%s", err.msg);
     double lo, hi;
     mp_mesh_range(*keep, c->axis, &lo, &hi);
-    size_t nz;
-    double *z = heights(c, lo, hi, &nz, &rc);
-    job *all = z && !rc ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
+    size_t nz = 0;
+    char *slicing = slicing_json(c, &rc);
+    json_error_t je;
+    json_t *doc = slicing ? json_loads(slicing, 0, &je) : NULL;
+    double *z = doc ? mp_proto_part_heights(doc, lo, hi, MAX_LAYERS, &nz, &err) : NULL;
+    free(slicing);
+    json_decref(doc);
+    if (!z && !rc) rc = doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
+    job *all = z ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
     if (!all) {
         free(z);
         return rc ? rc : cli_fail(MP_ENOMEM, "%s", "out of memory");

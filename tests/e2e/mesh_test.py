@@ -7,24 +7,12 @@ bad meshes each with its code; `partition` pointing a mesh to `part`.
 Usage: mesh_test.py BIN_DIR.  Last line: "mesh: N passed, M failed"."""
 import json, os, struct, subprocess, sys, tempfile, time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from report import done, test  # noqa: E402
+
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
 CLI = os.path.join(BIN, "medialpart")
 T = tempfile.mkdtemp()
-results = {"pass": 0, "fail": 0}
-
-
-def test(fn):
-    try:
-        fn()
-        results["pass"] += 1
-        print("ok   " + fn.__name__)
-    except Exception as e:  # noqa: BLE001 - a test report
-        import traceback
-        results["fail"] += 1
-        line = traceback.extract_tb(e.__traceback__)[-1]
-        print("FAIL %s (line %d: %s): %r" % (fn.__name__, line.lineno, line.line, e))
-    sys.stdout.flush()
-    return fn
 
 
 def prism(outer, inner, h):
@@ -412,5 +400,4 @@ def the_daemon_takes_meshes():
         d.wait(30)
 
 
-print("mesh: %d passed, %d failed" % (results["pass"], results["fail"]))
-sys.exit(1 if results["fail"] else 0)
+done("mesh")

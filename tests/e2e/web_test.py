@@ -8,30 +8,17 @@ busy daemon, a daemon with a token; screenshots at 1280x800 and on a
 Last line: "web: N passed, M failed"."""
 import json, os, socket, struct, subprocess, sys, tempfile, time
 
-from selenium import webdriver
-from selenium.webdriver.chrome.service import Service
-from selenium.webdriver.common.by import By
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from report import done, test  # noqa: E402
+from selenium import webdriver  # noqa: E402
+from selenium.webdriver.chrome.service import Service  # noqa: E402
+from selenium.webdriver.common.by import By  # noqa: E402
 
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
 SHOTS = os.path.abspath(sys.argv[2] if len(sys.argv) > 2 else "build")
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 LAYER = os.path.join(ROOT, "tests", "data", "corpus", "real_dragon_x050.json")
 T = tempfile.mkdtemp()
-results = {"pass": 0, "fail": 0}
-
-
-def test(fn):
-    try:
-        fn()
-        results["pass"] += 1
-        print("ok   " + fn.__name__)
-    except Exception as e:  # noqa: BLE001 - a test report
-        import traceback
-        results["fail"] += 1
-        line = traceback.extract_tb(e.__traceback__)[-1]
-        print("FAIL %s (line %d: %s): %r" % (fn.__name__, line.lineno, line.line, getattr(e, "msg", None) or e))
-    sys.stdout.flush()
-    return fn
 
 
 def daemon(*args):
@@ -217,5 +204,4 @@ def a_daemon_with_a_token():
 B.quit()
 D.terminate()
 D.wait(30)
-print("web: %d passed, %d failed (screenshots in %s)" % (results["pass"], results["fail"], SHOTS))
-sys.exit(1 if results["fail"] else 0)
+done("web", " (screenshots in %s)" % SHOTS)

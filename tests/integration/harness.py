@@ -7,7 +7,8 @@ CORPUS = os.environ.get("CORPUS") or ("../shared/corpus" if os.path.exists("../s
 FAST = {"samples": 200, "population": 8, "generations": 2, "refine": False}
 SLOW = {"generations": 100000, "stall": 100000}  # runs until canceled / deadline ...
 UNBOUNDED = ("--max-work", "1000000000000000")  # ... on a daemon started with these (else too_large)
-results = {"pass": 0, "fail": 0}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from report import done, failed, results, test  # noqa: E402,F401 - the suites import them from here
 
 
 def layer(name):
@@ -101,16 +102,6 @@ def curl(*args):
     return int(code or 0), body.strip()
 
 
-def test(fn):
-    try:
-        fn()
-        results["pass"] += 1
-        print("ok   " + fn.__name__)
-    except Exception as e:  # noqa: BLE001 - a test report, not error handling
-        results["fail"] += 1
-        print("FAIL %s: %r" % (fn.__name__, e))
-    sys.stdout.flush()
-    return fn
 
 
 def terminal(e):
@@ -132,7 +123,5 @@ def finish(name, daemon):
     """Stops the suite's daemon, prints "NAME: N passed, M failed", exits."""
     rc = daemon.stop()
     if rc != 0:
-        results["fail"] += 1
-        print("FAIL daemon exit status %d" % rc)
-    print("%s: %d passed, %d failed" % (name, results["pass"], results["fail"]))
-    sys.exit(1 if results["fail"] else 0)
+        failed("daemon exit status %d" % rc)
+    done(name)

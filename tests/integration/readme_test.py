@@ -7,22 +7,12 @@ from --help.  Usage: readme_test.py BIN_DIR [--update].
 Last line: "readme: N passed, M failed"."""
 import json, os, re, shutil, subprocess, sys, tempfile, time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from report import done, test  # noqa: E402
+
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 README = os.path.join(ROOT, "README.md")
-results = {"pass": 0, "fail": 0}
-
-
-def test(fn):
-    try:
-        fn()
-        results["pass"] += 1
-        print("ok   " + fn.__name__)
-    except Exception as e:  # noqa: BLE001 - a test report
-        results["fail"] += 1
-        print("FAIL %s: %r" % (fn.__name__, e))
-    sys.stdout.flush()
-    return fn
 
 
 def text():
@@ -173,5 +163,4 @@ def the_python_client_installs_and_its_example_runs():
 daemon.terminate()
 daemon.wait(30)
 shutil.rmtree(W, ignore_errors=True)
-print("readme: %d passed, %d failed" % (results["pass"], results["fail"]))
-sys.exit(1 if results["fail"] else 0)
+done("readme")
