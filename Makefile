@@ -201,7 +201,7 @@ unit: check-headers $(UNIT_BINS) fuzz-replay
 
 # The command line: every corpus layer, errors, meshes, golden results; and
 # the suite must fail for a CLI that does nothing (it cannot pass vacuously).
-e2e: $(CLI)
+e2e: $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) tests/e2e/cli.sh $(CLI)
 	@if CORPUS=$(CORPUS) tests/e2e/cli.sh /bin/false > /dev/null 2>&1; then \
 	  echo "FAIL: tests/e2e/cli.sh passes with CLI=/bin/false"; exit 1; else echo "cli self-check: fails for /bin/false, as it must"; fi
