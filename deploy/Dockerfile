@@ -5,10 +5,11 @@
 FROM debian:12 AS build
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
         g++ make pkg-config ca-certificates libcgal-dev libgmp-dev libmpfr-dev libjansson-dev \
-        libcmocka-dev libevent-dev libmodbus-dev curl && rm -rf /var/lib/apt/lists/*
+        libcmocka-dev libevent-dev libmodbus-dev curl python3 && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-RUN make -j2 all && make install PREFIX=/usr/local DESTDIR=/out
+# (DEB_PACKAGES= : the packages above are all a build needs; make deps would add the test tools)
+RUN make -j2 all DEB_PACKAGES= && make install DEB_PACKAGES= PREFIX=/usr/local DESTDIR=/out
 
 FROM debian:12
 RUN apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
