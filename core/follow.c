@@ -69,13 +69,13 @@ static int spans(row *w, const mp_result *r, double y)
             if (crossings(w, &c->polys[p], y)) return -1;
         for (size_t i = 0; i < c->nislands; i++)
             if (crossings(w, &c->islands[i].poly, y)) return -1;
-        qsort(w->xs, w->nx, sizeof *w->xs, cmp_double);
+        if (w->nx) qsort(w->xs, w->nx, sizeof *w->xs, cmp_double);
         for (size_t i = 0; i + 1 < w->nx; i += 2) {
             if (push((void **)&w->s, &w->cap, w->n, sizeof *w->s)) return -1;
             w->s[w->n++] = (span){w->xs[i], w->xs[i + 1], k};
         }
     }
-    qsort(w->s, w->n, sizeof *w->s, cmp_span);
+    if (w->n) qsort(w->s, w->n, sizeof *w->s, cmp_span);
     return 0;
 }
 

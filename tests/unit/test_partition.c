@@ -169,7 +169,7 @@ static void progress_cancel_deadline(void **state)
     p.generations = 50;
     p.stall = 1000;
     seen s = {-1, 0, 0, 0, NULL};
-    mp_ctx ctx = {on_progress, &s, NULL, 0};
+    mp_ctx ctx = {.progress = on_progress, .user = &s};
     int rc;
     mp_error err;
     mp_result *r = run("syn_T.json", &p, &ctx, &rc, &err);
@@ -179,11 +179,11 @@ static void progress_cancel_deadline(void **state)
     mp_result_free(r);
     atomic_int flag = 0;
     seen c = {-1, 0, 0, 5, &flag};
-    ctx = (mp_ctx){on_progress, &c, &flag, 0};
+    ctx = (mp_ctx){.progress = on_progress, .user = &c, .cancel = &flag};
     assert_null(run("syn_T.json", &p, &ctx, &rc, &err));
     assert_int_equal(rc, MP_ECANCELED);
     assert_int_equal(c.places, 5); /* stopped at the next check */
-    ctx = (mp_ctx){NULL, NULL, NULL, 1}; /* a deadline long past */
+    ctx = (mp_ctx){.deadline_ns = 1}; /* a deadline long past */
     assert_null(run("syn_T.json", &p, &ctx, &rc, &err));
     assert_int_equal(rc, MP_EDEADLINE);
 }
