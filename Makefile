@@ -157,7 +157,7 @@ $(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson $(LDLIBS)
 
 # Allocation-failure injection: the allocators wrapped at link time.
-OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZdlPvm,--wrap=_ZdaPv
+OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZdlPvm,--wrap=_ZdaPv,--wrap=_ZdlPv
 $(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
 

@@ -16,6 +16,8 @@ extern "C" void __real__ZdlPvm(void *p, std::size_t n);
 extern "C" void __real__ZdaPv(void *p);
 extern "C" void __wrap__ZdlPvm(void *p, std::size_t n);
 extern "C" void __wrap__ZdaPv(void *p);
+extern "C" void __real__ZdlPv(void *p);
+extern "C" void __wrap__ZdlPv(void *p);
 
 extern "C" void *__wrap__Znwm(std::size_t n)
 {
@@ -43,4 +45,10 @@ extern "C" void __wrap__ZdaPv(void *p)
 {
     mp_oom_count(-(p != nullptr));
     __real__ZdaPv(p);
+}
+
+extern "C" void __wrap__ZdlPv(void *p) /* unsized delete: CGAL uses it too */
+{
+    mp_oom_count(-(p != nullptr));
+    __real__ZdlPv(p);
 }

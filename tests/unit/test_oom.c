@@ -18,7 +18,8 @@
  * One exception, counted and printed, not failed: CGAL's containers are
  * not exception-safe under std::bad_alloc (Compact_container's
  * allocate_new_block loses the block it just made when recording it
- * throws), so a failed operator new inside CGAL may leak a block.  The
+ * throws; Surface_mesh's constructor loses its property maps when a later
+ * one throws), so a failed operator new inside CGAL may leak a block.  The
  * code and the answer are still checked there.
  */
 #include <setjmp.h>
@@ -33,6 +34,7 @@
 
 #include "jsonmem.h"
 #include "medialpart.h"
+#include "part.h"
 #include "request.h"
 #include "result.h"
 
@@ -115,25 +117,60 @@ void __wrap_free(void *p)
 
 /* --- one run of the pipeline --- */
 
-/* Parses line, partitions its layer with its params and writes the result
- * (no timings) into *text; the first failing code, MP_OK with *text. */
+/* Appends s to *text (freeing s); -1 when memory runs out. */
+static int append(char **text, char *s)
+{
+    size_t a = *text ? strlen(*text) : 0, b = s ? strlen(s) : 0;
+    char *t = s ? realloc(*text, a + b + 1) : NULL;
+    if (t) memcpy(t + a, s, b + 1), *text = t;
+    free(s);
+    return t ? 0 : -1;
+}
+
+/* Parses line, partitions its layers in order with its params (a mesh's:
+ * each warm-started from the one below, robot ids following it, and its
+ * layer events and summary written too) and writes the results (no
+ * timings) into *text; the first failing code, MP_OK with *text. */
 static int pipeline(const char *line, char **text, mp_error *err)
 {
-    mp_proto_limits lim = {16, 0};
+    mp_proto_limits lim = {16, 0, 0};
     mp_proto_request *req = NULL;
     char id[MP_PROTO_MAX_ID + 1];
     *text = NULL;
-    int rc = mp_proto_request_parse(line, strlen(line), &lim, &req, id, err);
-    if (rc != MP_OK) return rc;
-    mp_result *r = NULL;
-    rc = mp_partition(mp_proto_layer_view(req->layers[0]), &req->params, NULL, &r, err);
-    if (rc == MP_OK) {
-        json_t *j = mp_proto_result_json(r, MP_PROTO_NO_TIMING);
-        *text = j ? mp_proto_dump(j) : NULL;
-        json_decref(j);
-        if (!*text) rc = mp_error_set(err, MP_ENOMEM, "out of memory writing the result");
+    const char *mesh = strstr(line, "\nOFF"); /* a mesh after its request's members (as POST /v1/parts) */
+    int rc;
+    if (mesh) {
+        json_error_t je;
+        json_t *args = json_loadb(line, (size_t)(mesh - line), 0, &je);
+        rc = args ? mp_proto_part_request(args, mesh + 1, strlen(mesh + 1), &lim, &req, id, err)
+                  : mp_error_set(err, MP_ENOMEM, "out of memory reading the arguments");
+        json_decref(args);
+    } else {
+        rc = mp_proto_request_parse(line, strlen(line), &lim, &req, id, err);
     }
-    mp_result_free(r);
+    if (rc != MP_OK) return rc;
+    mp_result *prev = NULL;
+    for (size_t k = 0; rc == MP_OK && k < req->nlayers; k++) {
+        mp_result *r = NULL;
+        mp_ctx ctx = {.warm = req->part ? prev : NULL};
+        rc = mp_partition(mp_proto_layer_view(req->layers[k]), &req->params, &ctx, &r, err);
+        if (rc == MP_OK && prev && req->part) rc = mp_result_follow(prev, r, err);
+        if (rc == MP_OK) {
+            json_t *j = mp_proto_result_json(r, MP_PROTO_NO_TIMING);
+            mp_proto_row row = req->part ? req->part->rows[req->part->job_row[k]] : (mp_proto_row){0};
+            row.decided = 1, row.robots = r->robots, row.max_over_min = r->imbalance.max_over_min;
+            char *one = j ? (req->part ? mp_proto_event_layer(id, req->part->job_row[k], &row, j) : mp_proto_dump(j))
+                          : NULL;
+            if (!req->part) json_decref(j);
+            if (append(text, one)) rc = mp_error_set(err, MP_ENOMEM, "out of memory writing the result");
+        }
+        mp_result_free(prev);
+        prev = r;
+    }
+    if (rc == MP_OK && req->part && append(text, mp_proto_event_summary(id, req->part)))
+        rc = mp_error_set(err, MP_ENOMEM, "out of memory writing the summary");
+    if (rc != MP_OK) free(*text), *text = NULL;
+    mp_result_free(prev);
     mp_proto_request_free(req);
     return rc;
 }
@@ -250,12 +287,27 @@ static void selection_by_the_medial_axis(void **state)
           "\"params\":{\"samples\":120,\"population\":4,\"generations\":1,\"refine\":false}}");
 }
 
-/* Under ASan: LeakSanitizer is told about the CGAL leak described above
- * (and only that one). */
+/* A box cut into two layers (OFF, given as POST /v1/parts gives it: the
+ * members, then the mesh): the mesh reader, the slicer, the warm start,
+ * the robot ids that follow, the layer and summary events.  (Not as
+ * mesh_base64: jansson 2.14 crashes inside json_loadb when an allocation
+ * fails while it reads a long string; that is jansson's, not ours.) */
+static void a_whole_part(void **state)
+{
+    (void)state;
+    sweep("a mesh: two layers, warm start, ids followed, events",
+          "{\"layer_height\":1.5,\"params\":{\"samples\":120,\"population\":4,\"generations\":2,\"robots\":3}}\n"
+          "OFF\n8 12 0\n0 0 0\n40 0 0\n0 20 0\n40 20 0\n0 0 3\n40 0 3\n0 20 3\n40 20 3\n"
+          "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
+}
+
+/* Under ASan: LeakSanitizer is told about the CGAL leaks described above
+ * (and only those). */
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void)
 {
-    return "leak:CGAL::Compact_container\n";
+    return "leak:CGAL::Compact_container\n"
+           "leak:CGAL::Properties::Property_container\n"; /* a Surface_mesh whose constructor's new threw */
 }
 
 int main(void)
@@ -265,6 +317,7 @@ int main(void)
         cmocka_unit_test(one_part_ga_refine_exact),
         cmocka_unit_test(parts_holes_islands_and_mat),
         cmocka_unit_test(selection_by_the_medial_axis),
+        cmocka_unit_test(a_whole_part),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
