@@ -290,8 +290,9 @@ static void selection_by_the_medial_axis(void **state)
 /* A box cut into two layers (OFF, given as POST /v1/parts gives it: the
  * members, then the mesh): the mesh reader, the slicer, the warm start,
  * the robot ids that follow, the layer and summary events.  (Not as
- * mesh_base64: jansson 2.14 crashes inside json_loadb when an allocation
- * fails while it reads a long string; that is jansson's, not ours.) */
+ * mesh_base64: jansson 2.14 walks past its buffer inside json_loadb when
+ * an allocation fails while it lexes a long string - lex_save() drops the
+ * failure, jansson issue #362, fixes proposed in PRs #735 and #747.) */
 static void a_whole_part(void **state)
 {
     (void)state;
