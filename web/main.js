@@ -103,6 +103,7 @@ async function runMesh() {
 }
 
 async function run() {
+  document.body.dataset.runs = String(Number(document.body.dataset.runs || 0) + 1); // (the browser test waits on it)
   $("progress").value = 0;
   $("robots").textContent = "–";
   downloads(false);

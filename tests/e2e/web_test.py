@@ -50,11 +50,23 @@ def wait_state(b, states=("done", "error"), timeout=120):
     raise AssertionError("the page stayed %r: %s" % (s, b.find_element(By.ID, "status").text))
 
 
+def runs(b):
+    return int(b.find_element(By.TAG_NAME, "body").get_attribute("data-runs") or 0)
+
+
+def click_run(b, how=None):
+    """Starts a run (by the button, or how()) and waits for its end."""
+    before = runs(b)
+    (how or b.find_element(By.ID, "run").click)()
+    t0 = time.time()
+    while runs(b) == before and time.time() - t0 < 30:  # the click handled, not an earlier run's state
+        time.sleep(0.02)
+    return wait_state(b)
+
+
 def run_file(b, input_id, path):
     b.find_element(By.ID, input_id).send_keys(path)
-    b.find_element(By.ID, "run").click()
-    time.sleep(0.05)
-    return wait_state(b)
+    return click_run(b)
 
 
 def cli(*args):
@@ -100,9 +112,8 @@ def the_mat_toggle_and_a_click_on_the_curve():
     curve = B.execute_script("return window.medialpartState.result.alpha_curve")
     pick = max(range(len(curve)), key=lambda k: curve[k]["to"] - curve[k]["from"])  # the widest step
     steps = B.find_elements(By.CSS_SELECTOR, "svg#curve .step")
-    B.execute_script("arguments[0].dispatchEvent(new MouseEvent('click', {bubbles: true}))", steps[pick])
-    time.sleep(0.05)
-    assert wait_state(B) == "done"
+    assert click_run(B, lambda: B.execute_script("arguments[0].dispatchEvent(new MouseEvent('click', {bubbles: true}))",
+                                                 steps[pick])) == "done"
     n = int(B.find_element(By.ID, "robots").text)
     assert n == curve[pick]["robots"], (n, curve[pick])
     assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell")) == n
@@ -164,12 +175,18 @@ def a_busy_daemon_says_so():
     d, ports = daemon("--workers", "1", "--queue", "1", "--max-work", "1000000000000000", "--drain-timeout-ms", "100")
     try:
         s = socket.create_connection(("127.0.0.1", ports["tcp"]))
-        slow = {"generations": 100000, "stall": 100000}
-        for k in range(2):  # one running, one queued: the queue is full
-            s.sendall((json.dumps({"id": k, "layer": json.load(open(LAYER)), "params": slow}) + "\n").encode())
         f = s.makefile("rb")
+        slow = {"generations": 100000, "stall": 100000}
+        send = lambda k: s.sendall((json.dumps({"id": k, "layer": json.load(open(LAYER)), "params": slow}) + "\n").encode())
+        send(0)  # one running ...
         while json.loads(f.readline()).get("event") != "progress":
             pass
+        send(1)  # ... and one queued: the queue (1) is full
+        while True:
+            e = json.loads(f.readline())
+            if e.get("id") == 1:
+                assert e["event"] == "accepted", e
+                break
         B.get("http://127.0.0.1:%d/" % ports["http"])
         assert run_file(B, "layer-file", LAYER) == "error"
         text = B.find_element(By.ID, "status").text
@@ -192,9 +209,7 @@ def a_daemon_with_a_token():
         assert B.find_element(By.ID, "auth").is_displayed()
         B.find_element(By.ID, "token").send_keys("s3cret")
         B.find_element(By.ID, "save-token").click()
-        B.find_element(By.ID, "run").click()
-        time.sleep(0.05)
-        assert wait_state(B) == "done", B.find_element(By.ID, "status").text
+        assert click_run(B) == "done", B.find_element(By.ID, "status").text
         assert int(B.find_element(By.ID, "robots").text) == len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell"))
     finally:
         d.terminate()
