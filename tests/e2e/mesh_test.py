@@ -8,6 +8,8 @@ Usage: mesh_test.py BIN_DIR.  Last line: "mesh: N passed, M failed"."""
 import json, os, struct, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from harness import Daemon  # noqa: E402
 from report import done, test  # noqa: E402
 
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
@@ -313,19 +315,6 @@ def coherent_robots_keep_their_place():
                 assert l["carried"] is None and "carried" not in res, l
 
 
-def start_daemon():
-    ports = os.path.join(T, "ports")
-    if os.path.exists(ports):
-        os.remove(ports)
-    d = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
-                          "--ports-file", ports], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(250):
-        if os.path.exists(ports) and open(ports).read().count("\n") >= 2:
-            break
-        time.sleep(0.02)
-    return d, {k: int(v) for k, v in (l.strip().split("=") for l in open(ports))}
-
-
 def curl(url, *args):
     r = subprocess.run(["curl", "-s", "-w", "\n%{http_code}", *args, url], capture_output=True, timeout=120)
     body, _, code = r.stdout.rpartition(b"\n")
@@ -337,7 +326,8 @@ QUERY = "samples=300&population=8&generations=3&refine=false"
 
 @test
 def the_daemon_takes_meshes():
-    d, ports = start_daemon()
+    d = Daemon(path=os.path.join(BIN, "medialpartd"))
+    ports = d.ports
     try:
         url = "http://127.0.0.1:%d/v1/parts?layer_height=2.5&%s" % (ports["http"], QUERY)
         path = os.path.join(T, "b.stl")
@@ -396,8 +386,7 @@ def the_daemon_takes_meshes():
         code, body = curl("http://127.0.0.1:%d/metrics" % ports["http"])
         assert b'medialpart_limit{name="max_mesh_triangles"} 2000000' in body, body[-600:]
     finally:
-        d.terminate()
-        d.wait(30)
+        assert d.stop() == 0
 
 
 done("mesh")

@@ -9,6 +9,8 @@ Last line: "web: N passed, M failed"."""
 import json, os, socket, struct, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from harness import Daemon  # noqa: E402
 from report import done, test  # noqa: E402
 from selenium import webdriver  # noqa: E402
 from selenium.webdriver.chrome.service import Service  # noqa: E402
@@ -22,14 +24,8 @@ T = tempfile.mkdtemp()
 
 
 def daemon(*args):
-    ports = os.path.join(T, "ports%d" % len(os.listdir(T)))
-    p = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
-                          "--ports-file", ports, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(250):
-        if os.path.exists(ports) and open(ports).read().count("\n") >= 2:
-            break
-        time.sleep(0.02)
-    return p, {k: int(v) for k, v in (l.strip().split("=") for l in open(ports))}
+    d = Daemon(*args, path=os.path.join(BIN, "medialpartd"))
+    return d, d.ports
 
 
 def browser():
@@ -193,8 +189,7 @@ def a_busy_daemon_says_so():
         assert text.startswith("busy: ") and text.endswith("(retry after 1 s)"), text
         s.close()
     finally:
-        d.terminate()
-        d.wait(30)
+        d.stop()
 
 
 @test
@@ -212,11 +207,9 @@ def a_daemon_with_a_token():
         assert click_run(B) == "done", B.find_element(By.ID, "status").text
         assert int(B.find_element(By.ID, "robots").text) == len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell"))
     finally:
-        d.terminate()
-        d.wait(30)
+        d.stop()
 
 
 B.quit()
-D.terminate()
-D.wait(30)
+D.stop()
 done("web", " (screenshots in %s)" % SHOTS)

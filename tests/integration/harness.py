@@ -17,16 +17,17 @@ def layer(name):
 
 
 class Daemon:
-    """medialpartd on free ports; nofile: its RLIMIT_NOFILE.  self.ports has
-    every bound port by name (tcp, http, modbus)."""
+    """medialpartd (path, default the suite's) on free ports; nofile: its
+    RLIMIT_NOFILE; env: variables added.  self.ports has every bound port
+    by name (tcp, http, modbus)."""
 
-    def __init__(self, *args, nofile=None, env=None):
+    def __init__(self, *args, nofile=None, env=None, path=None):
         import resource
         self.dir = tempfile.mkdtemp()
         ports = os.path.join(self.dir, "ports")
         self.log = open(os.path.join(self.dir, "log"), "w+")
         limit = (lambda: resource.setrlimit(resource.RLIMIT_NOFILE, (nofile, nofile))) if nofile else None
-        self.p = subprocess.Popen([DAEMON, "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0", "--ports-file", ports,
+        self.p = subprocess.Popen([path or DAEMON, "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0", "--ports-file", ports,
                                    *args], stderr=self.log, stdout=self.log, preexec_fn=limit,
                                   env=dict(os.environ, **env) if env else None)
         for _ in range(200):

@@ -8,6 +8,7 @@ Last line: "readme: N passed, M failed"."""
 import json, os, re, shutil, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from harness import Daemon  # noqa: E402
 from report import done, test  # noqa: E402
 
 BIN = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin")
@@ -71,14 +72,8 @@ for name in ("examples", "clients"):
 os.mkdir(os.path.join(W, "bin"))
 for name in ("medialpart", "medialpartd"):  # the build under test (build/san/ with SANITIZE=1)
     os.symlink(os.path.join(BIN, name), os.path.join(W, "bin", name))
-PORTS = os.path.join(W, "ports")
-daemon = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:0", "--http", "127.0.0.1:0",
-                           "--ports-file", PORTS], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-for _ in range(250):
-    if os.path.exists(PORTS) and open(PORTS).read().count("\n") >= 2:
-        break
-    time.sleep(0.02)
-PORT = {k: v for k, v in (l.strip().split("=") for l in open(PORTS))}
+daemon = Daemon(path=os.path.join(BIN, "medialpartd"))
+PORT = {k: str(v) for k, v in daemon.ports.items()}
 
 
 def ported(cmd):
@@ -160,7 +155,6 @@ def the_python_client_installs_and_its_example_runs():
     assert r.returncode == 0 and "robots" in r.stdout.lower(), (r.stdout, r.stderr)
 
 
-daemon.terminate()
-daemon.wait(30)
+daemon.stop()
 shutil.rmtree(W, ignore_errors=True)
 done("readme")
