@@ -69,6 +69,19 @@ typedef struct soup {
     size_t nt, capt;
 } soup;
 
+/* Three numbers from text (OFF and OBJ vertices): 0, or -1 if fewer. */
+static int read_xyz(const char *text, double v[3])
+{
+    const char *e = text;
+    for (int k = 0; k < 3; k++) {
+        char *f;
+        v[k] = strtod(e, &f);
+        if (f == e) return -1;
+        e = f;
+    }
+    return 0;
+}
+
 static int add_vertex(soup *s, const double *p)
 {
     if (s->nv == s->capv) {
@@ -158,13 +171,7 @@ static int read_off(const char *p, size_t len, soup *s, mp_error *err)
         }
         if (stage == 2) {
             double v[3];
-            char *e = q;
-            for (int k = 0; k < 3; k++) {
-                char *f;
-                v[k] = strtod(e, &f);
-                if (f == e) return mp__seterr(err, MP_EMESH, "OFF: line %ld: a vertex needs x y z", no);
-                e = f;
-            }
+            if (read_xyz(q, v)) return mp__seterr(err, MP_EMESH, "OFF: line %ld: a vertex needs x y z", no);
             if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
             if (s->nv == nv) stage = 3;
             continue;
@@ -198,13 +205,7 @@ static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
         while (*q == ' ' || *q == '\t') q++;
         if (q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
             double v[3];
-            char *e = q + 1;
-            for (int k = 0; k < 3; k++) {
-                char *f;
-                v[k] = strtod(e, &f);
-                if (f == e) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a vertex needs x y z", no);
-                e = f;
-            }
+            if (read_xyz(q + 1, v)) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a vertex needs x y z", no);
             if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
         } else if (q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
             size_t n = 0;
