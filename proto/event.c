@@ -11,9 +11,7 @@
 #include "request.h"
 #include "result.h"
 
-/* {"v":1,"id":<id>,"event":<name>[,"layer":n]} with body's members merged
- * in (body is stolen), as a line. */
-static char *finish(const char *id, const char *name, long layer, json_t *body, unsigned long failures)
+char *mp_proto_event_make(const char *id, const char *name, long layer, json_t *body, unsigned long failures)
 {
     json_error_t je;
     json_t *idv = json_loads(id, JSON_DECODE_ANY, &je);
@@ -36,7 +34,7 @@ static char *finish(const char *id, const char *name, long layer, json_t *body, 
 char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position)
 {
     unsigned long failures = mp_proto__json_failures();
-    return finish(id, "accepted", layer, json_pack("{s:I}", "queue_position", (json_int_t)queue_position), failures);
+    return mp_proto_event_make(id, "accepted", layer, json_pack("{s:I}", "queue_position", (json_int_t)queue_position), failures);
 }
 
 char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial)
@@ -49,13 +47,13 @@ char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial
                                                 (json_int_t)partial->mat_edges, "branch_points",
                                                 (json_int_t)partial->branch_points));
     }
-    return finish(id, "robots", layer, b, failures);
+    return mp_proto_event_make(id, "robots", layer, b, failures);
 }
 
 char *mp_proto_event_progress(const char *id, long layer, int generation, int generations, double best)
 {
     unsigned long failures = mp_proto__json_failures();
-    return finish(id, "progress", layer,
+    return mp_proto_event_make(id, "progress", layer,
                   json_pack("{s:i,s:i,s:o}", "generation", generation, "generations", generations, "best",
                             isfinite(best) ? json_real(best) : json_null()), failures);
 }
@@ -64,19 +62,19 @@ char *mp_proto_event_result(const char *id, long layer, const mp_result *r)
 {
     unsigned long failures = mp_proto__json_failures();
     json_t *res = mp_proto_result_json(r, 0);
-    return res ? finish(id, "result", layer, json_pack("{s:o}", "result", res), failures) : NULL;
+    return res ? mp_proto_event_make(id, "result", layer, json_pack("{s:o}", "result", res), failures) : NULL;
 }
 
 char *mp_proto_event_result_doc(const char *id, long layer, json_t *result)
 {
     unsigned long failures = mp_proto__json_failures();
-    return finish(id, "result", layer, json_pack("{s:o}", "result", result), failures);
+    return mp_proto_event_make(id, "result", layer, json_pack("{s:o}", "result", result), failures);
 }
 
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message)
 {
     unsigned long failures = mp_proto__json_failures();
-    return finish(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message), failures);
+    return mp_proto_event_make(id, "error", layer, json_pack("{s:s,s:s}", "code", mp_proto_code_name(code), "message", message), failures);
 }
 
 char *mp_proto_error_body(int code, const char *message)
@@ -92,5 +90,5 @@ char *mp_proto_event_reply(const char *id, const char *event, const char *member
     unsigned long failures = mp_proto__json_failures();
     json_error_t je;
     json_t *b = json_loads(members_json ? members_json : "{}", 0, &je);
-    return finish(id, event, -1, b, failures);
+    return mp_proto_event_make(id, event, -1, b, failures);
 }

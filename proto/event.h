@@ -16,6 +16,12 @@
 
 #include "medialpart.h"
 
+/* {"v":1,"id":<id>,"event":<name>[,"layer":n]} with body's members merged
+ * in (body is stolen), as a line; NULL if a jansson allocation failed
+ * since failures (mp_proto__json_failures()) was read, or memory runs out.
+ * The builder of every event here and in part.h. */
+char *mp_proto_event_make(const char *id, const char *name, long layer, json_t *body, unsigned long failures);
+
 /* layer < 0 leaves the "layer" member out (single-layer requests). */
 char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position);
 char *mp_proto_event_robots(const char *id, long layer, const mp_result *partial);

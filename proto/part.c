@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "event.h"
 #include "layer.h"
 #include "mesh.h"
 #include "result.h"
@@ -199,22 +200,6 @@ static json_t *row_json(const mp_proto_row *row, size_t index)
     return o;
 }
 
-/* As event.c's: {"v","id","event"} and body's members, as a line. */
-static char *line(const char *id, const char *name, json_t *body, unsigned long failures)
-{
-    json_error_t je;
-    json_t *idv = json_loads(id, JSON_DECODE_ANY, &je);
-    json_t *e = body ? json_pack("{s:i,s:o,s:s}", "v", MP_PROTO_VERSION, "id", idv ? idv : json_null(), "event", name)
-                     : (json_decref(idv), NULL);
-    if (e) json_object_update(e, body);
-    char *text = e && mp_proto__json_failures() == failures ? mp_proto_dump(e) : NULL, *out = NULL;
-    if (text && (out = malloc(strlen(text) + 2))) sprintf(out, "%s\n", text);
-    free(text);
-    json_decref(e);
-    json_decref(body);
-    return out;
-}
-
 char *mp_proto_event_layer(const char *id, size_t index, const mp_proto_row *row, json_t *result_json)
 {
     unsigned long failures = mp_proto__json_failures();
@@ -222,11 +207,10 @@ char *mp_proto_event_layer(const char *id, size_t index, const mp_proto_row *row
     if (b) {
         json_object_del(b, "index");
         json_object_del(b, "max_over_min");
-        json_object_set_new(b, "layer", json_integer((json_int_t)index));
         if (result_json) json_object_set(b, "result", result_json);
     }
     json_decref(result_json);
-    return line(id, "layer", b, failures);
+    return b ? mp_proto_event_make(id, "layer", (long)index, b, failures) : NULL;
 }
 
 static int cmp_int(const void *a, const void *b)
@@ -253,5 +237,5 @@ char *mp_proto_event_summary(const char *id, const mp_proto_part *p)
                           (json_int_t)p->triangles, "layers", layers, "robots_max", most, "robots_median",
                           n && robots ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed);
     free(robots);
-    return line(id, "summary", s, failures);
+    return s ? mp_proto_event_make(id, "summary", -1, s, failures) : NULL;
 }
