@@ -353,6 +353,8 @@ def the_daemon_takes_meshes():
         assert code == 200 and ev[0]["event"] == "accepted" and ev[0]["layers"] == 4 and ev[-1]["event"] == "summary"
         assert sorted(e["layer"] for e in ev[1:-1]) == [0, 1, 2, 3] and all(e["event"] == "layer" for e in ev[1:-1]), [(e["event"], e.get("layer")) for e in ev]
         assert all(e["result"]["type"] == "FeatureCollection" for e in ev[1:-1])
+        code, body = curl(url + "&svg=true", "--data-binary", "@" + path)  # every partition_mesh member works as a query
+        assert code == 200 and all(l["result"]["svg"].startswith("<?xml") for l in json.loads(body)["layers"]), code
         # over TCP, base64; then part --server gives the in-process table
         import base64, socket
         s = socket.create_connection(("127.0.0.1", ports["tcp"]), timeout=60)
