@@ -21,7 +21,8 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
-  python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium
+  python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
+  libcgal-demo wrk
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -45,7 +46,7 @@ LDLIBS := -lgmp -lmpfr -lm -pthread
 CORE_C := error rng validate bindex sample mat disks select faces place balance cells follow partition mesh
 CORE_CXX := geom_voronoi geom_mesh
 PROTO_C := jsonmem layer result svg request event part
-SERVER_C := log config queue pool metrics srv addr conn parser tcp http mbframe modbus medialpartd
+SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
@@ -53,9 +54,9 @@ PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
-UNIT_TESTS := validate sample disks mat select cells partition proto stability oom
+UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
-FUZZ_TARGETS := request layer mbframe mesh
+FUZZ_TARGETS := request layer mbframe mesh http
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
@@ -126,7 +127,7 @@ $(CLIENT_LIB): $(BUILD)/libmedialpart-client.a
 
 $(BUILD)/tests/%.o: tests/%.c | deps
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Itests/unit -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -Itests/unit -c $< -o $@
 
 $(BUILD)/libmedialpart.a: $(CORE_OBJS)
 	@mkdir -p $(@D)
@@ -165,12 +166,16 @@ $(BUILD)/tests/unit/%.o: tests/unit/%.cpp | deps
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -c $< -o $@
 
+# The HTTP framing decoder is the server's, pure: its test links it alone.
+$(BUILD)/tests/test_httpparse: $(BUILD)/tests/unit/test_httpparse.o $(BUILD)/server/httpparse.o
+	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka
+
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
 
 # The fuzz targets over their seeds and past crashes (tests/fuzz/README.md),
 # with the ordinary compiler: part of make test.
-$(BUILD)/tests/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(BUILD)/tests/fuzz/driver.o $(BUILD)/server/mbframe.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+$(BUILD)/tests/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(BUILD)/tests/fuzz/driver.o $(BUILD)/server/mbframe.o $(BUILD)/server/httpparse.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
 
 $(BUILD)/tests/fuzz/%.o: tests/fuzz/%.c | deps
@@ -280,7 +285,7 @@ clean:
 FUZZ_SECONDS ?= 60
 FUZZ_CC := clang
 FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-FUZZ_SRC := $(CORE_C:%=core/%.c) $(PROTO_C:%=proto/%.c) server/mbframe.c
+FUZZ_SRC := $(CORE_C:%=core/%.c) $(PROTO_C:%=proto/%.c) server/mbframe.c server/httpparse.c
 fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
 	@for p in clang libclang-rt-14-dev; do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; $$SUDO apt-get install -y -qq $$p; }; done

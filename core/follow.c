@@ -132,18 +132,17 @@ static int cmp_pair(const void *a, const void *b)
 }
 
 /* id[j] for cur's robots: matched robots take their match's id when it
- * is below cur->robots; the others the free ids in ascending order. */
-static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, size_t *id)
+ * is below cur->robots; the others the free ids in ascending order.
+ * taken (np + nc bytes) and used (nc bytes) are zeroed scratch. */
+static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, char *taken, char *used, size_t *id)
 {
     size_t n = 0;
     for (size_t i = 0; i < np; i++)
         for (size_t j = 0; j < nc; j++)
             if (overlap[i * nc + j] > 0) pairs[n++] = (pair){overlap[i * nc + j], i, j};
-    qsort(pairs, n, sizeof *pairs, cmp_pair);
-    char *taken = calloc(np + nc, 1); /* [0, np): prev matched; [np, np + nc): cur matched */
-    char *used = calloc(nc, 1);       /* ids given */
+    if (n) qsort(pairs, n, sizeof *pairs, cmp_pair);
     for (size_t j = 0; j < nc; j++) id[j] = (size_t)-1;
-    for (size_t t = 0; taken && used && t < n; t++) {
+    for (size_t t = 0; t < n; t++) { /* taken: [0, np) prev matched, [np, np + nc) cur matched */
         size_t i = pairs[t].i, j = pairs[t].j;
         if (taken[i] || taken[np + j]) continue;
         taken[i] = taken[np + j] = 1;
@@ -151,11 +150,10 @@ static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, siz
     }
     for (size_t j = 0, next = 0; j < nc; j++) {
         if (id[j] != (size_t)-1) continue;
-        while (used && used[next]) next++;
-        id[j] = used ? next : j;
-        if (used) used[next] = 1;
+        while (used[next]) next++;
+        id[j] = next;
+        used[next] = 1;
     }
-    free(taken), free(used);
 }
 
 int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
@@ -166,12 +164,13 @@ int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
     size_t *id = malloc(sizeof *id * (nc ? nc : 1));
     mp_site *sites = malloc(sizeof *sites * (nc ? nc : 1));
     mp_cell *cells = malloc(sizeof *cells * (nc ? nc : 1));
+    char *taken = calloc(np + nc + 1, 1), *used = calloc(nc + 1, 1);
     int rc = MP_OK;
-    if (!overlap || !pairs || !id || !sites || !cells || mp__follow_overlap(prev, cur, overlap)) {
+    if (!overlap || !pairs || !id || !sites || !cells || !taken || !used || mp__follow_overlap(prev, cur, overlap)) {
         rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
         goto out;
     }
-    assign(overlap, np, nc, pairs, id);
+    assign(overlap, np, nc, pairs, taken, used, id);
     double same = 0;
     for (size_t j = 0; j < nc; j++) {
         sites[id[j]] = cur->sites[j];
@@ -183,6 +182,6 @@ int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
     memcpy(cur->cells, cells, sizeof *cells * nc);
     cur->carried = cur->area > 0 ? fmin(1.0, same / cur->area) : 0;
 out:
-    free(overlap), free(pairs), free(id), free(sites), free(cells);
+    free(overlap), free(pairs), free(id), free(sites), free(cells), free(taken), free(used);
     return rc;
 }

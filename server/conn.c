@@ -115,7 +115,8 @@ static size_t unsent(const mp_conn *c)
 
 static size_t held_bytes(const mp_conn *c)
 {
-    return unsent(c) + evbuffer_get_length(bufferevent_get_input(c->bev));
+    size_t front = c->l->ops->held && c->user ? c->l->ops->held(c) : 0;
+    return unsent(c) + evbuffer_get_length(bufferevent_get_input(c->bev)) + front;
 }
 
 /* Everything queued is sent: a lingering close (as nginx's) rather than

@@ -25,7 +25,8 @@
  *  - before authentication (a daemon with auth_token): MP_CONN_PREAUTH_BYTES
  *    of input and of output at most;
  *  - a global budget, max_buffered_bytes, over the input and output that
- *    all connections hold: past it, the greediest connection is closed;
+ *    all connections hold, and what their front ends hold for them
+ *    (ops->held): past it, the greediest connection is closed;
  *  - wrong tokens: after MP_CONN_AUTH_FAILS from one address within
  *    MP_CONN_AUTH_WINDOW_MS, that address is refused until the window ends
  *    (the front ends ask mp_conn_auth_blocked before checking a token).
@@ -71,6 +72,10 @@ typedef struct mp_conn_ops {
     /* The listener is full: a last word on the raw socket (may be NULL);
      * arg as given to mp_listen. */
     void (*refuse)(int fd, void *arg);
+    /* Bytes the front end holds for c outside its socket buffers (a body
+     * being read, a request on the parser thread): counted in the budget
+     * like them.  May be NULL. */
+    size_t (*held)(const mp_conn *c);
 } mp_conn_ops;
 
 /* All the daemon's connections, against s->cfg's limits. */

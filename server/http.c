@@ -8,7 +8,7 @@
  * before the colon, no line folding); a Transfer-Encoding other than
  * chunked is refused, never ignored.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE
 #include "http.h"
 
 #include <ctype.h>
@@ -20,10 +20,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <time.h>
 
 #include "conn.h"
+#include "httpparse.h"
 #include "event.h"
 #include "log.h"
 #include "parser.h"
@@ -32,10 +35,7 @@
 #include "result.h"
 #include "tcp.h"
 
-#define MAX_HEAD (64 << 10)   /* request line and headers */
-#define MAX_CHUNK_LINE 256
-
-enum { HEAD, BODY, CHUNK_SIZE, CHUNK_DATA, CHUNK_END, TRAILER, BUSY };
+enum { READING, BUSY };
 
 typedef struct hreq hreq;
 
@@ -44,21 +44,15 @@ typedef struct hconn {
     mp_conn *c;
     mp_http *h;
     int state;
-    size_t scanned;           /* head bytes already searched for its end */
-    /* the request being read or answered */
-    char method[8], path[128];
-    char query[1024];         /* after '?', undecoded */
-    char ctype[128];          /* Content-Type */
+    mp_httpp p;               /* the request being read or answered: its head (httpparse.h) */
     char reqid[72];           /* X-Request-Id: the client's (checked) or generated; the job id if it has none */
     const char *allow;        /* the answer's Allow header (405, OPTIONS) */
-    int http11, keep_alive, head_only, ndjson, expect, chunked;
-    char auth[300];
-    long long length;         /* Content-Length, -1 = none */
-    size_t left;              /* body or chunk bytes still to read */
+    int keep_alive, head_only;
     struct evbuffer *body;
+    size_t handed;            /* body bytes on the parser thread (counted in the budget) */
     hreq *active;             /* a partition in progress */
     mp_parse *parsing;        /* its large body on the parser thread */
-    int eof, probed;          /* the client shut its side; we sent 102 to see if it is there */
+    int eof, probed;          /* the client shut its side; keepalive probes watch whether it is there */
 } hconn;
 
 /* A POST /v1/partition being computed. */
@@ -103,40 +97,16 @@ int mp_http_status(int code)
     }
 }
 
-static const char *reason(int status)
-{
-    switch (status) {
-    case 100: return "Continue";
-    case 102: return "Processing";
-    case 200: return "OK";
-    case 204: return "No Content";
-    case 400: return "Bad Request";
-    case 401: return "Unauthorized";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    case 408: return "Request Timeout";
-    case 413: return "Payload Too Large";
-    case 429: return "Too Many Requests";
-    case 431: return "Request Header Fields Too Large";
-    case 500: return "Internal Server Error";
-    case 501: return "Not Implemented";
-    case 503: return "Service Unavailable";
-    case 504: return "Gateway Timeout";
-    case 505: return "HTTP Version Not Supported";
-    default: return "Error";
-    }
-}
-
 /* --- responses --- */
+
+static int start_request(hconn *hc);
 
 /* The next request may be read (or the connection closed). */
 static void request_done(hconn *hc)
 {
-    if (hc->body) evbuffer_free(hc->body);
-    hc->body = NULL;
     hc->active = NULL;
-    hc->state = HEAD;
-    if (!hc->keep_alive || hc->eof) mp_conn_close_after_flush(hc->c);
+    if (hc->body) evbuffer_drain(hc->body, evbuffer_get_length(hc->body));
+    if (!hc->keep_alive || hc->eof || start_request(hc)) mp_conn_close_after_flush(hc->c);
     else mp_conn_hold(hc->c, 0);
 }
 
@@ -144,9 +114,9 @@ static void request_done(hconn *hc)
 static void head(hconn *hc, int status, const char *type, long long len)
 {
     char buf[512];
-    int n = snprintf(buf, sizeof buf, "HTTP/1.1 %d %s\r\nContent-Type: %s\r\n", status, reason(status), type);
+    int n = snprintf(buf, sizeof buf, "HTTP/1.1 %d %s\r\nContent-Type: %s\r\n", status, mp_httpp_reason(status), type);
     if (len >= 0) n += snprintf(buf + n, sizeof buf - (size_t)n, "Content-Length: %lld\r\n", len);
-    else if (hc->http11) n += snprintf(buf + n, sizeof buf - (size_t)n, "Transfer-Encoding: chunked\r\n");
+    else if (hc->p.http11) n += snprintf(buf + n, sizeof buf - (size_t)n, "Transfer-Encoding: chunked\r\n");
     if (status == 429 || status == 503) n += snprintf(buf + n, sizeof buf - (size_t)n, "Retry-After: 1\r\n");
     if (hc->reqid[0]) n += snprintf(buf + n, sizeof buf - (size_t)n, "X-Request-Id: %s\r\n", hc->reqid);
     if (hc->allow) n += snprintf(buf + n, sizeof buf - (size_t)n, "Allow: %s\r\n", hc->allow);
@@ -155,11 +125,11 @@ static void head(hconn *hc, int status, const char *type, long long len)
         n += snprintf(buf + n, sizeof buf - (size_t)n,
                       "Access-Control-Allow-Origin: %.200s\r\nAccess-Control-Expose-Headers: X-Request-Id, Retry-After\r\n"
                       "Vary: Origin\r\n", origin);
-    if (origin[0] && hc->allow && !strcmp(hc->method, "OPTIONS"))
+    if (origin[0] && hc->allow && !strcmp(hc->p.method, "OPTIONS"))
         n += snprintf(buf + n, sizeof buf - (size_t)n,
                       "Access-Control-Allow-Methods: %s\r\nAccess-Control-Allow-Headers: Authorization, Content-Type, "
                       "Accept, X-Request-Id\r\nAccess-Control-Max-Age: 600\r\n", hc->allow);
-    if (!hc->keep_alive || (len < 0 && !hc->http11)) n += snprintf(buf + n, sizeof buf - (size_t)n, "Connection: close\r\n");
+    if (!hc->keep_alive || (len < 0 && !hc->p.http11)) n += snprintf(buf + n, sizeof buf - (size_t)n, "Connection: close\r\n");
     n += snprintf(buf + n, sizeof buf - (size_t)n, "\r\n");
     mp_conn_send(hc->c, buf, (size_t)n);
     mp_metrics_http(&hc->h->s->metrics, status);
@@ -175,8 +145,8 @@ static void respond(hconn *hc, int status, const char *type, const char *body, s
 
 static void respond_error(hconn *hc, int code, const char *msg)
 {
-    mp_log(MP_LOG_INFO, "http %s %s %s rejected request_id=%s status=%d %s: %s", mp_conn_peer(hc->c), hc->method,
-           hc->path, hc->reqid, mp_http_status(code), mp_proto_code_name(code), msg);
+    mp_log(MP_LOG_INFO, "http %s %s %s rejected request_id=%s status=%d %s: %s", mp_conn_peer(hc->c), hc->p.method,
+           hc->p.path, hc->reqid, mp_http_status(code), mp_proto_code_name(code), msg);
     char *text = mp_proto_error_body(code, msg);
     respond(hc, mp_http_status(code), "application/json", text ? text : "{}", text ? strlen(text) : 2);
     free(text);
@@ -194,7 +164,7 @@ static void refuse_request(hconn *hc, int status, const char *msg)
 
 static void chunk(hconn *hc, const char *p, size_t n)
 {
-    if (!hc->http11) { /* HTTP/1.0: the body runs to the close */
+    if (!hc->p.http11) { /* HTTP/1.0: the body runs to the close */
         mp_conn_send(hc->c, p, n);
         return;
     }
@@ -215,24 +185,36 @@ static void on_done(evutil_socket_t fd, short what, void *arg)
     finish(arg);
 }
 
+/* Answers 200 with prefix, the bodies joined by commas, then suffix; 503
+ * out_of_memory when any piece cannot be added or a body is missing (its
+ * text could not be kept). */
+static void respond_list(hconn *hc, const char *prefix, char *const *bodies, size_t n, const char *suffix)
+{
+    struct evbuffer *b = evbuffer_new();
+    int bad = !b || evbuffer_add(b, prefix, strlen(prefix));
+    for (size_t k = 0; !bad && k < n; k++)
+        bad = !bodies[k] || (k && evbuffer_add(b, ",", 1)) || evbuffer_add(b, bodies[k], strlen(bodies[k]));
+    bad = bad || evbuffer_add(b, suffix, strlen(suffix));
+    const char *text = bad ? NULL : (const char *)evbuffer_pullup(b, -1);
+    if (text) respond(hc, 200, "application/json", text, evbuffer_get_length(b));
+    else respond_error(hc, MP_ENOMEM, "out of memory writing the results");
+    if (b) evbuffer_free(b);
+}
+
 /* The body of a synchronous POST /v1/parts: {"v","id","layers":[layer
  * events],"summary"}. */
 static void finish_mesh(hconn *hc, hreq *q)
 {
-    struct evbuffer *b = evbuffer_new();
-    if (!b) return respond_error(hc, MP_ENOMEM, "out of memory writing the results");
-    evbuffer_add_printf(b, "{\"v\":%d,\"id\":%s,\"layers\":[", MP_PROTO_VERSION, q->id);
-    for (size_t k = 0; k < q->nlayers; k++)
-        evbuffer_add_printf(b, "%s%s", k ? "," : "", q->bodies[k] ? q->bodies[k] : "null");
     json_error_t je;
     json_t *ev = q->summary ? json_loads(q->summary, 0, &je) : NULL;
     char *sum = ev ? mp_proto_dump(json_object_get(ev, "summary")) : NULL;
-    evbuffer_add_printf(b, "],\"summary\":%s}", sum ? sum : "null");
-    free(sum);
     json_decref(ev);
-    size_t len = evbuffer_get_length(b);
-    respond(hc, 200, "application/json", (const char *)evbuffer_pullup(b, -1), len);
-    evbuffer_free(b);
+    char prefix[64 + MP_PROTO_MAX_ID], *suffix = sum ? malloc(strlen(sum) + 16) : NULL;
+    snprintf(prefix, sizeof prefix, "{\"v\":%d,\"id\":%s,\"layers\":[", MP_PROTO_VERSION, q->id);
+    if (suffix) sprintf(suffix, "],\"summary\":%s}", sum);
+    if (suffix) respond_list(hc, prefix, q->bodies, q->nlayers, suffix);
+    else respond_error(hc, MP_ENOMEM, "out of memory writing the summary");
+    free(sum), free(suffix);
 }
 
 /* Ends q: answers if the client is still there, cancels leftover jobs,
@@ -244,27 +226,19 @@ static void finish(hreq *q)
     if (hc) {
         hc->active = NULL;
         if (q->stream) {
-            if (hc->http11) mp_conn_send(hc->c, "0\r\n\r\n", 5);
+            if (hc->p.http11) mp_conn_send(hc->c, "0\r\n\r\n", 5);
             else hc->keep_alive = 0;
             request_done(hc);
         } else if (q->mesh) {
             finish_mesh(hc, q);
+        } else if (!q->multi && !q->bodies[0]) {
+            respond_error(hc, MP_ENOMEM, "out of memory writing the result");
         } else if (!q->multi) {
-            const char *b = q->bodies[0] ? q->bodies[0] : "{\"error\":{\"code\":\"out_of_memory\",\"message\":\"\"}}";
-            respond(hc, mp_http_status(q->first_code), "application/json", b, strlen(b));
+            respond(hc, mp_http_status(q->first_code), "application/json", q->bodies[0], strlen(q->bodies[0]));
         } else {
-            struct evbuffer *b = evbuffer_new();
-            if (b) {
-                evbuffer_add_printf(b, "{\"v\":%d,\"id\":%s,\"results\":[", MP_PROTO_VERSION, q->id);
-                for (size_t k = 0; k < q->nlayers; k++)
-                    evbuffer_add_printf(b, "%s%s", k ? "," : "", q->bodies[k] ? q->bodies[k] : "null");
-                evbuffer_add(b, "]}", 2);
-                size_t n = evbuffer_get_length(b);
-                respond(hc, 200, "application/json", (const char *)evbuffer_pullup(b, -1), n);
-                evbuffer_free(b);
-            } else {
-                respond_error(hc, MP_ENOMEM, "out of memory writing the results");
-            }
+            char prefix[64 + MP_PROTO_MAX_ID];
+            snprintf(prefix, sizeof prefix, "{\"v\":%d,\"id\":%s,\"results\":[", MP_PROTO_VERSION, q->id);
+            respond_list(hc, prefix, q->bodies, q->nlayers, "]}");
         }
     }
     mp_sink_close(h->s, &q->sink);
@@ -329,7 +303,7 @@ static int authorized(hconn *hc)
     const char *want = hc->h->s->cfg.auth_token;
     if (!want[0]) return 1;
     if (mp_conn_auth_blocked(hc->c)) return 0;
-    int ok = !strncasecmp(hc->auth, "Bearer ", 7) && mp_tcp_token_equal(hc->auth + 7, want);
+    int ok = !strncasecmp(hc->p.auth, "Bearer ", 7) && mp_tcp_token_equal(hc->p.auth + 7, want);
     if (!ok) mp_conn_auth_failed(hc->c);
     return ok;
 }
@@ -342,7 +316,28 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
     (void)id;
     hconn *hc = user;
     hc->parsing = NULL;
+    hc->handed = 0;
     start_partition(hc, rc, r, err);
+}
+
+/* A large body to the parser thread; 1 when it went (or was answered: out
+ * of memory), 0 when it is to be parsed here (the parser is full). */
+static int hand_off(hconn *hc, size_t len, const mp_proto_limits *lim)
+{
+    char *copy = malloc(len);
+    if (!copy || evbuffer_remove(hc->body, copy, len) != (int)len) {
+        free(copy);
+        respond_error(hc, MP_ENOMEM, "out of memory reading the body");
+        return 1;
+    }
+    if ((hc->parsing = mp_parser_submit(hc->h->s->parser, copy, len, lim, on_parsed, hc))) {
+        hc->handed = len;
+        return 1;
+    }
+    int lost = evbuffer_add(hc->body, copy, len);
+    free(copy);
+    if (lost) respond_error(hc, MP_ENOMEM, "out of memory reading the body");
+    return lost != 0;
 }
 
 static void partition(hconn *hc)
@@ -353,18 +348,13 @@ static void partition(hconn *hc)
     if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
     size_t len = evbuffer_get_length(hc->body);
     mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
-    if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
-        char *copy = malloc(len);
-        if (copy) evbuffer_remove(hc->body, copy, len);
-        if (copy && (hc->parsing = mp_parser_submit(s->parser, copy, len, &lim, on_parsed, hc))) return;
-        if (copy) evbuffer_add(hc->body, copy, len);
-        free(copy);
-    }
-    const char *body = (const char *)evbuffer_pullup(hc->body, -1);
+    if (len >= MP_PARSER_ASYNC_BYTES && hand_off(hc, len, &lim)) return; /* the others go on meanwhile */
+    const char *body = len ? (const char *)evbuffer_pullup(hc->body, -1) : "";
+    if (!body) return respond_error(hc, MP_ENOMEM, "out of memory reading the body");
     mp_proto_request *r;
     mp_error err;
     char id[MP_PROTO_MAX_ID + 1];
-    int rc = mp_proto_request_parse(body ? body : "", len, &lim, &r, id, &err);
+    int rc = mp_proto_request_parse(body, len, &lim, &r, id, &err);
     start_partition(hc, rc, r, &err);
 }
 
@@ -389,7 +379,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         mp_proto_request_free(r);
         return respond_error(hc, MP_ENOMEM, "out of memory");
     }
-    q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->ndjson;
+    q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->p.ndjson;
     if (r->part) q->mesh = 1, q->nlayers = r->part->nrows;
     memcpy(q->id, r->id, sizeof q->id);
     q->next = h->active;
@@ -428,11 +418,13 @@ static int unescape(const char *s, size_t n, char *out, size_t m)
     return 0;
 }
 
-/* A query value as JSON: a number, true/false/null, else a string. */
+/* A query value as JSON: a number, true/false/null, else a string; NULL
+ * for a number that is not finite (nan, inf) or out of memory. */
 static json_t *query_value(const char *v)
 {
     char *end;
     double d = strtod(v, &end);
+    if (*v && !*end && end != v && !isfinite(d)) return NULL;
     if (*v && !*end && end != v) return d == (double)(long long)d && fabs(d) < 9e15 ? json_integer((json_int_t)d) : json_real(d);
     if (!strcmp(v, "true") || !strcmp(v, "false")) return json_boolean(!strcmp(v, "true"));
     if (!strcmp(v, "null")) return json_null();
@@ -445,11 +437,11 @@ static json_t *mesh_args(const hconn *hc, char *why, size_t n)
 {
     static const char *const top[] = {"id", "layer_height", "first_z", "axis", "publish", "output", "format", "z", "svg"};
     json_t *args = json_pack("{s:s,s:{}}", "op", "partition_mesh", "params");
-    const char *ct = hc->ctype;
+    const char *ct = hc->p.content_type;
     const char *fmt = !strncasecmp(ct, "model/stl", 9) ? "stl" : !strncasecmp(ct, "model/obj", 9) ? "obj"
                     : !strncasecmp(ct, "model/off", 9) || !strncasecmp(ct, "model/x-off", 11) ? "off" : NULL;
     if (args && fmt) json_object_set_new(args, "mesh_format", json_string(fmt));
-    for (const char *q = hc->query; args && *q;) {
+    for (const char *q = hc->p.query; args && *q;) {
         size_t len = strcspn(q, "&"), eq = strcspn(q, "=");
         char key[64], val[512];
         if (eq > len) eq = len;
@@ -460,17 +452,19 @@ static json_t *mesh_args(const hconn *hc, char *why, size_t n)
         }
         size_t t = 0;
         while (t < sizeof top / sizeof *top && strcmp(key, top[t])) t++;
-        json_t *v = query_value(val);
-        if (!strcmp(key, "z")) { /* z=0.1,0.3,... */
-            json_decref(v);
-            v = json_array();
-            for (char *p = val, *e; v && *p; p = *e ? e + 1 : e) {
-                e = p + strcspn(p, ",");
-                char c = *e;
-                *e = 0;
-                json_array_append_new(v, query_value(p));
-                *e = c;
-            }
+        json_t *v = strcmp(key, "z") ? query_value(val) : json_array();
+        for (char *p = val, *e; v && !strcmp(key, "z") && *p; p = *e ? e + 1 : e) { /* z=0.1,0.3,... */
+            e = p + strcspn(p, ",");
+            char c = *e;
+            *e = 0;
+            json_t *z = query_value(p);
+            if (!z || json_array_append_new(v, z)) json_decref(v), v = NULL;
+            *e = c;
+        }
+        if (!v) {
+            snprintf(why, n, "query: %.60s=%.60s is not a finite number (or memory ran out)", key, val);
+            json_decref(args);
+            return NULL;
         }
         if (!strcmp(key, "format")) json_object_set_new(args, "mesh_format", v); /* ?format= names the mesh's */
         else if (!strcmp(key, "output")) json_object_set_new(args, "format", v);
@@ -488,7 +482,7 @@ static void parts(hconn *hc)
     mp_srv *s = h->s;
     atomic_fetch_add(&s->metrics.requests_http, 1);
     if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
-    char why[160];
+    char why[256];
     json_t *args = mesh_args(hc, why, sizeof why);
     if (!args) return respond_error(hc, MP_EREQUEST, why);
     char *text = mp_proto_dump(args);
@@ -496,9 +490,11 @@ static void parts(hconn *hc)
     size_t len = evbuffer_get_length(hc->body);
     char *mesh = malloc(len ? len : 1);
     mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
-    if (text && mesh) {
-        evbuffer_remove(hc->body, mesh, len);
-        if ((hc->parsing = mp_parser_submit_mesh(s->parser, mesh, len, text, &lim, on_parsed, hc))) return;
+    if (text && mesh && evbuffer_remove(hc->body, mesh, len) == (int)len) {
+        if ((hc->parsing = mp_parser_submit_mesh(s->parser, mesh, len, text, &lim, on_parsed, hc))) {
+            hc->handed = len;
+            return;
+        }
     }
     free(text), free(mesh);
     respond_error(hc, MP_ENOMEM, "out of memory reading the mesh (or the parser is full: retry)");
@@ -510,23 +506,25 @@ static void parts(hconn *hc)
 static const char *const post_paths[] = {"/v1/partition", "/v1/parts"};
 static const char *const get_paths[] = {"/healthz", "/readyz", "/metrics", "/v1/version"};
 
-/* The POST endpoints: authorized, then run. */
-static void post(hconn *hc, void (*run)(hconn *))
+static int is_post_path(const char *path)
 {
-    if (!authorized(hc)) {
-        hc->keep_alive = 0;
-        return respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c)
-                                               ? "too many wrong tokens from this address; try again in a minute"
-                                               : "missing or wrong 'Authorization: Bearer' token");
-    }
-    run(hc);
+    for (size_t k = 0; k < 2; k++)
+        if (!strcmp(path, post_paths[k])) return 1;
+    return 0;
+}
+
+/* A POST without the right token (checked when its head came). */
+static void deny(hconn *hc)
+{
+    respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c) ? "too many wrong tokens from this address; try again in a minute"
+                                                            : "missing or wrong 'Authorization: Bearer' token");
 }
 
 /* GET of a probe, the metrics or the version. */
 static void get_resource(hconn *hc)
 {
     mp_http *h = hc->h;
-    const char *path = hc->path;
+    const char *path = hc->p.path;
     if (!strcmp(path, "/healthz")) return respond(hc, 200, "text/plain", "ok\n", 3);
     if (!strcmp(path, "/readyz")) {
         int ready = !h->s->draining && mp_queue_length(h->s->queue) < mp_queue_capacity(h->s->queue);
@@ -547,10 +545,9 @@ static void get_resource(hconn *hc)
 
 static void route(hconn *hc)
 {
-    const char *m = hc->method, *path = hc->path;
+    const char *m = hc->p.method, *path = hc->p.path;
     const mp_web_file *page = mp_web_find(path);
-    int is_post = 0, known = page != NULL, cors = hc->h->s->cfg.cors_origin[0] != 0;
-    for (size_t k = 0; k < 2; k++) is_post |= !strcmp(path, post_paths[k]);
+    int is_post = is_post_path(path), known = page != NULL, cors = hc->h->s->cfg.cors_origin[0] != 0;
     for (size_t k = 0; k < 4; k++) known |= !strcmp(path, get_paths[k]);
     if (!known && !is_post)
         return respond_error(hc, MP_ENOTFOUND, "no such resource (GET / for the page; POST /v1/partition /v1/parts; "
@@ -561,17 +558,18 @@ static void route(hconn *hc)
     int get = !strcmp(m, "GET") || !strcmp(m, "HEAD");
     if (is_post ? strcmp(m, "POST") : !get) {
         char why[200];
-        snprintf(why, sizeof why, "%s is not allowed on %s: use %s", m, path, hc->allow);
+        snprintf(why, sizeof why, "%s is not allowed on %.100s: use %s", m, path, hc->allow);
         return respond_error(hc, MP_EMETHOD, why);
     }
     hc->allow = NULL;
     if (page) return respond(hc, 200, page->type, (const char *)page->data, page->len);
-    if (is_post) return post(hc, !strcmp(path, "/v1/parts") ? parts : partition);
+    if (is_post) return !strcmp(path, "/v1/parts") ? parts(hc) : partition(hc);
     get_resource(hc);
 }
 
-/* The request is read: answer it, reading nothing more until then. */
-static void dispatch(hconn *hc)
+/* The request is read (or refused from its head): answer it with run,
+ * reading nothing more until then. */
+static void dispatch(hconn *hc, void (*run)(hconn *))
 {
     static unsigned long long counter;
     if (!hc->reqid[0]) /* unique in this process, distinct across restarts */
@@ -579,226 +577,74 @@ static void dispatch(hconn *hc)
     hc->state = BUSY;
     mp_conn_end(hc->c);
     mp_conn_hold(hc->c, 1);
-    route(hc);
+    run(hc);
 }
 
-/* --- parsing --- */
+/* --- reading requests --- */
 
-static int is_tchar(int ch)
+/* A fresh request: the decoder, the request id and an empty body. */
+static int start_request(hconn *hc)
 {
-    return isalnum(ch) || (ch && strchr("!#$%&'*+-.^_`|~", ch));
-}
-
-/* 1 if the comma-separated list v holds token t (any case). */
-static int has_token(const char *v, const char *t)
-{
-    size_t n = strlen(t);
-    while (*v) {
-        while (*v == ' ' || *v == '\t' || *v == ',') v++;
-        size_t k = strcspn(v, ", \t");
-        if (k == n && !strncasecmp(v, t, n)) return 1;
-        v += k;
-    }
-    return 0;
-}
-
-/* One header line "Name: value" (no CRLF); 0, or an HTTP status. */
-static int header(hconn *hc, char *line)
-{
-    char *colon = strchr(line, ':');
-    if (!colon || colon == line) return 400;
-    for (char *p = line; p < colon; p++)
-        if (!is_tchar((unsigned char)*p)) return 400; /* "Transfer-Encoding : chunked" is not a header */
-    *colon = 0;
-    char *v = colon + 1, *e = v + strlen(v);
-    while (*v == ' ' || *v == '\t') v++;
-    while (e > v && (e[-1] == ' ' || e[-1] == '\t')) *--e = 0;
-    if (!strcasecmp(line, "Content-Length")) {
-        if (!*v || strspn(v, "0123456789") != strlen(v) || strlen(v) > 15) return 400;
-        long long n = atoll(v);
-        if (hc->length >= 0 && hc->length != n) return 400;
-        hc->length = n;
-    } else if (!strcasecmp(line, "Transfer-Encoding")) {
-        if (strcasecmp(v, "chunked")) return 501;
-        if (hc->chunked) return 400;
-        hc->chunked = 1;
-    } else if (!strcasecmp(line, "Connection")) {
-        if (has_token(v, "close")) hc->keep_alive = 0;
-        else if (has_token(v, "keep-alive")) hc->keep_alive = 1;
-    } else if (!strcasecmp(line, "Expect")) {
-        if (strcasecmp(v, "100-continue")) return 417;
-        hc->expect = 1;
-    } else if (!strcasecmp(line, "Accept")) {
-        hc->ndjson = strstr(v, "application/x-ndjson") != NULL;
-    } else if (!strcasecmp(line, "X-Request-Id")) {
-        size_t n = strlen(v);
-        if (n && n < 64 && strspn(v, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") == n)
-            snprintf(hc->reqid, sizeof hc->reqid, "%s", v); /* anything else is replaced by a generated one */
-    } else if (!strcasecmp(line, "Content-Type")) {
-        snprintf(hc->ctype, sizeof hc->ctype, "%s", v);
-    } else if (!strcasecmp(line, "Authorization")) {
-        snprintf(hc->auth, sizeof hc->auth, "%s", v);
-    }
-    return 0;
-}
-
-/* The request line and headers in text (NUL-terminated, CRLF or LF line
- * ends, without the blank line): 0, or an HTTP status. */
-static int parse_head(hconn *hc, char *text)
-{
-    char *save = NULL, *line = strtok_r(text, "\n", &save);
-    if (!line) return 400;
-    size_t n = strlen(line);
-    if (n && line[n - 1] == '\r') line[--n] = 0;
-    char target[1024], version[16];
-    if (sscanf(line, "%7s %1023s %15s", hc->method, target, version) != 3) return 400;
-    if (strncmp(version, "HTTP/1.", 7) || (version[7] != '0' && version[7] != '1') || version[8]) return 505;
-    hc->http11 = version[7] == '1';
-    hc->keep_alive = hc->http11;
-    for (const char *p = hc->method; *p; p++)
-        if (!isupper((unsigned char)*p)) return 400;
-    size_t plen = strcspn(target, "?");
-    snprintf(hc->path, sizeof hc->path, "%.*s", (int)(plen < sizeof hc->path ? plen : sizeof hc->path - 1), target);
-    snprintf(hc->query, sizeof hc->query, "%s", target[plen] ? target + plen + 1 : "");
-    hc->head_only = !strcmp(hc->method, "HEAD");
-    while ((line = strtok_r(NULL, "\n", &save))) {
-        n = strlen(line);
-        if (n && line[n - 1] == '\r') line[--n] = 0;
-        if (!n) break;
-        if (line[0] == ' ' || line[0] == '\t') return 400; /* obsolete line folding */
-        int st = header(hc, line);
-        if (st) return st;
-    }
-    if (hc->chunked && hc->length >= 0) return 400;
-    return 0;
-}
-
-static void start_request(hconn *hc)
-{
-    hc->method[0] = hc->path[0] = hc->auth[0] = hc->query[0] = hc->ctype[0] = hc->reqid[0] = 0;
+    mp_httpp_init(&hc->p, (size_t)hc->h->s->cfg.max_request_bytes);
+    hc->reqid[0] = 0;
     hc->allow = NULL;
-    hc->http11 = hc->keep_alive = hc->head_only = hc->ndjson = hc->expect = hc->chunked = 0;
-    hc->length = -1;
-    hc->left = 0;
-    hc->scanned = 0;
-    hc->body = evbuffer_new();
+    hc->keep_alive = hc->head_only = 0;
+    hc->state = READING;
+    if (!hc->body) hc->body = evbuffer_new();
+    return hc->body ? 0 : -1;
 }
 
-/* Reads the head when it is complete; 1 when it is. */
-static int read_head(hconn *hc, struct evbuffer *in)
+/* The head is complete, no body byte read yet: a POST is authorized now
+ * (401 and close otherwise), and only then is 100 Continue sent.  A
+ * request that is refused whatever its body (no such path, wrong method)
+ * is answered at once and the connection closes rather than read a body
+ * for nothing.  Returns 1 when the body may be read. */
+static int on_head(hconn *hc)
 {
-    size_t have = evbuffer_get_length(in);
-    struct evbuffer_ptr from;
-    evbuffer_ptr_set(in, &from, hc->scanned > 3 ? hc->scanned - 3 : 0, EVBUFFER_PTR_SET);
-    struct evbuffer_ptr end = evbuffer_search(in, "\r\n\r\n", 4, &from);
-    size_t skip = 4;
-    if (end.pos < 0) { /* bare LF line ends, which RFC 9112 lets a server accept */
-        end = evbuffer_search(in, "\n\n", 2, &from);
-        skip = 2;
-    }
-    if (end.pos < 0) {
-        if (have > MAX_HEAD) return refuse_request(hc, 431, "request line and headers over 64 KiB"), 0;
-        hc->scanned = have;
-        if (have) mp_conn_begin(hc->c);
+    mp_httpp *p = &hc->p;
+    hc->keep_alive = p->keep_alive;
+    hc->head_only = !strcmp(p->method, "HEAD");
+    if (p->request_id[0]) snprintf(hc->reqid, sizeof hc->reqid, "%s", p->request_id);
+    int body = p->chunked || p->length > 0, post = !strcmp(p->method, "POST") && is_post_path(p->path);
+    if (post && !authorized(hc)) {
+        hc->keep_alive = 0;
+        dispatch(hc, deny);
         return 0;
     }
-    size_t n = (size_t)end.pos;
-    if (n > MAX_HEAD) return refuse_request(hc, 431, "request line and headers over 64 KiB"), 0;
-    char *text = malloc(n + 1);
-    if (!text) return refuse_request(hc, 503, "out of memory reading the request"), 0;
-    evbuffer_remove(in, text, n);
-    evbuffer_drain(in, skip);
-    text[n] = 0;
-    if (!hc->body) start_request(hc);
-    int st = hc->body ? parse_head(hc, text) : 503;
-    free(text);
-    if (st) {
-        char msg[96];
-        snprintf(msg, sizeof msg, "malformed request (%d %s)", st, reason(st));
-        return refuse_request(hc, st, msg), 0;
+    if (body && !post) {
+        hc->keep_alive = 0;
+        dispatch(hc, route);
+        return 0;
     }
-    long max = hc->h->s->cfg.max_request_bytes;
-    if (hc->length > max) {
-        char msg[96];
-        snprintf(msg, sizeof msg, "the body is over %ld bytes", max);
-        return refuse_request(hc, 413, msg), 0;
+    if (body && p->expect_continue) {
+        static const char cont[] = "HTTP/1.1 100 Continue\r\n\r\n";
+        mp_conn_send(hc->c, cont, sizeof cont - 1);
     }
-    if (hc->expect && (hc->length > 0 || hc->chunked)) {
-        char cont[64];
-        int k = snprintf(cont, sizeof cont, "HTTP/1.1 100 Continue\r\n\r\n");
-        mp_conn_send(hc->c, cont, (size_t)k);
-    }
-    hc->state = hc->chunked ? CHUNK_SIZE : BODY;
-    hc->left = hc->length > 0 ? (size_t)hc->length : 0;
     return 1;
 }
 
-/* One chunk-size line; 1 when read. */
-static int read_chunk_size(hconn *hc, struct evbuffer *in)
-{
-    size_t eol = 0;
-    struct evbuffer_ptr p = evbuffer_search_eol(in, NULL, &eol, EVBUFFER_EOL_CRLF);
-    if (p.pos < 0) {
-        if (evbuffer_get_length(in) > MAX_CHUNK_LINE) refuse_request(hc, 400, "chunk size line too long");
-        return 0;
-    }
-    char line[MAX_CHUNK_LINE + 1];
-    size_t n = (size_t)p.pos;
-    if (n > MAX_CHUNK_LINE) return refuse_request(hc, 400, "chunk size line too long"), 0;
-    evbuffer_remove(in, line, n);
-    evbuffer_drain(in, eol);
-    line[n] = 0;
-    char *end;
-    errno = 0;
-    unsigned long long size = strtoull(line, &end, 16);
-    if (end == line || errno || (*end && *end != ';' && *end != ' ' && *end != '\t'))
-        return refuse_request(hc, 400, "malformed chunk size"), 0;
-    if (size + evbuffer_get_length(hc->body) > (unsigned long long)hc->h->s->cfg.max_request_bytes) {
-        char msg[96];
-        snprintf(msg, sizeof msg, "the body is over %ld bytes", hc->h->s->cfg.max_request_bytes);
-        return refuse_request(hc, 413, msg), 0;
-    }
-    hc->left = (size_t)size;
-    hc->state = size ? CHUNK_DATA : TRAILER;
-    return 1;
-}
-
-/* What the input holds of the current request, state by state. */
+/* What the input holds of the current request, decoded step by step. */
 static void on_data(mp_conn *c)
 {
     hconn *hc = mp_conn_user(c);
     struct evbuffer *in = mp_conn_input(c);
-    while (mp_conn_ready(c) && hc->state != BUSY) {
-        size_t have = evbuffer_get_length(in);
-        if (hc->state == HEAD) {
-            if (!read_head(hc, in)) return;
-        } else if (hc->state == BODY || hc->state == CHUNK_DATA) {
-            size_t take = have < hc->left ? have : hc->left;
-            if (take) evbuffer_remove_buffer(in, hc->body, take), hc->left -= take;
-            if (hc->left) {
-                mp_conn_begin(c);
-                return;
-            }
-            if (hc->state == BODY) dispatch(hc);
-            else hc->state = CHUNK_END;
-        } else if (hc->state == CHUNK_SIZE) {
-            if (!read_chunk_size(hc, in)) return mp_conn_begin(c);
-        } else if (hc->state == CHUNK_END || hc->state == TRAILER) {
-            size_t eol = 0;
-            struct evbuffer_ptr p = evbuffer_search_eol(in, NULL, &eol, EVBUFFER_EOL_CRLF);
-            if (p.pos < 0) {
-                if (have > MAX_CHUNK_LINE) refuse_request(hc, 400, "malformed chunked body");
-                return mp_conn_begin(c);
-            }
-            size_t n = (size_t)p.pos;
-            evbuffer_drain(in, n + eol);
-            if (hc->state == CHUNK_END) {
-                if (n) return refuse_request(hc, 400, "chunk data longer than its size");
-                hc->state = CHUNK_SIZE;
-            } else if (n == 0) {
-                dispatch(hc); /* trailer fields (n > 0) are skipped */
-            }
+    while (mp_conn_ready(c) && hc->state == READING) {
+        size_t have = evbuffer_get_length(in), win = have < MP_HTTPP_MAX_HEAD + 2 ? have : MP_HTTPP_MAX_HEAD + 2;
+        if (have) mp_conn_begin(c);
+        const char *p = win ? (const char *)evbuffer_pullup(in, (ssize_t)win) : "";
+        if (!p) return refuse_request(hc, 503, "out of memory reading the request");
+        size_t used, off, len;
+        mp_httpp_step st = mp_httpp_feed(&hc->p, p, win, &used, &off, &len);
+        if (st == MP_HTTPP_ERROR) return refuse_request(hc, hc->p.status, hc->p.error);
+        if (st == MP_HTTPP_DATA) {
+            if (evbuffer_drain(in, off) || evbuffer_remove_buffer(in, hc->body, len) != (int)len)
+                return refuse_request(hc, 503, "out of memory reading the body");
+            continue;
         }
+        if (evbuffer_drain(in, used)) return refuse_request(hc, 503, "out of memory reading the request");
+        if (st == MP_HTTPP_MORE) return;
+        if (st == MP_HTTPP_HEAD && !on_head(hc)) return;
+        if (st == MP_HTTPP_DONE) dispatch(hc, route);
     }
 }
 
@@ -810,16 +656,23 @@ static int on_open(mp_conn *c)
     if (!hc) return -1;
     hc->c = c;
     hc->h = mp_conn_arg(c);
-    hc->state = HEAD;
+    if (start_request(hc)) {
+        free(hc);
+        return -1;
+    }
     mp_conn_set_user(c, hc);
     mp_conn_authed(c); /* HTTP checks the token per request, before reading a body */
     return 0;
 }
 
 /* The client shut down its side.  A request being answered still gets its
- * answer (a half-closed client is there); to tell that from a client gone
- * for good, a sync request gets a "102 Processing": a closed socket
- * answers it with a reset, which the watch sees. */
+ * answer (a half-closed client is there).  To tell that from a client gone
+ * for good without sending it anything it would read, the socket gets one
+ * byte of TCP urgent data: an application reading normally never sees it
+ * (it is out of band unless the client asked for SO_OOBINLINE; Linux, the
+ * BSDs and Windows alike), while a closed socket answers it with a reset,
+ * which the watch sees.  TCP keepalive probes (MP_HTTP_KEEPALIVE_S apart)
+ * are the backstop should the byte be lost on the way. */
 static void on_eof(mp_conn *c)
 {
     hconn *hc = mp_conn_user(c);
@@ -831,9 +684,13 @@ static void on_eof(mp_conn *c)
             return;
         }
     }
-    if (hc->active && !hc->active->stream && hc->http11 && !hc->probed) {
-        static const char probe[] = "HTTP/1.1 102 Processing\r\n\r\n";
-        mp_conn_send(c, probe, sizeof probe - 1);
+    if (hc->active && !hc->probed) {
+        int fd = mp_conn_fd(c), on = 1, idle = MP_HTTP_KEEPALIVE_S, count = 3;
+        if (send(fd, "", 1, MSG_OOB | MSG_NOSIGNAL) != 1 && errno != EAGAIN)
+            mp_log(MP_LOG_DEBUG, "http %s: urgent probe not sent: %s", mp_conn_peer(c), strerror(errno));
+        if (setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &on, sizeof on) || setsockopt(fd, IPPROTO_TCP, TCP_KEEPIDLE, &idle, sizeof idle) ||
+            setsockopt(fd, IPPROTO_TCP, TCP_KEEPINTVL, &idle, sizeof idle) || setsockopt(fd, IPPROTO_TCP, TCP_KEEPCNT, &count, sizeof count))
+            mp_log(MP_LOG_WARN, "http %s: cannot set TCP keepalive: %s", mp_conn_peer(c), strerror(errno));
         hc->probed = 1;
     }
 }
@@ -887,7 +744,13 @@ static void refuse(int fd, void *arg)
     mp_metrics_http(&h->s->metrics, 503);
 }
 
-static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse};
+static size_t held(const mp_conn *c)
+{
+    const hconn *hc = mp_conn_user(c);
+    return (hc->body ? evbuffer_get_length(hc->body) : 0) + hc->handed;
+}
+
+static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};
 
 /* Every 250 ms: a half-closed client that was sent the probe and answered
  * it with a reset is gone: its connection closes (and its jobs end). */

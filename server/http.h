@@ -10,13 +10,22 @@
  *   GET /metrics         Prometheus text
  *   GET /v1/version      {"version": ..., "protocol": 1}
  *
- * Errors carry {"error": {"code", "message"}} and a status that means
- * what it says: 400 bad input, 401 unauthorized, 404, 405, 408 request
- * timeout, 413 too large, 429 busy (with Retry-After), 431 headers too
- * large, 501 a Transfer-Encoding other than chunked, 503 shutting down or
- * full, 504 deadline exceeded.  At most max_http_connections at once (the
- * connection limits are conn.h's); a client that shuts down its side
- * after its request still gets the answer.
+ * Requests are framed by httpparse.h (RFC 9112, strictly).  A POST's token
+ * is checked as soon as its head is complete, before any byte of its body
+ * is read (and before "100 Continue"); a request refused from its head
+ * alone is answered at once and its connection closed unread.  Errors
+ * carry {"error": {"code", "message"}} and a status that means what it
+ * says: 400 bad input or framing, 401 unauthorized, 404, 405, 408 request
+ * timeout, 413 too large, 414 target too long, 417 an Expect other than
+ * 100-continue, 429 busy (with Retry-After), 431 headers too large, 501
+ * an unknown method or a Transfer-Encoding other than chunked, 503
+ * shutting down or full, 504 deadline exceeded, 505 not HTTP/1.x.  At most
+ * max_http_connections at once (the connection limits are conn.h's); a
+ * client that shuts down its side after its request still gets the
+ * answer, and one gone for good is found by a byte of TCP urgent data
+ * (out of band: a client reading normally never sees it; a closed socket
+ * resets), with TCP keepalive probes every MP_HTTP_KEEPALIVE_S s as the
+ * backstop - never by bytes in the response stream.
  */
 #ifndef MP_SRV_HTTP_H
 #define MP_SRV_HTTP_H
@@ -25,6 +34,8 @@
 
 #include "conn.h"
 #include "srv.h"
+
+#define MP_HTTP_KEEPALIVE_S 1
 
 typedef struct mp_http mp_http;
 

@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #include "conn.h"
 #include "http.h"
@@ -74,6 +75,38 @@ static void on_signal(evutil_socket_t sig, short what, void *arg)
     event_add(d->drain_timer, &tv);
 }
 
+/* Descriptors kept out of the connection caps: stdio, the listeners, the
+ * event loop's own, the parser's and the workers' wake-ups, the spare kept
+ * for EMFILE, log and ports files, the Modbus bridge and its PLCs. */
+#define FD_RESERVE (32 + MP_MODBUS_MAX_PLCS)
+
+/* The connection caps must fit RLIMIT_NOFILE with FD_RESERVE to spare, so
+ * that a flood of connections never takes the descriptors a ping, a probe
+ * or the bridge needs: the soft limit is raised towards the hard one as
+ * far as needed, and where that is not enough both caps shrink in
+ * proportion (logged). */
+static void fit_fd_limit(mp_srv_config *cfg)
+{
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_NOFILE, &rl) != 0) return;
+    rlim_t want = (rlim_t)(cfg->max_connections + cfg->max_http_connections + FD_RESERVE);
+    if (rl.rlim_cur != RLIM_INFINITY && rl.rlim_cur < want) {
+        struct rlimit up = rl;
+        up.rlim_cur = rl.rlim_max == RLIM_INFINITY || rl.rlim_max > want ? want : rl.rlim_max;
+        if (setrlimit(RLIMIT_NOFILE, &up) == 0) rl = up;
+    }
+    if (rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur >= want) return;
+    long room = (long)rl.rlim_cur - FD_RESERVE, total = cfg->max_connections + cfg->max_http_connections;
+    if (room < 2) room = 2;
+    long tcp = cfg->max_connections * room / total, http = room - tcp;
+    if (tcp < 1) tcp = 1, http = room - 1;
+    if (http < 1) http = 1, tcp = room - 1;
+    mp_log(MP_LOG_WARN, "RLIMIT_NOFILE is %ld: max_connections %ld -> %ld and max_http_connections %ld -> %ld "
+                        "(%d descriptors kept in reserve); raise the limit (systemd LimitNOFILE=) for more",
+           (long)rl.rlim_cur, cfg->max_connections, tcp, cfg->max_http_connections, http, FD_RESERVE);
+    cfg->max_connections = tcp, cfg->max_http_connections = http;
+}
+
 static int write_ports(const char *path, int tcp, int http, int modbus)
 {
     char tmp[600];
@@ -100,6 +133,7 @@ int main(int argc, char **argv)
     mp_log_set_level((mp_log_level)mp_log_parse_level(cfg.log_level));
     mp_log_set_json(!strcmp(cfg.log_format, "json"));
     signal(SIGPIPE, SIG_IGN);
+    fit_fd_limit(&cfg);
     json_object_seed(0); /* before any thread: jansson's hash seed */
     evthread_use_pthreads();
     daemon_t d;

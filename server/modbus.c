@@ -10,6 +10,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,7 +40,7 @@ struct mp_modbus {
     pthread_cond_t cv;
     uint16_t regs[MP_MB_SIZE];   /* the block, relative addresses */
     uint32_t seq;
-    int stop;
+    atomic_int stop;         /* read by every thread, set by mp_modbus_stop */
     pthread_t heart, worker; /* worker: accept loop (server) or writer (client) */
     int listen_fd;
     plc *plcs;

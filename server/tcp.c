@@ -273,7 +273,7 @@ static void refuse(int fd, void *arg)
     free(e);
 }
 
-static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse};
+static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, NULL};
 
 mp_tcp *mp_tcp_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
 {

@@ -22,6 +22,7 @@ typedef struct remote {
     layer_out *out;
     size_t n;
     int mesh;         /* out grows with the accepted event's layers */
+    int lost;         /* out could not grow: layers were lost (out of memory) */
 } remote;
 
 /* The effective parameters as the protocol's params object. */
@@ -41,6 +42,15 @@ static char *params_json(const mp_params *p)
     return t;
 }
 
+/* A result kept as o's (its code says so when memory runs out: the layer
+ * is then an error, never an answer left out). */
+static void keep_result(layer_out *o, const char *result)
+{
+    if ((o->result = strdup(result))) return;
+    snprintf(o->code, sizeof o->code, "out_of_memory");
+    snprintf(o->message, sizeof o->message, "out of memory keeping the daemon's result");
+}
+
 /* A mesh's accepted event: room for its layers. */
 static void mesh_accepted(remote *r, const char *line)
 {
@@ -48,8 +58,10 @@ static void mesh_accepted(remote *r, const char *line)
     json_t *e = json_loads(line, 0, &je);
     size_t n = (size_t)json_integer_value(json_object_get(e, "layers"));
     json_decref(e);
-    layer_out *o = n > r->n ? realloc(r->out, sizeof *o * n) : NULL;
+    if (n <= r->n) return;
+    layer_out *o = realloc(r->out, sizeof *o * n);
     if (o) memset(o + r->n, 0, sizeof *o * (n - r->n)), r->out = o, r->n = n;
+    else r->lost = 1;
 }
 
 /* A mesh's layer event: where it is, its result or error. */
@@ -62,7 +74,7 @@ static void mesh_layer(remote *r, size_t k, const mpc_event *e)
     o->parts = (size_t)json_integer_value(json_object_get(ev, "parts"));
     o->empty = json_is_true(json_object_get(ev, "empty"));
     json_decref(ev);
-    if (e->result) o->result = strdup(e->result);
+    if (e->result) keep_result(o, e->result);
     if (e->code) snprintf(o->code, sizeof o->code, "%s", e->code);
     if (e->message) snprintf(o->message, sizeof o->message, "%s", e->message);
     if (r->bar) fprintf(stderr, "\rlayers %zu", k + 1);
@@ -82,7 +94,7 @@ static void on_event(void *user, const mpc_event *e)
     if (e->kind == MPC_LAYER) return mesh_layer(r, k, e);
     if (e->kind == MPC_ROBOTS && r->bar) cli_bar_robots(e->robots);
     else if (e->kind == MPC_PROGRESS && r->bar) cli_bar(e->generation, e->generations, e->best);
-    else if (e->kind == MPC_RESULT) r->out[k].result = strdup(e->result);
+    else if (e->kind == MPC_RESULT) keep_result(&r->out[k], e->result);
     else if (e->kind == MPC_ERROR) {
         snprintf(r->out[k].code, sizeof r->out[k].code, "%s", e->code ? e->code : "internal");
         snprintf(r->out[k].message, sizeof r->out[k].message, "%s", e->message ? e->message : "");
@@ -133,6 +145,7 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
                 c->server, mpc_resubmissions(mc));
     mpc_close(mc);
     free(params);
+    if (!rc && r->lost) return fprintf(stderr, "medialpart: out_of_memory: no room for the part's layers\n"), 1;
     return rc ? 1 : 0;
 }
 
@@ -182,7 +195,7 @@ int cli_remote_partition(cli *c)
     char *buf = cli_slurp(c->input, &len, &code, why, sizeof why);
     if (!buf) return cli_fail(code, "%s", why);
     const char *one = buf;
-    remote r = {!c->quiet && isatty(2), NULL, 0, 0};
+    remote r = {!c->quiet && isatty(2), NULL, 0, 0, 0};
     int want_mat = c->p.want_mat;
     if (c->svg) c->p.want_mat = 1; /* the picture draws the MAT */
     int rc = run(c, &r, &one, 1, 0);
@@ -246,7 +259,7 @@ static char **collect(cli *c, size_t *n)
 
 int cli_remote_layers(cli *c, const char *const *layers, size_t n, cli_remote_out **out)
 {
-    remote r = {!c->quiet && isatty(2), NULL, 0, 0};
+    remote r = {!c->quiet && isatty(2), NULL, 0, 0, 0};
     int rc = run(c, &r, layers, n, 1);
     *out = r.out;
     return rc;
@@ -254,7 +267,7 @@ int cli_remote_layers(cli *c, const char *const *layers, size_t n, cli_remote_ou
 
 int cli_remote_mesh(cli *c, cli_remote_out **out, size_t *n)
 {
-    remote r = {!c->quiet && isatty(2), NULL, 0, 1};
+    remote r = {!c->quiet && isatty(2), NULL, 0, 1, 0};
     int rc = run(c, &r, NULL, 0, 1);
     *out = r.out, *n = r.n;
     return rc;

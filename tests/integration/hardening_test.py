@@ -2,8 +2,9 @@
 """Integration tests of the daemon's defences (issue 10): the same answer
 for the same request whatever ran before, the cost model, the request
 deadline and the connection reserve, the write timeout and the global
-output budget, fd exhaustion, the auth limits, HTTP half-close and strict
-headers, one HOST:PORT parser, and the CLI facing an oversized-line
+output budget, connection caps under the fd limit, the auth limits (the
+token before any body byte), HTTP half-close, strict framing and the
+smuggling it stops, one HOST:PORT parser, and the CLI facing an oversized-line
 refusal.  Each check is quick; `make attack` runs the same attacks at full
 size with figures.  Usage: hardening_test.py medialpartd (bin/ beside it).
 Last line: "hardening: N passed, M failed"."""
@@ -163,10 +164,7 @@ def http_half_close_still_gets_its_result():
         data += b
     s.close()
     head, _, rest = data.partition(b"\r\n\r\n")
-    # a 102 Processing probe may come first while the job runs
-    while head.startswith(b"HTTP/1.1 102"):
-        head, _, rest = rest.partition(b"\r\n\r\n")
-    assert head.startswith(b"HTTP/1.1 200"), data[:300]
+    assert head.startswith(b"HTTP/1.1 200"), data[:300]  # the answer itself, no interim 102 (CPython takes it as final)
     assert json.loads(rest)["robots"] > 0
 
 
@@ -326,20 +324,119 @@ def clients_that_never_read_are_dropped_and_memory_stays_bounded():
 
 
 @test
-def fd_exhaustion_backs_off_and_logs_once_a_second():
-    d = Daemon(nofile=64)
+def connection_caps_fit_the_fd_limit():
+    """At 256 descriptors the caps shrink to fit with a reserve (logged), so
+    a flood of 400 idle HTTP connections leaves a ping and /healthz their
+    descriptors: both answer during the flood."""
+    d = Daemon(nofile=256)
     try:
-        socks = connect_many(d.http, 100)
-        time.sleep(2)
         text = d.logtext()
-        lines = [l for l in text.splitlines() if "descriptor" in l]
-        assert 1 <= len(lines) <= 6, (len(lines), text[-500:])
+        assert "RLIMIT_NOFILE is 256" in text and "max_http_connections 256 ->" in text, text[-600:]
+        socks = connect_many(d.http, 400)
+        time.sleep(0.5)
+        t0 = time.time()
+        c = d.conn()
+        c.send({"op": "ping"})
+        assert c.recv()["event"] == "pong"
+        c.close()
+        assert curl("--max-time", "5", "http://127.0.0.1:%d/healthz" % d.http) == (200, "ok")
+        took = time.time() - t0
+        assert "out of file descriptors" not in d.logtext(), d.logtext()[-500:]
         for s in socks:
             s.close()
-        time.sleep(0.5)
-        assert curl("http://127.0.0.1:%d/healthz" % d.http) == (200, "ok")
+        assert took < 5, took
     finally:
         d.stop()
+
+
+def responses(raw):
+    """Status lines in a raw HTTP byte stream."""
+    import re
+    return len(re.findall(rb"(?:^|\n)HTTP/1\.[01] \d{3} ", raw))
+
+
+def http_metric(port, name):
+    code, body = curl("http://127.0.0.1:%d/metrics" % port)
+    for line in body.splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return None
+
+
+@test
+def http_framing_is_strict_on_a_real_daemon():
+    """The parser's table (tests/unit/test_httpparse.c) holds on the wire:
+    a few of its cases, each one request and one answer, then closed."""
+    base = b"Host: x\r\n"
+    cases = [
+        (b"GET /healthz HTTP/1.1\r\n\r\n", 400),                                  # no Host
+        (b"GET /healthz HTTP/1.1\r\n" + base + base + b"\r\n", 400),                 # two
+        (b"GET\t/healthz HTTP/1.1\r\n" + base + b"\r\n", 400),
+        (b"GET /healthz HTTP/1.1\r\n" + base + b"X: a\rb\r\n\r\n", 400),            # bare CR
+        (b"GET /" + b"a" * 1100 + b" HTTP/1.1\r\n" + base + b"\r\n", 414),
+        (b"PROPFIND /healthz HTTP/1.1\r\n" + base + b"\r\n", 501),
+        (b"POST /v1/partition HTTP/1.1\r\n" + base + b"Expect: foo\r\nContent-Length: 2\r\n\r\n{}", 417),
+        (b"POST /v1/partition HTTP/1.0\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n", 400),
+        (b"POST /v1/partition HTTP/1.1\r\n" + base + b"Transfer-Encoding: chunked\r\n\r\n0x2\r\n{}\r\n0\r\n\r\n", 400),
+        (b"POST /v1/partition HTTP/1.1\r\n" + base + b"Transfer-Encoding: chunked\r\n\r\n1\r\n{\r\n-1\r\n", 400),
+        (b"GET http://x/healthz HTTP/1.1\r\n" + base + b"\r\n", 200),                 # absolute-form
+    ]
+    for raw, want in cases:
+        r = raw_http(D.http, raw)
+        assert r.startswith(b"HTTP/1.1 %d " % want), (raw[:60], r[:200])
+        assert responses(r) == 1, r[:400]
+    r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\n" + base + b"Expect: foo\r\nContent-Length: 2\r\n\r\n{}")
+    assert b"417 Expectation Failed" in r, r[:100]
+
+
+@test
+def a_nul_cannot_smuggle_a_second_request():
+    """A NUL inside a header used to hide Content-Length: the body then ran
+    as a second request the proxy never saw.  Now: one 400, the body is
+    never read as a request, and the request counter does not move."""
+    inner = json.dumps({"layer": SQUARE, "params": FAST}).encode()
+    hidden = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(inner) + inner
+    before = http_metric(D.http, 'medialpart_requests_total{proto="http"}')
+    r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
+                 % len(hidden) + hidden)
+    assert r.startswith(b"HTTP/1.1 400") and responses(r) == 1, r[:300]
+    assert b"NUL" in r, r[:300]
+    time.sleep(0.3)
+    assert http_metric(D.http, 'medialpart_requests_total{proto="http"}') == before
+
+
+@test
+def the_token_is_checked_before_any_body_byte():
+    """With a token, a POST's head alone is answered 401 (no 100 Continue):
+    the 15 MiB it announces are never read nor buffered."""
+    d = Daemon("--auth-token", "s3cret")
+    try:
+        s = socket.create_connection(("127.0.0.1", d.http), timeout=5)
+        s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\n"
+                  b"Content-Length: 15728640\r\n\r\n")
+        data = s.recv(65536)
+        assert data.startswith(b"HTTP/1.1 401"), data[:200]
+        assert b"100 Continue" not in data, data[:200]
+        s.close()
+        s = socket.create_connection(("127.0.0.1", d.http), timeout=5)
+        s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer s3cret\r\n"
+                  b"Expect: 100-continue\r\nContent-Length: 2\r\n\r\n")
+        assert s.recv(65536).startswith(b"HTTP/1.1 100 Continue"), "no 100 Continue with the right token"
+        s.sendall(b"{}")
+        data = s.recv(65536)
+        assert data.startswith(b"HTTP/1.1 400"), data[:200]  # authorized, then the body is read: not a request
+        s.close()
+    finally:
+        d.stop()
+
+
+@test
+def non_finite_query_values_are_refused_by_name():
+    mesh = b"solid t\nendsolid t\n"
+    for q in ("layer_height=nan", "layer_height=inf", "z=1,nan"):
+        code, body = curl("--data-binary", mesh.decode(), "-H", "Content-Type: model/stl",
+                          "http://127.0.0.1:%d/v1/parts?%s" % (D.http, q))
+        assert code == 400 and q.split("=")[0] in body and "finite" in body, (q, code, body)
 
 
 @test

@@ -127,6 +127,53 @@ static int append(char **text, char *s)
     return t ? 0 : -1;
 }
 
+/* A scenario whose request's id starts so: its layer partitioned twice,
+ * the second's robots reversed, then matched with the first's. */
+#define FOLLOW "{\"id\":\"follow"
+
+static int append(char **text, char *s);
+
+/* Reverses r's robots (sites and cells, cells keeping their ids wrong). */
+static void reverse_robots(mp_result *r)
+{
+    for (size_t a = 0, b = (size_t)r->robots - 1; r->robots > 0 && a < b; a++, b--) {
+        mp_site s = r->sites[a];
+        r->sites[a] = r->sites[b], r->sites[b] = s;
+        mp_cell c = r->cells[a];
+        r->cells[a] = r->cells[b], r->cells[b] = c;
+    }
+}
+
+/* The FOLLOW scenario: matching must give the robots back their ids (the
+ * text is the matched result) or fail with out_of_memory, never leave
+ * them as they were.  Only the request's parse, the matching and the
+ * writing see failures (the partitions run with injection off). */
+static int permuted_follow(const mp_proto_request *req, char **text, mp_error *err)
+{
+    mp_result *a = NULL, *b = NULL;
+    mp_ctx ctx = {0};
+    long armed = oom_fail_at; /* the partitions are the other scenarios': no failure in them here */
+    oom_fail_at = 0;
+    int rc = mp_partition(mp_proto_layer_view(req->layers[0]), &req->params, &ctx, &a, err);
+    if (rc == MP_OK) rc = mp_partition(mp_proto_layer_view(req->layers[0]), &req->params, &ctx, &b, err);
+    oom_fail_at = armed;
+    if (rc == MP_OK) {
+        reverse_robots(b);
+        rc = mp_result_follow(a, b, err);
+    }
+    for (int k = 0; rc == MP_OK && k < b->robots; k++) { /* ids, sites, cells: what the matching moves */
+        char one[160];
+        snprintf(one, sizeof one, "%d %zu %.9g %.9g %.9g\n", k, b->cells[k].robot, b->sites[k].x, b->sites[k].y,
+                 b->cells[k].area);
+        char *copy = malloc(strlen(one) + 1);
+        if (copy) memcpy(copy, one, strlen(one) + 1);
+        if (append(text, copy)) rc = mp_error_set(err, MP_ENOMEM, "out of memory writing the result");
+    }
+    if (rc != MP_OK) free(*text), *text = NULL;
+    mp_result_free(a), mp_result_free(b);
+    return rc;
+}
+
 /* Parses line, partitions its layers in order with its params (a mesh's:
  * each warm-started from the one below, robot ids following it, and its
  * layer events and summary written too) and writes the results (no
@@ -149,6 +196,11 @@ static int pipeline(const char *line, char **text, mp_error *err)
         rc = mp_proto_request_parse(line, strlen(line), &lim, &req, id, err);
     }
     if (rc != MP_OK) return rc;
+    if (!strncmp(line, FOLLOW, strlen(FOLLOW))) {
+        rc = permuted_follow(req, text, err);
+        mp_proto_request_free(req);
+        return rc;
+    }
     mp_result *prev = NULL;
     for (size_t k = 0; rc == MP_OK && k < req->nlayers; k++) {
         mp_result *r = NULL;
@@ -189,7 +241,16 @@ static long next_point(long n, long stride)
 
 /* Both modes at the failure points; returns the allocations of one clean
  * run.  MP_OOM_ONLY=TEXT runs only the scenarios whose name has TEXT. */
+static long sweep_at(const char *name, const char *line, int every);
+
 static long sweep(const char *name, const char *line)
+{
+    const char *full = getenv("MP_OOM_FULL");
+    return sweep_at(name, line, full && *full == '1');
+}
+
+/* sweep at every n, whatever MP_OOM_FULL says. */
+static long sweep_at(const char *name, const char *line, int every)
 {
     const char *only = getenv("MP_OOM_ONLY");
     if (only && !strstr(name, only)) return 0;
@@ -207,8 +268,7 @@ static long sweep(const char *name, const char *line)
     assert_string_equal(again, want);
     free(again);
     long ok = 0, nomem = 0, cgal_leaks = 0, tried = 0;
-    const char *full = getenv("MP_OOM_FULL");
-    long stride = full && *full == '1' ? 1 : (total - MP_OOM_HEAD) / (MP_OOM_RUNS - MP_OOM_HEAD) | 1;
+    long stride = every ? 1 : (total - MP_OOM_HEAD) / (MP_OOM_RUNS - MP_OOM_HEAD) | 1;
     for (int sticky = 0; sticky <= 1; sticky++) {
         for (long n = 1; n <= total; n = next_point(n, stride)) {
             tried++;
@@ -302,6 +362,17 @@ static void a_whole_part(void **state)
           "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
 }
 
+/* Robot ids matched by overlap (mp_result_follow) after the robots were
+ * reversed: every failure point, in make test too. */
+static void robot_ids_after_a_permutation(void **state)
+{
+    (void)state;
+    long n = sweep_at("robot ids matched after a permutation", FOLLOW "\",\"op\":\"partition\",\"layer\":{\"type\":"
+                      "\"Polygon\",\"coordinates\":[" L_SHAPE "]},\"params\":{\"samples\":100,\"population\":4,"
+                      "\"generations\":1,\"robots\":4,\"refine\":false}}", 1);
+    if (getenv("MP_OOM_ONLY") == NULL) assert_true(n > 0);
+}
+
 /* Under ASan: LeakSanitizer is told about the CGAL leaks described above
  * (and only those). */
 const char *__lsan_default_suppressions(void);
@@ -319,6 +390,7 @@ int main(void)
         cmocka_unit_test(parts_holes_islands_and_mat),
         cmocka_unit_test(selection_by_the_medial_axis),
         cmocka_unit_test(a_whole_part),
+        cmocka_unit_test(robot_ids_after_a_permutation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
