@@ -45,7 +45,7 @@ LDLIBS := -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select faces place balance cells follow partition mesh
 CORE_CXX := geom_voronoi geom_mesh
-PROTO_C := jsonmem layer result svg request event part
+PROTO_C := jsonmem jsonscan layer result svg request event part
 SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 

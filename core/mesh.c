@@ -4,6 +4,7 @@
 #include "mesh.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,8 +18,9 @@ struct mp_mesh {
     double *xyz;
     size_t nv, nt;
     size_t *tri;
-    void *slicer;
+    void *slicer;             /* mp_mesh_prepare's; the soup (xyz, tri) is freed then */
     double lo[3], hi[3];
+    char format[4];
 };
 
 /* The triangle count of a binary STL (little-endian, after the 80-byte
@@ -230,7 +232,7 @@ static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
     return MP_OK;
 }
 
-int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
+int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
 {
     *out = NULL;
     if (!format) format = mp_mesh_sniff(data, len);
@@ -277,13 +279,7 @@ int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out
         for (int a = 0; a < 3; a++) m->lo[a] = HUGE_VAL, m->hi[a] = -HUGE_VAL;
         for (size_t i = 0; i < m->nv; i++)
             for (int a = 0; a < 3; a++) m->lo[a] = fmin(m->lo[a], m->xyz[3 * i + a]), m->hi[a] = fmax(m->hi[a], m->xyz[3 * i + a]);
-        int closed = 0;
-        g = mp_geom_slicer_new(m->xyz, m->nv, m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
-        if (g == MP_GEOM_ENOMEM) rc = mp__seterr(err, MP_ENOMEM, "%s", msg);
-        else if (g != MP_GEOM_OK) rc = mp__seterr(err, MP_EMESH, "%s: %s", format, msg);
-        else if (!closed)
-            rc = mp__seterr(err, MP_EMESHOPEN, "%s: %zu triangles, and some edge has only one: the mesh has a hole, so "
-                                               "its layers have no inside (close it in the modeller)", format, m->nt);
+        snprintf(m->format, sizeof m->format, "%s", format);
     }
     if (rc != MP_OK) {
         mp_mesh_free(m);
@@ -291,6 +287,31 @@ int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out
     }
     *out = m;
     return MP_OK;
+}
+
+int mp_mesh_prepare(mp_mesh *m, mp_error *err)
+{
+    if (m->slicer) return MP_OK;
+    char msg[256] = "";
+    int closed = 0, g = mp_geom_slicer_new(m->xyz, m->nv, m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
+    if (g == MP_GEOM_ENOMEM) return mp__seterr(err, MP_ENOMEM, "%s", msg);
+    if (g != MP_GEOM_OK) return mp__seterr(err, MP_EMESH, "%s: %s", m->format, msg);
+    if (!closed)
+        return mp__seterr(err, MP_EMESHOPEN, "%s: %zu triangles, and some edge has only one: the mesh has a hole, so "
+                                             "its layers have no inside (close it in the modeller)", m->format, m->nt);
+    free(m->xyz), free(m->tri); /* the slicer holds its own copy: the soup's memory goes back */
+    m->xyz = NULL, m->tri = NULL;
+    return MP_OK;
+}
+
+int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
+{
+    int rc = mp_mesh_read_soup(data, len, format, out, err);
+    if (rc == MP_OK && (rc = mp_mesh_prepare(*out, err)) != MP_OK) {
+        mp_mesh_free(*out);
+        *out = NULL;
+    }
+    return rc;
 }
 
 void mp_mesh_free(mp_mesh *m)

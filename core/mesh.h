@@ -42,6 +42,14 @@ const char *mp_mesh_sniff(const void *data, size_t len);
 int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err);
 void mp_mesh_free(mp_mesh *m);
 
+/* mp_mesh_read in two steps, so that a caller can check the triangles and
+ * the extent (and so the layer count) before the costly part: read_soup
+ * reads the triangles (codes as mp_mesh_read but MP_EMESHOPEN); prepare
+ * builds the slicer (the mesh and its AABB tree; MP_EMESHOPEN when not
+ * closed) and frees the soup.  Slicing needs a prepared mesh. */
+int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err);
+int mp_mesh_prepare(mp_mesh *m, mp_error *err);
+
 size_t mp_mesh_triangles(const mp_mesh *m);
 /* The mesh's extent along axis, mm. */
 void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi);

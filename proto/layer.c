@@ -162,10 +162,9 @@ int mp_proto_layer_parse(const char *buf, size_t len, mp_proto_layer **out, mp_e
 {
     json_error_t je;
     *out = NULL;
-    unsigned long failures = mp_proto__json_failures();
-    json_t *doc = json_loadb(buf, len, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je);
-    if (!doc && (json_error_code(&je) == json_error_out_of_memory || mp_proto__json_failures() != failures))
-        return fail(err, MP_ENOMEM, "out of memory reading the JSON");
+    int oom;
+    json_t *doc = mp_proto_json_load(buf, len, len, 0, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &je, &oom);
+    if (oom) return fail(err, MP_ENOMEM, "out of memory reading the JSON");
     if (!doc) return fail(err, MP_EJSON, "line %d column %d: %s", je.line, je.column, je.text);
     int rc = mp_proto_layer_from_json(doc, "", out, err);
     json_decref(doc);

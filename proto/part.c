@@ -2,13 +2,16 @@
  * part.c - mesh requests: slicing into layers, layer and summary events
  * (part.h).
  */
+#define _POSIX_C_SOURCE 200809L
 #include "part.h"
 #include "jsonmem.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "event.h"
 #include "layer.h"
@@ -32,6 +35,7 @@ unsigned char *mp_proto_base64_decode(const char *text, size_t n, size_t *len, s
     unsigned v = 0;
     int bits = 0;
     for (size_t i = 0; i < n; i++) {
+        if (text[i] == '\\' && i + 1 < n && text[i + 1] == '/') i++; /* JSON's escaped solidus */
         int c = (unsigned char)text[i], d = c >= 'A' && c <= 'Z' ? c - 'A' : c >= 'a' && c <= 'z' ? c - 'a' + 26
                                           : c >= '0' && c <= '9' ? c - '0' + 52 : c == '+' ? 62 : c == '/' ? 63 : -1;
         if (d < 0) {
@@ -106,9 +110,22 @@ static int copy_layer(const mp_slice *s, mp_proto_layer **out, mp_error *err)
     return mp_proto_layer_copy(&s->layer, out) ? mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh") : MP_OK;
 }
 
-/* Cuts m at every height into r's layers and p's rows. */
-static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, mp_proto_request *r, mp_proto_part *p,
-               mp_error *err)
+/* MP_ECANCELED or MP_EDEADLINE when ctx says to stop, else MP_OK. */
+static int interrupted(const mp_ctx *ctx, size_t k, size_t n, mp_error *err)
+{
+    struct timespec ts;
+    if (!ctx) return MP_OK;
+    if (ctx->cancel && atomic_load(ctx->cancel)) return mp_error_set(err, MP_ECANCELED, "canceled while slicing the mesh");
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    if (ctx->deadline_ns && (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec > ctx->deadline_ns)
+        return mp_error_set(err, MP_EDEADLINE, "deadline passed while slicing the mesh (layer %zu of %zu)", k, n);
+    return MP_OK;
+}
+
+/* Cuts m at every height into r's layers and p's rows, checking ctx
+ * between layers. */
+static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_ctx *ctx, mp_proto_request *r,
+               mp_proto_part *p, mp_error *err)
 {
     p->rows = calloc(nz ? nz : 1, sizeof *p->rows);
     p->job_row = calloc(nz ? nz : 1, sizeof *p->job_row);
@@ -116,6 +133,8 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, mp_proto_
     if (!p->rows || !p->job_row || !r->layers) return mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh");
     p->nrows = nz;
     for (size_t k = 0; k < nz; k++) {
+        int rc = interrupted(ctx, k, nz, err);
+        if (rc != MP_OK) return rc;
         mp_proto_row *row = &p->rows[k];
         mp_slice s;
         mp_error e;
@@ -132,7 +151,7 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, mp_proto_
             row->empty = row->decided = 1, p->ndecided++;
         } else {
             s.layer.z = z[k], s.layer.has_z = 1;
-            int rc = copy_layer(&s, &r->layers[r->nlayers], err);
+            rc = copy_layer(&s, &r->layers[r->nlayers], err);
             if (rc != MP_OK) {
                 mp_slice_clear(&s);
                 return rc;
@@ -144,41 +163,56 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, mp_proto_
     return MP_OK;
 }
 
-int mp_proto__part_slice(const json_t *doc, const void *mesh, size_t len, const mp_proto_limits *lim,
-                         mp_proto_request *r, mp_error *err)
+/* The heights for m, checked against the layer limits before any cut. */
+static double *heights(const json_t *doc, const mp_mesh *m, int axis, const mp_proto_limits *lim,
+                       const mp_proto_slice_ctl *ctl, size_t *nz, mp_error *err)
 {
-    const json_t *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
-    const char *format = fmt ? json_string_value(fmt) : NULL, *axis = ax ? json_string_value(ax) : "z";
-    if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))))
-        return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\" or \"off\"");
-    if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
-        return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
-    if (!format && !(format = mp_mesh_sniff(mesh, len)))
-        return mp_error_set(err, MP_EMESH, "the mesh is not STL, OBJ or OFF (%zu bytes); give mesh_format if it is", len);
-    if (!strcmp(format, "svg")) return mp_error_set(err, MP_EMESH, "the mesh is an SVG picture, not STL, OBJ or OFF");
-    mp_proto_part *p = calloc(1, sizeof *p);
-    if (!p) return mp_error_set(err, MP_ENOMEM, "out of memory");
-    r->part = p;
-    r->multi = 1;
-    snprintf(p->format, sizeof p->format, "%s", format);
-    mp_mesh *m = NULL;
-    int rc = mp_mesh_read(mesh, len, format, &m, err);
-    if (rc != MP_OK) return rc;
-    p->triangles = mp_mesh_triangles(m);
-    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES;
-    if (p->triangles > most) {
-        mp_mesh_free(m);
-        return mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
-    }
     double lo, hi;
-    mp_mesh_range(m, axis[0] - 'x', &lo, &hi);
-    size_t nz = 0;
-    double *z = NULL;
-    z = mp_proto_part_heights(doc, lo, hi, lim && lim->max_layers ? lim->max_layers : 100000, &nz, err);
-    rc = z ? cut(m, axis[0] - 'x', z, nz, r, p, err) : err->code;
-    if (rc == MP_OK && nz == 0) rc = mp_error_set(err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g)", lo, hi);
+    mp_mesh_range(m, axis, &lo, &hi);
+    size_t most = lim && lim->max_layers ? lim->max_layers : 100000;
+    double *z = mp_proto_part_heights(doc, lo, hi, most, nz, err);
+    if (z && *nz == 0) mp_error_set(err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g)", lo, hi);
+    else if (z && ctl && ctl->queue_capacity && *nz > ctl->queue_capacity)
+        mp_error_set(err, MP_ETOOLARGE, "%zu layers; the queue holds %zu jobs (option queue): use a larger layer_height",
+                     *nz, ctl->queue_capacity);
+    else if (z && ctl && ctl->queue_capacity && *nz > ctl->queue_free)
+        mp_error_set(err, MP_EBUSY, "%zu layers; the queue has room for %zu now; retry later", *nz, ctl->queue_free);
+    else
+        return z;
+    free(z);
+    return NULL;
+}
+
+int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, const mp_proto_slice_ctl *ctl,
+                           mp_error *err)
+{
+    const json_t *doc = r->slicing, *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
+    const char *format = fmt ? json_string_value(fmt) : mp_mesh_sniff(r->mesh, r->mesh_len);
+    int axis = ax ? json_string_value(ax)[0] - 'x' : MP_AXIS_Z, rc;
+    mp_mesh *m = NULL;
+    mp_proto_part *p = NULL;
+    if (!format)
+        rc = mp_error_set(err, MP_EMESH, "the mesh is not STL, OBJ or OFF (%zu bytes); give mesh_format if it is", r->mesh_len);
+    else if (!strcmp(format, "svg"))
+        rc = mp_error_set(err, MP_EMESH, "the mesh is an SVG picture, not STL, OBJ or OFF");
+    else if (!(p = calloc(1, sizeof *p)))
+        rc = mp_error_set(err, MP_ENOMEM, "out of memory");
+    else
+        rc = mp_mesh_read_soup(r->mesh, r->mesh_len, format, &m, err);
+    free(r->mesh); /* read: its bytes go back before the costly part */
+    r->mesh = NULL;
+    if (p) snprintf(p->format, sizeof p->format, "%s", format), r->part = p, r->multi = 1;
+    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
+    if (rc == MP_OK && (p->triangles = mp_mesh_triangles(m)) > most)
+        rc = mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
+    double *z = rc == MP_OK ? heights(doc, m, axis, lim, ctl, &nz, err) : NULL;
+    if (rc == MP_OK && !z) rc = err->code;
+    if (rc == MP_OK) rc = mp_mesh_prepare(m, err);
+    if (rc == MP_OK) rc = cut(m, axis, z, nz, ctl ? ctl->ctx : NULL, r, p, err);
     free(z);
     mp_mesh_free(m);
+    json_decref(r->slicing);
+    r->slicing = NULL;
     return rc;
 }
 

@@ -4,6 +4,7 @@
 #include "request.h"
 #include "part.h"
 #include "jsonmem.h"
+#include "jsonscan.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -40,6 +41,8 @@ void mp_proto_request_free(mp_proto_request *r)
     for (size_t k = 0; k < r->nlayers; k++) mp_proto_layer_free(r->layers[k]);
     free(r->layers);
     mp_proto_part_free(r->part);
+    free(r->mesh);
+    json_decref(r->slicing);
     free(r);
 }
 
@@ -174,26 +177,36 @@ static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_prot
     return rc == MP_OK ? read_format(doc, r, err) : rc;
 }
 
-/* partition_mesh: the mesh from mesh (HTTP body) or doc's mesh_base64. */
-static int read_mesh(const json_t *doc, const void *mesh, size_t len, const mp_proto_limits *lim,
-                     mp_proto_request *r, mp_error *err)
+/* partition_mesh: the mesh (taken) from mesh (the HTTP body, or the
+ * mesh_base64 found in the raw text) or else doc's mesh_base64, kept with
+ * the slicing members for mp_proto_request_slice. */
+static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_proto_request *r, mp_error *err)
 {
-    unsigned char *bytes = NULL;
     if (!mesh) {
         const json_t *b = json_object_get(doc, "mesh_base64");
         size_t bad;
         if (!json_is_string(b)) return mp_error_set(err, MP_EREQUEST, "partition_mesh needs \"mesh_base64\": the mesh file in base64");
-        if (!(bytes = mp_proto_base64_decode(json_string_value(b), json_string_length(b), &len, &bad)))
+        if (!(mesh = mp_proto_base64_decode(json_string_value(b), json_string_length(b), &len, &bad)))
             return bad == (size_t)-1 ? mp_error_set(err, MP_ENOMEM, "out of memory decoding the mesh")
                                      : mp_error_set(err, MP_EREQUEST, "mesh_base64: not base64 at character %zu", bad);
-        mesh = bytes;
     }
-    int rc = mp_proto__part_slice(doc, mesh, len, lim, r, err);
-    free(bytes);
-    return rc;
+    r->mesh = mesh, r->mesh_len = len;
+    const json_t *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
+    const char *format = fmt ? json_string_value(fmt) : NULL, *axis = ax ? json_string_value(ax) : "z";
+    if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))))
+        return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\" or \"off\"");
+    if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
+        return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
+    static const char *const keep[] = {"mesh_format", "axis", "layer_height", "first_z", "z"};
+    if (!(r->slicing = json_object())) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) {
+        json_t *v = json_object_get(doc, keep[k]);
+        if (v && json_object_set(r->slicing, keep[k], v)) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    }
+    return MP_OK;
 }
 
-static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const mp_proto_limits *lim,
+static int from_json(const json_t *doc, unsigned char *mesh, size_t mesh_len, int upload, const mp_proto_limits *lim,
                      mp_proto_request **out, char *id_out, mp_error *err);
 
 /* Unknown members are errors, not ignored: {"layer": ..., "alpha": 0.5}
@@ -228,33 +241,42 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)
 {
-    return from_json(doc, NULL, 0, lim, out, id_out, err);
+    return from_json(doc, NULL, 0, 0, lim, out, id_out, err);
 }
 
-int mp_proto_part_request(const json_t *args, const void *mesh, size_t len, const mp_proto_limits *lim,
+int mp_proto_part_request(const json_t *args, unsigned char *mesh, size_t len, const mp_proto_limits *lim,
                           mp_proto_request **out, char *id_out, mp_error *err)
 {
-    return from_json(args, mesh ? mesh : "", len, lim, out, id_out, err);
+    if (!mesh && !(mesh = malloc(1))) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    return from_json(args, mesh, len, 1, lim, out, id_out, err);
 }
 
-static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const mp_proto_limits *lim,
+/* doc as a request; mesh (taken, may be NULL): the mesh's bytes, of an
+ * upload (the request may not have mesh_base64) or from mesh_base64 found
+ * in the raw text. */
+static int from_json(const json_t *doc, unsigned char *mesh, size_t mesh_len, int upload, const mp_proto_limits *lim,
                      mp_proto_request **out, char *id_out, mp_error *err)
 {
     *out = NULL;
     snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
-    if (!json_is_object(doc)) return mp_error_set(err, MP_EREQUEST, "a request is a JSON object");
-    mp_proto_request *r = calloc(1, sizeof *r);
-    if (!r) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    mp_proto_request *r = json_is_object(doc) ? calloc(1, sizeof *r) : NULL;
+    if (!r) {
+        free(mesh);
+        return json_is_object(doc) ? mp_error_set(err, MP_ENOMEM, "out of memory")
+                                   : mp_error_set(err, MP_EREQUEST, "a request is a JSON object");
+    }
     mp_params_init(&r->params);
     int rc = read_id(doc, r->id, err);
     if (rc == MP_OK) memcpy(id_out, r->id, sizeof r->id);
     const json_t *v = json_object_get(doc, "v"), *op = json_object_get(doc, "op");
     if (rc == MP_OK && v && (!json_is_integer(v) || json_integer_value(v) != MP_PROTO_VERSION))
         rc = mp_error_set(err, MP_EVERSION, "v: this daemon speaks version %d", MP_PROTO_VERSION);
-    const char *name = json_is_string(op) ? json_string_value(op) : op ? NULL : mesh ? "partition_mesh" : "partition";
+    const char *name = json_is_string(op) ? json_string_value(op) : op ? NULL : upload ? "partition_mesh" : "partition";
     if (rc == MP_OK && !name) rc = mp_error_set(err, MP_EREQUEST, "op: expected a string");
+    if (rc == MP_OK && upload && json_object_get(doc, "mesh_base64"))
+        rc = mp_error_set(err, MP_EREQUEST, "mesh_base64: a mesh upload has its mesh as the body");
     if (rc == MP_OK) {
-        if (mesh && strcmp(name, "partition_mesh")) {
+        if (upload && strcmp(name, "partition_mesh")) {
             rc = mp_error_set(err, MP_EOP, "a mesh upload is a partition_mesh request");
         } else if (!strcmp(name, "partition")) {
             rc = check_members(doc, name, PARTITION_MEMBERS, err);
@@ -263,7 +285,7 @@ static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const
         } else if (!strcmp(name, "partition_mesh")) {
             rc = check_members(doc, name, MESH_MEMBERS, err);
             if (rc == MP_OK) rc = read_partition(doc, lim, r, err);
-            if (rc == MP_OK) rc = read_mesh(doc, mesh, mesh_len, lim, r, err);
+            if (rc == MP_OK) rc = read_mesh(doc, mesh, mesh_len, r, err), mesh = NULL; /* r's now */
         } else if (!strcmp(name, "ping")) {
             r->op = MP_OP_PING;
             rc = check_members(doc, name, "", err);
@@ -291,6 +313,7 @@ static int from_json(const json_t *doc, const void *mesh, size_t mesh_len, const
             rc = mp_error_set(err, MP_EOP, "op \"%.40s\" is not known (partition, partition_mesh, ping, cancel, stats, hello)", name);
         }
     }
+    free(mesh); /* not taken: another op, or an error before */
     if (rc != MP_OK) {
         mp_proto_request_free(r);
         return rc;
@@ -305,12 +328,30 @@ int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *l
     json_error_t je;
     *out = NULL;
     snprintf(id_out, MP_PROTO_MAX_ID + 1, "null");
-    unsigned long failures = mp_proto__json_failures();
-    json_t *doc = json_loadb(buf, len, JSON_REJECT_DUPLICATES, &je);
-    if (!doc && (json_error_code(&je) == json_error_out_of_memory || mp_proto__json_failures() != failures))
-        return mp_error_set(err, MP_ENOMEM, "out of memory reading the JSON");
-    if (!doc) return mp_error_set(err, MP_EJSON, "line %d column %d: %s", je.line, je.column, je.text);
-    int rc = mp_proto_request_from_json(doc, lim, out, id_out, err);
+    mp_proto_scan sc;
+    size_t cut = len, cut_len = 0;
+    unsigned char *mesh = NULL;
+    size_t mesh_len = 0, bad;
+    if (mp_proto_scan_member(buf, len, "mesh_base64", &sc) == 0) {
+        if (sc.longest > MP_PROTO_MAX_STRING)
+            return mp_error_set(err, MP_EREQUEST, "a string of %zu bytes at byte %zu; strings are limited to %d bytes "
+                                                  "(mesh_base64 aside)", sc.longest, sc.longest_at, MP_PROTO_MAX_STRING);
+        if (sc.found && !(mesh = mp_proto_base64_decode(buf + sc.at, sc.len, &mesh_len, &bad)))
+            return bad == (size_t)-1 ? mp_error_set(err, MP_ENOMEM, "out of memory decoding the mesh")
+                                     : mp_error_set(err, MP_EREQUEST, "mesh_base64: not base64 at character %zu", bad);
+        if (sc.found) cut = sc.at, cut_len = sc.len;
+    }
+    int oom, rc = MP_OK;
+    json_t *doc = mp_proto_json_load(buf, len, cut, cut_len, JSON_REJECT_DUPLICATES, &je, &oom);
+    if (oom)
+        rc = mp_error_set(err, MP_ENOMEM, "out of memory reading the JSON");
+    else if (!doc)
+        rc = mp_error_set(err, MP_EJSON, "line %d column %d: %s", je.line, je.column, je.text);
+    if (rc != MP_OK) {
+        free(mesh);
+        return rc;
+    }
+    rc = from_json(doc, mesh, mesh_len, 0, lim, out, id_out, err);
     json_decref(doc);
     return rc;
 }

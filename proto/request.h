@@ -68,12 +68,26 @@ typedef struct mp_proto_request {
     char token[256];              /* hello */
     int geojson;                  /* "format": "geojson": results as FeatureCollections */
     int svg;                      /* "svg": true: the result object gains "svg", the CLI's picture */
-    struct mp_proto_part *part;   /* partition_mesh (op is then MP_OP_PARTITION): the mesh's layers (part.h) */
+    struct mp_proto_part *part;   /* partition_mesh (op is then MP_OP_PARTITION) once sliced: the mesh's layers (part.h) */
+    /* partition_mesh as read, before mp_proto_request_slice: the mesh file
+     * and the slicing members (mesh_format, axis, layer_height, first_z,
+     * z), both owned; NULL once sliced. */
+    unsigned char *mesh;
+    size_t mesh_len;
+    json_t *slicing;
 } mp_proto_request;
+
+/* The longest JSON string a request may hold, mesh_base64 aside. */
+#define MP_PROTO_MAX_STRING (64 << 10)
 
 /* Parses one request from len bytes of JSON.  Returns MP_OK and *out, or
  * an error code with err filled and *id_out set to the request's id when
- * one could be read ("null" otherwise; id_out holds MP_PROTO_MAX_ID + 1). */
+ * one could be read ("null" otherwise; id_out holds MP_PROTO_MAX_ID + 1).
+ * A partition_mesh request's mesh_base64 is found in the raw text and
+ * decoded there (jansson never lexes it: its long-string lexer is unsafe
+ * when memory runs out, jansson #362); any other string over
+ * MP_PROTO_MAX_STRING bytes is refused.  The mesh is not sliced here: the
+ * request has r->mesh for mp_proto_request_slice (part.h). */
 int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *lim,
                            mp_proto_request **out, char *id_out, mp_error *err);
 

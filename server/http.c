@@ -68,6 +68,7 @@ struct hreq {
     int mesh;                 /* POST /v1/parts */
     char *summary;            /* sync mesh: the summary event */
     int first_code;           /* sync single: outcome */
+    int lost;                 /* a result could not be kept (out of memory): 503 */
     struct event *done;       /* finishes the request outside callbacks */
     hreq *prev, *next;
 };
@@ -229,6 +230,8 @@ static void finish(hreq *q)
             if (hc->p.http11) mp_conn_send(hc->c, "0\r\n\r\n", 5);
             else hc->keep_alive = 0;
             request_done(hc);
+        } else if (q->lost) {
+            respond_error(hc, MP_ENOMEM, "out of memory keeping the results");
         } else if (q->mesh) {
             finish_mesh(hc, q);
         } else if (!q->multi && !q->bodies[0]) {
@@ -243,7 +246,7 @@ static void finish(hreq *q)
     }
     mp_sink_close(h->s, &q->sink);
     event_free(q->done);
-    for (size_t k = 0; k < q->nlayers; k++) free(q->bodies[k]);
+    for (size_t k = 0; q->bodies && k < q->nlayers; k++) free(q->bodies[k]);
     free(q->bodies);
     free(q->summary);
     if (q->prev) q->prev->next = q->next;
@@ -268,7 +271,7 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
         return;
     }
     if (q->mesh && !m->terminal && j->layer < 0 && !q->stream) { /* the summary */
-        if (!q->summary && m->text) q->summary = strdup(m->text);
+        if (!q->summary && m->text && !(q->summary = strdup(m->text))) q->lost = 1;
         return;
     }
     if (q->stream) {
@@ -288,13 +291,21 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
         if (m->text && !hc->head_only) chunk(hc, m->text, strlen(m->text));
     } else if (m->terminal) {
         size_t at = j->layer >= 0 ? (size_t)j->layer : 0;
-        if (at < q->nlayers && !q->bodies[at] && m->text) q->bodies[at] = strdup(m->text);
+        if (at < q->nlayers && q->bodies && !q->bodies[at] && m->text) q->bodies[at] = strdup(m->text);
         if (!q->multi) q->first_code = m->code;
     }
     if (m->terminal && ++q->ndone == q->nlayers) event_active(q->done, EV_READ, 0);
 }
 
-static const mp_sink_ops http_sink = {deliver};
+/* A mesh request was sliced: room for its rows' bodies. */
+static void on_part(mp_sink *k, const mp_proto_part *p)
+{
+    hreq *q = k->owner;
+    q->nlayers = p->nrows;
+    if (!q->stream && p->nrows && !(q->bodies = calloc(p->nrows, sizeof *q->bodies))) q->lost = 1;
+}
+
+static const mp_sink_ops http_sink = {deliver, on_part};
 
 /* 1 when the request carries the right token; a wrong one counts against
  * the client's address. */
@@ -320,13 +331,28 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
     start_partition(hc, rc, r, err);
 }
 
+/* The body moved into one malloc'ed block (*len bytes), a MiB at a time
+ * so that the buffer's chains go back as it goes; NULL when memory runs
+ * out (the body is then lost: answer out_of_memory). */
+static char *take_body(hconn *hc, size_t *len)
+{
+    size_t n = evbuffer_get_length(hc->body), done = 0;
+    char *copy = malloc(n ? n : 1);
+    while (copy && done < n) {
+        size_t k = n - done < (1u << 20) ? n - done : (1u << 20);
+        if (evbuffer_remove(hc->body, copy + done, k) != (int)k) free(copy), copy = NULL;
+        else done += k;
+    }
+    *len = n;
+    return copy;
+}
+
 /* A large body to the parser thread; 1 when it went (or was answered: out
  * of memory), 0 when it is to be parsed here (the parser is full). */
 static int hand_off(hconn *hc, size_t len, const mp_proto_limits *lim)
 {
-    char *copy = malloc(len);
-    if (!copy || evbuffer_remove(hc->body, copy, len) != (int)len) {
-        free(copy);
+    char *copy = take_body(hc, &len);
+    if (!copy) {
         respond_error(hc, MP_ENOMEM, "out of memory reading the body");
         return 1;
     }
@@ -370,9 +396,9 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
     }
     if (!strcmp(r->id, "null")) snprintf(r->id, sizeof r->id, "\"%s\"", hc->reqid); /* the job's id */
     hreq *q = calloc(1, sizeof *q);
-    if (q) q->bodies = calloc(r->part ? r->part->nrows : r->nlayers, sizeof *q->bodies);
+    if (q && !r->mesh) q->bodies = calloc(r->nlayers, sizeof *q->bodies); /* a mesh's: once sliced (on_part) */
     if (q) q->done = event_new(s->base, -1, 0, on_done, q);
-    if (!q || !q->bodies || !q->done) {
+    if (!q || (!q->bodies && !r->mesh) || !q->done) {
         if (q) free(q->bodies);
         if (q && q->done) event_free(q->done);
         free(q);
@@ -380,7 +406,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         return respond_error(hc, MP_ENOMEM, "out of memory");
     }
     q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->p.ndjson;
-    if (r->part) q->mesh = 1, q->nlayers = r->part->nrows;
+    if (r->mesh) q->mesh = 1, q->multi = 1;
     memcpy(q->id, r->id, sizeof q->id);
     q->next = h->active;
     if (h->active) h->active->prev = q;
@@ -485,19 +511,19 @@ static void parts(hconn *hc)
     char why[256];
     json_t *args = mesh_args(hc, why, sizeof why);
     if (!args) return respond_error(hc, MP_EREQUEST, why);
-    char *text = mp_proto_dump(args);
-    json_decref(args);
-    size_t len = evbuffer_get_length(hc->body);
-    char *mesh = malloc(len ? len : 1);
-    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
-    if (text && mesh && evbuffer_remove(hc->body, mesh, len) == (int)len) {
-        if ((hc->parsing = mp_parser_submit_mesh(s->parser, mesh, len, text, &lim, on_parsed, hc))) {
-            hc->handed = len;
-            return;
-        }
+    size_t len;
+    char *mesh = take_body(hc, &len);
+    if (!mesh) {
+        json_decref(args);
+        return respond_error(hc, MP_ENOMEM, "out of memory reading the mesh");
     }
-    free(text), free(mesh);
-    respond_error(hc, MP_ENOMEM, "out of memory reading the mesh (or the parser is full: retry)");
+    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+    mp_proto_request *r;
+    mp_error err;
+    char id[MP_PROTO_MAX_ID + 1];
+    int rc = mp_proto_part_request(args, (unsigned char *)mesh, len, &lim, &r, id, &err); /* quick: read by a worker */
+    json_decref(args);
+    start_partition(hc, rc, r, &err);
 }
 
 /* --- routing --- */
@@ -747,7 +773,7 @@ static void refuse(int fd, void *arg)
 static size_t held(const mp_conn *c)
 {
     const hconn *hc = mp_conn_user(c);
-    return (hc->body ? evbuffer_get_length(hc->body) : 0) + hc->handed;
+    return (hc->body ? evbuffer_get_length(hc->body) : 0) + hc->handed + (hc->active ? hc->active->sink.mesh_bytes : 0);
 }
 
 static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};

@@ -34,6 +34,9 @@ typedef struct mp_job {
     int geojson;                   /* results as GeoJSON FeatureCollections */
     int svg;                       /* the result object gains "svg" (the CLI's picture) */
     struct mp_proto_part *part;    /* a mesh request's layer: one `layer` event, no others (part.h) */
+    mp_proto_request *mesh;        /* a mesh to read and slice (owned), instead of a layer */
+    mp_proto_limits lim;           /* ... under these limits */
+    size_t mesh_bytes;             /* its file's size (the sink counts them while it waits) */
     atomic_int cancel;
     int64_t queued_ns, started_ns;
     struct mp_job *qnext;          /* queue link (under the queue's lock) */

@@ -4,18 +4,15 @@
 #include "parser.h"
 
 #include <event2/event.h>
-#include <jansson.h>
 #include <stdio.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "part.h"
 
 struct mp_parse {
     mp_parser *p;
     char *text;
-    char *args;              /* a mesh upload: the request's other members (JSON text) */
     size_t len;
     mp_proto_limits lim;
     mp_parse_done done;
@@ -42,21 +39,8 @@ struct mp_parser {
 static void task_free(mp_parse *t)
 {
     free(t->text);
-    free(t->args);
     mp_proto_request_free(t->r);
     free(t);
-}
-
-/* A mesh upload: its arguments, then the mesh cut into layers. */
-static int parse_mesh(mp_parse *t)
-{
-    json_error_t je;
-    json_t *args = json_loads(t->args, 0, &je);
-    snprintf(t->id, sizeof t->id, "null");
-    int rc = args ? mp_proto_part_request(args, t->text, t->len, &t->lim, &t->r, t->id, &t->err)
-                  : mp_error_set(&t->err, MP_ENOMEM, "out of memory reading the arguments");
-    json_decref(args);
-    return rc;
 }
 
 static void *run(void *arg)
@@ -70,8 +54,7 @@ static void *run(void *arg)
         if (!(p->in = t->next)) p->in_tail = &p->in;
         int skip = t->abandoned;
         pthread_mutex_unlock(&p->mu);
-        if (!skip && t->args) t->rc = parse_mesh(t);
-        else if (!skip) t->rc = mp_proto_request_parse(t->text, t->len, &t->lim, &t->r, t->id, &t->err);
+        if (!skip) t->rc = mp_proto_request_parse(t->text, t->len, &t->lim, &t->r, t->id, &t->err);
         free(t->text);
         t->text = NULL;
         pthread_mutex_lock(&p->mu);
@@ -142,20 +125,14 @@ void mp_parser_free(mp_parser *p)
 mp_parse *mp_parser_submit(mp_parser *p, char *text, size_t len, const mp_proto_limits *lim, mp_parse_done done,
                            void *user)
 {
-    return mp_parser_submit_mesh(p, text, len, NULL, lim, done, user);
-}
-
-mp_parse *mp_parser_submit_mesh(mp_parser *p, char *mesh, size_t len, char *args, const mp_proto_limits *lim,
-                                mp_parse_done done, void *user)
-{
     if (!p) return NULL;
     mp_parse *t = calloc(1, sizeof *t);
     if (!t) return NULL;
-    t->p = p, t->text = mesh, t->len = len, t->lim = *lim, t->done = done, t->user = user, t->args = args;
+    t->p = p, t->text = text, t->len = len, t->lim = *lim, t->done = done, t->user = user;
     pthread_mutex_lock(&p->mu);
     if (p->pending + len > MP_PARSER_MAX_PENDING) {
         pthread_mutex_unlock(&p->mu);
-        free(t); /* text and args stay the caller's */
+        free(t); /* text stays the caller's */
         return NULL;
     }
     p->pending += len;

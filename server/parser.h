@@ -9,7 +9,9 @@
  * on the I/O thread.  Smaller requests are parsed in place.  At most
  * MP_PARSER_MAX_PENDING bytes wait in the parser; past that (or when
  * memory runs out) mp_parser_submit returns NULL and the caller parses in
- * place, which is slower for the others but bounded.
+ * place, which is slower for the others but bounded.  (A mesh is not read
+ * here: its request parses quickly, and the reading and slicing is a job
+ * for the workers, srv.h.)
  */
 #ifndef MP_SRV_PARSER_H
 #define MP_SRV_PARSER_H
@@ -40,12 +42,6 @@ void mp_parser_free(mp_parser *p);
  * is then still the caller's). */
 mp_parse *mp_parser_submit(mp_parser *p, char *text, size_t len, const mp_proto_limits *lim, mp_parse_done done,
                            void *user);
-/* A mesh upload (HTTP POST /v1/parts): mesh[0..len) and args, the
- * request's other members as JSON text (both taken), read and sliced by
- * mp_proto_part_request on the parser thread - always, whatever the
- * size: slicing takes tens of milliseconds. */
-mp_parse *mp_parser_submit_mesh(mp_parser *p, char *mesh, size_t len, char *args, const mp_proto_limits *lim,
-                                mp_parse_done done, void *user);
 /* The requester is gone: done will not run for t (I/O thread only). */
 void mp_parse_abandon(mp_parse *t);
 

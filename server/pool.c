@@ -28,6 +28,7 @@ void mp_msg_free(mp_msg *m)
 {
     if (!m) return;
     free(m->text);
+    mp_proto_request_free(m->sliced);
     free(m);
 }
 
@@ -170,6 +171,25 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
     return m; /* text may be NULL under memory pressure: the I/O thread reports that */
 }
 
+/* A mesh job: the mesh read and sliced into its request's layers (the
+ * terminal message carries the request), or the mesh's error. */
+static mp_msg *slice(mp_pool *p, mp_job *j, const mp_ctx *ctx)
+{
+    mp_error err = {0, ""};
+    mp_proto_slice_ctl ctl = {ctx, mp_queue_capacity(p->q), 0};
+    size_t len = mp_queue_length(p->q);
+    ctl.queue_free = ctl.queue_capacity > len ? ctl.queue_capacity - len : 0;
+    int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
+                                       : mp_proto_request_slice(j->mesh, &j->lim, &ctl, &err);
+    if (code != MP_OK) return terminal(j, code, NULL, &err);
+    mp_msg *m = calloc(1, sizeof *m);
+    if (!m) return NULL;
+    m->job = j, m->terminal = 1, m->code = MP_OK;
+    m->sliced = j->mesh;
+    j->mesh = NULL;
+    return m;
+}
+
 static void *worker(void *arg)
 {
     mp_pool *p = arg;
@@ -183,13 +203,20 @@ static void *worker(void *arg)
         mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns, j->max_work, NULL};
         mp_result *res = NULL;
         mp_error err = {0, ""};
-        int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
+        int code = MP_OK;
+        mp_msg *m;
+        if (j->mesh) {
+            m = slice(p, j, &ctx);
+        } else {
+            code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
                                            : mp_partition(mp_proto_layer_view(j->input), &j->params, &ctx, &res, &err);
-        mp_msg *m = terminal(j, code, res, &err);
+            m = terminal(j, code, res, &err);
+        }
         clock_gettime(CLOCK_MONOTONIC, &ts);
         double ms = (double)((int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec - j->started_ns) / 1e6;
         if (m) m->run_ms = ms;
-        mp_metrics_job(p->metrics, m ? m->code : code, ms + (double)(j->started_ns - j->queued_ns) / 1e6, res);
+        if (!m || !m->sliced) /* a mesh read and sliced is no layer's job; its layers count */
+            mp_metrics_job(p->metrics, m ? m->code : code, ms + (double)(j->started_ns - j->queued_ns) / 1e6, res);
         atomic_fetch_sub(&p->metrics->running, 1);
         mp_result_free(res);
         if (!m) { /* cannot even allocate the message: keep trying, the job must end */

@@ -32,6 +32,7 @@ typedef struct mp_msg {
     size_t nsites;   /* terminal, ok: up to MP_MSG_MAX_SITES sites */
     double sites[2 * MP_MSG_MAX_SITES];
     double run_ms;   /* terminal: time in the core */
+    mp_proto_request *sliced; /* terminal, ok, a mesh job: its request sliced (owned) */
     struct mp_msg *next;
 } mp_msg;
 

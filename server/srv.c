@@ -51,6 +51,7 @@ void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner)
 static void free_job(mp_srv *s, mp_job *j)
 {
     if (j->part && --j->part->refs == 0) mp_proto_part_free(j->part);
+    mp_proto_request_free(j->mesh);
     mp_proto_layer_free(j->input);
     free(j);
     s->live_jobs--;
@@ -63,6 +64,7 @@ static void unlink_job(mp_sink *k, mp_job *j)
     if (j->snext) j->snext->sprev = j->sprev;
     j->sprev = j->snext = NULL;
     k->njobs--;
+    k->mesh_bytes -= j->mesh_bytes;
 }
 
 void mp_sink_close(mp_srv *s, mp_sink *k)
@@ -84,6 +86,7 @@ void mp_sink_close(mp_srv *s, mp_sink *k)
     }
     k->jobs = NULL;
     k->njobs = 0;
+    k->mesh_bytes = 0;
 }
 
 void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, long layer, int code,
@@ -193,6 +196,7 @@ static void submit_part(mp_sink *k, mp_proto_request *r, mp_job **jobs, size_t a
     mp_proto_part *p = r->part;
     r->part = NULL;
     p->refs = (long)r->nlayers; /* (each job's part was set before it was queued) */
+    if (k->ops->part) k->ops->part(k, p);
     if (format == MP_JOB_EVENTS) {
         char members[160];
         snprintf(members, sizeof members, "{\"queue_position\":%zu,\"layers\":%zu,\"jobs\":%zu,\"triangles\":%zu}", ahead,
@@ -213,8 +217,41 @@ static void submit_part(mp_sink *k, mp_proto_request *r, mp_job **jobs, size_t a
     if (r->nlayers == 0) mp_proto_part_free(p);
 }
 
+/* A mesh to read and slice: one job of its own (mp_srv_submit). */
+static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
+{
+    size_t ahead = 0;
+    mp_job *j = s->draining ? NULL : make_job(s, k, r, 0, format);
+    const char *why = s->draining ? "the daemon is shutting down; send this to another instance" : "out of memory queueing the mesh";
+    int code = s->draining ? MP_EDRAIN : MP_ENOMEM;
+    if (j && !(j->mesh = malloc(sizeof *j->mesh))) free(j), j = NULL;
+    if (j) { /* the job takes what r owns: r is left empty for its caller to free */
+        j->layer = -1, j->publish = 0, j->part = NULL, j->mesh_bytes = r->mesh_len;
+        j->lim = (mp_proto_limits){(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+        *j->mesh = *r;
+        r->mesh = NULL, r->slicing = NULL, r->layers = NULL, r->nlayers = 0, r->part = NULL;
+    }
+    if (j && mp_queue_push(s->queue, &j, 1, &ahead) != 0) {
+        *r = *j->mesh; /* back to the caller */
+        free(j->mesh), free(j);
+        j = NULL, code = MP_EBUSY, why = "the queue is full; retry later";
+    }
+    if (!j) {
+        mp_srv_reject(s, k, format, r->id, -1, code, why);
+        return 0;
+    }
+    k->mesh_bytes += j->mesh_bytes;
+    j->snext = k->jobs;
+    if (k->jobs) k->jobs->sprev = j;
+    k->jobs = j;
+    k->njobs++;
+    s->live_jobs++;
+    return 1;
+}
+
 size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
 {
+    if (r->mesh) return submit_mesh(s, k, r, format);
     size_t n = r->nlayers, ahead = 0;
     int code = MP_OK;
     const char *why = NULL;
@@ -332,6 +369,12 @@ static void on_wake(evutil_socket_t fd, short what, void *arg)
         next = m->next;
         mp_job *j = m->job;
         mp_sink *k = lookup(s, j->sink);
+        if (m->sliced) { /* a mesh read and cut: its layers are the jobs now */
+            if (k) unlink_job(k, j), mp_srv_submit(s, k, m->sliced, j->format);
+            free_job(s, j);
+            mp_msg_free(m);
+            continue;
+        }
         if (m->terminal) {
             log_job(j, m);
             if (j->publish && s->publish) s->publish(s->publish_user, j, m);

@@ -25,6 +25,7 @@
 
 struct event_base;
 struct event;
+struct mp_proto_part;
 
 typedef struct mp_sink mp_sink;
 
@@ -33,6 +34,10 @@ typedef struct mp_sink_ops {
      * m->terminal, its result/error; text may be NULL only for a terminal
      * message that could not be serialised (out of memory). */
     void (*deliver)(mp_sink *s, mp_job *j, const mp_msg *m);
+    /* A mesh request was sliced: its rows (p->nrows of them, each to get
+     * its layer event, then the summary), before any of its events.  May
+     * be NULL. */
+    void (*part)(mp_sink *s, const struct mp_proto_part *p);
 } mp_sink_ops;
 
 struct mp_sink {
@@ -41,6 +46,7 @@ struct mp_sink {
     void *owner;
     mp_job *jobs;     /* this sink's live jobs (queued or running) */
     size_t njobs;
+    size_t mesh_bytes; /* of its meshes waiting to be read (counted in the connection's budget) */
     mp_sink *hnext;   /* registry chain */
 };
 
@@ -79,8 +85,11 @@ void mp_sink_close(mp_srv *s, mp_sink *k);
 
 /* Queues every layer of a partition request (taking them out of r) for
  * sink k, all or none.  Errors (busy, shutting down, too many in flight)
- * are delivered to k as terminal events, one per layer.  Returns the
- * number of jobs queued. */
+ * are delivered to k as terminal events, one per layer.  A mesh request
+ * not yet sliced (r->mesh) becomes one job that a worker reads and slices
+ * (taking r's mesh and slicing members); its layers are then submitted
+ * as here, or its error delivered as the mesh's.  Returns the number of
+ * jobs queued. */
 size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format);
 
 /* Cancels the jobs of k whose id is target (JSON text): a queued one ends

@@ -24,6 +24,7 @@ typedef struct tconn {
     int eof;                 /* the client shut its side: close when its jobs are done */
     size_t scanned;          /* input bytes already searched for a newline */
     mp_parse *parsing;       /* a large line on the parser thread: input held */
+    size_t handed;           /* its bytes (counted in the budget) */
 } tconn;
 
 struct mp_tcp {
@@ -66,7 +67,7 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
     if (m->terminal) close_if_done(t);
 }
 
-static const mp_sink_ops tcp_sink = {deliver};
+static const mp_sink_ops tcp_sink = {deliver, NULL};
 
 static void reply(tconn *t, const char *id, const char *event, const char *members)
 {
@@ -132,6 +133,7 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
 {
     tconn *t = user;
     t->parsing = NULL;
+    t->handed = 0;
     handle_request(t, rc, r, id, err);
     close_if_done(t);
     mp_conn_hold(t->c, 0);
@@ -145,6 +147,7 @@ static void handle_line(tconn *t, char *line, size_t n)
     mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
     atomic_fetch_add(&s->metrics.requests_tcp, 1);
     if (n >= MP_PARSER_ASYNC_BYTES && (t->parsing = mp_parser_submit(s->parser, line, n, &lim, on_parsed, t))) {
+        t->handed = n;
         mp_conn_hold(t->c, 1);
         return;
     }
@@ -200,12 +203,12 @@ static void on_data(mp_conn *c)
             continue;
         }
         char *line = malloc(n + 1);
-        if (!line) {
+        if (!line || evbuffer_remove(in, line, n) != (int)n) {
+            free(line);
             send_error(t, "null", MP_ENOMEM, "out of memory reading the request");
-            evbuffer_drain(in, n + eol);
-            continue;
+            mp_conn_close_after_flush(c); /* the stream's framing is lost */
+            return;
         }
-        evbuffer_remove(in, line, n);
         evbuffer_drain(in, eol);
         line[n] = 0;
         while (n && line[n - 1] == '\r') line[--n] = 0;
@@ -273,7 +276,13 @@ static void refuse(int fd, void *arg)
     free(e);
 }
 
-static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, NULL};
+static size_t held(const mp_conn *c)
+{
+    const tconn *t = mp_conn_user(c);
+    return t->handed + t->sink.mesh_bytes;
+}
+
+static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};
 
 mp_tcp *mp_tcp_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
 {

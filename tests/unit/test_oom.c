@@ -189,13 +189,21 @@ static int pipeline(const char *line, char **text, mp_error *err)
     if (mesh) {
         json_error_t je;
         json_t *args = json_loadb(line, (size_t)(mesh - line), 0, &je);
-        rc = args ? mp_proto_part_request(args, mesh + 1, strlen(mesh + 1), &lim, &req, id, err)
-                  : mp_error_set(err, MP_ENOMEM, "out of memory reading the arguments");
+        size_t n = strlen(mesh + 1);
+        unsigned char *bytes = malloc(n + 1);
+        if (bytes) memcpy(bytes, mesh + 1, n);
+        rc = args && bytes ? mp_proto_part_request(args, bytes, n, &lim, &req, id, err)
+                           : mp_error_set(err, MP_ENOMEM, "out of memory reading the arguments");
+        if (!args) free(bytes);
         json_decref(args);
     } else {
         rc = mp_proto_request_parse(line, strlen(line), &lim, &req, id, err);
     }
-    if (rc != MP_OK) return rc;
+    if (rc == MP_OK && req->mesh) rc = mp_proto_request_slice(req, &lim, NULL, err);
+    if (rc != MP_OK) {
+        mp_proto_request_free(req);
+        return rc;
+    }
     if (!strncmp(line, FOLLOW, strlen(FOLLOW))) {
         rc = permuted_follow(req, text, err);
         mp_proto_request_free(req);
@@ -349,10 +357,7 @@ static void selection_by_the_medial_axis(void **state)
 
 /* A box cut into two layers (OFF, given as POST /v1/parts gives it: the
  * members, then the mesh): the mesh reader, the slicer, the warm start,
- * the robot ids that follow, the layer and summary events.  (Not as
- * mesh_base64: jansson 2.14 walks past its buffer inside json_loadb when
- * an allocation fails while it lexes a long string - lex_save() drops the
- * failure, jansson issue #362, fixes proposed in PRs #735 and #747.) */
+ * the robot ids that follow, the layer and summary events. */
 static void a_whole_part(void **state)
 {
     (void)state;
@@ -373,6 +378,18 @@ static void robot_ids_after_a_permutation(void **state)
     if (getenv("MP_OOM_ONLY") == NULL) assert_true(n > 0);
 }
 
+/* The same box as a partition_mesh request over TCP: its mesh_base64 is
+ * decoded from the raw text, never lexed by jansson (request.h). */
+static void a_whole_part_in_base64(void **state)
+{
+    (void)state;
+    sweep("a mesh in mesh_base64: two layers, warm start, ids followed, events",
+          "{\"op\":\"partition_mesh\",\"layer_height\":1.5,\"mesh_base64\":\"T0ZGCjggMTIgMAowIDAgMAo0MCAwIDAKMCAyMCAw"
+          "CjQwIDIwIDAKMCAwIDMKNDAgMCAzCjAgMjAgMwo0MCAyMCAzCjMgMCAyIDMKMyAwIDMgMQozIDQgNSA3CjMgNCA3IDYKMyAwIDEgNQozIDAgNSA0"
+          "CjMgMiA2IDcKMyAyIDcgMwozIDAgNCA2CjMgMCA2IDIKMyAxIDMgNwozIDEgNyA1Cg==\",\"params\":{\"samples\":120,"
+          "\"population\":4,\"generations\":2,\"robots\":3}}");
+}
+
 /* Under ASan: LeakSanitizer is told about the CGAL leaks described above
  * (and only those). */
 const char *__lsan_default_suppressions(void);
@@ -390,6 +407,7 @@ int main(void)
         cmocka_unit_test(parts_holes_islands_and_mat),
         cmocka_unit_test(selection_by_the_medial_axis),
         cmocka_unit_test(a_whole_part),
+        cmocka_unit_test(a_whole_part_in_base64),
         cmocka_unit_test(robot_ids_after_a_permutation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
