@@ -61,10 +61,12 @@ int mp_geom_mesh_read(const char *data, size_t len, const char *format, double *
                       size_t *nt, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
 
 /* A closed triangle mesh built from a soup, for slicing: an AABB tree
- * over its triangles (CGAL's Polygon_mesh_slicer).  *closed tells whether
- * every edge has two triangles (after orienting the soup); *h is the
- * handle, freed with mp_geom_slicer_free. */
-int mp_geom_slicer_new(const double *xyz, size_t nv, const size_t *tri, size_t nt, int *closed, void **h, char *msg,
+ * over its triangles (CGAL's Polygon_mesh_slicer).  The soup (*xyz, *tri,
+ * malloc'ed) is taken: freed and set to NULL as soon as it is copied,
+ * whatever the outcome.  *closed tells whether every edge has two
+ * triangles (after orienting the soup); *h is the handle, freed with
+ * mp_geom_slicer_free. */
+int mp_geom_slicer_new(double **xyz, size_t nv, size_t **tri, size_t nt, int *closed, void **h, char *msg,
                        size_t msglen) MP_GEOM_NOEXCEPT;
 void mp_geom_slicer_free(void *h) MP_GEOM_NOEXCEPT;
 

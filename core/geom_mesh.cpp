@@ -14,11 +14,14 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <list>
-#include <sstream>
+#include <istream>
+#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -38,6 +41,64 @@ struct slicer {
     ~slicer() { delete cut; }
 };
 
+/* A read-only stream over the caller's bytes: CGAL's readers without the
+ * two copies an istringstream of a std::string makes. */
+struct membuf : std::streambuf {
+    membuf(const char *p, size_t n)
+    {
+        char *b = const_cast<char *>(p);
+        setg(b, b, b + n);
+    }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override
+    {
+        char *at = dir == std::ios_base::beg ? eback() + off : dir == std::ios_base::cur ? gptr() + off : egptr() + off;
+        if (at < eback() || at > egptr()) return pos_type(off_type(-1));
+        setg(eback(), at, egptr());
+        return pos_type(at - eback());
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode mode) override
+    {
+        return seekoff(off_type(pos), std::ios_base::beg, mode);
+    }
+};
+
+/* true when the soup is already a closed, consistently oriented mesh
+ * whose vertices are manifold - orient_polygon_soup would change nothing:
+ * each directed edge once, and around each vertex its triangles form one
+ * fan (walked through the third vertex of each edge's triangle).  About a
+ * quarter of the memory orient_polygon_soup takes, and less time. */
+bool is_oriented_mesh(const std::vector<std::array<std::size_t, 3>> &faces, size_t nv)
+{
+    if (nv >= (size_t(1) << 32)) return false;
+    struct edge {
+        std::uint64_t key; /* from << 32 | to */
+        std::uint32_t third;
+        bool operator<(const edge &o) const { return key < o.key; }
+    };
+    std::vector<edge> e;
+    e.reserve(3 * faces.size());
+    for (const auto &f : faces)
+        for (int k = 0; k < 3; k++)
+            e.push_back({std::uint64_t(f[k]) << 32 | f[(k + 1) % 3], std::uint32_t(f[(k + 2) % 3])});
+    std::sort(e.begin(), e.end());
+    for (size_t i = 1; i < e.size(); i++)
+        if (e[i].key == e[i - 1].key) return false;
+    for (size_t lo = 0, hi; lo < e.size(); lo = hi) { /* the edges out of one vertex */
+        std::uint64_t v = e[lo].key >> 32;
+        for (hi = lo; hi < e.size() && e[hi].key >> 32 == v; hi++) {}
+        std::uint64_t to = e[lo].key & 0xffffffffu;
+        size_t steps = 0;
+        do {
+            auto it = std::lower_bound(e.begin() + lo, e.begin() + hi, edge{v << 32 | to, 0});
+            if (it == e.begin() + hi || it->key != (v << 32 | to)) return false; /* open there */
+            to = it->third;
+            steps++;
+        } while (to != (e[lo].key & 0xffffffffu) && steps <= hi - lo);
+        if (steps != hi - lo) return false; /* more than one fan: a non-manifold vertex */
+    }
+    return true;
+}
+
 template <class T> T *c_array(size_t n)
 {
     T *p = static_cast<T *>(std::malloc(sizeof(T) * (n ? n : 1)));
@@ -55,7 +116,8 @@ extern "C" int mp_geom_mesh_read(const char *data, size_t len, const char *forma
         [&]() {
             std::vector<Point> pts;
             std::vector<std::vector<std::size_t>> faces;
-            std::istringstream is(std::string(data, len), std::ios::in | std::ios::binary);
+            membuf buf(data, len);
+            std::istream is(&buf);
             bool ok = !std::strcmp(format, "stl")   ? CGAL::IO::read_STL(is, pts, faces)
                       : !std::strcmp(format, "obj") ? CGAL::IO::read_OBJ(is, pts, faces)
                                                     : CGAL::IO::read_OFF(is, pts, faces);
@@ -92,27 +154,34 @@ extern "C" int mp_geom_mesh_read(const char *data, size_t len, const char *forma
         msg, msglen, "reading the mesh");
 }
 
-extern "C" int mp_geom_slicer_new(const double *xyz, size_t nv, const size_t *tri, size_t nt, int *closed, void **h,
+extern "C" int mp_geom_slicer_new(double **xyz, size_t nv, size_t **tri, size_t nt, int *closed, void **h,
                                   char *msg, size_t msglen) noexcept
 {
     *h = nullptr;
     *closed = 0;
-    return mp_geom::guarded(
+    int rc = mp_geom::guarded(
         [&]() {
-            std::vector<Point> pts(nv);
-            for (size_t i = 0; i < nv; i++) pts[i] = Point(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
             std::vector<std::array<std::size_t, 3>> faces;
             faces.reserve(nt);
+            const size_t *t = *tri;
             for (size_t i = 0; i < nt; i++) { /* a triangle that repeats a vertex has no area (and loops
                                                  orient_polygon_soup forever: found by fuzz_mesh) */
-                size_t a = tri[3 * i], b = tri[3 * i + 1], c = tri[3 * i + 2];
+                size_t a = t[3 * i], b = t[3 * i + 1], c = t[3 * i + 2];
                 if (a != b && b != c && a != c) faces.push_back({a, b, c});
             }
+            std::free(*tri), *tri = nullptr;
+            std::vector<Point> pts(nv);
+            const double *p = *xyz;
+            for (size_t i = 0; i < nv; i++) pts[i] = Point(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+            std::free(*xyz), *xyz = nullptr;
             namespace PMP = CGAL::Polygon_mesh_processing;
-            PMP::orient_polygon_soup(pts, faces); /* may duplicate vertices on non-manifold edges */
+            if (!is_oriented_mesh(faces, nv))
+                PMP::orient_polygon_soup(pts, faces); /* may duplicate vertices on non-manifold edges */
             slicer *s = new slicer();
             try {
                 PMP::polygon_soup_to_polygon_mesh(pts, faces, s->mesh);
+                std::vector<Point>().swap(pts); /* the soup's memory back before the tree is built */
+                std::vector<std::array<std::size_t, 3>>().swap(faces);
                 *closed = CGAL::is_closed(s->mesh) ? 1 : 0;
                 s->cut = new CGAL::Polygon_mesh_slicer<Mesh, K>(s->mesh);
             } catch (...) {
@@ -123,6 +192,9 @@ extern "C" int mp_geom_slicer_new(const double *xyz, size_t nv, const size_t *tr
             return MP_GEOM_OK;
         },
         msg, msglen, "building the mesh");
+    std::free(*xyz), std::free(*tri); /* taken, whatever the outcome */
+    *xyz = nullptr, *tri = nullptr;
+    return rc;
 }
 
 extern "C" void mp_geom_slicer_free(void *h) noexcept

@@ -4,6 +4,7 @@
 #include "mesh.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -110,6 +111,91 @@ static int add_triangle(soup *s, size_t a, size_t b, size_t c)
 
 /* The next line of [*p, end) into buf (NUL-terminated, at most n - 1
  * bytes, the rest of a longer line skipped); 0 at the end. */
+/* --- binary STL, read here: 50 bytes a triangle (a normal, three
+ * corners, two attribute bytes), corners merged by exact position as
+ * CGAL's reader does, through a hash table of vertex indices (a tenth of
+ * the memory of CGAL's reader, which also copies the file twice) --- */
+
+static float le_float(const unsigned char *b)
+{
+    uint32_t u = (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 | (uint32_t)b[3] << 24;
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint64_t hash_point(const double *p)
+{
+    uint64_t h = 0x9e3779b97f4a7c15ULL;
+    for (int k = 0; k < 3; k++) {
+        uint64_t b;
+        double v = p[k] == 0 ? 0 : p[k]; /* -0 and 0 are one position */
+        memcpy(&b, &v, sizeof b);
+        h = (h ^ b) * 0xff51afd7ed558ccdULL;
+        h ^= h >> 33;
+    }
+    return h;
+}
+
+typedef struct vtable {
+    uint32_t *slot; /* vertex index + 1; 0 = empty */
+    size_t mask;
+} vtable;
+
+static int vtable_grow(vtable *t, const soup *s)
+{
+    size_t n = t->slot ? 2 * (t->mask + 1) : 1 << 16;
+    uint32_t *slot = calloc(n, sizeof *slot);
+    if (!slot) return -1;
+    for (size_t i = 0; i < s->nv; i++) {
+        size_t at = (size_t)hash_point(s->xyz + 3 * i) & (n - 1);
+        while (slot[at]) at = (at + 1) & (n - 1);
+        slot[at] = (uint32_t)i + 1;
+    }
+    free(t->slot);
+    t->slot = slot, t->mask = n - 1;
+    return 0;
+}
+
+/* The index of point p, added when new; (size_t)-1 when memory runs out. */
+static size_t vertex_of(vtable *t, soup *s, const double *p)
+{
+    if ((s->nv + 1) * 2 > t->mask + 1 && vtable_grow(t, s)) return (size_t)-1;
+    size_t at = (size_t)hash_point(p) & t->mask;
+    for (; t->slot[at]; at = (at + 1) & t->mask) {
+        const double *q = s->xyz + 3 * (t->slot[at] - 1);
+        if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) return t->slot[at] - 1;
+    }
+    if (add_vertex(s, p)) return (size_t)-1;
+    t->slot[at] = (uint32_t)s->nv;
+    return s->nv - 1;
+}
+
+/* A binary STL whose size matches its count (checked by the caller). */
+static int read_stl_binary(const unsigned char *u, size_t len, soup *s, mp_error *err)
+{
+    size_t nt = (len - 84) / 50;
+    if (nt > MP_MAX_MESH_TRIANGLES)
+        return mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %d", nt, MP_MAX_MESH_TRIANGLES);
+    vtable t = {NULL, 0};
+    s->tri = malloc(sizeof *s->tri * 3 * (nt ? nt : 1));
+    s->capt = nt;
+    int rc = s->tri && vtable_grow(&t, s) == 0 ? MP_OK : MP_ENOMEM;
+    for (size_t k = 0; rc == MP_OK && k < nt; k++) {
+        const unsigned char *f = u + 84 + 50 * k + 12;
+        for (int c = 0; rc == MP_OK && c < 3; c++) {
+            double p[3] = {le_float(f + 12 * c), le_float(f + 12 * c + 4), le_float(f + 12 * c + 8)};
+            size_t v = vertex_of(&t, s, p);
+            if (v == (size_t)-1) rc = MP_ENOMEM;
+            else s->tri[3 * k + (size_t)c] = v;
+        }
+    }
+    free(t.slot);
+    if (rc != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+    s->nt = nt;
+    return MP_OK;
+}
+
 static int next_line(const char **p, const char *end, char *buf, size_t n, long *lineno)
 {
     if (*p >= end) return 0;
@@ -253,11 +339,13 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     if (!m) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
     char msg[256] = "";
     int g = MP_GEOM_OK, rc = MP_OK;
-    if (!strcmp(format, "stl")) {
+    int binary = !strcmp(format, "stl") && len >= 84 && (!starts(data, len, "solid") || 84 + 50 * (unsigned long long)stl_count(u) == len);
+    if (!strcmp(format, "stl") && !binary) {
         g = mp_geom_mesh_read(data, len, format, &m->xyz, &m->nv, &m->tri, &m->nt, msg, sizeof msg);
     } else {
         soup sp = {0};
-        rc = !strcmp(format, "off") ? read_off(data, len, &sp, err) : read_obj(data, len, &sp, err);
+        rc = binary ? read_stl_binary(u, len, &sp, err) : !strcmp(format, "off") ? read_off(data, len, &sp, err)
+                                                                                 : read_obj(data, len, &sp, err);
         m->xyz = sp.xyz, m->nv = sp.nv, m->tri = sp.tri, m->nt = sp.nt;
         if (rc != MP_OK) {
             mp_mesh_free(m);
@@ -293,15 +381,13 @@ int mp_mesh_prepare(mp_mesh *m, mp_error *err)
 {
     if (m->slicer) return MP_OK;
     char msg[256] = "";
-    int closed = 0, g = mp_geom_slicer_new(m->xyz, m->nv, m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
+    int closed = 0, g = mp_geom_slicer_new(&m->xyz, m->nv, &m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
     if (g == MP_GEOM_ENOMEM) return mp__seterr(err, MP_ENOMEM, "%s", msg);
     if (g != MP_GEOM_OK) return mp__seterr(err, MP_EMESH, "%s: %s", m->format, msg);
     if (!closed)
         return mp__seterr(err, MP_EMESHOPEN, "%s: %zu triangles, and some edge has only one: the mesh has a hole, so "
                                              "its layers have no inside (close it in the modeller)", m->format, m->nt);
-    free(m->xyz), free(m->tri); /* the slicer holds its own copy: the soup's memory goes back */
-    m->xyz = NULL, m->tri = NULL;
-    return MP_OK;
+    return MP_OK; /* the soup went to the slicer (freed there) */
 }
 
 int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)

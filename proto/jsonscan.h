@@ -16,13 +16,14 @@
 typedef struct mp_proto_scan {
     int found;          /* the member was found, its value a string */
     size_t at, len;     /* its value's bytes, between the quotes */
-    size_t longest;     /* the longest other string token, in bytes of text */
+    size_t longest;     /* the longest other token (a string, a number, a
+                           literal), in bytes of text: jansson keeps each whole */
     size_t longest_at;  /* where it starts */
 } mp_proto_scan;
 
 /* Scans text[0..len) for the top-level member key (spelled without
- * escapes).  Returns 0, or -1 when the text is not a JSON object as far
- * as the scan can tell (then nothing in *out is meaningful). */
+ * escapes), measuring every token.  Returns 0, or -1 when the text is not
+ * a JSON object (then only longest and longest_at are meaningful). */
 int mp_proto_scan_member(const char *text, size_t len, const char *key, mp_proto_scan *out);
 
 #endif

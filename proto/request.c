@@ -332,10 +332,11 @@ int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *l
     size_t cut = len, cut_len = 0;
     unsigned char *mesh = NULL;
     size_t mesh_len = 0, bad;
-    if (mp_proto_scan_member(buf, len, "mesh_base64", &sc) == 0) {
-        if (sc.longest > MP_PROTO_MAX_STRING)
-            return mp_error_set(err, MP_EREQUEST, "a string of %zu bytes at byte %zu; strings are limited to %d bytes "
-                                                  "(mesh_base64 aside)", sc.longest, sc.longest_at, MP_PROTO_MAX_STRING);
+    int object = mp_proto_scan_member(buf, len, "mesh_base64", &sc) == 0;
+    if (sc.longest > MP_PROTO_MAX_STRING)
+        return mp_error_set(err, object ? MP_EREQUEST : MP_EJSON, "a token of %zu bytes at byte %zu; strings and numbers "
+                            "are limited to %d bytes (mesh_base64 aside)", sc.longest, sc.longest_at, MP_PROTO_MAX_STRING);
+    if (object) {
         if (sc.found && !(mesh = mp_proto_base64_decode(buf + sc.at, sc.len, &mesh_len, &bad)))
             return bad == (size_t)-1 ? mp_error_set(err, MP_ENOMEM, "out of memory decoding the mesh")
                                      : mp_error_set(err, MP_EREQUEST, "mesh_base64: not base64 at character %zu", bad);

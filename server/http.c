@@ -48,7 +48,8 @@ typedef struct hconn {
     char reqid[72];           /* X-Request-Id: the client's (checked) or generated; the job id if it has none */
     const char *allow;        /* the answer's Allow header (405, OPTIONS) */
     int keep_alive, head_only;
-    struct evbuffer *body;
+    char *body;               /* the request's body as it comes (malloc'ed: Content-Length's size, */
+    size_t body_len, body_cap; /* or grown for a chunked one; pages are used only as bytes arrive) */
     size_t handed;            /* body bytes on the parser thread (counted in the budget) */
     hreq *active;             /* a partition in progress */
     mp_parse *parsing;        /* its large body on the parser thread */
@@ -106,7 +107,8 @@ static int start_request(hconn *hc);
 static void request_done(hconn *hc)
 {
     hc->active = NULL;
-    if (hc->body) evbuffer_drain(hc->body, evbuffer_get_length(hc->body));
+    free(hc->body);
+    hc->body = NULL, hc->body_len = hc->body_cap = 0;
     if (!hc->keep_alive || hc->eof || start_request(hc)) mp_conn_close_after_flush(hc->c);
     else mp_conn_hold(hc->c, 0);
 }
@@ -331,39 +333,13 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
     start_partition(hc, rc, r, err);
 }
 
-/* The body moved into one malloc'ed block (*len bytes), a MiB at a time
- * so that the buffer's chains go back as it goes; NULL when memory runs
- * out (the body is then lost: answer out_of_memory). */
+/* The body, taken from hc (malloc'ed, *len bytes; never NULL). */
 static char *take_body(hconn *hc, size_t *len)
 {
-    size_t n = evbuffer_get_length(hc->body), done = 0;
-    char *copy = malloc(n ? n : 1);
-    while (copy && done < n) {
-        size_t k = n - done < (1u << 20) ? n - done : (1u << 20);
-        if (evbuffer_remove(hc->body, copy + done, k) != (int)k) free(copy), copy = NULL;
-        else done += k;
-    }
-    *len = n;
-    return copy;
-}
-
-/* A large body to the parser thread; 1 when it went (or was answered: out
- * of memory), 0 when it is to be parsed here (the parser is full). */
-static int hand_off(hconn *hc, size_t len, const mp_proto_limits *lim)
-{
-    char *copy = take_body(hc, &len);
-    if (!copy) {
-        respond_error(hc, MP_ENOMEM, "out of memory reading the body");
-        return 1;
-    }
-    if ((hc->parsing = mp_parser_submit(hc->h->s->parser, copy, len, lim, on_parsed, hc))) {
-        hc->handed = len;
-        return 1;
-    }
-    int lost = evbuffer_add(hc->body, copy, len);
-    free(copy);
-    if (lost) respond_error(hc, MP_ENOMEM, "out of memory reading the body");
-    return lost != 0;
+    char *b = hc->body ? hc->body : malloc(1);
+    *len = hc->body_len;
+    hc->body = NULL, hc->body_len = hc->body_cap = 0;
+    return b;
 }
 
 static void partition(hconn *hc)
@@ -372,11 +348,17 @@ static void partition(hconn *hc)
     mp_srv *s = h->s;
     atomic_fetch_add(&s->metrics.requests_http, 1);
     if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
-    size_t len = evbuffer_get_length(hc->body);
+    size_t len = hc->body_len;
     mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
-    if (len >= MP_PARSER_ASYNC_BYTES && hand_off(hc, len, &lim)) return; /* the others go on meanwhile */
-    const char *body = len ? (const char *)evbuffer_pullup(hc->body, -1) : "";
-    if (!body) return respond_error(hc, MP_ENOMEM, "out of memory reading the body");
+    if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
+        char *text = take_body(hc, &len);
+        if ((hc->parsing = mp_parser_submit(s->parser, text, len, &lim, on_parsed, hc))) {
+            hc->handed = len;
+            return;
+        }
+        hc->body = text, hc->body_len = hc->body_cap = len; /* the parser is full: here then */
+    }
+    const char *body = hc->body ? hc->body : "";
     mp_proto_request *r;
     mp_error err;
     char id[MP_PROTO_MAX_ID + 1];
@@ -616,8 +598,7 @@ static int start_request(hconn *hc)
     hc->allow = NULL;
     hc->keep_alive = hc->head_only = 0;
     hc->state = READING;
-    if (!hc->body) hc->body = evbuffer_new();
-    return hc->body ? 0 : -1;
+    return 0;
 }
 
 /* The head is complete, no body byte read yet: a POST is authorized now
@@ -649,6 +630,19 @@ static int on_head(hconn *hc)
     return 1;
 }
 
+/* Room for n more body bytes: the announced length at once (untouched
+ * pages cost nothing), a chunked body doubling from 64 KiB.  0 or -1. */
+static int body_room(hconn *hc, size_t n)
+{
+    if (hc->body_len + n <= hc->body_cap) return 0;
+    size_t want = hc->p.length > 0 ? (size_t)hc->p.length : 0, cap = hc->body_cap ? 2 * hc->body_cap : 64 << 10;
+    if (want < hc->body_len + n) want = cap > hc->body_len + n ? cap : hc->body_len + n;
+    char *b = realloc(hc->body, want);
+    if (!b) return -1;
+    hc->body = b, hc->body_cap = want;
+    return 0;
+}
+
 /* What the input holds of the current request, decoded step by step. */
 static void on_data(mp_conn *c)
 {
@@ -663,8 +657,9 @@ static void on_data(mp_conn *c)
         mp_httpp_step st = mp_httpp_feed(&hc->p, p, win, &used, &off, &len);
         if (st == MP_HTTPP_ERROR) return refuse_request(hc, hc->p.status, hc->p.error);
         if (st == MP_HTTPP_DATA) {
-            if (evbuffer_drain(in, off) || evbuffer_remove_buffer(in, hc->body, len) != (int)len)
+            if (evbuffer_drain(in, off) || body_room(hc, len) || evbuffer_remove(in, hc->body + hc->body_len, len) != (int)len)
                 return refuse_request(hc, 503, "out of memory reading the body");
+            hc->body_len += len;
             continue;
         }
         if (evbuffer_drain(in, used)) return refuse_request(hc, 503, "out of memory reading the request");
@@ -733,7 +728,7 @@ static void on_close(mp_conn *c)
         finish(q);
     }
     if (hc->parsing) mp_parse_abandon(hc->parsing);
-    if (hc->body) evbuffer_free(hc->body);
+    free(hc->body);
     free(hc);
 }
 
@@ -773,7 +768,7 @@ static void refuse(int fd, void *arg)
 static size_t held(const mp_conn *c)
 {
     const hconn *hc = mp_conn_user(c);
-    return (hc->body ? evbuffer_get_length(hc->body) : 0) + hc->handed + (hc->active ? hc->active->sink.mesh_bytes : 0);
+    return hc->body_len + hc->handed + (hc->active ? hc->active->sink.mesh_bytes : 0);
 }
 
 static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};

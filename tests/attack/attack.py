@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""make attack: every attack of issue 10 against the real daemon, at full
-size, with figures (RSS peak, slots, log lines, the latency a real client
+"""make attack: every attack of issues 10 and 18 against the real daemon,
+at full size, with figures (RSS peak, slots, log lines, the latency a real client
 sees).  Bounded in time (about 3 minutes).  Prints a Markdown table (the
 README's "Attack suite" table is this output) and exits 1 when a defence
 does not hold.  Usage: attack.py BIN_DIR"""
@@ -345,15 +345,250 @@ def small_ones():
     d.stop()
 
 
+def raw(port, data, read_timeout=5):
+    """Sends data on a fresh connection; everything the daemon answers until it closes."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=read_timeout)
+    s.sendall(data)
+    got = b""
+    try:
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            got += b
+    except (ConnectionResetError, socket.timeout):
+        pass
+    s.close()
+    return got
+
+
+def statuses(data):
+    import re
+    return [int(m) for m in re.findall(rb"(?:^|\n)HTTP/1\.[01] (\d{3}) ", data)]
+
+
+def keep_sending(s, seconds, chunk=b"x" * 65536):
+    """Sends chunk until the peer closes or time is up; bytes sent."""
+    s.setblocking(False)
+    sent, t0 = 0, time.time()
+    while time.time() - t0 < seconds:
+        try:
+            sent += s.send(chunk)
+        except BlockingIOError:
+            time.sleep(0.002)
+        except OSError:
+            break
+    return sent
+
+
+def chunk_wrap():
+    d = h.Daemon("--max-request-bytes", str(1 << 20))
+    s = socket.create_connection(("127.0.0.1", d.http), timeout=5)
+    s.sendall(b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n1\r\na\r\n-1\r\n")
+    answer = s.recv(4096)
+    sent = keep_sending(s, 4)  # read and dropped while the connection lingers, then closed
+    s.close()
+    peak = rss(d.p.pid)
+    row("18.1", "chunk size -1 after a chunk, then 4 s of bytes (limit 1 MiB)", "806 MB RSS after 400 MiB",
+        "%s; %d MB RSS peak (%d MiB sent, discarded)" % (statuses(answer), peak, sent >> 20),
+        statuses(answer) == [400] and peak < 40)
+    d.stop()
+
+
+def flood_bodies(port, n, head, seconds):
+    socks = []
+    for _ in range(n):
+        c = socket.create_connection(("127.0.0.1", port), timeout=5)
+        c.sendall(head)
+        c.setblocking(False)
+        socks.append(c)
+    t0, closed, chunk = time.time(), set(), b"x" * 65536
+    while time.time() - t0 < seconds and len(closed) < n:
+        for i, c in enumerate(socks):
+            if i in closed:
+                continue
+            try:
+                c.send(chunk)
+            except BlockingIOError:
+                pass
+            except OSError:
+                closed.add(i)
+        time.sleep(0.001)
+    for c in socks:
+        c.close()
+    return len(closed)
+
+
+def unauthenticated_bodies():
+    budget = 64
+    d = h.Daemon("--auth-token", "s3cret", "--max-buffered-bytes", str(budget << 20))
+    head = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % (15 << 20)
+    closed = flood_bodies(d.http, 40, head, 6)
+    peak = rss(d.p.pid)
+    row("18.2", "40 connections, 15 MiB bodies each, no token (budget %d MiB)" % budget, "1.2 GB RSS, uncounted",
+        "%d MB RSS peak; %d of 40 answered 401 at the head and closed" % (peak, closed), peak < 20 and closed == 40)
+    d.stop()
+    d = h.Daemon("--auth-token", "s3cret", "--max-buffered-bytes", str(budget << 20)) # (40 wrong tokens block the address)
+    head = head.replace(b"Host: x\r\n", b"Host: x\r\nAuthorization: Bearer s3cret\r\n")
+    closed = flood_bodies(d.http, 40, head, 8)
+    peak = rss(d.p.pid)
+    row("18.2", "the same with the token: bodies counted in the budget", "uncounted",
+        "%d MB RSS peak (budget %d MiB), %d of 40 shed" % (peak, budget, closed), peak < budget + 24 and closed > 0)
+    d.stop()
+
+
+def smuggling():
+    d = h.Daemon()
+    env = dict(os.environ)
+    ports = []
+    for _ in range(2):
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        ports.append(s.getsockname()[1])
+        s.close()
+    env.update(MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
+    for k in range(1, 4):
+        env["MP%d_TCP" % k], env["MP%d_HTTP" % k] = "127.0.0.1:%d" % d.tcp, "127.0.0.1:%d" % d.http
+    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(HERE, "..", "..", "deploy", "haproxy.cfg")], env=env,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(2.5)
+    inner = json.dumps({"layer": SQUARE, "params": h.FAST}).encode()
+    hidden = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(inner) + inner
+    before = metric(d.http, 'medialpart_requests_total{proto="http"}')
+    got = raw(ports[1], b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
+              % len(hidden) + hidden)
+    time.sleep(0.5)
+    after = metric(d.http, 'medialpart_requests_total{proto="http"}')
+    hp.terminate()
+    hp.wait()
+    row("18.3", "a NUL in a header through deploy/haproxy.cfg (hidden second POST)", "1 answer, 2 requests run",
+        "answers %s, requests run %d" % (statuses(got) or "none", after - before), len(statuses(got)) <= 1 and after == before)
+    d.stop()
+
+
+def metric(port, name):
+    code, body = h.curl("http://127.0.0.1:%d/metrics" % port)
+    for line in body.splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return float("nan")
+
+
+def framing():
+    d = h.Daemon()
+    H = b"Host: x\r\n"
+    cases = [
+        ("no Host on HTTP/1.1", b"GET /healthz HTTP/1.1\r\n\r\n", 400, "200"),
+        ("two Host", b"GET /healthz HTTP/1.1\r\n" + H + H + b"\r\n", 400, "200"),
+        ("a tab in the request line", b"GET\t/healthz HTTP/1.1\r\n" + H + b"\r\n", 400, "200"),
+        ("a bare CR in a value", b"GET /healthz HTTP/1.1\r\n" + H + b"X: a\rb\r\n\r\n", 400, "200"),
+        ("a NUL in a value (Content-Length after it)",
+         b"POST /v1/partition HTTP/1.1\r\n" + H + b"X: \0\r\nContent-Length: 2\r\n\r\n{}", 400, "headers dropped"),
+        ("chunk size 0x2", b"POST /v1/partition HTTP/1.1\r\n" + H + b"Transfer-Encoding: chunked\r\n\r\n0x2\r\n{}\r\n0\r\n\r\n",
+         400, "read as 2"),
+        ("Transfer-Encoding on HTTP/1.0", b"POST /v1/partition HTTP/1.0\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n", 400,
+         "chunked"),
+        ("a 1,100-byte target", b"GET /" + b"a" * 1100 + b" HTTP/1.1\r\n" + H + b"\r\n", 414, "505"),
+        ("an 8-letter method", b"PROPFINDX / HTTP/1.1\r\n" + H + b"\r\n", 501, "505"),
+        ("Expect: foo", b"POST /v1/partition HTTP/1.1\r\n" + H + b"Expect: foo\r\nContent-Length: 2\r\n\r\n{}", 417,
+         "417 Error"),
+        ("an absolute-URI target", b"GET http://x/healthz HTTP/1.1\r\n" + H + b"\r\n", 200, "404"),
+    ]
+    for what, data, want, before in cases:
+        st = statuses(raw(d.http, data))
+        row("18.4", what, before, "%s" % (st or "no answer"), st == [want])
+    code, body = h.curl("--data-binary", "solid x\nendsolid x\n", "-H", "Content-Type: model/stl",
+                        "http://127.0.0.1:%d/v1/parts?layer_height=nan" % d.http)
+    row("18.6", "?layer_height=nan on /v1/parts", "dropped, 1 mm used", "%d: %s" % (code, body[-70:]),
+        code == 400 and "layer_height" in body)
+    import http.client
+    c = http.client.HTTPConnection("127.0.0.1", d.http, timeout=30)
+    c.connect()
+    body = json.dumps({"layer": SQUARE, "params": h.FAST})
+    c.putrequest("POST", "/v1/partition")
+    c.putheader("Content-Length", str(len(body)))
+    c.endheaders(body.encode())
+    c.sock.shutdown(socket.SHUT_WR)
+    r = c.getresponse()
+    text = r.read()
+    row("18.6", "CPython http.client, request then shutdown(SHUT_WR)", "102 taken as final, empty body",
+        "%d, %d bytes" % (r.status, len(text)), r.status == 200 and b"robots" in text)
+    d.stop()
+
+
+def big_layer(points):
+    import math
+    ring = [[round(50 * math.cos(2 * math.pi * k / points), 6), round(50 * math.sin(2 * math.pi * k / points), 6)]
+            for k in range(points)]
+    return json.dumps({"layer": {"type": "Polygon", "coordinates": [ring + [ring[0]]]},
+                       "params": {"samples": 300, "population": 8, "generations": 5}})
+
+
+def post_ms(port, body):
+    t0 = time.time()
+    r = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code}", "--data-binary", "@-",
+                        "http://127.0.0.1:%d/v1/partition" % port], input=body, capture_output=True, text=True, timeout=120)
+    return (time.time() - t0) * 1000 if r.stdout == "200" else None
+
+
+def mesh_jobs():
+    sys.path.insert(0, HERE)
+    import meshgen
+    stl = meshgen.torus_stl(300, 300)  # 180,000 triangles, 9 MB
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), "medialpart-attack-%d.stl" % os.getpid())
+    with open(path, "wb") as f:
+        f.write(stl)
+    d = h.Daemon("--workers", "2")
+    body = big_layer(9000)
+    alone = statistics.median([post_ms(d.http, body) for _ in range(3)])
+    up = subprocess.Popen(["curl", "-s", "-o", "/dev/null", "--data-binary", "@" + path, "-H", "Content-Type: model/stl",
+                           "http://127.0.0.1:%d/v1/parts?layer_height=2&samples=200&generations=2" % d.http])
+    time.sleep(0.3)
+    during = post_ms(d.http, body)
+    up.wait(120)
+    row("18.5", "a %d KiB layer request during a 9 MB STL upload (2 workers)" % (len(body) >> 10), "6.1 s vs 0.12 s",
+        "%.0f ms vs %.0f ms alone (%.2fx)" % (during or -1, alone, (during or 1e9) / alone),
+        during is not None and during < 2 * alone)
+    d.stop()
+    big = meshgen.torus_stl(1000, 1000)  # 2,000,000 triangles, 100 MB
+    with open(path, "wb") as f:
+        f.write(big)
+    del big
+    d = h.Daemon("--max-request-bytes", str(128 << 20), "--max-buffered-bytes", str(512 << 20))
+    code, _ = h.curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
+                     "http://127.0.0.1:%d/v1/parts?z=0.5&samples=200&generations=2" % d.http)
+    peak = rss(d.p.pid)
+    mb = os.path.getsize(path) / 1e6
+    row("18.6", "a valid 100 MB STL (2 M triangles), one layer: RSS peak", "1 GB, 10x the body",
+        "%d: %d MB, %.1fx the body" % (code, peak, peak * 1.048576 / mb), code == 200 and peak * 1.048576 / mb < 5)
+    d.stop()
+    os.unlink(path)
+
+
+def fd_flood_probes():
+    d = h.Daemon(nofile=256)
+    socks = h.connect_many(d.http, 400, timeout=2)
+    time.sleep(0.5)
+    p, c = ping_ms(d.tcp), curl_ms("http://127.0.0.1:%d/healthz" % d.http)
+    for s in socks:
+        s.close()
+    row("18.6", "RLIMIT_NOFILE 256, 400 idle HTTP connections: ping and /healthz during", "both fail",
+        "ping %s, healthz %s" % ("%.1f ms" % p if p else "failed", "%.1f ms" % c if c else "failed"), p is not None and c is not None)
+    d.stop()
+
+
 def main():
     t0 = time.time()
-    for part in (determinism, memory, slots, fds, modbus, auth, expensive, small_ones):
+    for part in (determinism, memory, slots, fds, modbus, auth, expensive, small_ones, chunk_wrap, unauthenticated_bodies,
+                 smuggling, framing, mesh_jobs, fd_flood_probes):
+        if os.environ.get("ATTACK_ONLY") and part.__name__ not in os.environ["ATTACK_ONLY"].split(","):
+            continue  # ATTACK_ONLY=name,name runs only those
         print(part.__name__, flush=True)
         try:
             part()
         except Exception as e:  # noqa: BLE001 - a report
             row("-", part.__name__, "", "crashed: %r" % e, False)
-    print("\n| # | attack | before (issue 10) | now | |\n|---|---|---|---|---|")
+    print("\n| # | attack | before (issue 10; 18.x: issue 18) | now | |\n|---|---|---|---|---|")
     for r in ROWS:
         print("| %s | %s | %s | %s | %s |" % r)
     print("\nattack: %d checks, %d not held, %.0f s" % (len(ROWS), len(FAILED), time.time() - t0))

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "helpers.h"
+#include "jsonscan.h"
 #include "layer.h"
 #include "request.h"
 #include "result.h"
@@ -150,10 +151,53 @@ static void strict_requests(void **state)
     assert_non_null(strstr(err.msg, "parameters go in \"params\""));
 }
 
+/* The raw scan that takes mesh_base64 out before jansson (jsonscan.h). */
+static void raw_scan(void **state)
+{
+    (void)state;
+    mp_proto_scan sc;
+    const char *t = "{\"id\":\"a\",\"params\":{\"mesh_base64\":\"nested\"},\"mesh_base64\":\"QUJD\",\"z\":[1,2]}";
+    assert_int_equal(mp_proto_scan_member(t, strlen(t), "mesh_base64", &sc), 0);
+    assert_true(sc.found);
+    assert_int_equal(sc.len, 4);
+    assert_memory_equal(t + sc.at, "QUJD", 4);
+    const char *esc = "{\"mesh\\u005fbase64\":\"QUJD\"}"; /* an escaped key is not the member */
+    assert_int_equal(mp_proto_scan_member(esc, strlen(esc), "mesh_base64", &sc), 0);
+    assert_false(sc.found);
+    const char *num = "{\"a\":123456789012}";
+    assert_int_equal(mp_proto_scan_member(num, strlen(num), "mesh_base64", &sc), 0);
+    assert_int_equal(sc.longest, 12);
+    assert_int_equal(sc.longest_at, 5);
+    assert_int_equal(mp_proto_scan_member("xxxxxx", 6, "mesh_base64", &sc), -1);
+    assert_int_equal(sc.longest, 6);
+    assert_int_equal(mp_proto_scan_member("{\"mesh_base64\":\"QUJ", 18, "mesh_base64", &sc), 0);
+    assert_false(sc.found); /* unclosed: left to the parser */
+    /* through the request parser: the mesh decoded, a long string refused by its length */
+    mp_proto_request *r = NULL;
+    char id[MP_PROTO_MAX_ID + 1];
+    mp_error err;
+    const char *req = "{\"op\":\"partition_mesh\",\"mesh_base64\":\"T0ZG\\/w==\"}";
+    assert_int_equal(mp_proto_request_parse(req, strlen(req), NULL, &r, id, &err), MP_OK);
+    assert_non_null(r->mesh);
+    assert_int_equal(r->mesh_len, 4);
+    assert_memory_equal(r->mesh, "OFF\xff", 4);
+    mp_proto_request_free(r);
+    size_t n = MP_PROTO_MAX_STRING + 100;
+    char *big = malloc(n + 32);
+    int k = sprintf(big, "{\"id\":\"");
+    memset(big + k, 'a', n);
+    strcpy(big + k + n, "\"}");
+    assert_int_equal(mp_proto_request_parse(big, strlen(big), NULL, &r, id, &err), MP_EREQUEST);
+    assert_non_null(strstr(err.msg, "limited to 65536 bytes"));
+    memset(big, '1', n);
+    assert_int_equal(mp_proto_request_parse(big, n, NULL, &r, id, &err), MP_EJSON);
+    free(big);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(json_errors), cmocka_unit_test(geojson_errors),
                                        cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
-                                       cmocka_unit_test(strict_requests)};
+                                       cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }
