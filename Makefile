@@ -188,7 +188,7 @@ fuzz-replay: $(FUZZ_REPLAY)
 	  $(BUILD)/tests/fuzz_$$t tests/fuzz/seeds/$$t $$(ls -d tests/fuzz/crashes/$$t 2>/dev/null) || exit 1; \
 	done
 
-$(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
+$(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(BUILD)/server/httpparse.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
 
 # Every public header must compile as strict C11 on its own.

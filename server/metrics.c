@@ -47,6 +47,7 @@ void mp_metrics_http(mp_metrics *m, int status)
 typedef struct text {
     char *buf;
     size_t len, cap;
+    int lost;  /* a line could not be added: the page is not answered */
 } text;
 
 static void put(text *t, const char *fmt, ...)
@@ -56,14 +57,20 @@ static void put(text *t, const char *fmt, ...)
         va_start(ap, fmt);
         int n = vsnprintf(t->buf ? t->buf + t->len : NULL, t->buf ? t->cap - t->len : 0, fmt, ap);
         va_end(ap);
-        if (n < 0) return;
+        if (n < 0) {
+            t->lost = 1;
+            return;
+        }
         if (t->buf && t->len + (size_t)n < t->cap) {
             t->len += (size_t)n;
             return;
         }
         size_t cap = (t->cap + (size_t)n + 1) * 2;
         char *b = realloc(t->buf, cap);
-        if (!b) return;
+        if (!b) {
+            t->lost = 1;
+            return;
+        }
         t->buf = b;
         t->cap = cap;
     }
@@ -171,5 +178,6 @@ char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_le
     put(&t, "medialpart_modbus_total{op=\"read\"} %ld\nmedialpart_modbus_total{op=\"write\"} %ld\nmedialpart_modbus_total{op=\"error\"} %ld\nmedialpart_modbus_total{op=\"reconnect\"} %ld\n",
         atomic_load(&m->modbus_reads), atomic_load(&m->modbus_writes), atomic_load(&m->modbus_errors),
         atomic_load(&m->modbus_reconnects));
+    if (t.lost) free(t.buf), t.buf = NULL; /* never a page with lines missing */
     return t.buf;
 }

@@ -40,7 +40,8 @@ void mp_metrics_job(mp_metrics *m, int code, double latency_ms, const mp_result 
 /* Counts an HTTP response status. */
 void mp_metrics_http(mp_metrics *m, int status);
 
-/* The exposition text (malloc'ed). */
+/* The exposition text (malloc'ed); NULL when memory runs out (never a
+ * page with lines missing: GET /metrics answers 503 then). */
 char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_len, size_t queue_cap, int draining);
 
 #endif

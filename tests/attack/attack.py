@@ -345,28 +345,6 @@ def small_ones():
     d.stop()
 
 
-def raw(port, data, read_timeout=5):
-    """Sends data on a fresh connection; everything the daemon answers until it closes."""
-    s = socket.create_connection(("127.0.0.1", port), timeout=read_timeout)
-    s.sendall(data)
-    got = b""
-    try:
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            got += b
-    except (ConnectionResetError, socket.timeout):
-        pass
-    s.close()
-    return got
-
-
-def statuses(data):
-    import re
-    return [int(m) for m in re.findall(rb"(?:^|\n)HTTP/1\.[01] (\d{3}) ", data)]
-
-
 def keep_sending(s, seconds, chunk=b"x" * 65536):
     """Sends chunk until the peer closes or time is up; bytes sent."""
     s.setblocking(False)
@@ -390,8 +368,8 @@ def chunk_wrap():
     s.close()
     peak = rss(d.p.pid)
     row("18.1", "chunk size -1 after a chunk, then 4 s of bytes (limit 1 MiB)", "806 MB RSS after 400 MiB",
-        "%s; %d MB RSS peak (%d MiB sent, discarded)" % (statuses(answer), peak, sent >> 20),
-        statuses(answer) == [400] and peak < 40)
+        "%s; %d MB RSS peak (%d MiB sent, discarded)" % (h.http_statuses(answer), peak, sent >> 20),
+        h.http_statuses(answer) == [400] and peak < 40)
     d.stop()
 
 
@@ -454,24 +432,16 @@ def smuggling():
     time.sleep(2.5)
     inner = json.dumps({"layer": SQUARE, "params": h.FAST}).encode()
     hidden = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(inner) + inner
-    before = metric(d.http, 'medialpart_requests_total{proto="http"}')
-    got = raw(ports[1], b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
+    before = h.metric(d.http, 'medialpart_requests_total{proto="http"}')
+    got = h.raw_http(ports[1], b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
               % len(hidden) + hidden)
     time.sleep(0.5)
-    after = metric(d.http, 'medialpart_requests_total{proto="http"}')
+    after = h.metric(d.http, 'medialpart_requests_total{proto="http"}')
     hp.terminate()
     hp.wait()
     row("18.3", "a NUL in a header through deploy/haproxy.cfg (hidden second POST)", "1 answer, 2 requests run",
-        "answers %s, requests run %d" % (statuses(got) or "none", after - before), len(statuses(got)) <= 1 and after == before)
+        "answers %s, requests run %d" % (h.http_statuses(got) or "none", after - before), len(h.http_statuses(got)) <= 1 and after == before)
     d.stop()
-
-
-def metric(port, name):
-    code, body = h.curl("http://127.0.0.1:%d/metrics" % port)
-    for line in body.splitlines():
-        if line.startswith(name + " "):
-            return float(line.split()[1])
-    return float("nan")
 
 
 def framing():
@@ -495,7 +465,7 @@ def framing():
         ("an absolute-URI target", b"GET http://x/healthz HTTP/1.1\r\n" + H + b"\r\n", 200, "404"),
     ]
     for what, data, want, before in cases:
-        st = statuses(raw(d.http, data))
+        st = h.http_statuses(h.raw_http(d.http, data))
         row("18.4", what, before, "%s" % (st or "no answer"), st == [want])
     code, body = h.curl("--data-binary", "solid x\nendsolid x\n", "-H", "Content-Type: model/stl",
                         "http://127.0.0.1:%d/v1/parts?layer_height=nan" % d.http)

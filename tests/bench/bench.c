@@ -15,6 +15,7 @@
 #include <time.h>
 
 #include "helpers.h"
+#include "httpparse.h"
 #include "medialpart.h"
 #include "mesh.h"
 
@@ -194,6 +195,35 @@ static void mesh_table(const char *path)
     mp_mesh_free(m);
 }
 
+/* The HTTP decoder on a typical POST head and a chunked body: median ns
+ * per request over 7 rounds of 20,000. */
+static void http_table(void)
+{
+    static const char req[] = "POST /v1/partition HTTP/1.1\r\nHost: medialpart:7879\r\nUser-Agent: curl/7.88.1\r\n"
+                              "Accept: application/x-ndjson\r\nAuthorization: Bearer 0123456789abcdef\r\n"
+                              "Content-Type: application/json\r\nX-Request-Id: slicer-42\r\nTransfer-Encoding: chunked\r\n\r\n"
+                              "1a\r\n{\"layer\":{\"type\":\"Polygon\"\r\n3\r\n}}\n\r\n0\r\n\r\n";
+    double ns[7];
+    size_t body = 0;
+    for (int r = 0; r < 7; r++) {
+        double t0 = now_ms();
+        for (int k = 0; k < 20000; k++) {
+            mp_httpp h;
+            mp_httpp_init(&h, 1 << 20);
+            size_t at = 0, used, off, len;
+            mp_httpp_step st;
+            while ((st = mp_httpp_feed(&h, req + at, sizeof req - 1 - at, &used, &off, &len)) != MP_HTTPP_DONE &&
+                   st != MP_HTTPP_ERROR && st != MP_HTTPP_MORE)
+                body += len, at += used;
+        }
+        ns[r] = (now_ms() - t0) * 1e6 / 20000;
+    }
+    qsort(ns, 7, sizeof *ns, cmp_double);
+    printf("\n| HTTP decoder | bytes | ns per request (median of 7) |\n|---|---|---|\n");
+    printf("| a POST head with 7 fields, a chunked body | %zu | %.0f |\n", sizeof req - 1, ns[3]);
+    if (!body) printf("(no body decoded)\n");
+}
+
 int main(int argc, char **argv)
 {
     mp_params p;
@@ -201,6 +231,7 @@ int main(int argc, char **argv)
     int runs = argc > 1 ? atoi(argv[1]) : RUNS;
     if (runs != RUNS) runs = RUNS;
     if (getenv("MESH_ONLY")) return mesh_table(getenv("MESH")), 0;
+    if (getenv("HTTP_ONLY")) return http_table(), 0;
     printf("| layer | vertices | N | robots by part | validate ms | MAT ms | select ms | place ms | cells ms | total ms | max/min | within parts | split cells |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const char *const *f = th_corpus_files(); *f; f++) {
@@ -236,7 +267,7 @@ int main(int argc, char **argv)
         mp_result_free(keep);
         mp_proto_layer_free(l);
     }
-    if (!getenv("MESH_ONLY")) speed_table(), count_table();
+    if (!getenv("MESH_ONLY")) speed_table(), count_table(), http_table();
     mesh_table(getenv("MESH"));
     return 0;
 }

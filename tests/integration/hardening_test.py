@@ -11,7 +11,8 @@ Last line: "hardening: N passed, M failed"."""
 import json, os, socket, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import DAEMON, FAST, Daemon, connect_many, curl, finish, layer, terminal, test  # noqa: E402
+from harness import (DAEMON, FAST, Daemon, connect_many, curl, finish, http_statuses, layer, metric,  # noqa: E402
+                     raw_http, terminal, test)
 
 BIN = os.path.dirname(DAEMON)
 CLI = os.path.join(BIN, "medialpart")
@@ -166,22 +167,6 @@ def http_half_close_still_gets_its_result():
     head, _, rest = data.partition(b"\r\n\r\n")
     assert head.startswith(b"HTTP/1.1 200"), data[:300]  # the answer itself, no interim 102 (CPython takes it as final)
     assert json.loads(rest)["robots"] > 0
-
-
-def raw_http(port, text):
-    s = socket.create_connection(("127.0.0.1", port), timeout=10)
-    s.sendall(text)
-    data = b""
-    try:
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            data += b
-    except (ConnectionResetError, socket.timeout):
-        pass
-    s.close()
-    return data
 
 
 @test
@@ -349,20 +334,6 @@ def connection_caps_fit_the_fd_limit():
         d.stop()
 
 
-def responses(raw):
-    """Status lines in a raw HTTP byte stream."""
-    import re
-    return len(re.findall(rb"(?:^|\n)HTTP/1\.[01] \d{3} ", raw))
-
-
-def http_metric(port, name):
-    code, body = curl("http://127.0.0.1:%d/metrics" % port)
-    for line in body.splitlines():
-        if line.startswith(name + " "):
-            return float(line.split()[1])
-    return None
-
-
 @test
 def http_framing_is_strict_on_a_real_daemon():
     """The parser's table (tests/unit/test_httpparse.c) holds on the wire:
@@ -384,7 +355,7 @@ def http_framing_is_strict_on_a_real_daemon():
     for raw, want in cases:
         r = raw_http(D.http, raw)
         assert r.startswith(b"HTTP/1.1 %d " % want), (raw[:60], r[:200])
-        assert responses(r) == 1, r[:400]
+        assert len(http_statuses(r)) == 1, r[:400]
     r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\n" + base + b"Expect: foo\r\nContent-Length: 2\r\n\r\n{}")
     assert b"417 Expectation Failed" in r, r[:100]
 
@@ -396,13 +367,13 @@ def a_nul_cannot_smuggle_a_second_request():
     never read as a request, and the request counter does not move."""
     inner = json.dumps({"layer": SQUARE, "params": FAST}).encode()
     hidden = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(inner) + inner
-    before = http_metric(D.http, 'medialpart_requests_total{proto="http"}')
+    before = metric(D.http, 'medialpart_requests_total{proto="http"}')
     r = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
                  % len(hidden) + hidden)
-    assert r.startswith(b"HTTP/1.1 400") and responses(r) == 1, r[:300]
+    assert r.startswith(b"HTTP/1.1 400") and len(http_statuses(r)) == 1, r[:300]
     assert b"NUL" in r, r[:300]
     time.sleep(0.3)
-    assert http_metric(D.http, 'medialpart_requests_total{proto="http"}') == before
+    assert metric(D.http, 'medialpart_requests_total{proto="http"}') == before
 
 
 @test

@@ -96,6 +96,38 @@ def connect_many(port, n, timeout=5):
     return socks
 
 
+def raw_http(port, data, timeout=10):
+    """Sends data on a fresh connection; every byte the daemon answers until it closes."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+    s.sendall(data)
+    got = b""
+    try:
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            got += b
+    except (ConnectionResetError, socket.timeout):
+        pass
+    s.close()
+    return got
+
+
+def http_statuses(raw):
+    """The status codes of the responses in a raw HTTP byte stream."""
+    import re
+    return [int(m) for m in re.findall(rb"(?:^|\n)HTTP/1\.[01] (\d{3}) ", raw)]
+
+
+def metric(port, name):
+    """One sample of GET /metrics (name with its labels), or None."""
+    code, body = curl("http://127.0.0.1:%d/metrics" % port)
+    for line in body.splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return None
+
+
 def curl(*args):
     r = subprocess.run(["curl", "-s", "-S", "-o", "-", "-w", "\n%{http_code}", *args], capture_output=True, text=True,
                        timeout=60)
