@@ -195,9 +195,12 @@ def fds():
         s.close()
     time.sleep(0.3)
     ok = curl_ms("http://127.0.0.1:%d/healthz" % d.http)
+    # The caps now fit the fd limit (issue 18): the flood is met by eviction, not EMFILE; every connection
+    # is logged (connected, evicted, closed), so the bound is per connection, not per second.
     row("4", "RLIMIT_NOFILE 256, 400 HTTP connections, 6 s", "1.46 M log lines, busy loop",
-        "%d log lines, %.2f s CPU, healthz after: %s" % (lines, cpu, "%.0f ms" % ok if ok else "failed"),
-        lines < 30 and ok is not None and cpu < 3)
+        "%d log lines (%.1f per connection), %.2f s CPU, healthz after: %s" % (lines, lines / 400, cpu,
+                                                                                "%.0f ms" % ok if ok else "failed"),
+        lines <= 4 * 400 and ok is not None and cpu < 3)
     d.stop()
 
 
