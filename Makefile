@@ -300,7 +300,7 @@ fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
 	  (cd build/fuzz && ASAN_OPTIONS=allocator_may_return_null=1 ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=65536 -rss_limit_mb=2048 \
 	    $$(echo $$dict | sed 's|=|=../../|') -artifact_prefix=./$$t- corpus/$$t ../../tests/fuzz/seeds/$$t \
 	    2>&1 | grep -E "^#[0-9]+ +DONE|ERROR|SUMMARY|Done [0-9]+ runs" ) ; \
-	  ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* 2>/dev/null && exit 1; \
+	  ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* build/fuzz/$$t-timeout-* 2>/dev/null && exit 1; \
 	done; echo "fuzz: no crash"
 
 # Allocation-failure injection at every allocation (make test tries a stride).

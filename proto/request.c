@@ -220,7 +220,7 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
         size_t n = strlen(key);
         const char *p = known;
         int found = !strcmp(key, "v") || !strcmp(key, "id") || !strcmp(key, "op");
-        while (!found && (p = strstr(p, key))) {
+        while (!found && n && (p = strstr(p, key))) { /* (an empty key is no member: strstr would find it for ever) */
             found = (p == known || p[-1] == ' ') && (p[n] == ' ' || !p[n]);
             p += n;
         }

@@ -192,6 +192,10 @@ static void raw_scan(void **state)
     memset(big, '1', n);
     assert_int_equal(mp_proto_request_parse(big, n, NULL, &r, id, &err), MP_EJSON);
     free(big);
+    /* an empty member name: refused, not looked for for ever (fuzz_request found the hang) */
+    const char *empty = "{\"v\":1,\"id\":null,\"\":\"s3cret\"}";
+    assert_int_equal(mp_proto_request_parse(empty, strlen(empty), NULL, &r, id, &err), MP_EREQUEST);
+    assert_non_null(strstr(err.msg, "unknown member"));
 }
 
 int main(void)
