@@ -191,7 +191,12 @@ void mp_conn_send(mp_conn *c, const void *p, size_t n)
 {
     if (c->doomed) return;
     struct evbuffer *out = bufferevent_get_output(c->bev);
-    evbuffer_add(out, p, n);
+    if (evbuffer_add(out, p, n) != 0) { /* the peer would get a stream with a hole: better none */
+        mp_log(MP_LOG_ERROR, "%s %s: out of memory queueing %zu bytes: closing", c->l->ops->name, c->peer, n);
+        atomic_fetch_add(&c->g->s->metrics.conn_shed, 1);
+        mp_conn_close(c);
+        return;
+    }
     c->out_queued += n;
     size_t len = evbuffer_get_length(out);
     size_t cap = preauth(c) ? MP_CONN_PREAUTH_BYTES : (size_t)c->g->s->cfg.max_output_bytes;
@@ -468,9 +473,9 @@ static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct soc
     l->conns = c;
     l->open++;
     bufferevent_setcb(bev, on_read, on_write, on_event, c);
-    bufferevent_enable(bev, EV_READ | EV_WRITE);
+    int bad = bufferevent_enable(bev, EV_READ | EV_WRITE) != 0;
     mp_log(MP_LOG_INFO, "%s %s connected", l->ops->name, c->peer);
-    if (l->ops->open(c) != 0) mp_conn_close(c);
+    if (bad || l->ops->open(c) != 0) mp_conn_close(c);
 }
 
 static void on_resume(evutil_socket_t fd, short what, void *arg)
@@ -560,7 +565,11 @@ mp_conns *mp_conns_new(mp_srv *s)
         return NULL;
     }
     struct timeval tv = {0, 250000};
-    event_add(g->sweep, &tv);
+    if (event_add(g->sweep, &tv) != 0) {
+        event_free(g->sweep);
+        free(g);
+        return NULL;
+    }
     return g;
 }
 

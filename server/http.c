@@ -802,7 +802,11 @@ mp_http *mp_http_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
         return NULL;
     }
     struct timeval tv = {0, 250000};
-    event_add(h->watch, &tv);
+    if (event_add(h->watch, &tv) != 0) {
+        event_free(h->watch);
+        free(h);
+        return NULL;
+    }
     return h;
 }
 

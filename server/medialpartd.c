@@ -148,8 +148,7 @@ int main(int argc, char **argv)
     struct event *sigterm = evsignal_new(base, SIGTERM, on_signal, &d), *sigint = evsignal_new(base, SIGINT, on_signal, &d);
     d.drain_timer = event_new(base, -1, EV_PERSIST, on_drain_tick, &d);
     if (!sigterm || !sigint || !d.drain_timer) return 1;
-    event_add(sigterm, NULL);
-    event_add(sigint, NULL);
+    if (event_add(sigterm, NULL) || event_add(sigint, NULL)) return 1;
     mp_log(MP_LOG_INFO, "medialpartd %s: %ld workers, queue %ld, tcp %s port %d, http %s port %d%s", MP_VERSION,
            d.s.cfg.workers, cfg.queue, cfg.tcp[0] ? cfg.tcp : "off", tport, cfg.http[0] ? cfg.http : "off", hport,
            cfg.auth_token[0] ? ", token required" : "");

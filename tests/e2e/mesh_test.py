@@ -391,4 +391,52 @@ def the_daemon_takes_meshes():
         assert d.stop() == 0
 
 
+@test
+def a_mesh_is_a_job_of_its_own():
+    """A mesh is read and cut by a worker: its layer count is checked
+    against the queue before any cut (busy/too_large), it can be canceled
+    and has a deadline while it is cut, and another client is answered
+    meanwhile (figures, not timing assertions)."""
+    import base64, socket, time
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "attack"))
+    import meshgen
+    path = os.path.join(T, "torus.stl")
+    open(path, "wb").write(meshgen.torus_stl(300, 300))  # 180,000 triangles, 9 MB
+    d = Daemon("--workers", "2", "--queue", "40", "--max-request-bytes", str(32 << 20), path=os.path.join(BIN, "medialpartd"))
+    try:
+        base = "http://127.0.0.1:%d/v1/parts?" % d.ports["http"]
+        code, body = curl(base + "layer_height=0.4&" + QUERY, "--data-binary", "@" + path, "-H", "Content-Type: model/stl")
+        err = json.loads(body)["error"]
+        assert code == 413 and "the queue holds 40 jobs" in err["message"], (code, err)  # 50 layers: checked before cutting
+        s = socket.create_connection(("127.0.0.1", d.ports["tcp"]), timeout=60)
+        f = s.makefile("rb")
+        b64 = base64.b64encode(open(path, "rb").read()).decode()
+        s.sendall((json.dumps({"id": "slow", "op": "partition_mesh", "layer_height": 0.6, "mesh_base64": b64,
+                               "params": {"deadline_ms": 1}}) + "\n").encode())
+        e = json.loads(f.readline())
+        assert e["event"] == "error" and e["code"] == "deadline_exceeded" and "layer" not in e, e
+        s.sendall((json.dumps({"id": "c", "op": "partition_mesh", "layer_height": 0.6, "mesh_base64": b64,
+                               "params": {"samples": 300, "population": 8, "generations": 3}}) + "\n").encode())
+        time.sleep(0.2)
+        t0 = time.time()
+        r = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code}", "--data-binary",
+                            json.dumps({"layer": {"type": "Polygon", "coordinates": [[[0, 0], [40, 0], [40, 30], [0, 30], [0, 0]]]},
+                                        "params": {"samples": 300, "population": 8, "generations": 3}}),
+                            "http://127.0.0.1:%d/v1/partition" % d.ports["http"]], capture_output=True, text=True, timeout=60)
+        other = time.time() - t0
+        s.sendall(b'{"op":"cancel","target":"c"}\n')
+        got = []
+        while not got or got[-1]["event"] not in ("summary", "error"):
+            got.append(json.loads(f.readline()))
+        s.close()
+        assert r.stdout == "200", r.stdout
+        end = got[-1]
+        canceled = end["event"] == "error" and end["code"] == "canceled" or \
+            any(e.get("error", {}).get("code") == "canceled" for e in got if e["event"] == "layer")
+        print("  another client's layer during a mesh's slicing: %.0f ms; the mesh: %s" % (other * 1000, end["event"]))
+        assert canceled, got[-3:]
+    finally:
+        assert d.stop() == 0
+
+
 done("mesh")
