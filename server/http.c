@@ -53,7 +53,7 @@ typedef struct hconn {
     size_t handed;            /* body bytes on the parser thread (counted in the budget) */
     hreq *active;             /* a partition in progress */
     mp_parse *parsing;        /* its large body on the parser thread */
-    int eof, probed;          /* the client shut its side; keepalive probes watch whether it is there */
+    int eof, probed;          /* the client shut its side; it was sent the urgent byte and keepalive (on_eof) */
 } hconn;
 
 /* A POST /v1/partition being computed. */
@@ -323,7 +323,7 @@ static int authorized(hconn *hc)
 
 static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_error *err);
 
-/* A large body, or a mesh, comes back from the parser thread. */
+/* A large body comes back from the parser thread. */
 static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, const mp_error *err)
 {
     (void)id;
