@@ -6,6 +6,7 @@
 #   make test       every tier: unit e2e integration deploy-test (each a target)
 #   make test SANITIZE=1   the same under ASan+UBSan (C) and ASan (CGAL C++)
 #   make bench      timings on the corpus and a whole mesh (prints tables)
+#   make sweep      every libcgal-demo mesh cut along x, y, z: outcomes by code
 #   make golden     regenerate tests/golden/ after an intended change
 #   make install / make uninstall    PREFIX=/usr/local DESTDIR=
 #   make clean
@@ -72,7 +73,7 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom
+.PHONY: all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom sweep
 .SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
@@ -310,6 +311,11 @@ oom: $(BUILD)/tests/test_oom
 # Attack suite (prints figures, about 3 minutes; README "Attack suite").
 attack: $(CLI) $(DAEMON)
 	CORPUS=$(CORPUS) /usr/bin/python3 tests/attack/attack.py $(dir $(CLI))
+
+# Section sweep (prints the outcomes by code; README "Section sweep"):
+# every closed mesh of libcgal-demo cut along x, y and z, about 10 minutes.
+sweep: $(CLI)
+	/usr/bin/python3 tests/sweep/sweep.py $(dir $(CLI))
 
 # Load test (prints figures; see README "Load test").
 loadtest: $(CLI) $(DAEMON)
