@@ -2,17 +2,15 @@
  * part.c - mesh requests: slicing into layers, layer and summary events
  * (part.h).
  */
-#define _POSIX_C_SOURCE 200809L
 #include "part.h"
 #include "jsonmem.h"
 
 #include <math.h>
-#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "error.h"
 #include "event.h"
 #include "layer.h"
 #include "mesh.h"
@@ -110,16 +108,12 @@ static int copy_layer(const mp_slice *s, mp_proto_layer **out, mp_error *err)
     return mp_proto_layer_copy(&s->layer, out) ? mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh") : MP_OK;
 }
 
-/* MP_ECANCELED or MP_EDEADLINE when ctx says to stop, else MP_OK. */
+/* The core's cancel and deadline check (error.h), saying where it stopped. */
 static int interrupted(const mp_ctx *ctx, size_t k, size_t n, mp_error *err)
 {
-    struct timespec ts;
-    if (!ctx) return MP_OK;
-    if (ctx->cancel && atomic_load(ctx->cancel)) return mp_error_set(err, MP_ECANCELED, "canceled while slicing the mesh");
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    if (ctx->deadline_ns && (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec > ctx->deadline_ns)
-        return mp_error_set(err, MP_EDEADLINE, "deadline passed while slicing the mesh (layer %zu of %zu)", k, n);
-    return MP_OK;
+    mp_error e;
+    int rc = mp__interrupted(ctx, &e);
+    return rc == MP_OK ? MP_OK : mp_error_set(err, rc, "%s while slicing the mesh (layer %zu of %zu)", e.msg, k, n);
 }
 
 /* Cuts m at every height into r's layers and p's rows, checking ctx

@@ -11,7 +11,6 @@
 #define _DEFAULT_SOURCE
 #include "http.h"
 
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <event2/buffer.h>
@@ -333,7 +332,8 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
     start_partition(hc, rc, r, err);
 }
 
-/* The body, taken from hc (malloc'ed, *len bytes; never NULL). */
+/* The body, taken from hc (malloc'ed, *len bytes); NULL only when it was
+ * empty and one byte cannot be had. */
 static char *take_body(hconn *hc, size_t *len)
 {
     char *b = hc->body ? hc->body : malloc(1);
@@ -349,7 +349,7 @@ static void partition(hconn *hc)
     atomic_fetch_add(&s->metrics.requests_http, 1);
     if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
     size_t len = hc->body_len;
-    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+    mp_proto_limits lim = mp_srv_limits(s);
     if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
         char *text = take_body(hc, &len);
         if ((hc->parsing = mp_parser_submit(s->parser, text, len, &lim, on_parsed, hc))) {
@@ -499,7 +499,7 @@ static void parts(hconn *hc)
         json_decref(args);
         return respond_error(hc, MP_ENOMEM, "out of memory reading the mesh");
     }
-    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+    mp_proto_limits lim = mp_srv_limits(s);
     mp_proto_request *r;
     mp_error err;
     char id[MP_PROTO_MAX_ID + 1];

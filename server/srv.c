@@ -18,6 +18,11 @@
 #include "part.h"
 #include "result.h"
 
+mp_proto_limits mp_srv_limits(const mp_srv *s)
+{
+    return (mp_proto_limits){(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+}
+
 int64_t mp_srv_now_ns(void)
 {
     struct timespec ts;
@@ -227,7 +232,7 @@ static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_for
     if (j && !(j->mesh = malloc(sizeof *j->mesh))) free(j), j = NULL;
     if (j) { /* the job takes what r owns: r is left empty for its caller to free */
         j->layer = -1, j->publish = 0, j->part = NULL, j->mesh_bytes = r->mesh_len;
-        j->lim = (mp_proto_limits){(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+        j->lim = mp_srv_limits(s);
         *j->mesh = *r;
         r->mesh = NULL, r->slicing = NULL, r->layers = NULL, r->nlayers = 0, r->part = NULL;
     }

@@ -107,6 +107,10 @@ void mp_srv_cancel_all(mp_srv *s);
 /* The stats reply members as JSON text (malloc'ed). */
 char *mp_srv_stats_json(mp_srv *s);
 
+/* The limits a request is read and a mesh sliced under: the config's
+ * max_layers, max_deadline_ms and max_mesh_triangles. */
+mp_proto_limits mp_srv_limits(const mp_srv *s);
+
 int64_t mp_srv_now_ns(void);
 
 #endif

@@ -144,7 +144,7 @@ static void on_parsed(void *user, int rc, mp_proto_request *r, const char *id, c
 static void handle_line(tconn *t, char *line, size_t n)
 {
     mp_srv *s = mp_conn_srv(t->c);
-    mp_proto_limits lim = {(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
+    mp_proto_limits lim = mp_srv_limits(s);
     atomic_fetch_add(&s->metrics.requests_tcp, 1);
     if (n >= MP_PARSER_ASYNC_BYTES && (t->parsing = mp_parser_submit(s->parser, line, n, &lim, on_parsed, t))) {
         t->handed = n;
