@@ -23,7 +23,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk
+  libcgal-demo wrk libpolyclipping-dev python3-scipy
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -42,11 +42,11 @@ CFLAGS ?= $(OPT) -g
 CXXFLAGS ?= $(OPT) -g
 ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
-LDLIBS := -lgmp -lmpfr -lm -pthread
+LDLIBS := -lpolyclipping -lgmp -lmpfr -lm -pthread
 
-CORE_C := error rng validate bindex sample mat disks select faces place balance cells follow partition mesh
-CORE_CXX := geom_voronoi geom_mesh
-PROTO_C := jsonmem jsonscan layer result svg request event part
+CORE_C := error rng validate bindex sample mat disks select faces place balance power cells check follow partition mesh
+CORE_CXX := geom_voronoi geom_mesh geom_clip
+PROTO_C := jsonmem jsonscan layer result svg request event part incident
 SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
@@ -160,8 +160,16 @@ $(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 
 # Allocation-failure injection: the allocators wrapped at link time.
 OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZdlPvm,--wrap=_ZdaPv,--wrap=_ZdlPv
-$(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
-	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+# Clipper is a shared library: blocks it allocates would be freed by the
+# wrapped allocators and the other way round, so the test links the clip
+# wrapper as a shared object of its own, outside the injection.
+$(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) \
+  $(filter-out %/geom_clip.o,$(CORE_OBJS)) $(BUILD)/tests/libmpclip.so
+	$(CXX) $(SAN_LD) $(OOM_WRAP) -Wl,-rpath,'$$ORIGIN' -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+
+$(BUILD)/tests/libmpclip.so: $(BUILD)/core/geom_clip.o
+	@mkdir -p $(@D)
+	$(CXX) $(SAN_LD) -shared -Wl,-soname,libmpclip.so -o $@ $^ -lpolyclipping
 
 $(BUILD)/tests/unit/%.o: tests/unit/%.cpp | deps
 	@mkdir -p $(@D)
@@ -212,6 +220,7 @@ e2e: $(CLI) $(DAEMON)
 	@if CORPUS=$(CORPUS) tests/e2e/cli.sh /bin/false > /dev/null 2>&1; then \
 	  echo "FAIL: tests/e2e/cli.sh passes with CLI=/bin/false"; exit 1; else echo "cli self-check: fails for /bin/false, as it must"; fi
 	@tests/e2e/golden.sh $(CLI)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/cells_test.py $(CLI)
 	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))
 
 # The daemon with real sockets, curl, Modbus peers and the client libraries.

@@ -8,20 +8,21 @@
 #include <string.h>
 
 #include "error.h"
+#include "validate.h"
 
 /* Sum of squared relative errors: what a step must lower. */
-static double merit(const double *a, size_t n, double target)
+static double merit(const double *a, size_t n, const double *target)
 {
     double m = 0;
-    for (size_t k = 0; k < n; k++) m += (a[k] / target - 1) * (a[k] / target - 1);
+    for (size_t k = 0; k < n; k++) m += (a[k] / target[k] - 1) * (a[k] / target[k] - 1);
     return m;
 }
 
-/* max/min - 1 of the areas. */
-static double spread(const double *a, size_t n)
+/* max/min - 1 of the areas over their targets. */
+static double spread(const double *a, size_t n, const double *target)
 {
     double lo = HUGE_VAL, hi = 0;
-    for (size_t k = 0; k < n; k++) lo = fmin(lo, a[k]), hi = fmax(hi, a[k]);
+    for (size_t k = 0; k < n; k++) lo = fmin(lo, a[k] / target[k]), hi = fmax(hi, a[k] / target[k]);
     return lo > 0 ? hi / lo - 1 : HUGE_VAL;
 }
 
@@ -61,51 +62,59 @@ static void solve(double *H, double *b, size_t n, size_t *piv)
     }
 }
 
-int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, size_t n, double target, int max_iter,
-                double tol, double *w, int *owner, double *areas)
+/* The Jacobian of the power diagram's areas by the weights from its
+ * borders (balance.h). */
+void mp__balance_laplacian(const double *L, const mp_pt *pt, size_t n, double *J)
 {
-    size_t nf = mp__faces_count(f);
+    memset(J, 0, sizeof *J * n * n);
+    for (size_t k = 0; k < n; k++)
+        for (size_t j = 0; j < n; j++) {
+            if (j == k || L[k * n + j] + L[j * n + k] <= 0) continue;
+            double d = fmax(mp__len(pt[k].x - pt[j].x, pt[k].y - pt[j].y), 1e-12);
+            double c = (L[k * n + j] + L[j * n + k]) / 2 / (2 * d); /* the border moves by dw / 2d */
+            J[k * n + j] -= c;
+            J[k * n + k] += c;
+        }
+}
+
+int mp__balance(mp__balance_eval eval, void *user, const mp_pt *pt, size_t n, const double *target, int max_iter,
+                double tol, double *w, double *areas)
+{
+    (void)pt;
     int steps = 0;
-    double *L = malloc(sizeof *L * n * n), *H = malloc(sizeof *H * n * n), *x = malloc(sizeof *x * n);
+    double *J = malloc(sizeof *J * n * n), *tJ = malloc(sizeof *tJ * n * n), *H = malloc(sizeof *H * n * n);
+    double *x = malloc(sizeof *x * n);
     double *tw = malloc(sizeof *tw * n), *ta = malloc(sizeof *ta * n); /* a trial */
     double *cw = malloc(sizeof *cw * n), *ca = malloc(sizeof *ca * n); /* the current iterate */
-    int *town = malloc(sizeof *town * nf), *cown = malloc(sizeof *cown * nf);
     size_t *piv = malloc(sizeof *piv * n);
-    if (!L || !H || !x || !tw || !ta || !cw || !ca || !town || !cown || !piv) {
+    if (!J || !tJ || !H || !x || !tw || !ta || !cw || !ca || !piv || eval(user, w, areas, J)) {
         steps = -1;
         goto out;
     }
-    mp__faces_grow(f, part, site, w, n, owner, areas); /* owner, areas, w: the best so far (by max/min) */
-    memcpy(cw, w, sizeof *w * n), memcpy(ca, areas, sizeof *ca * n), memcpy(cown, owner, sizeof *cown * nf);
-    double err = spread(areas, n), m0 = merit(ca, n, target);
+    memcpy(cw, w, sizeof *w * n), memcpy(ca, areas, sizeof *ca * n); /* w, areas: the best so far (by max/min) */
+    double err = spread(areas, n, target), m0 = merit(ca, n, target);
     while (steps < max_iter && err > tol) {
-        mp__faces_borders(f, cown, n, L);
-        memset(H, 0, sizeof *H * n * n);
+        memcpy(H, J, sizeof *H * n * n);
         for (size_t k = 0; k < n; k++) {
-            x[k] = target - ca[k];
-            for (size_t j = 0; j < n; j++) {
-                if (j == k || L[k * n + j] <= 0) continue;
-                double d = fmax(mp__len(pt[k].x - pt[j].x, pt[k].y - pt[j].y), 1e-9);
-                double c = (L[k * n + j] + L[j * n + k]) / 2 / (2 * d); /* the border moves by dw / 2d */
-                H[k * n + j] -= c;
-                H[k * n + k] += c;
-            }
+            x[k] = target[k] - ca[k];
+            H[k * n + k] += 1e-12 * (fabs(H[k * n + k]) + 1); /* the gauge: sum of weights */
         }
-        for (size_t k = 0; k < n; k++) H[k * n + k] += 1e-12 * (H[k * n + k] + 1); /* the gauge: sum of weights */
         solve(H, x, n, piv);
         int moved = 0;
-        for (double t = 1; t > 1.0 / 64 && !moved; t /= 2) { /* damped: the first step that lowers the merit */
+        for (double t = 1; t > 1.0 / 256 && !moved; t /= 2) { /* damped: the first step that lowers the merit */
             for (size_t k = 0; k < n; k++) tw[k] = cw[k] + t * x[k];
-            mp__faces_grow(f, part, site, tw, n, town, ta);
+            if (eval(user, tw, ta, tJ)) {
+                steps = -1;
+                goto out;
+            }
             double m = merit(ta, n, target);
             if (m < m0) {
                 moved = 1, m0 = m;
-                memcpy(cw, tw, sizeof *cw * n), memcpy(ca, ta, sizeof *ca * n), memcpy(cown, town, sizeof *cown * nf);
-                double e = spread(ca, n);
+                memcpy(cw, tw, sizeof *cw * n), memcpy(ca, ta, sizeof *ca * n), memcpy(J, tJ, sizeof *J * n * n);
+                double e = spread(ca, n, target);
                 if (e < err) { /* the best so far */
                     err = e;
                     memcpy(w, cw, sizeof *w * n), memcpy(areas, ca, sizeof *areas * n);
-                    memcpy(owner, cown, sizeof *owner * nf);
                 }
             }
         }
@@ -113,6 +122,6 @@ int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, 
         if (!moved) break;
     }
 out:
-    free(L), free(H), free(x), free(tw), free(ta), free(cw), free(ca), free(town), free(cown), free(piv);
+    free(J), free(tJ), free(H), free(x), free(tw), free(ta), free(cw), free(ca), free(piv);
     return steps;
 }

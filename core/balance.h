@@ -15,14 +15,25 @@
 #ifndef MP_BALANCE_H
 #define MP_BALANCE_H
 
-#include "faces.h"
+#include "medialpart.h"
 
-/* Runs up to max_iter Newton steps for the n sites (face indices site[],
- * positions pt[]) of layer polygon `part`, aiming at area `target` per cell, until
- * max/min <= 1 + tol.  w[n] holds the starting weights (mm; zeros) and
- * gets the result; owner (per face) and areas[n] the cells it gives.
- * Returns the number of steps taken, -1 when memory runs out. */
-int mp__balance(mp__faces *f, size_t part, const size_t *site, const mp_pt *pt, size_t n, double target, int max_iter,
-                double tol, double *w, int *owner, double *areas);
+/* The cells for weights w: areas[n] and the Jacobian J[k * n + j] =
+ * dA_k / dw_j; returns 0, or -1 on failure (the evaluator keeps its
+ * error). */
+typedef int (*mp__balance_eval)(void *user, const double *w, double *areas, double *J);
+
+/* J from the border lengths L[k * n + j] (mm) of a power diagram of the
+ * sites pt: the weighted Laplacian of the module comment. */
+void mp__balance_laplacian(const double *L, const mp_pt *pt, size_t n, double *J);
+
+/* Runs up to max_iter Newton steps for the n sites at pt[], aiming at area
+ * target[k] for cell k (they add up to the part's area), until the
+ * max/min of area / target <= 1 + tol.  w[n] holds the starting
+ * weights (mm^2) and gets the best found (by max/min), areas[n] its
+ * cells' areas.  The evaluator's last call need not be for the returned
+ * weights.  Returns the number of steps taken, -1 when memory runs out or
+ * the evaluator fails. */
+int mp__balance(mp__balance_eval eval, void *user, const mp_pt *pt, size_t n, const double *target, int max_iter,
+                double tol, double *w, double *areas);
 
 #endif

@@ -311,6 +311,18 @@ size_t mp__bindex_pieces(const mp__bindex *b, mp_pt c, double R, const size_t *a
 }
 
 
+/* Calls fn for the edges listed in grid cell (cx, cy), if there is one. */
+static void visit(const mp__bindex *b, int cx, int cy, void (*fn)(void *user, size_t edge, mp_pt a, mp_pt c),
+                  void *user)
+{
+    if (cx < 0 || cy < 0 || cx >= b->nx || cy >= b->ny) return;
+    size_t cell = (size_t)cy * b->nx + cx;
+    for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
+        size_t i = b->cell_seg[j];
+        fn(user, i, A(b, i), B(b, i));
+    }
+}
+
 void mp__bindex_along(const mp__bindex *b, mp_pt p, mp_pt q, void (*fn)(void *user, size_t edge, mp_pt a, mp_pt c),
                       void *user)
 {
@@ -337,14 +349,16 @@ void mp__bindex_along(const mp__bindex *b, mp_pt p, mp_pt q, void (*fn)(void *us
     double tdx = dx != 0 ? b->h / fabs(dx) : HUGE_VAL, tdy = dy != 0 ? b->h / fabs(dy) : HUGE_VAL;
     double nxb = b->x0 + (cx + (dx > 0)) * b->h, nyb = b->y0 + (cy + (dy > 0)) * b->h;
     double tmx = dx != 0 ? (nxb - p.x) / dx : HUGE_VAL, tmy = dy != 0 ? (nyb - p.y) / dy : HUGE_VAL;
-    for (int guard = b->nx + b->ny + 2; guard-- > 0;) {
-        size_t cell = (size_t)cy * b->nx + cx;
-        for (size_t j = b->cell_off[cell]; j < b->cell_off[cell + 1]; j++) {
-            size_t i = b->cell_seg[j];
-            fn(user, i, A(b, i), B(b, i));
-        }
+    double tie = 1e-9 * fmin(tdx, tdy); /* through a grid corner (or a hair from it): all four cells */
+    for (int guard = 2 * (b->nx + b->ny) + 4; guard-- > 0;) {
+        visit(b, cx, cy, fn, user);
         if (cx == ex && cy == ey) break;
-        if (tmx < tmy) {
+        if (fabs(tmx - tmy) <= tie) {
+            if (fmin(tmx, tmy) > t1) break;
+            visit(b, cx + sx, cy, fn, user);
+            visit(b, cx, cy + sy, fn, user);
+            cx += sx, tmx += tdx, cy += sy, tmy += tdy;
+        } else if (tmx < tmy) {
             if (tmx > t1) break;
             cx += sx, tmx += tdx;
         } else {

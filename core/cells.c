@@ -11,6 +11,7 @@
 #include "error.h"
 #include "faces.h"
 #include "place.h"
+#include "power.h"
 
 void mp__cell_clear(mp_cell *c)
 {
@@ -39,6 +40,11 @@ typedef struct job {
     double *part_area;  /* per polygon, mm^2 */
     mp_pt *part_mid;    /* area centroid per polygon */
     size_t *first_ring; /* per polygon: its rings are first_ring[p] .. first_ring[p + 1] */
+    double perim;       /* of the layer, mm */
+    double plan;        /* the planned makespan: the largest robot's work, mm^2 */
+    size_t *group;      /* per polygon: the part whose robots print it */
+    size_t *rider;      /* per polygon without robots: the robot printing it */
+    double *target;     /* per robot: its cell's area to balance to, mm^2 */
     mp__samples *s;     /* placement samples */
     mp__faces *faces;
     size_t *site;       /* sample index per robot */
@@ -78,58 +84,135 @@ static int measure_parts(job *j)
     return 0;
 }
 
-/* Robots per part (module comment); returns the total.  The parts that get
- * robots are those of at least min_part_area of the layer, or, when there
- * is none, the `robots` largest ones. */
+typedef struct ranked {
+    double area;
+    size_t part;
+} ranked;
+
+static int by_area(const void *a, const void *b)
+{
+    const ranked *x = a, *y = b;
+    return x->area > y->area ? -1 : x->area < y->area ? 1 : (x->part > y->part) - (x->part < y->part);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The makespan of a group: a part of area a and n robots that also print
+ * islands il[0 .. n - 1] (mm^2 each; scratch of n doubles): its cells'
+ * areas t_k = max(L - il_k, c) add up to a, c = MP_CELLS_MIN_CELL a / n,
+ * and robot k's work is t_k + il_k.  Returns the largest work; *level
+ * gets L. */
+static double group_makespan(double a, size_t n, const double *il, double *scratch, double *level)
+{
+    double c = MP_CELLS_MIN_CELL * a / (double)n, sum = 0, L = a / (double)n + c;
+    memcpy(scratch, il, sizeof *il * n);
+    qsort(scratch, n, sizeof *scratch, cmp_double);
+    for (size_t j = 0; j < n; j++) sum += scratch[j];
+    for (size_t j = n; j >= 1; j--) { /* the j robots with the fewest islands have cells over c */
+        L = (a - (double)(n - j) * c + sum) / (double)j;
+        if (L - c >= scratch[j - 1]) break;
+        sum -= scratch[j - 1];
+    }
+    double worst = L;
+    for (size_t k = 0; k < n; k++) worst = fmax(worst, fmax(L - il[k], c) + il[k]);
+    *level = L;
+    return worst;
+}
+
+/* Where island area s would go in group g (robots il[0 .. n - 1]): the
+ * robot with the fewest islands; returns the group's makespan then. */
+static double try_island(double a, size_t n, double *il, double s, double *scratch, size_t *robot)
+{
+    size_t least = 0;
+    for (size_t k = 1; k < n; k++)
+        if (il[k] < il[least]) least = k;
+    il[least] += s;
+    double L, t = group_makespan(a, n, il, scratch, &L);
+    il[least] -= s;
+    *robot = least;
+    return t;
+}
+
+/* The plan when the first m parts of order[] (largest first) get robots:
+ * n[] robots per part (each next robot to the part whose robots carry
+ * most), group[] for every other part the part whose robots print it
+ * (largest first: the nearest group that takes it without raising the
+ * makespan so far, else the one it raises least; within a group, the
+ * robot with the fewest islands).  il (robots) and scratch (robots) are
+ * scratch.  Returns the makespan, mm^2. */
+static double plan_for(const job *j, const size_t *order, size_t np, size_t m, int robots, int *n, size_t *group,
+                       size_t *first, double *il, double *scratch)
+{
+    const double *a = j->part_area;
+    for (size_t q = 0; q < np; q++) n[order[q]] = q < m, group[order[q]] = order[q];
+    for (int left = robots - (int)m; left > 0; left--) {
+        size_t best = order[0];
+        for (size_t q = 1; q < m; q++)
+            if (a[order[q]] / n[order[q]] > a[best] / n[best]) best = order[q];
+        n[best]++;
+    }
+    double top = 0;
+    for (size_t q = 0, k = 0; q < m; q++) {
+        first[order[q]] = k, k += (size_t)n[order[q]];
+        top = fmax(top, a[order[q]] / n[order[q]]);
+    }
+    memset(il, 0, sizeof *il * (size_t)robots);
+    for (size_t i = m; i < np; i++) {
+        size_t p = order[i], near = SIZE_MAX, least = SIZE_MAX, rn = 0, rl = 0, r;
+        double nd = HUGE_VAL, lt = HUGE_VAL, tn = 0;
+        for (size_t q = 0; q < m; q++) {
+            size_t g = order[q];
+            double t = try_island(a[g], (size_t)n[g], il + first[g], a[p], scratch, &r);
+            double d = mp__len(j->part_mid[g].x - j->part_mid[p].x, j->part_mid[g].y - j->part_mid[p].y);
+            if (t <= top * (1 + 1e-9) && d < nd) nd = d, near = g, rn = r, tn = t;
+            if (t < lt) lt = t, least = g, rl = r;
+        }
+        size_t g = near != SIZE_MAX ? near : least;
+        group[p] = g;
+        il[first[g] + (near != SIZE_MAX ? rn : rl)] += a[p];
+        top = fmax(top, near != SIZE_MAX ? tn : lt);
+    }
+    return top;
+}
+
+/* Robots per part (cells.h), into r->robots_by_part and j->group; j->plan
+ * gets the planned makespan.  The first m parts (largest first) get
+ * robots, m chosen for the least makespan (ties: more parts with robots
+ * of their own); parts under min_part_area always ride unless no part
+ * reaches it.  Layers with very many parts try fewer values of m. */
 static int share_robots(job *j, int robots)
 {
-    const mp__layer *l = j->l;
-    size_t np = l->npolys, eligible = 0;
-    int *n = j->r->robots_by_part;
-    double want = 0;
+    size_t np = j->l->npolys, eligible = 0;
+    size_t *order = malloc(sizeof *order * np), *group = malloc(sizeof *group * np), *first = malloc(sizeof *first * np);
+    int *n = malloc(sizeof *n * np);
+    double *il = malloc(sizeof *il * (size_t)robots), *scratch = malloc(sizeof *scratch * (size_t)robots);
+    ranked *rk = malloc(sizeof *rk * np);
+    if (!order || !group || !first || !n || !il || !scratch || !rk) {
+        free(order), free(group), free(first), free(n), free(il), free(scratch), free(rk);
+        return -1;
+    }
     for (size_t p = 0; p < np; p++) {
-        n[p] = 0;
-        eligible += j->part_area[p] >= j->p->min_part_area * l->area;
+        rk[p] = (ranked){j->part_area[p], p};
+        eligible += j->part_area[p] >= j->p->min_part_area * j->l->area;
     }
-    size_t *order = malloc(sizeof *order * np);
-    if (!order) return -1;
-    for (size_t p = 0; p < np; p++) order[p] = p;
-    if (eligible == 0) { /* every part is small: the largest ones get a robot each */
-        size_t m = 0; /* a partial selection sort: only the first robots matter */
-        eligible = (size_t)robots < np ? (size_t)robots : np;
-        for (; m < eligible; m++) {
-            size_t best = m;
-            for (size_t q = m + 1; q < np; q++)
-                if (j->part_area[order[q]] > j->part_area[order[best]]) best = q;
-            size_t t = order[m];
-            order[m] = order[best], order[best] = t;
-        }
-    } else {
-        size_t m = 0;
-        for (size_t p = 0; p < np; p++)
-            if (j->part_area[p] >= j->p->min_part_area * l->area) order[m++] = p;
+    qsort(rk, np, sizeof *rk, by_area);
+    for (size_t p = 0; p < np; p++) order[p] = rk[p].part;
+    free(rk);
+    if (eligible == 0) eligible = np;
+    size_t most = eligible < (size_t)robots ? eligible : (size_t)robots, best = 1;
+    double bt = HUGE_VAL, budget = 4e7; /* plan_for costs about np * m (times a group's robots) */
+    for (size_t m = 1; m <= most; m++) {
+        if ((double)np * (double)most * (double)most > budget && m != most && m % (most / 16 + 1)) continue;
+        double t = plan_for(j, order, np, m, robots, n, group, first, il, scratch);
+        if (t <= bt * (1 + 1e-9)) bt = fmin(bt, t), best = m;
     }
-    for (size_t k = 0; k < eligible; k++) want += j->part_area[order[k]];
-    int used = 0;
-    for (size_t k = 0; k < eligible; k++) {
-        size_t p = order[k];
-        n[p] = (int)floor((double)robots * j->part_area[p] / want);
-        if (n[p] < 1) n[p] = 1;
-        used += n[p];
-    }
-    while (used < robots) { /* the rest to the largest remainders (the first part on ties) */
-        size_t best = np;
-        double gap = -HUGE_VAL;
-        for (size_t p = 0; p < np; p++) {
-            if (n[p] == 0) continue;
-            double g = (double)robots * j->part_area[p] / want - (double)n[p];
-            if (g > gap) gap = g, best = p;
-        }
-        n[best]++;
-        used++;
-    }
-    free(order);
-    return used;
+    j->plan = plan_for(j, order, np, best, robots, j->r->robots_by_part, j->group, first, il, scratch);
+    free(order), free(group), free(first), free(n), free(il), free(scratch);
+    return robots;
 }
 
 static void on_generation(void *user, int generation, int generations, double best)
@@ -225,46 +308,245 @@ static int island_of(const job *j, size_t p, mp_island *is)
     return 0;
 }
 
+/* The GA's faces as the balance's evaluator: a cheap first guess of the
+ * weights. */
+typedef struct faces_eval {
+    mp__faces *f;
+    size_t part, n;
+    const size_t *site;
+    const mp_pt *pt;
+    int *owner;
+    double *L;
+} faces_eval;
+
+static int eval_faces(void *user, const double *w, double *areas, double *J)
+{
+    faces_eval *e = user;
+    mp__faces_grow(e->f, e->part, e->site, w, e->n, e->owner, areas);
+    mp__faces_borders(e->f, e->owner, e->n, e->L);
+    mp__balance_laplacian(e->L, e->pt, e->n, J);
+    return 0;
+}
+
+/* The exact cells as the evaluator. */
+typedef struct power_eval {
+    mp__power *pw;
+    const mp_pt *pt;
+    size_t n;
+    int connect;
+    mp_error err;
+} power_eval;
+
+static int eval_power(void *user, const double *w, double *areas, double *J)
+{
+    power_eval *e = user;
+    return mp__power_cells(e->pw, e->pt, w, e->n, e->connect, areas, J, &e->err) == MP_OK ? 0 : -1;
+}
+
+/* max/min - 1 of areas over targets (HUGE_VAL with an empty cell). */
+static double spread_of(const double *a, const double *t, size_t m)
+{
+    double lo = HUGE_VAL, hi = 0;
+    for (size_t k = 0; k < m; k++) lo = fmin(lo, a[k] / t[k]), hi = fmax(hi, a[k] / t[k]);
+    return lo > 0 ? hi / lo - 1 : HUGE_VAL;
+}
+
+/* Newton on the plain power cells (smooth in the weights) towards
+ * targets that are moved, round after round, by what the connected cells
+ * still lack (a piece given away is asked for again): w, a get the
+ * connected cells of the best round.  Returns the steps, -1 on failure. */
+static int balance_raw(power_eval *pe, const mp_pt *pt, size_t m, const double *target, double *w, double *a,
+                       double *best)
+{
+    double *t2 = malloc(sizeof *t2 * m), *ra = malloc(sizeof *ra * m), *bw = malloc(sizeof *bw * m);
+    int steps = 0;
+    if (!t2 || !ra || !bw) steps = -1;
+    if (steps == 0) memcpy(t2, target, sizeof *t2 * m);
+    *best = HUGE_VAL;
+    for (int round = 0; steps >= 0 && round < MP_CELLS_ROUNDS; round++) {
+        pe->connect = 0;
+        int it = mp__balance(eval_power, pe, pt, m, t2, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL / 4, w, ra);
+        pe->connect = 1;
+        if (it < 0 || eval_power(pe, w, a, NULL)) {
+            steps = -1;
+            break;
+        }
+        steps += it + 1;
+        double e = spread_of(a, target, m), lo = HUGE_VAL;
+        if (e < *best) *best = e, memcpy(bw, w, sizeof *bw * m);
+        if (e <= MP_CELLS_EXACT_TOL) break;
+        for (size_t k = 0; k < m; k++) t2[k] += MP_CELLS_ROUND_STEP * (target[k] - a[k]), lo = fmin(lo, t2[k]);
+        if (!(lo > 0)) break; /* a cell would have to give more than it has */
+    }
+    if (steps >= 0 && *best < HUGE_VAL) {
+        memcpy(w, bw, sizeof *w * m);
+        if (eval_power(pe, w, a, NULL)) steps = -1;
+    }
+    free(t2), free(ra), free(bw);
+    return steps;
+}
+
+/* Weights for the m >= 2 sites pt of part p (robots k0 ..), by Newton
+ * (cells.h): on the faces for a first guess; on the plain power cells
+ * (balance_raw); then on the connected cells themselves, whose areas jump
+ * where a concavity cuts a cell in two.  When that stops short of the
+ * tolerance, the connected cells from zero weights too, and the better of
+ * the two (zero weights when neither leaves every cell some area). */
+static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, const mp_pt *pt, double *w, double *a,
+                        mp_error *err)
+{
+    const double *target = j->target + k0;
+    faces_eval fe = {j->faces, p, m, j->site + k0, pt, j->owner, malloc(sizeof(double) * m * m)};
+    double *w2 = calloc(m, sizeof *w2), *a2 = malloc(sizeof *a2 * m), e1 = HUGE_VAL;
+    int it = fe.L && w2 && a2 ? mp__balance(eval_faces, &fe, pt, m, target, MP_CELLS_FACE_STEPS, MP_CELLS_FACE_TOL, w, a)
+                              : -1;
+    free(fe.L);
+    power_eval pe = {pw, pt, m, 0, {MP_OK, ""}};
+    int raw = it < 0 ? 0 : balance_raw(&pe, pt, m, target, w, a, &e1);
+    pe.connect = 1;
+    int ex = 0, ex2 = 0;
+    if (it >= 0 && raw >= 0 && e1 > MP_CELLS_EXACT_TOL) {
+        ex = mp__balance(eval_power, &pe, pt, m, target, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, w, a);
+        e1 = ex < 0 ? HUGE_VAL : spread_of(a, target, m);
+    }
+    if (it >= 0 && raw >= 0 && ex >= 0 && e1 > MP_CELLS_EXACT_TOL) {
+        ex2 = mp__balance(eval_power, &pe, pt, m, target, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, w2, a2);
+        double e2 = ex2 < 0 ? HUGE_VAL : spread_of(a2, target, m);
+        if (e2 < e1) memcpy(w, w2, sizeof *w * m), e1 = e2;
+        if (e1 == HUGE_VAL) memset(w, 0, sizeof *w * m);
+    }
+    free(w2), free(a2);
+    if (it < 0 || raw < 0 || ex < 0 || ex2 < 0) {
+        if (pe.err.code == MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory balancing the cells");
+        if (err) *err = pe.err;
+        return pe.err.code;
+    }
+    j->r->balance_iterations += it + raw + ex + ex2;
+    return mp__interrupted(j->ctx, err);
+}
+
+/* The sites and exact cells of part p, robots k0 .. k0 + m - 1. */
+static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
+{
+    mp_result *r = j->r;
+    mp__power *pw = NULL;
+    mp_pt *pt = malloc(sizeof *pt * m);
+    double *a = malloc(sizeof *a * m);
+    int rc = MP_OK;
+    if (!pt || !a) goto nomem;
+    if ((rc = mp__power_new(j->l, p, &pw, err)) != MP_OK) goto out;
+    for (size_t k = 0; k < m; k++) pt[k] = j->s->pts[j->site[k0 + k]];
+    int exact = j->p->balance == MP_BALANCE_EXACT && m >= 2;
+    if (exact && (rc = balance_part(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
+    if ((rc = mp__power_cells(pw, pt, exact ? w + k0 : NULL, m, 1, a, NULL, err)) != MP_OK) goto out;
+    for (size_t k = 0; k < m; k++) {
+        size_t g = j->site[k0 + k], ring = j->s->ring[g];
+        double at = j->s->s[g] - j->l->ring_s0[ring]; /* from the file's vertex 0 */
+        if (at < 0) at += j->s->perim[ring];
+        r->sites[k0 + k] = (mp_site){pt[k].x, pt[k].y, ring, at, g};
+        mp_cell *c = &r->cells[k0 + k];
+        if (mp__power_cell(pw, k, c) != MP_OK) goto nomem;
+        c->robot = k0 + k;
+        c->part = p;
+        c->weight = exact ? w[k0 + k] : 0;
+        j->areas[k0 + k] = c->area;
+    }
+    r->pieces_moved += mp__power_moved(pw);
+    goto out;
+nomem:
+    rc = mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
+out:
+    mp__power_free(pw);
+    free(pt), free(a);
+    return rc;
+}
+
+/* Each island to a robot of its group (the plan's), largest first: the
+ * nearest robot whose taking it keeps the group within the makespan so
+ * far, else the one that raises it least; then every robot's target, its
+ * cell's area (group_makespan). */
+static int assign_islands(job *j)
+{
+    mp_result *r = j->r;
+    size_t n = (size_t)r->robots, np = j->l->npolys, ni = 0;
+    ranked *is = malloc(sizeof *is * np);
+    size_t *k0 = malloc(sizeof *k0 * (np + 1));
+    double *il = calloc(n, sizeof *il), *scratch = malloc(sizeof *scratch * n);
+    j->target = malloc(sizeof *j->target * n);
+    if (!is || !k0 || !il || !scratch || !j->target) {
+        free(is), free(k0), free(il), free(scratch);
+        return -1;
+    }
+    k0[0] = 0;
+    for (size_t p = 0; p < np; p++) {
+        k0[p + 1] = k0[p] + (size_t)r->robots_by_part[p];
+        if (r->robots_by_part[p] == 0) is[ni++] = (ranked){j->part_area[p], p};
+    }
+    qsort(is, ni, sizeof *is, by_area);
+    double top = j->plan, L;
+    for (size_t i = 0; i < ni; i++) {
+        size_t p = is[i].part, g = j->group[p], m = k0[g + 1] - k0[g], near = SIZE_MAX, least = 0;
+        double nd = HUGE_VAL, lt = HUGE_VAL, tn = 0, *gl = il + k0[g];
+        for (size_t k = 0; k < m; k++) {
+            mp_pt q = j->s->pts[j->site[k0[g] + k]];
+            double d = mp__len(q.x - j->part_mid[p].x, q.y - j->part_mid[p].y);
+            gl[k] += is[i].area;
+            double t = group_makespan(j->part_area[g], m, gl, scratch, &L);
+            gl[k] -= is[i].area;
+            if (t <= top * (1 + 1e-9) && d < nd) nd = d, near = k, tn = t;
+            if (t < lt) lt = t, least = k;
+        }
+        size_t k = near != SIZE_MAX ? near : least;
+        j->rider[p] = k0[g] + k;
+        gl[k] += is[i].area;
+        top = fmax(top, near != SIZE_MAX ? tn : lt);
+    }
+    for (size_t p = 0; p < np; p++) {
+        size_t m = k0[p + 1] - k0[p];
+        if (m == 0) continue;
+        group_makespan(j->part_area[p], m, il + k0[p], scratch, &L);
+        double c = MP_CELLS_MIN_CELL * j->part_area[p] / (double)m, sum = 0;
+        for (size_t k = k0[p]; k < k0[p + 1]; k++) sum += j->target[k] = fmax(L - il[k], c);
+        for (size_t k = k0[p]; k < k0[p + 1]; k++) j->target[k] *= j->part_area[p] / sum; /* (rounding) */
+    }
+    free(is), free(k0), free(il), free(scratch);
+    return 0;
+}
+
+/* The islands into the cells of their robots. */
+static int attach_islands(job *j)
+{
+    mp_result *r = j->r;
+    for (size_t p = 0; p < j->l->npolys; p++) {
+        if (r->robots_by_part[p] > 0) continue;
+        mp_cell *c = &r->cells[j->rider[p]];
+        mp_island *x = realloc(c->islands, sizeof *x * (c->nislands + 1));
+        if (!x) return -1;
+        c->islands = x;
+        memset(&x[c->nislands], 0, sizeof *x);
+        if (island_of(j, p, &x[c->nislands++])) return -1;
+        c->area += j->part_area[p];
+    }
+    return 0;
+}
+
 /* Sites, cells and islands into the result. */
-static int fill_result(job *j, const double *w, mp_error *err)
+static int fill_result(job *j, double *w, mp_error *err)
 {
     mp_result *r = j->r;
     size_t n = (size_t)r->robots;
     r->sites = calloc(n, sizeof *r->sites);
     r->cells = calloc(n, sizeof *r->cells);
-    if (!r->sites || !r->cells) goto nomem;
-    for (size_t k = 0; k < n; k++) {
-        size_t g = j->site[k], ring = j->s->ring[g];
-        double at = j->s->s[g] - j->l->ring_s0[ring]; /* from the file's vertex 0 */
-        if (at < 0) at += j->s->perim[ring];
-        r->sites[k] = (mp_site){j->s->pts[g].x, j->s->pts[g].y, ring, at, g};
-        mp_cell *c = &r->cells[k];
-        if (mp__faces_cell(j->faces, j->owner, (int)k, c) != MP_OK) goto nomem;
-        c->area = j->areas[k]; /* the same faces' areas the optimiser added up */
-        c->robot = k;
-        c->part = j->l->ring_poly[ring];
-        c->weight = w ? w[k] : 0;
+    if (!r->sites || !r->cells || assign_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
+    for (size_t p = 0, k = 0; p < j->l->npolys; p++) {
+        size_t m = (size_t)r->robots_by_part[p];
+        int rc = m ? cells_of_part(j, p, k, m, w, err) : MP_OK;
+        if (rc != MP_OK) return rc;
+        k += m;
     }
-    for (size_t p = 0; p < j->l->npolys; p++) { /* islands: to the robot whose site is nearest */
-        if (r->robots_by_part[p] > 0) continue;
-        size_t best = 0;
-        double bd = HUGE_VAL;
-        for (size_t k = 0; k < n; k++) {
-            double d = mp__len(r->sites[k].x - j->part_mid[p].x, r->sites[k].y - j->part_mid[p].y);
-            if (d < bd) bd = d, best = k;
-        }
-        mp_cell *c = &r->cells[best];
-        mp_island *is = realloc(c->islands, sizeof *is * (c->nislands + 1));
-        if (!is) goto nomem;
-        c->islands = is;
-        memset(&is[c->nislands], 0, sizeof *is);
-        if (island_of(j, p, &is[c->nislands++])) goto nomem;
-        c->area += j->part_area[p];
-    }
+    if (attach_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
     for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / j->l->area;
     return MP_OK;
-nomem:
-    return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
 }
 
 /* The balance of the cells' areas: 0, or -1 when memory runs out. */
@@ -284,6 +566,7 @@ static int imbalance(mp_result *r)
     for (size_t k = 0; k < n; k++) var += (r->cells[k].area - mean) * (r->cells[k].area - mean);
     var /= (double)n;
     r->imbalance.max_over_min = lo > 0 ? hi / lo : HUGE_VAL;
+    r->imbalance.efficiency = hi > 0 ? mean / hi : 0; /* (layer / N) over the largest robot's work */
     r->imbalance.range_over_mean = (hi - lo) / mean;
     r->imbalance.cv = sqrt(var) / mean;
     r->imbalance.objective = mp__imbalance_objective(a, n);
@@ -323,78 +606,6 @@ static int make_faces(job *j, double share, double fine, double most, mp_error *
     return mp__faces_build(j->l, j->bi, j->s, h * h, &j->faces, err);
 }
 
-/* Finer faces for the exact balance, the sites moved to the nearest of
- * the new samples along their ring. */
-static int refine_faces(job *j, mp_error *err)
-{
-    const mp__samples *old = j->s;
-    size_t n = (size_t)j->r->robots;
-    double *at = malloc(sizeof *at * n);
-    size_t *ring = malloc(sizeof *ring * n);
-    if (!at || !ring) {
-        free(at), free(ring);
-        return mp__seterr(err, MP_ENOMEM, "out of memory refining the faces");
-    }
-    for (size_t k = 0; k < n; k++) at[k] = old->s[j->site[k]], ring[k] = old->ring[j->site[k]];
-    j->s = NULL; /* kept for the sites until the new samples exist */
-    mp__faces_free(j->faces);
-    j->faces = NULL;
-    int rc = make_faces(j, MP_CELLS_EXACT_SHARE, 1, MP_CELLS_EXACT_FACES, err);
-    mp__samples_free((mp__samples *)old);
-    if (rc == MP_OK) {
-        free(j->owner);
-        j->owner = malloc(sizeof *j->owner * mp__faces_count(j->faces));
-        if (!j->owner) rc = mp__seterr(err, MP_ENOMEM, "out of memory refining the faces");
-    }
-    for (size_t k = 0; rc == MP_OK && k < n; k++) {
-        size_t a = j->s->ring_off[ring[k]], m = j->s->ring_off[ring[k] + 1] - a;
-        size_t i = (size_t)llround(at[k] / j->s->perim[ring[k]] * (double)m) % m;
-        j->site[k] = a + i;
-    }
-    for (size_t k = 0; rc == MP_OK && k < n; k++) /* two sites on one sample: the next free one */
-        for (size_t q = 0; q < k; q++)
-            if (j->site[q] == j->site[k]) {
-                size_t a = j->s->ring_off[ring[k]], m = j->s->ring_off[ring[k] + 1] - a;
-                j->site[k] = a + (j->site[k] - a + 1) % m;
-                q = (size_t)-1;
-            }
-    free(at), free(ring);
-    return rc;
-}
-
-/* Newton on the weights of every part with two robots or more. */
-static int balance_parts(job *j, double *w, int steps, double tol, mp_error *err)
-{
-    size_t k = 0, n = (size_t)j->r->robots;
-    mp_pt *pt = malloc(sizeof *pt * n);
-    double *a = malloc(sizeof *a * n);
-    if (!pt || !a) {
-        free(pt), free(a);
-        return mp__seterr(err, MP_ENOMEM, "out of memory balancing the cells");
-    }
-    for (size_t i = 0; i < n; i++) pt[i] = j->s->pts[j->site[i]];
-    for (size_t p = 0; p < j->l->npolys; p++) {
-        size_t m = (size_t)j->r->robots_by_part[p];
-        int rc = mp__interrupted(j->ctx, err);
-        if (rc != MP_OK) {
-            free(pt), free(a);
-            return rc;
-        }
-        if (m >= 2) {
-            int it = mp__balance(j->faces, p, j->site + k, pt + k, m, j->part_area[p] / (double)m, steps, tol, w + k,
-                                 j->owner, a);
-            if (it < 0) {
-                free(pt), free(a);
-                return mp__seterr(err, MP_ENOMEM, "out of memory balancing the cells");
-            }
-            j->r->balance_iterations += it;
-        }
-        k += m;
-    }
-    free(pt), free(a);
-    return mp__interrupted(j->ctx, err);
-}
-
 /* The cost model: the placement's work is, per part with a GA, its faces
  * times the evaluations (population x (generations + 1), plus the
  * refinement's budget); past ctx->max_work (MP_DEFAULT_MAX_WORK when 0)
@@ -416,42 +627,25 @@ static int check_work(job *j, mp_error *err)
                       j->r->robots, work, faces, evals, limit);
 }
 
-/* The cells of all the robots, part by part, into j->owner and j->areas. */
-static int grow_all(job *j, const double *w)
-{
-    size_t nf = mp__faces_count(j->faces), k = 0;
-    int *own = malloc(sizeof *own * nf);
-    if (!own) return -1;
-    for (size_t i = 0; i < nf; i++) j->owner[i] = -1;
-    for (size_t p = 0; p < j->l->npolys; p++) {
-        size_t m = (size_t)j->r->robots_by_part[p];
-        if (m == 0) continue;
-        mp__faces_grow(j->faces, p, j->site + k, w ? w + k : NULL, m, own, j->areas + k);
-        for (size_t i = 0; i < nf; i++)
-            if (own[i] >= 0) j->owner[i] = own[i] + (int)k;
-        k += m;
-    }
-    free(own);
-    return 0;
-}
-
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
                     mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err)
 {
-    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0};
+    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0};
     double *w = NULL;
     int rc = MP_ENOMEM;
     r->nparts = l->npolys;
     r->robots_by_part = calloc(l->npolys, sizeof *r->robots_by_part);
-    if (!r->robots_by_part || measure_parts(&j)) goto nomem;
+    j.group = malloc(sizeof *j.group * l->npolys);
+    j.rider = malloc(sizeof *j.rider * l->npolys);
+    if (!r->robots_by_part || !j.group || !j.rider || measure_parts(&j)) goto nomem;
     r->robots_from_selection = robots;
-    r->robots = share_robots(&j, robots);
-    if (r->robots < 0) goto nomem;
-    if (r->robots > MP_MAX_ROBOTS) {
-        rc = mp__seterr(err, MP_ETOOLARGE, "%d parts need robots of their own (%d robots); the limit is %d",
-                        r->robots, r->robots, MP_MAX_ROBOTS);
+    if (robots < 1 || robots > MP_MAX_ROBOTS) {
+        rc = mp__seterr(err, MP_ETOOLARGE, "the layer asks for %d robots; the limit is %d (max_robots caps it)",
+                        robots, MP_MAX_ROBOTS);
         goto out;
     }
+    r->robots = share_robots(&j, robots);
+    if (r->robots < 0) goto nomem;
     if ((rc = make_faces(&j, MP_CELLS_GA_SHARE, MP_CELLS_GA_FINE, MP_CELLS_GA_FACES, err)) != MP_OK) goto out;
     if ((rc = check_work(&j, err)) != MP_OK) goto out;
     j.site = malloc(sizeof *j.site * (size_t)r->robots);
@@ -461,12 +655,7 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     if ((rc = place_all(&j, err)) != MP_OK) goto out;
     if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
     int64_t t_cells = mp__now_ns();
-    if (p->balance == MP_BALANCE_EXACT) {
-        if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
-        if ((rc = refine_faces(&j, err)) != MP_OK) goto out;
-        if ((rc = balance_parts(&j, w, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, err)) != MP_OK) goto out;
-    }
-    if (grow_all(&j, w)) goto nomem;
+    if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
     if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
     r->timing_ms.cells = (double)(mp__now_ns() - t_cells) / 1e6;
     goto out;
@@ -475,6 +664,7 @@ nomem:
 out:
     free(w);
     free(j.part_area), free(j.part_mid), free(j.first_ring), free(j.site), free(j.owner), free(j.areas);
+    free(j.group), free(j.rider), free(j.target);
     mp__faces_free(j.faces);
     mp__samples_free(j.s);
     return rc;

@@ -1,14 +1,19 @@
 /*
  * cells.h - the robots' cells of a layer: robots per part, sites, cells.
  *
- * Given the robot count N, mp__cells_build splits it among the layer's
- * parts (polygons) in proportion to their areas (largest remainder), every
- * part of at least min_part_area of the layer getting one robot or more;
- * smaller parts are islands, printed by the robot whose site is nearest.
- * The robots of a part get sites on its boundary by the genetic algorithm
- * (place.h) over the part's faces (faces.h): a cell is grown from each
- * site, connected and inside its part.  With MP_BALANCE_EXACT, weights
- * then make the cells of each part equal in area (balance.h).
+ * Given the robot count N (the geometry's, or the user's: it is always
+ * kept), mp__cells_build chooses how many robots each part (polygon) gets
+ * so that the largest robot's work is least: the parts, largest first, of
+ * which the first m get robots (each next robot to the part whose robots
+ * carry most), the others riding as islands with the least loaded robot,
+ * m chosen for the smallest makespan.  Parts under min_part_area of the
+ * layer always ride.  The robots of a part get sites on its boundary by
+ * the genetic algorithm (place.h) over the part's faces (faces.h).  The
+ * cells returned are exact: the power diagram of the sites clipped to the
+ * part (power.h); with MP_BALANCE_EXACT, weights make the cells of each
+ * part equal in area (balance.h: Newton on the faces for a first guess,
+ * then on the exact cells).  An island goes, largest first, to the
+ * nearest robot that can take it without raising the planned makespan.
  */
 #ifndef MP_CELLS_H
 #define MP_CELLS_H
@@ -24,12 +29,18 @@
 #define MP_CELLS_GA_FINE 2.0
 #define MP_CELLS_MIN_SAMPLES_PER_ROBOT 8
 
-/* The exact balance: faces of this share of the smallest cell, Newton
- * steps at most, and the max/min - 1 it stops at. */
-#define MP_CELLS_EXACT_SHARE (1.0 / 400)
-#define MP_CELLS_EXACT_FACES 40000.0
+/* The exact balance: Newton steps at most and the max/min - 1 they stop
+ * at, on the GA's faces (the first guess) and then on the exact cells. */
+#define MP_CELLS_FACE_STEPS 12
+#define MP_CELLS_FACE_TOL 0.02
 #define MP_CELLS_EXACT_STEPS 30
 #define MP_CELLS_EXACT_TOL 0.004
+#define MP_CELLS_ROUNDS 10 /* of targets moved by what the connected cells lack, */
+#define MP_CELLS_ROUND_STEP 0.5 /* times that */
+
+/* A robot that prints islands keeps a cell of at least this share of its
+ * part's area per robot. */
+#define MP_CELLS_MIN_CELL 0.25
 
 /* Called once per GA generation, over all parts (generation counts up to
  * generations). */

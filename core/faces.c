@@ -672,9 +672,10 @@ static int ring_points(seg *const *g, const long *ring, const size_t *next, size
 /* A fixed offset in [-0.3, 0.3) for grid point (row, x), coordinate c:
  * a lattice would line up with straight borders, whose faces would then
  * change hands a whole row at once. */
-static double jitter(long row, double x, int c)
+static double jitter(long row, double x, int c, unsigned salt)
 {
-    uint64_t z = (uint64_t)row * 0x9E3779B97F4A7C15u ^ (uint64_t)llround(x * 1024) * 0xBF58476D1CE4E5B9u ^ (uint64_t)c;
+    uint64_t z = (uint64_t)row * 0x9E3779B97F4A7C15u ^ (uint64_t)llround(x * 1024) * 0xBF58476D1CE4E5B9u ^ (uint64_t)c ^
+                 (uint64_t)salt * 0xD6E8FEB86659FD93u;
     z ^= z >> 31, z *= 0x94D049BB133111EBu, z ^= z >> 29;
     return ((double)(z >> 11) / 9007199254740992.0 - 0.5) * 0.6;
 }
@@ -683,7 +684,7 @@ static double jitter(long row, double x, int c)
  * from its boundary, appended to *pts: with the boundary samples they cut
  * the layer into faces of about h^2 (mm^2) each.  Returns how many were
  * added, -1 when memory runs out. */
-static long grid_points(const mp__faces *f, double h, mp_pt **pts, size_t *npts)
+static long grid_points(const mp__faces *f, double h, unsigned salt, mp_pt **pts, size_t *npts)
 {
     const double *bb = f->l->bbox;
     size_t cap = *npts, n = *npts;
@@ -693,7 +694,7 @@ static long grid_points(const mp__faces *f, double h, mp_pt **pts, size_t *npts)
         double y = bb[1] + dy * ((double)row + 0.5);
         if (y >= bb[3]) break;
         for (double x = bb[0] + h * ((row & 1) ? 0.5 : 0.25); x < bb[2]; x += h) {
-            mp_pt p = {x + jitter(row, x, 0) * h, y + jitter(row, x, 1) * h};
+            mp_pt p = {x + jitter(row, x, 0, salt) * h, y + jitter(row, x, 1, salt) * h};
             if (!mp__bindex_inside(f->bi, p) || mp__bindex_dist(f->bi, p) < h / 2) continue;
             if (n == cap) {
                 cap = 2 * cap + 16;
@@ -788,42 +789,53 @@ static int build_pass(mp__faces *f, mp_pt *pts, size_t n, mp_error *err)
     return MP_OK;
 }
 
+/* One try at the faces, the grid jittered by salt: MP_OK, MP_ENOMEM, or
+ * MP_EGEOM when a face came out with no area (a construction that went
+ * wrong on a degenerate configuration: *bad names the face). */
+static int build_try(mp__faces *f, double grid_area, unsigned salt, size_t *bad, mp_error *err)
+{
+    const mp__samples *s = f->s;
+    mp_pt *pts = malloc(sizeof *pts * (s->n ? s->n : 1));
+    if (!pts) return mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
+    memcpy(pts, s->pts, sizeof *pts * s->n);
+    size_t n = s->n;
+    if (grid_area > 0 && grid_points(f, sqrt(grid_area), salt, &pts, &n) < 0) {
+        free(pts);
+        return mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
+    }
+    int rc = build_pass(f, pts, n, err);
+    if (rc != MP_OK) return rc;
+    if (repair(f)) return mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
+    for (size_t i = 0; i < f->n; i++)
+        if (!(f->area[i] > 0)) {
+            *bad = i;
+            return MP_EGEOM;
+        }
+    return MP_OK;
+}
+
 int mp__faces_build(const mp__layer *l, const mp__bindex *bi, const mp__samples *s, double grid_area,
                     mp__faces **out, mp_error *err)
 {
     *out = NULL;
     mp__faces *f = calloc(1, sizeof *f);
-    mp_pt *pts = malloc(sizeof *pts * (s->n ? s->n : 1));
-    int rc;
-    if (!f || !pts) {
-        free(f), free(pts);
-        return mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
-    }
+    if (!f) return mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
     f->l = l, f->bi = bi, f->s = s;
-    memcpy(pts, s->pts, sizeof *pts * s->n);
-    size_t n = s->n;
-    if (grid_area > 0 && grid_points(f, sqrt(grid_area), &pts, &n) < 0) {
-        free(pts);
-        goto nomem;
+    int rc = MP_EGEOM;
+    size_t bad = 0;
+    for (unsigned salt = 0; salt < MP_FACES_TRIES && rc == MP_EGEOM; salt++) rc = build_try(f, grid_area, salt, &bad, err);
+    if (rc == MP_EGEOM)
+        rc = mp__seterr(err, MP_EGEOM,
+                        "the faces of the placement could not be built: face %zu at (%.6g, %.6g) has area %.3g "
+                        "mm^2 after %d tries with other grids (a construction fault: please send the layer)",
+                        bad, f->pt[bad].x, f->pt[bad].y, f->area[bad], MP_FACES_TRIES);
+    if (rc == MP_OK && (scratch(f) || by_part(f))) rc = mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
+    if (rc != MP_OK) {
+        mp__faces_free(f);
+        return rc;
     }
-    if ((rc = build_pass(f, pts, n, err)) != MP_OK) goto fail;
-    if (repair(f)) goto nomem;
-    for (size_t i = 0; i < f->n; i++)
-        if (!(f->area[i] > 0)) { /* seen on a 100 x 0.01 mm sliver: ridges nearly along the boundary */
-            rc = mp__seterr(err, MP_EGEOM,
-                            "the layer is too thin for faces this small: face %zu at (%.6g, %.6g) has area %.3g mm^2 "
-                            "(fewer robots give larger faces)",
-                            i, f->pt[i].x, f->pt[i].y, f->area[i]);
-            goto fail;
-        }
-    if (scratch(f) || by_part(f)) goto nomem;
     *out = f;
     return MP_OK;
-nomem:
-    rc = mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
-fail:
-    mp__faces_free(f);
-    return rc;
 }
 
 /* --- growing cells --- */

@@ -34,6 +34,11 @@ typedef struct mp__faces mp__faces;
  * piece is over 1 / MP_FACES_SITE_PIECE times larger (then that one). */
 #define MP_FACES_SITE_PIECE 0.5
 
+/* A face with no area (a fault of the construction on a degenerate
+ * configuration of points) makes the faces be built again with the grid
+ * jittered otherwise, up to this many times in all. */
+#define MP_FACES_TRIES 4
+
 #ifndef MP_FACES_SCAN
 #define MP_FACES_SCAN 24
 #endif

@@ -4,7 +4,9 @@
  * Everything CGAL does for medialpart goes through these functions: the
  * Delaunay/Voronoi diagram of a point set (geom_voronoi.cpp) - the
  * boundary samples for the medial axis and the faces' points for the
- * cells - and reading and slicing meshes (geom_mesh.cpp).  Only plain C
+ * cells - and reading and slicing meshes (geom_mesh.cpp); Clipper
+ * (geom_clip.cpp) intersects and unites polygons on an integer grid for
+ * the exact cells.  Only plain C
  * types cross: no CGAL or
  * std:: type, no exception.  Every function returns 0 on success or a
  * negative MP_GEOM_* code, with a message copied into the caller's buffer.
@@ -76,6 +78,39 @@ void mp_geom_slicer_free(void *h) MP_GEOM_NOEXCEPT;
  * off[k + 1] - 1, *open[k] 1 when it does not close (an open mesh). */
 int mp_geom_slice(void *h, int axis, double z, double **xy, size_t *npts, size_t **off, int **open, size_t *nlines,
                   char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
+
+/* Polygons on an integer grid (the caller's: coordinates are whole
+ * multiples of its quantum): ring r is points ring_off[r] ..
+ * ring_off[r + 1] - 1 of xy (2 per point, not closed), polygon p is rings
+ * poly_off[p] .. poly_off[p + 1] - 1, the first its outer ring
+ * (counter-clockwise), the others its holes (clockwise).  Free with
+ * mp_geom_polys_free. */
+typedef struct mp_geom_polys {
+    long long *xy;
+    size_t *ring_off; /* nrings + 1 */
+    size_t nrings;
+    size_t *poly_off; /* npolys + 1 */
+    size_t npolys;
+} mp_geom_polys;
+
+void mp_geom_polys_free(mp_geom_polys *p) MP_GEOM_NOEXCEPT;
+
+/* A region to clip to: the rings (xy, ring_off as above, even-odd rule)
+ * are copied; |coordinates| < 2^61.  *h is freed with
+ * mp_geom_region_free. */
+int mp_geom_region_new(const long long *xy, const size_t *ring_off, size_t nrings, void **h, char *msg,
+                       size_t msglen) MP_GEOM_NOEXCEPT;
+void mp_geom_region_free(void *h) MP_GEOM_NOEXCEPT;
+
+/* The region of h intersected with the convex polygon cxy (n >= 3 points,
+ * either orientation), into *out (zeroed first; no polygon when they do
+ * not meet). */
+int mp_geom_region_clip(const void *h, const long long *cxy, size_t n, mp_geom_polys *out, char *msg,
+                        size_t msglen) MP_GEOM_NOEXCEPT;
+
+/* The union of the polygons of in[0 .. nin - 1] (nonzero rule), into
+ * *out. */
+int mp_geom_union(const mp_geom_polys *in, size_t nin, mp_geom_polys *out, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
 
 #ifdef __cplusplus
 }

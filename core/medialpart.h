@@ -240,6 +240,10 @@ typedef struct mp_cell {
     double share;     /* area / layer area */
     int connected;    /* 1 if the cell is one polygon (always, but for a
                          failure of the construction) */
+    int site_inside;  /* 1 if its site lies on the cell; 0 when the cell
+                         kept a larger piece of its power cell than the
+                         one at its site, or a weight moved the border
+                         past it (checked before the result leaves) */
     double weight;    /* mm^2, the exact balance's weight (0 otherwise) */
     mp_cell_poly *polys;
     size_t npolys;
@@ -303,11 +307,16 @@ typedef struct mp_result {
     size_t nparts;           /* polygons of the layer */
     int *robots_by_part;     /* robots of each polygon (0: islands) */
     int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */
+    size_t pieces_moved;     /* pieces of power cells cut off by a concavity
+                                or hole and given to a neighbour (the only
+                                places where a seam bends) */
     mp_site *sites;          /* robots entries */
     mp_cell *cells;          /* robots entries */
     struct {
         double max_over_min, range_over_mean, cv, objective; /* over all cells */
         double within_parts; /* the largest max/min among the cells of one part */
+        double efficiency;   /* (layer area / N) / the largest robot's work
+                                (cell and islands): 1 is perfect */
     } imbalance;
     struct {
         int generations;     /* generations run */

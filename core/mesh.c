@@ -514,19 +514,40 @@ static int nest(mp_slice *s, loop *L, size_t nl, mp_error *err)
     return MP_OK;
 }
 
+/* The cut at z; a plane through vertices or edges of the mesh may leave
+ * a polyline open, so then the plane is moved by MP_MESH_NUDGE of the
+ * mesh's extent, up then down, ten times more each try (*at gets the
+ * height cut).  Returns MP_OK, MP_ENOMEM or MP_EGEOM. */
+static int cut(const mp_mesh *m, int axis, double z, double **xy, size_t *npts, size_t **off, int **open,
+               size_t *nlines, double *at, mp_error *err)
+{
+    double span = m->hi[axis] - m->lo[axis], d = 0;
+    for (int t = 0;; t++) {
+        char msg[256] = "";
+        *at = z + d;
+        int g = mp_geom_slice(m->slicer, axis, *at, xy, npts, off, open, nlines, msg, sizeof msg);
+        if (g != MP_GEOM_OK)
+            return mp__seterr(err, g == MP_GEOM_ENOMEM ? MP_ENOMEM : MP_EGEOM, "slicing at %g: %s", z, msg);
+        int closed = 1;
+        for (size_t k = 0; k < *nlines; k++) closed &= !(*open)[k];
+        if (closed || t == 5) return MP_OK;
+        free(*xy), free(*off), free(*open);
+        *xy = NULL, *off = NULL, *open = NULL;
+        d = (t % 2 ? -1 : 1) * MP_MESH_NUDGE * span * pow(10, t / 2);
+    }
+}
+
 int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *err)
 {
     memset(s, 0, sizeof *s);
     s->layer.z = z, s->layer.has_z = 1;
     if (axis < 0 || axis > 2) return mp__seterr(err, MP_EPARAM, "axis: expected x, y or z");
-    double *xy = NULL;
+    double *xy = NULL, at = z;
     size_t npts = 0, *off = NULL, nlines = 0;
     int *open = NULL;
-    char msg[256] = "";
-    int g = mp_geom_slice(m->slicer, axis, z, &xy, &npts, &off, &open, &nlines, msg, sizeof msg);
-    if (g != MP_GEOM_OK)
-        return mp__seterr(err, g == MP_GEOM_ENOMEM ? MP_ENOMEM : MP_EGEOM, "slicing at %g: %s", z, msg);
-    int rc = MP_OK;
+    int rc = cut(m, axis, z, &xy, &npts, &off, &open, &nlines, &at, err);
+    if (rc != MP_OK) return rc;
+    s->cut_at = at;
     loop *L = malloc(sizeof *L * (nlines ? nlines : 1));
     s->pts = malloc(sizeof *s->pts * (npts ? npts : 1));
     if (!L || !s->pts) rc = mp__seterr(err, MP_ENOMEM, "out of memory slicing the mesh");
@@ -539,8 +560,8 @@ int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *e
     size_t nl = 0, np = 0;
     for (size_t k = 0; rc == MP_OK && k < nlines; k++) {
         if (open[k]) {
-            rc = mp__seterr(err, MP_EMESHOPEN, "the layer at %g does not close near (%.6g, %.6g)", z, xy[2 * off[k]],
-                            xy[2 * off[k] + 1]);
+            rc = mp__seterr(err, MP_EMESHOPEN, "the layer at %g does not close near (%.6g, %.6g), also cut %g away",
+                            z, xy[2 * off[k]], xy[2 * off[k] + 1], at - z);
             break;
         }
         size_t first = np;

@@ -54,6 +54,10 @@ size_t mp_mesh_triangles(const mp_mesh *m);
 /* The mesh's extent along axis, mm. */
 void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi);
 
+/* A cut left open is tried again this share of the mesh's extent away
+ * (then 10 and 100 times that), above then below. */
+#define MP_MESH_NUDGE 1e-9
+
 /* One layer: layer is a view of the rings below (valid until the clear). */
 typedef struct mp_slice {
     mp_layer_in layer;     /* npolys 0: the plane misses the mesh */
@@ -62,6 +66,9 @@ typedef struct mp_slice {
     mp_polygon_in *polys;
     mp_ring_in *rings;
     mp_pt *pts;
+    double cut_at;         /* the height cut: z, or z moved by a hair when
+                              the plane through vertices left a polyline
+                              open (mesh.c, MP_MESH_NUDGE) */
 } mp_slice;
 
 /* The layer at height z along axis (coordinates in the plane: y, z for x;

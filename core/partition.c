@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "cells.h"
+#include "check.h"
 #include "error.h"
 #include "mat.h"
 #include "medialpart.h"
@@ -243,6 +244,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     report(&u, MP_STAGE_VALIDATE, 0, 0, 0);
     if ((rc = stage_mat_select(&u, params, err)) != MP_OK) goto done;
     if ((rc = stage_place_cells(&u, params, err)) != MP_OK) goto done;
+    if ((rc = mp__check_result(u.layer, params, u.r, err)) != MP_OK) goto done;
     u.r->timing_ms.total = (double)(mp__now_ns() - t0) / 1e6;
 done:
     mp__mat_free(u.mat);

@@ -252,18 +252,22 @@ char *mp_proto_event_summary(const char *id, const mp_proto_part *p)
     json_t *layers = json_array();
     int *robots = malloc(sizeof *robots * (p->nrows ? p->nrows : 1)), most = 0;
     size_t n = 0, failed = 0;
+    if (!robots) { /* no median: no summary rather than a wrong one */
+        json_decref(layers);
+        return NULL;
+    }
     for (size_t k = 0; k < p->nrows; k++) {
         const mp_proto_row *row = &p->rows[k];
         json_array_append_new(layers, row_json(row, k));
         if (row->code != MP_OK) failed++;
         if (row->code != MP_OK || row->empty) continue;
-        if (robots) robots[n++] = row->robots;
+        robots[n++] = row->robots;
         if (row->robots > most) most = row->robots;
     }
-    if (robots) qsort(robots, n, sizeof *robots, cmp_int);
+    qsort(robots, n, sizeof *robots, cmp_int);
     json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I}}", "summary", "source", p->format, "triangles",
                           (json_int_t)p->triangles, "layers", layers, "robots_max", most, "robots_median",
-                          n && robots ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed);
+                          n ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed);
     free(robots);
     return s ? mp_proto_event_make(id, "summary", -1, s, failures) : NULL;
 }

@@ -56,7 +56,7 @@ static json_t *islands_json(const mp_cell *c)
     return a;
 }
 
-static json_t *params_json(const mp_params *p)
+json_t *mp_proto_params_json(const mp_params *p)
 {
     return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s,s:o,s:s}", "alpha", num(p->alpha),
                      "max_robots", p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
@@ -144,15 +144,16 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         const mp_cell *c = &r->cells[k];
         json_array_append_new(sites, json_pack("{s:o,s:o,s:I,s:o}", "x", num(s->x), "y", num(s->y), "ring",
                                                (json_int_t)s->ring, "s", num(s->s)));
-        json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:o,s:o,s:o}", "robot", (json_int_t)c->robot,
-                                               "part", (json_int_t)c->part, "area", num(c->area), "share",
-                                               num(c->share), "connected", c->connected, "weight", num(c->weight),
-                                               "geometry", cell_geometry(c), "islands", islands_json(c)));
+        json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:b,s:o,s:o,s:o}", "robot",
+                                               (json_int_t)c->robot, "part", (json_int_t)c->part, "area",
+                                               num(c->area), "share", num(c->share), "connected", c->connected,
+                                               "site_inside", c->site_inside, "weight", num(c->weight), "geometry",
+                                               cell_geometry(c), "islands", islands_json(c)));
     }
     json_t *doc = json_pack(
         "{s:s,s:o,s:{s:o,s:I,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:i,s:o,s:b,s:o,s:o,"
-        "s:{s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i},s:{s:i,s:I,s:o,s:o}}",
-        "version", MP_VERSION, "params", params_json(&r->params), "layer", "area", num(r->area), "rings",
+        "s:{s:o,s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i,s:I},s:{s:i,s:I,s:o,s:o}}",
+        "version", MP_VERSION, "params", mp_proto_params_json(&r->params), "layer", "area", num(r->area), "rings",
         (json_int_t)r->rings, "vertices", (json_int_t)r->vertices, "parts", (json_int_t)r->nparts, "z",
         r->has_z ? num(r->z) : json_null(), "mat", mat, "selection", selection_array(r), "selection_stop",
         stop_json(r), "stop_margin", num(r->stop_margin), "alpha_curve", curve_json(r), "thinness",
@@ -160,8 +161,9 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         r->robots_from_selection, "robots_by_part", by_part_json(r), "capped", r->capped, "sites", sites, "cells",
         cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
         num(r->imbalance.range_over_mean), "cv", num(r->imbalance.cv), "objective", num(r->imbalance.objective),
-        "within_parts", num(r->imbalance.within_parts), "balance", "mode",
-        r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations, "search",
+        "within_parts", num(r->imbalance.within_parts), "efficiency", num(r->imbalance.efficiency), "balance",
+        "mode", r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations,
+        "pieces_moved", (json_int_t)r->pieces_moved, "search",
         "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
         num(r->search.ga_objective), "objective", num(r->search.objective));
     if (doc && r->carried >= 0) json_object_set_new(doc, "carried", num(r->carried));
@@ -252,6 +254,7 @@ static int read_cells(const json_t *cells, mp_result *r)
         cell->area = getnum(c, "area");
         cell->share = getnum(c, "share");
         cell->connected = json_is_true(json_object_get(c, "connected"));
+        cell->site_inside = json_is_true(json_object_get(c, "site_inside"));
         cell->part = (size_t)json_integer_value(json_object_get(c, "part"));
         cell->weight = getnum(c, "weight");
         cell->npolys = multi ? json_array_size(coords) : 1;
@@ -348,6 +351,7 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->imbalance.cv = getnum(im, "cv");
     r->imbalance.objective = getnum(im, "objective");
     r->imbalance.within_parts = getnum(im, "within_parts");
+    r->imbalance.efficiency = getnum(im, "efficiency");
     const json_t *by_part = json_object_get(doc, "robots_by_part");
     r->robots_from_selection = (int)json_integer_value(json_object_get(doc, "robots_from_selection"));
     const json_t *balance = json_object_get(doc, "balance");

@@ -37,6 +37,9 @@ json_t *mp_proto_result_geojson(const mp_result *r);
  * MP_EJSON or MP_ENOMEM. */
 int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err);
 
+/* The parameters as the result's "params" object (new reference). */
+json_t *mp_proto_params_json(const mp_params *p);
+
 /* Serialises a JSON value with the project's number format; caller frees
  * the string with free(). */
 char *mp_proto_dump(const json_t *j);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "event.h"
+#include "incident.h"
 #include "part.h"
 #include "result.h"
 #include "svg.h"
@@ -210,6 +211,7 @@ static void *worker(void *arg)
         } else {
             code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
                                            : mp_partition(mp_proto_layer_view(j->input), &j->params, &ctx, &res, &err);
+            mp_proto_incident(mp_proto_layer_view(j->input), &j->params, &err);
             m = terminal(j, code, res, &err);
         }
         clock_gettime(CLOCK_MONOTONIC, &ts);

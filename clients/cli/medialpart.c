@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "incident.h"
 #include "jsonmem.h"
 #include "layer.h"
 #include "medialpart.h"
@@ -406,6 +407,7 @@ static int partition(int argc, char **argv)
     mp_result *r;
     code = mp_partition(mp_proto_layer_view(layer), &c.p, &ctx, &r, &err);
     if (ctx.progress) fputc('\n', stderr);
+    mp_proto_incident(mp_proto_layer_view(layer), &c.p, &err);
     if (code != MP_OK) {
         mp_proto_layer_free(layer);
         return cli_fail(code, "%s", err.msg);

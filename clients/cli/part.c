@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "incident.h"
 #include "layer.h"
 #include "medialpart.h"
 #include "mesh.h"
@@ -76,6 +77,7 @@ static void partition_one(const cli *c, job *j, const mp_result *warm)
     ctx.warm = warm;
     mp_error err;
     j->code = mp_partition(j->layer, &c->p, &ctx, &j->r, &err);
+    mp_proto_incident(j->layer, &c->p, &err);
     if (j->code == MP_OK) j->robots = j->r->robots, j->max_over_min = j->r->imbalance.max_over_min;
     else snprintf(j->msg, sizeof j->msg, "%s", err.msg);
 }

@@ -75,7 +75,7 @@ PYEOF
 }
 if [ -f "$CORPUS/real_armadillo_z050.json" ]; then
   "$CLI" partition "$CORPUS/real_armadillo_z050.json" -q --generations 5 --svg "$T/arm.svg" -o "$T/arm.json" &&
-    svg_check "$T/arm.svg" islands 4 && ok || ko "SVG: islands and parts"
+    svg_check "$T/arm.svg" islands 3 && ok || ko "SVG: islands and parts"
 fi
 "$CLI" partition "$D0/three_discs.json" -q --robots 3 --generations 5 --svg "$T/td.svg" -o "$T/td.json" &&
   svg_check "$T/td.svg" parts 3 && ok || ko "SVG: parts"

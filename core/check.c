@@ -1,0 +1,112 @@
+/*
+ * check.c - the invariants of a result (check.h).
+ */
+#include "check.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "error.h"
+
+#define BROKEN(...) mp__seterr(err, MP_EINTERNAL, "the result breaks its invariants: " __VA_ARGS__)
+
+static double ring_area(const mp_cell_ring *g)
+{
+    double a = 0;
+    for (size_t i = 0; i < g->n; i++) {
+        mp_pt u = g->pts[i], v = g->pts[(i + 1) % g->n];
+        a += (u.x - g->pts[0].x) * (v.y - g->pts[0].y) - (v.x - g->pts[0].x) * (u.y - g->pts[0].y);
+    }
+    return a / 2;
+}
+
+/* Signed area of a polygon: outer ring less its holes, whatever the
+ * orientation of each. */
+static double poly_area(const mp_cell_poly *p)
+{
+    double a = 0;
+    for (size_t r = 0; r < p->nrings; r++) a += r == 0 ? fabs(ring_area(&p->rings[r])) : -fabs(ring_area(&p->rings[r]));
+    return a;
+}
+
+static double seg_dist(mp_pt p, mp_pt a, mp_pt b)
+{
+    double dx = b.x - a.x, dy = b.y - a.y, L2 = dx * dx + dy * dy;
+    double t = L2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / L2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    return mp__len(p.x - a.x - t * dx, p.y - a.y - t * dy);
+}
+
+/* Distance from p to polygon c (0 inside). */
+static double poly_dist(const mp_cell_poly *c, mp_pt p)
+{
+    double best = HUGE_VAL;
+    int inside = 0;
+    for (size_t r = 0; r < c->nrings; r++) {
+        const mp_cell_ring *g = &c->rings[r];
+        for (size_t i = 0; i < g->n; i++) best = fmin(best, seg_dist(p, g->pts[i], g->pts[(i + 1) % g->n]));
+        inside ^= mp__pt_in_ring(g->pts, g->n, p);
+    }
+    return inside ? 0 : best;
+}
+
+static double perimeter(const mp__layer *l)
+{
+    double s = 0;
+    for (size_t k = 0; k < l->nrings; k++)
+        for (size_t i = l->ring_off[k], b = l->ring_off[k + 1]; i < b; i++) {
+            mp_pt u = l->pts[i], v = l->pts[i + 1 < b ? i + 1 : l->ring_off[k]];
+            s += mp__len(v.x - u.x, v.y - u.y);
+        }
+    return s;
+}
+
+static int check_counts(const mp_params *p, const mp_result *r, mp_error *err)
+{
+    int want = p->robots > 0 ? p->robots : r->robots_from_selection, sum = 0;
+    if (r->robots != want || r->robots < 1) return BROKEN("%d robots where %d were asked for", r->robots, want);
+    for (size_t q = 0; q < r->nparts; q++) sum += r->robots_by_part[q];
+    if (sum != r->robots) return BROKEN("robots by part add up to %d, not %d", sum, r->robots);
+    for (int k = 1; k < r->robots; k++)
+        if (r->cells[k].part < r->cells[k - 1].part) return BROKEN("cell %d is listed out of part order", k);
+    for (int k = 0; k < r->robots; k++)
+        if (r->cells[k].part >= r->nparts || r->robots_by_part[r->cells[k].part] == 0)
+            return BROKEN("cell %d is in part %zu, which has no robots", k, r->cells[k].part);
+    return MP_OK;
+}
+
+int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r, mp_error *err)
+{
+    int rc = check_counts(p, r, err);
+    if (rc != MP_OK) return rc;
+    double diag = mp__len(l->bbox[2] - l->bbox[0], l->bbox[3] - l->bbox[1]), dtol = MP_CHECK_LENGTH * diag;
+    double atol = MP_CHECK_AREA * l->area + perimeter(l) * dtol, total = 0;
+    int *seen = calloc(r->nparts ? r->nparts : 1, sizeof *seen);
+    if (!seen) return mp__seterr(err, MP_ENOMEM, "out of memory checking the result");
+    for (int k = 0; k < r->robots && rc == MP_OK; k++) {
+        const mp_cell *c = &r->cells[k];
+        double own = c->npolys == 1 ? poly_area(&c->polys[0]) : 0, work = own;
+        if (c->npolys != 1 || !c->connected)
+            rc = BROKEN("cell %d is %zu polygons, not one connected polygon", k, c->npolys);
+        else if (!(own > 0))
+            rc = BROKEN("cell %d is empty (area %.3g mm^2)", k, own);
+        else if (c->site_inside && poly_dist(&c->polys[0], (mp_pt){r->sites[k].x, r->sites[k].y}) > dtol)
+            rc = BROKEN("site %d at (%.6g, %.6g) is %.3g mm from its cell, which says it holds it", k, r->sites[k].x,
+                        r->sites[k].y, poly_dist(&c->polys[0], (mp_pt){r->sites[k].x, r->sites[k].y}));
+        for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) {
+            size_t q = c->islands[i].part;
+            if (q >= r->nparts || r->robots_by_part[q] != 0 || seen[q]++)
+                rc = BROKEN("island %zu of cell %d (part %zu) has robots or is printed twice", i, k, q);
+            work += poly_area(&c->islands[i].poly);
+        }
+        if (rc == MP_OK && fabs(work - c->area) > atol)
+            rc = BROKEN("cell %d says %.9g mm^2 of work, its polygons hold %.9g", k, c->area, work);
+        total += work;
+    }
+    for (size_t q = 0; q < r->nparts && rc == MP_OK; q++)
+        if (r->robots_by_part[q] == 0 && !seen[q]) rc = BROKEN("part %zu has no robot and no robot prints it", q);
+    if (rc == MP_OK && fabs(total - l->area) > atol)
+        rc = BROKEN("the cells and islands cover %.9g mm^2 of a %.9g mm^2 layer", total, l->area);
+    free(seen);
+    return rc;
+}
