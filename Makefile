@@ -221,6 +221,8 @@ e2e: $(CLI) $(DAEMON)
 	  echo "FAIL: tests/e2e/cli.sh passes with CLI=/bin/false"; exit 1; else echo "cli self-check: fails for /bin/false, as it must"; fi
 	@tests/e2e/golden.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/cells_test.py $(CLI)
+	@/usr/bin/python3 tests/sweep/sweep.py --fixtures tests/sweep/fixtures.txt $(dir $(CLI))
+	@/usr/bin/python3 tests/sweep/sweep.py --fast $(dir $(CLI))
 	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))
 
 # The daemon with real sockets, curl, Modbus peers and the client libraries.
@@ -245,8 +247,9 @@ CGAL_DATA := /usr/share/doc/libcgal-dev/data.tar.gz
 $(BUILD)/data/bull.off: | deps
 	mkdir -p $(@D) && tar -xzOf $(CGAL_DATA) --wildcards '*/meshes/bull.off' > $@.tmp && mv $@.tmp $@
 
-bench: $(BENCH_BIN) $(BUILD)/data/bull.off
+bench: $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
 	CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
+	/usr/bin/python3 tests/bench/vs_ref.py $(CLI)
 
 # Builds everything (the CLI and the libraries too) and starts the daemon in
 # the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP

@@ -257,11 +257,20 @@ static size_t warm_genes(const job *j, size_t lo, size_t hi, size_t n, size_t *g
     return m;
 }
 
-/* Sites for every part: the GA where a part has two robots or more. */
+/* n sites spread evenly along the outer ring of part p, into site[]. */
+static void even_sites(const job *j, size_t p, size_t n, size_t *site)
+{
+    size_t r = j->first_ring[p], a = j->s->ring_off[r], len = j->s->ring_off[r + 1] - a;
+    for (size_t i = 0; i < n; i++) site[i] = a + i * len / n;
+}
+
+/* Sites for every part: the GA where a part has two robots or more (sites
+ * spread evenly when there are no faces). */
 static int place_all(job *j, mp_error *err)
 {
     mp_result *r = j->r;
     size_t k = 0;
+    r->search.placement = j->faces ? "ga" : "even";
     for (size_t p = 0; p < j->l->npolys; p++) j->gens_total += r->robots_by_part[p] >= 2 ? j->p->generations : 0;
     r->search.ga_objective = r->search.objective = 0;
     for (size_t p = 0; p < j->l->npolys; p++) {
@@ -272,6 +281,15 @@ static int place_all(job *j, mp_error *err)
         if ((size_t)n > hi - lo)
             return mp__seterr(err, MP_EPARAM, "part %zu needs %d robots and has %zu boundary samples: use more samples",
                               p, n, hi - lo);
+        size_t outer = j->s->ring_off[j->first_ring[p] + 1] - lo;
+        if (!j->faces && (size_t)n > outer)
+            return mp__seterr(err, MP_EPARAM, "part %zu needs %d robots and has %zu samples on its outer ring: use more "
+                              "samples", p, n, outer);
+        if (!j->faces) {
+            even_sites(j, p, (size_t)n, j->site + k);
+            k += (size_t)n;
+            continue;
+        }
         mp__placement pl;
         mp__warm warm = {j->site + k, warm_genes(j, lo, hi, (size_t)n, j->site + k)};
         int rc = mp__place(j->faces, j->s, p, lo, hi, (size_t)n, j->p, j->ctx, &warm, on_generation, j, &pl, err);
@@ -363,7 +381,8 @@ static int balance_raw(power_eval *pe, const mp_pt *pt, size_t m, const double *
     if (!t2 || !ra || !bw) steps = -1;
     if (steps == 0) memcpy(t2, target, sizeof *t2 * m);
     *best = HUGE_VAL;
-    for (int round = 0; steps >= 0 && round < MP_CELLS_ROUNDS; round++) {
+    int rounds = m <= 64 ? MP_CELLS_ROUNDS : 3; /* (each round is a whole Newton: dear with many robots) */
+    for (int round = 0; steps >= 0 && round < rounds; round++) {
         pe->connect = 0;
         int it = mp__balance(eval_power, pe, pt, m, t2, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL / 4, w, ra);
         pe->connect = 1;
@@ -398,8 +417,9 @@ static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, co
     const double *target = j->target + k0;
     faces_eval fe = {j->faces, p, m, j->site + k0, pt, j->owner, malloc(sizeof(double) * m * m)};
     double *w2 = calloc(m, sizeof *w2), *a2 = malloc(sizeof *a2 * m), e1 = HUGE_VAL;
-    int it = fe.L && w2 && a2 ? mp__balance(eval_faces, &fe, pt, m, target, MP_CELLS_FACE_STEPS, MP_CELLS_FACE_TOL, w, a)
-                              : -1;
+    int it = !fe.L || !w2 || !a2 ? -1
+             : j->faces        ? mp__balance(eval_faces, &fe, pt, m, target, MP_CELLS_FACE_STEPS, MP_CELLS_FACE_TOL, w, a)
+                               : 0;
     free(fe.L);
     power_eval pe = {pw, pt, m, 0, {MP_OK, ""}};
     int raw = it < 0 ? 0 : balance_raw(&pe, pt, m, target, w, a, &e1);
@@ -425,6 +445,49 @@ static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, co
     return mp__interrupted(j->ctx, err);
 }
 
+/* Where the balance stopped short (a concavity cuts a cell whatever the
+ * weights), the site of the cell furthest from its target slides along
+ * its ring by 1, 2 or 4 samples either way and the part is balanced again;
+ * the first slide that helps is kept, up to MP_CELLS_NUDGES balances in
+ * all (2 above 64 robots).  a gets the areas of the weights w kept. */
+static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_pt *pt, double *w, double *a,
+                       mp_error *err)
+{
+    const double *target = j->target + k0;
+    double e = spread_of(a, target, m), *w2 = malloc(sizeof *w2 * m), *a2 = malloc(sizeof *a2 * m);
+    int rc = w2 && a2 ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory balancing the cells"), tries = 0;
+    static const long step[] = {1, -1, 2, -2, 4, -4};
+    int most = m <= 64 ? MP_CELLS_NUDGES : 2; /* (each try is a whole balance: dear with many robots) */
+    while (rc == MP_OK && e > MP_CELLS_EXACT_TOL && tries < most) {
+        size_t worst = 0;
+        for (size_t k = 1; k < m; k++)
+            if (fabs(a[k] / target[k] - 1) > fabs(a[worst] / target[worst] - 1)) worst = k;
+        size_t g = j->site[k0 + worst], ring = j->s->ring[g], r0 = j->s->ring_off[ring];
+        long len = (long)(j->s->ring_off[ring + 1] - r0);
+        int kept = 0;
+        for (size_t t = 0; t < sizeof step / sizeof *step && !kept && tries < most && rc == MP_OK; t++) {
+            size_t to = r0 + (size_t)((((long)(g - r0) + step[t]) % len + len) % len), clash = 0;
+            for (size_t k = 0; k < m; k++) clash |= j->site[k0 + k] == to;
+            if (clash) continue;
+            tries++;
+            j->site[k0 + worst] = to, pt[worst] = j->s->pts[to];
+            memcpy(w2, w, sizeof *w2 * m);
+            rc = balance_part(j, pw, p, k0, m, pt, w2, a2, err);
+            double e2 = rc == MP_OK && mp__power_cells(pw, pt, w2, m, 1, a2, NULL, err) == MP_OK ? spread_of(a2, target, m)
+                                                                                                   : HUGE_VAL;
+            if (e2 < e) {
+                e = e2, kept = 1;
+                memcpy(w, w2, sizeof *w * m), memcpy(a, a2, sizeof *a * m);
+            } else {
+                j->site[k0 + worst] = g, pt[worst] = j->s->pts[g];
+            }
+        }
+        if (!kept) break;
+    }
+    free(w2), free(a2);
+    return rc;
+}
+
 /* The sites and exact cells of part p, robots k0 .. k0 + m - 1. */
 static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
 {
@@ -438,6 +501,7 @@ static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_er
     for (size_t k = 0; k < m; k++) pt[k] = j->s->pts[j->site[k0 + k]];
     int exact = j->p->balance == MP_BALANCE_EXACT && m >= 2;
     if (exact && (rc = balance_part(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
+    if (exact && (rc = nudge_sites(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
     if ((rc = mp__power_cells(pw, pt, exact ? w + k0 : NULL, m, 1, a, NULL, err)) != MP_OK) goto out;
     for (size_t k = 0; k < m; k++) {
         size_t g = j->site[k0 + k], ring = j->s->ring[g];
@@ -646,11 +710,16 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     }
     r->robots = share_robots(&j, robots);
     if (r->robots < 0) goto nomem;
-    if ((rc = make_faces(&j, MP_CELLS_GA_SHARE, MP_CELLS_GA_FINE, MP_CELLS_GA_FACES, err)) != MP_OK) goto out;
-    if ((rc = check_work(&j, err)) != MP_OK) goto out;
+    rc = make_faces(&j, MP_CELLS_GA_SHARE, MP_CELLS_GA_FINE, MP_CELLS_GA_FACES, err);
+    if (rc == MP_EGEOM && j.s) { /* the faces failed (faces.h): even sites, then the exact cells as ever */
+        rc = MP_OK;
+        if (err) err->code = MP_OK, err->msg[0] = 0;
+    }
+    if (rc != MP_OK) goto out;
+    if (j.faces && (rc = check_work(&j, err)) != MP_OK) goto out;
     j.site = malloc(sizeof *j.site * (size_t)r->robots);
     j.areas = malloc(sizeof *j.areas * (size_t)r->robots);
-    j.owner = malloc(sizeof *j.owner * mp__faces_count(j.faces));
+    j.owner = malloc(sizeof *j.owner * (j.faces ? mp__faces_count(j.faces) : 1));
     if (!j.site || !j.areas || !j.owner) goto nomem;
     if ((rc = place_all(&j, err)) != MP_OK) goto out;
     if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;

@@ -24,8 +24,8 @@
  * boundary samples (the sites it may pick) MP_CELLS_GA_FINE times closer
  * than the faces' size; at least MP_CELLS_MIN_SAMPLES_PER_ROBOT samples
  * per robot. */
-#define MP_CELLS_GA_SHARE (1.0 / 32)
-#define MP_CELLS_GA_FACES 6000.0 /* the grid has at most about this many faces */
+#define MP_CELLS_GA_SHARE (1.0 / 16)
+#define MP_CELLS_GA_FACES 3000.0 /* the grid has at most about this many faces */
 #define MP_CELLS_GA_FINE 2.0
 #define MP_CELLS_MIN_SAMPLES_PER_ROBOT 8
 
@@ -37,6 +37,7 @@
 #define MP_CELLS_EXACT_TOL 0.004
 #define MP_CELLS_ROUNDS 10 /* of targets moved by what the connected cells lack, */
 #define MP_CELLS_ROUND_STEP 0.5 /* times that */
+#define MP_CELLS_NUDGES 12 /* balances with a site slid, where it stops short */
 
 /* A robot that prints islands keeps a cell of at least this share of its
  * part's area per robot. */

@@ -890,24 +890,33 @@ static void push_power(mp__faces *f, size_t *nh, const size_t *site, const doubl
 /* Site k at p with weight wk takes the points (x[q], y[q]) nearer to it
  * in power distance than bd[q]: branch-free, two points at a time with
  * the GCC/Clang vector extension where there is one. */
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+/* The loop below, built twice (AVX2 and plain SSE2) and chosen at load
+ * time by the CPU (GCC's function multiversioning). */
+#define MP_FACES_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MP_FACES_CLONES
+#endif
+
+MP_FACES_CLONES
 static void nearer(const double *restrict x, const double *restrict y, size_t n, mp_pt p, double wk, int64_t k,
                    double *restrict bd, int64_t *restrict lab)
 {
     size_t q = 0;
 #if defined(__GNUC__)
-    typedef double v2d __attribute__((vector_size(16)));
-    typedef int64_t v2i __attribute__((vector_size(16)));
-    v2d px = {p.x, p.x}, py = {p.y, p.y}, w = {wk, wk};
-    v2i kk = {k, k};
-    for (; q + 2 <= n; q += 2) {
-        v2d vx, vy, b;
-        v2i l;
+    typedef double v4d __attribute__((vector_size(32)));
+    typedef int64_t v4i __attribute__((vector_size(32)));
+    v4d px = {p.x, p.x, p.x, p.x}, py = {p.y, p.y, p.y, p.y}, w = {wk, wk, wk, wk};
+    v4i kk = {k, k, k, k};
+    for (; q + 4 <= n; q += 4) {
+        v4d vx, vy, b;
+        v4i l;
         memcpy(&vx, x + q, sizeof vx), memcpy(&vy, y + q, sizeof vy);
         memcpy(&b, bd + q, sizeof b), memcpy(&l, lab + q, sizeof l);
-        v2d dx = vx - px, dy = vy - py, d = dx * dx + dy * dy - w;
-        v2i closer = d < b;
+        v4d dx = vx - px, dy = vy - py, d = dx * dx + dy * dy - w;
+        v4i closer = d < b;
         l = (l & ~closer) | (kk & closer);
-        b = (v2d)(((v2i)d & closer) | ((v2i)b & ~closer));
+        b = (v4d)(((v4i)d & closer) | ((v4i)b & ~closer));
         memcpy(bd + q, &b, sizeof b), memcpy(lab + q, &l, sizeof l);
     }
 #endif

@@ -40,7 +40,7 @@ typedef struct mp__faces mp__faces;
 #define MP_FACES_TRIES 4
 
 #ifndef MP_FACES_SCAN
-#define MP_FACES_SCAN 24
+#define MP_FACES_SCAN 256
 #endif
 
 /* Builds the faces of layer l from its samples s and a grid of step

@@ -324,6 +324,11 @@ typedef struct mp_result {
         double ga_objective; /* best objective when the GA stopped */
         double objective;    /* of the sites it returned (the cells' before
                                 any weights), mm^4, summed over parts */
+        const char *placement; /* "ga", or "even" (static): the faces the
+                                GA measures could not be built on this
+                                layer, so the sites were spread evenly
+                                along each outer ring before the exact
+                                balance */
     } search;
     struct {
         double validate, mat, select, place, cells, total;

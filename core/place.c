@@ -17,7 +17,7 @@
 #define MP_PLACE_ISLANDS 4
 
 /* Fitness evaluations of the refinement, all islands together, at most. */
-#define MP_PLACE_REFINE_MAX 2000
+#define MP_PLACE_REFINE_MAX 1000
 
 typedef struct ga {
     const mp__samples *s;
@@ -400,7 +400,7 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
     }
     mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL ^ (uint64_t)lo * 0x9e3779b97f4a7c15ULL); /* a stream per part */
     int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
-    long budget = (long)fmin(MP_PLACE_REFINE_MAX, 2000.0 + 100.0 * (double)n) / MP_PLACE_ISLANDS;
+    long budget = (long)MP_PLACE_REFINE_MAX / MP_PLACE_ISLANDS;
     int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;
     double best = HUGE_VAL, warm_f = HUGE_VAL;
     if (warm && warm->n == 0) warm = NULL;
@@ -416,6 +416,12 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
         if (p->refine && n > 1) {
             if ((rc = newton(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
             if ((rc = refine(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
+        }
+        if (warm && k == 0 && warm->n == n) { /* the warm sites themselves stand unless clearly beaten: robots */
+            memcpy(w.next, warm->genes, sizeof *w.next * n); /* do not hop for a marginal gain */
+            repair(&g, w.next);
+            double f0 = fitness(&g, w.next);
+            if (!(f < MP_PLACE_WARM_KEEP * f0)) f = f0, memcpy(cand, w.next, sizeof *cand * n);
         }
         if (warm && k == 0) warm_f = f; /* the warm island's answer stands unless clearly beaten */
         if (k == 0 || f < fmin(best, MP_PLACE_WARM_KEEP * warm_f)) {

@@ -32,7 +32,9 @@ typedef void (*mp__generation_fn)(void *user, int generation, int generations, d
 /* A warm start: sample indices in [lo, hi) (at most n; the rest are
  * chosen at random) that the first island starts from, for example the
  * previous layer's sites.  The warm island's answer is kept unless another
- * island's objective is below MP_PLACE_WARM_KEEP times its own. */
+ * island's objective is below MP_PLACE_WARM_KEEP times its own; with a
+ * site for every robot, the warm sites themselves are the answer unless
+ * the island's objective is below MP_PLACE_WARM_KEEP times theirs. */
 typedef struct mp__warm {
     const size_t *genes;
     size_t n;

@@ -152,7 +152,7 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
     }
     json_t *doc = json_pack(
         "{s:s,s:o,s:{s:o,s:I,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:i,s:o,s:b,s:o,s:o,"
-        "s:{s:o,s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i,s:I},s:{s:i,s:I,s:o,s:o}}",
+        "s:{s:o,s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i,s:I},s:{s:i,s:I,s:o,s:o,s:s}}",
         "version", MP_VERSION, "params", mp_proto_params_json(&r->params), "layer", "area", num(r->area), "rings",
         (json_int_t)r->rings, "vertices", (json_int_t)r->vertices, "parts", (json_int_t)r->nparts, "z",
         r->has_z ? num(r->z) : json_null(), "mat", mat, "selection", selection_array(r), "selection_stop",
@@ -165,7 +165,8 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         "mode", r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations,
         "pieces_moved", (json_int_t)r->pieces_moved, "search",
         "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
-        num(r->search.ga_objective), "objective", num(r->search.objective));
+        num(r->search.ga_objective), "objective", num(r->search.objective), "placement",
+        r->search.placement ? r->search.placement : "ga");
     if (doc && r->carried >= 0) json_object_set_new(doc, "carried", num(r->carried));
     if (doc && !(flags & MP_PROTO_NO_TIMING))
         json_object_set_new(doc, "timing_ms",

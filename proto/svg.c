@@ -240,14 +240,17 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.3f %.3f\" font-family=\"sans-serif\">\n",
             800.0, 800.0 * Hall / W, W, Hall);
     fprintf(f, "<rect width=\"%.3f\" height=\"%.3f\" fill=\"#fff\"/>\n", W, Hall);
-    fprintf(f, "<title>medialpart: %d robots, area %.1f mm², max/min %.3f</title>\n", r->robots, r->area,
-            r->imbalance.max_over_min);
+    fprintf(f, "<title>medialpart: %d robots, area %.1f mm², max/min %.3f, efficiency %.3f</title>\n", r->robots,
+            r->area, r->imbalance.max_over_min, r->imbalance.efficiency);
     cells(&v, r);
     boundary(&v, layer);
     parts(&v, layer, r);
     mat(&v, r);
     disks_and_sites(&v, r);
     labels(&v, r);
+    fprintf(f, "<text class=\"summary\" x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\">%d robots, max/min %.3f, "
+               "efficiency %.3f</text>\n", 0.01 * W, 0.035 * H, 0.025 * W, r->robots, r->imbalance.max_over_min,
+            r->imbalance.efficiency);
     if (strip > 0) curve_plot(f, r, W, H, strip, v.w);
     fputs("</svg>\n", f);
     return ferror(f) ? -1 : 0;

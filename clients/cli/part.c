@@ -343,7 +343,7 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
     mkdir(dir, 0777);
     json_t *layers = json_array();
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
-    printf("| layer | z | parts | robots | max/min | carried | result |\n|---|---|---|---|---|---|---|\n");
+    printf("| layer | z | parts | robots | max/min | efficiency | carried | result |\n|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
         job *j = &jobs[k];
         char path[1024], z[32] = "";
@@ -352,21 +352,22 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
         json_t *row = json_pack("{s:I,s:o,s:f,s:I}", "index", (json_int_t)k, "z", j->has_z ? json_real(j->z) : json_null(),
                                 "area", j->area, "parts", (json_int_t)j->parts);
         if (j->code != MP_OK) {
-            printf("| %s | %s | %zu | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
+            printf("| %s | %s | %zu | | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
             json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_code_name(j->code), "message", j->msg));
             bad++;
         } else if (!j->text) {
-            printf("| %s | %s | 0 | 0 | | | empty: the plane misses the part |\n", j->name, z);
+            printf("| %s | %s | 0 | 0 | | | | empty: the plane misses the part |\n", j->name, z);
             json_object_set_new(row, "robots", json_integer(0));
             json_object_set_new(row, "empty", json_true());
         } else {
             if (cli_write_atomic(path, NULL, NULL, j->text)) bad++;
             char carried[16] = "";
             if (j->r->carried >= 0) snprintf(carried, sizeof carried, "%.3f", j->r->carried);
-            printf("| %s | %s | %zu | %d | %.4f | %s | %s |\n", j->name, z, j->parts, j->robots, j->max_over_min,
-                   carried, path);
+            printf("| %s | %s | %zu | %d | %.4f | %.3f | %s | %s |\n", j->name, z, j->parts, j->robots, j->max_over_min,
+                   j->r->imbalance.efficiency, carried, path);
             json_object_set_new(row, "robots", json_integer(j->robots));
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
+            json_object_set_new(row, "efficiency", json_real(j->r->imbalance.efficiency));
             json_object_set_new(row, "carried", j->r->carried >= 0 ? json_real(j->r->carried) : json_null());
             json_object_set_new(row, "file", json_string(path));
             if (robots) robots[nr++] = j->robots;

@@ -117,6 +117,32 @@ static void speed_table(void)
     }
 }
 
+/* Every corpus layer with 256 robots (the limit), defaults otherwise, one
+ * run each: the target is under 5 s. */
+static void robots256_table(void)
+{
+    printf("\nevery corpus layer with --robots 256 (defaults otherwise, one run each):\n\n");
+    printf("| layer | place ms | cells ms | total ms | within parts | efficiency |\n|---|---|---|---|---|---|\n");
+    for (const char *const *f = th_corpus_files(); *f; f++) {
+        mp_proto_layer *l = th_load(*f);
+        if (!l) continue;
+        mp_params p;
+        mp_params_init(&p);
+        p.robots = 256;
+        mp_result *res;
+        mp_error err;
+        if (mp_partition(mp_proto_layer_view(l), &p, NULL, &res, &err) != MP_OK) {
+            printf("| %s | %s | | | | |\n", *f, mp_code_name(err.code));
+        } else {
+            printf("| %s | %.0f | %.0f | %.0f | %.4g | %.3f |\n", *f, res->timing_ms.place, res->timing_ms.cells,
+                   res->timing_ms.total, res->imbalance.within_parts, res->imbalance.efficiency);
+            mp_result_free(res);
+        }
+        fflush(stdout);
+        mp_proto_layer_free(l);
+    }
+}
+
 static double now_ms(void)
 {
     struct timespec ts;
@@ -232,7 +258,7 @@ int main(int argc, char **argv)
     if (runs != RUNS) runs = RUNS;
     if (getenv("MESH_ONLY")) return mesh_table(getenv("MESH")), 0;
     if (getenv("HTTP_ONLY")) return http_table(), 0;
-    printf("| layer | vertices | N | robots by part | validate ms | MAT ms | select ms | place ms | cells ms | total ms | max/min | within parts | split cells |\n");
+    printf("| layer | vertices | N | robots by part | validate ms | MAT ms | select ms | place ms | cells ms | total ms | max/min | within parts | efficiency |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const char *const *f = th_corpus_files(); *f; f++) {
         mp_proto_layer *l = th_load(*f);
@@ -258,16 +284,15 @@ int main(int argc, char **argv)
         char parts[64] = "";
         for (size_t q = 0; q < keep->nparts && strlen(parts) < 50; q++)
             snprintf(parts + strlen(parts), sizeof parts - strlen(parts), "%s%d", q ? "+" : "", keep->robots_by_part[q]);
-        int split = 0;
-        for (int k = 0; k < keep->robots; k++) split += !keep->cells[k].connected || keep->cells[k].npolys != 1;
-        printf("| %s | %zu | %d | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.4f | %.4f | %d |\n", name,
+        printf("| %s | %zu | %d | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.4f | %.4f | %.3f |\n", name,
                keep->vertices, keep->robots, parts, median(t[0]), median(t[1]), median(t[2]), median(t[3]),
-               median(t[4]), median(t[5]), keep->imbalance.max_over_min, keep->imbalance.within_parts, split);
+               median(t[4]), median(t[5]), keep->imbalance.max_over_min, keep->imbalance.within_parts,
+               keep->imbalance.efficiency);
         fflush(stdout);
         mp_result_free(keep);
         mp_proto_layer_free(l);
     }
-    if (!getenv("MESH_ONLY")) speed_table(), count_table(), http_table();
+    if (!getenv("MESH_ONLY")) speed_table(), robots256_table(), count_table(), http_table();
     mesh_table(getenv("MESH"));
     return 0;
 }

@@ -27,6 +27,12 @@
 #define MIN_STABLE 0.95
 #define EXPECT_FILE "tests/data/stability.txt"
 
+/* MP_STABILITY_PRUNE=DEGREES measures another prune angle (the README's
+ * table of candidate rules): the table and the share are printed, nothing
+ * is asserted. */
+static double prune = 10;
+static int measuring;
+
 enum { AS_IS, ROTATE_START, REVERSE, TRANSLATE, TURN };
 
 /* A copy of a layer's input with every ring changed by `how`. */
@@ -88,7 +94,7 @@ static int robots(const mp_layer_in *in, size_t samples, double spacing)
     int n, rc = mp__layer_build(in, &l, &err);
     if (rc != MP_OK) return -rc;
     if ((rc = mp__bindex_build(l, &bi)) == MP_OK && (rc = mp__samples_build(l, samples, spacing, &s, &err)) == MP_OK &&
-        (rc = mp__mat_build(l, bi, s, 10, NULL, &m, &err)) == MP_OK &&
+        (rc = mp__mat_build(l, bi, s, prune, NULL, &m, &err)) == MP_OK &&
         (rc = mp__select(m, l->centroid, 0.2, 0, 1, NULL, &sel, &err)) == MP_OK) {
         n = sel.robots;
         mp__selection_clear(&sel);
@@ -185,13 +191,17 @@ static void counts_do_not_depend_on_presentation(void **state)
         snprintf(label, sizeof label, "corpus/%s", *f);
         one_layer(label, *f, &stable, &total, &broken);
     }
-    printf("stable on %d of %d layers (%.1f %%)\n", stable, total, 100.0 * stable / total);
+    printf("stable on %d of %d layers (%.1f %%), prune angle %g degrees\n", stable, total, 100.0 * stable / total,
+           prune);
+    if (measuring) return;
     if (broken) fail_msg("%d layers listed as stable in %s changed", broken, EXPECT_FILE);
     assert_true(stable >= MIN_STABLE * total);
 }
 
 int main(void)
 {
+    const char *angle = getenv("MP_STABILITY_PRUNE");
+    if (angle && *angle) prune = atof(angle), measuring = 1;
     const struct CMUnitTest tests[] = {cmocka_unit_test(counts_do_not_depend_on_presentation)};
     return cmocka_run_group_tests_name("stability", tests, NULL, NULL);
 }
