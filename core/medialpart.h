@@ -135,9 +135,11 @@ typedef struct mp_params {
     int select_hull;     /* 1 = MAT and selection on the layer's convex hull
                             (a hint for slender layers); cells stay on the
                             layer.  0 = on the layer itself */
-    double min_part_area;/* parts with at least this share of the layer's
-                            area get robots of their own; smaller ones are
-                            printed by the nearest robot as islands; 0.01 */
+    double min_part_area;/* parts under this share of the layer's area
+                            never get robots of their own: they ride as
+                            islands with a robot of another part (which
+                            parts get robots is chosen for the least
+                            makespan, cells.h); 0.01 */
     int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
                             weights make every cell of a part the same
                             area) or MP_BALANCE_GA (the GA's cells as they
@@ -302,8 +304,8 @@ typedef struct mp_result {
                                 of the largest inscribed disk */
     int slender;             /* thinness > MP_SLENDER_THINNESS */
     int robots_from_selection; /* N the selection (or params.robots) asked
-                                  for; robots differs when every part
-                                  needed a robot of its own */
+                                  for: always robots now (kept for the
+                                  result's readers) */
     size_t nparts;           /* polygons of the layer */
     int *robots_by_part;     /* robots of each polygon (0: islands) */
     int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */

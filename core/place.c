@@ -16,7 +16,8 @@
  * more than its length (measured: 50 generations do as well as 200). */
 #define MP_PLACE_ISLANDS 4
 
-/* Fitness evaluations of the refinement, all islands together, at most. */
+/* Fitness evaluations of the refinement, all islands together, at most
+ * (times 64 / n above 64 sites, where each costs more). */
 #define MP_PLACE_REFINE_MAX 1000
 
 typedef struct ga {
@@ -400,7 +401,7 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
     }
     mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL ^ (uint64_t)lo * 0x9e3779b97f4a7c15ULL); /* a stream per part */
     int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
-    long budget = (long)MP_PLACE_REFINE_MAX / MP_PLACE_ISLANDS;
+    long budget = (long)(MP_PLACE_REFINE_MAX * fmin(1.0, 64.0 / (double)n)) / MP_PLACE_ISLANDS; /* (dear past 64) */
     int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;
     double best = HUGE_VAL, warm_f = HUGE_VAL;
     if (warm && warm->n == 0) warm = NULL;

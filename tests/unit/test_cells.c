@@ -15,7 +15,9 @@
 #include <string.h>
 
 #include "bindex.h"
+#include "check.h"
 #include "faces.h"
+#include "incident.h"
 #include "helpers.h"
 #include "medialpart.h"
 #include "sample.h"
@@ -301,6 +303,59 @@ static void objective_is_the_cells_returned(void **state)
     }
 }
 
+/* The invariants check passes a real result and fails each kind of
+ * broken one with MP_EINTERNAL; the incident file holds the layer. */
+static void invariants_are_checked(void **state)
+{
+    (void)state;
+    const char *file = th_owned("plate_hole.json");
+    mp_params p;
+    light(&p);
+    mp_result *r = run(file, &p);
+    mp__layer *l = th_layer(file);
+    mp_error err;
+    assert_int_equal(mp__check_result(l, &p, r, &err), MP_OK);
+    int n = r->robots;
+    r->robots_by_part[0]++; /* robots by part do not add up */
+    assert_int_equal(mp__check_result(l, &p, r, &err), MP_EINTERNAL);
+    assert_non_null(strstr(err.msg, "robots by part"));
+    r->robots_by_part[0]--;
+    double a = r->cells[0].area; /* a cell's work is not its polygons' */
+    r->cells[0].area *= 1.01;
+    assert_int_equal(mp__check_result(l, &p, r, &err), MP_EINTERNAL);
+    r->cells[0].area = a;
+    mp_site s = r->sites[1]; /* a site far from its cell that says it holds it */
+    r->sites[1] = r->sites[n - 1];
+    r->cells[1].site_inside = 1;
+    if (mp__check_result(l, &p, r, &err) != MP_EINTERNAL || !strstr(err.msg, "site"))
+        fail_msg("a misplaced site passed: %s", err.msg);
+    r->sites[1] = s;
+    mp_params q = p; /* --robots N not kept */
+    q.robots = n + 1;
+    assert_int_equal(mp__check_result(l, &q, r, &err), MP_EINTERNAL);
+    assert_int_equal(mp__check_result(l, &p, r, &err), MP_OK);
+
+    mp_proto_layer *pl = th_load(file); /* the incident file */
+    err.code = MP_EINTERNAL;
+    snprintf(err.msg, sizeof err.msg, "a test");
+    mp_proto_incident(mp_proto_layer_view(pl), &p, &err);
+    const char *at = strstr(err.msg, "saved to ");
+    assert_non_null(at);
+    char path[256];
+    assert_int_equal(sscanf(at + 9, "%255s", path), 1);
+    mp_proto_layer *back = th_load(path);
+    assert_non_null(back);
+    assert_int_equal(mp_proto_layer_view(back)->polys[0].nrings, mp_proto_layer_view(pl)->polys[0].nrings);
+    remove(path);
+    err.code = MP_EGEOM; /* other codes: nothing saved, message unchanged */
+    snprintf(err.msg, sizeof err.msg, "unchanged");
+    mp_proto_incident(mp_proto_layer_view(pl), &p, &err);
+    assert_string_equal(err.msg, "unchanged");
+    mp_proto_layer_free(back), mp_proto_layer_free(pl);
+    mp__layer_free(l);
+    mp_result_free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -310,6 +365,7 @@ int main(void)
         cmocka_unit_test(small_parts_are_islands),
         cmocka_unit_test(exact_balance),
         cmocka_unit_test(objective_is_the_cells_returned),
+        cmocka_unit_test(invariants_are_checked),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
