@@ -653,22 +653,6 @@ static int repair(mp__faces *f)
 
 /* --- building --- */
 
-/* Copies ring r of the linked pieces into a cell ring, in linking order. */
-static int ring_points(seg *const *g, const long *ring, const size_t *next, size_t n, long r, mp_cell_ring *out)
-{
-    size_t m = 0, first = n;
-    for (size_t k = 0; k < n; k++)
-        if (ring[k] == r) m++, first = first == n ? k : first;
-    out->pts = malloc(sizeof *out->pts * (m ? m : 1));
-    if (!out->pts) return -1;
-    out->n = 0;
-    for (size_t cur = first; out->n < m && cur < n; cur = next[cur]) {
-        out->pts[out->n++] = g[cur]->a;
-        if (next[cur] == first) break;
-    }
-    return 0;
-}
-
 /* A fixed offset in [-0.3, 0.3) for grid point (row, x), coordinate c:
  * a lattice would line up with straight borders, whose faces would then
  * change hands a whole row at once. */
@@ -1076,65 +1060,4 @@ void mp__faces_borders(const mp__faces *f, const int *owner, size_t n, double *l
             int k = owner[i], m = owner[f->adj[a]];
             if (k >= 0 && m >= 0 && k != m) len[(size_t)k * n + (size_t)m] += f->adj_len[a];
         }
-}
-
-/* --- cell polygons --- */
-
-int mp__faces_cell(const mp__faces *f, const int *owner, int k, mp_cell *cell)
-{
-    memset(cell, 0, sizeof *cell);
-    size_t n = 0;
-    for (size_t i = 0; i < f->n; i++)
-        if (owner[i] == k) n += f->seg_off[i + 1] - f->seg_off[i];
-    seg **g = malloc(sizeof *g * (n ? n : 1));
-    long *ring = malloc(sizeof *ring * (n ? n : 1)), nr = 0;
-    size_t *next = malloc(sizeof *next * (n ? n : 1));
-    double *ar = NULL;
-    mp_cell_ring *rings = NULL;
-    mp_pt o = {(f->l->bbox[0] + f->l->bbox[2]) / 2, (f->l->bbox[1] + f->l->bbox[3]) / 2};
-    if (!g || !ring || !next) goto nomem;
-    n = 0;
-    for (size_t i = 0; i < f->n; i++) {
-        if (owner[i] != k) continue;
-        for (size_t a = f->seg_off[i]; a < f->seg_off[i + 1]; a++) {
-            seg *s = &f->seg[a];
-            if (s->other != NONE && owner[s->other] == k) continue; /* between two faces of the cell */
-            g[n++] = s;
-        }
-    }
-    nr = link_rings(g, n, ring, next);
-    ar = malloc(sizeof *ar * (size_t)(nr ? nr : 1));
-    rings = calloc((size_t)(nr ? nr : 1), sizeof *rings);
-    if (!ar || !rings) goto nomem;
-    size_t nouter = 0;
-    for (long r = 0; r < nr; r++) {
-        ar[r] = pieces_area(g, ring, n, r, o);
-        if (ring_points(g, ring, next, n, r, &rings[r])) goto nomem;
-        nouter += ar[r] > 0;
-    }
-    cell->polys = calloc(nouter ? nouter : 1, sizeof *cell->polys);
-    if (!cell->polys) goto nomem;
-    cell->npolys = nouter; /* (zeroed: mp__cell_clear copes with a half-filled list) */
-    size_t pi = 0;
-    for (long r = 0; r < nr; r++) { /* each outer ring with the holes inside it */
-        if (ar[r] <= 0) continue;
-        mp_cell_poly *poly = &cell->polys[pi++];
-        poly->rings = calloc((size_t)nr, sizeof *poly->rings);
-        if (!poly->rings) goto nomem;
-        poly->rings[poly->nrings++] = rings[r], rings[r].pts = NULL;
-        for (long h = 0; h < nr; h++)
-            if (ar[h] < 0 && rings[h].pts && mp__pt_in_ring(poly->rings[0].pts, poly->rings[0].n, rings[h].pts[0]))
-                poly->rings[poly->nrings++] = rings[h], rings[h].pts = NULL;
-        cell->area += ar[r];
-    }
-    for (long h = 0; h < nr; h++) cell->area += ar[h] < 0 ? ar[h] : 0;
-    cell->connected = nouter == 1;
-    for (long r = 0; r < nr; r++) free(rings[r].pts);
-    free(g), free(ring), free(next), free(ar), free(rings);
-    return MP_OK;
-nomem:
-    for (long r = 0; rings && r < nr; r++) free(rings[r].pts);
-    free(g), free(ring), free(next), free(ar), free(rings);
-    mp__cell_clear(cell);
-    return MP_ENOMEM;
 }

@@ -1,5 +1,5 @@
 /*
- * faces.h - the layer cut into small faces, and the robots' cells made of
+ * faces.h - the layer cut into small faces, and the GA's cells made of
  * them.
  *
  * The faces are the Voronoi cells, within the layer, of the boundary
@@ -11,7 +11,9 @@
  * (a piece cut off from its point is given to the face beside it) and lies
  * in one part of the layer.
  *
- * A robot's cell is its power-diagram cell made of faces, kept connected:
+ * They are the genetic algorithm's fast measure (the cells returned are
+ * exact: power.h).  The GA's cell of a robot is its power-diagram cell
+ * made of faces, kept connected:
  * a face goes to the site nearest its centroid in power distance
  * |x - p|^2 - w (w = 0 unless balancing exactly: plain Voronoi), each cell
  * keeps the largest connected piece of its faces, and a piece cut off from
@@ -23,7 +25,6 @@
 #define MP_FACES_H
 
 #include "bindex.h"
-#include "cells.h"
 #include "sample.h"
 
 typedef struct mp__faces mp__faces;
@@ -67,11 +68,5 @@ void mp__faces_grow(mp__faces *f, size_t part, const size_t *site, const double 
 /* Length (mm) of the border between cells k and j of an assignment, for
  * every pair, as a dense n x n matrix len[k * n + j]. */
 void mp__faces_borders(const mp__faces *f, const int *owner, size_t n, double *len);
-
-/* The polygons of cell k of an assignment: in each polygon rings[0] is the
- * outer ring (counter-clockwise), the others holes.  Fills *cell (polys,
- * npolys, area, connected; free with mp__cell_clear).  Returns MP_OK or
- * MP_ENOMEM. */
-int mp__faces_cell(const mp__faces *f, const int *owner, int k, mp_cell *cell);
 
 #endif

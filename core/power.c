@@ -149,11 +149,6 @@ void mp__power_free(mp__power *pw)
     free(pw);
 }
 
-double mp__power_quantum(const mp__power *pw)
-{
-    return pw->q;
-}
-
 size_t mp__power_moved(const mp__power *pw)
 {
     return pw->moved;

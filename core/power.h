@@ -34,9 +34,6 @@ typedef struct mp__power mp__power;
 int mp__power_new(const mp__layer *l, size_t part, mp__power **out, mp_error *err);
 void mp__power_free(mp__power *pw);
 
-/* The grid quantum q, mm: the scale of the cells' rounding. */
-double mp__power_quantum(const mp__power *pw);
-
 /* The cells of the n >= 1 sites pt (distinct, in the part) with weights w
  * (mm^2; NULL = all 0): areas[k] (mm^2) of the connected cells (of the
  * plain power cells, pieces and all, unless connect); when J is
