@@ -653,12 +653,14 @@ static int repair(mp__faces *f)
 
 /* --- building --- */
 
-/* A fixed offset in [-0.3, 0.3) for grid point (row, x), coordinate c:
- * a lattice would line up with straight borders, whose faces would then
- * change hands a whole row at once. */
-static double jitter(long row, double x, int c, unsigned salt)
+/* A fixed offset in [-0.3, 0.3) for grid point (row, col), coordinate c
+ * (a lattice would line up with straight borders, whose faces would then
+ * change hands a whole row at once).  Keyed on the point's place in the
+ * grid, not its coordinates: the same shape moved or scaled gets the same
+ * faces. */
+static double jitter(long row, long col, int c, unsigned salt)
 {
-    uint64_t z = (uint64_t)row * 0x9E3779B97F4A7C15u ^ (uint64_t)llround(x * 1024) * 0xBF58476D1CE4E5B9u ^ (uint64_t)c ^
+    uint64_t z = (uint64_t)row * 0x9E3779B97F4A7C15u ^ (uint64_t)col * 0xBF58476D1CE4E5B9u ^ (uint64_t)c ^
                  (uint64_t)salt * 0xD6E8FEB86659FD93u;
     z ^= z >> 31, z *= 0x94D049BB133111EBu, z ^= z >> 29;
     return ((double)(z >> 11) / 9007199254740992.0 - 0.5) * 0.6;
@@ -677,8 +679,10 @@ static long grid_points(const mp__faces *f, double h, unsigned salt, mp_pt **pts
     for (long row = 0;; row++) {
         double y = bb[1] + dy * ((double)row + 0.5);
         if (y >= bb[3]) break;
-        for (double x = bb[0] + h * ((row & 1) ? 0.5 : 0.25); x < bb[2]; x += h) {
-            mp_pt p = {x + jitter(row, x, 0, salt) * h, y + jitter(row, x, 1, salt) * h};
+        for (long col = 0;; col++) {
+            double x = bb[0] + h * ((double)col + ((row & 1) ? 0.5 : 0.25));
+            if (x >= bb[2]) break;
+            mp_pt p = {x + jitter(row, col, 0, salt) * h, y + jitter(row, col, 1, salt) * h};
             if (!mp__bindex_inside(f->bi, p) || mp__bindex_dist(f->bi, p) < h / 2) continue;
             if (n == cap) {
                 cap = 2 * cap + 16;

@@ -15,7 +15,8 @@ the CLI partitions the layer, and this script checks, with its own geometry:
 - efficiency = (layer area / N) / largest robot's work, recomputed here and equal to the result's;
   >= 0.85 on every layer with N <= 64, >= 0.95 on 90 % of the layers;
 - the exact balance: max/min within parts <= 1.01 on every layer with N <= 64;
-- --robots N gives N robots.
+- --robots N gives N robots;
+- the same shape moved by 1000 mm or scaled x10 gets the same robots and cells (areas to 1e-6).
 
 Usage: cells_test.py CLI [--table]   (--table prints one row per layer for the README)
 """
@@ -194,6 +195,31 @@ def main():
             r, e = run(cli, f, ["--robots", str(n)])
             if r is None or r["robots"] != n or len(r["cells"]) != n:
                 fails.append("%s --robots %d: %s" % (os.path.basename(f), n, e or "got %d" % r["robots"]))
+    # the same shape moved by 1000 mm or scaled x10 gets the same answer (tolerances scale with the layer)
+    same = [f for f in files if os.path.basename(f) in ("syn_L.json", "real_dragon_x050.json", "horse.json")]
+    for f in same:
+        g = json.load(open(f))
+        g = g.get("geometry", g)
+        got = {}
+        with tempfile.TemporaryDirectory() as d:
+            for key, fn in (("as is", lambda x, y: [x, y]), ("x10", lambda x, y: [10 * x, 10 * y]),
+                            ("+1000", lambda x, y: [x + 1000, y - 1000])):
+                polys = g["coordinates"] if g["type"] == "MultiPolygon" else [g["coordinates"]]
+                moved = [[[fn(x, y) for x, y in ring] for ring in poly] for poly in polys]
+                path = os.path.join(d, "v.json")
+                json.dump({"type": "MultiPolygon", "coordinates": moved}, open(path, "w"))
+                r, e = run(cli, path)
+                got[key] = r
+        base = got["as is"]
+        for key, k in (("x10", 100.0), ("+1000", 1.0)):
+            r = got[key]
+            if base is None or r is None or r["robots"] != base["robots"]:
+                fails.append("%s %s: robots %s, as is %s" % (os.path.basename(f), key, r and r["robots"],
+                                                             base and base["robots"]))
+                continue
+            worst = max(abs(c["area"] / k - b["area"]) / b["area"] for c, b in zip(r["cells"], base["cells"]))
+            if worst > 1e-6:
+                fails.append("%s %s: cell areas differ by %.2e (relative)" % (os.path.basename(f), key, worst))
     if "--table" in sys.argv:
         print("| layer | N | efficiency | seam excess | power-cell difference | pieces moved | max/min in parts |")
         print("|---|---|---|---|---|---|---|")
@@ -206,7 +232,7 @@ def main():
               % (len(rows), 100 * ex[len(ex) // 2], 100 * ex[-1], min(row[2] for row in rows)))
     for f in fails:
         print("FAIL:", f)
-    print("%d passed, %d failed" % (len(rows) + len(two) * 3 - len(fails), len(fails)))
+    print("%d passed, %d failed" % (len(rows) + len(two) * 3 + 2 * len(same) - len(fails), len(fails)))
     sys.exit(1 if fails else 0)
 
 

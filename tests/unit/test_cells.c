@@ -303,6 +303,31 @@ static void objective_is_the_cells_returned(void **state)
     }
 }
 
+/* A right isosceles triangle (the section of CGAL's tetrahedron.off that
+ * once failed with faces of negative area): answered, with exact cells,
+ * whether the GA's faces could be built on it or the placement fell back
+ * to even sites (search.placement). */
+static void right_triangle_is_answered(void **state)
+{
+    (void)state;
+    mp_pt pts[3] = {{0, 0}, {75, 0}, {0, 75}};
+    mp_ring_in ring = {pts, 3};
+    mp_polygon_in poly = {&ring, 1};
+    mp_layer_in in = {&poly, 1, 0, 0};
+    for (int robots = 0; robots <= 5; robots += 5) {
+        mp_params p;
+        mp_params_init(&p);
+        p.robots = robots;
+        mp_result *r = NULL;
+        mp_error err;
+        if (mp_partition(&in, &p, NULL, &r, &err) != MP_OK) fail_msg("%d robots: %s", robots, err.msg);
+        assert_true(r->search.placement && (!strcmp(r->search.placement, "ga") || !strcmp(r->search.placement, "even")));
+        assert_true(fabs(r->area - 2812.5) < 1e-9);
+        if (!(r->imbalance.within_parts <= 1.01)) fail_msg("%d robots: max/min %.4f", r->robots, r->imbalance.within_parts);
+        mp_result_free(r);
+    }
+}
+
 /* The invariants check passes a real result and fails each kind of
  * broken one with MP_EINTERNAL; the incident file holds the layer. */
 static void invariants_are_checked(void **state)
@@ -366,6 +391,7 @@ int main(void)
         cmocka_unit_test(exact_balance),
         cmocka_unit_test(objective_is_the_cells_returned),
         cmocka_unit_test(invariants_are_checked),
+        cmocka_unit_test(right_triangle_is_answered),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
