@@ -133,6 +133,7 @@ typedef struct builder {
     const mp__samples *s;
     const mp_pt *pts;   /* face points */
     const double *vxy;
+    const size_t *vs;   /* the 3 points of each Voronoi vertex's circle */
     vec segs, xings;
     size_t *cand;       /* edges met along the current ridge */
     size_t ncand, candcap;
@@ -201,12 +202,31 @@ static int add_seg(vec *v, mp_pt p, mp_pt q, size_t face, size_t other)
     return 0;
 }
 
+/* Which way along the bisector of ridge rd (+1: to the left of s[0] ->
+ * s[1]) its Voronoi vertex v lies, from the vertex's third point k: the
+ * circumcentre is on k's side when the angle at k is acute.  Exact enough
+ * where the vertex's computed coordinates are not: a nearly collinear
+ * triple puts its circumcentre 1e15 mm out, on either side by rounding.
+ * The side of k is CGAL's exact orientation, the one the triangulation
+ * was built on. */
+static double far_side(const builder *b, const mp_geom_ridge *rd, size_t v)
+{
+    size_t k = b->vs[3 * v];
+    for (int i = 0; i < 3; i++)
+        if (b->vs[3 * v + i] != rd->s[0] && b->vs[3 * v + i] != rd->s[1]) k = b->vs[3 * v + i];
+    mp_pt si = b->pts[rd->s[0]], sj = b->pts[rd->s[1]], sk = b->pts[k];
+    double dot = (si.x - sk.x) * (sj.x - sk.x) + (si.y - sk.y) * (sj.y - sk.y); /* well conditioned: k is far */
+    int left = mp_geom_orientation(&si.x, &sj.x, &sk.x) > 0; /* from one end or the other: sliver, not collinear */
+    return left == (dot > 0) ? 1 : -1;
+}
+
 /* The ridge as a segment p -> q that holds all of it near the layer.  A
  * Voronoi vertex far away (the circumcentre of three nearly collinear
  * points can be 1e15 mm off) is replaced by a point on the ridge's line
  * (the bisector of its two points, well conditioned) a few box sizes out,
- * and a ray ends there; the vertices near the layer keep their exact
- * coordinates, which the ridges meeting there share. */
+ * on the side far_side says, and a ray ends there; the vertices near the
+ * layer keep their exact coordinates, which the ridges meeting there
+ * share. */
 static void ridge_ends(const builder *b, const mp_geom_ridge *rd, mp_pt *pp, mp_pt *qq)
 {
     mp_pt si = b->pts[rd->s[0]], sj = b->pts[rd->s[1]];
@@ -217,13 +237,16 @@ static void ridge_ends(const builder *b, const mp_geom_ridge *rd, mp_pt *pp, mp_
     mp_pt c = {(bb[0] + bb[2]) / 2, (bb[1] + bb[3]) / 2};
     double far = 3 * (mp__len(bb[2] - bb[0], bb[3] - bb[1]) + mp__len(m.x - c.x, m.y - c.y));
     mp_pt p = {b->vxy[2 * rd->v[0]], b->vxy[2 * rd->v[0] + 1]}, q = {HUGE_VAL, HUGE_VAL};
-    double tp = (p.x - m.x) * d.x + (p.y - m.y) * d.y, tq = -HUGE_VAL; /* a ray: outwards, along -d */
-    if (rd->v[1] != MP_GEOM_RAY) {
-        q = (mp_pt){b->vxy[2 * rd->v[1]], b->vxy[2 * rd->v[1] + 1]};
-        tq = (q.x - m.x) * d.x + (q.y - m.y) * d.y;
+    double tq = -HUGE_VAL; /* a ray: outwards, along -d */
+    if (rd->v[1] != MP_GEOM_RAY) q = (mp_pt){b->vxy[2 * rd->v[1]], b->vxy[2 * rd->v[1] + 1]};
+    if (!(mp__len(p.x - c.x, p.y - c.y) <= far)) {
+        double tp = far * far_side(b, rd, rd->v[0]);
+        p = (mp_pt){m.x + tp * d.x, m.y + tp * d.y};
     }
-    if (!(mp__len(p.x - c.x, p.y - c.y) <= far)) tp = fmax(-far, fmin(far, tp)), p = (mp_pt){m.x + tp * d.x, m.y + tp * d.y};
-    if (!(mp__len(q.x - c.x, q.y - c.y) <= far)) tq = fmax(-far, fmin(far, tq)), q = (mp_pt){m.x + tq * d.x, m.y + tq * d.y};
+    if (rd->v[1] == MP_GEOM_RAY || !(mp__len(q.x - c.x, q.y - c.y) <= far)) {
+        tq = rd->v[1] == MP_GEOM_RAY ? -far : far * far_side(b, rd, rd->v[1]);
+        q = (mp_pt){m.x + tq * d.x, m.y + tq * d.y};
+    }
     *pp = p;
     *qq = q;
 }
@@ -400,7 +423,7 @@ static int cut_all(const mp__layer *l, const mp__bindex *bi, const mp__samples *
     double *xy = malloc(sizeof *xy * 2 * n), *vxy = NULL;
     size_t *vs = NULL, nv = 0, nr = 0;
     mp_geom_ridge *rd = NULL;
-    builder b = {l, bi, s, pts, NULL, {NULL, 0, 0, sizeof(seg)}, {NULL, 0, 0, sizeof(xing)}, NULL, 0, 0, 0, 0};
+    builder b = {l, bi, s, pts, NULL, NULL, {NULL, 0, 0, sizeof(seg)}, {NULL, 0, 0, sizeof(xing)}, NULL, 0, 0, 0, 0};
     char msg[200] = "";
     int rc = MP_ENOMEM;
     if (!xy) goto out;
@@ -413,7 +436,7 @@ static int cut_all(const mp__layer *l, const mp__bindex *bi, const mp__samples *
     }
     b.scale = mp__len(l->bbox[2] - l->bbox[0], l->bbox[3] - l->bbox[1]);
     if (snap_vertices(vxy, nv, 1e-12 * b.scale)) goto out;
-    b.vxy = vxy;
+    b.vxy = vxy, b.vs = vs;
     for (size_t r = 0; r < nr; r++)
         if (cut_ridge(&b, &rd[r], r)) goto out;
     if (cut_rings(&b, rd)) goto out;

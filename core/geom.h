@@ -54,6 +54,11 @@ int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t **vsamples,
                     mp_geom_ridge **ridges, size_t *nr, char *msg,
                     size_t msglen) MP_GEOM_NOEXCEPT;
 
+/* The exact sign of the orientation of a, b, c (2 doubles each): 1 when
+ * they turn left, -1 right, 0 collinear (CGAL's exact predicate: the one
+ * the Delaunay triangulation itself answers to). */
+int mp_geom_orientation(const double *a, const double *b, const double *c) MP_GEOM_NOEXCEPT;
+
 /* A triangle soup read from a mesh file with CGAL's readers: STL (binary
  * or ASCII), OBJ or OFF, format "stl", "obj" or "off" (mesh.c reads OFF
  * and OBJ itself: CGAL's readers reserve what a file's counts say).  Faces with more than three vertices

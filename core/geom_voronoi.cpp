@@ -118,3 +118,9 @@ extern "C" int mp_geom_voronoi(const double *xy, size_t n, double **vxy, size_t 
     return mp_geom::guarded([&] { return voronoi_body(xy, n, vxy, vsamples, nv, ridges, nr); }, msg, msglen,
                             "the Voronoi diagram");
 }
+
+extern "C" int mp_geom_orientation(const double *a, const double *b, const double *c) noexcept
+{
+    CGAL::Orientation o = CGAL::orientation(K::Point_2(a[0], a[1]), K::Point_2(b[0], b[1]), K::Point_2(c[0], c[1]));
+    return o == CGAL::LEFT_TURN ? 1 : o == CGAL::RIGHT_TURN ? -1 : 0;
+}

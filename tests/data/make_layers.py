@@ -127,6 +127,9 @@ def layers():
     L["sliver"] = ("near-collinear sliver triangle 100 mm long, 0.01 mm high",
                    poly([ring([(0, 0), (100, 0), (50, 0.01)])]))
     L["long_thin_rect"] = ("rectangle 1e7 x 1e-3 mm", poly([ring([(0, 0), (1e7, 0), (1e7, 1e-3), (0, 1e-3)])]))
+    L["right_triangle"] = ("right isosceles triangle, legs 75 mm: the section of CGAL's tetrahedron.off whose faces "
+                           "once had negative areas (a far circumcentre put on the wrong side; issue 19)",
+                           poly([ring([(0, 0), (75, 0), (0, 75)])]))
     return L
 
 
