@@ -18,8 +18,7 @@ static double merit(const double *a, size_t n, const double *target)
     return m;
 }
 
-/* max/min - 1 of the areas over their targets. */
-static double spread(const double *a, size_t n, const double *target)
+double mp__balance_spread(const double *a, size_t n, const double *target)
 {
     double lo = HUGE_VAL, hi = 0;
     for (size_t k = 0; k < n; k++) lo = fmin(lo, a[k] / target[k]), hi = fmax(hi, a[k] / target[k]);
@@ -92,7 +91,7 @@ int mp__balance(mp__balance_eval eval, void *user, const mp_pt *pt, size_t n, co
         goto out;
     }
     memcpy(cw, w, sizeof *w * n), memcpy(ca, areas, sizeof *ca * n); /* w, areas: the best so far (by max/min) */
-    double err = spread(areas, n, target), m0 = merit(ca, n, target);
+    double err = mp__balance_spread(areas, n, target), m0 = merit(ca, n, target);
     while (steps < max_iter && err > tol) {
         memcpy(H, J, sizeof *H * n * n);
         for (size_t k = 0; k < n; k++) {
@@ -111,7 +110,7 @@ int mp__balance(mp__balance_eval eval, void *user, const mp_pt *pt, size_t n, co
             if (m < m0) {
                 moved = 1, m0 = m;
                 memcpy(cw, tw, sizeof *cw * n), memcpy(ca, ta, sizeof *ca * n), memcpy(J, tJ, sizeof *J * n * n);
-                double e = spread(ca, n, target);
+                double e = mp__balance_spread(ca, n, target);
                 if (e < err) { /* the best so far */
                     err = e;
                     memcpy(w, cw, sizeof *w * n), memcpy(areas, ca, sizeof *areas * n);

@@ -22,6 +22,10 @@
  * error). */
 typedef int (*mp__balance_eval)(void *user, const double *w, double *areas, double *J);
 
+/* max/min - 1 of areas a[n] over their targets (HUGE_VAL when a cell is
+ * empty): what the balance brings under its tolerance. */
+double mp__balance_spread(const double *a, size_t n, const double *target);
+
 /* J from the border lengths L[k * n + j] (mm) of a power diagram of the
  * sites pt: the weighted Laplacian of the module comment. */
 void mp__balance_laplacian(const double *L, const mp_pt *pt, size_t n, double *J);

@@ -361,14 +361,6 @@ static int eval_power(void *user, const double *w, double *areas, double *J)
     return mp__power_cells(e->pw, e->pt, w, e->n, e->connect, areas, J, &e->err) == MP_OK ? 0 : -1;
 }
 
-/* max/min - 1 of areas over targets (HUGE_VAL with an empty cell). */
-static double spread_of(const double *a, const double *t, size_t m)
-{
-    double lo = HUGE_VAL, hi = 0;
-    for (size_t k = 0; k < m; k++) lo = fmin(lo, a[k] / t[k]), hi = fmax(hi, a[k] / t[k]);
-    return lo > 0 ? hi / lo - 1 : HUGE_VAL;
-}
-
 /* Newton on the plain power cells (smooth in the weights) towards
  * targets that are moved, round after round, by what the connected cells
  * still lack (a piece given away is asked for again): w, a get the
@@ -391,7 +383,7 @@ static int balance_raw(power_eval *pe, const mp_pt *pt, size_t m, const double *
             break;
         }
         steps += it + 1;
-        double e = spread_of(a, target, m), lo = HUGE_VAL;
+        double e = mp__balance_spread(a, m, target), lo = HUGE_VAL;
         if (e < *best) *best = e, memcpy(bw, w, sizeof *bw * m);
         if (e <= MP_CELLS_EXACT_TOL) break;
         for (size_t k = 0; k < m; k++) t2[k] += MP_CELLS_ROUND_STEP * (target[k] - a[k]), lo = fmin(lo, t2[k]);
@@ -427,11 +419,11 @@ static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, co
     int ex = 0, ex2 = 0;
     if (it >= 0 && raw >= 0 && e1 > MP_CELLS_EXACT_TOL) {
         ex = mp__balance(eval_power, &pe, pt, m, target, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, w, a);
-        e1 = ex < 0 ? HUGE_VAL : spread_of(a, target, m);
+        e1 = ex < 0 ? HUGE_VAL : mp__balance_spread(a, m, target);
     }
     if (it >= 0 && raw >= 0 && ex >= 0 && e1 > MP_CELLS_EXACT_TOL) {
         ex2 = mp__balance(eval_power, &pe, pt, m, target, MP_CELLS_EXACT_STEPS, MP_CELLS_EXACT_TOL, w2, a2);
-        double e2 = ex2 < 0 ? HUGE_VAL : spread_of(a2, target, m);
+        double e2 = ex2 < 0 ? HUGE_VAL : mp__balance_spread(a2, m, target);
         if (e2 < e1) memcpy(w, w2, sizeof *w * m), e1 = e2;
         if (e1 == HUGE_VAL) memset(w, 0, sizeof *w * m);
     }
@@ -454,7 +446,7 @@ static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_
                        mp_error *err)
 {
     const double *target = j->target + k0;
-    double e = spread_of(a, target, m), *w2 = malloc(sizeof *w2 * m), *a2 = malloc(sizeof *a2 * m);
+    double e = mp__balance_spread(a, m, target), *w2 = malloc(sizeof *w2 * m), *a2 = malloc(sizeof *a2 * m);
     int rc = w2 && a2 ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory balancing the cells"), tries = 0;
     static const long step[] = {1, -1, 2, -2, 4, -4};
     int most = m <= 64 ? MP_CELLS_NUDGES : 2; /* (each try is a whole balance: dear with many robots) */
@@ -473,8 +465,8 @@ static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_
             j->site[k0 + worst] = to, pt[worst] = j->s->pts[to];
             memcpy(w2, w, sizeof *w2 * m);
             rc = balance_part(j, pw, p, k0, m, pt, w2, a2, err);
-            double e2 = rc == MP_OK && mp__power_cells(pw, pt, w2, m, 1, a2, NULL, err) == MP_OK ? spread_of(a2, target, m)
-                                                                                                   : HUGE_VAL;
+            if (rc == MP_OK) rc = mp__power_cells(pw, pt, w2, m, 1, a2, NULL, err);
+            double e2 = rc == MP_OK ? mp__balance_spread(a2, m, target) : HUGE_VAL;
             if (e2 < e) {
                 e = e2, kept = 1;
                 memcpy(w, w2, sizeof *w * m), memcpy(a, a2, sizeof *a * m);
