@@ -40,7 +40,6 @@ typedef struct job {
     double *part_area;  /* per polygon, mm^2 */
     mp_pt *part_mid;    /* area centroid per polygon */
     size_t *first_ring; /* per polygon: its rings are first_ring[p] .. first_ring[p + 1] */
-    double perim;       /* of the layer, mm */
     double plan;        /* the planned makespan: the largest robot's work, mm^2 */
     size_t *group;      /* per polygon: the part whose robots print it */
     size_t *rider;      /* per polygon without robots: the robot printing it */
@@ -637,24 +636,18 @@ static int imbalance(mp_result *r)
     return 0;
 }
 
-/* The placement samples and their faces: faces of about `share` of the
- * smallest cell (h = sqrt of that area), boundary samples every h / fine
- * mm (fine sites for the GA, fine = 1 after it). */
-static int make_faces(job *j, double share, double fine, double most, mp_error *err)
+/* The placement samples and their faces: faces of about MP_CELLS_GA_SHARE
+ * of the smallest cell (h = sqrt of that area; at most about
+ * MP_CELLS_GA_FACES of them), boundary samples every h / MP_CELLS_GA_FINE
+ * mm. */
+static int make_faces(job *j, mp_error *err)
 {
-    mp__samples_free(j->s);
-    mp__faces_free(j->faces);
-    j->s = NULL, j->faces = NULL;
     double cell = HUGE_VAL; /* the smallest cell a part will have */
     for (size_t p = 0; p < j->l->npolys; p++)
         if (j->r->robots_by_part[p] > 0) cell = fmin(cell, j->part_area[p] / j->r->robots_by_part[p]);
-    double h = sqrt(fmax(cell * share, j->l->area / most)), perim = 0;
-    for (size_t k = 0; k < j->l->nrings; k++)
-        for (size_t i = j->l->ring_off[k], b = j->l->ring_off[k + 1]; i < b; i++) {
-            mp_pt u = j->l->pts[i], v = j->l->pts[i + 1 < b ? i + 1 : j->l->ring_off[k]];
-            perim += mp__len(v.x - u.x, v.y - u.y);
-        }
-    size_t want = (size_t)ceil(perim / h * fine), least = (size_t)j->r->robots * MP_CELLS_MIN_SAMPLES_PER_ROBOT;
+    double h = sqrt(fmax(cell * MP_CELLS_GA_SHARE, j->l->area / MP_CELLS_GA_FACES));
+    size_t want = (size_t)ceil(mp__layer_perimeter(j->l) / h * MP_CELLS_GA_FINE);
+    size_t least = (size_t)j->r->robots * MP_CELLS_MIN_SAMPLES_PER_ROBOT;
     if (want < least) want = least;
     if (want > MP_MAX_SAMPLES) want = MP_MAX_SAMPLES;
     int rc = mp__samples_build(j->l, want, 0, &j->s, err);
@@ -686,7 +679,7 @@ static int check_work(job *j, mp_error *err)
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
                     mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err)
 {
-    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0};
+    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0};
     double *w = NULL;
     int rc = MP_ENOMEM;
     r->nparts = l->npolys;
@@ -702,7 +695,7 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     }
     r->robots = share_robots(&j, robots);
     if (r->robots < 0) goto nomem;
-    rc = make_faces(&j, MP_CELLS_GA_SHARE, MP_CELLS_GA_FINE, MP_CELLS_GA_FACES, err);
+    rc = make_faces(&j, err);
     if (rc == MP_EGEOM && j.s) { /* the faces failed (faces.h): even sites, then the exact cells as ever */
         rc = MP_OK;
         if (err) err->code = MP_OK, err->msg[0] = 0;

@@ -50,17 +50,6 @@ static double poly_dist(const mp_cell_poly *c, mp_pt p)
     return inside ? 0 : best;
 }
 
-static double perimeter(const mp__layer *l)
-{
-    double s = 0;
-    for (size_t k = 0; k < l->nrings; k++)
-        for (size_t i = l->ring_off[k], b = l->ring_off[k + 1]; i < b; i++) {
-            mp_pt u = l->pts[i], v = l->pts[i + 1 < b ? i + 1 : l->ring_off[k]];
-            s += mp__len(v.x - u.x, v.y - u.y);
-        }
-    return s;
-}
-
 static int check_counts(const mp_params *p, const mp_result *r, mp_error *err)
 {
     int want = p->robots > 0 ? p->robots : r->robots_from_selection, sum = 0;
@@ -80,7 +69,7 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
     int rc = check_counts(p, r, err);
     if (rc != MP_OK) return rc;
     double diag = mp__len(l->bbox[2] - l->bbox[0], l->bbox[3] - l->bbox[1]), dtol = MP_CHECK_LENGTH * diag;
-    double atol = MP_CHECK_AREA * l->area + perimeter(l) * dtol, total = 0;
+    double atol = MP_CHECK_AREA * l->area + mp__layer_perimeter(l) * dtol, total = 0;
     int *seen = calloc(r->nparts ? r->nparts : 1, sizeof *seen);
     if (!seen) return mp__seterr(err, MP_ENOMEM, "out of memory checking the result");
     for (int k = 0; k < r->robots && rc == MP_OK; k++) {

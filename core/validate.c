@@ -81,6 +81,17 @@ double mp__ring_area(const mp__layer *l, size_t k)
     return a / 2;
 }
 
+double mp__layer_perimeter(const mp__layer *l)
+{
+    double s = 0;
+    for (size_t k = 0; k < l->nrings; k++)
+        for (size_t i = l->ring_off[k], b = l->ring_off[k + 1]; i < b; i++) {
+            mp_pt u = l->pts[i], v = l->pts[i + 1 < b ? i + 1 : l->ring_off[k]];
+            s += mp__len(v.x - u.x, v.y - u.y);
+        }
+    return s;
+}
+
 int mp__pt_in_ring(const mp_pt *r, size_t n, mp_pt p)
 {
     int in = 0;

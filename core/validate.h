@@ -68,4 +68,7 @@ static inline double mp__len(double x, double y)
 /* Signed area of ring k (positive when counter-clockwise), mm^2. */
 double mp__ring_area(const mp__layer *l, size_t k);
 
+/* Length of all of l's rings, mm. */
+double mp__layer_perimeter(const mp__layer *l);
+
 #endif
