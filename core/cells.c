@@ -12,6 +12,7 @@
 #include "faces.h"
 #include "place.h"
 #include "power.h"
+#include "robot.h"
 
 void mp__cell_clear(mp_cell *c)
 {
@@ -52,6 +53,10 @@ typedef struct job {
     mp__cells_progress_fn cb;
     void *cb_user;
     int gens_done, gens_total;
+    size_t *base_of;    /* params.bases: per robot, its base */
+    mp_pt *base_at;     /* per base: the boundary point nearest to it */
+    size_t *base_part;  /* per base: the part of that point */
+    size_t *moved;      /* per part: pieces its power cells gave away */
 } job;
 
 /* Areas and centroids of the parts. */
@@ -235,23 +240,26 @@ static size_t middle_sample(const job *j, size_t p)
     return best;
 }
 
-/* The warm start of part p (samples [lo, hi)): the nearest sample of the
- * layer to each of the warm result's sites, when it is in the part, at
- * most n, in the warm result's robot order.  Returns how many. */
+/* The warm start of part p (samples [lo, hi)): for each of the warm
+ * result's sites whose nearest sample of the layer is in the part, the
+ * nearest sample of the part no site took before it; at most n, in the
+ * warm result's robot order.  Returns how many. */
 static size_t warm_genes(const job *j, size_t lo, size_t hi, size_t n, size_t *genes)
 {
     const mp_result *w = j->ctx ? j->ctx->warm : NULL;
     size_t m = 0;
     for (size_t k = 0; w && k < (size_t)w->robots && m < n; k++) {
-        size_t best = 0;
-        double bd = HUGE_VAL;
+        size_t best = 0, free_best = SIZE_MAX;
+        double bd = HUGE_VAL, fd = HUGE_VAL;
         for (size_t i = 0; i < j->s->n; i++) {
             double d = mp__len(j->s->pts[i].x - w->sites[k].x, j->s->pts[i].y - w->sites[k].y);
             if (d < bd) bd = d, best = i;
+            if (i < lo || i >= hi || d >= fd) continue;
+            int taken = 0;
+            for (size_t q = 0; q < m && !taken; q++) taken = genes[q] == i;
+            if (!taken) fd = d, free_best = i;
         }
-        int seen = best < lo || best >= hi;
-        for (size_t q = 0; q < m && !seen; q++) seen = genes[q] == best;
-        if (!seen) genes[m++] = best;
+        if (best >= lo && best < hi && free_best != SIZE_MAX) genes[m++] = free_best;
     }
     return m;
 }
@@ -261,6 +269,74 @@ static void even_sites(const job *j, size_t p, size_t n, size_t *site)
 {
     size_t r = j->first_ring[p], a = j->s->ring_off[r], len = j->s->ring_off[r + 1] - a;
     for (size_t i = 0; i < n; i++) site[i] = a + i * len / n;
+}
+
+/* params.bases: each base's nearest boundary point and its part; the
+ * robots are the bases within reach of theirs (every base when reach is
+ * 0), listed part by part; a part no base is nearest rides with the
+ * robot whose base is nearest to its centroid.  MP_EUNREACH when no base
+ * reaches the layer. */
+static int bases_robots(job *j, mp_error *err)
+{
+    const mp__layer *l = j->l;
+    const mp_params *p = j->p;
+    size_t nb = p->nbases, n = 0, best = 0;
+    j->base_at = malloc(sizeof *j->base_at * nb);
+    j->base_part = malloc(sizeof *j->base_part * nb);
+    j->base_of = malloc(sizeof *j->base_of * nb);
+    if (!j->base_at || !j->base_part || !j->base_of) return mp__seterr(err, MP_ENOMEM, "out of memory placing the bases");
+    double *d = malloc(sizeof *d * nb);
+    if (!d) return mp__seterr(err, MP_ENOMEM, "out of memory placing the bases");
+    for (size_t b = 0; b < nb; b++) {
+        d[b] = HUGE_VAL;
+        for (size_t r = 0; r < l->nrings; r++)
+            for (size_t i = l->ring_off[r], e = l->ring_off[r + 1]; i < e; i++) {
+                mp_pt a = l->pts[i], c = l->pts[i + 1 < e ? i + 1 : l->ring_off[r]], q = mp__nearest_on_seg(p->bases[b], a, c);
+                double dd = mp__len(q.x - p->bases[b].x, q.y - p->bases[b].y);
+                if (dd < d[b]) d[b] = dd, j->base_at[b] = q, j->base_part[b] = l->ring_poly[r];
+            }
+        if (d[b] < d[best]) best = b;
+    }
+    for (size_t q = 0; q < l->npolys; q++)
+        for (size_t b = 0; b < nb; b++)
+            if (j->base_part[b] == q && (p->robot.reach == 0 || d[b] <= p->robot.reach))
+                j->base_of[n++] = b, j->r->robots_by_part[q]++;
+    double dbest = d[best];
+    free(d);
+    if (n == 0)
+        return mp__seterr(err, MP_EUNREACH, "no base reaches the layer: the nearest, base %zu at (%g, %g), is %.4g mm from "
+                          "the layer's boundary at (%g, %g), and the robots reach %g mm", best, p->bases[best].x,
+                          p->bases[best].y, dbest, j->base_at[best].x, j->base_at[best].y, p->robot.reach);
+    for (size_t q = 0; q < l->npolys; q++) {
+        j->group[q] = q;
+        if (j->r->robots_by_part[q]) continue;
+        double nd = HUGE_VAL;
+        for (size_t k = 0; k < n; k++) {
+            mp_pt b = p->bases[j->base_of[k]];
+            double dd = mp__len(b.x - j->part_mid[q].x, b.y - j->part_mid[q].y);
+            if (dd < nd) nd = dd, j->group[q] = j->base_part[j->base_of[k]];
+        }
+    }
+    j->plan = 0;
+    return (int)n;
+}
+
+/* params.bases: each robot's site, the sample of its part nearest to its
+ * base's boundary point that no robot took before it. */
+static void sites_at_bases(job *j)
+{
+    for (size_t k = 0; k < (size_t)j->r->robots; k++) {
+        size_t b = j->base_of[k], r0 = j->first_ring[j->base_part[b]], r1 = j->first_ring[j->base_part[b] + 1];
+        double bd = HUGE_VAL;
+        j->site[k] = j->s->ring_off[r0];
+        for (size_t i = j->s->ring_off[r0]; i < j->s->ring_off[r1]; i++) {
+            int taken = 0;
+            for (size_t q = 0; q < k && !taken; q++) taken = j->site[q] == i;
+            double dd = mp__len(j->s->pts[i].x - j->base_at[b].x, j->s->pts[i].y - j->base_at[b].y);
+            if (!taken && dd < bd) bd = dd, j->site[k] = i;
+        }
+    }
+    j->r->search.placement = "bases";
 }
 
 /* Sites for every part: the GA where a part has two robots or more (sites
@@ -490,7 +566,7 @@ static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_er
     if (!pt || !a) goto nomem;
     if ((rc = mp__power_new(j->l, p, &pw, err)) != MP_OK) goto out;
     for (size_t k = 0; k < m; k++) pt[k] = j->s->pts[j->site[k0 + k]];
-    int exact = j->p->balance == MP_BALANCE_EXACT && m >= 2;
+    int exact = j->p->balance != MP_BALANCE_GA && m >= 2;
     if (exact && (rc = balance_part(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
     if (exact && (rc = nudge_sites(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
     if ((rc = mp__power_cells(pw, pt, exact ? w + k0 : NULL, m, 1, a, NULL, err)) != MP_OK) goto out;
@@ -501,12 +577,13 @@ static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_er
         r->sites[k0 + k] = (mp_site){pt[k].x, pt[k].y, ring, at, g};
         mp_cell *c = &r->cells[k0 + k];
         if (mp__power_cell(pw, k, c) != MP_OK) goto nomem;
-        c->robot = k0 + k;
+        c->robot = j->base_of ? j->base_of[k0 + k] : k0 + k;
+        c->from = j->base_of ? j->p->bases[c->robot] : pt[k];
         c->part = p;
         c->weight = exact ? w[k0 + k] : 0;
         j->areas[k0 + k] = c->area;
     }
-    r->pieces_moved += mp__power_moved(pw);
+    j->moved[p] = mp__power_moved(pw);
     goto out;
 nomem:
     rc = mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
@@ -585,6 +662,55 @@ static int attach_islands(job *j)
     return 0;
 }
 
+/* The cells of part p built again (robots k0 .. k0 + m - 1, weights w
+ * warm), their islands kept. */
+static int rebuild_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
+{
+    for (size_t k = k0; k < k0 + m; k++) {
+        mp_cell *c = &j->r->cells[k];
+        mp_island *is = c->islands;
+        size_t ni = c->nislands;
+        c->islands = NULL, c->nislands = 0;
+        mp__cell_clear(c);
+        c->islands = is, c->nislands = ni;
+    }
+    int rc = cells_of_part(j, p, k0, m, w, err);
+    for (size_t k = k0; k < k0 + m; k++)
+        for (size_t i = 0; i < j->r->cells[k].nislands; i++) j->r->cells[k].area += j->r->cells[k].islands[i].area;
+    return rc;
+}
+
+/* MP_BALANCE_TIME: round after round, each robot's target area is scaled
+ * by its part's mean print time over its own (islands included) and the
+ * part's cells balanced again from the weights they have, until the
+ * times are within MP_CELLS_TIME_TOL or MP_CELLS_TIME_ROUNDS rounds. */
+static int balance_time(job *j, double *w, mp_error *err)
+{
+    mp_result *r = j->r;
+    double *t = malloc(sizeof *t * (size_t)r->robots);
+    int rc = t ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory balancing the print times");
+    for (int round = 0; rc == MP_OK && round < MP_CELLS_TIME_ROUNDS; round++) {
+        int changed = 0;
+        for (int k = 0; k < r->robots && rc == MP_OK; k++) {
+            rc = mp__robot_cell(&j->p->robot, &r->cells[k], err);
+            t[k] = r->cells[k].time_s;
+        }
+        for (size_t p = 0, k0 = 0; p < j->l->npolys && rc == MP_OK; k0 += (size_t)r->robots_by_part[p++]) {
+            size_t m = (size_t)r->robots_by_part[p];
+            double lo = HUGE_VAL, hi = 0, mean = 0, sum = 0;
+            for (size_t k = k0; k < k0 + m; k++) lo = fmin(lo, t[k]), hi = fmax(hi, t[k]), mean += t[k] / (double)m;
+            if (m < 2 || !(lo > 0) || hi <= lo * (1 + MP_CELLS_TIME_TOL)) continue;
+            for (size_t k = k0; k < k0 + m; k++) sum += j->target[k] *= sqrt(mean / t[k]); /* (damped) */
+            for (size_t k = k0; k < k0 + m; k++) j->target[k] *= j->part_area[p] / sum;
+            rc = rebuild_part(j, p, k0, m, w, err);
+            changed = 1;
+        }
+        if (!changed) break;
+    }
+    free(t);
+    return rc;
+}
+
 /* Sites, cells and islands into the result. */
 static int fill_result(job *j, double *w, mp_error *err)
 {
@@ -600,7 +726,12 @@ static int fill_result(job *j, double *w, mp_error *err)
         k += m;
     }
     if (attach_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
+    if (j->p->balance == MP_BALANCE_TIME) {
+        int rc = balance_time(j, w, err);
+        if (rc != MP_OK) return rc;
+    }
     for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / j->l->area;
+    for (size_t p = 0; p < j->l->npolys; p++) r->pieces_moved += j->moved[p];
     return MP_OK;
 }
 
@@ -679,7 +810,8 @@ static int check_work(job *j, mp_error *err)
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
                     mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err)
 {
-    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0};
+    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0,
+             NULL, NULL, NULL, NULL};
     double *w = NULL;
     int rc = MP_ENOMEM;
     r->nparts = l->npolys;
@@ -693,7 +825,13 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
                         robots, MP_MAX_ROBOTS);
         goto out;
     }
-    r->robots = share_robots(&j, robots);
+    j.moved = calloc(l->npolys, sizeof *j.moved);
+    if (!j.moved) goto nomem;
+    r->robots = p->nbases ? bases_robots(&j, err) : share_robots(&j, robots);
+    if (p->nbases && r->robots <= 0) {
+        rc = err ? err->code : MP_ENOMEM;
+        goto out;
+    }
     if (r->robots < 0) goto nomem;
     rc = make_faces(&j, err);
     if (rc == MP_EGEOM && j.s) { /* the faces failed (faces.h): even sites, then the exact cells as ever */
@@ -706,7 +844,8 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     j.areas = malloc(sizeof *j.areas * (size_t)r->robots);
     j.owner = malloc(sizeof *j.owner * (j.faces ? mp__faces_count(j.faces) : 1));
     if (!j.site || !j.areas || !j.owner) goto nomem;
-    if ((rc = place_all(&j, err)) != MP_OK) goto out;
+    if (p->nbases) sites_at_bases(&j);
+    else if ((rc = place_all(&j, err)) != MP_OK) goto out;
     if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
     int64_t t_cells = mp__now_ns();
     if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
@@ -718,7 +857,7 @@ nomem:
 out:
     free(w);
     free(j.part_area), free(j.part_mid), free(j.first_ring), free(j.site), free(j.owner), free(j.areas);
-    free(j.group), free(j.rider), free(j.target);
+    free(j.group), free(j.rider), free(j.target), free(j.moved), free(j.base_of), free(j.base_at), free(j.base_part);
     mp__faces_free(j.faces);
     mp__samples_free(j.s);
     return rc;

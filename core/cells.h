@@ -39,6 +39,11 @@
 #define MP_CELLS_ROUND_STEP 0.5 /* times that */
 #define MP_CELLS_NUDGES 12 /* balances with a site slid, where it stops short */
 
+/* MP_BALANCE_TIME: rounds of targets scaled by the print times, and the
+ * max/min - 1 of a part's times they stop at. */
+#define MP_CELLS_TIME_ROUNDS 4
+#define MP_CELLS_TIME_TOL 0.01
+
 /* A robot that prints islands keeps a cell of at least this share of its
  * part's area per robot. */
 #define MP_CELLS_MIN_CELL 0.25

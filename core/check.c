@@ -52,8 +52,8 @@ static double poly_dist(const mp_cell_poly *c, mp_pt p)
 
 static int check_counts(const mp_params *p, const mp_result *r, mp_error *err)
 {
-    int want = p->robots > 0 ? p->robots : r->robots_from_selection, sum = 0;
-    if (r->robots != want || r->robots < 1) return BROKEN("%d robots where %d were asked for", r->robots, want);
+    int want = (p->robots > 0 ? p->robots : r->robots_from_selection) + r->robots_for_reach, sum = 0;
+    if ((!p->nbases && r->robots != want) || r->robots < 1) return BROKEN("%d robots where %d were asked for", r->robots, want);
     for (size_t q = 0; q < r->nparts; q++) sum += r->robots_by_part[q];
     if (sum != r->robots) return BROKEN("robots by part add up to %d, not %d", sum, r->robots);
     for (int k = 1; k < r->robots; k++)

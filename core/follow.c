@@ -131,22 +131,23 @@ static int cmp_pair(const void *a, const void *b)
     return (p->j > q->j) - (p->j < q->j);
 }
 
-/* id[j] for cur's robots: matched robots take their match's id when it
- * is below cur->robots; the others the free ids in ascending order.
- * taken (np + nc bytes) and used (nc bytes) are zeroed scratch. */
-static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, char *taken, char *used, size_t *id)
+/* id[j] for cur's robots: matched robots take their match's id (prev's
+ * robot id) when it is below team; the others the free ids in ascending
+ * order.  taken (np + nc bytes) and used (team bytes) are zeroed scratch. */
+static void assign(const mp_result *prev, const double *overlap, size_t nc, size_t team, pair *pairs, char *taken,
+                   char *used, size_t *id)
 {
-    size_t n = 0;
+    size_t n = 0, np = (size_t)prev->robots;
     for (size_t i = 0; i < np; i++)
         for (size_t j = 0; j < nc; j++)
             if (overlap[i * nc + j] > 0) pairs[n++] = (pair){overlap[i * nc + j], i, j};
     if (n) qsort(pairs, n, sizeof *pairs, cmp_pair);
     for (size_t j = 0; j < nc; j++) id[j] = (size_t)-1;
     for (size_t t = 0; t < n; t++) { /* taken: [0, np) prev matched, [np, np + nc) cur matched */
-        size_t i = pairs[t].i, j = pairs[t].j;
+        size_t i = pairs[t].i, j = pairs[t].j, was = prev->cells[i].robot;
         if (taken[i] || taken[np + j]) continue;
         taken[i] = taken[np + j] = 1;
-        if (i < nc) id[j] = i, used[i] = 1;
+        if (was < team && !used[was]) id[j] = was, used[was] = 1;
     }
     for (size_t j = 0, next = 0; j < nc; j++) {
         if (id[j] != (size_t)-1) continue;
@@ -156,32 +157,69 @@ static void assign(const double *overlap, size_t np, size_t nc, pair *pairs, cha
     }
 }
 
-int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
+typedef struct slot {
+    size_t id, j;
+} slot;
+
+static int by_id(const void *a, const void *b)
+{
+    const slot *p = a, *q = b;
+    return (p->id > q->id) - (p->id < q->id);
+}
+
+/* The share of cur's area printed by the robot with the same id below;
+ * id[j] is the id of overlap's column j. */
+static double carried(const mp_result *prev, const mp_result *cur, const double *overlap, const size_t *id)
+{
+    size_t np = (size_t)prev->robots, nc = (size_t)cur->robots;
+    double same = 0;
+    for (size_t i = 0; i < np; i++)
+        for (size_t j = 0; j < nc; j++)
+            if (prev->cells[i].robot == id[j]) same += overlap[i * nc + j];
+    return cur->area > 0 ? fmin(1.0, same / cur->area) : 0;
+}
+
+int mp_result_follow_team(const mp_result *prev, mp_result *cur, int team, mp_error *err)
 {
     size_t np = (size_t)prev->robots, nc = (size_t)cur->robots, nn = np * nc > 0 ? np * nc : 1;
+    size_t nt = team > 0 ? (size_t)team : nc;
+    if (nt < nc)
+        return mp__seterr(err, MP_EPARAM, "a team of %zu robots cannot print a layer with %zu of them", nt, nc);
     double *overlap = malloc(sizeof *overlap * nn);
     pair *pairs = malloc(sizeof *pairs * nn);
     size_t *id = malloc(sizeof *id * (nc ? nc : 1));
+    slot *o = malloc(sizeof *o * (nc ? nc : 1));
     mp_site *sites = malloc(sizeof *sites * (nc ? nc : 1));
     mp_cell *cells = malloc(sizeof *cells * (nc ? nc : 1));
-    char *taken = calloc(np + nc + 1, 1), *used = calloc(nc + 1, 1);
+    char *taken = calloc(np + nc + 1, 1), *used = calloc(nt + 1, 1);
     int rc = MP_OK;
-    if (!overlap || !pairs || !id || !sites || !cells || !taken || !used || mp__follow_overlap(prev, cur, overlap)) {
+    if (!overlap || !pairs || !id || !o || !sites || !cells || !taken || !used ||
+        mp__follow_overlap(prev, cur, overlap)) {
         rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
         goto out;
     }
-    assign(overlap, np, nc, pairs, taken, used, id);
-    double same = 0;
-    for (size_t j = 0; j < nc; j++) {
-        sites[id[j]] = cur->sites[j];
-        cells[id[j]] = cur->cells[j];
-        cells[id[j]].robot = id[j];
-        if (id[j] < np) same += overlap[id[j] * nc + j];
+    if (cur->bases) { /* (with bases, a robot's id is its base's) */
+        for (size_t j = 0; j < nc; j++) id[j] = cur->cells[j].robot;
+        cur->carried = carried(prev, cur, overlap, id);
+    } else {
+        assign(prev, overlap, nc, nt, pairs, taken, used, id);
+        cur->carried = carried(prev, cur, overlap, id);
+        for (size_t j = 0; j < nc; j++) o[j] = (slot){id[j], j};
+        qsort(o, nc, sizeof *o, by_id);
+        for (size_t k = 0; k < nc; k++) {
+            sites[k] = cur->sites[o[k].j];
+            cells[k] = cur->cells[o[k].j];
+            cells[k].robot = o[k].id;
+        }
+        memcpy(cur->sites, sites, sizeof *sites * nc);
+        memcpy(cur->cells, cells, sizeof *cells * nc);
     }
-    memcpy(cur->sites, sites, sizeof *sites * nc);
-    memcpy(cur->cells, cells, sizeof *cells * nc);
-    cur->carried = cur->area > 0 ? fmin(1.0, same / cur->area) : 0;
 out:
-    free(overlap), free(pairs), free(id), free(sites), free(cells), free(taken), free(used);
+    free(overlap), free(pairs), free(id), free(o), free(sites), free(cells), free(taken), free(used);
     return rc;
+}
+
+int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err)
+{
+    return mp_result_follow_team(prev, cur, 0, err);
 }

@@ -183,3 +183,21 @@ extern "C" int mp_geom_union(const mp_geom_polys *in, size_t nin, mp_geom_polys 
         },
         msg, msglen, "uniting the pieces of a cell");
 }
+
+extern "C" int mp_geom_offset(const mp_geom_polys *in, double delta, mp_geom_polys *out, char *msg,
+                              size_t msglen) noexcept
+{
+    std::memset(out, 0, sizeof *out);
+    return mp_geom::guarded(
+        [&]() -> int {
+            ClipperLib::ClipperOffset co(2.0, 0.25);
+            for (size_t r = 0; r < in->nrings; r++) {
+                Path path = to_path(in->xy, in->ring_off[r], in->ring_off[r + 1]);
+                if (path.size() >= 3) co.AddPath(path, ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
+            }
+            PolyTree tree;
+            co.Execute(tree, delta);
+            return put(tree, out);
+        },
+        msg, msglen, "offsetting a cell");
+}

@@ -65,7 +65,8 @@ typedef atomic_int mp_atomic_int;
     X(MP_EINTERNAL, "internal", "internal error")                             \
     X(MP_ETHIN, "too_thin", "the layer is too thin for its boundary sample spacing") \
     X(MP_EMESH, "invalid_mesh", "the mesh cannot be read or has no triangles") \
-    X(MP_EMESHOPEN, "mesh_not_closed", "the mesh is not closed, so its layers have no inside")
+    X(MP_EMESHOPEN, "mesh_not_closed", "the mesh is not closed, so its layers have no inside") \
+    X(MP_EUNREACH, "unreachable", "a region of the layer is out of the robots' reach")
 
 typedef enum mp_code {
 #define MP__ENUM(e, name, text) e,
@@ -93,6 +94,7 @@ int mp_error_set(mp_error *err, int code, const char *fmt, ...)
 #endif
     ;
 
+
 typedef struct mp_pt {
     double x, y; /* mm */
 } mp_pt;
@@ -116,6 +118,32 @@ typedef struct mp_layer_in {
     double z;  /* mm, meaningful when has_z */
     int has_z;
 } mp_layer_in;
+
+/* The robot model: a robot stands at its base (or, without bases, at its
+ * site on the boundary), prints up to reach mm from there, lays lines
+ * line mm wide at speed mm/s, travels at travel mm/s, walls each cell
+ * with walls perimeters and fills the rest with lines line / infill mm
+ * apart (robot.h says how the toolpath is measured).  A layer ends when
+ * its slowest robot ends; wait s pass between layers (the part's
+ * makespan).  The defaults (mp_params_init) are those of an FDM extruder
+ * on a SCARA arm, as C3DP cells use. */
+typedef struct mp_robot {
+    double reach;   /* mm, MP_ROBOT_REACH; 0 = unlimited */
+    double line;    /* mm, MP_ROBOT_LINE; (0, 100] */
+    double speed;   /* print speed, mm/s, MP_ROBOT_SPEED */
+    double travel;  /* travel speed, mm/s, MP_ROBOT_TRAVEL */
+    int walls;      /* perimeters per cell, MP_ROBOT_WALLS; [0, 100] */
+    double infill;  /* infill density, (0, 1], MP_ROBOT_INFILL (solid) */
+    double wait;    /* s between layers, MP_ROBOT_WAIT */
+} mp_robot;
+
+#define MP_ROBOT_REACH 300.0
+#define MP_ROBOT_LINE 0.4
+#define MP_ROBOT_SPEED 40.0
+#define MP_ROBOT_TRAVEL 150.0
+#define MP_ROBOT_WALLS 2
+#define MP_ROBOT_INFILL 1.0
+#define MP_ROBOT_WAIT 2.0
 
 /* Parameters; mp_params_init() sets the documented defaults. */
 typedef struct mp_params {
@@ -142,11 +170,21 @@ typedef struct mp_params {
                             makespan, cells.h); 0.01 */
     int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
                             weights make every cell of a part the same
-                            area) or MP_BALANCE_GA (the GA's cells as they
-                            are: the paper's method) */
+                            area), MP_BALANCE_TIME (the same, then the
+                            robots' print times, walls and islands
+                            included, made equal) or MP_BALANCE_GA (the
+                            GA's cells as they are: the paper's method) */
+    mp_robot robot;      /* the robot model */
+    const mp_pt *bases;  /* nbases robot bases (borrowed for the call; the
+                            result keeps a copy): robot k stands at
+                            bases[k], its site is the boundary point
+                            nearest to it, it prints only within reach of
+                            it; bases whose robot reaches no part of the
+                            layer idle.  NULL = no bases */
+    size_t nbases;       /* [0, MP_MAX_ROBOTS] */
 } mp_params;
 
-enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1 };
+enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
 
 void mp_params_init(mp_params *p);
 
@@ -247,6 +285,12 @@ typedef struct mp_cell {
                          one at its site, or a weight moved the border
                          past it (checked before the result leaves) */
     double weight;    /* mm^2, the exact balance's weight (0 otherwise) */
+    mp_pt from;       /* where the robot stands: its base, or its site */
+    double reach_mm;  /* the farthest point of the cell and its islands
+                         from `from` */
+    double toolpath_mm; /* printed length: walls and infill (robot.h) */
+    double travel_mm; /* moves between printed pieces */
+    double time_s;    /* toolpath / speed + travel / travel speed */
     mp_cell_poly *polys;
     size_t npolys;
     mp_island *islands;
@@ -335,6 +379,10 @@ typedef struct mp_result {
     struct {
         double validate, mat, select, place, cells, total;
     } timing_ms;
+    double time_s;           /* the layer's print time: its slowest robot */
+    int robots_for_reach;    /* robots added to the selection's N so that
+                                every cell is within reach (0 mostly) */
+    mp_pt *bases;            /* params.nbases entries (owned copy), or NULL */
     double carried;          /* after mp_result_follow: the share of the
                                 layer's area printed by the robot with the
                                 same id in the layer below; -1 otherwise */
@@ -352,6 +400,12 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params,
  * over take the free ids.  Sets cur->carried.  MP_OK, or MP_ENOMEM (cur
  * unchanged). */
 int mp_result_follow(const mp_result *prev, mp_result *cur, mp_error *err);
+
+/* The same for a team of `team` robots (ids 0 .. team - 1, team >=
+ * cur->robots; 0 = cur->robots): prev's ids may be any of the team's, a
+ * robot not matched takes the lowest free id; cur's sites and cells are
+ * left in ascending id order, cells[k].robot their ids. */
+int mp_result_follow_team(const mp_result *prev, mp_result *cur, int team, mp_error *err);
 
 /* Releases a result; NULL is a no-op. */
 void mp_result_free(mp_result *r);

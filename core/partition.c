@@ -15,6 +15,7 @@
 #include "error.h"
 #include "mat.h"
 #include "medialpart.h"
+#include "robot.h"
 #include "select.h"
 
 void mp_params_init(mp_params *p)
@@ -30,6 +31,8 @@ void mp_params_init(mp_params *p)
     p->seed = 1;
     p->min_part_area = 0.01;
     p->balance = MP_BALANCE_EXACT;
+    p->robot = (mp_robot){MP_ROBOT_REACH, MP_ROBOT_LINE, MP_ROBOT_SPEED, MP_ROBOT_TRAVEL, MP_ROBOT_WALLS,
+                          MP_ROBOT_INFILL, MP_ROBOT_WAIT};
 }
 
 int mp_params_check(const mp_params *p, mp_error *err)
@@ -53,8 +56,18 @@ int mp_params_check(const mp_params *p, mp_error *err)
     if (!(p->min_part_area >= 0 && p->min_part_area <= 1))
         return mp__seterr(err, MP_EPARAM, "min_part_area must be in [0, 1] (a share of the layer's area), got %g",
                           p->min_part_area);
-    if (p->balance != MP_BALANCE_GA && p->balance != MP_BALANCE_EXACT)
-        return mp__seterr(err, MP_EPARAM, "balance must be MP_BALANCE_GA or MP_BALANCE_EXACT, got %d", p->balance);
+    if (p->balance != MP_BALANCE_GA && p->balance != MP_BALANCE_EXACT && p->balance != MP_BALANCE_TIME)
+        return mp__seterr(err, MP_EPARAM, "balance must be MP_BALANCE_GA, MP_BALANCE_EXACT or MP_BALANCE_TIME, got %d",
+                          p->balance);
+    if (p->nbases > MP_MAX_ROBOTS || (p->nbases && !p->bases))
+        return mp__seterr(err, MP_EPARAM, "bases: at most %d, and given when counted (got %zu)", MP_MAX_ROBOTS, p->nbases);
+    for (size_t k = 0; k < p->nbases; k++)
+        if (!isfinite(p->bases[k].x) || !isfinite(p->bases[k].y) || fabs(p->bases[k].x) > MP_MAX_COORD ||
+            fabs(p->bases[k].y) > MP_MAX_COORD)
+            return mp__seterr(err, MP_EPARAM, "bases[%zu]: (%g, %g) is not a point within %g mm", k, p->bases[k].x,
+                              p->bases[k].y, MP_MAX_COORD);
+    int rc = mp__robot_check(&p->robot, err);
+    if (rc != MP_OK) return rc;
     if (!(p->prune_angle >= 0 && p->prune_angle < 180))
         return mp__seterr(err, MP_EPARAM, "prune_angle must be in [0, 180) degrees, got %g", p->prune_angle);
     return MP_OK;
@@ -72,6 +85,7 @@ void mp_result_free(mp_result *r)
     free(r->alpha_curve);
     free(r->robots_by_part);
     free(r->sites);
+    free(r->bases);
     if (r->cells)
         for (size_t k = 0; k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
     free(r->cells);
@@ -208,16 +222,124 @@ static int stage_mat_select(run *u, const mp_params *p, mp_error *err)
     return MP_OK;
 }
 
-/* Stages from the robot count to the cells. */
+/* The robots' cells as they were before mp__cells_build. */
+static void unbuild_cells(mp_result *r)
+{
+    for (size_t k = 0; r->cells && k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
+    free(r->cells), free(r->sites), free(r->robots_by_part);
+    r->cells = NULL, r->sites = NULL, r->robots_by_part = NULL;
+    memset(&r->search, 0, sizeof r->search);
+    r->pieces_moved = 0;
+    r->balance_iterations = 0;
+}
+
+/* Each cell's reach, toolpath and time; the layer's time.  *worst gets
+ * the cell farthest out of reach (its reach over the robots'), *far its
+ * farthest vertex. */
+static int measure_cells(mp_result *r, const mp_robot *rb, size_t *worst, mp_pt *far, mp_error *err)
+{
+    double top = -1;
+    r->time_s = 0;
+    for (size_t k = 0; k < (size_t)r->robots; k++) {
+        mp_cell *c = &r->cells[k];
+        int rc = mp__robot_cell(rb, c, err);
+        if (rc != MP_OK) return rc;
+        r->time_s = fmax(r->time_s, c->time_s);
+        if (c->reach_mm > top) top = c->reach_mm, *worst = k;
+    }
+    const mp_cell *c = &r->cells[*worst];
+    for (size_t q = 0; q < c->npolys + c->nislands; q++) {
+        const mp_cell_poly *g = q < c->npolys ? &c->polys[q] : &c->islands[q - c->npolys].poly;
+        for (size_t i = 0; i < g->nrings; i++)
+            for (size_t v = 0; v < g->rings[i].n; v++)
+                if (mp__len(g->rings[i].pts[v].x - c->from.x, g->rings[i].pts[v].y - c->from.y) >= c->reach_mm)
+                    *far = g->rings[i].pts[v];
+    }
+    return MP_OK;
+}
+
+/* The robots reach can bring every cell within: the count asked for,
+ * then (reach set, no bases) more while a cell is out of reach, up to
+ * the cap (max_robots when above the count; else the count itself when
+ * robots is given, or MP_MAX_ROBOTS).  Before any cells, at least the
+ * layer's area over half a reach disk each (robots stand on the
+ * boundary), which needs no placement and so no seed. */
+static int reach_count(const mp_result *r, const mp_params *p, int *cap)
+{
+    int n = r->robots;
+    *cap = p->max_robots > n ? p->max_robots : p->robots > 0 || p->max_robots > 0 ? n : MP_MAX_ROBOTS;
+    if (p->robot.reach > 0 && !p->nbases) {
+        double least = ceil(r->area / (MP_PI * p->robot.reach * p->robot.reach / 2) - 1e-9);
+        if (least > n) n = least > *cap ? *cap : (int)least;
+    }
+    return n;
+}
+
+/* Stages from the robot count to the cells, robots added for reach. */
 static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
 {
     mp_result *r = u->r;
-    int rc = mp__cells_build(u->layer, u->bi, r->robots, p, u->ctx, on_generation, u, r, err);
-    if (rc != MP_OK) return rc;
+    int cap, n = reach_count(r, p, &cap), asked = r->robots, rc;
+    for (int round = 0;; round++) {
+        if ((rc = mp__cells_build(u->layer, u->bi, n, p, u->ctx, on_generation, u, r, err)) != MP_OK) return rc;
+        r->robots_from_selection = asked;
+        r->robots_for_reach = p->nbases ? 0 : n - asked;
+        size_t worst = 0;
+        mp_pt far = {0, 0};
+        if ((rc = measure_cells(r, &p->robot, &worst, &far, err)) != MP_OK) return rc;
+        double over = p->robot.reach > 0 ? r->cells[worst].reach_mm / p->robot.reach : 0;
+        if (over <= 1) break;
+        const mp_cell *c = &r->cells[worst];
+        if (n >= cap || p->nbases || round + 1 >= MP_REACH_ROUNDS)
+            return mp__seterr(err, MP_EUNREACH,
+                              "robot %zu's cell reaches (%g, %g), %.4g mm from where it stands (%g, %g); the robots "
+                              "reach %g mm, and %d robots (%s) cannot bring every cell within it", c->robot, far.x, far.y,
+                              c->reach_mm, c->from.x, c->from.y, p->robot.reach, r->robots,
+                              p->nbases ? "one per base" : n >= cap ? "the cap: robots, max_robots" : "after adding some");
+        int next = (int)ceil(n * over);
+        n = next <= n ? n + 1 : next > cap ? cap : next;
+        unbuild_cells(r);
+    }
     double both = lap(u); /* cells.c timed the cells (balance and polygons) */
     r->timing_ms.place = both - r->timing_ms.cells;
     report(u, MP_STAGE_CELLS, 0, 0, 0);
     return MP_OK;
+}
+
+typedef struct slot {
+    size_t robot, k;
+} slot;
+
+static int by_robot(const void *a, const void *b)
+{
+    const slot *p = a, *q = b;
+    return (p->robot > q->robot) - (p->robot < q->robot);
+}
+
+/* Cells (and their sites) in robot order: with bases, a robot's id is
+ * its base's index; the result keeps a copy of the bases. */
+static int robot_order(mp_result *r, const mp_params *p)
+{
+    size_t n = (size_t)r->robots;
+    if (p->nbases) {
+        if (!(r->bases = malloc(sizeof *r->bases * p->nbases))) return -1;
+        memcpy(r->bases, p->bases, sizeof *r->bases * p->nbases);
+        r->params.bases = r->bases;
+        mp_site *s = malloc(sizeof *s * n);
+        mp_cell *c = malloc(sizeof *c * n);
+        slot *o = malloc(sizeof *o * n);
+        if (!s || !c || !o) {
+            free(s), free(c), free(o);
+            return -1;
+        }
+        for (size_t k = 0; k < n; k++) o[k] = (slot){r->cells[k].robot, k};
+        qsort(o, n, sizeof *o, by_robot);
+        for (size_t k = 0; k < n; k++) s[k] = r->sites[o[k].k], c[k] = r->cells[o[k].k];
+        memcpy(r->sites, s, sizeof *s * n);
+        memcpy(r->cells, c, sizeof *c * n);
+        free(s), free(c), free(o);
+    }
+    return 0;
 }
 
 int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx *ctx, mp_result **out,
@@ -233,6 +355,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     int64_t t0 = u.t;
     if (!u.r) return mp__seterr(err, MP_ENOMEM, "out of memory");
     u.r->params = *params;
+    u.r->params.bases = NULL; /* (the caller's: robot_order copies them) */
     u.r->carried = -1;
     if ((rc = mp__layer_build(layer, &u.layer, err)) != MP_OK) goto done;
     u.r->area = u.layer->area;
@@ -245,6 +368,10 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     if ((rc = stage_mat_select(&u, params, err)) != MP_OK) goto done;
     if ((rc = stage_place_cells(&u, params, err)) != MP_OK) goto done;
     if ((rc = mp__check_result(u.layer, params, u.r, err)) != MP_OK) goto done;
+    if (robot_order(u.r, params)) {
+        rc = mp__seterr(err, MP_ENOMEM, "out of memory ordering the robots");
+        goto done;
+    }
     u.r->timing_ms.total = (double)(mp__now_ns() - t0) / 1e6;
 done:
     mp__mat_free(u.mat);

@@ -65,6 +65,15 @@ static inline double mp__len(double x, double y)
     return sqrt(x * x + y * y);
 }
 
+/* The point of segment ab nearest to p. */
+static inline mp_pt mp__nearest_on_seg(mp_pt p, mp_pt a, mp_pt b)
+{
+    double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    return (mp_pt){a.x + t * dx, a.y + t * dy};
+}
+
 /* Signed area of ring k (positive when counter-clockwise), mm^2. */
 double mp__ring_area(const mp__layer *l, size_t k);
 

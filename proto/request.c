@@ -42,6 +42,7 @@ void mp_proto_request_free(mp_proto_request *r)
     free(r->layers);
     mp_proto_part_free(r->part);
     free(r->mesh);
+    free(r->bases);
     json_decref(r->slicing);
     free(r);
 }
@@ -63,6 +64,76 @@ static int num_param(const json_t *v, const char *key, double *out, mp_error *er
     return MP_OK;
 }
 
+/* robot: an object of the model's fields (robot.h); those absent keep
+ * their values. */
+static int read_robot(const json_t *v, mp_robot *rb, mp_error *err)
+{
+    const char *key;
+    json_t *x;
+    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "robot: expected an object {reach, line, speed, travel, walls, infill, wait}");
+    json_object_foreach((json_t *)v, key, x) {
+        static const char *const names[] = {"reach", "line", "speed", "travel", "infill", "wait"};
+        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, &rb->infill, &rb->wait};
+        size_t k = 0;
+        while (k < 6 && strcmp(key, names[k])) k++;
+        if (!strcmp(key, "reach") && json_is_null(x)) rb->reach = 0;
+        else if (k < 6 && json_is_number(x)) *dst[k] = json_number_value(x);
+        else if (!strcmp(key, "walls") && json_is_integer(x) && json_integer_value(x) >= 0 && json_integer_value(x) <= 100)
+            rb->walls = (int)json_integer_value(x);
+        else if (k < 6 || !strcmp(key, "walls"))
+            return mp_error_set(err, MP_EPARAM, "robot.%s: expected a number%s", key,
+                                !strcmp(key, "walls") ? " (an integer in [0, 100])" : "");
+        else return mp_error_set(err, MP_EPARAM, "robot.%.60s: unknown field (reach, line, speed, travel, walls, infill, wait)", key);
+    }
+    return MP_OK;
+}
+
+/* bases: [[x, y], ...] or [{"x": x, "y": y}, ...], at most MP_MAX_ROBOTS. */
+static int read_bases(const json_t *v, mp_proto_request *r, mp_error *err)
+{
+    size_t n = json_array_size(v);
+    if (!json_is_array(v) || n > MP_MAX_ROBOTS)
+        return mp_error_set(err, MP_EPARAM, "bases: expected an array of at most %d points [x, y]", MP_MAX_ROBOTS);
+    free(r->bases);
+    r->bases = calloc(n ? n : 1, sizeof *r->bases);
+    if (!r->bases) return mp_error_set(err, MP_ENOMEM, "out of memory reading the bases");
+    for (size_t k = 0; k < n; k++) {
+        const json_t *b = json_array_get(v, k);
+        const json_t *x = json_is_array(b) ? json_array_get(b, 0) : json_object_get(b, "x");
+        const json_t *y = json_is_array(b) ? json_array_get(b, 1) : json_object_get(b, "y");
+        if (!json_is_number(x) || !json_is_number(y) || (json_is_array(b) && json_array_size(b) != 2))
+            return mp_error_set(err, MP_EPARAM, "bases[%zu]: expected [x, y] or {\"x\": x, \"y\": y} in mm", k);
+        r->bases[k] = (mp_pt){json_number_value(x), json_number_value(y)};
+    }
+    r->params.bases = n ? r->bases : NULL;
+    r->params.nbases = n;
+    return MP_OK;
+}
+
+/* The robot members (request or params): robot, bases, team.  *done 0
+ * when key is none of them. */
+static int robot_member(const char *key, const json_t *v, mp_proto_request *r, int *done, mp_error *err)
+{
+    *done = 1;
+    if (!strcmp(key, "robot")) return read_robot(v, &r->params.robot, err);
+    if (!strcmp(key, "bases")) return read_bases(v, r, err);
+    if (!strcmp(key, "team")) {
+        long long i;
+        int rc = int_param(v, key, 1, MP_MAX_ROBOTS, &i, err);
+        if (rc == MP_OK) r->team = (int)i;
+        return rc;
+    }
+    *done = 0;
+    return MP_OK;
+}
+
+/* A team caps every layer's robots (robot ids are the team's where the
+ * layers are followed: medialpart part). */
+static void apply_team(mp_proto_request *r)
+{
+    if (r->team > 0 && (r->params.max_robots == 0 || r->params.max_robots > r->team)) r->params.max_robots = r->team;
+}
+
 /* Applies the "params" object to r->params (unknown keys are errors). */
 static int read_params(const json_t *params, const mp_proto_limits *lim, mp_proto_request *r, mp_error *err)
 {
@@ -74,6 +145,9 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
     if (!json_is_object(params)) return mp_error_set(err, MP_EREQUEST, "params: expected an object");
     json_object_foreach((json_t *)params, key, v) {
         mp_params *p = &r->params;
+        int done;
+        if ((rc = robot_member(key, v, r, &done, err)) != MP_OK) return rc;
+        if (done) continue;
         if (!strcmp(key, "alpha")) rc = num_param(v, key, &p->alpha, err);
         else if (!strcmp(key, "spacing")) rc = num_param(v, key, &p->spacing, err);
         else if (!strcmp(key, "prune_angle")) rc = num_param(v, key, &p->prune_angle, err);
@@ -91,9 +165,9 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
             p->select_hull = !strcmp(on, "hull");
         } else if (!strcmp(key, "balance")) {
             const char *b = json_string_value(v);
-            if (!b || (strcmp(b, "exact") && strcmp(b, "ga")))
-                return mp_error_set(err, MP_EPARAM, "params.balance: expected \"exact\" or \"ga\"");
-            p->balance = !strcmp(b, "exact") ? MP_BALANCE_EXACT : MP_BALANCE_GA;
+            if (!b || (strcmp(b, "exact") && strcmp(b, "ga") && strcmp(b, "time")))
+                return mp_error_set(err, MP_EPARAM, "params.balance: expected \"exact\", \"time\" or \"ga\"");
+            p->balance = !strcmp(b, "exact") ? MP_BALANCE_EXACT : !strcmp(b, "time") ? MP_BALANCE_TIME : MP_BALANCE_GA;
         } else if (!strcmp(key, "seed")) {
             if ((rc = int_param(v, key, 0, 9007199254740991LL, &i, err)) == MP_OK) p->seed = (uint64_t)i;
         } else if (!strcmp(key, "deadline_ms")) {
@@ -173,7 +247,12 @@ static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_prot
     const json_t *svg = json_object_get(doc, "svg");
     if (svg && !json_is_boolean(svg)) return mp_error_set(err, MP_EREQUEST, "svg: expected true or false");
     r->svg = json_is_true(svg);
-    int rc = read_params(json_object_get(doc, "params"), lim, r, err);
+    int rc = MP_OK, done;
+    static const char *const top[] = {"robot", "bases", "team"};
+    for (size_t k = 0; k < 3 && rc == MP_OK; k++)
+        if (json_object_get(doc, top[k])) rc = robot_member(top[k], json_object_get(doc, top[k]), r, &done, err);
+    if (rc == MP_OK) rc = read_params(json_object_get(doc, "params"), lim, r, err);
+    if (rc == MP_OK) apply_team(r), rc = mp_params_check(&r->params, err);
     return rc == MP_OK ? read_format(doc, r, err) : rc;
 }
 
@@ -235,8 +314,8 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
     return MP_OK;
 }
 
-#define PARTITION_MEMBERS "layer layers params publish format svg"
-#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg"
+#define PARTITION_MEMBERS "layer layers params publish format svg robot bases team"
+#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg robot bases team"
 
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)

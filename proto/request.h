@@ -75,6 +75,8 @@ typedef struct mp_proto_request {
     unsigned char *mesh;
     size_t mesh_len;
     json_t *slicing;
+    mp_pt *bases;                 /* "bases" (owned; params.bases points here) */
+    int team;                     /* "team": robots of the cell, 0 = none (caps max_robots) */
 } mp_proto_request;
 
 /* The longest JSON string a request may hold, mesh_base64 aside. */

@@ -56,7 +56,36 @@ static json_t *islands_json(const mp_cell *c)
     return a;
 }
 
+static json_t *params_core(const mp_params *p);
+
+static const char *balance_name(int b)
+{
+    return b == MP_BALANCE_EXACT ? "exact" : b == MP_BALANCE_TIME ? "time" : "ga";
+}
+
+json_t *mp_proto_robot_json(const mp_robot *rb)
+{
+    return json_pack("{s:o,s:o,s:o,s:o,s:i,s:o,s:o}", "reach", rb->reach > 0 ? num(rb->reach) : json_null(), "line",
+                     num(rb->line), "speed", num(rb->speed), "travel", num(rb->travel), "walls", rb->walls, "infill",
+                     num(rb->infill), "wait", num(rb->wait));
+}
+
+static json_t *bases_json(const mp_pt *b, size_t n)
+{
+    json_t *a = json_array();
+    for (size_t k = 0; a && k < n; k++) json_array_append_new(a, json_pack("[o,o]", num(b[k].x), num(b[k].y)));
+    return a;
+}
+
 json_t *mp_proto_params_json(const mp_params *p)
+{
+    json_t *doc = params_core(p);
+    if (doc) json_object_set_new(doc, "robot", mp_proto_robot_json(&p->robot));
+    if (doc && p->nbases && p->bases) json_object_set_new(doc, "bases", bases_json(p->bases, p->nbases));
+    return doc;
+}
+
+static json_t *params_core(const mp_params *p)
 {
     return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s,s:o,s:s}", "alpha", num(p->alpha),
                      "max_robots", p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
@@ -64,8 +93,7 @@ json_t *mp_proto_params_json(const mp_params *p)
                      p->spacing > 0 ? num(p->spacing) : json_null(), "population", p->population, "generations",
                      p->generations, "stall", p->stall, "refine", p->refine, "prune_angle", num(p->prune_angle),
                      "seed", (json_int_t)p->seed, "mat", p->want_mat, "select_on", p->select_hull ? "hull" : "layer",
-                     "min_part_area", num(p->min_part_area), "balance",
-                     p->balance == MP_BALANCE_EXACT ? "exact" : "ga");
+                     "min_part_area", num(p->min_part_area), "balance", balance_name(p->balance));
 }
 
 static json_t *by_part_json(const mp_result *r)
@@ -144,11 +172,14 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         const mp_cell *c = &r->cells[k];
         json_array_append_new(sites, json_pack("{s:o,s:o,s:I,s:o}", "x", num(s->x), "y", num(s->y), "ring",
                                                (json_int_t)s->ring, "s", num(s->s)));
-        json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:b,s:o,s:o,s:o}", "robot",
-                                               (json_int_t)c->robot, "part", (json_int_t)c->part, "area",
+        json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:b,s:o,s:[o,o],s:o,s:o,s:o,s:o,s:o,s:o}",
+                                               "robot", (json_int_t)c->robot, "part", (json_int_t)c->part, "area",
                                                num(c->area), "share", num(c->share), "connected", c->connected,
-                                               "site_inside", c->site_inside, "weight", num(c->weight), "geometry",
-                                               cell_geometry(c), "islands", islands_json(c)));
+                                               "site_inside", c->site_inside, "weight", num(c->weight), "from",
+                                               num(c->from.x), num(c->from.y), "reach_mm", num(c->reach_mm),
+                                               "toolpath_mm", num(c->toolpath_mm), "travel_mm", num(c->travel_mm),
+                                               "time_s", num(c->time_s), "geometry", cell_geometry(c), "islands",
+                                               islands_json(c)));
     }
     json_t *doc = json_pack(
         "{s:s,s:o,s:{s:o,s:I,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:i,s:o,s:b,s:o,s:o,"
@@ -162,11 +193,13 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
         num(r->imbalance.range_over_mean), "cv", num(r->imbalance.cv), "objective", num(r->imbalance.objective),
         "within_parts", num(r->imbalance.within_parts), "efficiency", num(r->imbalance.efficiency), "balance",
-        "mode", r->params.balance == MP_BALANCE_EXACT ? "exact" : "ga", "iterations", r->balance_iterations,
+        "mode", balance_name(r->params.balance), "iterations", r->balance_iterations,
         "pieces_moved", (json_int_t)r->pieces_moved, "search",
         "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
         num(r->search.ga_objective), "objective", num(r->search.objective), "placement",
         r->search.placement ? r->search.placement : "ga");
+    if (doc) json_object_set_new(doc, "time_s", num(r->time_s));
+    if (doc) json_object_set_new(doc, "robots_for_reach", json_integer(r->robots_for_reach));
     if (doc && r->carried >= 0) json_object_set_new(doc, "carried", num(r->carried));
     if (doc && !(flags & MP_PROTO_NO_TIMING))
         json_object_set_new(doc, "timing_ms",
@@ -188,11 +221,13 @@ json_t *mp_proto_result_geojson(const mp_result *r)
                                                   (json_int_t)c->robot, "area", num(c->area), "share", num(c->share),
                                                   "part", (json_int_t)c->part, "connected", c->connected, "islands",
                                                   (json_int_t)c->nislands));
+        json_object_set_new(json_object_get(json_array_get(features, json_array_size(features) - 1), "properties"),
+                            "time_s", num(c->time_s));
     }
     for (int k = 0; k < r->robots; k++)
         json_array_append_new(features, json_pack("{s:s,s:{s:s,s:[o,o]},s:{s:s,s:i}}", "type", "Feature", "geometry",
                                                   "type", "Point", "coordinates", num(r->sites[k].x),
-                                                  num(r->sites[k].y), "properties", "kind", "site", "robot", k));
+                                                  num(r->sites[k].y), "properties", "kind", "site", "robot", (int)r->cells[k].robot));
     for (size_t k = 0; k < r->nselection; k++) {
         const mp_pick *v = &r->selection[k];
         json_array_append_new(features, json_pack("{s:s,s:{s:s,s:[o,o]},s:{s:s,s:I,s:o,s:i}}", "type", "Feature",
@@ -251,8 +286,15 @@ static int read_cells(const json_t *cells, mp_result *r)
         const json_t *coords = json_object_get(g, "coordinates");
         int multi = !strcmp(json_string_value(json_object_get(g, "type")) ? json_string_value(json_object_get(g, "type")) : "", "MultiPolygon");
         mp_cell *cell = &r->cells[k];
-        cell->robot = (size_t)k;
+        json_int_t id = json_integer_value(json_object_get(c, "robot"));
+        cell->robot = id >= 0 && id < MP_MAX_ROBOTS ? (size_t)id : (size_t)k;
         cell->area = getnum(c, "area");
+        cell->reach_mm = getnum(c, "reach_mm");
+        cell->toolpath_mm = getnum(c, "toolpath_mm");
+        cell->travel_mm = getnum(c, "travel_mm");
+        cell->time_s = getnum(c, "time_s");
+        const json_t *from = json_object_get(c, "from");
+        cell->from = (mp_pt){json_number_value(json_array_get(from, 0)), json_number_value(json_array_get(from, 1))};
         cell->share = getnum(c, "share");
         cell->connected = json_is_true(json_object_get(c, "connected"));
         cell->site_inside = json_is_true(json_object_get(c, "site_inside"));
@@ -345,6 +387,19 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->thinness = getnum(doc, "thinness");
     r->slender = json_is_true(json_object_get(doc, "slender"));
     r->carried = json_is_number(json_object_get(doc, "carried")) ? getnum(doc, "carried") : -1;
+    r->time_s = getnum(doc, "time_s");
+    const json_t *bases = json_object_get(json_object_get(doc, "params"), "bases");
+    if (json_array_size(bases) && json_array_size(bases) <= MP_MAX_ROBOTS) {
+        r->params.nbases = json_array_size(bases);
+        r->bases = calloc(r->params.nbases, sizeof *r->bases);
+        bad |= !r->bases;
+        for (size_t k = 0; !bad && k < r->params.nbases; k++) {
+            const json_t *b = json_array_get(bases, k);
+            r->bases[k] = (mp_pt){json_number_value(json_array_get(b, 0)), json_number_value(json_array_get(b, 1))};
+        }
+        r->params.bases = r->bases;
+    }
+    r->robots_for_reach = (int)json_integer_value(json_object_get(doc, "robots_for_reach"));
     r->params.alpha = getnum(json_object_get(doc, "params"), "alpha");
     const json_t *im = json_object_get(doc, "imbalance");
     r->imbalance.max_over_min = getnum(im, "max_over_min");
@@ -358,7 +413,8 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     const json_t *balance = json_object_get(doc, "balance");
     const char *mode = json_string_value(json_object_get(balance, "mode"));
     r->balance_iterations = (int)json_integer_value(json_object_get(balance, "iterations"));
-    r->params.balance = mode && !strcmp(mode, "ga") ? MP_BALANCE_GA : MP_BALANCE_EXACT;
+    r->params.balance = mode && !strcmp(mode, "ga") ? MP_BALANCE_GA : mode && !strcmp(mode, "time") ? MP_BALANCE_TIME
+                                                                                                : MP_BALANCE_EXACT;
     r->nparts = json_array_size(by_part);
     r->robots_by_part = calloc(r->nparts ? r->nparts : 1, sizeof *r->robots_by_part);
     bad |= !r->robots_by_part;

@@ -39,6 +39,8 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
 
 /* The parameters as the result's "params" object (new reference). */
 json_t *mp_proto_params_json(const mp_params *p);
+/* The robot model as a JSON object (reach null when unlimited). */
+json_t *mp_proto_robot_json(const mp_robot *rb);
 
 /* Serialises a JSON value with the project's number format; caller frees
  * the string with free(). */

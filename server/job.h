@@ -26,6 +26,8 @@ typedef struct mp_job {
     long layer;                    /* index in a multi-layer request, -1 otherwise */
     mp_proto_layer *input;         /* owned */
     mp_params params;
+    mp_pt *bases;                  /* params.bases (owned copy) */
+    int team;                      /* the request's team (0 = none) */
     int64_t deadline_ns;           /* CLOCK_MONOTONIC, 0 = none */
     double max_work;               /* cost model limit (config max_work) */
     int64_t progress_ns;           /* minimum gap between progress events */

@@ -11,7 +11,7 @@ enum { EXC_FUNCTION = 1, EXC_ADDRESS = 2, EXC_VALUE = 3 };
 int mp_mb_readable(long rel, long n)
 {
     for (long r = rel; r < rel + n; r++)
-        if (!(r >= 0 && (r <= MP_MB_NSITES || (r >= MP_MB_SITES && r < MP_MB_SITES + 4 * MP_MB_MAX_SITES) ||
+        if (!(r >= 0 && (r <= MP_MB_LAST || (r >= MP_MB_SITES && r < MP_MB_SITES + 4 * MP_MB_MAX_SITES) ||
                          r == MP_MB_AVAIL)))
             return 0;
     return 1;

@@ -74,7 +74,7 @@ static const struct {
     {"rings_cross", 9},       {"hole_outside", 10},   {"holes_overlap", 11},    {"parts_overlap", 12},
     {"too_large", 13},        {"out_of_memory", 14},  {"canceled", 15},         {"deadline_exceeded", 16},
     {"geometry_failed", 17},  {"internal", 18},       {"too_thin", 19},         {"invalid_mesh", 20},
-    {"mesh_not_closed", 21},  {"invalid_request", 101},
+    {"mesh_not_closed", 21},  {"unreachable", 22},     {"invalid_request", 101},
     {"unknown_op", 102},      {"unsupported_version", 103}, {"busy", 104},      {"shutting_down", 105},
     {"unauthorized", 106},    {"not_found", 107},     {"timeout", 108},
 };
@@ -113,6 +113,9 @@ void mp_modbus_publish(void *bridge, const mp_job *j, const mp_msg *m)
         b->regs[MP_MB_ERROR] = 0;
         put32(&b->regs[MP_MB_Z], m->has_z ? um(m->z) : 0);
         b->regs[MP_MB_NSITES] = (uint16_t)n;
+        b->regs[MP_MB_TEAM] = (uint16_t)m->team;
+        double ms = fmin(fmax(round(m->time_s * 1000), 0), 4294967295.0);
+        b->regs[MP_MB_TIME] = (uint16_t)((uint32_t)ms >> 16), b->regs[MP_MB_TIME + 1] = (uint16_t)((uint32_t)ms & 0xffff);
         memset(&b->regs[MP_MB_SITES], 0, sizeof(uint16_t) * 4 * MP_MB_MAX_SITES);
         for (size_t k = 0; k < n; k++) {
             put32(&b->regs[MP_MB_SITES + 4 * k], um(m->sites[2 * k]));
@@ -301,7 +304,7 @@ static int write_block(mp_modbus *b, modbus_t *ctx, const uint16_t *regs)
 {
     int n = regs[MP_MB_NSITES];
     if (n && modbus_write_registers(ctx, b->base + MP_MB_SITES, 4 * n, regs + MP_MB_SITES) != 4 * n) return -1;
-    if (modbus_write_registers(ctx, b->base, MP_MB_NSITES + 1, regs) != MP_MB_NSITES + 1) return -1;
+    if (modbus_write_registers(ctx, b->base, MP_MB_LAST + 1, regs) != MP_MB_LAST + 1) return -1;
     uint16_t avail;
     if (modbus_read_registers(ctx, b->base + MP_MB_AVAIL, 1, &avail) == 1) set_available(b, avail);
     atomic_fetch_add(&b->s->metrics.modbus_writes, 1);

@@ -11,6 +11,10 @@
  *   7      error of the last failed job (0 none): a fixed number per error
  *          code, see mp_modbus_error_register (README "Modbus TCP bridge")
  *   8      sites published (<= MP_MB_MAX_SITES)
+ *   9      the request's team size ("team"; 0 = none): register 0 is the
+ *          layer's active robots, at most this many
+ *   10-11  the layer's print time in ms (uint32, high word first): its
+ *          slowest robot, by the robot model
  *   16...  site k: x at 16+4k (int32 um), y at 18+4k
  *   200    written by the PLC: robots available (0 = no limit), used as
  *          max_robots for published jobs

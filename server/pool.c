@@ -141,6 +141,8 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
     m->code = code;
     if (code == MP_OK) {
         m->robots = res->robots;
+        m->team = j->team;
+        m->time_s = res->time_s;
         m->max_over_min = res->imbalance.max_over_min;
         m->z = res->z;
         m->has_z = res->has_z;

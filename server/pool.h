@@ -25,6 +25,8 @@ typedef struct mp_msg {
     int terminal;    /* the job's last message: the I/O thread frees the job */
     int code;        /* terminal: outcome (MP_OK or an error code) */
     int robots;      /* terminal, ok: N */
+    int team;        /* terminal, ok: the request's team (0 = none) */
+    double time_s;   /* terminal, ok: the layer's print time (slowest robot) */
     double max_over_min; /* terminal, ok: the cells' balance */
     char error[256];  /* terminal, failed: the message */
     double z;        /* terminal, ok: layer z (has_z) */

@@ -58,6 +58,7 @@ static void free_job(mp_srv *s, mp_job *j)
     if (j->part && --j->part->refs == 0) mp_proto_part_free(j->part);
     mp_proto_request_free(j->mesh);
     mp_proto_layer_free(j->input);
+    free(j->bases);
     free(j);
     s->live_jobs--;
 }
@@ -143,6 +144,15 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     memcpy(j->id, r->id, sizeof j->id);
     j->layer = r->part ? (long)r->part->job_row[layer] : r->multi ? (long)layer : -1;
     j->params = r->params;
+    if (r->params.nbases) { /* (the request goes before its jobs do) */
+        if (!(j->bases = malloc(sizeof *j->bases * r->params.nbases))) {
+            free(j);
+            return NULL;
+        }
+        memcpy(j->bases, r->params.bases, sizeof *j->bases * r->params.nbases);
+        j->params.bases = j->bases;
+    }
+    j->team = r->team;
     j->part = r->part; /* before a worker can see the job (its events depend on it) */
     j->geojson = r->geojson;
     j->svg = r->svg && !r->geojson;
@@ -229,16 +239,16 @@ static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_for
     mp_job *j = s->draining ? NULL : make_job(s, k, r, 0, format);
     const char *why = s->draining ? "the daemon is shutting down; send this to another instance" : "out of memory queueing the mesh";
     int code = s->draining ? MP_EDRAIN : MP_ENOMEM;
-    if (j && !(j->mesh = malloc(sizeof *j->mesh))) free(j), j = NULL;
+    if (j && !(j->mesh = malloc(sizeof *j->mesh))) free(j->bases), free(j), j = NULL;
     if (j) { /* the job takes what r owns: r is left empty for its caller to free */
         j->layer = -1, j->publish = 0, j->part = NULL, j->mesh_bytes = r->mesh_len;
         j->lim = mp_srv_limits(s);
         *j->mesh = *r;
-        r->mesh = NULL, r->slicing = NULL, r->layers = NULL, r->nlayers = 0, r->part = NULL;
+        r->mesh = NULL, r->slicing = NULL, r->layers = NULL, r->nlayers = 0, r->part = NULL, r->bases = NULL;
     }
     if (j && mp_queue_push(s->queue, &j, 1, &ahead) != 0) {
         *r = *j->mesh; /* back to the caller */
-        free(j->mesh), free(j);
+        free(j->mesh), free(j->bases), free(j);
         j = NULL, code = MP_EBUSY, why = "the queue is full; retry later";
     }
     if (!j) {
@@ -284,7 +294,8 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
     }
     if (code != MP_OK) { /* the layers stay with the request, which frees them */
         if (jobs)
-            for (size_t i = 0; i < n; i++) free(jobs[i]);
+            for (size_t i = 0; i < n; i++)
+                if (jobs[i]) free(jobs[i]->bases), free(jobs[i]);
         free(jobs);
         if (r->part) mp_srv_reject(s, k, format, r->id, -1, code, why); /* a mesh: refused as a whole */
         else

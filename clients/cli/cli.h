@@ -24,6 +24,8 @@ typedef struct cli {
     const char *zs;  /* part: explicit heights "z1,z2,..." */
     const void *mesh; size_t mesh_len; /* part --server: the mesh to send */
     const char *slicing; /* part --server: the slicing members, JSON text */
+    int team;        /* part --team N: plan for N robots (0 = the recommended team) */
+    mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     mp_params p;
 } cli;
 

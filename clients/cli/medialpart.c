@@ -10,6 +10,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <getopt.h>
+#include <jansson.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -53,7 +54,14 @@ const char cli_usage[] =
     "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
     "      --seed S           random seed (default 1); same input + params + seed = same output\n"
     "      --select-on WHAT   'layer' (default) or 'hull': count robots on the convex hull (slender layers)\n"
-    "      --balance MODE     'exact' (default: weights make the cells equal) or 'ga' (the GA's cells as they are)\n"
+    "      --balance MODE     'exact' (default: weights make the cells' areas equal), 'time' (then their print\n"
+    "                         times, walls and islands included) or 'ga' (the GA's cells as they are)\n"
+    "      --robot SPEC       the robot model: reach=R,line=W,speed=V,travel=T,walls=K[,infill=D][,wait=S]\n"
+    "                         (mm, mm/s, s; default reach=300,line=0.4,speed=40,travel=150,walls=2,infill=1,\n"
+    "                         wait=2; reach=0: unlimited). Cells get reach_mm, toolpath_mm, time_s; no cell\n"
+    "                         extends past the reach (robots are added, or the layer is 'unreachable')\n"
+    "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
+    "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
     "      --min-part-area F  parts under this share of the layer are islands (default 0.01, range 0..1)\n"
     "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
     "                         evaluations (default 6e7, a few seconds; in-process only)\n"
@@ -77,7 +85,9 @@ const char cli_usage[] =
     "                         layer starts from the sites of the one below (in runs of 16 layers)\n"
     "                         and robot ids follow the largest overlap; 'carried' in the table\n"
     "                         is the share of a layer printed by the same robot as below\n"
-    "      --no-coherent      every layer on its own\n";
+    "      --no-coherent      every layer on its own\n"
+    "      --team N           plan the part for a team of N robots (default: the recommended team, from\n"
+    "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer\n";
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -110,6 +120,78 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
         return -1;
     }
     *out = (int)v;
+    return 0;
+}
+
+/* --robot reach=R,line=W,speed=V,travel=T,walls=K,infill=D,wait=S: the
+ * fields given change, the others keep their defaults. */
+static int robot_arg(const char *spec, mp_robot *rb)
+{
+    static const char *const names[] = {"reach", "line", "speed", "travel", "walls", "infill", "wait"};
+    for (const char *q = spec; *q;) {
+        size_t n = strcspn(q, "="), k = 0;
+        while (k < 7 && (strlen(names[k]) != n || strncmp(q, names[k], n))) k++;
+        char *end = (char *)q;
+        double v = k < 7 && q[n] == '=' ? strtod(q + n + 1, &end) : 0;
+        if (k == 7 || q[n] != '=' || end == q + n + 1 || (*end && *end != ',')) {
+            fprintf(stderr, "medialpart: invalid_parameter: --robot expects reach=R,line=W,speed=V,travel=T,walls=K"
+                            "[,infill=D][,wait=S] (mm, mm/s, s), got '%s'\n", spec);
+            return -1;
+        }
+        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, NULL, &rb->infill, &rb->wait};
+        if (k == 4) rb->walls = v == (int)v && v >= 0 && v <= 100 ? (int)v : -1;
+        else *dst[k] = v;
+        q = *end ? end + 1 : end;
+    }
+    mp_error err;
+    mp_params p;
+    mp_params_init(&p);
+    p.robot = *rb;
+    if (mp_params_check(&p, &err)) {
+        fprintf(stderr, "medialpart: invalid_parameter: --robot: %s\n", err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* --bases FILE: a JSON array of [x, y] (or {"x", "y"}), or lines "x y". */
+static int bases_arg(const char *path, cli *c)
+{
+    size_t len, n = 0;
+    int code;
+    char why[512], *text = cli_slurp(path, &len, &code, why, sizeof why);
+    if (!text) {
+        fprintf(stderr, "medialpart: %s: --bases: %s\n", mp_proto_code_name(code), why);
+        return -1;
+    }
+    const char *t = text + strspn(text, " \t\r\n");
+    json_error_t je;
+    json_t *doc = *t == '[' || *t == '{' ? json_loads(text, 0, &je) : NULL, *a = json_is_object(doc) ? json_object_get(doc, "bases") : doc;
+    int bad = (*t == '[' || *t == '{') && !json_is_array(a);
+    for (size_t k = 0; !bad && a && k < json_array_size(a); k++) {
+        const json_t *b = json_array_get(a, k), *x = json_is_array(b) ? json_array_get(b, 0) : json_object_get(b, "x"),
+                     *y = json_is_array(b) ? json_array_get(b, 1) : json_object_get(b, "y");
+        bad = n == MP_MAX_ROBOTS || !json_is_number(x) || !json_is_number(y);
+        if (!bad) c->bases[n++] = (mp_pt){json_number_value(x), json_number_value(y)};
+    }
+    for (char *p = (char *)t, *end; !bad && !doc && *p;) {
+        double x = strtod(p, &end), y;
+        if (end == p) { bad = 1; break; }
+        p = end + strspn(end, " \t,;");
+        y = strtod(p, &end);
+        bad = end == p || n == MP_MAX_ROBOTS;
+        if (!bad) c->bases[n++] = (mp_pt){x, y};
+        p = end + strspn(end, " \t\r\n,;");
+    }
+    json_decref(doc);
+    free(text);
+    if (bad || n == 0) {
+        fprintf(stderr, "medialpart: invalid_parameter: --bases %s: expected 1 to %d points, as a JSON array of [x, y] or "
+                        "lines \"x y\" (mm)\n", path, MP_MAX_ROBOTS);
+        return -1;
+    }
+    c->p.bases = c->bases;
+    c->p.nbases = n;
     return 0;
 }
 
@@ -167,6 +249,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
         {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
         {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},      {"coherent", 0, 0, 27},   {"no-coherent", 0, 0, 28},
+        {"robot", 1, 0, 29},        {"bases", 1, 0, 30},        {"team", 1, 0, 31},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -201,11 +284,13 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             break;
         case 17: c->alpha_curve = 1; break;
         case 18:
-            if (strcmp(optarg, "ga") && strcmp(optarg, "exact")) {
-                fprintf(stderr, "medialpart: invalid_parameter: --balance expects 'ga' or 'exact', got '%s'\n", optarg);
+            if (strcmp(optarg, "ga") && strcmp(optarg, "exact") && strcmp(optarg, "time")) {
+                fprintf(stderr, "medialpart: invalid_parameter: --balance expects 'exact', 'time' or 'ga', got '%s'\n",
+                        optarg);
                 bad = 1;
             }
-            c->p.balance = !strcmp(optarg, "exact") ? MP_BALANCE_EXACT : MP_BALANCE_GA;
+            c->p.balance = !strcmp(optarg, "exact") ? MP_BALANCE_EXACT
+                           : !strcmp(optarg, "time") ? MP_BALANCE_TIME : MP_BALANCE_GA;
             break;
         case 19: bad |= num_arg("min-part-area", optarg, 0, 1, &c->p.min_part_area); break;
         case 20: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
@@ -224,6 +309,9 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 26: c->geojson = optarg; break;
         case 27: c->coherent = 1; break;
         case 28: c->coherent = 0; break;
+        case 29: bad |= robot_arg(optarg, &c->p.robot); break;
+        case 30: bad |= bases_arg(optarg, c); break;
+        case 31: bad |= int_arg("team", optarg, 1, MP_MAX_ROBOTS, &c->team); break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         case ':': return bad_option(opts, argv[optind - 1], 1);

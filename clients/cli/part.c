@@ -24,6 +24,7 @@
 #include "part.h"
 #include "result.h"
 #include "svg.h"
+#include "team.h"
 
 #define MAX_LAYERS 100000 /* layers of one part */
 
@@ -53,7 +54,17 @@ typedef struct job {
     int picture;          /* drawn in part.svg */
     int remote;           /* computed by the daemon (--server): text is its answer */
     mp_result *r;         /* owned */
+    size_t holes;
+    int plan;             /* robots the team plan gives it (0: the geometry's N) */
 } job;
+
+/* The team plan of a part (team.h), for summary.json and part.svg. */
+typedef struct plan {
+    int team, recommended, most; /* the team used, the rule's, the curve's length */
+    const char *source;   /* "recommended", "--team" or "bases" */
+    double *curve;        /* modelled makespan, s, for 1 .. most robots */
+    size_t smoothed;      /* blips smoothed */
+} plan;
 
 /* With --coherent, layers are partitioned in runs of this many
  * consecutive layers, each layer of a run warm-started from the one below;
@@ -66,18 +77,22 @@ typedef struct work {
     job *jobs;
     size_t n, run;       /* layers; layers per task */
     int phase;           /* 0 partition, 1 write the result JSON */
+    int team;            /* the plan's team (caps robots added for reach), 0 = none */
     atomic_size_t next, done;
 } work;
 
-/* Partitions layer j, warm-started from warm (or not). */
-static void partition_one(const cli *c, job *j, const mp_result *warm)
+/* Partitions layer j, warm-started from warm (or not): for its planned
+ * robots when it has a plan (robots added for reach up to the team). */
+static void partition_one(const cli *c, job *j, const mp_result *warm, int team)
 {
     mp_ctx ctx = {0};
     ctx.max_work = c->max_work;
     ctx.warm = warm;
     mp_error err;
-    j->code = mp_partition(j->layer, &c->p, &ctx, &j->r, &err);
-    mp_proto_incident(j->layer, &c->p, &err);
+    mp_params p = c->p;
+    if (j->plan > 0) p.robots = j->plan, p.max_robots = team;
+    j->code = mp_partition(j->layer, &p, &ctx, &j->r, &err);
+    mp_proto_incident(j->layer, &p, &err);
     if (j->code == MP_OK) j->robots = j->r->robots, j->max_over_min = j->r->imbalance.max_over_min;
     else snprintf(j->msg, sizeof j->msg, "%s", err.msg);
 }
@@ -107,9 +122,9 @@ static void *worker(void *arg)
                 write_one(j);
                 continue;
             }
-            if (j->code == MP_OK && j->layer && j->layer->npolys && !j->remote) {
+            if (j->code == MP_OK && j->layer && j->layer->npolys && !j->remote && !j->r) {
                 const job *below = k > t * w->run ? &w->jobs[k - 1] : NULL;
-                partition_one(w->c, j, below && has_result(below) ? below->r : NULL);
+                partition_one(w->c, j, below && has_result(below) ? below->r : NULL, w->team);
             }
             size_t d = atomic_fetch_add(&w->done, 1) + 1;
             if (!w->c->quiet && isatty(2)) fprintf(stderr, "\rlayers %zu / %zu", d, w->n);
@@ -143,7 +158,7 @@ static void renumber_text(job *j, const mp_site *before)
         size_t o = 0;
         while (o + 1 < n && (before[o].x != j->r->sites[k].x || before[o].y != j->r->sites[k].y)) o++;
         json_t *cell = json_deep_copy(json_array_get(cells, o));
-        json_object_set_new(cell, "robot", json_integer((json_int_t)k));
+        json_object_set_new(cell, "robot", json_integer((json_int_t)j->r->cells[k].robot));
         json_array_append(ns, json_array_get(sites, o));
         json_array_append_new(nc, cell);
     }
@@ -155,15 +170,17 @@ static void renumber_text(job *j, const mp_site *before)
     json_decref(ns), json_decref(nc), json_decref(doc);
 }
 
-/* --coherent: robot ids follow the layer below, in layer order. */
-static void follow_all(job *jobs, size_t n)
+/* --coherent: robot ids follow the layer below, in layer order, among
+ * the team's ids (0 .. team - 1; team 0: each layer's own count). */
+static void follow_all(job *jobs, size_t n, int team)
 {
     for (size_t k = 1; k < n; k++) {
         mp_error err;
         if (!has_result(&jobs[k - 1]) || !has_result(&jobs[k])) continue;
         mp_site *before = jobs[k].remote ? malloc(sizeof *before * (size_t)jobs[k].r->robots) : NULL;
         if (before) memcpy(before, jobs[k].r->sites, sizeof *before * (size_t)jobs[k].r->robots);
-        if (mp_result_follow(jobs[k - 1].r, jobs[k].r, &err) != MP_OK) {
+        int t = team > jobs[k].r->robots ? team : jobs[k].r->robots;
+        if (mp_result_follow_team(jobs[k - 1].r, jobs[k].r, t, &err) != MP_OK) {
             jobs[k].code = err.code;
             snprintf(jobs[k].msg, sizeof jobs[k].msg, "%s", err.msg);
         } else if (before) {
@@ -171,6 +188,60 @@ static void follow_all(job *jobs, size_t n)
         }
         free(before);
     }
+}
+
+/* The team plan from the layers as first partitioned (team.h); with
+ * bases, the team is the bases.  Sets every job's plan.  0, or -1 when
+ * memory runs out. */
+static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
+{
+    team_layer *tl = calloc(n ? n : 1, sizeof *tl);
+    int *active = malloc(sizeof *active * (n ? n : 1)), most = 1;
+    if (!tl || !active) {
+        free(tl), free(active);
+        return -1;
+    }
+    for (size_t k = 0; k < n; k++) {
+        const mp_result *r = has_result(&jobs[k]) ? jobs[k].r : NULL;
+        tl[k].parts = jobs[k].parts, tl[k].holes = jobs[k].holes;
+        if (!r) continue;
+        tl[k].robots = r->robots;
+        for (int q = 0; q < r->robots; q++) tl[k].work_s += r->cells[q].time_s;
+        tl[k].eff = r->time_s > 0 ? tl[k].work_s / (r->robots * r->time_s) : 1;
+        if (r->robots > most) most = r->robots;
+    }
+    pl->curve = malloc(sizeof *pl->curve * (size_t)(2 * most));
+    if (!pl->curve) {
+        free(tl), free(active);
+        return -1;
+    }
+    if (team_curve(tl, n, c->p.robot.wait, most, pl->curve)) {
+        free(tl), free(active);
+        return -1;
+    }
+    pl->recommended = team_recommend(pl->curve, most);
+    pl->most = 2 * pl->recommended > most ? 2 * pl->recommended : most; /* (shown to 2N at least) */
+    if (pl->most > MP_MAX_ROBOTS) pl->most = MP_MAX_ROBOTS;
+    for (int m = most; m < pl->most; m++) pl->curve[m] = pl->curve[most - 1]; /* (flat past the largest N) */
+    pl->team = c->p.nbases ? (int)c->p.nbases : c->team ? c->team : pl->recommended;
+    pl->source = c->p.nbases ? "bases" : c->team ? "--team" : "recommended";
+    pl->smoothed = team_active(tl, n, pl->team, active);
+    for (size_t k = 0; k < n; k++) jobs[k].plan = c->p.nbases || jobs[k].remote ? 0 : active[k];
+    free(tl), free(active);
+    return 0;
+}
+
+/* The layers whose plan differs from their first partition, back to
+ * before it (the others keep it: their selection stays in the result). */
+static void unplan(job *jobs, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (jobs[k].plan > 0 && has_result(&jobs[k]) && jobs[k].plan == jobs[k].r->robots) jobs[k].plan = 0;
+        else if (jobs[k].plan > 0 && has_result(&jobs[k])) {
+            mp_result_free(jobs[k].r);
+            jobs[k].r = NULL;
+            jobs[k].robots = 0;
+        }
 }
 
 /* The code of a wire name (MP_EINTERNAL when unknown). */
@@ -307,7 +378,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
         j->z = z[k], j->has_z = 1;
         j->code = mp_mesh_slice(*keep, c->axis, z[k], &j->slice, &err);
         if (j->code != MP_OK) snprintf(j->msg, sizeof j->msg, "%s", err.msg);
-        j->layer = &j->slice.layer, j->area = j->slice.area, j->parts = j->slice.layer.npolys;
+        j->layer = &j->slice.layer, j->area = j->slice.area, j->parts = j->slice.layer.npolys, j->holes = j->slice.holes;
     }
     free(z);
     *ms += now_ms() - t0;
@@ -328,6 +399,7 @@ static int add_layer(const char *file, char *text, size_t len, job **jobs, size_
     if (j->code != MP_OK) return cli_fail(j->code, "%s", err.msg);
     j->layer = mp_proto_layer_view(j->pl);
     j->z = j->layer->z, j->has_z = j->layer->has_z, j->parts = j->layer->npolys;
+    for (size_t p = 0; p < j->layer->npolys; p++) j->holes += j->layer->polys[p].nrings - 1;
     return 0;
 }
 
@@ -336,14 +408,70 @@ static int cmp_int(const void *a, const void *b)
     return *(const int *)a - *(const int *)b;
 }
 
+/* summary.json's team, robots and makespan_s (the layers as planned:
+ * each layer's slowest robot plus the wait). */
+static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, json_t *sum)
+{
+    int t = pl->team;
+    for (size_t k = 0; k < n; k++)
+        if (has_result(&jobs[k]))
+            for (int q = 0; q < jobs[k].r->robots; q++)
+                if ((int)jobs[k].r->cells[q].robot >= t) t = (int)jobs[k].r->cells[q].robot + 1;
+    double *ts = calloc((size_t)t + 1, sizeof *ts), *as = calloc((size_t)t + 1, sizeof *as), makespan = 0;
+    long *nl = calloc((size_t)t + 1, sizeof *nl);
+    json_t *curve = json_array(), *robots = json_array();
+    int *act = malloc(sizeof *act * (n ? n : 1)), na = 0;
+    team_layer *tl = calloc(n ? n : 1, sizeof *tl);
+    for (size_t k = 0; ts && as && nl && act && tl && k < n; k++) {
+        if (!has_result(&jobs[k])) continue;
+        const mp_result *r = jobs[k].r;
+        makespan += r->time_s + c->p.robot.wait;
+        tl[na] = (team_layer){r->robots, 0, 1, jobs[k].parts, jobs[k].holes};
+        act[na++] = r->robots;
+        for (int q = 0; q < r->robots; q++) {
+            size_t id = r->cells[q].robot;
+            ts[id] += r->cells[q].time_s, as[id] += r->cells[q].area, nl[id]++;
+        }
+    }
+    for (int m = 1; m <= pl->most && curve; m++)
+        json_array_append_new(curve, json_pack("{s:i,s:f}", "robots", m, "makespan_s", pl->curve[m - 1]));
+    for (int id = 0; ts && as && nl && id < t; id++)
+        json_array_append_new(robots, json_pack("{s:i,s:f,s:f,s:I}", "id", id, "time_s", ts[id], "area_mm2", as[id],
+                                                "layers", (json_int_t)nl[id]));
+    char rule[300];
+    snprintf(rule, sizeof rule, "the smallest team from which one more robot never saves %.0f%% of the part's time "
+             "(makespan curve modelled from each layer's own robots, medialpart part --help)", TEAM_KNEE * 100);
+    json_object_set_new(sum, "team", json_pack("{s:i,s:i,s:s,s:s,s:o,s:I}", "recommended", pl->recommended, "size",
+                                               pl->team, "source", pl->source, "rule", rule, "curve", curve,
+                                               "blips_smoothed", (json_int_t)pl->smoothed));
+    json_object_set_new(sum, "makespan_s", json_real(makespan));
+    if (!c->quiet)
+        fprintf(stderr, "team: %d robots (%s; the rule recommends %d), makespan %.0f s = %.2f h over %d layers\n",
+                pl->team, pl->source, pl->recommended, makespan, makespan / 3600, na);
+    json_object_set_new(sum, "wait_s", json_real(c->p.robot.wait));
+    json_object_set_new(sum, "robots", robots);
+    json_object_set_new(sum, "blips", json_integer((json_int_t)(act && tl ? team_blips(tl, act, (size_t)na) : 0)));
+    free(ts), free(as), free(nl), free(act), free(tl);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double p = *(const double *)a, q = *(const double *)b;
+    return (p > q) - (p < q);
+}
+
 /* Result files, the table and summary.json. */
-static int write_out(const cli *c, const char *source, job *jobs, size_t n, double read_ms, double run_ms)
+static int write_out(const cli *c, const plan *pl, const char *source, job *jobs, size_t n, double read_ms,
+                     double run_ms)
 {
     const char *dir = c->output ? c->output : ".";
     mkdir(dir, 0777);
     json_t *layers = json_array();
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
-    printf("| layer | z | parts | robots | max/min | efficiency | carried | result |\n|---|---|---|---|---|---|---|---|\n");
+    double *carried = malloc(sizeof *carried * (n ? n : 1));
+    size_t nc = 0;
+    printf("| layer | z | parts | robots | max/min | efficiency | time s | carried | result |\n"
+           "|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
         job *j = &jobs[k];
         char path[1024], z[32] = "";
@@ -352,19 +480,21 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
         json_t *row = json_pack("{s:I,s:o,s:f,s:I}", "index", (json_int_t)k, "z", j->has_z ? json_real(j->z) : json_null(),
                                 "area", j->area, "parts", (json_int_t)j->parts);
         if (j->code != MP_OK) {
-            printf("| %s | %s | %zu | | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
+            printf("| %s | %s | %zu | | | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
             json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_code_name(j->code), "message", j->msg));
             bad++;
         } else if (!j->text) {
-            printf("| %s | %s | 0 | 0 | | | | empty: the plane misses the part |\n", j->name, z);
+            printf("| %s | %s | 0 | 0 | | | | | empty: the plane misses the part |\n", j->name, z);
             json_object_set_new(row, "robots", json_integer(0));
             json_object_set_new(row, "empty", json_true());
         } else {
             if (cli_write_atomic(path, NULL, NULL, j->text)) bad++;
-            char carried[16] = "";
-            if (j->r->carried >= 0) snprintf(carried, sizeof carried, "%.3f", j->r->carried);
-            printf("| %s | %s | %zu | %d | %.4f | %.3f | %s | %s |\n", j->name, z, j->parts, j->robots, j->max_over_min,
-                   j->r->imbalance.efficiency, carried, path);
+            char carried_s[16] = "";
+            if (j->r->carried >= 0) snprintf(carried_s, sizeof carried_s, "%.3f", j->r->carried);
+            printf("| %s | %s | %zu | %d | %.4f | %.3f | %.1f | %s | %s |\n", j->name, z, j->parts, j->robots,
+                   j->max_over_min, j->r->imbalance.efficiency, j->r->time_s, carried_s, path);
+            if (carried && j->r->carried >= 0) carried[nc++] = j->r->carried;
+            json_object_set_new(row, "time_s", json_real(j->r->time_s));
             json_object_set_new(row, "robots", json_integer(j->robots));
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
             json_object_set_new(row, "efficiency", json_real(j->r->imbalance.efficiency));
@@ -379,6 +509,10 @@ static int write_out(const cli *c, const char *source, job *jobs, size_t n, doub
     json_t *sum = json_pack("{s:s,s:o,s:i,s:o,s:{s:f,s:f}}", "source", source, "layers", layers, "robots_max", most,
                             "robots_median", nr && robots ? json_integer(robots[nr / 2]) : json_null(), "timing_ms",
                             "read_and_slice", read_ms, "partition", run_ms);
+    if (sum) team_json(c, pl, jobs, n, sum);
+    if (sum && carried && nc) qsort(carried, nc, sizeof *carried, cmp_double);
+    if (sum) json_object_set_new(sum, "carried_median", carried && nc ? json_real(carried[nc / 2]) : json_null());
+    free(carried);
     char *text = sum ? mp_proto_dump(sum) : NULL, path[1024];
     snprintf(path, sizeof path, "%s/summary.json", dir);
     if (!text || cli_write_atomic(path, NULL, NULL, text)) bad++;
@@ -484,14 +618,23 @@ int cli_part_local(cli *c, char **files, size_t n)
                     if (seen == (with * (2 * p + 1)) / (2 * PICTURES)) jobs[q].picture = 1;
                 seen++;
             }
-        work w = {c, jobs, nj, c->coherent ? COHERENT_RUN : 1, 0, 0, 0};
+        work w = {c, jobs, nj, c->coherent ? COHERENT_RUN : 1, 0, 0, 0, 0};
+        plan pl = {0, 0, 0, NULL, NULL, 0};
         t0 = now_ms();
         run_phase(&w, nt, 0);
-        if (c->coherent) follow_all(jobs, nj);
+        if (make_plan(c, jobs, nj, &pl)) rc = cli_fail(MP_ENOMEM, "%s", "out of memory planning the team");
+        if (!rc) { /* the layers again, for the team */
+            unplan(jobs, nj);
+            w.team = pl.team;
+            atomic_store(&w.done, 0);
+            run_phase(&w, nt, 0);
+        }
+        if (c->coherent) follow_all(jobs, nj, pl.team);
         w.run = 1;
         run_phase(&w, nt, 1);
         if (!c->quiet && isatty(2)) fputc('\n', stderr);
-        rc = write_out(c, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
+        if (!rc) rc = write_out(c, &pl, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
+        free(pl.curve);
         if (write_svg(c->output ? c->output : ".", jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");
     }
     for (size_t k = 0; k < nj; k++) {

@@ -32,7 +32,12 @@ static char *params_json(const mp_params *p)
                           "population", p->population, "generations", p->generations, "stall", p->stall, "refine",
                           p->refine, "prune_angle", p->prune_angle, "seed", (json_int_t)p->seed, "mat", p->want_mat,
                           "min_part_area", p->min_part_area, "balance",
-                          p->balance == MP_BALANCE_EXACT ? "exact" : "ga");
+                          p->balance == MP_BALANCE_EXACT ? "exact" : p->balance == MP_BALANCE_TIME ? "time" : "ga");
+    if (j) json_object_set_new(j, "robot", mp_proto_robot_json(&p->robot));
+    json_t *b = j && p->nbases ? json_array() : NULL;
+    for (size_t k = 0; b && k < p->nbases; k++)
+        json_array_append_new(b, json_pack("[f,f]", p->bases[k].x, p->bases[k].y));
+    if (b) json_object_set_new(j, "bases", b);
     if (j && p->max_robots) json_object_set_new(j, "max_robots", json_integer(p->max_robots));
     if (j && p->robots) json_object_set_new(j, "robots", json_integer(p->robots));
     if (j && p->spacing > 0) json_object_set_new(j, "spacing", json_real(p->spacing));

@@ -113,7 +113,7 @@ def failed_job_sets_status_and_code():
 
 @dt.test
 def illegal_addresses_and_writes():
-    for ref, count in ((9, 1), (10, 2), (8, 2), (201, 1), (199, 3), (250, 1)):
+    for ref, count in ((12, 1), (11, 2), (8, 5), (15, 2), (201, 1), (199, 3), (250, 1)):
         rc, _, out = mbpoll(S.modbus, ref, count)
         assert rc != 0 and "Illegal data address" in out, (ref, count, out[-200:])
     for ref in (0, 6, 16, 201):

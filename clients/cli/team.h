@@ -1,0 +1,53 @@
+/*
+ * team.h - the team of robots for a whole part (medialpart part): the
+ * makespan curve, the recommended team size and the active robots per
+ * layer.  Pure arithmetic on the layers' figures; part.c runs the layers.
+ *
+ * The curve.  Each layer k was first partitioned for its own N_k robots
+ * (the geometry's, plus any added for reach), which gives its robots'
+ * summed print time U_k and its efficiency e_k = U_k / (N_k x its
+ * slowest robot's time).  A team of M robots prints layer k with
+ * a = min(N_k, M) of them in U_k / (a e_k) (a model: the work is the
+ * layer's own, spread evenly at the efficiency it had), plus the robot
+ * model's wait between layers.  makespan(M) is the sum over the layers.
+ *
+ * The rule.  The recommended team is the smallest M from which one more
+ * robot never saves TEAM_KNEE (5 %) of the part's time or more: the knee
+ * of the curve.  The planned team's makespan is then measured on the
+ * layers as planned, not modelled (summary.json makespan_s).
+ *
+ * Active robots.  Layer k wants min(N_k, team); bottom to top, it keeps
+ * the count of the layer below while what it wants is within TEAM_BAND
+ * (25 %, at least one robot) of that and its topology (parts, holes) is
+ * the same (hysteresis: robots are not added and removed every layer);
+ * then a one-layer blip (a[k-1] == a[k+1] != a[k]) takes its neighbours'
+ * count unless the topology changes there.
+ */
+#ifndef MP_CLI_TEAM_H
+#define MP_CLI_TEAM_H
+
+#include <stddef.h>
+
+#define TEAM_KNEE 0.05
+#define TEAM_BAND 0.25
+
+/* One layer as the team plan sees it. */
+typedef struct team_layer {
+    int robots;       /* N_k: 0 = no robots (empty, or an error) */
+    double work_s;    /* U_k, s */
+    double eff;       /* e_k in (0, 1] */
+    size_t parts, holes;
+} team_layer;
+
+/* makespan_s[m - 1] for m = 1 .. most: the modelled curve (each team's
+ * own active counts).  0, or -1 when memory runs out. */
+int team_curve(const team_layer *l, size_t n, double wait, int most, double *makespan_s);
+/* The recommended team on curve[0 .. most - 1] (TEAM_KNEE). */
+int team_recommend(const double *curve, int most);
+/* active[k] for a team of `team`; returns the blips smoothed. */
+size_t team_active(const team_layer *l, size_t n, int team, int *active);
+/* Blips left in a count sequence (a[k-1] == a[k+1] != a[k], all > 0)
+ * where the topology does not change. */
+size_t team_blips(const team_layer *l, const int *a, size_t n);
+
+#endif
