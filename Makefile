@@ -221,6 +221,7 @@ e2e: $(CLI) $(DAEMON)
 	  echo "FAIL: tests/e2e/cli.sh passes with CLI=/bin/false"; exit 1; else echo "cli self-check: fails for /bin/false, as it must"; fi
 	@tests/e2e/golden.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/cells_test.py $(CLI)
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/robot_test.py $(dir $(CLI))
 	@/usr/bin/python3 tests/sweep/sweep.py --fixtures tests/sweep/fixtures.txt $(dir $(CLI))
 	@/usr/bin/python3 tests/sweep/sweep.py --fast $(dir $(CLI))
 	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))

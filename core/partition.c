@@ -259,7 +259,9 @@ static int measure_cells(mp_result *r, const mp_robot *rb, size_t *worst, mp_pt 
 }
 
 /* The robots reach can bring every cell within: the count asked for,
- * then (reach set, no bases) more while a cell is out of reach, up to
+ * then (reach set, no bases) more while a cell is out of reach (the count
+ * times the worst cell's reach over the robots', at least an eighth
+ * more), for MP_REACH_ROUNDS rounds at most, up to
  * the cap (max_robots when above the count; else the count itself when
  * robots is given, or MP_MAX_ROBOTS).  Before any cells, at least the
  * layer's area over half a reach disk each (robots stand on the
@@ -280,6 +282,14 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
 {
     mp_result *r = u->r;
     int cap, n = reach_count(r, p, &cap), asked = r->robots, rc;
+    size_t deep = 0; /* the MAT's widest disk: no robot on the boundary reaches past its radius */
+    for (size_t v = 1; v < u->mat->nv; v++)
+        if (u->mat->v[v].r > u->mat->v[deep].r) deep = v;
+    if (p->robot.reach > 0 && !p->nbases && u->mat->nv && u->mat->v[deep].r > p->robot.reach)
+        return mp__seterr(err, MP_EUNREACH,
+                          "the point (%g, %g) is %.4g mm from the layer's boundary, beyond the robots' reach (%g mm) "
+                          "from any site on it: give the robots more reach, or bases", u->mat->v[deep].x,
+                          u->mat->v[deep].y, u->mat->v[deep].r, p->robot.reach);
     for (int round = 0;; round++) {
         if ((rc = mp__cells_build(u->layer, u->bi, n, p, u->ctx, on_generation, u, r, err)) != MP_OK) return rc;
         r->robots_from_selection = asked;
@@ -296,8 +306,9 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
                               "reach %g mm, and %d robots (%s) cannot bring every cell within it", c->robot, far.x, far.y,
                               c->reach_mm, c->from.x, c->from.y, p->robot.reach, r->robots,
                               p->nbases ? "one per base" : n >= cap ? "the cap: robots, max_robots" : "after adding some");
-        int next = (int)ceil(n * over);
-        n = next <= n ? n + 1 : next > cap ? cap : next;
+        int next = (int)ceil(n * over), step = n / 8 > 1 ? n / 8 : 1;
+        n = next < n + step ? n + step : next;
+        n = n > cap ? cap : n;
         unbuild_cells(r);
     }
     double both = lap(u); /* cells.c timed the cells (balance and polygons) */

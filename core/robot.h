@@ -23,7 +23,7 @@
 
 #define MP_ROBOT_ROWS 4096
 /* Rounds of robots added for reach (mp_partition) before unreachable. */
-#define MP_REACH_ROUNDS 6
+#define MP_REACH_ROUNDS 8
 /* The grid the offsets are computed on: this share of a line width. */
 #define MP_ROBOT_GRID (1.0 / 4096)
 

@@ -48,20 +48,32 @@ size_t team_blips(const team_layer *l, const int *a, size_t n)
     return b;
 }
 
+static int wants(const team_layer *l, int team)
+{
+    return l->robots < team ? l->robots : team;
+}
+
 size_t team_active(const team_layer *l, size_t n, int team, int *active)
 {
     size_t smoothed = 0;
     for (size_t k = 0; k < n; k++) {
-        int want = l[k].robots < team ? l[k].robots : team, was = k ? active[k - 1] : 0;
-        int band = (int)(TEAM_BAND * was) > 1 ? (int)(TEAM_BAND * was) : 1;
-        int keep = want > 0 && was > 0 && same_topology(&l[k - 1], &l[k]) && abs(want - was) <= band;
-        active[k] = keep ? was : want;
-        smoothed += keep && want != was;
-    }
-    for (size_t k = 1; k + 1 < n; k++) {
-        int same = same_topology(&l[k - 1], &l[k]) && same_topology(&l[k], &l[k + 1]);
-        if (same && active[k] > 0 && active[k - 1] > 0 && active[k - 1] == active[k + 1] && active[k] != active[k - 1])
-            active[k] = active[k - 1], smoothed++;
+        int want = wants(&l[k], team), was = k ? active[k - 1] : 0;
+        if (want == 0 || was == 0 || want == was || !same_topology(&l[k - 1], &l[k])) {
+            active[k] = want;
+            continue;
+        }
+        /* a change holds when the next TEAM_HOLD layers (same topology) all
+         * want to go the same way: to the nearest of what they want */
+        int up = want > was, to = want;
+        size_t h = 1;
+        for (; h < TEAM_HOLD && k + h < n && same_topology(&l[k + h - 1], &l[k + h]); h++) {
+            int w = wants(&l[k + h], team);
+            if (w == 0 || (up ? w <= was : w >= was)) break;
+            to = up ? (w < to ? w : to) : (w > to ? w : to);
+        }
+        int holds = h == TEAM_HOLD || k + h == n || !same_topology(&l[k + h - 1], &l[k + h]);
+        active[k] = holds ? to : was;
+        smoothed += active[k] != want;
     }
     return smoothed;
 }

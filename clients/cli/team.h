@@ -16,12 +16,13 @@
  * of the curve.  The planned team's makespan is then measured on the
  * layers as planned, not modelled (summary.json makespan_s).
  *
- * Active robots.  Layer k wants min(N_k, team); bottom to top, it keeps
- * the count of the layer below while what it wants is within TEAM_BAND
- * (25 %, at least one robot) of that and its topology (parts, holes) is
- * the same (hysteresis: robots are not added and removed every layer);
- * then a one-layer blip (a[k-1] == a[k+1] != a[k]) takes its neighbours'
- * count unless the topology changes there.
+ * Active robots.  Layer k wants min(N_k, team).  Bottom to top, the
+ * count changes from the layer below's only where the topology (parts,
+ * holes) changes, or where the change holds: the next TEAM_HOLD (3)
+ * layers all want to go the same way (the count then goes to the nearest
+ * of what they want).  So robots are not added and removed for one or
+ * two layers: no blip (a[k-1] == a[k+1] != a[k]) is left where the
+ * topology does not change.
  */
 #ifndef MP_CLI_TEAM_H
 #define MP_CLI_TEAM_H
@@ -29,7 +30,7 @@
 #include <stddef.h>
 
 #define TEAM_KNEE 0.05
-#define TEAM_BAND 0.25
+#define TEAM_HOLD 3
 
 /* One layer as the team plan sees it. */
 typedef struct team_layer {

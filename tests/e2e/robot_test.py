@@ -1,0 +1,226 @@
+#!/usr/bin/python3
+"""Robots as machines (issue 20), end to end through the CLI, checked with
+this script's own geometry (shapely):
+
+- the toolpath of a 100 x 20 mm rectangle at line 0.4 mm, 2 walls, solid
+  infill, against a hand computation;
+- reach: no cell's farthest vertex (recomputed here) is beyond the robots'
+  reach, and robots are added where the geometry's N cannot meet it; with
+  the count fixed, the layer is `unreachable` (exit 2) naming the point;
+- bases: each robot stands at its base, its id is the base's index, it
+  prints within reach of it, and a base out of reach idles;
+- the team: on a synthetic part whose makespan curve has an obvious knee
+  (every layer wants 5 robots) the recommendation is 5; --team 3 caps
+  every layer at 3 robots with ids 0..2; the summary is the same with
+  --jobs 1 and --jobs 2; a real mesh (libcgal-demo's bull) has no
+  one-layer blip in its active count.
+
+Usage: robot_test.py BIN_DIR
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
+
+from shapely.geometry import shape
+
+BIN = os.path.join(sys.argv[1], "medialpart")
+HERE = os.path.dirname(os.path.abspath(__file__))
+LAYERS = os.path.join(HERE, "..", "data", "layers")
+CORPUS = os.environ.get("CORPUS", os.path.join(HERE, "..", "data", "corpus"))
+DATA = "/usr/share/doc/libcgal-demo/data.tar.gz"
+TMP = tempfile.mkdtemp(prefix="mp-robot-")
+passed = failed = 0
+
+
+def test(fn):
+    global passed, failed
+    try:
+        fn()
+        passed += 1
+        print("ok  ", fn.__name__)
+    except Exception as e:  # noqa: BLE001 - report and go on
+        failed += 1
+        print("FAIL", fn.__name__, repr(e)[:800])
+    return fn
+
+
+def run(*args):
+    p = subprocess.run([BIN, *args], capture_output=True, text=True, timeout=600)
+    return p.returncode, p.stdout, p.stderr
+
+
+def partition(layer, *args):
+    rc, out, err = run("partition", layer, "-q", *args)
+    assert rc == 0, (rc, err[-400:])
+    return json.loads(out)
+
+
+def write(name, obj):
+    path = os.path.join(TMP, name)
+    with open(path, "w") as f:
+        json.dump(obj, f)
+    return path
+
+
+RECT = write("rect.json", {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 20], [0, 20], [0, 0]]]})
+
+
+def cell_points(c):
+    g = c["geometry"]
+    polys = g["coordinates"] if g["type"] == "MultiPolygon" else [g["coordinates"]]
+    polys += [i["geometry"]["coordinates"] for i in c["islands"]]
+    return [p for poly in polys for ring in poly for p in ring]
+
+
+@test
+def toolpath_of_a_rectangle_by_hand():
+    # walls at 0.2 and 0.6 mm inside: 2 (99.6 + 19.6) + 2 (98.8 + 18.8) = 473.6 mm;
+    # infill inside 0.8 mm: 98.4 x 18.4, rows 0.4 mm apart: 46 rows of 98.4 mm = 4526.4 mm
+    d = partition(RECT, "--robots", "1", "--robot", "line=0.4,walls=2,infill=1,speed=40,travel=150")
+    c = d["cells"][0]
+    assert abs(c["toolpath_mm"] - 5000.0) < 0.01, c["toolpath_mm"]
+    assert abs(c["time_s"] - (c["toolpath_mm"] / 40 + c["travel_mm"] / 150)) < 1e-6, c
+    # 45 row links of 0.4 mm at least, and less than one more lap of the rectangle
+    assert 45 * 0.4 <= c["travel_mm"] < 45 * 0.4 + 240 + 1e-9, c["travel_mm"]
+    assert d["time_s"] == c["time_s"]
+    d = partition(RECT, "--robots", "1", "--robot", "line=0.4,walls=0,infill=0.5")
+    # no walls, half density: rows 0.8 mm apart over the whole 20 mm: 25 rows of 100 mm
+    assert abs(d["cells"][0]["toolpath_mm"] - 2500.0) < 0.01, d["cells"][0]["toolpath_mm"]
+
+
+@test
+def reach_is_never_exceeded():
+    names = ["syn_L.json", "syn_star5.json", "syn_two_squares.json", "syn_H.json", "syn_dogbone.json"]
+    for name in names:
+        layer = os.path.join(CORPUS, name)
+        free = partition(layer)
+        d = partition(layer, "--robot", "reach=45")
+        for c in d["cells"]:
+            far = max(math.dist(p, c["from"]) for p in cell_points(c))
+            assert far <= 45 + 1e-6, (name, c["robot"], far)
+            assert abs(far - c["reach_mm"]) < 1e-6, (name, far, c["reach_mm"])
+        assert d["robots"] >= free["robots"], (name, d["robots"], free["robots"])
+        assert d["robots"] == d["robots_from_selection"] + d["robots_for_reach"], name
+        got = sum(c["area"] for c in d["cells"])
+        assert abs(got - d["layer"]["area"]) < 1e-6 * d["layer"]["area"], (name, got)
+    dog = partition(os.path.join(CORPUS, "syn_dogbone.json"), "--robot", "reach=45")
+    assert dog["robots_for_reach"] > 0, dog["robots"]
+
+
+@test
+def unreachable_names_the_point():
+    rc, out, err = run("partition", RECT, "-q", "--robots", "1", "--robot", "reach=30")
+    assert rc == 2 and "unreachable" in err and "reaches (" in err and "30 mm" in err, (rc, err)
+    # a point farther from the boundary than the reach: no robot on the boundary gets there
+    rc, out, err = run("partition", os.path.join(CORPUS, "real_bunny_z045.json"), "-q", "--robot", "reach=20")
+    assert rc == 2 and "unreachable" in err and "from the layer's boundary" in err, (rc, err)
+
+
+@test
+def bases_pin_the_robots():
+    bases = write("bases.json", [[0, -10], [100, -10], [50, 30], [500, 500]])
+    d = partition(RECT, "--bases", bases, "--robot", "reach=80")
+    assert d["robots"] == 3 and d["search"]["placement"] == "bases", d["robots"]
+    want = {0: [0, -10], 1: [100, -10], 2: [50, 30]}
+    for c, s in zip(d["cells"], d["sites"]):
+        assert c["from"] == want[c["robot"]], c["from"]
+        assert max(math.dist(p, c["from"]) for p in cell_points(c)) <= 80 + 1e-6
+        # the site is on the boundary, near its base's nearest boundary point
+        bx, by = want[c["robot"]]
+        near = (min(max(bx, 0), 100), 0 if by < 10 else 20)
+        assert math.dist((s["x"], s["y"]), near) < 2.5, (s, near)
+    assert sorted(c["robot"] for c in d["cells"]) == [0, 1, 2]  # base 3 is out of reach: it idles
+    rc, _, err = run("partition", RECT, "-q", "--bases", bases, "--robot", "reach=40")
+    assert rc == 2 and "unreachable" in err and "one per base" in err, err
+
+
+def layers(folder, shapes):
+    os.makedirs(folder, exist_ok=True)
+    for k, src in enumerate(shapes):
+        with open(src) as f:
+            doc = json.load(f)
+        doc["z"] = float(k)
+        with open(os.path.join(folder, "l%02d.json" % k), "w") as f:
+            json.dump(doc, f)
+    return folder
+
+
+@test
+def the_team_is_the_knee_of_the_curve():
+    star, tri = os.path.join(CORPUS, "syn_star5.json"), os.path.join(CORPUS, "syn_triangle.json")
+    assert partition(star)["robots"] == 5 and partition(tri)["robots"] == 3
+    part = layers(os.path.join(TMP, "stars"), [tri] * 3 + [star] * 6)
+    out = os.path.join(TMP, "stars_out")
+    rc, _, err = run("part", part, "-o", out, "-q")
+    assert rc == 0, err
+    s = json.load(open(os.path.join(out, "summary.json")))
+    t = s["team"]
+    curve = [p["makespan_s"] for p in t["curve"]]
+    assert t["recommended"] == 5 and t["size"] == 5 and t["source"] == "recommended", t
+    assert all(curve[m] < curve[m - 1] for m in range(1, 5)), curve  # each robot up to 5 saves time
+    assert all(abs(c - curve[4]) < 1e-9 for c in curve[5:]), curve  # none after
+    assert len(curve) >= 10, len(curve)  # shown to twice the team
+    rows = [r for r in s["layers"] if r.get("robots")]
+    assert [r["robots"] for r in rows] == [3] * 3 + [5] * 6, rows
+    assert abs(s["makespan_s"] - sum(r["time_s"] + s["wait_s"] for r in rows)) < 1e-6
+    ids = {r["id"] for r in s["robots"]}
+    assert ids == set(range(5)), ids
+    assert sum(r["layers"] for r in s["robots"]) == sum(r["robots"] for r in rows)
+    # --team 3: every layer at most 3 robots, ids 0..2
+    out3 = os.path.join(TMP, "stars_out3")
+    rc, _, err = run("part", part, "-o", out3, "-q", "--team", "3")
+    assert rc == 0, err
+    s3 = json.load(open(os.path.join(out3, "summary.json")))
+    assert s3["team"]["size"] == 3 and s3["team"]["source"] == "--team", s3["team"]
+    for r in s3["layers"]:
+        res = json.load(open(r["file"]))
+        assert res["robots"] <= 3 and {c["robot"] for c in res["cells"]} <= {0, 1, 2}, r
+    assert s3["makespan_s"] > s["makespan_s"], (s3["makespan_s"], s["makespan_s"])
+
+
+def strip(s):
+    s.pop("timing_ms", None)
+    for r in s["layers"]:
+        r.pop("file", None)
+    return s
+
+
+@test
+def the_same_plan_with_one_or_two_jobs():
+    if not os.path.exists(DATA):
+        raise AssertionError(DATA + " is missing: make deps installs libcgal-demo")
+    with tarfile.open(DATA) as t:
+        m = next(x for x in t.getmembers() if x.name.endswith("meshes/bull.off"))
+        text = t.extractfile(m).read().decode()
+    lines = [l for l in (x.split("#")[0].strip() for x in text.split("\n")) if l]
+    nv, nf = map(int, lines[1].split()[:2])
+    pts = [list(map(float, lines[2 + k].split()[:3])) for k in range(nv)]
+    lo = [min(p[a] for p in pts) for a in range(3)]
+    hi = [max(p[a] for p in pts) for a in range(3)]
+    k = 60.0 / max(h - l for h, l in zip(hi, lo))
+    bull = os.path.join(TMP, "bull60.off")
+    with open(bull, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (nv, nf))
+        f.write("".join("%.9g %.9g %.9g\n" % tuple((p[a] - lo[a]) * k for a in range(3)) for p in pts))
+        f.write("\n".join(lines[2 + nv:2 + nv + nf]) + "\n")
+    sums = []
+    for jobs in ("1", "2"):
+        out = os.path.join(TMP, "bull_j" + jobs)
+        rc, _, err = run("part", bull, "--layer-height", "2", "-o", out, "-q", "--jobs", jobs)
+        assert rc == 0, err
+        sums.append(strip(json.load(open(os.path.join(out, "summary.json")))))
+    assert sums[0] == sums[1], "the plan differs with --jobs 1 and 2"
+    s = sums[0]
+    rows = [r for r in s["layers"] if r.get("robots")]
+    assert s["blips"] == 0, s["blips"]
+    assert max(r["robots"] for r in rows) <= s["team"]["size"], s["team"]
+    print("     bull (60 mm, 2 mm layers): team %d, makespan %.0f s, carried median %.3f, %d layers"
+          % (s["team"]["size"], s["makespan_s"], s["carried_median"], len(rows)))
+
+
+print("robot: %d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)
