@@ -544,8 +544,45 @@ static void nest_picture(FILE *f, const job *j, double x, double y, double w, do
     free(buf);
 }
 
+/* part.svg's team panel (below the layers): the makespan curve (team size
+ * -> hours, the team marked) and each robot's print time per layer (a row
+ * per robot id, darker = longer; blank = idle). */
+static void team_svg(FILE *f, const plan *pl, const job *jobs, size_t n)
+{
+    const double X0 = 60, X1 = 400, Y0 = 640, Y1 = 840, R0 = 480, R1 = 860;
+    double top = pl->most ? pl->curve[0] : 1, tmax = 0;
+    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">team: %d robots (%s; the rule recommends %d): "
+               "makespan by team size (model)</text>\n", X0, Y0 - 12, pl->team, pl->source, pl->recommended);
+    fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n<polyline "
+               "fill=\"none\" stroke=\"#1f5fbf\" stroke-width=\"2\" points=\"", X0, Y0, X1 - X0, Y1 - Y0);
+    for (int m = 1; m <= pl->most; m++)
+        fprintf(f, "%.1f,%.1f ", X0 + (X1 - X0) * (m - 1) / fmax(1, pl->most - 1), Y1 - (Y1 - Y0) * pl->curve[m - 1] / top);
+    fprintf(f, "\"/>\n");
+    if (pl->team >= 1 && pl->team <= pl->most) {
+        double x = X0 + (X1 - X0) * (pl->team - 1) / fmax(1, pl->most - 1);
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.0f\" x2=\"%.1f\" y2=\"%.0f\" stroke=\"#c0392b\"/>\n<text x=\"%.1f\" y=\"%.0f\" "
+                   "font-size=\"12\" fill=\"#c0392b\">%d robots: %.2f h</text>\n", x, Y0, x, Y1, x + 4, Y0 + 14, pl->team,
+                pl->curve[pl->team - 1] / 3600);
+    }
+    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">1 .. %d robots; 0 .. %.2f h</text>\n", X0, Y1 + 16,
+            pl->most, top / 3600);
+    for (size_t k = 0; k < n; k++)
+        for (int q = 0; has_result(&jobs[k]) && q < jobs[k].r->robots; q++) tmax = fmax(tmax, jobs[k].r->cells[q].time_s);
+    int ids = pl->team > 0 ? pl->team : 1;
+    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">robot time per layer (rows: robots 0..%d, columns: "
+               "layers; darker = longer, up to %.0f s; blank = idle)</text>\n", R0, Y0 - 12, ids - 1, tmax);
+    double cw = (R1 - R0) / (double)(n ? n : 1), rh = (Y1 - Y0) / ids;
+    for (size_t k = 0; tmax > 0 && k < n; k++)
+        for (int q = 0; has_result(&jobs[k]) && q < jobs[k].r->robots; q++) {
+            const mp_cell *c = &jobs[k].r->cells[q];
+            if ((int)c->robot >= ids) continue;
+            fprintf(f, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"#1f5fbf\" fill-opacity=\"%.3f\"/>\n",
+                    R0 + cw * (double)k, Y0 + rh * (double)c->robot, cw, rh, 0.1 + 0.9 * c->time_s / tmax);
+        }
+}
+
 /* OUTDIR/part.svg: robots and area along z, and a few layers. */
-static int write_svg(const char *dir, job *jobs, size_t n)
+static int write_svg(const char *dir, const plan *pl, job *jobs, size_t n)
 {
     char path[1024];
     snprintf(path, sizeof path, "%s/part.svg", dir);
@@ -562,7 +599,7 @@ static int write_svg(const char *dir, job *jobs, size_t n)
     if (!(amax > 0)) amax = 1;
     const double W = 900, X0 = 60, X1 = 840, Y0 = 40, Y1 = 260;
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" "
-               "height=\"600\" viewBox=\"0 0 %.0f 600\" font-family=\"sans-serif\">\n<rect width=\"100%%\" height=\"100%%\" "
+               "height=\"870\" viewBox=\"0 0 %.0f 870\" font-family=\"sans-serif\">\n<rect width=\"100%%\" height=\"100%%\" "
                "fill=\"white\"/>\n", W, W);
     fprintf(f, "<text x=\"%.0f\" y=\"24\" font-size=\"15\">robots (blue, 0..%d) and layer area (grey, 0..%.4g mm&#178;) "
                "along z (%g..%g mm)</text>\n", X0, rmax, amax, zlo, zhi);
@@ -580,6 +617,7 @@ static int write_svg(const char *dir, job *jobs, size_t n)
     size_t shown = 0;
     for (size_t k = 0; k < n; k++)
         if (jobs[k].r && jobs[k].picture && jobs[k].layer) nest_picture(f, &jobs[k], 20 + 220 * (double)shown++, 290, 210, 300);
+    team_svg(f, pl, jobs, n);
     fprintf(f, "</svg>\n");
     return fclose(f) != 0;
 }
@@ -634,8 +672,8 @@ int cli_part_local(cli *c, char **files, size_t n)
         run_phase(&w, nt, 1);
         if (!c->quiet && isatty(2)) fputc('\n', stderr);
         if (!rc) rc = write_out(c, &pl, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
+        if (write_svg(c->output ? c->output : ".", &pl, jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");
         free(pl.curve);
-        if (write_svg(c->output ? c->output : ".", jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");
     }
     for (size_t k = 0; k < nj; k++) {
         mp_result_free(jobs[k].r);

@@ -195,7 +195,8 @@ def main():
             r, e = run(cli, f, ["--robots", str(n)])
             if r is None or r["robots"] != n or len(r["cells"]) != n:
                 fails.append("%s --robots %d: %s" % (os.path.basename(f), n, e or "got %d" % r["robots"]))
-    # the same shape moved by 1000 mm or scaled x10 gets the same answer (tolerances scale with the layer)
+    # the same shape moved by 1000 mm or scaled x10 gets the same answer (tolerances scale with the layer);
+    # the robots' reach is absolute, so it is off here (robot_test.py checks it)
     same = [f for f in files if os.path.basename(f) in ("syn_L.json", "real_dragon_x050.json", "horse.json")]
     for f in same:
         g = json.load(open(f))
@@ -208,7 +209,7 @@ def main():
                 moved = [[[fn(x, y) for x, y in ring] for ring in poly] for poly in polys]
                 path = os.path.join(d, "v.json")
                 json.dump({"type": "MultiPolygon", "coordinates": moved}, open(path, "w"))
-                r, e = run(cli, path)
+                r, e = run(cli, path, ["--robot", "reach=0"])
                 got[key] = r
         base = got["as is"]
         for key, k in (("x10", 100.0), ("+1000", 1.0)):
