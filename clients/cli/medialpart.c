@@ -87,7 +87,8 @@ const char cli_usage[] =
     "                         is the share of a layer printed by the same robot as below\n"
     "      --no-coherent      every layer on its own\n"
     "      --team N           plan the part for a team of N robots (default: the recommended team, from\n"
-    "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer\n";
+    "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer;\n"
+    "                         --team 0: no team, every layer its own N\n";
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -311,7 +312,10 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 28: c->coherent = 0; break;
         case 29: bad |= robot_arg(optarg, &c->p.robot); break;
         case 30: bad |= bases_arg(optarg, c); break;
-        case 31: bad |= int_arg("team", optarg, 1, MP_MAX_ROBOTS, &c->team); break;
+        case 31:
+            bad |= int_arg("team", optarg, 0, MP_MAX_ROBOTS, &c->team);
+            if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */
+            break;
         case 'q': c->quiet = 1; break;
         case 'h': fputs(cli_usage, stdout); exit(0);
         case ':': return bad_option(opts, argv[optind - 1], 1);

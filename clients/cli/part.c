@@ -223,10 +223,10 @@ static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
     pl->most = 2 * pl->recommended > most ? 2 * pl->recommended : most; /* (shown to 2N at least) */
     if (pl->most > MP_MAX_ROBOTS) pl->most = MP_MAX_ROBOTS;
     for (int m = most; m < pl->most; m++) pl->curve[m] = pl->curve[most - 1]; /* (flat past the largest N) */
-    pl->team = c->p.nbases ? (int)c->p.nbases : c->team ? c->team : pl->recommended;
-    pl->source = c->p.nbases ? "bases" : c->team ? "--team" : "recommended";
+    pl->team = c->p.nbases ? (int)c->p.nbases : c->team > 0 ? c->team : c->team < 0 ? most : pl->recommended;
+    pl->source = c->p.nbases ? "bases" : c->team > 0 ? "--team" : c->team < 0 ? "none (--team 0)" : "recommended";
     pl->smoothed = team_active(tl, n, pl->team, active);
-    for (size_t k = 0; k < n; k++) jobs[k].plan = c->p.nbases || jobs[k].remote ? 0 : active[k];
+    for (size_t k = 0; k < n; k++) jobs[k].plan = c->p.nbases || jobs[k].remote || c->team < 0 ? 0 : active[k];
     free(tl), free(active);
     return 0;
 }

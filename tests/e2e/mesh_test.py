@@ -130,7 +130,7 @@ def every_format_gives_the_same_layers():
         assert s["robots_max"] == max(got)
         import xml.dom.minidom
         svg = xml.dom.minidom.parse(os.path.join(out, "part.svg"))  # the plot and the layers' pictures
-        assert len(svg.getElementsByTagName("polyline")) == 2 and len(svg.getElementsByTagName("svg")) == 1 + 4
+        assert len(svg.getElementsByTagName("polyline")) == 3 and len(svg.getElementsByTagName("svg")) == 1 + 4
         counts = counts or got
         assert got == counts, (name, got, counts)  # same geometry, same robots whatever the format
 
@@ -341,7 +341,7 @@ def the_daemon_takes_meshes():
                                                                          for l in doc["layers"])
         # the same in-process, each layer alone: the same robots and balance
         out = os.path.join(T, "out_srv_local")
-        r = part(path, "-o", out, "--layer-height", "2.5", "--no-coherent", *FAST)
+        r = part(path, "-o", out, "--layer-height", "2.5", "--no-coherent", "--team", "0", *FAST)
         local = json.load(open(os.path.join(out, "summary.json")))["layers"]
         assert [l["robots"] for l in local] == [l["robots"] for l in rows]
         assert all(abs(a["max_over_min"] - b["max_over_min"]) < 1e-9 for a, b in zip(local, rows)), (local, rows)
@@ -372,7 +372,7 @@ def the_daemon_takes_meshes():
         assert r.returncode == 0, r.stderr
         remote = json.load(open(os.path.join(out, "summary.json")))["layers"]
         assert [l["robots"] for l in remote] == [l["robots"] for l in rows] and remote[1]["carried"] >= 0.99, remote
-        assert r.stdout.splitlines()[0] == "| layer | z | parts | robots | max/min | efficiency | carried | result |"
+        assert r.stdout.splitlines()[0] == "| layer | z | parts | robots | max/min | efficiency | time s | carried | result |"
         # bad meshes: each its code and status
         text = os.path.join(T, "notes.txt")
         open(text, "w").write("just some notes\n")
