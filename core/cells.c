@@ -339,6 +339,53 @@ static void sites_at_bases(job *j)
     j->r->search.placement = "bases";
 }
 
+static int cmp_size(const void *a, const void *b)
+{
+    size_t p = *(const size_t *)a, q = *(const size_t *)b;
+    return (p > q) - (p < q);
+}
+
+/* The warm sites of a part (warm_genes), and when the part now has more
+ * robots than found there, one more site at a time in the middle of the
+ * longest run of samples between two sites (the part's samples taken as
+ * one cycle).  1 when it has n sites so. */
+static int warm_fill(const job *j, size_t lo, size_t hi, size_t n, size_t *genes)
+{
+    size_t m = warm_genes(j, lo, hi, n, genes), len = hi - lo;
+    if (m == 0 || n > len) return 0;
+    for (; m < n; m++) {
+        size_t *sorted = malloc(sizeof *sorted * m), at = 0, run = 0;
+        if (!sorted) return 0;
+        memcpy(sorted, genes, sizeof *sorted * m);
+        qsort(sorted, m, sizeof *sorted, cmp_size);
+        for (size_t q = 0; q < m; q++) {
+            size_t a = sorted[q], b = q + 1 < m ? sorted[q + 1] : sorted[0] + len, gap = b - a;
+            if (gap > run) run = gap, at = a;
+        }
+        free(sorted);
+        if (run < 2) return 0;
+        genes[m] = lo + (at - lo + run / 2) % len;
+    }
+    return 1;
+}
+
+/* Robots that stay put: every part's sites from the warm start (the
+ * layer below's sites, cells.h), when each part with two robots or more
+ * finds at least one there (warm_fill adds the others); parts with one
+ * robot get their middle sample as ever.  1 when every site came so. */
+static int warm_sites(job *j)
+{
+    if (!j->ctx || !j->ctx->warm || !j->faces || j->p->balance == MP_BALANCE_GA) return 0;
+    for (size_t p = 0, k = 0; p < j->l->npolys; p++) {
+        size_t n = (size_t)j->r->robots_by_part[p];
+        size_t lo = j->s->ring_off[j->first_ring[p]], hi = j->s->ring_off[j->first_ring[p + 1]];
+        if (n == 1) j->site[k] = middle_sample(j, p);
+        else if (n >= 2 && !warm_fill(j, lo, hi, n, j->site + k)) return 0;
+        k += n;
+    }
+    return 1;
+}
+
 /* Sites for every part: the GA where a part has two robots or more (sites
  * spread evenly when there are no faces). */
 static int place_all(job *j, mp_error *err)
@@ -593,6 +640,48 @@ out:
     return rc;
 }
 
+/* Where robot k (in part order) stands: its base, or its site. */
+static mp_pt robot_at(const job *j, size_t k)
+{
+    return j->base_of ? j->p->bases[j->base_of[k]] : j->s->pts[j->site[k]];
+}
+
+/* The farthest vertex of part p from q. */
+static double part_reach(const job *j, size_t p, mp_pt q)
+{
+    double d = 0;
+    for (size_t r = j->first_ring[p]; r < j->first_ring[p + 1]; r++)
+        for (size_t i = j->l->ring_off[r]; i < j->l->ring_off[r + 1]; i++)
+            d = fmax(d, mp__len(j->l->pts[i].x - q.x, j->l->pts[i].y - q.y));
+    return d;
+}
+
+/* An island (part p, area a) its group cannot reach: the robot of any
+ * part that reaches all of it and keeps the makespan so far (the nearest
+ * such), else the reaching one that raises it least; none reaching: the
+ * group's choice k stands.  *g and *t get the robot's part and the
+ * makespan then; returns its index within that part. */
+static size_t reach_rider(const job *j, size_t p, double a, const size_t *k0, double *il, double *scratch, double top,
+                          size_t *g, size_t k, double *t)
+{
+    size_t np = j->l->npolys, bg = SIZE_MAX, bk = 0, lg = SIZE_MAX, lk = 0;
+    double bd = HUGE_VAL, bt = 0, lt = HUGE_VAL, L;
+    for (size_t q = 0; q < np; q++)
+        for (size_t kk = k0[q]; kk < k0[q + 1]; kk++) {
+            mp_pt at = robot_at(j, kk);
+            if (part_reach(j, p, at) > j->p->robot.reach) continue;
+            il[kk] += a;
+            double tt = group_makespan(j->part_area[q], k0[q + 1] - k0[q], il + k0[q], scratch, &L);
+            il[kk] -= a;
+            double d = mp__len(at.x - j->part_mid[p].x, at.y - j->part_mid[p].y);
+            if (tt <= top * (1 + 1e-9) && d < bd) bd = d, bg = q, bk = kk - k0[q], bt = tt;
+            if (tt < lt) lt = tt, lg = q, lk = kk - k0[q];
+        }
+    if (bg != SIZE_MAX) return *g = bg, *t = bt, bk;
+    if (lg != SIZE_MAX) return *g = lg, *t = lt, lk;
+    return k;
+}
+
 /* Each island to a robot of its group (the plan's), largest first: the
  * nearest robot whose taking it keeps the group within the makespan so
  * far, else the one that raises it least; then every robot's target, its
@@ -629,9 +718,12 @@ static int assign_islands(job *j)
             if (t < lt) lt = t, least = k;
         }
         size_t k = near != SIZE_MAX ? near : least;
+        double t = near != SIZE_MAX ? tn : lt;
+        if (j->p->robot.reach > 0 && part_reach(j, p, robot_at(j, k0[g] + k)) > j->p->robot.reach)
+            k = reach_rider(j, p, is[i].area, k0, il, scratch, top, &g, k, &t);
         j->rider[p] = k0[g] + k;
-        gl[k] += is[i].area;
-        top = fmax(top, near != SIZE_MAX ? tn : lt);
+        il[k0[g] + k] += is[i].area;
+        top = fmax(top, t);
     }
     for (size_t p = 0; p < np; p++) {
         size_t m = k0[p + 1] - k0[p];
@@ -733,6 +825,19 @@ static int fill_result(job *j, double *w, mp_error *err)
     for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / j->l->area;
     for (size_t p = 0; p < j->l->npolys; p++) r->pieces_moved += j->moved[p];
     return MP_OK;
+}
+
+/* What fill_result built, undone (the warm try that did not balance). */
+static void unfill(job *j, double *w)
+{
+    mp_result *r = j->r;
+    for (size_t k = 0; r->cells && k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
+    free(r->cells), free(r->sites), free(j->target);
+    r->cells = NULL, r->sites = NULL, j->target = NULL;
+    r->pieces_moved = 0;
+    r->balance_iterations = 0;
+    memset(j->moved, 0, sizeof *j->moved * j->l->npolys);
+    memset(w, 0, sizeof *w * (size_t)r->robots);
 }
 
 /* The balance of the cells' areas: 0, or -1 when memory runs out. */
@@ -844,11 +949,23 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     j.areas = malloc(sizeof *j.areas * (size_t)r->robots);
     j.owner = malloc(sizeof *j.owner * (j.faces ? mp__faces_count(j.faces) : 1));
     if (!j.site || !j.areas || !j.owner) goto nomem;
+    if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
+    if (!p->nbases && warm_sites(&j)) { /* robots stay put when their cells balance as well (cells.h) */
+        int64_t t_warm = mp__now_ns();
+        if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
+        if (rc == MP_OK && r->imbalance.within_parts <= 1 + MP_CELLS_WARM_TOL) {
+            r->search.placement = "warm";
+            r->timing_ms.cells = (double)(mp__now_ns() - t_warm) / 1e6;
+            goto out;
+        }
+        if (rc != MP_OK && rc != MP_EGEOM) goto out;
+        if (err) err->code = MP_OK, err->msg[0] = 0;
+        unfill(&j, w);
+    }
     if (p->nbases) sites_at_bases(&j);
     else if ((rc = place_all(&j, err)) != MP_OK) goto out;
     if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
     int64_t t_cells = mp__now_ns();
-    if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
     if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
     r->timing_ms.cells = (double)(mp__now_ns() - t_cells) / 1e6;
     goto out;

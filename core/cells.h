@@ -39,6 +39,15 @@
 #define MP_CELLS_ROUND_STEP 0.5 /* times that */
 #define MP_CELLS_NUDGES 12 /* balances with a site slid, where it stops short */
 
+/* Robots that stay put: with a warm start (the layer below) whose sites
+ * give every part with two robots or more some of its robots (the others
+ * go, one at a time, to the middle of the longest run of boundary samples
+ * between two sites), the cells are balanced from those sites (no GA)
+ * and kept when the largest max/min
+ * within a part is at most 1 + MP_CELLS_WARM_TOL (search.placement
+ * "warm"); else the GA places them as without a warm start. */
+#define MP_CELLS_WARM_TOL 0.01
+
 /* MP_BALANCE_TIME: rounds of targets scaled by the print times, and the
  * max/min - 1 of a part's times they stop at. */
 #define MP_CELLS_TIME_ROUNDS 4

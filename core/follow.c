@@ -198,6 +198,9 @@ int mp_result_follow_team(const mp_result *prev, mp_result *cur, int team, mp_er
         rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
         goto out;
     }
+    double all = 0;
+    for (size_t i = 0; i < np * nc; i++) all += overlap[i];
+    cur->carried_max = cur->area > 0 ? fmin(1.0, all / cur->area) : 0;
     if (cur->bases) { /* (with bases, a robot's id is its base's) */
         for (size_t j = 0; j < nc; j++) id[j] = cur->cells[j].robot;
         cur->carried = carried(prev, cur, overlap, id);

@@ -135,6 +135,10 @@ typedef struct mp_robot {
     int walls;      /* perimeters per cell, MP_ROBOT_WALLS; [0, 100] */
     double infill;  /* infill density, (0, 1], MP_ROBOT_INFILL (solid) */
     double wait;    /* s between layers, MP_ROBOT_WAIT */
+    double min_cell;/* mm^2, MP_ROBOT_MIN_CELL: the smallest cell worth a
+                       robot; the selection's N is capped at the layer's
+                       area over it (at least 1; a count given by robots
+                       is kept).  0 = no cap */
 } mp_robot;
 
 #define MP_ROBOT_REACH 300.0
@@ -144,6 +148,7 @@ typedef struct mp_robot {
 #define MP_ROBOT_WALLS 2
 #define MP_ROBOT_INFILL 1.0
 #define MP_ROBOT_WAIT 2.0
+#define MP_ROBOT_MIN_CELL 25.0 /* 5 x 5 mm: about 12 lines of 0.4 mm across */
 
 /* Parameters; mp_params_init() sets the documented defaults. */
 typedef struct mp_params {
@@ -335,8 +340,10 @@ typedef struct mp_result {
     mp_pick *selection;
     size_t nselection;
     int robots;              /* N */
-    int capped;              /* 1 if max_robots limited N */
+    int capped;              /* 1 if max_robots, or the robots' min_cell,
+                                limited N */
     const char *stop_reason; /* why selection stopped: "alpha", "max_robots",
+                                "min_cell" (the layer is too small for more),
                                 "exhausted" or "robots_given" (static) */
     double stop_f, stop_ratio; /* gain and ratio of the candidate that
                                   stopped it (0 when none) */
@@ -383,6 +390,9 @@ typedef struct mp_result {
     int robots_for_reach;    /* robots added to the selection's N so that
                                 every cell is within reach (0 mostly) */
     mp_pt *bases;            /* params.nbases entries (owned copy), or NULL */
+    double carried_max;      /* after mp_result_follow: the share of the
+                                layer's area over the layer below's: the
+                                most `carried` can be; -1 otherwise */
     double carried;          /* after mp_result_follow: the share of the
                                 layer's area printed by the robot with the
                                 same id in the layer below; -1 otherwise */

@@ -32,7 +32,7 @@ void mp_params_init(mp_params *p)
     p->min_part_area = 0.01;
     p->balance = MP_BALANCE_EXACT;
     p->robot = (mp_robot){MP_ROBOT_REACH, MP_ROBOT_LINE, MP_ROBOT_SPEED, MP_ROBOT_TRAVEL, MP_ROBOT_WALLS,
-                          MP_ROBOT_INFILL, MP_ROBOT_WAIT};
+                          MP_ROBOT_INFILL, MP_ROBOT_WAIT, MP_ROBOT_MIN_CELL};
 }
 
 int mp_params_check(const mp_params *p, mp_error *err)
@@ -186,6 +186,13 @@ static int select_robots(run *u, mp__mat *m, mp_pt centroid, const mp_params *p,
         r->nselection = sel.n;
         r->robots = sel.robots;
         r->capped = sel.capped;
+        double fit = p->robot.min_cell > 0 ? floor(r->area / p->robot.min_cell) : HUGE_VAL;
+        if (fit < 1) fit = 1;
+        if (r->robots > fit) { /* a layer too small for its robots: as many as have a cell worth printing */
+            r->robots = (int)fit;
+            r->capped = 1;
+            r->stop_reason = "min_cell";
+        }
         r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
         r->stop_f = sel.next_f;
         r->stop_ratio = sel.next_ratio;
@@ -368,6 +375,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     u.r->params = *params;
     u.r->params.bases = NULL; /* (the caller's: robot_order copies them) */
     u.r->carried = -1;
+    u.r->carried_max = -1;
     if ((rc = mp__layer_build(layer, &u.layer, err)) != MP_OK) goto done;
     u.r->area = u.layer->area;
     u.r->rings = u.layer->nrings;

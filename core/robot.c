@@ -28,6 +28,8 @@ int mp__robot_check(const mp_robot *rb, mp_error *err)
         return mp__seterr(err, MP_EPARAM, "robot.infill must be in (0, 1], got %g", rb->infill);
     if (!(rb->wait >= 0 && rb->wait <= 86400))
         return mp__seterr(err, MP_EPARAM, "robot.wait must be in [0, 86400] s, got %g", rb->wait);
+    if (!(rb->min_cell >= 0 && rb->min_cell <= 1e12))
+        return mp__seterr(err, MP_EPARAM, "robot.min_cell must be in [0, 1e12] mm^2, got %g", rb->min_cell);
     return MP_OK;
 }
 

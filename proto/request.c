@@ -70,20 +70,20 @@ static int read_robot(const json_t *v, mp_robot *rb, mp_error *err)
 {
     const char *key;
     json_t *x;
-    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "robot: expected an object {reach, line, speed, travel, walls, infill, wait}");
+    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "robot: expected an object {reach, line, speed, travel, walls, infill, wait, min_cell}");
     json_object_foreach((json_t *)v, key, x) {
-        static const char *const names[] = {"reach", "line", "speed", "travel", "infill", "wait"};
-        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, &rb->infill, &rb->wait};
+        static const char *const names[] = {"reach", "line", "speed", "travel", "infill", "wait", "min_cell"};
+        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, &rb->infill, &rb->wait, &rb->min_cell};
         size_t k = 0;
-        while (k < 6 && strcmp(key, names[k])) k++;
+        while (k < 7 && strcmp(key, names[k])) k++;
         if (!strcmp(key, "reach") && json_is_null(x)) rb->reach = 0;
-        else if (k < 6 && json_is_number(x)) *dst[k] = json_number_value(x);
+        else if (k < 7 && json_is_number(x)) *dst[k] = json_number_value(x);
         else if (!strcmp(key, "walls") && json_is_integer(x) && json_integer_value(x) >= 0 && json_integer_value(x) <= 100)
             rb->walls = (int)json_integer_value(x);
-        else if (k < 6 || !strcmp(key, "walls"))
+        else if (k < 7 || !strcmp(key, "walls"))
             return mp_error_set(err, MP_EPARAM, "robot.%s: expected a number%s", key,
                                 !strcmp(key, "walls") ? " (an integer in [0, 100])" : "");
-        else return mp_error_set(err, MP_EPARAM, "robot.%.60s: unknown field (reach, line, speed, travel, walls, infill, wait)", key);
+        else return mp_error_set(err, MP_EPARAM, "robot.%.60s: unknown field (reach, line, speed, travel, walls, infill, wait, min_cell)", key);
     }
     return MP_OK;
 }

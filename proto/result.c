@@ -65,9 +65,9 @@ static const char *balance_name(int b)
 
 json_t *mp_proto_robot_json(const mp_robot *rb)
 {
-    return json_pack("{s:o,s:o,s:o,s:o,s:i,s:o,s:o}", "reach", rb->reach > 0 ? num(rb->reach) : json_null(), "line",
-                     num(rb->line), "speed", num(rb->speed), "travel", num(rb->travel), "walls", rb->walls, "infill",
-                     num(rb->infill), "wait", num(rb->wait));
+    return json_pack("{s:o,s:o,s:o,s:o,s:i,s:o,s:o,s:o}", "reach", rb->reach > 0 ? num(rb->reach) : json_null(),
+                     "line", num(rb->line), "speed", num(rb->speed), "travel", num(rb->travel), "walls", rb->walls,
+                     "infill", num(rb->infill), "wait", num(rb->wait), "min_cell", num(rb->min_cell));
 }
 
 static json_t *bases_json(const mp_pt *b, size_t n)
@@ -201,6 +201,7 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
     if (doc) json_object_set_new(doc, "time_s", num(r->time_s));
     if (doc) json_object_set_new(doc, "robots_for_reach", json_integer(r->robots_for_reach));
     if (doc && r->carried >= 0) json_object_set_new(doc, "carried", num(r->carried));
+    if (doc && r->carried_max >= 0) json_object_set_new(doc, "carried_max", num(r->carried_max));
     if (doc && !(flags & MP_PROTO_NO_TIMING))
         json_object_set_new(doc, "timing_ms",
                             json_pack("{s:o,s:o,s:o,s:o,s:o,s:o}", "validate", num(r->timing_ms.validate), "mat",
@@ -387,6 +388,7 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->thinness = getnum(doc, "thinness");
     r->slender = json_is_true(json_object_get(doc, "slender"));
     r->carried = json_is_number(json_object_get(doc, "carried")) ? getnum(doc, "carried") : -1;
+    r->carried_max = json_is_number(json_object_get(doc, "carried_max")) ? getnum(doc, "carried_max") : -1;
     r->time_s = getnum(doc, "time_s");
     const json_t *bases = json_object_get(json_object_get(doc, "params"), "bases");
     if (json_array_size(bases) && json_array_size(bases) <= MP_MAX_ROBOTS) {

@@ -33,25 +33,34 @@ static void poly_path(const view *v, const mp_cell_poly *p)
     for (size_t q = 0; q < p->nrings; q++) ring_path(v, p->rings[q].pts, p->rings[q].n);
 }
 
-/* Cells in their robot's colour (a tooltip each), and the islands a robot
- * prints besides its cell in the same colour, dashed. */
+/* The colours' range: robot ids 0 .. this - 1 (a team's ids may skip). */
+static int id_range(const mp_result *r)
+{
+    int n = r->robots;
+    for (int k = 0; k < r->robots; k++)
+        if ((int)r->cells[k].robot >= n) n = (int)r->cells[k].robot + 1;
+    return n;
+}
+
+/* Cells in their robot's colour, by robot id (a tooltip each), and the
+ * islands a robot prints besides its cell in the same colour, dashed. */
 static void cells(const view *v, const mp_result *r)
 {
     char col[32];
     for (int k = 0; k < r->robots; k++) {
         const mp_cell *c = &r->cells[k];
-        hue(k, r->robots, col);
+        hue((int)c->robot, id_range(r), col);
         fprintf(v->f, "<path class=\"cell\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-width=\"%.3f\" d=\"",
                 col, v->w * 0.6);
         for (size_t p = 0; p < c->npolys; p++) poly_path(v, &c->polys[p]);
-        fprintf(v->f, "\"><title>robot %d: %.1f mm² (%.1f%%), part %zu%s</title></path>\n", k, c->area,
-                100 * c->share, c->part, c->nislands ? ", with islands" : "");
+        fprintf(v->f, "\"><title>robot %zu: %.1f mm² (%.1f%%), %.1f s, part %zu%s</title></path>\n", c->robot, c->area,
+                100 * c->share, c->time_s, c->part, c->nislands ? ", with islands" : "");
         for (size_t i = 0; i < c->nislands; i++) {
             fprintf(v->f, "<path class=\"island\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\" d=\"",
                     col, 2 * v->w, v->w * 0.8);
             poly_path(v, &c->islands[i].poly);
             fprintf(v->f, "\"><title>island: part %zu, %.1f mm², printed by robot %d</title></path>\n",
-                    c->islands[i].part, c->islands[i].area, k);
+                    c->islands[i].part, c->islands[i].area, (int)c->robot);
         }
     }
 }
@@ -92,7 +101,7 @@ static void disks_and_sites(const view *v, const mp_result *r)
         fprintf(v->f, "<circle cx=\"%.3f\" cy=\"%.3f\" r=\"%.3f\" fill=\"#fff\" stroke=\"#000\" stroke-width=\"%.3f\"/>\n",
                 X(v, s->x), Y(v, s->y), 4 * v->w, v->w);
         fprintf(v->f, "<text x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\" dominant-baseline=\"central\">%d</text>\n",
-                X(v, s->x), Y(v, s->y), 5 * v->w, k);
+                X(v, s->x), Y(v, s->y), 5 * v->w, (int)r->cells[k].robot);
     }
 }
 
@@ -143,9 +152,9 @@ static void labels(const view *v, const mp_result *r)
             if (ring_centroid(&c->polys[p].rings[0], &x, &y, &a) && a > best) best = a, cx = x, cy = y;
         if (best < 0) continue;
         if (r->robots < MP_SVG_SHORT_LABELS)
-            snprintf(text, sizeof text, "#%d %.1f mm² (%.1f%%)", k, c->area, 100 * c->share);
+            snprintf(text, sizeof text, "#%zu %.1f mm² (%.1f%%)", c->robot, c->area, 100 * c->share);
         else
-            snprintf(text, sizeof text, "#%d", k);
+            snprintf(text, sizeof text, "#%zu", c->robot);
         size_t len = strlen(text) - (r->robots < MP_SVG_SHORT_LABELS ? 1 : 0); /* "²" is two bytes */
         double fs = fmin(6 * v->w, 0.6 * sqrt(best));
         box b = label_box(X(v, cx), Y(v, cy), len, fs);
@@ -224,6 +233,27 @@ static void curve_plot(FILE *f, const mp_result *r, double W, double top, double
 #undef PY
 }
 
+#define LEGEND_COLUMNS 4
+
+/* The legend below the picture (top at y = top): per robot its colour,
+ * id, area and print time, LEGEND_COLUMNS to a row. */
+static void legend(FILE *f, const mp_result *r, double W, double top, double u)
+{
+    char col[32];
+    double row = 11 * u, cw = W / LEGEND_COLUMNS;
+    fprintf(f, "<g class=\"legend\" font-size=\"%.3f\">\n<text x=\"%.3f\" y=\"%.3f\">robot: area, print time "
+               "(layer %.1f s: its slowest robot)</text>\n", 7 * u, 0.01 * W, top + 8 * u, r->time_s);
+    for (int k = 0; k < r->robots; k++) {
+        const mp_cell *c = &r->cells[k];
+        double x = 0.01 * W + cw * (k % LEGEND_COLUMNS), y = top + row * (1 + k / LEGEND_COLUMNS) + 2 * u;
+        hue((int)c->robot, id_range(r), col);
+        fprintf(f, "<rect x=\"%.3f\" y=\"%.3f\" width=\"%.3f\" height=\"%.3f\" fill=\"%s\" fill-opacity=\"0.55\" "
+                   "stroke=\"#333\" stroke-width=\"%.3f\"/><text x=\"%.3f\" y=\"%.3f\">%zu: %.0f mm², %.1f s</text>\n",
+                x, y, 7 * u, 7 * u, col, 0.5 * u, x + 9 * u, y + 6.5 * u, c->robot, c->area, c->time_s);
+    }
+    fputs("</g>\n", f);
+}
+
 int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
 {
     double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
@@ -236,7 +266,8 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
     double m = 0.05 * fmax(x1 - x0, y1 - y0);
     view v = {f, x0 - m, y1 + m, fmax(x1 - x0, y1 - y0) / 400};
     double W = x1 - x0 + 2 * m, H = y1 - y0 + 2 * m, strip = r->nalpha ? 0.25 * W : 0;
-    double Hall = H + strip;
+    double u = v.w, key = 11 * u * (1.5 + (r->robots + LEGEND_COLUMNS - 1) / LEGEND_COLUMNS);
+    double Hall = H + strip + key;
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.3f %.3f\" font-family=\"sans-serif\">\n",
             800.0, 800.0 * Hall / W, W, Hall);
     fprintf(f, "<rect width=\"%.3f\" height=\"%.3f\" fill=\"#fff\"/>\n", W, Hall);
@@ -252,6 +283,7 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
                "efficiency %.3f</text>\n", 0.01 * W, 0.035 * H, 0.025 * W, r->robots, r->imbalance.max_over_min,
             r->imbalance.efficiency);
     if (strip > 0) curve_plot(f, r, W, H, strip, v.w);
+    legend(f, r, W, H + strip, u);
     fputs("</svg>\n", f);
     return ferror(f) ? -1 : 0;
 }

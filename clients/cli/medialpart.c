@@ -57,9 +57,10 @@ const char cli_usage[] =
     "      --balance MODE     'exact' (default: weights make the cells' areas equal), 'time' (then their print\n"
     "                         times, walls and islands included) or 'ga' (the GA's cells as they are)\n"
     "      --robot SPEC       the robot model: reach=R,line=W,speed=V,travel=T,walls=K[,infill=D][,wait=S]\n"
-    "                         (mm, mm/s, s; default reach=300,line=0.4,speed=40,travel=150,walls=2,infill=1,\n"
-    "                         wait=2; reach=0: unlimited). Cells get reach_mm, toolpath_mm, time_s; no cell\n"
-    "                         extends past the reach (robots are added, or the layer is 'unreachable')\n"
+    "                         [,min_cell=A] (mm, mm/s, s, mm²; default reach=300,line=0.4,speed=40,\n"
+    "                         travel=150,walls=2,infill=1,wait=2,min_cell=25; reach=0: unlimited). Cells get\n"
+    "                         reach_mm, toolpath_mm, time_s; no cell extends past the reach (robots are\n"
+    "                         added, or the layer is 'unreachable'); N is at most area / min_cell\n"
     "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
     "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
     "      --min-part-area F  parts under this share of the layer are islands (default 0.01, range 0..1)\n"
@@ -128,18 +129,18 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
  * fields given change, the others keep their defaults. */
 static int robot_arg(const char *spec, mp_robot *rb)
 {
-    static const char *const names[] = {"reach", "line", "speed", "travel", "walls", "infill", "wait"};
+    static const char *const names[] = {"reach", "line", "speed", "travel", "walls", "infill", "wait", "min_cell"};
     for (const char *q = spec; *q;) {
         size_t n = strcspn(q, "="), k = 0;
-        while (k < 7 && (strlen(names[k]) != n || strncmp(q, names[k], n))) k++;
+        while (k < 8 && (strlen(names[k]) != n || strncmp(q, names[k], n))) k++;
         char *end = (char *)q;
-        double v = k < 7 && q[n] == '=' ? strtod(q + n + 1, &end) : 0;
-        if (k == 7 || q[n] != '=' || end == q + n + 1 || (*end && *end != ',')) {
+        double v = k < 8 && q[n] == '=' ? strtod(q + n + 1, &end) : 0;
+        if (k == 8 || q[n] != '=' || end == q + n + 1 || (*end && *end != ',')) {
             fprintf(stderr, "medialpart: invalid_parameter: --robot expects reach=R,line=W,speed=V,travel=T,walls=K"
-                            "[,infill=D][,wait=S] (mm, mm/s, s), got '%s'\n", spec);
+                            "[,infill=D][,wait=S][,min_cell=A] (mm, mm/s, s, mm²), got '%s'\n", spec);
             return -1;
         }
-        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, NULL, &rb->infill, &rb->wait};
+        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, NULL, &rb->infill, &rb->wait, &rb->min_cell};
         if (k == 4) rb->walls = v == (int)v && v >= 0 && v <= 100 ? (int)v : -1;
         else *dst[k] = v;
         q = *end ? end + 1 : end;

@@ -165,6 +165,7 @@ static void renumber_text(job *j, const mp_site *before)
     json_object_set(doc, "sites", ns);
     json_object_set(doc, "cells", nc);
     json_object_set_new(doc, "carried", json_real(j->r->carried));
+    json_object_set_new(doc, "carried_max", json_real(j->r->carried_max));
     char *text = doc ? mp_proto_dump(doc) : NULL;
     if (text) free(j->text), j->text = text;
     json_decref(ns), json_decref(nc), json_decref(doc);
@@ -468,8 +469,8 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     mkdir(dir, 0777);
     json_t *layers = json_array();
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
-    double *carried = malloc(sizeof *carried * (n ? n : 1));
-    size_t nc = 0;
+    double *carried = malloc(sizeof *carried * (n ? n : 1)), *carried_of = malloc(sizeof *carried * (n ? n : 1));
+    size_t nc = 0, nco = 0;
     printf("| layer | z | parts | robots | max/min | efficiency | time s | carried | result |\n"
            "|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
@@ -499,6 +500,8 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
             json_object_set_new(row, "efficiency", json_real(j->r->imbalance.efficiency));
             json_object_set_new(row, "carried", j->r->carried >= 0 ? json_real(j->r->carried) : json_null());
+            json_object_set_new(row, "carried_max", j->r->carried_max >= 0 ? json_real(j->r->carried_max) : json_null());
+            if (carried_of && j->r->carried >= 0 && j->r->carried_max > 0) carried_of[nco++] = j->r->carried / j->r->carried_max;
             json_object_set_new(row, "file", json_string(path));
             if (robots) robots[nr++] = j->robots;
             if (j->robots > most) most = j->robots;
@@ -512,7 +515,10 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     if (sum) team_json(c, pl, jobs, n, sum);
     if (sum && carried && nc) qsort(carried, nc, sizeof *carried, cmp_double);
     if (sum) json_object_set_new(sum, "carried_median", carried && nc ? json_real(carried[nc / 2]) : json_null());
-    free(carried);
+    if (sum && carried_of && nco) qsort(carried_of, nco, sizeof *carried_of, cmp_double);
+    if (sum) /* carried over the most the layers' overlap allows */
+        json_object_set_new(sum, "carried_of_possible_median", carried_of && nco ? json_real(carried_of[nco / 2]) : json_null());
+    free(carried), free(carried_of);
     char *text = sum ? mp_proto_dump(sum) : NULL, path[1024];
     snprintf(path, sizeof path, "%s/summary.json", dir);
     if (!text || cli_write_atomic(path, NULL, NULL, text)) bad++;

@@ -127,7 +127,9 @@ def expensive_layers_are_refused_or_bounded():
     e = c.until(terminal)[-1]
     assert e["event"] == "error" and e["code"] == "too_large" and "face evaluations" in e["message"], e
     assert time.time() - t0 < 120, "9,999 holes: %.1f s" % (time.time() - t0)  # a hang guard, not a speed claim
-    c.send({"v": 1, "id": "parts", "op": "partition", "layer": many_parts(1000)})
+    # (the robots' reach off: 744 islands over 800 x 500 mm ride with robots up to 700 mm away; with the
+    # default 300 mm reach the same layer is refused as unreachable, naming the point)
+    c.send({"v": 1, "id": "parts", "op": "partition", "layer": many_parts(1000), "params": {"robot": {"reach": None}}})
     e = c.until(terminal)[-1]
     assert e["event"] == "result", e
     r = e["result"]
