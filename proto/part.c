@@ -3,6 +3,7 @@
  * (part.h).
  */
 #include "part.h"
+#include "team.h"
 #include "jsonmem.h"
 
 #include <math.h>
@@ -196,6 +197,7 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
     free(r->mesh); /* read: its bytes go back before the costly part */
     r->mesh = NULL;
     if (p) snprintf(p->format, sizeof p->format, "%s", format), r->part = p, r->multi = 1;
+    if (p) p->wait_s = r->params.robot.wait, p->team = r->team;
     size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
     if (rc == MP_OK && (p->triangles = mp_mesh_triangles(m)) > most)
         rc = mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
@@ -224,8 +226,37 @@ static json_t *row_json(const mp_proto_row *row, size_t index)
     } else if (row->decided) {
         json_object_set_new(o, "robots", json_integer(row->robots));
         json_object_set_new(o, "max_over_min", json_real(row->max_over_min));
+        json_object_set_new(o, "time_s", json_real(row->time_s));
     }
     return o;
+}
+
+/* The summary's team: the makespan curve of the rows as partitioned (no
+ * layer is partitioned again here: `medialpart part` plans the team and
+ * does), the rule's team, and the makespan as printed. */
+static json_t *team_json(const mp_proto_part *p, double *makespan)
+{
+    mp_proto_team_layer *tl = calloc(p->nrows ? p->nrows : 1, sizeof *tl);
+    int most = 1;
+    *makespan = 0;
+    for (size_t k = 0; tl && k < p->nrows; k++) {
+        const mp_proto_row *w = &p->rows[k];
+        tl[k].parts = w->parts, tl[k].holes = w->holes;
+        if (!w->decided || w->code != MP_OK || w->empty || w->robots < 1) continue;
+        tl[k].robots = w->robots, tl[k].work_s = w->work_s;
+        tl[k].eff = w->time_s > 0 ? w->work_s / (w->robots * w->time_s) : 1;
+        most = w->robots > most ? w->robots : most;
+        *makespan += w->time_s + p->wait_s;
+    }
+    double *curve = tl ? malloc(sizeof *curve * (size_t)most) : NULL;
+    json_t *c = curve && !mp_proto_team_curve(tl, p->nrows, p->wait_s, most, curve) ? json_array() : NULL;
+    for (int m = 1; c && m <= most; m++)
+        json_array_append_new(c, json_pack("{s:i,s:f}", "robots", m, "makespan_s", curve[m - 1]));
+    json_t *t = c ? json_pack("{s:i,s:o,s:s,s:o}", "recommended", mp_proto_team_recommend(curve, most), "size",
+                              p->team ? json_integer(p->team) : json_null(), "rule", MP_PROTO_TEAM_RULE, "curve", c)
+                  : NULL;
+    free(tl), free(curve);
+    return t;
 }
 
 char *mp_proto_event_layer(const char *id, size_t index, const mp_proto_row *row, json_t *result_json)
@@ -265,9 +296,12 @@ char *mp_proto_event_summary(const char *id, const mp_proto_part *p)
         if (row->robots > most) most = row->robots;
     }
     qsort(robots, n, sizeof *robots, cmp_int);
-    json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I}}", "summary", "source", p->format, "triangles",
+    double makespan;
+    json_t *team = team_json(p, &makespan);
+    json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I,s:o,s:f,s:f}}", "summary", "source", p->format, "triangles",
                           (json_int_t)p->triangles, "layers", layers, "robots_max", most, "robots_median",
-                          n ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed);
+                          n ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed, "team", team,
+                          "makespan_s", makespan, "wait_s", p->wait_s);
     free(robots);
     return s ? mp_proto_event_make(id, "summary", -1, s, failures) : NULL;
 }

@@ -31,6 +31,8 @@ typedef struct mp_proto_row {
     char msg[256];    /* the error's message */
     int robots;
     double max_over_min;
+    double time_s;    /* its slowest robot's print time */
+    double work_s;    /* its robots' print times added up */
 } mp_proto_row;
 
 typedef struct mp_proto_part {
@@ -40,6 +42,8 @@ typedef struct mp_proto_part {
     size_t nrows, ndecided;
     size_t *job_row;  /* the row of each of the request's layers */
     long refs;        /* the daemon's: jobs still holding the part */
+    double wait_s;    /* the robot model's wait between layers (makespan) */
+    int team;         /* the request's team, 0 = none */
 } mp_proto_part;
 
 /* Reads args - a partition_mesh request without its mesh_base64 (id,

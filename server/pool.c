@@ -143,6 +143,7 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
         m->robots = res->robots;
         m->team = j->team;
         m->time_s = res->time_s;
+        for (int k = 0; k < res->robots; k++) m->work_s += res->cells[k].time_s;
         m->max_over_min = res->imbalance.max_over_min;
         m->z = res->z;
         m->has_z = res->has_z;

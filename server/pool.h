@@ -27,6 +27,7 @@ typedef struct mp_msg {
     int robots;      /* terminal, ok: N */
     int team;        /* terminal, ok: the request's team (0 = none) */
     double time_s;   /* terminal, ok: the layer's print time (slowest robot) */
+    double work_s;   /* terminal, ok: its robots' print times added up */
     double max_over_min; /* terminal, ok: the cells' balance */
     char error[256];  /* terminal, failed: the message */
     double z;        /* terminal, ok: layer z (has_z) */

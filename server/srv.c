@@ -179,6 +179,7 @@ static void row_decided(mp_sink *k, const char *id, mp_proto_part *p, size_t row
     if (m) {
         w->decided = 1, w->code = m->code;
         w->robots = m->robots, w->max_over_min = m->max_over_min;
+        w->time_s = m->time_s, w->work_s = m->work_s;
         if (m->code != MP_OK) snprintf(w->msg, sizeof w->msg, "%s", m->error);
     }
     if (!m && k) { /* decided by the slicing: a message of its own */

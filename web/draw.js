@@ -66,6 +66,7 @@ export function drawPartition(svg, result, geometry, opts) {
     const p = el("path", { class: "cell", d, fill: colour(c.robot), "fill-rule": "evenodd", "data-robot": c.robot }, cells);
     el("title", {}, p).textContent =
       `robot ${c.robot}: ${c.area.toFixed(1)} mm² (${(100 * c.share).toFixed(2)} %)` +
+      (c.time_s !== undefined ? `, ${c.time_s.toFixed(1)} s` : "") +
       ((c.islands || []).length ? `, ${c.islands.length} island(s)` : "");
   }
   if (geometry) el("path", { class: "outline", d: polygonPath(geometry), "fill-rule": "evenodd" }, g);
@@ -87,7 +88,7 @@ export function drawPartition(svg, result, geometry, opts) {
   const sites = el("g", { class: "sites" }, g);
   result.sites.forEach((s, k) => {
     const c = el("circle", { class: "site", cx: s.x, cy: s.y, r }, sites);
-    el("title", {}, c).textContent = `site of robot ${k}`;
+    el("title", {}, c).textContent = `site of robot ${result.cells[k] ? result.cells[k].robot : k}`;
   });
 }
 
@@ -113,7 +114,112 @@ export function drawCurve(svg, curve, alpha, onPick) {
   }
 }
 
-// Robots (blue) and area (grey) along z for a whole part.
+// A table of the robots of one layer: colour, id, area, print time.
+export function robotTable(table, cells) {
+  table.replaceChildren();
+  const head = table.insertRow();
+  for (const h of ["", "robot", "area mm²", "time s"]) head.appendChild(document.createElement("th")).textContent = h;
+  for (const c of cells) {
+    const row = table.insertRow();
+    row.className = "robot-row";
+    const sw = row.insertCell().appendChild(document.createElement("span"));
+    sw.className = "swatch";
+    sw.style.background = colour(c.robot);
+    row.insertCell().textContent = String(c.robot);
+    row.insertCell().textContent = c.area.toFixed(1);
+    row.insertCell().textContent = c.time_s !== undefined ? c.time_s.toFixed(1) : "–";
+  }
+}
+
+// The part's robots, one row each: colour, id, print time, area, layers.
+export function partRobotTable(table, robots) {
+  table.replaceChildren();
+  const head = table.insertRow();
+  for (const h of ["", "robot", "time s", "area mm²", "layers"]) head.appendChild(document.createElement("th")).textContent = h;
+  for (const r of robots) {
+    const row = table.insertRow();
+    row.className = "part-robot-row";
+    const sw = row.insertCell().appendChild(document.createElement("span"));
+    sw.className = "swatch";
+    sw.style.background = colour(r.id);
+    for (const v of [String(r.id), r.time_s.toFixed(0), r.area_mm2.toFixed(0), String(r.layers)]) row.insertCell().textContent = v;
+  }
+}
+
+function inRing(ring, x, y) {
+  let inside = false;
+  for (let i = 0, j = ring.length - 1; i < ring.length; j = i++) {
+    const [xi, yi] = ring[i], [xj, yj] = ring[j];
+    if ((yi > y) !== (yj > y) && x < xi + ((y - yi) * (xj - xi)) / (yj - yi)) inside = !inside;
+  }
+  return inside;
+}
+
+function cellAt(cells, x, y) {
+  for (let k = 0; k < cells.length; k++) {
+    const c = cells[k], polys = [];
+    const g = c.geometry;
+    (g.type === "MultiPolygon" ? g.coordinates : [g.coordinates]).forEach((p) => polys.push(p));
+    for (const is of c.islands || []) polys.push(is.geometry.coordinates);
+    for (const rings of polys) if (rings.reduce((a, r) => a !== inRing(r, x, y), false)) return k;
+  }
+  return -1;
+}
+
+// Robot ids that follow the layer below, as medialpart part matches them
+// (here by a 48 x 48 grid of points, the largest overlaps first; a robot
+// not matched takes the lowest free id of the team).  Renumbers the
+// results' cells in place (layer order; missing layers break the chain).
+export function matchRobots(results, team) {
+  const G = 48;
+  for (let k = 1; k < results.length; k++) {
+    const a = results[k - 1], b = results[k];
+    if (!a || !b) continue;
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    for (const c of [...a.cells, ...b.cells])
+      for (const p of polygonPathPoints(c.geometry)) { x0 = Math.min(x0, p[0]); y0 = Math.min(y0, p[1]); x1 = Math.max(x1, p[0]); y1 = Math.max(y1, p[1]); }
+    const count = new Map();
+    for (let i = 0; i < G; i++)
+      for (let j = 0; j < G; j++) {
+        const x = x0 + ((i + 0.5) * (x1 - x0)) / G, y = y0 + ((j + 0.5) * (y1 - y0)) / G;
+        const p = cellAt(a.cells, x, y), q = p < 0 ? -1 : cellAt(b.cells, x, y);
+        if (q >= 0) count.set(p + ":" + q, (count.get(p + ":" + q) || 0) + 1);
+      }
+    const pairs = [...count].map(([key, n]) => [n, ...key.split(":").map(Number)]).sort((u, v) => v[0] - u[0] || u[1] - v[1] || u[2] - v[2]);
+    const used = new Set(), got = new Map(), taken = new Set();
+    for (const [, p, q] of pairs) {
+      const id = a.cells[p].robot;
+      if (taken.has(p) || got.has(q) || used.has(id) || id >= team) continue;
+      taken.add(p); got.set(q, id); used.add(id);
+    }
+    let next = 0;
+    b.cells.forEach((c, q) => {
+      if (got.has(q)) { c.robot = got.get(q); return; }
+      while (used.has(next)) next++;
+      c.robot = next; used.add(next);
+    });
+  }
+}
+
+// The makespan curve: team size across, hours up, the team marked.
+export function drawMakespan(svg, curve, team) {
+  clear(svg);
+  if (!curve || !curve.length) return;
+  const W = 400, H = 120, L = 40, B = 16, T = 8, top = Math.max(...curve.map((p) => p.makespan_s), 1e-9);
+  const n = curve.length, x = (m) => L + ((W - L - 8) * (m - 1)) / Math.max(n - 1, 1), y = (t) => H - B - ((H - B - T) * t) / top;
+  el("polyline", { class: "makespan", fill: "none", stroke: "#1f5fbf", "stroke-width": 2,
+    points: curve.map((p) => `${x(p.robots)},${y(p.makespan_s)}`).join(" ") }, svg);
+  el("text", { class: "axis", x: 2, y: T + 8 }, svg).textContent = `${(top / 3600).toFixed(2)} h`;
+  el("text", { class: "axis", x: L, y: H - 3 }, svg).textContent = "1 robot";
+  el("text", { class: "axis", x: W - 70, y: H - 3 }, svg).textContent = `${n} robots`;
+  if (team >= 1 && team <= n) {
+    el("line", { class: "team", x1: x(team), y1: T, x2: x(team), y2: H - B, stroke: "#b00020" }, svg);
+    el("text", { class: "axis", x: x(team) + 3, y: T + 18 }, svg).textContent =
+      `team ${team}: ${(curve[team - 1].makespan_s / 3600).toFixed(2)} h`;
+  }
+}
+
+// Robots (blue), area (grey) and print time (orange) along z for a whole part.
 export function drawPart(svg, rows, current) {
   clear(svg);
   const W = 400, H = 120, L = 30, B = 16, T = 6;
@@ -122,7 +228,9 @@ export function drawPart(svg, rows, current) {
   const x = (z) => L + (W - L - 8) * (z1 > z0 ? (z - z0) / (z1 - z0) : 0.5);
   const line = (f, colourName) => el("polyline", { fill: "none", stroke: colourName, "stroke-width": 2,
     points: rows.map((r) => `${x(r.z)},${H - B - (H - B - T) * f(r)}`).join(" ") }, svg);
+  const tmax = Math.max(...rows.map((r) => r.time_s || 0), 1e-12);
   line((r) => (r.area || 0) / amax, "#aaa");
+  line((r) => (r.time_s || 0) / tmax, "#e67e22");
   line((r) => (r.robots || 0) / nmax, "#1f5fbf");
   el("text", { class: "axis", x: 2, y: T + 8 }, svg).textContent = String(nmax);
   el("text", { class: "axis", x: L, y: H - 3 }, svg).textContent = `z ${z0.toFixed(2)}`;

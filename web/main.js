@@ -1,7 +1,8 @@
 // main.js - the page's controls: read the inputs, run a layer or a part,
 // show what arrives, offer the downloads.
 import { ApiError, partitionLayer, partitionMesh, setToken, version } from "./api.js";
-import { drawCurve, drawPart, drawPartition, geojson, layerGeometry } from "./draw.js";
+import { drawCurve, drawMakespan, drawPart, drawPartition, geojson, layerGeometry, matchRobots, partRobotTable,
+  robotTable } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
 const state = { layer: null, layerName: "layer", mesh: null, result: null, rows: [], results: [] };
@@ -45,7 +46,34 @@ function show(result, geometry) {
     run();
   });
   $("robots").textContent = String(result.robots);
+  robotTable($("robot-table"), result.cells);
   downloads(true);
+}
+
+// The part's robots (ids matched layer to layer): time, area, layers.
+function partRobots(results) {
+  const by = new Map();
+  for (const r of results) {
+    if (!r) continue;
+    for (const c of r.cells) {
+      const a = by.get(c.robot) || { id: c.robot, time_s: 0, area_mm2: 0, layers: 0 };
+      a.time_s += c.time_s || 0; a.area_mm2 += c.area; a.layers += 1;
+      by.set(c.robot, a);
+    }
+  }
+  return [...by.values()].sort((a, b) => a.id - b.id);
+}
+
+function showPart(summary) {
+  const t = summary.team || {};
+  const size = t.size || 0, most = Math.max(...state.results.filter(Boolean).map((r) => r.robots), 1);
+  matchRobots(state.results, Math.max(size, most));
+  const robots = partRobots(state.results);
+  $("team-line").textContent = `team: ${size ? size + " robots (asked)" : "none asked"}; the rule recommends ` +
+    `${t.recommended} (${t.rule || ""}); makespan ${(summary.makespan_s / 3600).toFixed(2)} h ` +
+    `(${summary.makespan_s.toFixed(0)} s, ${summary.wait_s} s between layers)`;
+  drawMakespan($("makespan"), t.curve, size || t.recommended);
+  partRobotTable($("part-robots"), robots);
 }
 
 async function runLayer() {
@@ -78,6 +106,7 @@ async function runMesh() {
   state.results = [];
   $("part").hidden = false;
   const q = { layer_height: $("layer-height").value, ...params() };
+  if ($("team").value) q.team = Number($("team").value);
   let total = 0, done = 0;
   await partitionMesh(state.mesh, q, (e) => {
     if (e.event === "accepted") {
@@ -91,6 +120,7 @@ async function runMesh() {
       status(`layer ${done} / ${total}`);
     } else if (e.event === "summary") {
       state.rows = e.summary.layers;
+      showPart(e.summary);
       const s = $("z-slider");
       s.max = String(state.rows.length - 1);
       const first = state.results.findIndex((r) => r);

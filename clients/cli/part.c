@@ -196,7 +196,7 @@ static void follow_all(job *jobs, size_t n, int team)
  * memory runs out. */
 static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
 {
-    team_layer *tl = calloc(n ? n : 1, sizeof *tl);
+    mp_proto_team_layer *tl = calloc(n ? n : 1, sizeof *tl);
     int *active = malloc(sizeof *active * (n ? n : 1)), most = 1;
     if (!tl || !active) {
         free(tl), free(active);
@@ -216,17 +216,17 @@ static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
         free(tl), free(active);
         return -1;
     }
-    if (team_curve(tl, n, c->p.robot.wait, most, pl->curve)) {
+    if (mp_proto_team_curve(tl, n, c->p.robot.wait, most, pl->curve)) {
         free(tl), free(active);
         return -1;
     }
-    pl->recommended = team_recommend(pl->curve, most);
+    pl->recommended = mp_proto_team_recommend(pl->curve, most);
     pl->most = 2 * pl->recommended > most ? 2 * pl->recommended : most; /* (shown to 2N at least) */
     if (pl->most > MP_MAX_ROBOTS) pl->most = MP_MAX_ROBOTS;
     for (int m = most; m < pl->most; m++) pl->curve[m] = pl->curve[most - 1]; /* (flat past the largest N) */
     pl->team = c->p.nbases ? (int)c->p.nbases : c->team > 0 ? c->team : c->team < 0 ? most : pl->recommended;
     pl->source = c->p.nbases ? "bases" : c->team > 0 ? "--team" : c->team < 0 ? "none (--team 0)" : "recommended";
-    pl->smoothed = team_active(tl, n, pl->team, active);
+    pl->smoothed = mp_proto_team_active(tl, n, pl->team, active);
     for (size_t k = 0; k < n; k++) jobs[k].plan = c->p.nbases || jobs[k].remote || c->team < 0 ? 0 : active[k];
     free(tl), free(active);
     return 0;
@@ -422,12 +422,12 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
     long *nl = calloc((size_t)t + 1, sizeof *nl);
     json_t *curve = json_array(), *robots = json_array();
     int *act = malloc(sizeof *act * (n ? n : 1)), na = 0;
-    team_layer *tl = calloc(n ? n : 1, sizeof *tl);
+    mp_proto_team_layer *tl = calloc(n ? n : 1, sizeof *tl);
     for (size_t k = 0; ts && as && nl && act && tl && k < n; k++) {
         if (!has_result(&jobs[k])) continue;
         const mp_result *r = jobs[k].r;
         makespan += r->time_s + c->p.robot.wait;
-        tl[na] = (team_layer){r->robots, 0, 1, jobs[k].parts, jobs[k].holes};
+        tl[na] = (mp_proto_team_layer){r->robots, 0, 1, jobs[k].parts, jobs[k].holes};
         act[na++] = r->robots;
         for (int q = 0; q < r->robots; q++) {
             size_t id = r->cells[q].robot;
@@ -439,11 +439,8 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
     for (int id = 0; ts && as && nl && id < t; id++)
         json_array_append_new(robots, json_pack("{s:i,s:f,s:f,s:I}", "id", id, "time_s", ts[id], "area_mm2", as[id],
                                                 "layers", (json_int_t)nl[id]));
-    char rule[300];
-    snprintf(rule, sizeof rule, "the smallest team from which one more robot never saves %.0f%% of the part's time "
-             "(makespan curve modelled from each layer's own robots, medialpart part --help)", TEAM_KNEE * 100);
     json_object_set_new(sum, "team", json_pack("{s:i,s:i,s:s,s:s,s:o,s:I}", "recommended", pl->recommended, "size",
-                                               pl->team, "source", pl->source, "rule", rule, "curve", curve,
+                                               pl->team, "source", pl->source, "rule", MP_PROTO_TEAM_RULE, "curve", curve,
                                                "blips_smoothed", (json_int_t)pl->smoothed));
     json_object_set_new(sum, "makespan_s", json_real(makespan));
     if (!c->quiet)
@@ -451,7 +448,7 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
                 pl->team, pl->source, pl->recommended, makespan, makespan / 3600, na);
     json_object_set_new(sum, "wait_s", json_real(c->p.robot.wait));
     json_object_set_new(sum, "robots", robots);
-    json_object_set_new(sum, "blips", json_integer((json_int_t)(act && tl ? team_blips(tl, act, (size_t)na) : 0)));
+    json_object_set_new(sum, "blips", json_integer((json_int_t)(act && tl ? mp_proto_team_blips(tl, act, (size_t)na) : 0)));
     free(ts), free(as), free(nl), free(act), free(tl);
 }
 

@@ -89,7 +89,12 @@ def a_layer_runs_in_the_browser():
     cells = B.find_elements(By.CSS_SELECTOR, "svg#view .cell")
     assert len(cells) == n, (len(cells), n)
     tips = [c.find_element(By.TAG_NAME, "title").get_attribute("textContent") for c in cells]
-    assert all(" mm² (" in t and " %)" in t for t in tips), tips[:3]
+    assert all(" mm² (" in t and " %)" in t and " s" in t for t in tips), tips[:3]
+    # the legend: one row per robot with its colour, id, area and print time, as the result has them
+    rows = B.find_elements(By.CSS_SELECTOR, "table#robot-table tr.robot-row")
+    assert len(rows) == n, (len(rows), n)
+    got = [[td.text for td in r.find_elements(By.TAG_NAME, "td")][1:] for r in rows]
+    assert got == [[str(c["robot"]), "%.1f" % c["area"], "%.1f" % c["time_s"]] for c in want["cells"]], got[:3]
     assert B.find_elements(By.CSS_SELECTOR, "svg#view .mat") and B.find_elements(By.CSS_SELECTOR, "svg#view .disk")
     assert len(B.find_elements(By.CSS_SELECTOR, "svg#curve .step")) == len(want["alpha_curve"])
     state = B.execute_script("return window.medialpartState.result")
@@ -150,6 +155,17 @@ def a_whole_part_with_a_z_slider():
     B.execute_script("arguments[0].value = 2; arguments[0].dispatchEvent(new Event('input'))", slider)
     assert B.find_element(By.ID, "z-label").text.startswith("z = 2.500 mm:")
     assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell")) >= 1
+    # the team: the rule's recommendation, the makespan curve, one row per robot of the part
+    summary = B.execute_script("return window.medialpartState.rows")
+    line = B.find_element(By.ID, "team-line").text
+    assert "the rule recommends" in line and "makespan" in line, line
+    assert B.find_elements(By.CSS_SELECTOR, "svg#makespan polyline.makespan")
+    results = B.execute_script("return window.medialpartState.results")
+    ids = sorted({c["robot"] for r in results if r for c in r["cells"]})
+    prow = B.find_elements(By.CSS_SELECTOR, "table#part-robots tr.part-robot-row")
+    assert [int(r.find_elements(By.TAG_NAME, "td")[1].text) for r in prow] == ids, (ids, len(prow))
+    assert all(r.get("time_s", 0) > 0 for r in summary if r.get("robots")), summary
+    B.save_screenshot(os.path.join(SHOTS, "web-part.png"))
 
 
 @test

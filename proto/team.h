@@ -1,7 +1,8 @@
 /*
- * team.h - the team of robots for a whole part (medialpart part): the
- * makespan curve, the recommended team size and the active robots per
- * layer.  Pure arithmetic on the layers' figures; part.c runs the layers.
+ * team.h - the team of robots for a whole part (proto team): the makespan
+ * curve, the recommended team size and the active robots per layer.  Pure
+ * arithmetic on the layers' figures: `medialpart part` plans with it
+ * (clients/cli/part.c), the daemon's part summary reports it (part.c).
  *
  * The curve.  Each layer k was first partitioned for its own N_k robots
  * (the geometry's, plus any added for reach), which gives its robots'
@@ -12,43 +13,45 @@
  * model's wait between layers.  makespan(M) is the sum over the layers.
  *
  * The rule.  The recommended team is the smallest M from which one more
- * robot never saves TEAM_KNEE (5 %) of the part's time or more: the knee
+ * robot never saves MP_PROTO_TEAM_KNEE (5 %) of the part's time or more: the knee
  * of the curve.  The planned team's makespan is then measured on the
  * layers as planned, not modelled (summary.json makespan_s).
  *
  * Active robots.  Layer k wants min(N_k, team).  Bottom to top, the
  * count changes from the layer below's only where the topology (parts,
- * holes) changes, or where the change holds: the next TEAM_HOLD (3)
+ * holes) changes, or where the change holds: the next MP_PROTO_TEAM_HOLD (3)
  * layers all want to go the same way (the count then goes to the nearest
  * of what they want).  So robots are not added and removed for one or
  * two layers: no blip (a[k-1] == a[k+1] != a[k]) is left where the
  * topology does not change.
  */
-#ifndef MP_CLI_TEAM_H
-#define MP_CLI_TEAM_H
+#ifndef MP_PROTO_TEAM_H
+#define MP_PROTO_TEAM_H
 
 #include <stddef.h>
 
-#define TEAM_KNEE 0.05
-#define TEAM_HOLD 3
+#define MP_PROTO_TEAM_KNEE 0.05
+#define MP_PROTO_TEAM_RULE "the smallest team from which one more robot never saves 5 % of the part's time " \
+                           "(makespan curve modelled from each layer's own robots: proto/team.h)"
+#define MP_PROTO_TEAM_HOLD 3
 
 /* One layer as the team plan sees it. */
-typedef struct team_layer {
+typedef struct mp_proto_team_layer {
     int robots;       /* N_k: 0 = no robots (empty, or an error) */
     double work_s;    /* U_k, s */
     double eff;       /* e_k in (0, 1] */
     size_t parts, holes;
-} team_layer;
+} mp_proto_team_layer;
 
 /* makespan_s[m - 1] for m = 1 .. most: the modelled curve (each team's
  * own active counts).  0, or -1 when memory runs out. */
-int team_curve(const team_layer *l, size_t n, double wait, int most, double *makespan_s);
-/* The recommended team on curve[0 .. most - 1] (TEAM_KNEE). */
-int team_recommend(const double *curve, int most);
+int mp_proto_team_curve(const mp_proto_team_layer *l, size_t n, double wait, int most, double *makespan_s);
+/* The recommended team on curve[0 .. most - 1] (MP_PROTO_TEAM_KNEE). */
+int mp_proto_team_recommend(const double *curve, int most);
 /* active[k] for a team of `team`; returns the blips smoothed. */
-size_t team_active(const team_layer *l, size_t n, int team, int *active);
+size_t mp_proto_team_active(const mp_proto_team_layer *l, size_t n, int team, int *active);
 /* Blips left in a count sequence (a[k-1] == a[k+1] != a[k], all > 0)
  * where the topology does not change. */
-size_t team_blips(const team_layer *l, const int *a, size_t n);
+size_t mp_proto_team_blips(const mp_proto_team_layer *l, const int *a, size_t n);
 
 #endif
