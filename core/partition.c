@@ -186,6 +186,9 @@ static int select_robots(run *u, mp__mat *m, mp_pt centroid, const mp_params *p,
         r->nselection = sel.n;
         r->robots = sel.robots;
         r->capped = sel.capped;
+        r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
+        r->stop_f = sel.next_f;
+        r->stop_ratio = sel.next_ratio;
         double fit = p->robot.min_cell > 0 ? floor(r->area / p->robot.min_cell) : HUGE_VAL;
         if (fit < 1) fit = 1;
         if (r->robots > fit) { /* a layer too small for its robots: as many as have a cell worth printing */
@@ -193,9 +196,6 @@ static int select_robots(run *u, mp__mat *m, mp_pt centroid, const mp_params *p,
             r->capped = 1;
             r->stop_reason = "min_cell";
         }
-        r->stop_reason = sel.stop == MP_STOP_ALPHA ? "alpha" : sel.stop == MP_STOP_CAP ? "max_robots" : "exhausted";
-        r->stop_f = sel.next_f;
-        r->stop_ratio = sel.next_ratio;
     }
     mp__selection_clear(&sel);
     return MP_OK;

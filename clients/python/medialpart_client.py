@@ -72,7 +72,9 @@ class Client:
         """Sends a partition request without waiting; returns its id.
         Give layer (one) or layers (a whole part); params are the protocol's
         (alpha, max_robots, robots, samples, population, generations, seed,
-        deadline_ms, mat, ...)."""
+        deadline_ms, mat, ...; robot={"reach": 300, "line": 0.4, ...}, the
+        robot model; team=N, the cell's robots; bases=[[x, y], ...], the
+        robots' bases)."""
         if (layer is None) == (layers is None):
             raise ValueError("give exactly one of layer and layers")
         id = id if id is not None else "py-%d-%d" % (os.getpid(), next(self._ids))

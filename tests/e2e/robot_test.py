@@ -13,7 +13,11 @@ this script's own geometry (shapely):
   (every layer wants 5 robots) the recommendation is 5; --team 3 caps
   every layer at 3 robots with ids 0..2; the summary is the same with
   --jobs 1 and --jobs 2; a real mesh (libcgal-demo's bull) has no
-  one-layer blip in its active count.
+  one-layer blip in its active count;
+- layers too small for their robots (min_cell) get fewer;
+- a thin-walled part (an octagonal pocket's wall) gets a team of tens at
+  most, robots that stay put (carried >= 0.9) and no blip; so does
+  libcgal-demo's part.off (a machined part) at 1 mm layers.
 
 Usage: robot_test.py BIN_DIR
 """
@@ -182,6 +186,102 @@ def the_team_is_the_knee_of_the_curve():
     assert s3["makespan_s"] > s["makespan_s"], (s3["makespan_s"], s["makespan_s"])
 
 
+@test
+def layers_too_small_for_their_robots():
+    with open(os.path.join(CORPUS, "syn_star5.json")) as f:
+        doc = json.load(f)
+    g = doc.get("geometry", doc)
+    g["coordinates"] = [[[0.1 * x, 0.1 * y] for x, y in ring] for ring in g["coordinates"]]
+    small = write("star_small.json", g)
+    d = partition(small)
+    area = d["layer"]["area"]
+    assert d["robots"] == max(1, int(area // 25)) < 5 and d["selection_stop"]["reason"] == "min_cell", (d["robots"], area)
+    assert d["capped"] is True
+    assert partition(small, "--robot", "min_cell=0")["robots"] == 5  # the geometry's N, uncapped
+    assert partition(small, "--robots", "5")["robots"] == 5  # a count given is kept
+
+
+def off_of(tris, path):
+    pts, idx, faces = [], {}, []
+    for t in tris:
+        face = []
+        for p in t:
+            if p not in idx:
+                idx[p] = len(pts)
+                pts.append(p)
+            face.append(idx[p])
+        faces.append(face)
+    with open(path, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (len(pts), len(faces)))
+        f.writelines("%r %r %r\n" % p for p in pts)
+        f.writelines("3 %d %d %d\n" % tuple(fc) for fc in faces)
+    return path
+
+
+def tube(ro, ri, n, h):
+    """A closed n-gon tube (walls ro - ri thick, h tall)."""
+    ring = lambda r, z: [(r * math.cos(2 * math.pi * k / n + math.pi / n), r * math.sin(2 * math.pi * k / n + math.pi / n), z)
+                         for k in range(n)]
+    ob, ot, ib, it = ring(ro, 0.0), ring(ro, h), ring(ri, 0.0), ring(ri, h)
+    t = []
+    for k in range(n):
+        j = (k + 1) % n
+        t += [(ob[k], ob[j], ot[j]), (ob[k], ot[j], ot[k]), (ib[j], ib[k], it[k]), (ib[j], it[k], it[j])]
+        t += [(ot[k], ot[j], it[j]), (ot[k], it[j], it[k]), (ob[k], ib[j], ob[j]), (ob[k], ib[k], ib[j])]
+    return t
+
+
+def summary_of(mesh, *args):
+    out = os.path.join(TMP, os.path.basename(mesh) + "_out")
+    rc, _, err = run("part", mesh, "-o", out, "-q", *args)
+    assert rc == 0, err
+    return json.load(open(os.path.join(out, "summary.json")))
+
+
+@test
+def a_thin_walled_part_gets_a_team_of_tens():
+    # an octagonal pocket's wall: 67 mm across, 1.5 mm thick, 67 mm tall, at 4 mm layers
+    s = summary_of(off_of(tube(33.5, 32.0, 8, 67.0), os.path.join(TMP, "octagon.off")), "--layer-height", "4")
+    rows = [r for r in s["layers"] if r.get("robots")]
+    t = s["team"]
+    assert 2 <= t["size"] <= 40 and t["source"] == "recommended", t["size"]
+    assert t["curve"][-1]["robots"] > t["size"], "the layers want more robots than the team"  # the knee, not the top
+    assert max(r["robots"] for r in rows) <= t["size"] and s["blips"] == 0
+    assert s["carried_median"] >= 0.9, s["carried_median"]
+
+
+def cgal_mesh(name, side):
+    with tarfile.open(DATA) as t:
+        m = next(x for x in t.getmembers() if x.name.endswith("meshes/" + name))
+        text = t.extractfile(m).read().decode()
+    lines = [l for l in (x.split("#")[0].strip() for x in text.split("\n")) if l]
+    head = lines[0][3:].split() or lines[1].split()
+    at = 1 if lines[0][3:].split() else 2
+    nv, nf = int(head[0]), int(head[1])
+    pts = [list(map(float, lines[at + k].split()[:3])) for k in range(nv)]
+    lo = [min(p[a] for p in pts) for a in range(3)]
+    hi = [max(p[a] for p in pts) for a in range(3)]
+    k = side / max(h - l for h, l in zip(hi, lo))
+    path = os.path.join(TMP, "%s_%g.off" % (name, side))
+    with open(path, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (nv, nf))
+        f.write("".join("%.9g %.9g %.9g\n" % tuple((p[a] - lo[a]) * k for a in range(3)) for p in pts))
+        f.write("\n".join(lines[at + nv:at + nv + nf]) + "\n")
+    return path
+
+
+@test
+def a_cad_part_keeps_its_robots():
+    # libcgal-demo's part.off (a machined part, thin walls) at 120 mm, 1 mm layers
+    s = summary_of(cgal_mesh("part.off", 120.0), "--layer-height", "1")
+    rows = [r for r in s["layers"] if r.get("robots")]
+    assert s["blips"] == 0 and max(r["robots"] for r in rows) <= s["team"]["size"]
+    assert s["carried_median"] >= 0.9, s["carried_median"]
+    assert all(r["carried"] <= r["carried_max"] + 1e-9 for r in rows if r.get("carried") is not None)
+    print("     part.off (120 mm, 1 mm layers): team %d, carried median %.3f (%.3f of what the layers' overlap allows)"
+          % (s["team"]["size"], s["carried_median"], s["carried_of_possible_median"]))
+
+
 def strip(s):
     s.pop("timing_ms", None)
     for r in s["layers"]:
@@ -191,22 +291,7 @@ def strip(s):
 
 @test
 def the_same_plan_with_one_or_two_jobs():
-    if not os.path.exists(DATA):
-        raise AssertionError(DATA + " is missing: make deps installs libcgal-demo")
-    with tarfile.open(DATA) as t:
-        m = next(x for x in t.getmembers() if x.name.endswith("meshes/bull.off"))
-        text = t.extractfile(m).read().decode()
-    lines = [l for l in (x.split("#")[0].strip() for x in text.split("\n")) if l]
-    nv, nf = map(int, lines[1].split()[:2])
-    pts = [list(map(float, lines[2 + k].split()[:3])) for k in range(nv)]
-    lo = [min(p[a] for p in pts) for a in range(3)]
-    hi = [max(p[a] for p in pts) for a in range(3)]
-    k = 60.0 / max(h - l for h, l in zip(hi, lo))
-    bull = os.path.join(TMP, "bull60.off")
-    with open(bull, "w") as f:
-        f.write("OFF\n%d %d 0\n" % (nv, nf))
-        f.write("".join("%.9g %.9g %.9g\n" % tuple((p[a] - lo[a]) * k for a in range(3)) for p in pts))
-        f.write("\n".join(lines[2 + nv:2 + nv + nf]) + "\n")
+    bull = cgal_mesh("bull.off", 60.0)
     sums = []
     for jobs in ("1", "2"):
         out = os.path.join(TMP, "bull_j" + jobs)

@@ -130,6 +130,24 @@ def python_client_http():
     part = c.partition_part([load_layer(os.path.join(h.CORPUS, "syn_T.json")),
                              {"type": "Polygon", "coordinates": [[[0, 0], [10, 10], [10, 0], [0, 10]]]}], generations=3)
     assert isinstance(part[0], dict) and isinstance(part[1], MedialpartError) and part[1].code == "self_intersection"
+    # the robot model, the team and bases over the wire (TCP does the same)
+    rect = {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 20], [0, 20], [0, 0]]]}
+    r = c.partition(rect, robots=1, robot={"line": 0.4, "walls": 2, "infill": 1, "speed": 40})
+    assert abs(r["cells"][0]["toolpath_mm"] - 5000.0) < 0.01 and r["params"]["robot"]["walls"] == 2, r["cells"][0]
+    r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_H.json")), team=3, generations=3)
+    assert r["robots"] <= 3 and r["params"]["max_robots"] == 3, r["robots"]
+    r = c.partition(rect, bases=[[0, -10], [100, -10]], robot={"reach": 80})
+    assert [x["from"] for x in r["cells"]] == [[0, -10], [100, -10]] and r["search"]["placement"] == "bases", r["cells"]
+    try:
+        c.partition(rect, robots=1, robot={"reach": 30})
+        raise AssertionError("no error")
+    except MedialpartError as e:
+        assert e.code == "unreachable" and "30 mm" in e.message, e
+    try:
+        c.partition(rect, robot={"speed": -1})
+        raise AssertionError("no error")
+    except MedialpartError as e:
+        assert e.code == "invalid_parameter" and "robot.speed" in e.message, e
 
 
 @h.test
