@@ -56,6 +56,7 @@ typedef struct job {
     mp_result *r;         /* owned */
     size_t holes;
     int plan;             /* robots the team plan gives it (0: the geometry's N) */
+    int wanted;           /* robots its first partition had (the geometry's N, reach included) */
 } job;
 
 /* The team plan of a part (team.h), for summary.json and part.svg. */
@@ -206,7 +207,7 @@ static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
         const mp_result *r = has_result(&jobs[k]) ? jobs[k].r : NULL;
         tl[k].parts = jobs[k].parts, tl[k].holes = jobs[k].holes;
         if (!r) continue;
-        tl[k].robots = r->robots;
+        tl[k].robots = jobs[k].wanted = r->robots;
         for (int q = 0; q < r->robots; q++) tl[k].work_s += r->cells[q].time_s;
         tl[k].eff = r->time_s > 0 ? tl[k].work_s / (r->robots * r->time_s) : 1;
         if (r->robots > most) most = r->robots;
@@ -493,6 +494,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
                    j->max_over_min, j->r->imbalance.efficiency, j->r->time_s, carried_s, path);
             if (carried && j->r->carried >= 0) carried[nc++] = j->r->carried;
             json_object_set_new(row, "time_s", json_real(j->r->time_s));
+            json_object_set_new(row, "robots_wanted", json_integer(j->wanted));
             json_object_set_new(row, "robots", json_integer(j->robots));
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
             json_object_set_new(row, "efficiency", json_real(j->r->imbalance.efficiency));
