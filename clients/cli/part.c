@@ -412,7 +412,7 @@ static int cmp_int(const void *a, const void *b)
 
 /* summary.json's team, robots and makespan_s (the layers as planned:
  * each layer's slowest robot plus the wait). */
-static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, json_t *sum)
+static int team_json(const cli *c, const plan *pl, const job *jobs, size_t n, json_t *sum)
 {
     int t = pl->team;
     for (size_t k = 0; k < n; k++)
@@ -424,7 +424,12 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
     json_t *curve = json_array(), *robots = json_array();
     int *act = malloc(sizeof *act * (n ? n : 1)), na = 0;
     mp_proto_team_layer *tl = calloc(n ? n : 1, sizeof *tl);
-    for (size_t k = 0; ts && as && nl && act && tl && k < n; k++) {
+    if (!ts || !as || !nl || !act || !tl || !curve || !robots) {
+        free(ts), free(as), free(nl), free(act), free(tl);
+        json_decref(curve), json_decref(robots);
+        return -1;
+    }
+    for (size_t k = 0; k < n; k++) {
         if (!has_result(&jobs[k])) continue;
         const mp_result *r = jobs[k].r;
         makespan += r->time_s + c->p.robot.wait;
@@ -435,9 +440,9 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
             ts[id] += r->cells[q].time_s, as[id] += r->cells[q].area, nl[id]++;
         }
     }
-    for (int m = 1; m <= pl->most && curve; m++)
+    for (int m = 1; m <= pl->most; m++)
         json_array_append_new(curve, json_pack("{s:i,s:f}", "robots", m, "makespan_s", pl->curve[m - 1]));
-    for (int id = 0; ts && as && nl && id < t; id++)
+    for (int id = 0; id < t; id++)
         json_array_append_new(robots, json_pack("{s:i,s:f,s:f,s:I}", "id", id, "time_s", ts[id], "area_mm2", as[id],
                                                 "layers", (json_int_t)nl[id]));
     json_object_set_new(sum, "team", json_pack("{s:i,s:i,s:s,s:s,s:o,s:I}", "recommended", pl->recommended, "size",
@@ -449,8 +454,9 @@ static void team_json(const cli *c, const plan *pl, const job *jobs, size_t n, j
                 pl->team, pl->source, pl->recommended, makespan, makespan / 3600, na);
     json_object_set_new(sum, "wait_s", json_real(c->p.robot.wait));
     json_object_set_new(sum, "robots", robots);
-    json_object_set_new(sum, "blips", json_integer((json_int_t)(act && tl ? mp_proto_team_blips(tl, act, (size_t)na) : 0)));
+    json_object_set_new(sum, "blips", json_integer((json_int_t)mp_proto_team_blips(tl, act, (size_t)na)));
     free(ts), free(as), free(nl), free(act), free(tl);
+    return 0;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -511,7 +517,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     json_t *sum = json_pack("{s:s,s:o,s:i,s:o,s:{s:f,s:f}}", "source", source, "layers", layers, "robots_max", most,
                             "robots_median", nr && robots ? json_integer(robots[nr / 2]) : json_null(), "timing_ms",
                             "read_and_slice", read_ms, "partition", run_ms);
-    if (sum) team_json(c, pl, jobs, n, sum);
+    if (sum && team_json(c, pl, jobs, n, sum)) json_decref(sum), sum = NULL; /* no summary rather than a wrong one */
     if (sum && carried && nc) qsort(carried, nc, sizeof *carried, cmp_double);
     if (sum) json_object_set_new(sum, "carried_median", carried && nc ? json_real(carried[nc / 2]) : json_null());
     if (sum && carried_of && nco) qsort(carried_of, nco, sizeof *carried_of, cmp_double);
@@ -636,6 +642,8 @@ int cli_part_local(cli *c, char **files, size_t n)
     int rc = meshes && texts ? 0 : cli_fail(MP_ENOMEM, "%s", "out of memory");
     double read_ms = 0, t0;
     if (rc == 0 && n == 0) rc = cli_fail(MP_EPARAM, "%s", "no layer files found");
+    if (c->server && c->team > 0 && (c->p.max_robots == 0 || c->p.max_robots > c->team))
+        c->p.max_robots = c->team; /* (the daemon partitions each layer once: the team caps them) */
     for (size_t k = 0; k < n && rc == 0; k++) {
         size_t len;
         int code;

@@ -91,7 +91,8 @@ fi
 
 # The robot count: every result carries the alpha curve; --alpha-curve prints
 # it (the JSON then only with -o); a warning when alpha is near a step; the
-# count is the same for every seed; --select-on hull on a slender layer.
+# count is the same for every seed; --select-on hull on a slender layer
+# (against the selection on the layer uncapped by the robots' min_cell).
 D=tests/data/layers
 "$CLI" partition "$D/rounded_rect.json" -q --generations 2 -o "$T/rr.json" &&
   $PY - "$T/rr.json" <<'PYEOF' && ok || ko "alpha_curve, stop_margin, slender in the result"
@@ -119,7 +120,7 @@ for s in 1 2 3; do "$CLI" partition "$D/letter_E.json" -q --generations 3 --seed
 robots_sel() { $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print(d["robots"], json.dumps(d["selection"]), json.dumps(d["alpha_curve"]))' "$1"; }
 [ $seeds -eq 3 ] && [ -n "$(robots_sel "$T/e1.json")" ] && [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e2.json")" ] &&
   [ "$(robots_sel "$T/e1.json")" = "$(robots_sel "$T/e3.json")" ] && ok || ko "the seed changed the robot count"
-"$CLI" partition "$D/zigzag.json" -q --generations 2 -o "$T/zig.json" 2>/dev/null &&
+"$CLI" partition "$D/zigzag.json" -q --generations 2 --robot min_cell=0 -o "$T/zig.json" 2>/dev/null &&
   "$CLI" partition "$D/zigzag.json" -q --generations 2 --select-on hull -o "$T/zigh.json" 2>/dev/null &&
   $PY - "$T/zig.json" "$T/zigh.json" <<'PYEOF' && ok || ko "--select-on hull"
 import json, sys
