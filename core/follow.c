@@ -167,6 +167,25 @@ static int by_id(const void *a, const void *b)
     return (p->id > q->id) - (p->id < q->id);
 }
 
+int mp__result_order(mp_result *r)
+{
+    size_t n = (size_t)r->robots;
+    slot *o = malloc(sizeof *o * (n ? n : 1));
+    mp_site *s = malloc(sizeof *s * (n ? n : 1));
+    mp_cell *c = malloc(sizeof *c * (n ? n : 1));
+    if (!o || !s || !c) {
+        free(o), free(s), free(c);
+        return -1;
+    }
+    for (size_t k = 0; k < n; k++) o[k] = (slot){r->cells[k].robot, k};
+    qsort(o, n, sizeof *o, by_id);
+    for (size_t k = 0; k < n; k++) s[k] = r->sites[o[k].j], c[k] = r->cells[o[k].j];
+    memcpy(r->sites, s, sizeof *s * n);
+    memcpy(r->cells, c, sizeof *c * n);
+    free(o), free(s), free(c);
+    return 0;
+}
+
 /* The share of cur's area printed by the robot with the same id below;
  * id[j] is the id of overlap's column j. */
 static double carried(const mp_result *prev, const mp_result *cur, const double *overlap, const size_t *id)
@@ -187,38 +206,28 @@ int mp_result_follow_team(const mp_result *prev, mp_result *cur, int team, mp_er
         return mp__seterr(err, MP_EPARAM, "a team of %zu robots cannot print a layer with %zu of them", nt, nc);
     double *overlap = malloc(sizeof *overlap * nn);
     pair *pairs = malloc(sizeof *pairs * nn);
-    size_t *id = malloc(sizeof *id * (nc ? nc : 1));
-    slot *o = malloc(sizeof *o * (nc ? nc : 1));
-    mp_site *sites = malloc(sizeof *sites * (nc ? nc : 1));
-    mp_cell *cells = malloc(sizeof *cells * (nc ? nc : 1));
+    size_t *id = malloc(sizeof *id * (nc ? nc : 1)), *was = malloc(sizeof *was * (nc ? nc : 1));
     char *taken = calloc(np + nc + 1, 1), *used = calloc(nt + 1, 1);
     int rc = MP_OK;
-    if (!overlap || !pairs || !id || !o || !sites || !cells || !taken || !used ||
-        mp__follow_overlap(prev, cur, overlap)) {
+    if (!overlap || !pairs || !id || !was || !taken || !used || mp__follow_overlap(prev, cur, overlap)) {
+        rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
+        goto out;
+    }
+    for (size_t j = 0; j < nc; j++) was[j] = cur->cells[j].robot;
+    if (cur->bases) memcpy(id, was, sizeof *id * nc); /* (with bases, a robot's id is its base's) */
+    else assign(prev, overlap, nc, nt, pairs, taken, used, id);
+    for (size_t j = 0; j < nc; j++) cur->cells[j].robot = id[j];
+    if (!cur->bases && mp__result_order(cur)) {
+        for (size_t j = 0; j < nc; j++) cur->cells[j].robot = was[j]; /* (cur as it was) */
         rc = mp__seterr(err, MP_ENOMEM, "out of memory matching the robots with the layer below");
         goto out;
     }
     double all = 0;
     for (size_t i = 0; i < np * nc; i++) all += overlap[i];
     cur->carried_max = cur->area > 0 ? fmin(1.0, all / cur->area) : 0;
-    if (cur->bases) { /* (with bases, a robot's id is its base's) */
-        for (size_t j = 0; j < nc; j++) id[j] = cur->cells[j].robot;
-        cur->carried = carried(prev, cur, overlap, id);
-    } else {
-        assign(prev, overlap, nc, nt, pairs, taken, used, id);
-        cur->carried = carried(prev, cur, overlap, id);
-        for (size_t j = 0; j < nc; j++) o[j] = (slot){id[j], j};
-        qsort(o, nc, sizeof *o, by_id);
-        for (size_t k = 0; k < nc; k++) {
-            sites[k] = cur->sites[o[k].j];
-            cells[k] = cur->cells[o[k].j];
-            cells[k].robot = o[k].id;
-        }
-        memcpy(cur->sites, sites, sizeof *sites * nc);
-        memcpy(cur->cells, cells, sizeof *cells * nc);
-    }
+    cur->carried = carried(prev, cur, overlap, id);
 out:
-    free(overlap), free(pairs), free(id), free(o), free(sites), free(cells), free(taken), free(used);
+    free(overlap), free(pairs), free(id), free(was), free(taken), free(used);
     return rc;
 }
 

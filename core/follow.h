@@ -20,4 +20,8 @@
  * islands) within cur's robot j.  Returns 0, or -1 when out of memory. */
 int mp__follow_overlap(const mp_result *prev, const mp_result *cur, double *overlap);
 
+/* r's sites and cells in ascending cells[].robot (ids given).  0, or -1
+ * when memory runs out (r unchanged). */
+int mp__result_order(mp_result *r);
+
 #endif

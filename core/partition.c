@@ -13,6 +13,7 @@
 #include "cells.h"
 #include "check.h"
 #include "error.h"
+#include "follow.h"
 #include "mat.h"
 #include "medialpart.h"
 #include "robot.h"
@@ -284,19 +285,26 @@ static int reach_count(const mp_result *r, const mp_params *p, int *cap)
     return n;
 }
 
+/* MP_EUNREACH when the layer's widest inscribed disk (the MAT's) is wider
+ * than the reach: no robot standing on the boundary gets to its centre. */
+static int too_deep(const mp__mat *m, const mp_params *p, mp_error *err)
+{
+    size_t deep = 0;
+    for (size_t v = 1; v < m->nv; v++)
+        if (m->v[v].r > m->v[deep].r) deep = v;
+    if (p->robot.reach <= 0 || p->nbases || m->nv == 0 || m->v[deep].r <= p->robot.reach) return MP_OK;
+    return mp__seterr(err, MP_EUNREACH,
+                      "the point (%g, %g) is %.4g mm from the layer's boundary, beyond the robots' reach (%g mm) from "
+                      "any site on it: give the robots more reach, or bases", m->v[deep].x, m->v[deep].y, m->v[deep].r,
+                      p->robot.reach);
+}
+
 /* Stages from the robot count to the cells, robots added for reach. */
 static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
 {
     mp_result *r = u->r;
     int cap, n = reach_count(r, p, &cap), asked = r->robots, rc;
-    size_t deep = 0; /* the MAT's widest disk: no robot on the boundary reaches past its radius */
-    for (size_t v = 1; v < u->mat->nv; v++)
-        if (u->mat->v[v].r > u->mat->v[deep].r) deep = v;
-    if (p->robot.reach > 0 && !p->nbases && u->mat->nv && u->mat->v[deep].r > p->robot.reach)
-        return mp__seterr(err, MP_EUNREACH,
-                          "the point (%g, %g) is %.4g mm from the layer's boundary, beyond the robots' reach (%g mm) "
-                          "from any site on it: give the robots more reach, or bases", u->mat->v[deep].x,
-                          u->mat->v[deep].y, u->mat->v[deep].r, p->robot.reach);
+    if ((rc = too_deep(u->mat, p, err)) != MP_OK) return rc;
     for (int round = 0;; round++) {
         if ((rc = mp__cells_build(u->layer, u->bi, n, p, u->ctx, on_generation, u, r, err)) != MP_OK) return rc;
         r->robots_from_selection = asked;
@@ -324,40 +332,15 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
     return MP_OK;
 }
 
-typedef struct slot {
-    size_t robot, k;
-} slot;
-
-static int by_robot(const void *a, const void *b)
-{
-    const slot *p = a, *q = b;
-    return (p->robot > q->robot) - (p->robot < q->robot);
-}
-
 /* Cells (and their sites) in robot order: with bases, a robot's id is
  * its base's index; the result keeps a copy of the bases. */
 static int robot_order(mp_result *r, const mp_params *p)
 {
-    size_t n = (size_t)r->robots;
-    if (p->nbases) {
-        if (!(r->bases = malloc(sizeof *r->bases * p->nbases))) return -1;
-        memcpy(r->bases, p->bases, sizeof *r->bases * p->nbases);
-        r->params.bases = r->bases;
-        mp_site *s = malloc(sizeof *s * n);
-        mp_cell *c = malloc(sizeof *c * n);
-        slot *o = malloc(sizeof *o * n);
-        if (!s || !c || !o) {
-            free(s), free(c), free(o);
-            return -1;
-        }
-        for (size_t k = 0; k < n; k++) o[k] = (slot){r->cells[k].robot, k};
-        qsort(o, n, sizeof *o, by_robot);
-        for (size_t k = 0; k < n; k++) s[k] = r->sites[o[k].k], c[k] = r->cells[o[k].k];
-        memcpy(r->sites, s, sizeof *s * n);
-        memcpy(r->cells, c, sizeof *c * n);
-        free(s), free(c), free(o);
-    }
-    return 0;
+    if (!p->nbases) return 0;
+    if (!(r->bases = malloc(sizeof *r->bases * p->nbases))) return -1;
+    memcpy(r->bases, p->bases, sizeof *r->bases * p->nbases);
+    r->params.bases = r->bases;
+    return mp__result_order(r);
 }
 
 int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx *ctx, mp_result **out,

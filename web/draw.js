@@ -114,36 +114,32 @@ export function drawCurve(svg, curve, alpha, onPick) {
   }
 }
 
-// A table of the robots of one layer: colour, id, area, print time.
-export function robotTable(table, cells) {
+// A table of robots: a colour swatch, then one cell per column of each row
+// (row.id gives the colour); rows get class rowClass.
+function robotRows(table, heads, rows, rowClass) {
   table.replaceChildren();
   const head = table.insertRow();
-  for (const h of ["", "robot", "area mm²", "time s"]) head.appendChild(document.createElement("th")).textContent = h;
-  for (const c of cells) {
+  for (const h of ["", ...heads]) head.appendChild(document.createElement("th")).textContent = h;
+  for (const r of rows) {
     const row = table.insertRow();
-    row.className = "robot-row";
-    const sw = row.insertCell().appendChild(document.createElement("span"));
-    sw.className = "swatch";
-    sw.style.background = colour(c.robot);
-    row.insertCell().textContent = String(c.robot);
-    row.insertCell().textContent = c.area.toFixed(1);
-    row.insertCell().textContent = c.time_s !== undefined ? c.time_s.toFixed(1) : "–";
-  }
-}
-
-// The part's robots, one row each: colour, id, print time, area, layers.
-export function partRobotTable(table, robots) {
-  table.replaceChildren();
-  const head = table.insertRow();
-  for (const h of ["", "robot", "time s", "area mm²", "layers"]) head.appendChild(document.createElement("th")).textContent = h;
-  for (const r of robots) {
-    const row = table.insertRow();
-    row.className = "part-robot-row";
+    row.className = rowClass;
     const sw = row.insertCell().appendChild(document.createElement("span"));
     sw.className = "swatch";
     sw.style.background = colour(r.id);
-    for (const v of [String(r.id), r.time_s.toFixed(0), r.area_mm2.toFixed(0), String(r.layers)]) row.insertCell().textContent = v;
+    for (const v of r.values) row.insertCell().textContent = v;
   }
+}
+
+// The robots of one layer: colour, id, area, print time.
+export function robotTable(table, cells) {
+  robotRows(table, ["robot", "area mm²", "time s"], cells.map((c) => ({ id: c.robot,
+    values: [String(c.robot), c.area.toFixed(1), c.time_s !== undefined ? c.time_s.toFixed(1) : "–"] })), "robot-row");
+}
+
+// The part's robots: colour, id, print time, area, layers.
+export function partRobotTable(table, robots) {
+  robotRows(table, ["robot", "time s", "area mm²", "layers"], robots.map((r) => ({ id: r.id,
+    values: [String(r.id), r.time_s.toFixed(0), r.area_mm2.toFixed(0), String(r.layers)] })), "part-robot-row");
 }
 
 function inRing(ring, x, y) {

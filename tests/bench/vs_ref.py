@@ -64,7 +64,8 @@ def main():
             for _ in range(RUNS):
                 for _ in range(OURS // RUNS):
                     t, rc, err = wall([CLI, "partition", f, "-q", "-o", os.path.join(d, "m.json"), "--samples", "2000",
-                                       "--population", "60", "--generations", "50", "--seed", "1"])
+                                       "--population", "60", "--generations", "50", "--seed", "1",
+                                       "--robot", "min_cell=0"])  # (the reference's N: no cell-size cap)
                     if rc == 0:
                         ours.append(t)
                 t, rc, err = wall(["/usr/bin/python3", REF, f, "--alpha", "0.2", "--samples", "2000", "--pop", "60",
