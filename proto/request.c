@@ -128,10 +128,17 @@ static int robot_member(const char *key, const json_t *v, mp_proto_request *r, i
 }
 
 /* A team caps every layer's robots (robot ids are the team's where the
- * layers are followed: medialpart part). */
-static void apply_team(mp_proto_request *r)
+ * layers are followed: medialpart part); robots given past it, or more
+ * bases than it, are an error. */
+static int apply_team(mp_proto_request *r, mp_error *err)
 {
-    if (r->team > 0 && (r->params.max_robots == 0 || r->params.max_robots > r->team)) r->params.max_robots = r->team;
+    if (r->team == 0) return MP_OK;
+    if (r->params.robots > r->team)
+        return mp_error_set(err, MP_EPARAM, "params.robots (%d) is more than the team (%d)", r->params.robots, r->team);
+    if (r->params.nbases > (size_t)r->team)
+        return mp_error_set(err, MP_EPARAM, "bases: %zu of them for a team of %d", r->params.nbases, r->team);
+    if (r->params.max_robots == 0 || r->params.max_robots > r->team) r->params.max_robots = r->team;
+    return MP_OK;
 }
 
 /* Applies the "params" object to r->params (unknown keys are errors). */
@@ -252,7 +259,8 @@ static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_prot
     for (size_t k = 0; k < 3 && rc == MP_OK; k++)
         if (json_object_get(doc, top[k])) rc = robot_member(top[k], json_object_get(doc, top[k]), r, &done, err);
     if (rc == MP_OK) rc = read_params(json_object_get(doc, "params"), lim, r, err);
-    if (rc == MP_OK) apply_team(r), rc = mp_params_check(&r->params, err);
+    if (rc == MP_OK) rc = apply_team(r, err);
+    if (rc == MP_OK) rc = mp_params_check(&r->params, err);
     return rc == MP_OK ? read_format(doc, r, err) : rc;
 }
 

@@ -97,6 +97,17 @@ def toolpath_of_a_rectangle_by_hand():
 
 
 @test
+def toolpath_around_a_hole_by_hand():
+    # 100 mm square, 50 mm square hole in the middle; line 1 mm, 1 wall, solid:
+    # walls 4 x 99 (outer, 0.5 in) + 4 x 51 (hole, 0.5 out) = 600 mm; infill inside 1 mm:
+    # 98 x 98 - 52 x 52 = 6,900 mm of 1 mm rows (52 rows cut in two by the hole)
+    sq = write("frame.json", {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 100], [0, 100], [0, 0]],
+                                                                  [[25, 25], [25, 75], [75, 75], [75, 25], [25, 25]]]})
+    c = partition(sq, "--robots", "1", "--robot", "line=1,walls=1,infill=1,reach=0")["cells"][0]
+    assert abs(c["toolpath_mm"] - 7500.0) < 0.01, c["toolpath_mm"]
+
+
+@test
 def reach_is_never_exceeded():
     names = ["syn_L.json", "syn_star5.json", "syn_two_squares.json", "syn_H.json", "syn_dogbone.json"]
     for name in names:

@@ -6,12 +6,14 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <cmocka.h>
+#include <math.h>
 #include <string.h>
 
 #include "helpers.h"
 #include "jsonscan.h"
 #include "layer.h"
 #include "request.h"
+#include "team.h"
 #include "result.h"
 
 static int parse(const char *text, mp_error *err, mp_proto_layer **out)
@@ -151,6 +153,74 @@ static void strict_requests(void **state)
     assert_non_null(strstr(err.msg, "parameters go in \"params\""));
 }
 
+/* The robot members: robot, bases, team (in params or at the top), each
+ * bad form refused naming it. */
+static void robot_members(void **state)
+{
+    (void)state;
+#define LAYER "\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]}"
+    mp_proto_request *r = NULL;
+    mp_error err;
+    char id[MP_PROTO_MAX_ID + 1];
+    const char *ok = "{" LAYER ",\"robot\":{\"reach\":null,\"walls\":3,\"speed\":60},\"team\":4,"
+                     "\"params\":{\"bases\":[[0,-5],{\"x\":2,\"y\":-5}],\"balance\":\"time\"}}";
+    assert_int_equal(mp_proto_request_parse(ok, strlen(ok), NULL, &r, id, &err), MP_OK);
+    assert_true(r->params.robot.reach == 0 && r->params.robot.walls == 3 && r->params.robot.speed == 60);
+    assert_true(r->params.robot.line == MP_ROBOT_LINE && r->params.robot.min_cell == MP_ROBOT_MIN_CELL);
+    assert_true(r->team == 4 && r->params.max_robots == 4 && r->params.balance == MP_BALANCE_TIME);
+    assert_true(r->params.nbases == 2 && r->params.bases == r->bases && r->bases[1].x == 2 && r->bases[1].y == -5);
+    mp_proto_request_free(r);
+    static const char *const bad[][2] = {
+        {"{" LAYER ",\"robot\":{\"reach\":300,\"nozzle\":1}}", "robot.nozzle: unknown field"},
+        {"{" LAYER ",\"robot\":{\"walls\":2.5}}", "robot.walls"},
+        {"{" LAYER ",\"robot\":{\"speed\":0}}", "robot.speed must be in (0, 10000]"},
+        {"{" LAYER ",\"robot\":[300]}", "robot: expected an object"},
+        {"{" LAYER ",\"params\":{\"bases\":[[0]]}}", "bases[0]: expected [x, y]"},
+        {"{" LAYER ",\"params\":{\"bases\":[[0,1e300]]}}", "bases[0]: (0, 1e+300) is not a point"},
+        {"{" LAYER ",\"team\":0}", "params.team: expected an integer in [1, 256]"},
+        {"{" LAYER ",\"team\":2,\"params\":{\"robots\":3}}", "params.robots (3) is more than the team (2)"},
+        {"{" LAYER ",\"team\":1,\"bases\":[[0,0],[1,1]]}", "bases: 2 of them for a team of 1"}};
+    for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+        r = NULL;
+        assert_int_equal(mp_proto_request_parse(bad[k][0], strlen(bad[k][0]), NULL, &r, id, &err), MP_EPARAM);
+        assert_null(r);
+        if (!strstr(err.msg, bad[k][1])) fail_msg("%s: %s", bad[k][1], err.msg);
+    }
+#undef LAYER
+}
+
+/* The team's arithmetic (team.h): the curve, the knee, the hold rule. */
+static void team_plan(void **state)
+{
+    (void)state;
+    mp_proto_team_layer l[6];
+    for (int k = 0; k < 6; k++) l[k] = (mp_proto_team_layer){5, 100.0, 1.0, 1, 0};
+    double curve[8];
+    assert_int_equal(mp_proto_team_curve(l, 6, 2.0, 8, curve), 0);
+    for (int m = 1; m <= 5; m++) assert_true(fabs(curve[m - 1] - 6 * (100.0 / m + 2.0)) < 1e-9);
+    assert_true(curve[5] == curve[4] && curve[7] == curve[4]); /* no layer wants a sixth robot */
+    assert_int_equal(mp_proto_team_recommend(curve, 8), 5);
+    /* a long tail of small savings: the knee is where one more saves < 5 % */
+    double tail[40];
+    for (int m = 1; m <= 40; m++) tail[m - 1] = 1000.0 / (m + 0.5);
+    assert_int_equal(mp_proto_team_recommend(tail, 40), 19); /* 18 -> 19 saves 5.1 %, 19 -> 20 4.9 % */
+    int want[] = {6, 6, 8, 6, 6, 3, 3, 8, 8, 8, 8}, a[11];
+    mp_proto_team_layer w[11];
+    for (int k = 0; k < 11; k++) w[k] = (mp_proto_team_layer){want[k], 10.0, 1.0, 1, 0};
+    mp_proto_team_active(w, 11, 8, a);
+    int expect[] = {6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8}; /* the one-layer 8 and the two-layer 3 do not hold */
+    for (int k = 0; k < 11; k++) assert_int_equal(a[k], expect[k]);
+    assert_int_equal(mp_proto_team_blips(w, a, 11), 0);
+    w[5].parts = w[6].parts = 2; /* a topology change: the count follows at once */
+    mp_proto_team_active(w, 11, 8, a);
+    assert_int_equal(a[5], 3);
+    mp_proto_team_active(w, 11, 4, a); /* a team of 4 caps every layer */
+    for (int k = 0; k < 11; k++) assert_true(a[k] <= 4 && a[k] >= 1);
+    int blip[] = {4, 5, 4};
+    mp_proto_team_layer b[3] = {{4, 1, 1, 1, 0}, {5, 1, 1, 1, 0}, {4, 1, 1, 1, 0}};
+    assert_int_equal(mp_proto_team_blips(b, blip, 3), 1);
+}
+
 /* The raw scan that takes mesh_base64 out before jansson (jsonscan.h). */
 static void raw_scan(void **state)
 {
@@ -202,6 +272,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(json_errors), cmocka_unit_test(geojson_errors),
                                        cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
-                                       cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan)};
+                                       cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan),
+                                       cmocka_unit_test(robot_members), cmocka_unit_test(team_plan)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }
