@@ -562,8 +562,9 @@ static void team_svg(FILE *f, const plan *pl, const job *jobs, size_t n)
 {
     const double X0 = 60, X1 = 400, Y0 = 640, Y1 = 840, R0 = 480, R1 = 860;
     double top = pl->most ? pl->curve[0] : 1, tmax = 0;
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">team: %d robots (%s; the rule recommends %d): "
-               "makespan by team size (model)</text>\n", X0, Y0 - 12, pl->team, pl->source, pl->recommended);
+    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">team: %d robots (%s; the rule recommends %d)</text>\n"
+               "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">the part's print time by team size (model)</text>\n", X0,
+            Y0 - 26, pl->team, pl->source, pl->recommended, X0, Y0 - 8);
     fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n<polyline "
                "fill=\"none\" stroke=\"#1f5fbf\" stroke-width=\"2\" points=\"", X0, Y0, X1 - X0, Y1 - Y0);
     for (int m = 1; m <= pl->most; m++)
@@ -580,8 +581,9 @@ static void team_svg(FILE *f, const plan *pl, const job *jobs, size_t n)
     for (size_t k = 0; k < n; k++)
         for (int q = 0; has_result(&jobs[k]) && q < jobs[k].r->robots; q++) tmax = fmax(tmax, jobs[k].r->cells[q].time_s);
     int ids = pl->team > 0 ? pl->team : 1;
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">robot time per layer (rows: robots 0..%d, columns: "
-               "layers; darker = longer, up to %.0f s; blank = idle)</text>\n", R0, Y0 - 12, ids - 1, tmax);
+    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">each robot's print time per layer</text>\n<text "
+               "x=\"%.0f\" y=\"%.0f\" font-size=\"12\">rows: robots 0..%d; columns: layers; darker = longer (up to %.0f "
+               "s); blank = idle</text>\n", R0, Y0 - 26, R0, Y0 - 8, ids - 1, tmax);
     double cw = (R1 - R0) / (double)(n ? n : 1), rh = (Y1 - Y0) / ids;
     for (size_t k = 0; tmax > 0 && k < n; k++)
         for (int q = 0; has_result(&jobs[k]) && q < jobs[k].r->robots; q++) {
@@ -612,8 +614,8 @@ static int write_svg(const char *dir, const plan *pl, job *jobs, size_t n)
     fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" "
                "height=\"870\" viewBox=\"0 0 %.0f 870\" font-family=\"sans-serif\">\n<rect width=\"100%%\" height=\"100%%\" "
                "fill=\"white\"/>\n", W, W);
-    fprintf(f, "<text x=\"%.0f\" y=\"24\" font-size=\"15\">robots (blue, 0..%d) and layer area (grey, 0..%.4g mm&#178;) "
-               "along z (%g..%g mm)</text>\n", X0, rmax, amax, zlo, zhi);
+    fprintf(f, "<text x=\"%.0f\" y=\"24\" font-size=\"15\">active robots (blue, 0..%d) and layer area (grey, 0..%.4g "
+               "mm&#178;) along z (%g..%g mm)</text>\n", X0, rmax, amax, zlo, zhi);
     fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n", X0, Y0,
             X1 - X0, Y1 - Y0);
     for (int pass = 0; pass < 2; pass++) {
