@@ -318,6 +318,69 @@ static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
     return MP_OK;
 }
 
+/* m's box from its soup. */
+static void extent(mp_mesh *m)
+{
+    for (int a = 0; a < 3; a++) m->lo[a] = HUGE_VAL, m->hi[a] = -HUGE_VAL;
+    for (size_t i = 0; i < m->nv; i++)
+        for (int a = 0; a < 3; a++) m->lo[a] = fmin(m->lo[a], m->xyz[3 * i + a]), m->hi[a] = fmax(m->hi[a], m->xyz[3 * i + a]);
+}
+
+int mp_mesh_units(const char *name, double *mm)
+{
+    static const struct {
+        const char *name;
+        double mm;
+    } units[] = {{"mm", 1}, {"cm", 10}, {"m", 1000}, {"in", 25.4}, {"micron", 1e-3}, {"ft", 304.8}};
+    for (size_t k = 0; k < sizeof units / sizeof *units; k++)
+        if (!strcmp(name, units[k].name)) return *mm = units[k].mm, 1;
+    return 0;
+}
+
+int mp_mesh_place(mp_mesh *m, const mp_mesh_placement *p, mp_error *err)
+{
+    if (m->slicer) return mp__seterr(err, MP_EINTERNAL, "the mesh is placed before it is prepared");
+    double k = p->units_mm * p->scale;
+    if (!(k > 0 && isfinite(k) && k <= 1e6))
+        return mp__seterr(err, MP_EPARAM, "scale: units x scale must be in (0, 1e6] mm per unit, got %g", k);
+    double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int a = 0; a < 3; a++) { /* about x, then y, then z: R = Rz Ry Rx */
+        if (!isfinite(p->rotate[a])) return mp__seterr(err, MP_EPARAM, "rotate: not a finite angle");
+        double t = p->rotate[a] * MP_PI / 180, c = cos(t), s = sin(t), A[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, B[3][3];
+        int i = (a + 1) % 3, j = (a + 2) % 3;
+        A[i][i] = c, A[i][j] = -s, A[j][i] = s, A[j][j] = c;
+        for (int r = 0; r < 3; r++)
+            for (int q = 0; q < 3; q++) B[r][q] = A[r][0] * R[0][q] + A[r][1] * R[1][q] + A[r][2] * R[2][q];
+        memcpy(R, B, sizeof R);
+    }
+    for (size_t v = 0; v < m->nv; v++) {
+        double *x = &m->xyz[3 * v], y[3];
+        for (int r = 0; r < 3; r++) y[r] = k * (R[r][0] * x[0] + R[r][1] * x[1] + R[r][2] * x[2]);
+        memcpy(x, y, sizeof y);
+    }
+    extent(m);
+    if (p->center) { /* the plane's axes centred on 0, the build axis from 0 */
+        double d[3];
+        for (int a = 0; a < 3; a++) d[a] = a == p->axis ? -m->lo[a] : -(m->lo[a] + m->hi[a]) / 2;
+        for (size_t v = 0; v < m->nv; v++)
+            for (int a = 0; a < 3; a++) m->xyz[3 * v + a] += d[a];
+        extent(m);
+    }
+    return MP_OK;
+}
+
+const char *mp_mesh_size_warning(const mp_mesh *m, char *buf, size_t n)
+{
+    double side = 0;
+    for (int a = 0; a < 3; a++) side = fmax(side, m->hi[a] - m->lo[a]);
+    if (side < MP_MESH_SMALL_PART)
+        snprintf(buf, n, "the part is %.4g mm across: is it in inches? try --units in (or --scale)", side);
+    else if (side > MP_MESH_LARGE_PART)
+        snprintf(buf, n, "the part is %.4g m across: is it in micrometres, or in mm scaled up? try --scale", side / 1000);
+    else return NULL;
+    return buf;
+}
+
 int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
 {
     *out = NULL;
@@ -364,9 +427,7 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     for (size_t i = 0; rc == MP_OK && i < 3 * m->nv; i++)
         if (!isfinite(m->xyz[i])) rc = mp__seterr(err, MP_ENONFINITE, "vertex %zu is not finite", i / 3);
     if (rc == MP_OK) {
-        for (int a = 0; a < 3; a++) m->lo[a] = HUGE_VAL, m->hi[a] = -HUGE_VAL;
-        for (size_t i = 0; i < m->nv; i++)
-            for (int a = 0; a < 3; a++) m->lo[a] = fmin(m->lo[a], m->xyz[3 * i + a]), m->hi[a] = fmax(m->hi[a], m->xyz[3 * i + a]);
+        extent(m);
         snprintf(m->format, sizeof m->format, "%s", format);
     }
     if (rc != MP_OK) {

@@ -54,6 +54,33 @@ size_t mp_mesh_triangles(const mp_mesh *m);
 /* The mesh's extent along axis, mm. */
 void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi);
 
+/* Units and placement, as slicers have them: a vertex v of the file
+ * becomes scale x units_mm x R v, R the rotations about x, then y, then
+ * z (degrees), then (center) the box is centred on 0 along the plane's
+ * two axes and starts at 0 along the build axis. */
+typedef struct mp_mesh_placement {
+    double units_mm;   /* mm per file unit: 1 mm, 10 cm, 1000 m, 25.4 in (mp_mesh_units) */
+    double scale;      /* 1 */
+    double rotate[3];  /* degrees */
+    int center;
+    int axis;          /* the build axis (MP_AXIS_*) */
+} mp_mesh_placement;
+
+/* mm per unit for "mm", "cm", "m", "in", "micron", "ft": 1, or 0 when
+ * the name is none of them. */
+int mp_mesh_units(const char *name, double *mm);
+/* Places a mesh read by mp_mesh_read_soup (before mp_mesh_prepare).
+ * MP_OK, or MP_EPARAM (units x scale outside (0, 1e6], an angle not
+ * finite). */
+int mp_mesh_place(mp_mesh *m, const mp_mesh_placement *p, mp_error *err);
+
+/* Parts whose longest side is under MP_MESH_SMALL_PART mm or over
+ * MP_MESH_LARGE_PART mm are probably in other units: the warning (in
+ * buf), else NULL. */
+#define MP_MESH_SMALL_PART 5.0
+#define MP_MESH_LARGE_PART 5000.0
+const char *mp_mesh_size_warning(const mp_mesh *m, char *buf, size_t n);
+
 /* A cut left open is tried again this share of the mesh's extent away
  * (then 10 and 100 times that), above then below. */
 #define MP_MESH_NUDGE 1e-9

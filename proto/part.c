@@ -22,6 +22,7 @@ void mp_proto_part_free(mp_proto_part *p)
     if (!p) return;
     free(p->rows);
     free(p->job_row);
+    json_decref(p->placement);
     free(p);
 }
 
@@ -178,6 +179,51 @@ static double *heights(const json_t *doc, const mp_mesh *m, int axis, const mp_p
     return NULL;
 }
 
+int mp_proto_placement_read(const json_t *doc, int axis, mp_mesh_placement *pl, char *units, size_t n, mp_error *err)
+{
+    const json_t *u = json_object_get(doc, "units"), *s = json_object_get(doc, "scale"),
+                 *rot = json_object_get(doc, "rotate"), *c = json_object_get(doc, "center");
+    *pl = (mp_mesh_placement){1, 1, {0, 0, 0}, 0, axis};
+    snprintf(units, n, "mm");
+    if (u && (!json_is_string(u) || !mp_mesh_units(json_string_value(u), &pl->units_mm)))
+        return mp_error_set(err, MP_EREQUEST, "units: expected \"mm\", \"cm\", \"m\", \"in\", \"micron\" or \"ft\"");
+    if (u) snprintf(units, n, "%s", json_string_value(u));
+    if (s && (!json_is_number(s) || !(json_number_value(s) > 0)))
+        return mp_error_set(err, MP_EREQUEST, "scale: expected a number > 0");
+    if (s) pl->scale = json_number_value(s);
+    if (rot && json_is_number(rot)) pl->rotate[2] = json_number_value(rot);
+    else if (rot && json_is_array(rot) && json_array_size(rot) == 3)
+        for (int a = 0; a < 3; a++) pl->rotate[a] = json_number_value(json_array_get(rot, (size_t)a));
+    else if (rot) return mp_error_set(err, MP_EREQUEST, "rotate: expected degrees about z, or [x, y, z] degrees");
+    if (c && !json_is_boolean(c)) return mp_error_set(err, MP_EREQUEST, "center: expected true or false");
+    pl->center = json_is_true(c);
+    return MP_OK;
+}
+
+json_t *mp_proto_placement_json(const mp_mesh_placement *pl, const char *units, const mp_mesh *m, const char *warning)
+{
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; a++) mp_mesh_range(m, a, &lo[a], &hi[a]);
+    json_t *j = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units", units, "mm_per_unit", pl->units_mm,
+                          "scale", pl->scale, "rotate", pl->rotate[0], pl->rotate[1], pl->rotate[2], "center",
+                          pl->center, "bbox", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+    if (j && warning) json_object_set_new(j, "warning", json_string(warning));
+    return j;
+}
+
+/* The mesh placed as doc says (units, scale, rotate, center), into the
+ * part's summary. */
+static int place(const json_t *doc, mp_mesh *m, int axis, mp_proto_part *p, mp_error *err)
+{
+    mp_mesh_placement pl;
+    char units[16], warn[200];
+    int rc = mp_proto_placement_read(doc, axis, &pl, units, sizeof units, err);
+    if (rc == MP_OK) rc = mp_mesh_place(m, &pl, err);
+    if (rc == MP_OK && !(p->placement = mp_proto_placement_json(&pl, units, m, mp_mesh_size_warning(m, warn, sizeof warn))))
+        rc = mp_error_set(err, MP_ENOMEM, "out of memory");
+    return rc;
+}
+
 int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, const mp_proto_slice_ctl *ctl,
                            mp_error *err)
 {
@@ -201,6 +247,7 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
     size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
     if (rc == MP_OK && (p->triangles = mp_mesh_triangles(m)) > most)
         rc = mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
+    if (rc == MP_OK) rc = place(doc, m, axis, p, err);
     double *z = rc == MP_OK ? heights(doc, m, axis, lim, ctl, &nz, err) : NULL;
     if (rc == MP_OK && !z) rc = err->code;
     if (rc == MP_OK) rc = mp_mesh_prepare(m, err);
@@ -298,10 +345,10 @@ char *mp_proto_event_summary(const char *id, const mp_proto_part *p)
     qsort(robots, n, sizeof *robots, cmp_int);
     double makespan;
     json_t *team = team_json(p, &makespan);
-    json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I,s:o,s:f,s:f}}", "summary", "source", p->format, "triangles",
+    json_t *s = json_pack("{s:{s:s,s:I,s:o,s:i,s:o,s:I,s:o,s:f,s:f,s:O?}}", "summary", "source", p->format, "triangles",
                           (json_int_t)p->triangles, "layers", layers, "robots_max", most, "robots_median",
                           n ? json_integer(robots[n / 2]) : json_null(), "failed", (json_int_t)failed, "team", team,
-                          "makespan_s", makespan, "wait_s", p->wait_s);
+                          "makespan_s", makespan, "wait_s", p->wait_s, "placement", p->placement);
     free(robots);
     return s ? mp_proto_event_make(id, "summary", -1, s, failures) : NULL;
 }

@@ -19,6 +19,7 @@
 #include <stddef.h>
 
 #include "medialpart.h"
+#include "mesh.h"
 #include "request.h"
 
 /* One layer of the part. */
@@ -43,6 +44,7 @@ typedef struct mp_proto_part {
     size_t *job_row;  /* the row of each of the request's layers */
     long refs;        /* the daemon's: jobs still holding the part */
     double wait_s;    /* the robot model's wait between layers (makespan) */
+    json_t *placement; /* units, scale, rotate, center, bbox (and a size warning), owned */
     int team;         /* the request's team, 0 = none */
 } mp_proto_part;
 
@@ -71,6 +73,13 @@ typedef struct mp_proto_slice_ctl {
  * either. */
 int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, const mp_proto_slice_ctl *ctl,
                            mp_error *err);
+
+/* The placement members of a mesh request (units, scale, rotate: degrees
+ * about z or [x, y, z], center) into *pl and units (n bytes).  MP_OK or
+ * MP_EREQUEST naming the member. */
+int mp_proto_placement_read(const json_t *doc, int axis, mp_mesh_placement *pl, char *units, size_t n, mp_error *err);
+/* summary's "placement": the members as applied and the box after them. */
+json_t *mp_proto_placement_json(const mp_mesh_placement *pl, const char *units, const mp_mesh *m, const char *warning);
 
 /* Decodes base64 text (RFC 4648, padding optional, no line breaks; as
  * JSON text may write it, "\/" is a '/') into a malloc'ed buffer; NULL

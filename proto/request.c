@@ -284,7 +284,12 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
         return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\" or \"off\"");
     if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
         return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
-    static const char *const keep[] = {"mesh_format", "axis", "layer_height", "first_z", "z"};
+    mp_mesh_placement pl;
+    char units[16];
+    int rc = mp_proto_placement_read(doc, axis[0] - 'x', &pl, units, sizeof units, err); /* (checked now, applied when sliced) */
+    if (rc != MP_OK) return rc;
+    static const char *const keep[] = {"mesh_format", "axis", "layer_height", "first_z", "z", "units", "scale", "rotate",
+                                       "center"};
     if (!(r->slicing = json_object())) return mp_error_set(err, MP_ENOMEM, "out of memory");
     for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) {
         json_t *v = json_object_get(doc, keep[k]);
@@ -323,7 +328,8 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
 }
 
 #define PARTITION_MEMBERS "layer layers params publish format svg robot bases team"
-#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg robot bases team"
+#define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg robot bases team " \
+                     "units scale rotate center"
 
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)

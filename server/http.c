@@ -443,7 +443,8 @@ static json_t *query_value(const char *v)
  * at the top, everything else into params.  NULL with *why on error. */
 static json_t *mesh_args(const hconn *hc, char *why, size_t n)
 {
-    static const char *const top[] = {"id", "layer_height", "first_z", "axis", "publish", "output", "format", "z", "svg"};
+    static const char *const top[] = {"id",     "layer_height", "first_z", "axis",  "publish", "output", "format",
+                                      "z",      "svg",          "units",   "scale", "rotate",  "center"};
     json_t *args = json_pack("{s:s,s:{}}", "op", "partition_mesh", "params");
     const char *ct = hc->p.content_type;
     const char *fmt = !strncasecmp(ct, "model/stl", 9) ? "stl" : !strncasecmp(ct, "model/obj", 9) ? "obj"

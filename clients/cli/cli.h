@@ -9,6 +9,7 @@
 #include <stddef.h>
 
 #include "medialpart.h"
+#include "mesh.h"
 
 typedef struct cli {
     const char *input, *output, *svg, *geojson;
@@ -25,6 +26,11 @@ typedef struct cli {
     const void *mesh; size_t mesh_len; /* part --server: the mesh to send */
     const char *slicing; /* part --server: the slicing members, JSON text */
     int team;        /* part --team N: plan for N robots (0 = the recommended team) */
+    const char *units;   /* part: the mesh's units ("mm" default) */
+    mp_mesh_placement place; /* part: units, --scale, --rotate*, --center */
+    double box[6];   /* part: the (last) mesh's box after placement, mm */
+    int placed;      /* a mesh was placed (summary.json "placement") */
+    char size_warning[200];
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     mp_params p;
 } cli;

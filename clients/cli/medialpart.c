@@ -81,6 +81,11 @@ const char cli_usage[] =
     "      --first-z Z        the first layer's height instead\n"
     "      --z Z1,Z2,...      slice at these heights instead\n"
     "      --axis x|y|z       the build direction (default z)\n"
+    "      --units U          the mesh's units: mm (default), cm, m, in, micron, ft (3MF files say theirs)\n"
+    "      --scale F          scale the mesh by F (after the units)\n"
+    "      --rotate D         rotate the mesh by D degrees about z (then --rotate-x, --rotate-y: about x, y,\n"
+    "                         applied x, then y, then z)\n"
+    "      --center           centre the part on x = y = 0, its bottom on z = 0 (along --axis)\n"
     "      --jobs J           layers partitioned at once (default: one per core)\n"
     "      --coherent         robots keep their place from layer to layer (the default): each\n"
     "                         layer starts from the sites of the one below (in runs of 16 layers)\n"
@@ -251,7 +256,9 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
         {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
         {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},      {"coherent", 0, 0, 27},   {"no-coherent", 0, 0, 28},
-        {"robot", 1, 0, 29},        {"bases", 1, 0, 30},        {"team", 1, 0, 31},
+        {"robot", 1, 0, 29},        {"bases", 1, 0, 30},        {"team", 1, 0, 31},       {"units", 1, 0, 32},
+        {"scale", 1, 0, 33},        {"rotate", 1, 0, 34},       {"rotate-x", 1, 0, 35},   {"rotate-y", 1, 0, 36},
+        {"center", 0, 0, 37},
         {0, 0, 0, 0}};
     int o, bad = 0;
     double d;
@@ -313,6 +320,19 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 28: c->coherent = 0; break;
         case 29: bad |= robot_arg(optarg, &c->p.robot); break;
         case 30: bad |= bases_arg(optarg, c); break;
+        case 32:
+            if (!mp_mesh_units(optarg, &c->place.units_mm)) {
+                fprintf(stderr, "medialpart: invalid_parameter: --units expects mm, cm, m, in, micron or ft, got '%s'\n",
+                        optarg);
+                bad = 1;
+            }
+            c->units = optarg;
+            break;
+        case 33: bad |= num_arg("scale", optarg, 1e-9, 1e6, &c->place.scale); break;
+        case 34: bad |= num_arg("rotate", optarg, -3600, 3600, &c->place.rotate[2]); break;
+        case 35: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->place.rotate[0]); break;
+        case 36: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->place.rotate[1]); break;
+        case 37: c->place.center = 1; break;
         case 31:
             bad |= int_arg("team", optarg, 0, MP_MAX_ROBOTS, &c->team);
             if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */

@@ -281,6 +281,11 @@ static char *slicing_json(const cli *c, int *rc)
     json_t *s = json_pack("{s:s}", "axis", c->axis == 0 ? "x" : c->axis == 1 ? "y" : "z");
     if (s && c->layer_height > 0) json_object_set_new(s, "layer_height", json_real(c->layer_height));
     if (s && c->has_first_z) json_object_set_new(s, "first_z", json_real(c->first_z));
+    if (s && c->units) json_object_set_new(s, "units", json_string(c->units));
+    if (s && c->place.scale != 1) json_object_set_new(s, "scale", json_real(c->place.scale));
+    if (s && (c->place.rotate[0] || c->place.rotate[1] || c->place.rotate[2]))
+        json_object_set_new(s, "rotate", json_pack("[f,f,f]", c->place.rotate[0], c->place.rotate[1], c->place.rotate[2]));
+    if (s && c->place.center) json_object_set_new(s, "center", json_true());
     if (s && c->zs) {
         json_t *z = json_array();
         for (const char *p = c->zs; z && *p;) {
@@ -348,14 +353,39 @@ static int remote_layers(cli *c, job *jobs, size_t n)
     return rc;
 }
 
+/* The mesh's box after its placement, for summary.json; a warning when
+ * its size suggests other units. */
+static void placed(cli *c, const mp_mesh *m, const char *file)
+{
+    for (int a = 0; a < 3; a++) mp_mesh_range(m, a, &c->box[a], &c->box[3 + a]);
+    c->placed = 1;
+    if (mp_mesh_size_warning(m, c->size_warning, sizeof c->size_warning))
+        fprintf(stderr, "medialpart: warning: %s: %s\n", file, c->size_warning);
+}
+
+/* summary.json's placement: units, scale, rotation, centring, the box. */
+static json_t *placement_json(const cli *c)
+{
+    const double *b = c->box;
+    json_t *p = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units", c->units ? c->units : "mm",
+                          "mm_per_unit", c->place.units_mm, "scale", c->place.scale, "rotate", c->place.rotate[0],
+                          c->place.rotate[1], c->place.rotate[2], "center", c->place.center, "bbox", b[0], b[1], b[2],
+                          b[3], b[4], b[5]);
+    if (p && c->size_warning[0]) json_object_set_new(p, "warning", json_string(c->size_warning));
+    return p;
+}
+
 /* Appends the slices of one mesh file to jobs. */
 static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_mesh **keep, job **jobs, size_t *n,
                     double *ms)
 {
     double t0 = now_ms();
     mp_error err;
-    int rc = mp_mesh_read(text, len, NULL, keep, &err);
+    int rc = mp_mesh_read_soup(text, len, NULL, keep, &err);
+    if (rc == MP_OK) rc = mp_mesh_place(*keep, &c->place, &err);
+    if (rc == MP_OK) rc = mp_mesh_prepare(*keep, &err);
     if (rc != MP_OK) return cli_fail(rc, "%s", err.msg);
+    placed(c, *keep, file);
     double lo, hi;
     mp_mesh_range(*keep, c->axis, &lo, &hi);
     size_t nz = 0;
@@ -517,6 +547,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     json_t *sum = json_pack("{s:s,s:o,s:i,s:o,s:{s:f,s:f}}", "source", source, "layers", layers, "robots_max", most,
                             "robots_median", nr && robots ? json_integer(robots[nr / 2]) : json_null(), "timing_ms",
                             "read_and_slice", read_ms, "partition", run_ms);
+    if (sum && c->placed) json_object_set_new(sum, "placement", placement_json(c));
     if (sum && team_json(c, pl, jobs, n, sum)) json_decref(sum), sum = NULL; /* no summary rather than a wrong one */
     if (sum && carried && nc) qsort(carried, nc, sizeof *carried, cmp_double);
     if (sum) json_object_set_new(sum, "carried_median", carried && nc ? json_real(carried[nc / 2]) : json_null());

@@ -284,8 +284,11 @@ int cli_part(int argc, char **argv)
     mp_params_init(&c.p);
     c.axis = 2; /* z */
     c.coherent = 1;
+    c.units = "mm";
+    c.place = (mp_mesh_placement){1, 1, {0, 0, 0}, 0, 2};
     int rc = cli_parse(argc, argv, &c, 1);
     if (rc) return rc;
+    c.place.axis = c.axis;
     size_t n = 0;
     char **files = collect(&c, &n);
     if (!files) return cli_fail(MP_ENOMEM, "%s", "out of memory");

@@ -439,4 +439,51 @@ def a_mesh_is_a_job_of_its_own():
         assert d.stop() == 0
 
 
+def box(x, y, z):
+    return prism([(0, 0), (x, 0), (x, y), (0, y)], None, z)
+
+
+@test
+def units_scale_rotate_center():
+    """A part drawn in inches: warned about as it is, right with --units in
+    (the same layers as the part drawn in mm); --rotate, --center and
+    --scale as slicers have them; the daemon the same (query members)."""
+    inch = os.path.join(T, "box_in.stl")
+    write_stl_binary(inch, box(2, 1, 0.5))
+    mm = os.path.join(T, "box_mm.stl")
+    write_stl_binary(mm, box(50.8, 25.4, 12.7))
+    r = part(inch, "-o", os.path.join(T, "in_raw"), "--layer-height", "1", *FAST)
+    assert r.returncode == 0 and "is it in inches? try --units in" in r.stderr, r.stderr[-300:]
+    raw = json.load(open(os.path.join(T, "in_raw", "summary.json")))
+    assert raw["placement"]["units"] == "mm" and "inches" in raw["placement"]["warning"], raw["placement"]
+    out = {}
+    for name, path, extra in (("in", inch, ["--units", "in"]), ("mm", mm, [])):
+        r = part(path, "-o", os.path.join(T, "u_" + name), "--layer-height", "1", *extra, *FAST)
+        assert r.returncode == 0 and "warning" not in r.stderr, r.stderr[-300:]
+        out[name] = json.load(open(os.path.join(T, "u_" + name, "summary.json")))
+    a, b = out["in"], out["mm"]
+    assert a["placement"]["units"] == "in" and a["placement"]["mm_per_unit"] == 25.4
+    assert all(abs(p - q) < 1e-4 for p, q in zip(a["placement"]["bbox"], [0, 0, 0, 50.8, 25.4, 12.7])), a["placement"]
+    assert len(a["layers"]) == len(b["layers"]) == 13, (len(a["layers"]), len(b["layers"]))  # z = 0.5 .. 12.5
+    assert all(abs(p["area"] - q["area"]) < 1e-3 and p["robots"] == q["robots"] for p, q in zip(a["layers"], b["layers"]))
+    r = part(mm, "-o", os.path.join(T, "u_rot"), "--layer-height", "1", "--rotate", "90", "--center", "--scale", "2", *FAST)
+    pl = json.load(open(os.path.join(T, "u_rot", "summary.json")))["placement"]
+    want = [-25.4, -50.8, 0, 25.4, 50.8, 25.4]
+    assert r.returncode == 0 and all(abs(p - q) < 1e-4 for p, q in zip(pl["bbox"], want)), pl
+    assert pl["rotate"] == [0, 0, 90] and pl["center"] is True and pl["scale"] == 2
+    r = part(mm, "-o", os.path.join(T, "u_bad"), "--units", "furlong")
+    assert r.returncode == 2 and "--units expects mm, cm, m, in" in r.stderr, r.stderr
+    d = Daemon(path=os.path.join(BIN, "medialpartd"))
+    try:
+        base = "http://127.0.0.1:%d/v1/parts?" % d.ports["http"]
+        code, body = curl(base + "layer_height=1&units=in&" + QUERY, "--data-binary", "@" + inch, "-H", "Content-Type: model/stl")
+        s = json.loads(body)["summary"]
+        assert code == 200 and s["placement"]["units"] == "in" and len(s["layers"]) == 13, (code, s.get("placement"))
+        assert "warning" not in s["placement"]
+        code, body = curl(base + "units=furlong", "--data-binary", "@" + inch, "-H", "Content-Type: model/stl")
+        assert code == 400 and json.loads(body)["error"]["message"].startswith("units: expected"), (code, body)
+    finally:
+        assert d.stop() == 0
+
+
 done("mesh")
