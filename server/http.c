@@ -654,6 +654,14 @@ static void on_data(mp_conn *c)
         if (have) mp_conn_begin(c);
         const char *p = win ? (const char *)evbuffer_pullup(in, (ssize_t)win) : "";
         if (!p) return refuse_request(hc, 503, "out of memory reading the request");
+        if (win && p[0] == '{' && hc->p.state == 0 && hc->p.scanned == 0) { /* a JSON line: a medialpart TCP client on the wrong port */
+            char why[160];
+            if (hc->h->s->tcp_port)
+                snprintf(why, sizeof why, "this is medialpartd's HTTP port: its JSON-lines TCP protocol is on port %d",
+                         hc->h->s->tcp_port);
+            else snprintf(why, sizeof why, "this is medialpartd's HTTP port, and its JSON-lines TCP protocol is off");
+            return refuse_request(hc, 400, why);
+        }
         size_t used, off, len;
         mp_httpp_step st = mp_httpp_feed(&hc->p, p, win, &used, &off, &len);
         if (st == MP_HTTPP_ERROR) return refuse_request(hc, hc->p.status, hc->p.error);

@@ -142,6 +142,7 @@ int main(int argc, char **argv)
     if (!base || mp_srv_init(&d.s, &cfg, base) != 0 || !(d.conns = mp_conns_new(&d.s))) return 1;
     int tport = 0, hport = 0, mport = 0, mfail = 0;
     if (cfg.tcp[0] && !(d.tcp = mp_tcp_start(&d.s, d.conns, cfg.tcp, &tport))) return 1;
+    d.s.tcp_port = tport;
     if (cfg.http[0] && !(d.http = mp_http_start(&d.s, d.conns, cfg.http, &hport))) return 1;
     mp_modbus *bridge = mp_modbus_start(&d.s, &mport, &mfail);
     if (mfail) return 1;

@@ -66,6 +66,7 @@ typedef struct mp_srv {
     mp_sink *reg[1024];          /* sinks by id */
     uint64_t next_sink;
     long live_jobs;              /* created and not yet freed */
+    int tcp_port;                /* the JSON-lines listener's port (0 = off): told to clients on the HTTP one */
     int draining;
     mp_srv_publish_fn publish;
     void *publish_user;

@@ -625,11 +625,38 @@ static void team_svg(FILE *f, const plan *pl, const job *jobs, size_t n)
         }
 }
 
-/* OUTDIR/part.svg: robots and area along z, and a few layers. */
-static int write_svg(const char *dir, const plan *pl, job *jobs, size_t n)
+/* --geojson FILE: every layer's cells, sites and selected vertices in one
+ * FeatureCollection, each feature with its layer's index and z. */
+static int write_geojson(const char *path, const job *jobs, size_t n)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/part.svg", dir);
+    json_t *all = json_array();
+    for (size_t k = 0; all && k < n; k++) {
+        if (!has_result(&jobs[k])) continue;
+        json_t *fc = mp_proto_result_geojson(jobs[k].r), *f;
+        size_t i;
+        if (!fc) {
+            json_decref(all);
+            return 1;
+        }
+        json_array_foreach(json_object_get(fc, "features"), i, f) {
+            json_t *pr = json_object_get(f, "properties");
+            json_object_set_new(pr, "layer", json_integer((json_int_t)k));
+            json_object_set_new(pr, "z", jobs[k].has_z ? json_real(jobs[k].z) : json_null());
+            json_array_append(all, f);
+        }
+        json_decref(fc);
+    }
+    json_t *doc = all ? json_pack("{s:s,s:o}", "type", "FeatureCollection", "features", all) : NULL;
+    char *text = doc ? mp_proto_dump(doc) : NULL;
+    int bad = !text || cli_write_atomic(path, NULL, NULL, text);
+    free(text);
+    json_decref(doc);
+    return bad;
+}
+
+/* part.svg: robots and area along z, and a few layers. */
+static int write_svg(const char *path, const plan *pl, job *jobs, size_t n)
+{
     FILE *f = fopen(path, "w");
     if (!f) return 1;
     double zlo = HUGE_VAL, zhi = -HUGE_VAL, amax = 0;
@@ -718,7 +745,10 @@ int cli_part_local(cli *c, char **files, size_t n)
         run_phase(&w, nt, 1);
         if (!c->quiet && isatty(2)) fputc('\n', stderr);
         if (!rc) rc = write_out(c, &pl, n == 1 ? files[0] : "layers", jobs, nj, read_ms, now_ms() - t0);
-        if (write_svg(c->output ? c->output : ".", &pl, jobs, nj)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", "part.svg");
+        char svg[1024];
+        snprintf(svg, sizeof svg, "%s/part.svg", c->output ? c->output : ".");
+        if (write_svg(c->svg ? c->svg : svg, &pl, jobs, nj)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->svg ? c->svg : svg);
+        if (c->geojson && write_geojson(c->geojson, jobs, nj)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
         free(pl.curve);
     }
     for (size_t k = 0; k < nj; k++) {

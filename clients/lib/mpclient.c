@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #define MPC_RETRIES 8 /* reconnect attempts before mpc_run gives up */
+#define MPC_HANDSHAKE_MS 1000 /* for the first answer of a new connection */
 
 typedef struct job {
     char *id;
@@ -129,6 +130,58 @@ static int hello(mpc_client *c)
     return rc;
 }
 
+/* Room for 64 KiB more in c->buf. */
+static int grow(mpc_client *c)
+{
+    if (c->len + 65536 <= c->cap) return 0;
+    size_t cap = c->cap ? c->cap * 2 : 1 << 20;
+    char *b = realloc(c->buf, cap);
+    if (!b) return fail(c, "out of memory");
+    c->buf = b, c->cap = cap;
+    return 0;
+}
+
+/* A ping, and the first line back within MPC_HANDSHAKE_MS: a JSON event
+ * (it stays in the buffer, for mpc_run), or the peer is not a medialpart
+ * daemon: an HTTP listener (the daemon's --http port, a proxy) or
+ * anything else, said at once instead of reconnecting for ever. */
+static int handshake(mpc_client *c)
+{
+    if (send_line(c, "{\"v\":1,\"id\":\"mpc-handshake\",\"op\":\"ping\"}")) return -1;
+    int64_t end = now_ms() + MPC_HANDSHAKE_MS;
+    char *nl = NULL;
+    while (!(nl = c->len ? memchr(c->buf, '\n', c->len) : NULL)) {
+        int wait = (int)(end - now_ms());
+        struct pollfd p = {c->fd, POLLIN, 0};
+        int r = wait > 0 ? poll(&p, 1, wait) : 0;
+        if (r < 0 && errno == EINTR) continue;
+        if (r <= 0) break;
+        if (grow(c)) return -1;
+        ssize_t n = recv(c->fd, c->buf + c->len, c->cap - c->len - 1, 0);
+        if (n <= 0) break;
+        c->len += (size_t)n;
+    }
+    json_error_t je;
+    if (c->len >= 5 && !memcmp(c->buf, "HTTP/", 5)) { /* medialpartd's HTTP port says where its TCP one is */
+        c->buf[c->len < c->cap ? c->len : c->cap - 1] = 0;
+        const char *body = strstr(c->buf, "\r\n\r\n");
+        json_t *b = body ? json_loads(body + 4, 0, &je) : NULL;
+        const char *msg = json_string_value(json_object_get(json_object_get(b, "error"), "message"));
+        int r = msg && strstr(msg, "TCP protocol")
+                    ? fail(c, "%s answered HTTP (%s)", c->hostport, msg)
+                    : fail(c, "%s answered HTTP (the medialpart TCP protocol is on the daemon's --tcp port, 7878 by "
+                              "default)", c->hostport);
+        json_decref(b);
+        return r;
+    }
+    json_t *e = nl ? json_loadb(c->buf, (size_t)(nl - c->buf), 0, &je) : NULL;
+    int ok = json_is_string(json_object_get(e, "event"));
+    json_decref(e);
+    if (ok) return 0;
+    return fail(c, "%s does not speak the medialpart protocol (%s within %d ms)", c->hostport,
+                c->len ? "no JSON event in its answer to a ping" : "no answer to a ping", MPC_HANDSHAKE_MS);
+}
+
 mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token, mpc_event_fn cb, void *user,
                         char *err, size_t errlen)
 {
@@ -141,7 +194,7 @@ mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token,
     snprintf(c->token, sizeof c->token, "%s", token ? token : "");
     c->timeout_ms = timeout_ms > 0 ? timeout_ms : 5000;
     c->cb = cb, c->user = user, c->fd = -1;
-    if (dial(c) || hello(c)) {
+    if (dial(c) || hello(c) || handshake(c)) {
         snprintf(err, errlen, "%s", c->err);
         mpc_close(c);
         return NULL;
@@ -387,12 +440,7 @@ int mpc_run(mpc_client *c, int timeout_ms)
         int r = c->fd >= 0 ? poll(&p, 1, wait > 1000 ? 1000 : wait) : -1;
         if (r == 0) continue;
         if (r < 0 && errno == EINTR) continue;
-        if (c->len + 65536 > c->cap) {
-            size_t cap = c->cap ? c->cap * 2 : 1 << 20;
-            char *b = realloc(c->buf, cap);
-            if (!b) return fail(c, "out of memory");
-            c->buf = b, c->cap = cap;
-        }
+        if (grow(c)) return -1;
         ssize_t n = r > 0 ? recv(c->fd, c->buf + c->len, c->cap - c->len - 1, 0) : -1;
         if (n <= 0) {
             if (reconnect(c)) return -1;

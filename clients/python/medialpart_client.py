@@ -126,14 +126,39 @@ class Client:
 class _Tcp:
     def __init__(self, host, port, timeout, token):
         self.s = socket.create_connection((host, port), timeout=timeout)
+        self.timeout = timeout
         self.f = self.s.makefile("rb")
         self.pending = {}  # id -> events received for it, not yet consumed
         self.layers = {}   # id -> terminal events expected
         if token:
             self._raw({"v": 1, "id": "hello", "op": "hello", "token": token})
-            e = self._read()
+            e = self._handshake(host, port)
             if e.get("event") != "hello":
                 raise MedialpartError(e.get("code", "unauthorized"), e.get("message", ""))
+        else:  # a ping, answered within a second, or the peer is not a medialpart daemon (its HTTP port, say)
+            self._raw({"v": 1, "id": "handshake", "op": "ping"})
+            self._handshake(host, port)
+
+    def _handshake(self, host, port):
+        self.s.settimeout(1.0)
+        try:
+            line = self.f.readline()
+        except socket.timeout:
+            line = b""
+        finally:
+            self.s.settimeout(self.timeout)
+        where = "%s:%s" % (host, port)
+        if line.startswith(b"HTTP/"):
+            raise MedialpartError("unreachable", "%s answered HTTP (the TCP protocol is on the daemon's --tcp port, "
+                                  "7878 by default)" % where)
+        try:
+            e = json.loads(line)
+        except ValueError:
+            e = None
+        if not isinstance(e, dict) or "event" not in e:
+            raise MedialpartError("unreachable", "%s does not speak the medialpart protocol (%s within 1 s)"
+                                  % (where, "no JSON event in its answer to a ping" if line else "no answer to a ping"))
+        return e
 
     def _raw(self, obj):
         self.s.sendall((json.dumps(obj) + "\n").encode())

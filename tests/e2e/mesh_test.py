@@ -486,4 +486,47 @@ def units_scale_rotate_center():
         assert d.stop() == 0
 
 
+@test
+def no_silent_failures():
+    """A client pointed at the HTTP port, or at a server that says nothing,
+    is told so at once (no reconnecting for ever); part --svg and
+    --geojson write what they say."""
+    import socket, threading, time
+    d = Daemon(path=os.path.join(BIN, "medialpartd"))
+    try:
+        layer = os.path.join(T, "sq.json")
+        json.dump({"type": "Polygon", "coordinates": [[[0, 0], [40, 0], [40, 30], [0, 30], [0, 0]]]}, open(layer, "w"))
+        for cmd in (["partition", layer], ["part", layer, "-o", os.path.join(T, "sq_out")]):
+            t0 = time.time()
+            r = subprocess.run([CLI, *cmd, "-q", "--server", "127.0.0.1:%d" % d.ports["http"]], capture_output=True,
+                               text=True, timeout=60)
+            took = time.time() - t0
+            want = "answered HTTP (this is medialpartd's HTTP port: its JSON-lines TCP protocol is on port %d)" % d.ports["tcp"]
+            assert r.returncode == 1 and "unreachable: 127.0.0.1:%d" % d.ports["http"] in r.stderr and want in r.stderr, r.stderr
+            assert took < 20, took  # a hang guard, not a speed claim: it answers at once
+    finally:
+        assert d.stop() == 0
+    quiet = socket.socket()
+    quiet.bind(("127.0.0.1", 0))
+    quiet.listen(4)
+    held = []
+    threading.Thread(target=lambda: held.append(quiet.accept()), daemon=True).start()
+    r = subprocess.run([CLI, "partition", layer, "-q", "--server", "127.0.0.1:%d" % quiet.getsockname()[1]],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and "does not speak the medialpart protocol (no answer to a ping within 1000 ms)" in r.stderr, r.stderr
+    quiet.close()
+    stl = os.path.join(T, "frame_sg.stl")
+    write_stl_binary(stl, FRAME)
+    svg, gj = os.path.join(T, "where.svg"), os.path.join(T, "where.geojson")
+    r = part(stl, "-o", os.path.join(T, "sg"), "--layer-height", "2.5", "--svg", svg, "--geojson", gj, *FAST)
+    assert r.returncode == 0, r.stderr
+    assert open(svg).read().startswith("<?xml") and "team:" in open(svg).read()
+    doc = json.load(open(gj))
+    zs = sorted({f["properties"]["z"] for f in doc["features"]})
+    assert doc["type"] == "FeatureCollection" and zs == [1.25, 3.75, 6.25, 8.75], zs
+    assert {f["properties"]["kind"] for f in doc["features"]} >= {"cell", "site"}
+    r = part(stl, "-o", os.path.join(T, "sg2"), "--svg", os.path.join(T, "no", "such", "dir.svg"), *FAST)
+    assert r.returncode == 2 and "cannot write" in r.stderr, r.stderr
+
+
 done("mesh")

@@ -97,6 +97,11 @@ def c_client_reconnects_and_resubmits():
 
 @h.test
 def python_client_tcp():
+    try:  # the HTTP port by mistake: said at once
+        Client.tcp("127.0.0.1", D.http)
+        raise AssertionError("no error")
+    except MedialpartError as e:
+        assert e.code == "unreachable" and "answered HTTP" in e.message, e
     with Client.tcp("127.0.0.1", D.tcp) as c:
         assert c.ping()
         r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_T.json")), generations=5)
