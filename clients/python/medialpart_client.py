@@ -15,11 +15,13 @@ Feature, or {"geometry": ..., "z": ...} (the corpus file format); use
 load_layer(path) for a file.  Errors from the daemon raise MedialpartError
 with .code (the protocol's error code) and .message.  See proto/PROTOCOL.md.
 """
+import base64
 import itertools
 import json
 import os
 import socket
 import urllib.error
+import urllib.parse
 import urllib.request
 
 __all__ = ["Client", "MedialpartError", "load_layer"]
@@ -114,6 +116,40 @@ class Client:
                 out[e.get("layer") or 0] = MedialpartError(e["code"], e["message"], e.get("layer"))
         return out
 
+    def mesh_events(self, mesh, id=None, params=None, **members):
+        """Sends a whole part, a mesh file (its bytes, or a path), to be cut
+        and partitioned by the daemon; iterates over its events (dicts):
+        "accepted" (with "layers"), one "layer" per layer as it is decided
+        (with "result", or "error", or "empty"), then "summary" (team,
+        makespan, placement).  members are partition_mesh's: layer_height,
+        first_z, z, axis, units, scale, rotate, center, team, robot, bases;
+        params the protocol's params (alpha, samples, ...).  A mesh refused
+        as a whole ends with an "error" event without "layer"."""
+        if isinstance(mesh, (str, os.PathLike)):
+            with open(mesh, "rb") as f:
+                mesh = f.read()
+        id = id if id is not None else "py-%d-%d" % (os.getpid(), next(self._ids))
+        return self._t.mesh_events(bytes(mesh), id, dict(params or {}), members)
+
+    def partition_mesh(self, mesh, on_layer=None, **kw):
+        """mesh_events gathered: returns (layers, summary), layers[k] the
+        result dict of layer k, a MedialpartError, or None (empty); calls
+        on_layer(event) for each layer event as it comes.  Raises
+        MedialpartError when the mesh is refused as a whole."""
+        layers, summary = {}, None
+        for e in self.mesh_events(mesh, **kw):
+            if e["event"] == "error" and "layer" not in e:
+                raise MedialpartError(e["code"], e["message"])
+            if e["event"] == "layer":
+                er = e.get("error")
+                layers[e["layer"]] = e.get("result") if not er else MedialpartError(er["code"], er["message"], e["layer"])
+                if on_layer:
+                    on_layer(e)
+            elif e["event"] == "summary":
+                summary = e["summary"]
+        n = len(summary["layers"]) if summary else 0
+        return [layers.get(k) for k in range(n)], summary
+
     def cancel(self, id):
         """Asks the daemon to cancel request id (TCP only)."""
         self._t.cancel(id)
@@ -189,6 +225,24 @@ class _Tcp:
             yield e
         del self.pending[id], self.layers[id]
 
+    def mesh_events(self, mesh, id, params, members):
+        req = {"v": 1, "id": id, "op": "partition_mesh", "mesh_base64": base64.b64encode(mesh).decode(), "params": params}
+        req.update(members)
+        self.pending[id] = []
+        self._raw(req)
+        while True:
+            if self.pending[id]:
+                e = self.pending[id].pop(0)
+            else:
+                e = self._read()
+                if e.get("id") != id:
+                    self.pending.setdefault(e.get("id"), []).append(e)
+                    continue
+            yield e
+            if e["event"] == "summary" or (e["event"] == "error" and "layer" not in e):
+                break
+        del self.pending[id]
+
     def cancel(self, id):
         self._raw({"v": 1, "id": "cancel-%s" % id, "op": "cancel", "target": id})
 
@@ -234,6 +288,31 @@ class _Http:
             except (ValueError, IndexError):
                 ev = {}
             err = ev.get("error", ev)
+            yield {"v": 1, "id": id, "event": "error", "code": err.get("code", "http_%d" % e.code),
+                   "message": err.get("message", body)}
+
+    def mesh_events(self, mesh, id, params, members):
+        query = dict(params)
+        for k, v in members.items():
+            if isinstance(v, (dict, list)):
+                raise ValueError("%s: over HTTP the members go in the query; use the TCP client for objects" % k)
+            query[k] = ("true" if v else "false") if isinstance(v, bool) else v
+        query["id"] = id
+        headers = {"Content-Type": "application/octet-stream", "Accept": "application/x-ndjson"}
+        if self.token:
+            headers["Authorization"] = "Bearer " + self.token
+        url = self.base + "/v1/parts?" + urllib.parse.urlencode(query)
+        try:
+            with urllib.request.urlopen(urllib.request.Request(url, data=mesh, headers=headers), timeout=self.timeout) as r:
+                for line in r:
+                    if line.strip():
+                        yield json.loads(line)
+        except urllib.error.HTTPError as e:  # refused as a whole: the body is an error
+            body = e.read().decode()
+            try:
+                err = json.loads(body).get("error", {})
+            except ValueError:
+                err = {}
             yield {"v": 1, "id": id, "event": "error", "code": err.get("code", "http_%d" % e.code),
                    "message": err.get("message", body)}
 

@@ -155,6 +155,35 @@ def python_client_http():
         assert e.code == "invalid_parameter" and "robot.speed" in e.message, e
 
 
+BOX_OFF = ("OFF\n8 12 0\n0 0 0\n40 0 0\n40 20 0\n0 20 0\n0 0 3\n40 0 3\n40 20 3\n0 20 3\n"
+           "3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n"
+           "3 3 0 4\n3 3 4 7\n")
+
+
+@h.test
+def python_client_meshes():
+    """Whole parts: layer events as they come, then the summary, over TCP
+    and HTTP; a refused mesh raises."""
+    seen = []
+    with Client.tcp("127.0.0.1", D.tcp) as c:
+        kinds = [e["event"] for e in c.mesh_events(BOX_OFF.encode(), layer_height=1, params={"generations": 3})]
+        assert kinds[0] == "accepted" and kinds.count("layer") == 3 and kinds[-1] == "summary", kinds
+        layers, summary = c.partition_mesh(BOX_OFF.encode(), on_layer=seen.append, layer_height=1, units="cm",
+                                           team=3, params={"generations": 3})
+        assert len(layers) == 30 and all(isinstance(r, dict) and r["robots"] <= 3 for r in layers), len(layers)
+        assert summary["placement"]["units"] == "cm" and summary["team"]["size"] == 3 and len(seen) == 30
+        try:
+            c.partition_mesh(b"solid nothing\nendsolid\n")
+            raise AssertionError("no error")
+        except MedialpartError as e:
+            assert e.code == "invalid_mesh", e
+    path = os.path.join(tempfile.mkdtemp(prefix="mp-py-"), "box.off")
+    with open(path, "w") as f:
+        f.write(BOX_OFF)
+    layers, summary = Client.http("http://127.0.0.1:%d" % D.http).partition_mesh(path, layer_height=1, generations=3)
+    assert len(layers) == 3 and all(isinstance(r, dict) for r in layers) and summary["makespan_s"] > 0, summary
+
+
 @h.test
 def python_example_script():
     r = subprocess.run(["/usr/bin/python3", os.path.join(HERE, "..", "..", "clients", "python", "partition_folder.py"),
