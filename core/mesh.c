@@ -11,6 +11,7 @@
 
 #include "error.h"
 #include "geom.h"
+#include "repair.h"
 #include "validate.h"
 
 #define MESH_SMALL (64u << 20) /* a file this small cannot need gigabytes */
@@ -19,6 +20,7 @@ struct mp_mesh {
     double *xyz;
     size_t nv, nt;
     size_t *tri;
+    int open;                 /* some edge has one triangle: cuts are closed by repair.h */
     void *slicer;             /* mp_mesh_prepare's; the soup (xyz, tri) is freed then */
     double lo[3], hi[3];
     char format[4];
@@ -445,9 +447,7 @@ int mp_mesh_prepare(mp_mesh *m, mp_error *err)
     int closed = 0, g = mp_geom_slicer_new(&m->xyz, m->nv, &m->tri, m->nt, &closed, &m->slicer, msg, sizeof msg);
     if (g == MP_GEOM_ENOMEM) return mp__seterr(err, MP_ENOMEM, "%s", msg);
     if (g != MP_GEOM_OK) return mp__seterr(err, MP_EMESH, "%s: %s", m->format, msg);
-    if (!closed)
-        return mp__seterr(err, MP_EMESHOPEN, "%s: %zu triangles, and some edge has only one: the mesh has a hole, so "
-                                             "its layers have no inside (close it in the modeller)", m->format, m->nt);
+    m->open = !closed; /* (its cuts' gaps are closed as slicers close them: repair.h) */
     return MP_OK; /* the soup went to the slicer (freed there) */
 }
 
@@ -466,6 +466,11 @@ void mp_mesh_free(mp_mesh *m)
     if (!m) return;
     mp_geom_slicer_free(m->slicer);
     free(m->xyz), free(m->tri), free(m);
+}
+
+int mp_mesh_open(const mp_mesh *m)
+{
+    return m->open;
 }
 
 size_t mp_mesh_triangles(const mp_mesh *m)
@@ -591,11 +596,53 @@ static int cut(const mp_mesh *m, int axis, double z, double **xy, size_t *npts, 
             return mp__seterr(err, g == MP_GEOM_ENOMEM ? MP_ENOMEM : MP_EGEOM, "slicing at %g: %s", z, msg);
         int closed = 1;
         for (size_t k = 0; k < *nlines; k++) closed &= !(*open)[k];
-        if (closed || t == 5) return MP_OK;
+        if (closed || t == 5 || m->open) return MP_OK; /* (an open mesh's cuts are open: repair.h joins them) */
         free(*xy), free(*off), free(*open);
         *xy = NULL, *off = NULL, *open = NULL;
         d = (t % 2 ? -1 : 1) * MP_MESH_NUDGE * span * pow(10, t / 2);
     }
+}
+
+/* Points a .. b - 1 of xy as a loop of s (cleaned; noise dropped). */
+static int add_loop(mp_slice *s, const double *xy, size_t a, size_t b, double eps, double tiny, loop *L, size_t *nl,
+                    size_t *np)
+{
+    size_t first = *np;
+    for (size_t i = a; i < b; i++) s->pts[(*np)++] = (mp_pt){xy[2 * i], xy[2 * i + 1]};
+    size_t n = clean_ring(s->pts + first, *np - first, eps);
+    *np = first + n;
+    double area = n >= 3 ? ring_area(s->pts + first, n) : 0;
+    if (n < 3 || !(fabs(area) > tiny)) {
+        *np = first, s->dropped++;
+        return MP_OK;
+    }
+    L[(*nl)++] = (loop){first, n, area, -1, 0, 0};
+    return MP_OK;
+}
+
+/* A section whose rings cross (the mesh crosses itself there) replaced by
+ * their union (repair.h); any other fault is the partition's to report. */
+static int unite_if_crossed(mp_slice *s, mp_error *err)
+{
+    mp__layer *l = NULL;
+    mp_error e;
+    int code = s->layer.npolys ? mp__layer_build(&s->layer, &l, &e) : MP_OK;
+    mp__layer_free(l);
+    if (code == MP_ENOMEM) return mp__seterr(err, MP_ENOMEM, "out of memory checking the section");
+    if (code == MP_OK || !mp__repair_crossing(code)) return MP_OK;
+    mp_pt *pts = NULL;
+    mp_ring_in *rings = NULL;
+    mp_polygon_in *polys = NULL;
+    mp_layer_in out;
+    int rc = mp__repair_unite(&s->layer, &pts, &rings, &polys, &out, err);
+    if (rc != MP_OK) return rc;
+    free(s->pts), free(s->rings), free(s->polys);
+    s->pts = pts, s->rings = rings, s->polys = polys, s->layer = out;
+    s->united = 1, s->area_before = s->area, s->area = 0, s->holes = 0;
+    for (size_t p = 0; p < out.npolys; p++)
+        for (size_t r = 0; r < out.polys[p].nrings; r++)
+            s->area += ring_area(out.polys[p].rings[r].pts, out.polys[p].rings[r].n), s->holes += r > 0;
+    return MP_OK;
 }
 
 int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *err)
@@ -618,27 +665,34 @@ int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *e
         box[3] = fmax(box[3], xy[2 * i + 1]);
     double tiny = MP_MESH_SLIVER * (box[2] - box[0]) * (box[3] - box[1]);
     double eps = MP_MESH_SNAP * hypot(box[2] - box[0], box[3] - box[1]);
-    size_t nl = 0, np = 0;
+    size_t nl = 0, np = 0, nopen = 0, first_open = 0;
     for (size_t k = 0; rc == MP_OK && k < nlines; k++) {
         if (open[k]) {
-            rc = mp__seterr(err, MP_EMESHOPEN, "the layer at %g does not close near (%.6g, %.6g), also cut %g away",
-                            z, xy[2 * off[k]], xy[2 * off[k] + 1], at - z);
-            break;
-        }
-        size_t first = np;
-        for (size_t i = off[k]; i + 1 < off[k + 1]; i++) /* the closing point is not repeated */
-            s->pts[np++] = (mp_pt){xy[2 * i], xy[2 * i + 1]};
-        size_t n = clean_ring(s->pts + first, np - first, eps);
-        np = first + n;
-        double a = n >= 3 ? ring_area(s->pts + first, n) : 0;
-        if (n < 3 || !(fabs(a) > tiny)) {
-            np = first, s->dropped++;
+            if (!nopen++) first_open = k;
             continue;
         }
-        L[nl++] = (loop){first, n, a, -1, 0, 0};
+        rc = add_loop(s, xy, off[k], off[k + 1] - 1, eps, tiny, L, &nl, &np); /* (the closing point is not repeated) */
+    }
+    double *jxy = NULL;
+    size_t *joff = NULL, nj = 0;
+    if (rc == MP_OK && nopen) { /* the gaps of a cut that did not close, joined (repair.h) */
+        double close = MP_REPAIR_CLOSE * hypot(box[2] - box[0], box[3] - box[1]);
+        if (mp__repair_join(xy, off, open, nlines, close, &jxy, &joff, &nj, &s->gaps_closed, &s->open_dropped))
+            rc = mp__seterr(err, MP_ENOMEM, "out of memory closing the layer's gaps");
+        loop *L2 = rc == MP_OK ? realloc(L, sizeof *L * (nlines + nj + 1)) : NULL;
+        mp_pt *p2 = rc == MP_OK ? realloc(s->pts, sizeof *p2 * (npts + 1)) : NULL;
+        if (L2) L = L2;
+        if (p2) s->pts = p2;
+        if (rc == MP_OK && (!L2 || !p2)) rc = mp__seterr(err, MP_ENOMEM, "out of memory closing the layer's gaps");
+        for (size_t k = 0; rc == MP_OK && k < nj; k++) rc = add_loop(s, jxy, joff[k], joff[k + 1], eps, tiny, L, &nl, &np);
+        if (rc == MP_OK && nl == 0)
+            rc = mp__seterr(err, MP_EMESHOPEN, "the layer at %g does not close near (%.6g, %.6g): the mesh has a hole "
+                            "there wider than %.3g mm (%g%% of the section), also cut %g away", z,
+                            xy[2 * off[first_open]], xy[2 * off[first_open] + 1], close, 100 * MP_REPAIR_CLOSE, at - z);
     }
     if (rc == MP_OK) rc = nest(s, L, nl, err);
-    free(xy), free(off), free(open), free(L);
+    if (rc == MP_OK) rc = unite_if_crossed(s, err);
+    free(xy), free(off), free(open), free(L), free(jxy), free(joff);
     if (rc != MP_OK) {
         mp_slice_clear(s);
         s->layer.z = z, s->layer.has_z = 1;

@@ -96,7 +96,15 @@ typedef struct mp_slice {
     double cut_at;         /* the height cut: z, or z moved by a hair when
                               the plane through vertices left a polyline
                               open (mesh.c, MP_MESH_NUDGE) */
+    size_t gaps_closed;    /* repair.h: gaps of an open cut joined */
+    size_t open_dropped;   /* ... and open chains that could not close */
+    int united;            /* its rings crossed: replaced by their union */
+    double area_before;    /* united: the area before, mm^2 */
 } mp_slice;
+
+/* 1 when some edge of the mesh has one triangle: its cuts are closed by
+ * joining their gaps (repair.h). */
+int mp_mesh_open(const mp_mesh *m);
 
 /* The layer at height z along axis (coordinates in the plane: y, z for x;
  * z, x for y; x, y for z).  MP_OK (possibly empty), MP_EMESHOPEN when the

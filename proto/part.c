@@ -143,6 +143,8 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_
             continue;
         }
         row->area = s.area, row->parts = s.layer.npolys, row->holes = s.holes;
+        row->gaps_closed = s.gaps_closed, row->open_dropped = s.open_dropped, row->united = s.united;
+        row->area_before = s.area_before;
         if (s.layer.npolys == 0) {
             row->empty = row->decided = 1, p->ndecided++;
         } else {
@@ -265,6 +267,11 @@ static json_t *row_json(const mp_proto_row *row, size_t index)
     json_t *o = json_pack("{s:I,s:f,s:f,s:I,s:I}", "index", (json_int_t)index, "z", row->z, "area", row->area,
                           "parts", (json_int_t)row->parts, "holes", (json_int_t)row->holes);
     if (!o) return NULL;
+    if (row->gaps_closed || row->open_dropped || row->united) /* repaired as slicers repair (mesh.h) */
+        json_object_set_new(o, "repaired", json_pack("{s:I,s:I,s:b,s:f}", "gaps_closed", (json_int_t)row->gaps_closed,
+                                                     "open_dropped", (json_int_t)row->open_dropped, "united", row->united,
+                                                     "area_change", row->united && row->area_before > 0
+                                                                        ? row->area / row->area_before - 1 : 0.0));
     if (row->empty) {
         json_object_set_new(o, "robots", json_integer(0));
         json_object_set_new(o, "empty", json_true());

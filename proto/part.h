@@ -34,6 +34,9 @@ typedef struct mp_proto_row {
     double max_over_min;
     double time_s;    /* its slowest robot's print time */
     double work_s;    /* its robots' print times added up */
+    size_t gaps_closed, open_dropped; /* repaired as mesh.h says */
+    int united;
+    double area_before;
 } mp_proto_row;
 
 typedef struct mp_proto_part {

@@ -124,7 +124,7 @@ static char *layer_text(const mp_job *j, int code, const mp_result *res, const c
     const mp_proto_row *known = &j->part->rows[j->layer];
     mp_proto_row row = *known;
     row.decided = 1, row.code = code;
-    if (code == MP_OK) row.robots = res->robots, row.max_over_min = res->imbalance.max_over_min;
+    if (code == MP_OK) row.robots = res->robots, row.max_over_min = res->imbalance.max_over_min, row.time_s = res->time_s;
     else snprintf(row.msg, sizeof row.msg, "%s", msg);
     json_t *doc = code == MP_OK ? result_doc(j, res) : NULL;
     if (code == MP_OK && !doc) return NULL;

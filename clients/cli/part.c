@@ -440,6 +440,15 @@ static int cmp_int(const void *a, const void *b)
     return *(const int *)a - *(const int *)b;
 }
 
+/* A row's "repaired" (mesh.h, repair.h), or NULL when the section is as cut. */
+static json_t *repaired_json(const mp_slice *s)
+{
+    if (!s->gaps_closed && !s->open_dropped && !s->united) return NULL;
+    return json_pack("{s:I,s:I,s:b,s:f}", "gaps_closed", (json_int_t)s->gaps_closed, "open_dropped",
+                     (json_int_t)s->open_dropped, "united", s->united, "area_change",
+                     s->united && s->area_before > 0 ? s->area / s->area_before - 1 : 0.0);
+}
+
 /* summary.json's team, robots and makespan_s (the layers as planned:
  * each layer's slowest robot plus the wait). */
 static int team_json(const cli *c, const plan *pl, const job *jobs, size_t n, json_t *sum)
@@ -504,7 +513,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     json_t *layers = json_array();
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
     double *carried = malloc(sizeof *carried * (n ? n : 1)), *carried_of = malloc(sizeof *carried * (n ? n : 1));
-    size_t nc = 0, nco = 0;
+    size_t nc = 0, nco = 0, repaired = 0;
     printf("| layer | z | parts | robots | max/min | efficiency | time s | carried | result |\n"
            "|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
@@ -531,6 +540,8 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
             if (carried && j->r->carried >= 0) carried[nc++] = j->r->carried;
             json_object_set_new(row, "time_s", json_real(j->r->time_s));
             json_object_set_new(row, "robots_wanted", json_integer(j->wanted));
+            json_t *fix = repaired_json(&j->slice);
+            if (fix) json_object_set_new(row, "repaired", fix), repaired++;
             json_object_set_new(row, "robots", json_integer(j->robots));
             json_object_set_new(row, "max_over_min", json_real(j->max_over_min));
             json_object_set_new(row, "efficiency", json_real(j->r->imbalance.efficiency));
@@ -548,6 +559,10 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
                             "robots_median", nr && robots ? json_integer(robots[nr / 2]) : json_null(), "timing_ms",
                             "read_and_slice", read_ms, "partition", run_ms);
     if (sum && c->placed) json_object_set_new(sum, "placement", placement_json(c));
+    if (sum) json_object_set_new(sum, "repaired_layers", json_integer((json_int_t)repaired));
+    if (repaired)
+        fprintf(stderr, "medialpart: warning: %zu layers repaired as slicers repair them (gaps closed, crossings united): "
+                        "'repaired' in summary.json says how\n", repaired);
     if (sum && team_json(c, pl, jobs, n, sum)) json_decref(sum), sum = NULL; /* no summary rather than a wrong one */
     if (sum && carried && nc) qsort(carried, nc, sizeof *carried, cmp_double);
     if (sum) json_object_set_new(sum, "carried_median", carried && nc ? json_real(carried[nc / 2]) : json_null());

@@ -42,6 +42,10 @@ def prism(outer, inner, h):
     return tris
 
 
+def box(x, y, z):
+    return prism([(0, 0), (x, 0), (x, y), (0, y)], None, z)
+
+
 FRAME = prism([(0, 0), (40, 0), (40, 30), (0, 30)], [(15, 10), (25, 10), (25, 20), (15, 20)], 10)
 BLOCK = prism([(50, 0), (60, 0), (60, 10), (50, 10)], None, 10)
 TRIS = FRAME + BLOCK
@@ -160,10 +164,36 @@ def bad_meshes_have_their_own_codes():
     open(empty, "w").write("OFF\n0 0 0\n")
     text = os.path.join(T, "notes.obj")
     open(text, "w").write("v 1 2\nthis is not a mesh\n")
-    for path, code in ((open_mesh, "mesh_not_closed"), (trunc, "invalid_mesh"), (empty, "invalid_mesh"),
-                       (text, "invalid_mesh")):
+    for path, code in ((trunc, "invalid_mesh"), (empty, "invalid_mesh"), (text, "invalid_mesh")):
         r = part(path, "-o", os.path.join(T, "bad"))
         assert r.returncode == 2 and ("medialpart: %s:" % code) in r.stderr, (path, r.returncode, r.stderr)
+    # a mesh with a hole (one triangle missing) is cut as slicers cut it: the gaps closed, a warning, exit 0
+    r = part(open_mesh, "-o", os.path.join(T, "open_out"), "--layer-height", "2.5", *FAST)
+    assert r.returncode == 0 and "layers repaired" in r.stderr, (r.returncode, r.stderr)
+    s = json.load(open(os.path.join(T, "open_out", "summary.json")))
+    fixed = [l for l in s["layers"] if l.get("repaired")]
+    assert fixed and all(l["repaired"]["gaps_closed"] >= 1 and l.get("robots") for l in fixed), s["layers"]
+    assert s["repaired_layers"] == len(fixed)
+    assert all(l["area"] == 1200 for l in s["layers"]), [l["area"] for l in s["layers"]]  # nothing lost
+    # a side missing altogether (a 40 mm gap, wider than 2 % of the section): each cut closes on its chord
+    wall = [t for t in TRIS if not all(p[1] == 0 and p[0] <= 40 for p in t)]
+    write_stl_binary(os.path.join(T, "no_side.stl"), wall)
+    r = part(os.path.join(T, "no_side.stl"), "-o", os.path.join(T, "no_side"), "--layer-height", "2.5", *FAST)
+    rows = json.load(open(os.path.join(T, "no_side", "summary.json")))["layers"]
+    assert r.returncode == 0 and all(l["area"] == 1200 and l["repaired"]["gaps_closed"] == 1 for l in rows), rows
+    # two boxes that overlap (the mesh crosses itself): each cut is the union of the two rings
+    two = box(40, 20, 3) + [tuple((x + 20, y + 10, z) for x, y, z in t) for t in box(40, 20, 3)]
+    write_stl_binary(os.path.join(T, "two.stl"), two)
+    r = part(os.path.join(T, "two.stl"), "-o", os.path.join(T, "two"), "--layer-height", "1.5", *FAST)
+    rows = json.load(open(os.path.join(T, "two", "summary.json")))["layers"]
+    assert r.returncode == 0 and all(l["repaired"]["united"] and abs(l["area"] - 1400) < 0.01 for l in rows), rows
+    assert all(abs(l["repaired"]["area_change"] + 0.125) < 1e-4 for l in rows), rows  # 1600 cut, 1400 kept
+    # a surface with no inside (one wall alone): nothing to close, the layers are errors naming the gap
+    write_stl_binary(os.path.join(T, "wall.stl"), [t for t in FRAME if all(p[1] == 0 for p in t)])
+    r = part(os.path.join(T, "wall.stl"), "-o", os.path.join(T, "wall"), "--layer-height", "2.5", *FAST)
+    rows = json.load(open(os.path.join(T, "wall", "summary.json")))["layers"]
+    assert r.returncode == 1 and all(l["error"]["code"] == "mesh_not_closed" for l in rows), rows
+    assert "does not close near" in rows[0]["error"]["message"], rows[0]
 
 
 @test
@@ -376,8 +406,10 @@ def the_daemon_takes_meshes():
         # bad meshes: each its code and status
         text = os.path.join(T, "notes.txt")
         open(text, "w").write("just some notes\n")
-        for body_file, ctype, status, wire in ((os.path.join(T, "open.stl"), "model/stl", 400, "mesh_not_closed"),
-                                               (os.path.join(T, "trunc.stl"), "model/stl", 400, "invalid_mesh"),
+        code, body = curl(url, "--data-binary", "@" + os.path.join(T, "open.stl"), "-H", "Content-Type: model/stl")
+        rows = json.loads(body)["summary"]["layers"]
+        assert code == 200 and any(l.get("repaired", {}).get("gaps_closed") for l in rows), (code, rows)  # gaps closed
+        for body_file, ctype, status, wire in ((os.path.join(T, "trunc.stl"), "model/stl", 400, "invalid_mesh"),
                                                (text, "text/plain", 400, "invalid_mesh")):
             code, body = curl(url, "--data-binary", "@" + body_file, "-H", "Content-Type: " + ctype)
             assert code == status and json.loads(body)["error"]["code"] == wire, (body_file, code, body)
@@ -437,10 +469,6 @@ def a_mesh_is_a_job_of_its_own():
         assert canceled, got[-3:]
     finally:
         assert d.stop() == 0
-
-
-def box(x, y, z):
-    return prism([(0, 0), (x, 0), (x, y), (0, y)], None, z)
 
 
 @test

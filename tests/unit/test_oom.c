@@ -367,6 +367,25 @@ static void a_whole_part(void **state)
           "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
 }
 
+/* Meshes repaired as they are cut (repair.h): a box with a triangle
+ * missing (a gap closed) and two boxes that overlap (crossing rings
+ * united). */
+static void repaired_parts(void **state)
+{
+    (void)state;
+    sweep("a mesh with a hole: its gaps closed",
+          "{\"layer_height\":1.5,\"params\":{\"samples\":120,\"population\":4,\"generations\":2,\"robots\":3}}\n"
+          "OFF\n8 11 0\n0 0 0\n40 0 0\n0 20 0\n40 20 0\n0 0 3\n40 0 3\n0 20 3\n40 20 3\n"
+          "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n");
+    sweep("two boxes that overlap: their rings united",
+          "{\"layer_height\":1.5,\"params\":{\"samples\":120,\"population\":4,\"generations\":2,\"robots\":3}}\n"
+          "OFF\n16 24 0\n0 0 0\n40 0 0\n0 20 0\n40 20 0\n0 0 3\n40 0 3\n0 20 3\n40 20 3\n"
+          "20 10 0\n60 10 0\n20 30 0\n60 30 0\n20 10 3\n60 10 3\n20 30 3\n60 30 3\n"
+          "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n"
+          "3 8 10 11\n3 8 11 9\n3 12 13 15\n3 12 15 14\n3 8 9 13\n3 8 13 12\n3 10 14 15\n3 10 15 11\n3 8 12 14\n"
+          "3 8 14 10\n3 9 11 15\n3 9 15 13\n");
+}
+
 /* Robot ids matched by overlap (mp_result_follow) after the robots were
  * reversed: every failure point, in make test too. */
 static void robot_ids_after_a_permutation(void **state)
@@ -409,6 +428,7 @@ int main(void)
         cmocka_unit_test(a_whole_part),
         cmocka_unit_test(a_whole_part_in_base64),
         cmocka_unit_test(robot_ids_after_a_permutation),
+        cmocka_unit_test(repaired_parts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
