@@ -23,7 +23,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy
+  libcgal-demo wrk libpolyclipping-dev python3-scipy lib3mf-dev
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -42,10 +42,10 @@ CFLAGS ?= $(OPT) -g
 CXXFLAGS ?= $(OPT) -g
 ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
-LDLIBS := -lpolyclipping -lgmp -lmpfr -lm -pthread
+LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select faces place balance power robot cells check follow partition repair mesh
-CORE_CXX := geom_voronoi geom_mesh geom_clip
+CORE_CXX := geom_voronoi geom_mesh geom_clip geom_3mf
 PROTO_C := jsonmem jsonscan layer result svg request event team part incident
 SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
@@ -98,6 +98,11 @@ $(BUILD)/core/%.o: core/%.c | deps
 $(BUILD)/core/%.o: core/%.cpp | deps
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -c $< -o $@
+
+# lib3mf's headers live under their own root (pkg-config lib3MF).
+$(BUILD)/core/geom_3mf.o: core/geom_3mf.cpp | deps
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -I/usr/include/lib3mf -c $< -o $@
 
 $(BUILD)/proto/%.o: proto/%.c | deps
 	@mkdir -p $(@D)

@@ -21,6 +21,8 @@ struct mp_mesh {
     size_t nv, nt;
     size_t *tri;
     int open;                 /* some edge has one triangle: cuts are closed by repair.h */
+    double file_mm;           /* mm per unit the file declares (3MF), else 1 */
+    size_t objects;           /* 3MF: mesh objects placed */
     void *slicer;             /* mp_mesh_prepare's; the soup (xyz, tri) is freed then */
     double lo[3], hi[3];
     char format[4];
@@ -39,6 +41,18 @@ static int starts(const char *p, size_t len, const char *word)
     return len >= n && !memcmp(p, word, n);
 }
 
+/* A zip (local file header "PK\3\4") that holds 3D/3dmodel.model (its
+ * name is in a local header, and in the central directory at the end). */
+static int is_3mf(const void *data, size_t len)
+{
+    static const char name[] = "3D/3dmodel.model";
+    const unsigned char *u = data;
+    if (len < 30 || u[0] != 'P' || u[1] != 'K' || u[2] != 3 || u[3] != 4) return 0;
+    for (size_t i = 0; i + sizeof name - 1 <= len; i++)
+        if (u[i] == '3' && !memcmp(u + i, name, sizeof name - 1)) return 1;
+    return 0;
+}
+
 const char *mp_mesh_sniff(const void *data, size_t len)
 {
     const char *p = data;
@@ -46,6 +60,7 @@ const char *mp_mesh_sniff(const void *data, size_t len)
     while (skip < len && (p[skip] == ' ' || p[skip] == '\t' || p[skip] == '\r' || p[skip] == '\n')) skip++;
     const char *q = p + skip;
     size_t n = len - skip;
+    if (is_3mf(data, len)) return "3mf";
     if (len >= 84) { /* binary STL: an 80-byte header, a count, 50 bytes a triangle */
         const unsigned char *u = data;
         unsigned long count = stl_count(u);
@@ -328,21 +343,29 @@ static void extent(mp_mesh *m)
         for (int a = 0; a < 3; a++) m->lo[a] = fmin(m->lo[a], m->xyz[3 * i + a]), m->hi[a] = fmax(m->hi[a], m->xyz[3 * i + a]);
 }
 
+static const struct {
+    const char *name;
+    double mm;
+} units[] = {{"mm", 1}, {"cm", 10}, {"m", 1000}, {"in", 25.4}, {"micron", 1e-3}, {"ft", 304.8}};
+
 int mp_mesh_units(const char *name, double *mm)
 {
-    static const struct {
-        const char *name;
-        double mm;
-    } units[] = {{"mm", 1}, {"cm", 10}, {"m", 1000}, {"in", 25.4}, {"micron", 1e-3}, {"ft", 304.8}};
     for (size_t k = 0; k < sizeof units / sizeof *units; k++)
         if (!strcmp(name, units[k].name)) return *mm = units[k].mm, 1;
     return 0;
 }
 
+const char *mp_mesh_units_name(double mm)
+{
+    for (size_t k = 0; k < sizeof units / sizeof *units; k++)
+        if (units[k].mm == mm) return units[k].name;
+    return "mm";
+}
+
 int mp_mesh_place(mp_mesh *m, const mp_mesh_placement *p, mp_error *err)
 {
     if (m->slicer) return mp__seterr(err, MP_EINTERNAL, "the mesh is placed before it is prepared");
-    double k = p->units_mm * p->scale;
+    double k = (p->units_mm > 0 ? p->units_mm : m->file_mm) * p->scale; /* (0: the file's units) */
     if (!(k > 0 && isfinite(k) && k <= 1e6))
         return mp__seterr(err, MP_EPARAM, "scale: units x scale must be in (0, 1e6] mm per unit, got %g", k);
     double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -389,8 +412,8 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     if (!format) format = mp_mesh_sniff(data, len);
     if (!format || !strcmp(format, "svg"))
         return mp__seterr(err, MP_EMESH, "not a mesh: expected STL (binary or ASCII), OBJ or OFF");
-    if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))
-        return mp__seterr(err, MP_EPARAM, "format: expected stl, obj or off, got '%s'", format);
+    if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off") && strcmp(format, "3mf"))
+        return mp__seterr(err, MP_EPARAM, "format: expected stl, obj, off or 3mf, got '%s'", format);
     const unsigned char *u = data;
     if (!strcmp(format, "stl") && len >= 84 && !starts(data, len, "solid")) { /* binary: the size is known */
         unsigned long count = stl_count(u);
@@ -402,10 +425,14 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     }
     mp_mesh *m = calloc(1, sizeof *m);
     if (!m) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+    m->file_mm = 1;
     char msg[256] = "";
     int g = MP_GEOM_OK, rc = MP_OK;
     int binary = !strcmp(format, "stl") && len >= 84 && (!starts(data, len, "solid") || 84 + 50 * (unsigned long long)stl_count(u) == len);
-    if (!strcmp(format, "stl") && !binary) {
+    if (!strcmp(format, "3mf")) {
+        g = mp_geom_3mf_read(data, len, &m->xyz, &m->nv, &m->tri, &m->nt, &m->file_mm, &m->objects, msg, sizeof msg);
+        if (g == MP_GEOM_EFAIL) g = MP_GEOM_OK, rc = mp__seterr(err, MP_EMESH, "3mf: %s", msg);
+    } else if (!strcmp(format, "stl") && !binary) {
         g = mp_geom_mesh_read(data, len, format, &m->xyz, &m->nv, &m->tri, &m->nt, msg, sizeof msg);
     } else {
         soup sp = {0};
@@ -423,7 +450,7 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     else if (g == MP_GEOM_ENOMEM)
         rc = mp__seterr(err, MP_ENOMEM, "%s", msg);
     else if (g != MP_GEOM_OK) rc = mp__seterr(err, MP_EMESH, "%s: %s", format, msg);
-    else if (m->nt == 0) rc = mp__seterr(err, MP_EMESH, "%s: no triangles (an empty or truncated file?)", format);
+    else if (rc == MP_OK && m->nt == 0) rc = mp__seterr(err, MP_EMESH, "%s: no triangles (an empty or truncated file?)", format);
     else if (m->nt > MP_MAX_MESH_TRIANGLES)
         rc = mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %d", m->nt, MP_MAX_MESH_TRIANGLES);
     for (size_t i = 0; rc == MP_OK && i < 3 * m->nv; i++)
@@ -466,6 +493,11 @@ void mp_mesh_free(mp_mesh *m)
     if (!m) return;
     mp_geom_slicer_free(m->slicer);
     free(m->xyz), free(m->tri), free(m);
+}
+
+double mp_mesh_file_units(const mp_mesh *m)
+{
+    return m->file_mm;
 }
 
 int mp_mesh_open(const mp_mesh *m)

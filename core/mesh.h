@@ -31,8 +31,9 @@ enum { MP_AXIS_X = 0, MP_AXIS_Y = 1, MP_AXIS_Z = 2 };
 
 typedef struct mp_mesh mp_mesh;
 
-/* "stl", "obj" or "off" when data looks like that mesh format, "svg" for
- * an SVG picture, else NULL (JSON, or unknown). */
+/* "stl", "obj", "off" or "3mf" (a zip holding 3D/3dmodel.model) when data
+ * looks like that mesh format, "svg" for an SVG picture, else NULL (JSON,
+ * or unknown). */
 const char *mp_mesh_sniff(const void *data, size_t len);
 
 /* Reads a mesh of len bytes; format "stl", "obj", "off" or NULL (sniffed).
@@ -59,7 +60,8 @@ void mp_mesh_range(const mp_mesh *m, int axis, double *lo, double *hi);
  * z (degrees), then (center) the box is centred on 0 along the plane's
  * two axes and starts at 0 along the build axis. */
 typedef struct mp_mesh_placement {
-    double units_mm;   /* mm per file unit: 1 mm, 10 cm, 1000 m, 25.4 in (mp_mesh_units) */
+    double units_mm;   /* mm per file unit: 1 mm, 10 cm, 1000 m, 25.4 in (mp_mesh_units);
+                          0 = the unit the file declares (3MF), else mm */
     double scale;      /* 1 */
     double rotate[3];  /* degrees */
     int center;
@@ -67,8 +69,11 @@ typedef struct mp_mesh_placement {
 } mp_mesh_placement;
 
 /* mm per unit for "mm", "cm", "m", "in", "micron", "ft": 1, or 0 when
- * the name is none of them. */
+ * the name is none of them; and the name of mm per unit. */
 int mp_mesh_units(const char *name, double *mm);
+const char *mp_mesh_units_name(double mm);
+/* mm per unit the file declares (a 3MF's unit), 1 for the others. */
+double mp_mesh_file_units(const mp_mesh *m);
 /* Places a mesh read by mp_mesh_read_soup (before mp_mesh_prepare).
  * MP_OK, or MP_EPARAM (units x scale outside (0, 1e6], an angle not
  * finite). */

@@ -185,8 +185,8 @@ int mp_proto_placement_read(const json_t *doc, int axis, mp_mesh_placement *pl, 
 {
     const json_t *u = json_object_get(doc, "units"), *s = json_object_get(doc, "scale"),
                  *rot = json_object_get(doc, "rotate"), *c = json_object_get(doc, "center");
-    *pl = (mp_mesh_placement){1, 1, {0, 0, 0}, 0, axis};
-    snprintf(units, n, "mm");
+    *pl = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, axis}; /* (units 0: the file's) */
+    snprintf(units, n, "%s", "");
     if (u && (!json_is_string(u) || !mp_mesh_units(json_string_value(u), &pl->units_mm)))
         return mp_error_set(err, MP_EREQUEST, "units: expected \"mm\", \"cm\", \"m\", \"in\", \"micron\" or \"ft\"");
     if (u) snprintf(units, n, "%s", json_string_value(u));
@@ -206,7 +206,9 @@ json_t *mp_proto_placement_json(const mp_mesh_placement *pl, const char *units, 
 {
     double lo[3], hi[3];
     for (int a = 0; a < 3; a++) mp_mesh_range(m, a, &lo[a], &hi[a]);
-    json_t *j = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units", units, "mm_per_unit", pl->units_mm,
+    double mm = pl->units_mm > 0 ? pl->units_mm : mp_mesh_file_units(m);
+    json_t *j = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units", units[0] ? units : mp_mesh_units_name(mm),
+                          "mm_per_unit", mm,
                           "scale", pl->scale, "rotate", pl->rotate[0], pl->rotate[1], pl->rotate[2], "center",
                           pl->center, "bbox", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
     if (j && warning) json_object_set_new(j, "warning", json_string(warning));

@@ -280,8 +280,8 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
     r->mesh = mesh, r->mesh_len = len;
     const json_t *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
     const char *format = fmt ? json_string_value(fmt) : NULL, *axis = ax ? json_string_value(ax) : "z";
-    if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off"))))
-        return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\" or \"off\"");
+    if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off") && strcmp(format, "3mf"))))
+        return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\", \"off\" or \"3mf\"");
     if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
         return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
     mp_mesh_placement pl;

@@ -448,7 +448,9 @@ static json_t *mesh_args(const hconn *hc, char *why, size_t n)
     json_t *args = json_pack("{s:s,s:{}}", "op", "partition_mesh", "params");
     const char *ct = hc->p.content_type;
     const char *fmt = !strncasecmp(ct, "model/stl", 9) ? "stl" : !strncasecmp(ct, "model/obj", 9) ? "obj"
-                    : !strncasecmp(ct, "model/off", 9) || !strncasecmp(ct, "model/x-off", 11) ? "off" : NULL;
+                    : !strncasecmp(ct, "model/off", 9) || !strncasecmp(ct, "model/x-off", 11) ? "off"
+                    : !strncasecmp(ct, "model/3mf", 9) || !strncasecmp(ct, "application/vnd.ms-package.3dmanufacturing", 42)
+                        ? "3mf" : NULL;
     if (args && fmt) json_object_set_new(args, "mesh_format", json_string(fmt));
     for (const char *q = hc->p.query; args && *q;) {
         size_t len = strcspn(q, "&"), eq = strcspn(q, "=");

@@ -30,6 +30,7 @@ typedef struct cli {
     mp_mesh_placement place; /* part: units, --scale, --rotate*, --center */
     double box[6];   /* part: the (last) mesh's box after placement, mm */
     int placed;      /* a mesh was placed (summary.json "placement") */
+    double file_mm;  /* ... and the unit its file declares */
     char size_warning[200];
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     mp_params p;

@@ -359,6 +359,7 @@ static void placed(cli *c, const mp_mesh *m, const char *file)
 {
     for (int a = 0; a < 3; a++) mp_mesh_range(m, a, &c->box[a], &c->box[3 + a]);
     c->placed = 1;
+    c->file_mm = mp_mesh_file_units(m);
     if (mp_mesh_size_warning(m, c->size_warning, sizeof c->size_warning))
         fprintf(stderr, "medialpart: warning: %s: %s\n", file, c->size_warning);
 }
@@ -367,8 +368,9 @@ static void placed(cli *c, const mp_mesh *m, const char *file)
 static json_t *placement_json(const cli *c)
 {
     const double *b = c->box;
-    json_t *p = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units", c->units ? c->units : "mm",
-                          "mm_per_unit", c->place.units_mm, "scale", c->place.scale, "rotate", c->place.rotate[0],
+    json_t *p = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units",
+                          c->units ? c->units : mp_mesh_units_name(c->file_mm), "mm_per_unit",
+                          c->place.units_mm > 0 ? c->place.units_mm : c->file_mm, "scale", c->place.scale, "rotate", c->place.rotate[0],
                           c->place.rotate[1], c->place.rotate[2], "center", c->place.center, "bbox", b[0], b[1], b[2],
                           b[3], b[4], b[5]);
     if (p && c->size_warning[0]) json_object_set_new(p, "warning", json_string(c->size_warning));

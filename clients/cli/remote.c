@@ -284,8 +284,7 @@ int cli_part(int argc, char **argv)
     mp_params_init(&c.p);
     c.axis = 2; /* z */
     c.coherent = 1;
-    c.units = "mm";
-    c.place = (mp_mesh_placement){1, 1, {0, 0, 0}, 0, 2};
+    c.place = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, 2}; /* (units 0: the file's, mm but for 3MF) */
     int rc = cli_parse(argc, argv, &c, 1);
     if (rc) return rc;
     c.place.axis = c.axis;

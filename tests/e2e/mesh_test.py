@@ -557,4 +557,70 @@ def no_silent_failures():
     assert r.returncode == 2 and "cannot write" in r.stderr, r.stderr
 
 
+def write_3mf(path, objects, items, unit="millimeter"):
+    """A 3MF package (zip) written here: objects (lists of triangles), build
+    items (object index, 3MF transform or None), the unit."""
+    import zipfile
+    xml = ['<?xml version="1.0" encoding="UTF-8"?>', '<model unit="%s" xml:lang="en-US" '
+           'xmlns="http://schemas.microsoft.com/3dmanufacturing/core/2015/02"><resources>' % unit]
+    for i, tris in enumerate(objects):
+        pts, faces = indexed(tris)
+        xml.append('<object id="%d" type="model"><mesh><vertices>' % (i + 1))
+        xml += ['<vertex x="%r" y="%r" z="%r"/>' % p for p in pts]
+        xml.append("</vertices><triangles>")
+        xml += ['<triangle v1="%d" v2="%d" v3="%d"/>' % tuple(f) for f in faces]
+        xml.append("</triangles></mesh></object>")
+    xml.append("</resources><build>")
+    xml += ['<item objectid="%d"%s/>' % (k + 1, ' transform="%s"' % t if t else "") for k, t in items]
+    xml.append("</build></model>")
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("[Content_Types].xml", '<?xml version="1.0" encoding="UTF-8"?><Types xmlns="http://schemas.'
+                   'openxmlformats.org/package/2006/content-types"><Default Extension="rels" ContentType="application/'
+                   'vnd.openxmlformats-package.relationships+xml"/><Default Extension="model" ContentType="application/'
+                   'vnd.ms-package.3dmanufacturing-3dmodel+xml"/></Types>')
+        z.writestr("_rels/.rels", '<?xml version="1.0" encoding="UTF-8"?><Relationships xmlns="http://schemas.'
+                   'openxmlformats.org/package/2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="rel0" '
+                   'Type="http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel"/></Relationships>')
+        z.writestr("3D/3dmodel.model", "\n".join(xml))
+
+
+@test
+def a_3mf_file_like_the_same_part_as_stl():
+    """3MF (lib3mf): two objects as parts, a build item's transform, the
+    file's unit; the layers are those of the same part as STL."""
+    frame, block = FRAME, prism([(0, 0), (10, 0), (10, 10), (0, 10)], None, 10)
+    path = os.path.join(T, "two.3mf")
+    write_3mf(path, [frame, block], [(0, None), (1, "1 0 0 0 1 0 0 0 1 50 0 0")])  # the block moved 50 mm along x
+    r3 = part(path, "-o", os.path.join(T, "m3"), "--layer-height", "2.5", *FAST)
+    rs = part(os.path.join(T, "b.stl"), "-o", os.path.join(T, "ms"), "--layer-height", "2.5", *FAST)
+    assert r3.returncode == 0 and rs.returncode == 0, (r3.stderr, rs.stderr)
+    a = json.load(open(os.path.join(T, "m3", "summary.json")))
+    b = json.load(open(os.path.join(T, "ms", "summary.json")))
+    assert a["source"].endswith("two.3mf") and a["placement"]["bbox"] == b["placement"]["bbox"], (a["placement"], b["placement"])
+    assert [(l["area"], l["parts"], l["robots"]) for l in a["layers"]] == [(l["area"], l["parts"], l["robots"]) for l in b["layers"]]
+    # the unit it declares, and a rotation: +90 degrees about z (3MF row vectors: p' = p M)
+    write_3mf(os.path.join(T, "inch.3mf"), [prism([(0, 0), (2, 0), (2, 1), (0, 1)], None, 0.5)], [(0, "0 1 0 -1 0 0 0 0 1 0 0 0")],
+              unit="inch")
+    r = part(os.path.join(T, "inch.3mf"), "-o", os.path.join(T, "mi"), "--layer-height", "1", *FAST)
+    pl = json.load(open(os.path.join(T, "mi", "summary.json")))["placement"]
+    want = [-25.4, 0, 0, 0, 50.8, 12.7]
+    assert r.returncode == 0 and pl["units"] == "in" and all(abs(p - q) < 1e-4 for p, q in zip(pl["bbox"], want)), pl
+    r = part(os.path.join(T, "inch.3mf"), "-o", os.path.join(T, "mi2"), "--units", "mm", "--layer-height", "0.1", *FAST)
+    assert r.returncode == 0 and "is it in inches" in r.stderr, r.stderr  # --units overrides the file's
+    import zipfile
+    bad = os.path.join(T, "bad.3mf")
+    with zipfile.ZipFile(bad, "w") as z:  # a package whose model is not a 3MF model
+        z.writestr("3D/3dmodel.model", "this is not a model")
+    r = part(bad, "-o", os.path.join(T, "mb"))
+    assert r.returncode == 2 and "invalid_mesh: 3mf: " in r.stderr, r.stderr
+    d = Daemon(path=os.path.join(BIN, "medialpartd"))
+    try:
+        url = "http://127.0.0.1:%d/v1/parts?layer_height=2.5&%s" % (d.ports["http"], QUERY)
+        code, body = curl(url, "--data-binary", "@" + path, "-H", "Content-Type: model/3mf")
+        s = json.loads(body)["summary"]
+        assert code == 200 and s["source"] == "3mf" and [l["area"] for l in s["layers"]] == [l["area"] for l in b["layers"]]
+    finally:
+        assert d.stop() == 0
+
+
 done("mesh")
