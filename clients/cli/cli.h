@@ -78,6 +78,17 @@ int cli_remote_layers(cli *c, const char *const *layers, size_t n, cli_remote_ou
 /* The same for c->mesh, cut by the daemon as c->slicing says; *n layers. */
 int cli_remote_mesh(cli *c, cli_remote_out **out, size_t *n);
 
+/* A mesh's layers over a farm (part --server LB:PORT): runs of layers,
+ * each a partition_mesh of its own (slicing[k]: the members with its
+ * explicit heights; its layers from first[k]), on --jobs connections at
+ * once (CLI_FARM_JOBS by default), through the load balancer to any of
+ * its daemons; a dropped connection's runs are resubmitted.  *out gets
+ * the layers in order (the caller frees them).  0, or 1 (a run failed:
+ * said on stderr). */
+#define CLI_FARM_JOBS 4
+int cli_remote_mesh_runs(cli *c, const char *const *slicing, const size_t *first, size_t runs, size_t layers,
+                         cli_remote_out **out);
+
 /* partition --server, and part. */
 int cli_remote_partition(cli *c);
 int cli_part(int argc, char **argv);

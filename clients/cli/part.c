@@ -306,15 +306,65 @@ static char *slicing_json(const cli *c, int *rc)
 }
 
 /* Appends the layers of a mesh cut and partitioned by the daemon. */
+/* The heights of a mesh as the daemon will cut it (placed as asked), in
+ * runs of COHERENT_RUN layers: each run's slicing members (explicit z) and
+ * first layer.  0, or the exit status. */
+static void placed(cli *c, const mp_mesh *m, const char *file);
+
+static int farm_runs(cli *c, const char *file, const char *text, size_t len, const char *slicing, char ***runs,
+                     size_t **first, size_t *nruns, size_t *nz)
+{
+    mp_error err;
+    mp_mesh *m = NULL;
+    int rc = mp_mesh_read_soup(text, len, NULL, &m, &err);
+    if (rc == MP_OK) rc = mp_mesh_place(m, &c->place, &err);
+    if (rc != MP_OK) {
+        mp_mesh_free(m);
+        return cli_fail(rc, "%s", err.msg);
+    }
+    placed(c, m, file);
+    double lo, hi;
+    mp_mesh_range(m, c->axis, &lo, &hi);
+    mp_mesh_free(m);
+    json_error_t je;
+    json_t *doc = json_loads(slicing, 0, &je);
+    double *z = doc ? mp_proto_part_heights(doc, lo, hi, MAX_LAYERS, nz, &err) : NULL;
+    if (!z) {
+        json_decref(doc);
+        return doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
+    }
+    json_object_del(doc, "layer_height"), json_object_del(doc, "first_z");
+    *nruns = (*nz + COHERENT_RUN - 1) / COHERENT_RUN;
+    *runs = calloc(*nruns ? *nruns : 1, sizeof **runs);
+    *first = calloc(*nruns ? *nruns : 1, sizeof **first);
+    for (size_t r = 0; *runs && *first && r < *nruns; r++) {
+        json_t *zs = json_array();
+        for (size_t k = r * COHERENT_RUN; zs && k < *nz && k < (r + 1) * COHERENT_RUN; k++)
+            json_array_append_new(zs, json_real(z[k]));
+        json_object_set_new(doc, "z", zs);
+        (*first)[r] = r * COHERENT_RUN;
+        if (!((*runs)[r] = mp_proto_dump(doc))) break;
+    }
+    int bad = !*runs || !*first || (*nruns && !(*runs)[*nruns - 1]);
+    free(z);
+    json_decref(doc);
+    return bad ? cli_fail(MP_ENOMEM, "%s", "out of memory") : 0;
+}
+
 static int add_remote_mesh(cli *c, const char *file, const char *text, size_t len, job **jobs, size_t *n)
 {
     int rc = 0;
-    char *slicing = slicing_json(c, &rc);
+    char *slicing = slicing_json(c, &rc), **runs = NULL;
+    size_t *first = NULL, nruns = 0, nz = 0;
     if (rc) return rc;
     c->mesh = text, c->mesh_len = len, c->slicing = slicing;
     cli_remote_out *out = NULL;
     size_t m = 0;
-    rc = cli_remote_mesh(c, &out, &m);
+    rc = farm_runs(c, file, text, len, slicing, &runs, &first, &nruns, &nz);
+    if (!rc && nz == 0) rc = cli_fail(MP_EPARAM, "%s", "no layer height falls within the mesh");
+    if (!rc) rc = cli_remote_mesh_runs(c, (const char *const *)runs, first, nruns, nz, &out), m = rc ? 0 : nz;
+    for (size_t r = 0; runs && r < nruns; r++) free(runs[r]);
+    free(runs), free(first);
     free(slicing);
     c->slicing = NULL;
     if (!rc && m == 1 && !out[0].result && out[0].code[0] && !out[0].empty && out[0].parts == 0 && out[0].area == 0) {

@@ -5,6 +5,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
 #include <jansson.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -137,8 +139,9 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
         fprintf(stderr, "medialpart: unreachable: %s\n", err);
         return 1;
     }
+    static atomic_long requests;
     char id[64];
-    snprintf(id, sizeof id, "medialpart-%ld", (long)getpid());
+    snprintf(id, sizeof id, "medialpart-%ld-%ld", (long)getpid(), atomic_fetch_add(&requests, 1));
     int rc = r->mesh ? mpc_submit_mesh(mc, id, c->mesh, c->mesh_len, c->slicing, params)
              : part  ? mpc_submit_part(mc, id, layers, n, params)
                      : mpc_submit(mc, id, layers[0], params, 0);
@@ -276,6 +279,73 @@ int cli_remote_mesh(cli *c, cli_remote_out **out, size_t *n)
     int rc = run(c, &r, NULL, 0, 1);
     *out = r.out, *n = r.n;
     return rc;
+}
+
+/* The runs of a part over a farm: what the threads share. */
+typedef struct farm {
+    cli *c;
+    const char *const *slicing; /* per run: its slicing members (explicit z) */
+    const size_t *first;        /* per run: its first layer */
+    size_t runs, layers;
+    cli_remote_out *out;        /* layers entries */
+    atomic_size_t next;
+    atomic_int failed;
+    pthread_mutex_t mu;         /* (the progress line) */
+    size_t done;
+} farm;
+
+/* One connection (through the load balancer, to some daemon): runs taken
+ * one after the other until none is left; a dropped connection is
+ * reconnected and the run resubmitted (mpclient), its layers counted once. */
+static void *farm_worker(void *arg)
+{
+    farm *f = arg;
+    cli c = *f->c;
+    size_t k;
+    c.quiet = 1;
+    while (!atomic_load(&f->failed) && (k = atomic_fetch_add(&f->next, 1)) < f->runs) {
+        remote r = {0, NULL, 0, 1, 0};
+        c.slicing = f->slicing[k];
+        int rc = run(&c, &r, NULL, 0, 1);
+        size_t want = (k + 1 < f->runs ? f->first[k + 1] : f->layers) - f->first[k];
+        if (!rc && r.n == 1 && !r.out[0].result && r.out[0].code[0] && want > 1) rc = 1; /* refused as a whole */
+        if (!rc && r.n != want) rc = 1, fprintf(stderr, "medialpart: internal: run %zu came back with %zu layers, not %zu\n",
+                                             k, r.n, want);
+        if (rc && r.n == 1 && r.out[0].code[0])
+            fprintf(stderr, "medialpart: %s: %s\n", r.out[0].code, r.out[0].message);
+        for (size_t i = 0; !rc && i < r.n; i++) f->out[f->first[k] + i] = r.out[i], r.out[i].result = NULL;
+        for (size_t i = 0; i < r.n; i++) free(r.out[i].result);
+        free(r.out);
+        if (rc) atomic_store(&f->failed, 1);
+        pthread_mutex_lock(&f->mu);
+        f->done += want;
+        if (!f->c->quiet && isatty(2)) fprintf(stderr, "\rlayers %zu / %zu", f->done, f->layers);
+        pthread_mutex_unlock(&f->mu);
+    }
+    return NULL;
+}
+
+int cli_remote_mesh_runs(cli *c, const char *const *slicing, const size_t *first, size_t runs, size_t layers,
+                         cli_remote_out **out)
+{
+    farm f = {c, slicing, first, runs, layers, calloc(layers ? layers : 1, sizeof *f.out), 0, 0,
+              PTHREAD_MUTEX_INITIALIZER, 0};
+    if (!f.out) return fprintf(stderr, "medialpart: out_of_memory: \n"), 1;
+    size_t nt = (size_t)(c->jobs > 0 ? c->jobs : CLI_FARM_JOBS), started = 0;
+    if (nt > runs) nt = runs ? runs : 1;
+    pthread_t th[256];
+    for (; started < nt && started < 256; started++)
+        if (pthread_create(&th[started], NULL, farm_worker, &f)) break;
+    if (started == 0) farm_worker(&f);
+    for (size_t k = 0; k < started; k++) pthread_join(th[k], NULL);
+    if (!c->quiet && isatty(2)) fputc('\n', stderr);
+    if (atomic_load(&f.failed)) {
+        for (size_t k = 0; k < layers; k++) free(f.out[k].result);
+        free(f.out);
+        return 1;
+    }
+    *out = f.out;
+    return 0;
 }
 
 int cli_part(int argc, char **argv)

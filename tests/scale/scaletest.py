@@ -172,8 +172,75 @@ def main():
     print("speed-up 3 vs 1 instance: %.2fx (this machine has %d cores)" % (
         (len(s3["done"]) / s3["wall"]) / (len(s1["done"]) / s1["wall"]), os.cpu_count()))
     bad = [s for s in (s1, s3) if s["lost"] or s["twice"] or s["duplicates"] or s["errors"]]
-    print("scaletest: %d passed, %d failed" % (2 - len(bad), len(bad)))
-    sys.exit(1 if bad else 0)
+    part_ok = part_over_a_farm()
+    print("scaletest: %d passed, %d failed" % (3 - len(bad) - (not part_ok), len(bad) + (not part_ok)))
+    sys.exit(1 if bad or not part_ok else 0)
+
+
+def tube_off(path, ro=33.5, ri=30.0, n=24, h=120.0):
+    """A closed n-gon tube, 120 mm tall: 120 layers at 1 mm."""
+    import math
+    ring = lambda r, z: [(r * math.cos(2 * math.pi * k / n), r * math.sin(2 * math.pi * k / n), z) for k in range(n)]
+    v = ring(ro, 0) + ring(ro, h) + ring(ri, 0) + ring(ri, h)
+    ob, ot, ib, it = 0, n, 2 * n, 3 * n
+    f = []
+    for k in range(n):
+        j = (k + 1) % n
+        f += [(ob + k, ob + j, ot + j), (ob + k, ot + j, ot + k), (ib + j, ib + k, it + k), (ib + j, it + k, it + j)]
+        f += [(ot + k, ot + j, it + j), (ot + k, it + j, it + k), (ob + k, ib + j, ob + j), (ob + k, ib + k, ib + j)]
+    with open(path, "w") as o:
+        o.write("OFF\n%d %d 0\n" % (len(v), len(f)))
+        o.writelines("%r %r %r\n" % p for p in v)
+        o.writelines("3 %d %d %d\n" % t for t in f)
+
+
+def part_over_a_farm():
+    """A 120-layer part (medialpart part --server LB --jobs 3) through
+    HAProxy to 3 daemons, one killed (SIGKILL) while it runs: the summary
+    equals the in-process one (each layer on its own, --no-coherent), no
+    layer lost or counted twice."""
+    import tempfile, threading
+    d = tempfile.mkdtemp(prefix="mp-farm-")
+    mesh = os.path.join(d, "tube.off")
+    tube_off(mesh)
+    cli = os.path.join(BIN, "medialpart")
+    common = ["--layer-height", "1", "--no-coherent", "--team", "0", "-q", "--samples", "400", "--population", "16",
+              "--generations", "20"]
+    t0 = time.time()
+    local = subprocess.run([cli, "part", mesh, "-o", os.path.join(d, "local"), *common], capture_output=True, text=True)
+    t_local = time.time() - t0
+    three = [Instance() for _ in range(3)]
+    for i in three:
+        i.start()
+    hp, port = haproxy(three)
+    killed = {}
+
+    def chaos():
+        time.sleep(1.0)
+        three[1].kill()
+        killed["at"] = time.time() - t0
+
+    t0 = time.time()
+    threading.Thread(target=chaos, daemon=True).start()
+    farm = subprocess.run([cli, "part", mesh, "-o", os.path.join(d, "farm"), "--server", "127.0.0.1:%d" % port,
+                           "--jobs", "3", *common], capture_output=True, text=True)
+    t_farm = time.time() - t0
+    hp.terminate(), hp.wait()
+    for i in (three[0], three[2]):
+        i.stop()
+    ok = local.returncode == 0 and farm.returncode == 0
+    key = lambda s: [(l["index"], l["z"], l.get("robots"), l.get("max_over_min"), l.get("error")) for l in s["layers"]]
+    if ok:
+        a = json.load(open(os.path.join(d, "local", "summary.json")))
+        b = json.load(open(os.path.join(d, "farm", "summary.json")))
+        ok = key(a) == key(b) and len(b["layers"]) == 120 and a["team"]["recommended"] == b["team"]["recommended"]
+    print("\npart over a farm: 120 layers, 3 daemons behind HAProxy, --jobs 3, one daemon killed after %.1f s: "
+          "%s in %.1f s (in-process, 2 threads: %.1f s); resubmitted: %s; summary equal to the in-process one: %s"
+          % (killed.get("at", -1), "exit %d" % farm.returncode, t_farm, t_local,
+             "yes" if "resubmitted" in farm.stderr else "no", "yes" if ok else "NO"))
+    if not ok:
+        print(local.stderr[-500:], farm.stderr[-1500:])
+    return ok
 
 
 main()
