@@ -623,4 +623,31 @@ def a_3mf_file_like_the_same_part_as_stl():
         assert d.stop() == 0
 
 
+@test
+def cgal_dirty_meshes_are_repaired():
+    """CGAL's pig.stl (open: 1,296 edges with one triangle) is cut with its
+    gaps closed; the bull scaled to 150 mm crosses itself at z = 29.75 and
+    30.25 (an independent slicer agrees), where the section is united."""
+    import tarfile
+    pig = os.path.join(T, "pig.stl")
+    with tarfile.open(CGAL_DATA) as t:
+        open(pig, "wb").write(t.extractfile("data/meshes/pig.stl").read())
+    r = part(pig, "-o", os.path.join(T, "pig"), "--layer-height", "2", *FAST)
+    s = json.load(open(os.path.join(T, "pig", "summary.json")))
+    rows = s["layers"]
+    assert r.returncode == 0 and "layers repaired" in r.stderr, (r.returncode, r.stderr[-400:])
+    assert all(l.get("robots") for l in rows) and s["repaired_layers"] > 0, [l.get("error") for l in rows if "error" in l]
+    assert any(l.get("repaired", {}).get("gaps_closed") for l in rows)
+    bull = os.path.join(T, "bull150.off")
+    tris = off_mesh("bull")
+    lo = [min(p[a] for t in tris for p in t) for a in range(3)]
+    hi = [max(p[a] for t in tris for p in t) for a in range(3)]
+    k = 150.0 / max(h - l for h, l in zip(hi, lo))
+    write_off(bull, [tuple(tuple((p[a] - lo[a]) * k for a in range(3)) for p in t) for t in tris])
+    r = part(bull, "-o", os.path.join(T, "bull"), "--z", "29.75,30.25", *FAST)
+    rows = json.load(open(os.path.join(T, "bull", "summary.json")))["layers"]
+    assert r.returncode == 0 and all(l["repaired"]["united"] and l.get("robots") for l in rows), rows
+    assert all(abs(l["repaired"]["area_change"]) < 1e-3 for l in rows), rows  # a sliver, not a loss
+
+
 done("mesh")
