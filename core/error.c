@@ -10,16 +10,38 @@
 #include <time.h>
 
 static const char *const code_names[] = {
-#define MP__NAME(e, name, text) name,
+#define MP__NAME(e, name, exit, reg, text) name,
     MP_ERRORS(MP__NAME)
 #undef MP__NAME
 };
 
 static const char *const code_texts[] = {
-#define MP__TEXT(e, name, text) text,
+#define MP__TEXT(e, name, exit, reg, text) text,
     MP_ERRORS(MP__TEXT)
 #undef MP__TEXT
 };
+
+static const unsigned char code_exits[] = {
+#define MP__EXIT(e, name, exit, reg, text) exit,
+    MP_ERRORS(MP__EXIT)
+#undef MP__EXIT
+};
+
+static const unsigned short code_regs[] = {
+#define MP__REG(e, name, exit, reg, text) reg,
+    MP_ERRORS(MP__REG)
+#undef MP__REG
+};
+
+int mp_code_exit(int code)
+{
+    return code >= 0 && code < MP__NCODES ? code_exits[code] : 1;
+}
+
+int mp_code_register(int code)
+{
+    return code >= 0 && code < MP__NCODES ? code_regs[code] : 255;
+}
 
 const char *mp_code_name(int code)
 {

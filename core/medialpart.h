@@ -41,35 +41,39 @@ typedef atomic_int mp_atomic_int;
 #define MP_MAX_POPULATION 4096
 #define MP_MAX_GENERATIONS 100000
 
-/* Error codes: X(enum, wire name, description).  The wire name is stable and
- * is what the CLI prints and the daemon sends. */
-#define MP_ERRORS(X)                                                          \
-    X(MP_OK, "ok", "success")                                                 \
-    X(MP_EPARAM, "invalid_parameter", "a parameter is out of range")         \
-    X(MP_EJSON, "invalid_json", "the input is not valid JSON")               \
-    X(MP_EGEOJSON, "invalid_geojson", "the input is not a GeoJSON Polygon or MultiPolygon layer") \
-    X(MP_ENONFINITE, "non_finite", "a coordinate is not a finite number")    \
-    X(MP_ERANGE, "coordinate_out_of_range", "a coordinate exceeds the limit") \
-    X(MP_EFEWVERTS, "too_few_vertices", "a ring has fewer than 3 distinct vertices") \
-    X(MP_EZEROAREA, "zero_area", "a ring encloses no area")                  \
-    X(MP_ESELFX, "self_intersection", "a ring intersects itself")            \
-    X(MP_ECROSS, "rings_cross", "two rings cross or touch")                  \
-    X(MP_EHOLEOUT, "hole_outside", "a hole is not inside its outer ring")    \
-    X(MP_EHOLES, "holes_overlap", "a hole lies inside another hole")         \
-    X(MP_EOVERLAP, "parts_overlap", "two parts of a MultiPolygon overlap")   \
-    X(MP_ETOOLARGE, "too_large", "the input exceeds a documented limit")     \
-    X(MP_ENOMEM, "out_of_memory", "out of memory")                           \
-    X(MP_ECANCELED, "canceled", "the job was canceled")                      \
-    X(MP_EDEADLINE, "deadline_exceeded", "the job ran past its deadline")    \
-    X(MP_EGEOM, "geometry_failed", "a geometric construction failed")        \
-    X(MP_EINTERNAL, "internal", "internal error")                             \
-    X(MP_ETHIN, "too_thin", "the layer is too thin for its boundary sample spacing") \
-    X(MP_EMESH, "invalid_mesh", "the mesh cannot be read or has no triangles") \
-    X(MP_EMESHOPEN, "mesh_not_closed", "the mesh is not closed, so its layers have no inside") \
-    X(MP_EUNREACH, "unreachable", "a region of the layer is out of the robots' reach")
+/* Error codes: X(enum, wire name, exit status, Modbus register, description).
+ * The wire name is stable and is what the CLI prints and the daemon sends;
+ * the exit status is the CLI's for it (2: the input or parameters, 1: the
+ * machine, the daemon or the tool); the register is the number the Modbus
+ * bridge publishes for it (register 7), fixed by the table, never by the
+ * order of the enum. */
+#define MP_ERRORS(X)                                                              \
+    X(MP_OK, "ok", 0, 0, "success") \
+    X(MP_EPARAM, "invalid_parameter", 2, 1, "a parameter is out of range") \
+    X(MP_EJSON, "invalid_json", 2, 2, "the input is not valid JSON") \
+    X(MP_EGEOJSON, "invalid_geojson", 2, 3, "the input is not a GeoJSON Polygon or MultiPolygon layer") \
+    X(MP_ENONFINITE, "non_finite", 2, 4, "a coordinate is not a finite number") \
+    X(MP_ERANGE, "coordinate_out_of_range", 2, 5, "a coordinate exceeds the limit") \
+    X(MP_EFEWVERTS, "too_few_vertices", 2, 6, "a ring has fewer than 3 distinct vertices") \
+    X(MP_EZEROAREA, "zero_area", 2, 7, "a ring encloses no area") \
+    X(MP_ESELFX, "self_intersection", 2, 8, "a ring intersects itself") \
+    X(MP_ECROSS, "rings_cross", 2, 9, "two rings cross or touch") \
+    X(MP_EHOLEOUT, "hole_outside", 2, 10, "a hole is not inside its outer ring") \
+    X(MP_EHOLES, "holes_overlap", 2, 11, "a hole lies inside another hole") \
+    X(MP_EOVERLAP, "parts_overlap", 2, 12, "two parts of a MultiPolygon overlap") \
+    X(MP_ETOOLARGE, "too_large", 2, 13, "the input exceeds a documented limit") \
+    X(MP_ENOMEM, "out_of_memory", 1, 14, "out of memory") \
+    X(MP_ECANCELED, "canceled", 1, 15, "the job was canceled") \
+    X(MP_EDEADLINE, "deadline_exceeded", 1, 16, "the job ran past its deadline") \
+    X(MP_EGEOM, "geometry_failed", 1, 17, "a geometric construction failed") \
+    X(MP_EINTERNAL, "internal", 1, 18, "internal error") \
+    X(MP_ETHIN, "too_thin", 2, 19, "the layer is too thin for its boundary sample spacing") \
+    X(MP_EMESH, "invalid_mesh", 2, 20, "the mesh cannot be read or has no triangles") \
+    X(MP_EMESHOPEN, "mesh_not_closed", 2, 21, "a layer of the mesh does not close, even repaired") \
+    X(MP_EUNREACH, "unreachable", 2, 22, "a region of the layer is out of the robots' reach")
 
 typedef enum mp_code {
-#define MP__ENUM(e, name, text) e,
+#define MP__ENUM(e, name, exit, reg, text) e,
     MP_ERRORS(MP__ENUM)
 #undef MP__ENUM
         MP__NCODES
@@ -79,6 +83,10 @@ typedef enum mp_code {
 const char *mp_code_name(int code);
 /* A one-line English description of a code. */
 const char *mp_strerror(int code);
+/* The command line's exit status for a code (0 for MP_OK, 1 or 2), and
+ * its Modbus register number (255 when unknown). */
+int mp_code_exit(int code);
+int mp_code_register(int code);
 
 /* An error: a code and a message naming where (ring, vertex, coordinates). */
 typedef struct mp_error {

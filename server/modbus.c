@@ -61,30 +61,13 @@ static int32_t um(double mm)
     return v > 2147483647.0 ? 2147483647 : v < -2147483648.0 ? INT32_MIN : (int32_t)v;
 }
 
-/* Register 7: a fixed number per error (by wire name, so that the order
- * of the C enums never shows; README "Modbus TCP bridge" has the same
- * table): the core's codes from 1, the daemon's from 101, 255 for any
- * code not listed. */
-static const struct {
-    const char *name;
-    uint16_t reg;
-} error_regs[] = {
-    {"invalid_parameter", 1}, {"invalid_json", 2},    {"invalid_geojson", 3},   {"non_finite", 4},
-    {"coordinate_out_of_range", 5}, {"too_few_vertices", 6}, {"zero_area", 7}, {"self_intersection", 8},
-    {"rings_cross", 9},       {"hole_outside", 10},   {"holes_overlap", 11},    {"parts_overlap", 12},
-    {"too_large", 13},        {"out_of_memory", 14},  {"canceled", 15},         {"deadline_exceeded", 16},
-    {"geometry_failed", 17},  {"internal", 18},       {"too_thin", 19},         {"invalid_mesh", 20},
-    {"mesh_not_closed", 21},  {"unreachable", 22},     {"invalid_request", 101},
-    {"unknown_op", 102},      {"unsupported_version", 103}, {"busy", 104},      {"shutting_down", 105},
-    {"unauthorized", 106},    {"not_found", 107},     {"timeout", 108},
-};
-
+/* Register 7: a fixed number per error, the tables' register column
+ * (MP_ERRORS, MP_PROTO_ERRORS; README "Modbus TCP bridge" lists them):
+ * the core's codes from 1, the daemon's from 101, 255 for a code in
+ * neither. */
 uint16_t mp_modbus_error_register(int code)
 {
-    const char *name = mp_proto_code_name(code);
-    for (size_t k = 0; k < sizeof error_regs / sizeof error_regs[0]; k++)
-        if (!strcmp(error_regs[k].name, name)) return error_regs[k].reg;
-    return 255;
+    return (uint16_t)mp_proto_code_register(code);
 }
 
 static int64_t now_ms(void)

@@ -105,7 +105,7 @@ int cli_fail(int code, const char *fmt, const char *arg)
     fprintf(stderr, "medialpart: %s: ", mp_proto_code_name(code));
     fprintf(stderr, fmt, arg);
     fputc('\n', stderr);
-    return code == MP_ENOMEM || code == MP_EINTERNAL || code == MP_EGEOM ? 1 : 2;
+    return mp_proto_code_exit(code); /* (the tables' exit column) */
 }
 
 /* Strict number parsing: the whole argument must be a number. */

@@ -15,6 +15,7 @@
 #include "cli.h"
 #include "layer.h"
 #include "mpclient.h"
+#include "request.h"
 #include "result.h"
 
 typedef cli_remote_out layer_out;
@@ -108,14 +109,15 @@ static void on_event(void *user, const mpc_event *e)
     }
 }
 
-/* Exit status for a wire code: 2 for the caller's input, 1 otherwise. */
+/* Exit status for a wire code: the tables' exit column (1 for a name in
+ * neither table). */
 static int status_of(const char *code)
 {
-    static const char *const internal[] = {"out_of_memory", "internal", "geometry_failed", "busy", "shutting_down",
-                                           "canceled", "deadline_exceeded", "unauthorized", "timeout"};
-    for (size_t k = 0; k < sizeof internal / sizeof *internal; k++)
-        if (!strcmp(code, internal[k])) return 1;
-    return 2;
+    for (int k = 0; k < MP__NCODES; k++)
+        if (!strcmp(code, mp_code_name(k))) return mp_proto_code_exit(k);
+    for (int k = MP_PROTO_FIRST + 1; k < MP_PROTO_LAST; k++)
+        if (!strcmp(code, mp_proto_code_name(k))) return mp_proto_code_exit(k);
+    return 1;
 }
 
 static int remote_error(const layer_out *o)

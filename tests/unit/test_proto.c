@@ -189,6 +189,34 @@ static void robot_members(void **state)
 #undef LAYER
 }
 
+/* The error tables' columns: every code its own name and register, an
+ * exit status of 1 or 2; a few registers pinned (the PLCs rely on them). */
+static void error_tables(void **state)
+{
+    (void)state;
+    int codes[MP__NCODES + MP_PROTO_LAST], n = 0;
+    for (int k = 1; k < MP__NCODES; k++) codes[n++] = k;
+    for (int k = MP_PROTO_FIRST + 1; k < MP_PROTO_LAST; k++) codes[n++] = k;
+    for (int i = 0; i < n; i++) {
+        int e = mp_proto_code_exit(codes[i]), r = mp_proto_code_register(codes[i]);
+        assert_true(e == 1 || e == 2);
+        assert_true(r > 0 && r < 255);
+        for (int j = 0; j < i; j++) {
+            assert_int_not_equal(r, mp_proto_code_register(codes[j]));
+            assert_string_not_equal(mp_proto_code_name(codes[i]), mp_proto_code_name(codes[j]));
+        }
+    }
+    assert_int_equal(mp_proto_code_exit(MP_OK), 0);
+    assert_int_equal(mp_proto_code_register(MP_EPARAM), 1);
+    assert_int_equal(mp_proto_code_register(MP_EMESHOPEN), 21);
+    assert_int_equal(mp_proto_code_register(MP_EUNREACH), 22);
+    assert_int_equal(mp_proto_code_register(MP_EREQUEST), 101);
+    assert_int_equal(mp_proto_code_register(MP_ETIMEOUT), 108);
+    assert_int_equal(mp_proto_code_register(9999), 255);
+    assert_int_equal(mp_proto_code_exit(MP_EGEOM), 1);
+    assert_int_equal(mp_proto_code_exit(MP_ESELFX), 2);
+}
+
 /* The team's arithmetic (team.h): the curve, the knee, the hold rule. */
 static void team_plan(void **state)
 {
@@ -273,6 +301,7 @@ int main(void)
     const struct CMUnitTest tests[] = {cmocka_unit_test(json_errors), cmocka_unit_test(geojson_errors),
                                        cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
                                        cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan),
-                                       cmocka_unit_test(robot_members), cmocka_unit_test(team_plan)};
+                                       cmocka_unit_test(robot_members), cmocka_unit_test(team_plan),
+                                       cmocka_unit_test(error_tables)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }
