@@ -16,6 +16,9 @@ CC ?= cc
 CXX ?= g++
 OPT ?= -O2
 PREFIX ?= /usr/local
+# The config directory: $(PREFIX)/etc as GNU has it (so /etc for PREFIX=/usr);
+# the installed systemd unit reads the config from there.
+SYSCONFDIR ?= $(if $(filter /usr,$(PREFIX)),/etc,$(PREFIX)/etc)
 # The layers the tests read: the shared corpus when it is beside the clone
 # (it adds the paper's sections), else the tests' own copy.
 CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/data/corpus)
@@ -267,7 +270,7 @@ run: all
 # pkg-config file, --help texts, docs and the example config.
 install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/include/medialpart \
-	  $(DESTDIR)$(PREFIX)/share/doc/medialpart $(DESTDIR)$(PREFIX)/etc/medialpart
+	  $(DESTDIR)$(PREFIX)/share/doc/medialpart $(DESTDIR)$(SYSCONFDIR)/medialpart $(DESTDIR)$(PREFIX)/lib/systemd/system
 	install -m 755 $(CLI) $(DAEMON) $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(LIB) $(CLIENT_LIB) $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(SHLIB) $(DESTDIR)$(PREFIX)/lib/
@@ -281,7 +284,11 @@ install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	$(DAEMON) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpartd.help.txt
 	install -m 644 README.md proto/PROTOCOL.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/
 	install -m 644 deploy/README.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/DEPLOY.md
-	install -m 644 deploy/medialpartd.conf $(DESTDIR)$(PREFIX)/etc/medialpart/medialpartd.conf.example
+	install -m 644 deploy/medialpartd.conf $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf.example
+	[ -e $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf ] || \
+	  install -m 644 deploy/medialpartd.conf $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf
+	sed -e 's|/usr/local/bin/|$(PREFIX)/bin/|' -e 's|/etc/medialpart/medialpartd.conf|$(SYSCONFDIR)/medialpart/medialpartd.conf|g' \
+	  deploy/medialpartd.service > $(DESTDIR)$(PREFIX)/lib/systemd/system/medialpartd.service
 
 # make uninstall [PREFIX=] [DESTDIR=]: removes what install put there.
 uninstall:
@@ -290,8 +297,9 @@ uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/lib/libmedialpart.so $(DESTDIR)$(PREFIX)/lib/$(SONAME) \
 	  $(DESTDIR)$(PREFIX)/lib/libmedialpart.so.$(VERSION)
 	rm -f $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart.pc $(DESTDIR)$(PREFIX)/lib/pkgconfig/medialpart-client.pc
-	rm -rf $(DESTDIR)$(PREFIX)/include/medialpart $(DESTDIR)$(PREFIX)/share/doc/medialpart \
-	  $(DESTDIR)$(PREFIX)/etc/medialpart
+	rm -rf $(DESTDIR)$(PREFIX)/include/medialpart $(DESTDIR)$(PREFIX)/share/doc/medialpart
+	rm -f $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf.example $(DESTDIR)$(PREFIX)/lib/systemd/system/medialpartd.service
+	@echo "(kept $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf: the operator's config)"
 
 clean:
 	rm -rf build bin lib out

@@ -52,10 +52,14 @@ pid=$!; sleep 0.5; kill $pid 2>/dev/null; wait $pid && [ -s "$T/ports" ] && ok |
 make -s install SANITIZE="${SANITIZE:-}" PREFIX="$T/usr" > "$T/i" 2>&1 || ko "make install: $(cat "$T/i")"
 for f in bin/medialpart bin/medialpartd lib/libmedialpart.a lib/libmedialpart-client.a include/medialpart/mpclient.h \
          include/medialpart/medialpart.h lib/pkgconfig/medialpart-client.pc share/doc/medialpart/medialpartd.help.txt \
-         etc/medialpart/medialpartd.conf.example lib/pkgconfig/medialpart.pc lib/libmedialpart.so lib/libmedialpart.so.0 \
+         etc/medialpart/medialpartd.conf.example etc/medialpart/medialpartd.conf lib/systemd/system/medialpartd.service \
+         lib/pkgconfig/medialpart.pc lib/libmedialpart.so lib/libmedialpart.so.0 \
          lib/libmedialpart.so.0.1.0; do
   [ -e "$T/usr/$f" ] && ok || ko "make install did not install $f"
 done
+# the installed unit reads the config where make install put it, and runs the installed daemon
+grep -q "^ExecStart=$T/usr/bin/medialpartd --config $T/usr/etc/medialpart/medialpartd.conf" "$T/usr/lib/systemd/system/medialpartd.service" \
+  && ok || ko "the installed unit and the installed config disagree: $(grep ExecStart "$T/usr/lib/systemd/system/medialpartd.service")"
 cat > "$T/c.c" <<'C'
 #include <mpclient.h>
 #include <stdio.h>
@@ -93,7 +97,8 @@ cc -std=c11 -Wall -Werror "$T/core.c" -o "$T/core_c" $(PKG_CONFIG_PATH="$PC" pkg
 g++ -std=c++17 -Wall -Werror "$T/core.cpp" -o "$T/core_cxx" $(PKG_CONFIG_PATH="$PC" pkg-config --cflags medialpart medialpart-client) \
   "$T/usr/lib/libmedialpart.a" "$T/usr/lib/libmedialpart-client.a" $(PKG_CONFIG_PATH="$PC" pkg-config --static --libs-only-l medialpart medialpart-client | sed 's/-lmedialpart-client//; s/-lmedialpart//') ${LINK_EXTRA:-} &&
   "$T/core_cxx" | grep -q "^robots [1-9]" && ok || ko "a C++ program against both installed headers and the static libraries"
-make -s uninstall PREFIX="$T/usr" > "$T/u" 2>&1 && [ -z "$(find "$T/usr" -type f -o -type l)" ] && ok ||
+# uninstall removes everything but the operator's config (kept, as packages keep /etc)
+make -s uninstall PREFIX="$T/usr" > "$T/u" 2>&1 && [ "$(find "$T/usr" -type f -o -type l)" = "$T/usr/etc/medialpart/medialpartd.conf" ] && ok ||
   ko "make uninstall left: $(find "$T/usr" -type f -o -type l | head -5)"
 echo "deploy: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
