@@ -33,6 +33,8 @@ BUILD := build/san
 SAN_C := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 SAN_CXX := -fsanitize=address -fno-omit-frame-pointer
 SAN_LD := -fsanitize=address,undefined
+# (what a library of Debian's leaks, named and explained in the file)
+export LSAN_OPTIONS := suppressions=$(abspath tests/lsan.supp):print_suppressions=0
 else
 BUILD := build/rel
 endif
