@@ -396,6 +396,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
     h->nactive++;
     hc->active = q;
     mp_sink_open(s, &q->sink, &http_sink, q);
+    snprintf(q->sink.peer, sizeof q->sink.peer, "%s", mp_conn_peer(hc->c));
     mp_srv_submit(s, &q->sink, r, q->stream ? MP_JOB_EVENTS : MP_JOB_BODY);
     mp_proto_request_free(r);
 }

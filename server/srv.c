@@ -100,8 +100,8 @@ void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, 
 {
     mp_job j = {0};
     mp_msg m = {0};
-    mp_log(MP_LOG_INFO, "job id=%s%s rejected outcome=%s: %s", id, layer >= 0 ? " (a layer)" : "",
-           mp_proto_code_name(code), message);
+    mp_log(MP_LOG_INFO, "job job=%s%s peer=%s status=rejected code=%s: %s", id, layer >= 0 ? " (a layer)" : "",
+           k && k->peer[0] ? k->peer : "-", mp_proto_code_name(code), message);
     snprintf(j.id, sizeof j.id, "%s", id);
     j.layer = layer;
     j.format = format;
@@ -366,15 +366,18 @@ void mp_srv_cancel_all(mp_srv *s)
             for (mp_job *j = k->jobs; j; j = j->snext) atomic_store(&j->cancel, 1);
 }
 
-static void log_job(const mp_job *j, const mp_msg *m)
+/* One line per job, its fields key=value (the JSON log's fields too). */
+static void log_job(const mp_sink *k, const mp_job *j, const mp_msg *m)
 {
     char layer[32] = "";
+    const char *peer = k && k->peer[0] ? k->peer : "-";
     if (j->layer >= 0) snprintf(layer, sizeof layer, " layer=%ld", j->layer);
     if (m->code == MP_OK)
-        mp_log(MP_LOG_INFO, "job id=%s%s robots=%d ms=%.1f queued_ms=%.1f outcome=ok", j->id, layer, m->robots,
-               m->run_ms, (double)(j->started_ns - j->queued_ns) / 1e6);
+        mp_log(MP_LOG_INFO, "job job=%s%s peer=%s status=ok code=ok robots=%d ms=%.1f queued_ms=%.1f", j->id, layer, peer,
+               m->robots, m->run_ms, (double)(j->started_ns - j->queued_ns) / 1e6);
     else
-        mp_log(MP_LOG_INFO, "job id=%s%s ms=%.1f outcome=%s", j->id, layer, m->run_ms, mp_proto_code_name(m->code));
+        mp_log(MP_LOG_INFO, "job job=%s%s peer=%s status=error code=%s ms=%.1f", j->id, layer, peer,
+               mp_proto_code_name(m->code), m->run_ms);
 }
 
 /* The wake event: drains the mailbox in order. */
@@ -393,7 +396,7 @@ static void on_wake(evutil_socket_t fd, short what, void *arg)
             continue;
         }
         if (m->terminal) {
-            log_job(j, m);
+            log_job(k, j, m);
             if (j->publish && s->publish) s->publish(s->publish_user, j, m);
         }
         if (k) {

@@ -48,6 +48,7 @@ struct mp_sink {
     size_t njobs;
     size_t mesh_bytes; /* of its meshes waiting to be read (counted in the connection's budget) */
     mp_sink *hnext;   /* registry chain */
+    char peer[64];    /* the client's address (the log's peer field), set by the front end */
 };
 
 /* Called on the I/O thread for each published job (the Modbus bridge):

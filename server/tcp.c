@@ -47,7 +47,8 @@ static void send_text(tconn *t, const char *text)
 
 static void send_error(tconn *t, const char *id, int code, const char *msg)
 {
-    mp_log(MP_LOG_INFO, "tcp %s rejected id=%s %s: %s", mp_conn_peer(t->c), id, mp_proto_code_name(code), msg);
+    mp_log(MP_LOG_INFO, "tcp peer=%s job=%s status=rejected code=%s: %s", mp_conn_peer(t->c), id, mp_proto_code_name(code),
+           msg);
     char *e = mp_proto_event_error(id, -1, code, msg);
     send_text(t, e);
     free(e);
@@ -226,6 +227,7 @@ static int on_open(mp_conn *c)
     t->c = c;
     mp_conn_set_user(c, t);
     mp_sink_open(tcp->s, &t->sink, &tcp_sink, t);
+    snprintf(t->sink.peer, sizeof t->sink.peer, "%s", mp_conn_peer(c));
     atomic_fetch_add(&tcp->s->metrics.tcp_open, 1);
     atomic_fetch_add(&tcp->s->metrics.tcp_total, 1);
     return 0;

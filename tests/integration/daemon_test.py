@@ -196,7 +196,7 @@ def http_client_leaving_cancels_its_job():
 @test
 def log_has_one_line_per_job():
     text = D.logtext()
-    assert "job id=\"h1\" robots=" in text and "outcome=ok" in text, text[-500:]
+    assert "job job=\"h1\" peer=127.0.0.1:" in text and "status=ok code=ok robots=" in text, text[-500:]
 
 
 @test
@@ -391,10 +391,16 @@ def operations_request_ids_logs_metrics_environment():
         assert 1 << 20 < rss < 1 << 32, rss
         time.sleep(0.2)
         lines = [json.loads(l) for l in d.logtext().splitlines() if l.strip()]
-        assert all(set(l) == {"ts", "level", "msg"} for l in lines)
+        assert all(set(l) >= {"ts", "level", "msg"} for l in lines)
         msgs = [l["msg"] for l in lines]
-        assert any(m.startswith("job id=\"%s\" " % gen[0]) for m in msgs), msgs  # the generated id is the job's
-        assert any(m.startswith("job id=\"slicer-7.layer-3\" ") for m in msgs), msgs
+        jobs = [l for l in lines if l["msg"].startswith("job ")]
+        assert any(l.get("job") == gen[0] for l in jobs), jobs  # the generated id is the job's (a field of its own)
+        assert any(l.get("job") == "slicer-7.layer-3" for l in jobs), jobs
+        ok = [l for l in jobs if l.get("status") == "ok"]
+        assert ok and all(l["code"] == "ok" and isinstance(l["ms"], (int, float)) and l["peer"].startswith("127.0.0.1:")
+                          and isinstance(l["robots"], int) for l in ok), ok[:2]
+        rej = [l for l in lines if l.get("status") == 401]
+        assert rej and all(isinstance(l["request_id"], str) for l in rej), rej  # an HTTP refusal's fields
         assert any(re.match(r"http 127\.0\.0\.1:\d+ connected$", m) for m in msgs), msgs
         assert any(re.match(r"http 127\.0\.0\.1:\d+ POST /v1/partition rejected request_id=mp-\S+ status=401 unauthorized", m)
                    for m in msgs), msgs
