@@ -110,14 +110,21 @@ static void process_metrics(text *t, const mp_metrics *m)
 char *mp_metrics_render(mp_metrics *m, const mp_srv_config *cfg, size_t queue_len, size_t queue_cap, int draining)
 {
     text t = {0};
-    put(&t, "# HELP medialpart_limit The daemon's limits (PROTOCOL.md, Limits).\n# TYPE medialpart_limit gauge\n");
-    const struct { const char *name; long v; } lim[] = {
-        {"max_request_bytes", cfg->max_request_bytes}, {"max_layers", cfg->max_layers},
-        {"max_mesh_triangles", cfg->max_mesh_triangles}, {"max_work", cfg->max_work},
-        {"max_connections", cfg->max_connections}, {"max_http_connections", cfg->max_http_connections},
-        {"max_inflight", cfg->max_inflight}, {"max_deadline_ms", cfg->max_deadline_ms}};
-    for (size_t k = 0; k < sizeof lim / sizeof *lim; k++)
-        put(&t, "medialpart_limit{name=\"%s\"} %ld\n", lim[k].name, lim[k].v);
+    /* The daemon's limits (PROTOCOL.md, Limits), one metric per unit. */
+    const struct { const char *unit, *name; double v; } lim[] = {
+        {"bytes", "max_request_bytes", (double)cfg->max_request_bytes}, {"count", "max_layers", (double)cfg->max_layers},
+        {"count", "max_mesh_triangles", (double)cfg->max_mesh_triangles}, {"count", "max_work", (double)cfg->max_work},
+        {"count", "max_connections", (double)cfg->max_connections},
+        {"count", "max_http_connections", (double)cfg->max_http_connections},
+        {"count", "max_inflight", (double)cfg->max_inflight},
+        {"seconds", "max_deadline", (double)cfg->max_deadline_ms / 1000}};
+    static const char *const units[] = {"bytes", "count", "seconds"};
+    for (size_t u = 0; u < 3; u++) {
+        put(&t, "# HELP medialpart_limit_%s The daemon's limits in %s (PROTOCOL.md, Limits).\n# TYPE medialpart_limit_%s gauge\n",
+            units[u], units[u], units[u]);
+        for (size_t k = 0; k < sizeof lim / sizeof *lim; k++)
+            if (!strcmp(lim[k].unit, units[u])) put(&t, "medialpart_limit_%s{name=\"%s\"} %.15g\n", units[u], lim[k].name, lim[k].v);
+    }
     put(&t, "# HELP medialpart_build_info The running version.\n# TYPE medialpart_build_info gauge\n"
             "medialpart_build_info{version=\"%s\"} 1\n", MP_VERSION);
     process_metrics(&t, m);

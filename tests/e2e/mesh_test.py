@@ -418,7 +418,7 @@ def the_daemon_takes_meshes():
         code, body = curl(url + "&alfa=2", "--data-binary", "@" + path)
         assert code == 400 and json.loads(body)["error"]["code"] == "invalid_parameter", (code, body)
         code, body = curl("http://127.0.0.1:%d/metrics" % ports["http"])
-        assert b'medialpart_limit{name="max_mesh_triangles"} 2000000' in body, body[-600:]
+        assert b'medialpart_limit_count{name="max_mesh_triangles"} 2000000' in body, body[-600:]
     finally:
         assert d.stop() == 0
 

@@ -385,7 +385,8 @@ def operations_request_ids_logs_metrics_environment():
         code, metrics = curl(url + "/metrics")
         for name in ("process_cpu_seconds_total", "process_resident_memory_bytes", "process_open_fds",
                      "process_start_time_seconds", 'medialpart_build_info{version="0.1.0"} 1',
-                     "medialpart_job_robots_count 2", 'medialpart_limit{name="max_layers"} 7'):
+                     "medialpart_job_robots_count 2", 'medialpart_limit_count{name="max_layers"} 7',
+                     'medialpart_limit_bytes{name="max_request_bytes"} ', 'medialpart_limit_seconds{name="max_deadline"} '):
             assert name in metrics, name
         rss = int(re.search(r"^process_resident_memory_bytes (\d+)$", metrics, re.M).group(1))
         assert 1 << 20 < rss < 1 << 32, rss
