@@ -26,7 +26,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy lib3mf-dev
+  libcgal-demo wrk libpolyclipping-dev python3-scipy lib3mf-dev valgrind
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -78,11 +78,18 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom sweep
+.PHONY: deps-first print-deb-packages all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom sweep
 .SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	@echo "built $(CLI), $(DAEMON), $(LIB), $(SHLIB) and $(CLIENT_LIB)"
+
+# The packages a target needs, installed before it builds (make bench, loadtest, ...).
+deps-first:
+	@$(MAKE) --no-print-directory deps
+
+print-deb-packages:
+	@echo $(DEB_PACKAGES)
 
 deps:
 	@missing=""; for p in $(DEB_PACKAGES); do \
@@ -96,36 +103,36 @@ deps:
 
 # The core is position-independent: the same objects make the static and
 # the shared library.
-$(BUILD)/core/%.o: core/%.c | deps
+$(BUILD)/core/%.o: core/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -fPIC -Icore -c $< -o $@
 
-$(BUILD)/core/%.o: core/%.cpp | deps
+$(BUILD)/core/%.o: core/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -c $< -o $@
 
 # lib3mf's headers live under their own root (pkg-config lib3MF).
-$(BUILD)/core/geom_3mf.o: core/geom_3mf.cpp | deps
+$(BUILD)/core/geom_3mf.o: core/geom_3mf.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -I/usr/include/lib3mf -c $< -o $@
 
-$(BUILD)/proto/%.o: proto/%.c | deps
+$(BUILD)/proto/%.o: proto/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -c $< -o $@
 
-$(BUILD)/server/%.o: server/%.c | deps
+$(BUILD)/server/%.o: server/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -c $< -o $@
 
 # The web page, compiled in (server/web.h).
-$(BUILD)/server/webfiles.c: $(WEB_FILES) tools/embed.py | deps
+$(BUILD)/server/webfiles.c: $(WEB_FILES) tools/embed.py
 	@mkdir -p $(@D)
 	/usr/bin/python3 tools/embed.py $@ $(WEB_FILES)
 
 $(BUILD)/server/webfiles.o: $(BUILD)/server/webfiles.c
 	$(CC) $(ALL_CFLAGS) -Iserver -c $< -o $@
 
-$(BUILD)/clients/%.o: clients/%.c | deps
+$(BUILD)/clients/%.o: clients/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iclients/lib -c $< -o $@
 
@@ -136,7 +143,7 @@ $(CLIENT_LIB): $(BUILD)/libmedialpart-client.a
 	@mkdir -p $(@D)
 	cp $< $@
 
-$(BUILD)/tests/%.o: tests/%.c | deps
+$(BUILD)/tests/%.o: tests/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -Itests/unit -c $< -o $@
 
@@ -181,7 +188,7 @@ $(BUILD)/tests/libmpclip.so: $(BUILD)/core/geom_clip.o
 	@mkdir -p $(@D)
 	$(CXX) $(SAN_LD) -shared -Wl,-soname,libmpclip.so -o $@ $^ -lpolyclipping
 
-$(BUILD)/tests/unit/%.o: tests/unit/%.cpp | deps
+$(BUILD)/tests/unit/%.o: tests/unit/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -c $< -o $@
 
@@ -197,7 +204,7 @@ $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.
 $(BUILD)/tests/fuzz_%: $(BUILD)/tests/fuzz/fuzz_%.o $(BUILD)/tests/fuzz/driver.o $(BUILD)/server/mbframe.o $(BUILD)/server/httpparse.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
 
-$(BUILD)/tests/fuzz/%.o: tests/fuzz/%.c | deps
+$(BUILD)/tests/fuzz/%.o: tests/fuzz/%.c
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iserver -c $< -o $@
 
@@ -211,13 +218,16 @@ $(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(BUILD
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
 
 # Every public header must compile as strict C11 on its own.
-check-headers: | deps
+check-headers:
 	@mkdir -p $(BUILD)
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -fsyntax-only tests/c11_headers.c
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
 
-# make test = every tier below, in this order; each tier is a target too.
-test: unit e2e integration deploy-test
+# make test = make deps, then every tier below, in this order; each tier is
+# a target too (they install nothing: make deps does, once, first).
+test:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory unit e2e integration deploy-test
 
 # The library: headers, cmocka unit tests, the fuzz targets' seeds and crashes.
 unit: check-headers $(UNIT_BINS) fuzz-replay
@@ -255,17 +265,19 @@ golden: $(CLI)
 
 # The whole-part table slices a real mesh from Debian's CGAL data.
 CGAL_DATA := /usr/share/doc/libcgal-dev/data.tar.gz
-$(BUILD)/data/bull.off: | deps
+$(BUILD)/data/bull.off:
 	mkdir -p $(@D) && tar -xzOf $(CGAL_DATA) --wildcards '*/meshes/bull.off' > $@.tmp && mv $@.tmp $@
 
-bench: $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
+bench: deps-first $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
 	CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
 	/usr/bin/python3 tests/bench/vs_ref.py $(CLI)
 
 # Builds everything (the CLI and the libraries too) and starts the daemon in
 # the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP
 # 127.0.0.1:7879); Ctrl-C drains and stops it.
-run: all
+run:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory all
 	$(DAEMON)
 
 # make install [PREFIX=/usr/local] [DESTDIR=]: programs, libraries, headers,
@@ -337,19 +349,19 @@ oom: $(BUILD)/tests/test_oom
 	MP_OOM_FULL=1 $(BUILD)/tests/test_oom
 
 # Attack suite (prints figures, about 3 minutes; README "Attack suite").
-attack: $(CLI) $(DAEMON)
+attack: deps-first $(CLI) $(DAEMON)
 	CORPUS=$(CORPUS) /usr/bin/python3 tests/attack/attack.py $(dir $(CLI))
 
 # Section sweep (prints the outcomes by code; README "Section sweep"):
 # every closed mesh of libcgal-demo cut along x, y and z, about 10 minutes.
-sweep: $(CLI)
+sweep: deps-first $(CLI)
 	/usr/bin/python3 tests/sweep/sweep.py $(dir $(CLI))
 
 # Load test (prints figures; see README "Load test").
-loadtest: $(CLI) $(DAEMON)
+loadtest: deps-first $(CLI) $(DAEMON)
 	CORPUS=$(CORPUS) /usr/bin/python3 tests/load/loadtest.py $(dir $(CLI))
 
 # Scale-out test (prints figures): three daemons behind HAProxy, one killed
 # mid-run and restarted; see README "Scale-out".
-scaletest: $(CLI) $(DAEMON)
+scaletest: deps-first $(CLI) $(DAEMON)
 	CORPUS=$(CORPUS) /usr/bin/python3 tests/scale/scaletest.py $(dir $(CLI))

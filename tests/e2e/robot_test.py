@@ -35,7 +35,7 @@ BIN = os.path.join(sys.argv[1], "medialpart")
 HERE = os.path.dirname(os.path.abspath(__file__))
 LAYERS = os.path.join(HERE, "..", "data", "layers")
 CORPUS = os.environ.get("CORPUS", os.path.join(HERE, "..", "data", "corpus"))
-DATA = "/usr/share/doc/libcgal-demo/data.tar.gz"
+DATA = "/usr/share/doc/libcgal-dev/data.tar.gz"  # (from libcgal-demo)
 TMP = tempfile.mkdtemp(prefix="mp-robot-")
 passed = failed = 0
 
