@@ -59,7 +59,7 @@ def usage_blocks_are_the_tools_help():
 def the_package_list_is_make_deps():
     mk = open(os.path.join(ROOT, "Makefile")).read()
     want = re.search(r"DEB_PACKAGES := (.*?)\n\n", mk, re.S).group(1).replace("\\\n", " ").split()
-    got = re.search(r"`make deps` \(run by every other target\) installs what is missing with `apt-get`: `([^`]*)`",
+    got = re.search(r"`make deps` \([^)]*\) installs what is missing with `apt-get`: `([^`]*)`",
                     text()).group(1).split()
     assert got == want, (got, want)
 
