@@ -42,11 +42,11 @@ endif
 # Sanitizer builds keep their libraries apart from the release ones in lib/.
 LIBDIR := $(if $(filter 1,$(SANITIZE)),$(BUILD)/lib,lib)
 
-WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes
+WARN := -Wall -Wextra -Wshadow -Wstrict-prototypes -pedantic
 CFLAGS ?= $(OPT) -g
 CXXFLAGS ?= $(OPT) -g
 ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
-ALL_CXXFLAGS := -std=c++17 -Wall -Wextra $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
+ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select faces place balance power robot cells check follow partition repair mesh

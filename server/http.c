@@ -347,7 +347,7 @@ static void partition(hconn *hc)
     mp_http *h = hc->h;
     mp_srv *s = h->s;
     atomic_fetch_add(&s->metrics.requests_http, 1);
-    if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
+    if (s->draining) { respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance"); return; }
     size_t len = hc->body_len;
     mp_proto_limits lim = mp_srv_limits(s);
     if (len >= MP_PARSER_ASYNC_BYTES) { /* parsed on the parser thread: the others go on meanwhile */
@@ -371,10 +371,10 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
 {
     mp_http *h = hc->h;
     mp_srv *s = h->s;
-    if (rc != MP_OK) return respond_error(hc, rc, err->msg);
+    if (rc != MP_OK) { respond_error(hc, rc, err->msg); return; }
     if (r->op != MP_OP_PARTITION) {
         mp_proto_request_free(r);
-        return respond_error(hc, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest");
+        { respond_error(hc, MP_EOP, "only \"op\": \"partition\" is served over HTTP; use the TCP protocol for the rest"); return; }
     }
     if (!strcmp(r->id, "null")) snprintf(r->id, sizeof r->id, "\"%s\"", hc->reqid); /* the job's id */
     hreq *q = calloc(1, sizeof *q);
@@ -385,7 +385,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         if (q && q->done) event_free(q->done);
         free(q);
         mp_proto_request_free(r);
-        return respond_error(hc, MP_ENOMEM, "out of memory");
+        { respond_error(hc, MP_ENOMEM, "out of memory"); return; }
     }
     q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->p.ndjson;
     if (r->mesh) q->mesh = 1, q->multi = 1;
@@ -493,15 +493,15 @@ static void parts(hconn *hc)
     mp_http *h = hc->h;
     mp_srv *s = h->s;
     atomic_fetch_add(&s->metrics.requests_http, 1);
-    if (s->draining) return respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance");
+    if (s->draining) { respond_error(hc, MP_EDRAIN, "the daemon is shutting down; send this to another instance"); return; }
     char why[256];
     json_t *args = mesh_args(hc, why, sizeof why);
-    if (!args) return respond_error(hc, MP_EREQUEST, why);
+    if (!args) { respond_error(hc, MP_EREQUEST, why); return; }
     size_t len;
     char *mesh = take_body(hc, &len);
     if (!mesh) {
         json_decref(args);
-        return respond_error(hc, MP_ENOMEM, "out of memory reading the mesh");
+        { respond_error(hc, MP_ENOMEM, "out of memory reading the mesh"); return; }
     }
     mp_proto_limits lim = mp_srv_limits(s);
     mp_proto_request *r;
@@ -537,11 +537,11 @@ static void get_resource(hconn *hc)
 {
     mp_http *h = hc->h;
     const char *path = hc->p.path;
-    if (!strcmp(path, "/healthz")) return respond(hc, 200, "text/plain", "ok\n", 3);
+    if (!strcmp(path, "/healthz")) { respond(hc, 200, "text/plain", "ok\n", 3); return; }
     if (!strcmp(path, "/readyz")) {
         int ready = !h->s->draining && mp_queue_length(h->s->queue) < mp_queue_capacity(h->s->queue);
         const char *t = ready ? "ready\n" : h->s->draining ? "draining\n" : "queue full\n";
-        return respond(hc, ready ? 200 : 503, "text/plain", t, strlen(t));
+        { respond(hc, ready ? 200 : 503, "text/plain", t, strlen(t)); return; }
     }
     if (!strcmp(path, "/metrics")) {
         char *text = mp_metrics_render(&h->s->metrics, &h->s->cfg, mp_queue_length(h->s->queue),
@@ -562,20 +562,24 @@ static void route(hconn *hc)
     int is_post = is_post_path(path), known = page != NULL, cors = hc->h->s->cfg.cors_origin[0] != 0;
     for (size_t k = 0; k < 4; k++) known |= !strcmp(path, get_paths[k]);
     if (!known && !is_post)
-        return respond_error(hc, MP_ENOTFOUND, "no such resource (GET / for the page; POST /v1/partition /v1/parts; "
-                                               "GET /healthz /readyz /metrics /v1/version)");
+        { respond_error(hc, MP_ENOTFOUND, "no such resource (GET / for the page; POST /v1/partition /v1/parts; "
+                                               "GET /healthz /readyz /metrics /v1/version)"); return; }
     /* OPTIONS is a method here only when other origins may call (CORS) */
     hc->allow = is_post ? (cors ? "POST, OPTIONS" : "POST") : cors ? "GET, HEAD, OPTIONS" : "GET, HEAD";
-    if (!strcmp(m, "OPTIONS") && cors) return respond(hc, 204, "text/plain", "", 0); /* a preflight */
+    if (!strcmp(m, "OPTIONS") && cors) { respond(hc, 204, "text/plain", "", 0); return; } /* a preflight */
     int get = !strcmp(m, "GET") || !strcmp(m, "HEAD");
     if (is_post ? strcmp(m, "POST") : !get) {
         char why[200];
         snprintf(why, sizeof why, "%s is not allowed on %.100s: use %s", m, path, hc->allow);
-        return respond_error(hc, MP_EMETHOD, why);
+        { respond_error(hc, MP_EMETHOD, why); return; }
     }
     hc->allow = NULL;
-    if (page) return respond(hc, 200, page->type, (const char *)page->data, page->len);
-    if (is_post) return !strcmp(path, "/v1/parts") ? parts(hc) : partition(hc);
+    if (page) { respond(hc, 200, page->type, (const char *)page->data, page->len); return; }
+    if (is_post) {
+        if (!strcmp(path, "/v1/parts")) parts(hc);
+        else partition(hc);
+        return;
+    }
     get_resource(hc);
 }
 
@@ -656,25 +660,25 @@ static void on_data(mp_conn *c)
         size_t have = evbuffer_get_length(in), win = have < MP_HTTPP_MAX_HEAD + 2 ? have : MP_HTTPP_MAX_HEAD + 2;
         if (have) mp_conn_begin(c);
         const char *p = win ? (const char *)evbuffer_pullup(in, (ssize_t)win) : "";
-        if (!p) return refuse_request(hc, 503, "out of memory reading the request");
+        if (!p) { refuse_request(hc, 503, "out of memory reading the request"); return; }
         if (win && p[0] == '{' && hc->p.state == 0 && hc->p.scanned == 0) { /* a JSON line: a medialpart TCP client on the wrong port */
             char why[160];
             if (hc->h->s->tcp_port)
                 snprintf(why, sizeof why, "this is medialpartd's HTTP port: its JSON-lines TCP protocol is on port %d",
                          hc->h->s->tcp_port);
             else snprintf(why, sizeof why, "this is medialpartd's HTTP port, and its JSON-lines TCP protocol is off");
-            return refuse_request(hc, 400, why);
+            { refuse_request(hc, 400, why); return; }
         }
         size_t used, off, len;
         mp_httpp_step st = mp_httpp_feed(&hc->p, p, win, &used, &off, &len);
-        if (st == MP_HTTPP_ERROR) return refuse_request(hc, hc->p.status, hc->p.error);
+        if (st == MP_HTTPP_ERROR) { refuse_request(hc, hc->p.status, hc->p.error); return; }
         if (st == MP_HTTPP_DATA) {
             if (evbuffer_drain(in, off) || body_room(hc, len) || evbuffer_remove(in, hc->body + hc->body_len, len) != (int)len)
-                return refuse_request(hc, 503, "out of memory reading the body");
+                { refuse_request(hc, 503, "out of memory reading the body"); return; }
             hc->body_len += len;
             continue;
         }
-        if (evbuffer_drain(in, used)) return refuse_request(hc, 503, "out of memory reading the request");
+        if (evbuffer_drain(in, used)) { refuse_request(hc, 503, "out of memory reading the request"); return; }
         if (st == MP_HTTPP_MORE) return;
         if (st == MP_HTTPP_HEAD && !on_head(hc)) return;
         if (st == MP_HTTPP_DONE) dispatch(hc, route);

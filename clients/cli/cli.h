@@ -7,6 +7,7 @@
 #define MP_CLI_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "medialpart.h"
 #include "mesh.h"
@@ -36,7 +37,9 @@ typedef struct cli {
     mp_params p;
 } cli;
 
-extern const char cli_usage[];
+extern const char *const cli_usage[2];
+/* Prints the help text (both parts of cli_usage). */
+void cli_print_usage(FILE *f);
 
 /* Parses options after the command word; many = several inputs allowed.
  * Returns 0 or the exit status. */

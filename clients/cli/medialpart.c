@@ -29,7 +29,8 @@
 
 #define MAX_INPUT_BYTES (64u << 20) /* 64 MiB */
 
-const char cli_usage[] =
+/* The help text, in two parts (ISO C bounds one string literal at 4095). */
+const char *const cli_usage[2] = {
     "usage: medialpart partition LAYER.json [options] [--server HOST:PORT]\n"
     "       medialpart part MODEL.stl|.obj|.off | LAYERS_DIR_OR_FILES... [-o OUTDIR] [--server HOST:PORT] [options]\n"
     "       medialpart --version | --help\n"
@@ -74,6 +75,7 @@ const char cli_usage[] =
     "      --token T          the daemon's auth token, if it has one\n"
     "  -q, --quiet            no progress bar\n"
     "\n"
+    ,
     "part partitions every layer of a whole part: a mesh (STL binary or ASCII, OBJ, OFF) is\n"
     "sliced into layers; GeoJSON layers are files, or the *.json files of folders, in name\n"
     "order.  In-process on --jobs threads (default one per core), or on a medialpartd with\n"
@@ -98,7 +100,7 @@ const char cli_usage[] =
     "      --no-coherent      every layer on its own\n"
     "      --team N           plan the part for a team of N robots (default: the recommended team, from\n"
     "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer;\n"
-    "                         --team 0: no team, every layer its own N\n";
+    "                         --team 0: no team, every layer its own N\n"};
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -106,6 +108,12 @@ int cli_fail(int code, const char *fmt, const char *arg)
     fprintf(stderr, fmt, arg);
     fputc('\n', stderr);
     return mp_proto_code_exit(code); /* (the tables' exit column) */
+}
+
+void cli_print_usage(FILE *f)
+{
+    fputs(cli_usage[0], f);
+    fputs(cli_usage[1], f);
 }
 
 /* Strict number parsing: the whole argument must be a number. */
@@ -342,7 +350,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */
             break;
         case 'q': c->quiet = 1; break;
-        case 'h': fputs(cli_usage, stdout); exit(0);
+        case 'h': cli_print_usage(stdout); exit(0);
         case ':': return bad_option(opts, argv[optind - 1], 1);
         default: {
             char shortopt[3] = {'-', (char)optopt, 0};
@@ -564,11 +572,11 @@ int main(int argc, char **argv)
         return 0;
     }
     if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        fputs(cli_usage, stdout);
+        cli_print_usage(stdout);
         return 0;
     }
     if (argc < 2) {
-        fputs(cli_usage, stderr);
+        cli_print_usage(stderr);
         return 2;
     }
     if (argv[1][0] == '-') {

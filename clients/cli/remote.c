@@ -99,7 +99,7 @@ static void on_event(void *user, const mpc_event *e)
         if (r->out) r->n = 1;
     }
     if (k >= r->n) return;
-    if (e->kind == MPC_LAYER) return mesh_layer(r, k, e);
+    if (e->kind == MPC_LAYER) { mesh_layer(r, k, e); return; }
     if (e->kind == MPC_ROBOTS && r->bar) cli_bar_robots(e->robots);
     else if (e->kind == MPC_PROGRESS && r->bar) cli_bar(e->generation, e->generations, e->best);
     else if (e->kind == MPC_RESULT) keep_result(&r->out[k], e->result);
