@@ -951,11 +951,11 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     if (!j.site || !j.areas || !j.owner) goto nomem;
     if (!(w = calloc((size_t)r->robots, sizeof *w))) goto nomem;
     if (!p->nbases && warm_sites(&j)) { /* robots stay put when their cells balance as well (cells.h) */
-        int64_t t_warm = mp__now_ns();
+        int64_t t_warm = mp_now_ns();
         if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
         if (rc == MP_OK && r->imbalance.within_parts <= 1 + MP_CELLS_WARM_TOL) {
             r->search.placement = "warm";
-            r->timing_ms.cells = (double)(mp__now_ns() - t_warm) / 1e6;
+            r->timing_ms.cells = (double)(mp_now_ns() - t_warm) / 1e6;
             goto out;
         }
         if (rc != MP_OK && rc != MP_EGEOM) goto out;
@@ -965,9 +965,9 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     if (p->nbases) sites_at_bases(&j);
     else if ((rc = place_all(&j, err)) != MP_OK) goto out;
     if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
-    int64_t t_cells = mp__now_ns();
+    int64_t t_cells = mp_now_ns();
     if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
-    r->timing_ms.cells = (double)(mp__now_ns() - t_cells) / 1e6;
+    r->timing_ms.cells = (double)(mp_now_ns() - t_cells) / 1e6;
     goto out;
 nomem:
     rc = mp__seterr(err, MP_ENOMEM, "out of memory building the cells");

@@ -65,7 +65,7 @@ int mp_error_set(mp_error *err, int code, const char *fmt, ...)
     return code;
 }
 
-int64_t mp__now_ns(void)
+int64_t mp_now_ns(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -77,7 +77,7 @@ int mp__interrupted(const mp_ctx *ctx, mp_error *err)
     if (!ctx) return MP_OK;
     if (ctx->cancel && atomic_load_explicit(ctx->cancel, memory_order_relaxed))
         return mp__seterr(err, MP_ECANCELED, "canceled by the caller");
-    if (ctx->deadline_ns && mp__now_ns() > ctx->deadline_ns)
+    if (ctx->deadline_ns && mp_now_ns() > ctx->deadline_ns)
         return mp__seterr(err, MP_EDEADLINE, "deadline passed");
     return MP_OK;
 }

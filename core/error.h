@@ -17,7 +17,6 @@
 #define mp__seterr mp_error_set
 
 /* Monotonic clock in nanoseconds. */
-int64_t mp__now_ns(void);
 
 /* MP_OK, or MP_ECANCELED / MP_EDEADLINE (with err filled) when the context
  * asks the computation to stop.  ctx may be NULL. */

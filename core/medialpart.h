@@ -245,6 +245,10 @@ typedef struct mp_ctx {
                                  (see mp_result_follow for the robot ids) */
 } mp_ctx;
 
+/* The clock of mp_ctx.deadline_ns (CLOCK_MONOTONIC, ns): the one clock
+ * helper of the core, the daemon and the command line. */
+int64_t mp_now_ns(void);
+
 /* About 2 to 5 s of placement on one core of the development machine. */
 #define MP_DEFAULT_MAX_WORK 6e7
 

@@ -109,7 +109,7 @@ typedef struct run {
 
 static double lap(run *u)
 {
-    int64_t now = mp__now_ns();
+    int64_t now = mp_now_ns();
     double ms = (double)(now - u->t) / 1e6;
     u->t = now;
     return ms;
@@ -352,7 +352,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
     if (err) err->code = MP_OK, err->msg[0] = 0;
     int rc = mp_params_check(params, err);
     if (rc != MP_OK) return rc;
-    run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, mp__now_ns()};
+    run u = {ctx, calloc(1, sizeof(mp_result)), NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, mp_now_ns()};
     int64_t t0 = u.t;
     if (!u.r) return mp__seterr(err, MP_ENOMEM, "out of memory");
     u.r->params = *params;
@@ -374,7 +374,7 @@ int mp_partition(const mp_layer_in *layer, const mp_params *params, const mp_ctx
         rc = mp__seterr(err, MP_ENOMEM, "out of memory ordering the robots");
         goto done;
     }
-    u.r->timing_ms.total = (double)(mp__now_ns() - t0) / 1e6;
+    u.r->timing_ms.total = (double)(mp_now_ns() - t0) / 1e6;
 done:
     mp__mat_free(u.mat);
     mp__samples_free(u.s);

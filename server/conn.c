@@ -73,7 +73,7 @@ struct mp_conns {
 
 static int64_t now_ns(void)
 {
-    return mp_srv_now_ns();
+    return mp_now_ns();
 }
 
 /* --- closing --- */

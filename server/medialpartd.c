@@ -39,7 +39,7 @@ static void on_drain_tick(evutil_socket_t fd, short what, void *arg)
 {
     (void)fd, (void)what;
     daemon_t *d = arg;
-    int64_t waited = mp_srv_now_ns() - d->drain_start, limit = (int64_t)d->s.cfg.drain_timeout_ms * 1000000;
+    int64_t waited = mp_now_ns() - d->drain_start, limit = (int64_t)d->s.cfg.drain_timeout_ms * 1000000;
     if (d->s.live_jobs == 0 && mp_http_active(d->http) == 0 && mp_conns_unsent(d->conns) == 0) {
         mp_log(MP_LOG_INFO, "drained after %.0f ms; exiting", (double)waited / 1e6);
         event_base_loopexit(d->s.base, NULL);
@@ -69,7 +69,7 @@ static void on_signal(evutil_socket_t sig, short what, void *arg)
     mp_log(MP_LOG_INFO, "signal %d: draining (%ld jobs in flight, up to %ld ms)", (int)sig, d->s.live_jobs,
            d->s.cfg.drain_timeout_ms);
     d->s.draining = 1;
-    d->drain_start = mp_srv_now_ns();
+    d->drain_start = mp_now_ns();
     mp_tcp_stop_accepting(d->tcp);
     struct timeval tv = {0, 50000};
     event_add(d->drain_timer, &tv);

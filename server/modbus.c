@@ -72,9 +72,7 @@ uint16_t mp_modbus_error_register(int code)
 
 static int64_t now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+    return mp_now_ns() / 1000000;
 }
 
 void mp_modbus_publish(void *bridge, const mp_job *j, const mp_msg *m)

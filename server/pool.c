@@ -82,10 +82,7 @@ static void on_progress(void *user, const mp_progress *pr)
     if (pr->stage == MP_STAGE_SELECT) {
         post_line(r->pool, j, mp_proto_event_robots(j->id, j->layer, pr->partial));
     } else if (pr->stage == MP_STAGE_PLACE) {
-        int64_t now = 0;
-        struct timespec ts;
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        now = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+        int64_t now = mp_now_ns();
         if (now - j->last_progress_ns < j->progress_ns && pr->generation < pr->generations) return;
         j->last_progress_ns = now;
         post_line(r->pool, j, mp_proto_event_progress(j->id, j->layer, pr->generation, pr->generations, pr->best));
@@ -199,9 +196,7 @@ static void *worker(void *arg)
     mp_pool *p = arg;
     mp_job *j;
     while ((j = mp_queue_pop(p->q)) != NULL) {
-        struct timespec ts;
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        j->started_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+        j->started_ns = mp_now_ns();
         atomic_fetch_add(&p->metrics->running, 1);
         run r = {p, j};
         mp_ctx ctx = {on_progress, &r, &j->cancel, j->deadline_ns, j->max_work, NULL};
@@ -217,8 +212,7 @@ static void *worker(void *arg)
             mp_proto_incident(mp_proto_layer_view(j->input), &j->params, &err);
             m = terminal(j, code, res, &err);
         }
-        clock_gettime(CLOCK_MONOTONIC, &ts);
-        double ms = (double)((int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec - j->started_ns) / 1e6;
+        double ms = (double)(mp_now_ns() - j->started_ns) / 1e6;
         if (m) m->run_ms = ms;
         if (!m || !m->sliced) /* a mesh read and sliced is no layer's job; its layers count */
             mp_metrics_job(p->metrics, m ? m->code : code, ms + (double)(j->started_ns - j->queued_ns) / 1e6, res);

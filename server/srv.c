@@ -23,13 +23,6 @@ mp_proto_limits mp_srv_limits(const mp_srv *s)
     return (mp_proto_limits){(size_t)s->cfg.max_layers, s->cfg.max_deadline_ms, (size_t)s->cfg.max_mesh_triangles};
 }
 
-int64_t mp_srv_now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
 static size_t slot(uint64_t id)
 {
     return (size_t)(id * 0x9e3779b97f4a7c15ULL >> 54); /* 1024 buckets */
@@ -84,7 +77,7 @@ void mp_sink_close(mp_srv *s, mp_sink *k)
         next = j->snext;
         j->sprev = j->snext = NULL;
         if (mp_queue_remove(s->queue, j)) {
-            mp_metrics_job(&s->metrics, MP_ECANCELED, (double)(mp_srv_now_ns() - j->queued_ns) / 1e6, NULL);
+            mp_metrics_job(&s->metrics, MP_ECANCELED, (double)(mp_now_ns() - j->queued_ns) / 1e6, NULL);
             free_job(s, j);
         } else {
             atomic_store(&j->cancel, 1); /* its terminal message frees it */
@@ -161,7 +154,7 @@ static mp_job *make_job(mp_srv *s, mp_sink *k, mp_proto_request *r, size_t layer
     if (j->publish && cap > 0 && r->params.robots == 0 && (j->params.max_robots == 0 || j->params.max_robots > cap))
         j->params.max_robots = cap;
     long dl = r->deadline_ms ? r->deadline_ms : s->cfg.max_deadline_ms;
-    j->queued_ns = mp_srv_now_ns();
+    j->queued_ns = mp_now_ns();
     j->deadline_ns = dl > 0 ? j->queued_ns + (int64_t)dl * 1000000 : 0;
     j->max_work = (double)s->cfg.max_work;
     j->progress_ns = (int64_t)s->cfg.progress_ms * 1000000;

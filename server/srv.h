@@ -113,6 +113,5 @@ char *mp_srv_stats_json(mp_srv *s);
  * max_layers, max_deadline_ms and max_mesh_triangles. */
 mp_proto_limits mp_srv_limits(const mp_srv *s);
 
-int64_t mp_srv_now_ns(void);
 
 #endif

@@ -30,9 +30,7 @@
 
 static double now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+    return (double)mp_now_ns() / 1e6;
 }
 
 /* One layer to partition: a slice of a mesh, or a GeoJSON file. */

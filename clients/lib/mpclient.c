@@ -46,6 +46,7 @@ struct mpc_client {
     char err[256];
 };
 
+/* (the client library links no core: its own monotonic clock) */
 static int64_t now_ms(void)
 {
     struct timespec ts;

@@ -145,9 +145,7 @@ static void robots256_table(void)
 
 static double now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+    return (double)mp_now_ns() / 1e6;
 }
 
 /* A whole part: MESH sliced every 1/150 of its height; reading and
