@@ -165,9 +165,20 @@ static int clashes(const size_t *genes, size_t n, size_t k)
 }
 
 typedef struct lm {
-    double *J, *A, *x, *B, *Bt; /* Jacobian n x n (dB_i / ds_k, per sample), normal matrix, step, areas */
+    double *J, *A, *x, *B; /* Jacobian n x n (dB_i / ds_k, per sample), normal matrix, step, areas */
     size_t *trial;
 } lm;
+
+/* Levenberg-Marquardt's damping: its start, the factor a refused step
+ * raises it by, the factor an accepted one lowers it by (after undoing
+ * that try's raise), its floor, and the tries per iteration.  Chosen when
+ * the refinement was written (not tuned since: the GA's basin matters
+ * more, MP_PLACE_ISLANDS). */
+#define MP_PLACE_LM_START 1e-3
+#define MP_PLACE_LM_RAISE 4.0
+#define MP_PLACE_LM_LOWER 3.0
+#define MP_PLACE_LM_FLOOR 1e-7
+#define MP_PLACE_LM_TRIES 8
 
 /* Jacobian of the cell areas with respect to sliding each site by one
  * sample (central differences; one-sided next to another site). */
@@ -194,18 +205,18 @@ static void jacobian(ga *g, const size_t *genes, lm *w)
  * normal equations for a step in samples, rounds it, and keeps it when the
  * objective falls (else raises the damping).  Stops when the rounded step
  * is zero, nothing helps, or the budget is spent. */
-static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx *ctx, mp_error *err)
+static int levenberg_marquardt(ga *g, size_t *genes, double *best, long budget, const mp_ctx *ctx, mp_error *err)
 {
     size_t n = g->n;
     lm w = {malloc(sizeof(double) * n * n), malloc(sizeof(double) * n * n), malloc(sizeof(double) * n),
-            malloc(sizeof(double) * n), malloc(sizeof(double) * n), malloc(sizeof(size_t) * n)};
+            malloc(sizeof(double) * n), malloc(sizeof(size_t) * n)};
     int rc = MP_OK;
-    if (!w.J || !w.A || !w.x || !w.B || !w.Bt || !w.trial) {
+    if (!w.J || !w.A || !w.x || !w.B || !w.trial) {
         rc = mp__seterr(err, MP_ENOMEM, "out of memory in the refinement");
         goto out;
     }
     long start = g->evals, reach = (long)fmax(1.0, (double)(g->hi - g->lo) / (2.0 * (double)n));
-    double f0 = fitness(g, genes), lam = 1e-3;
+    double f0 = fitness(g, genes), lam = MP_PLACE_LM_START;
     memcpy(w.B, g->areas, sizeof *w.B * n);
     while (g->evals - start + 2 * (long)n < budget) {
         if ((rc = mp__interrupted(ctx, err)) != MP_OK) goto out;
@@ -213,7 +224,7 @@ static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
         double mean = 0;
         for (size_t i = 0; i < n; i++) mean += w.B[i] / (double)n;
         int accepted = 0;
-        for (int tries = 0; tries < 8 && !accepted; tries++, lam *= 4) {
+        for (int tries = 0; tries < MP_PLACE_LM_TRIES && !accepted; tries++, lam *= MP_PLACE_LM_RAISE) {
             for (size_t a = 0; a < n; a++) { /* A = J^T J, x = -J^T r */
                 w.x[a] = 0;
                 for (size_t i = 0; i < n; i++) w.x[a] -= w.J[i * n + a] * (w.B[i] - mean);
@@ -240,7 +251,7 @@ static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
                 f0 = f;
                 memcpy(genes, w.trial, sizeof *genes * n);
                 memcpy(w.B, g->areas, sizeof *w.B * n);
-                lam = fmax(lam / 12, 1e-7); /* undo this try's *4 and relax */
+                lam = fmax(lam / (MP_PLACE_LM_RAISE * MP_PLACE_LM_LOWER), MP_PLACE_LM_FLOOR); /* undo this try's raise, lower */
                 accepted = 1;
             }
         }
@@ -248,7 +259,7 @@ static int newton(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
     }
     *best = f0;
 out:
-    free(w.J), free(w.A), free(w.x), free(w.B), free(w.Bt), free(w.trial);
+    free(w.J), free(w.A), free(w.x), free(w.B), free(w.trial);
     return rc;
 }
 
@@ -415,7 +426,7 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
         double f = w.fit[w.rank[0]];
         out->ga_objective = fmin(out->ga_objective, f);
         if (p->refine && n > 1) {
-            if ((rc = newton(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
+            if ((rc = levenberg_marquardt(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
             if ((rc = refine(&g, cand, &f, budget / 2, ctx, err)) != MP_OK) goto out;
         }
         if (warm && k == 0 && warm->n == n) { /* the warm sites themselves stand unless clearly beaten: robots */
