@@ -51,13 +51,13 @@ LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
 
 CORE_C := error rng validate bindex sample mat disks select faces place balance power robot cells check follow partition repair mesh
 CORE_CXX := geom_voronoi geom_mesh geom_clip geom_3mf
-PROTO_C := jsonmem jsonscan layer result svg request event team part incident
+PROTO_C := jsonmem jsonscan layer result svg codes request event team part slice incident
 SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/medialpart.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
+CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "request.h"
+#include "codes.h"
 #include "result.h"
 
 char *mp_proto_event_make(const char *id, const char *name, long layer, json_t *body, unsigned long failures)

@@ -20,7 +20,6 @@
 
 #include "medialpart.h"
 #include "mesh.h"
-#include "request.h"
 
 /* One layer of the part. */
 typedef struct mp_proto_row {
@@ -51,31 +50,6 @@ typedef struct mp_proto_part {
     int team;         /* the request's team, 0 = none */
 } mp_proto_part;
 
-/* Reads args - a partition_mesh request without its mesh_base64 (id,
- * params, publish, format, mesh_format, layer_height, first_z, z, axis) -
- * and the mesh bytes (malloc'ed, taken: the request's on success, freed
- * on failure) into a partition request with r->mesh set, to be sliced
- * (HTTP POST /v1/parts; over TCP mp_proto_request_parse does the same
- * from mesh_base64).  Codes and id_out as in mp_proto_request_from_json. */
-int mp_proto_part_request(const json_t *args, unsigned char *mesh, size_t len, const mp_proto_limits *lim,
-                          mp_proto_request **out, char *id_out, mp_error *err);
-
-/* Where slicing stops early, and how much room the caller has. */
-typedef struct mp_proto_slice_ctl {
-    const mp_ctx *ctx;      /* cancel and deadline (checked between layers); may be NULL */
-    size_t queue_capacity;  /* jobs the queue holds: more layers are MP_ETOOLARGE; 0 = no check */
-    size_t queue_free;      /* room in it now: more layers are MP_EBUSY */
-} mp_proto_slice_ctl;
-
-/* Slices r's mesh (r->mesh, from mp_proto_request_parse or
- * mp_proto_part_request) into r->layers and r->part, checking before the
- * costly steps: the triangles against lim->max_triangles once they are
- * read (the file's bytes are freed then), the layer count against
- * lim->max_layers and ctl's queue before the slicer (the mesh and its
- * AABB tree) is built.  MP_OK, or a code with err; r->mesh is NULL after
- * either. */
-int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, const mp_proto_slice_ctl *ctl,
-                           mp_error *err);
 
 /* The placement members of a mesh request (units, scale, rotate: degrees
  * about z or [x, y, z], center) into *pl and units (n bytes).  MP_OK or

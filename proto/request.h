@@ -12,41 +12,11 @@
 #include <jansson.h>
 #include <stddef.h>
 
+#include "codes.h"
 #include "layer.h"
 #include "medialpart.h"
 
-#define MP_PROTO_VERSION 1
 #define MP_PROTO_MAX_ID 128 /* bytes of a request id, as JSON text */
-
-/* Codes of the protocol and the daemon, after the core's: X(enum, name,
- * exit status, Modbus register, text), as MP_ERRORS (medialpart.h). */
-#define MP_PROTO_ERRORS(X)                                                        \
-    X(MP_EREQUEST, "invalid_request", 2, 101, "the request is not a valid request object") \
-    X(MP_EOP, "unknown_op", 2, 102, "the op is not known") \
-    X(MP_EVERSION, "unsupported_version", 2, 103, "the protocol version is not supported") \
-    X(MP_EBUSY, "busy", 1, 104, "the job queue is full; retry later") \
-    X(MP_EDRAIN, "shutting_down", 1, 105, "the daemon is shutting down") \
-    X(MP_EAUTH, "unauthorized", 1, 106, "authentication is required or failed") \
-    X(MP_ENOTFOUND, "not_found", 2, 107, "no such job") \
-    X(MP_ETIMEOUT, "timeout", 1, 108, "the client was too slow") \
-    X(MP_EFILE, "cannot_read", 2, 109, "a file cannot be opened, read or written (command line)") \
-    X(MP_EMETHOD, "method_not_allowed", 2, 110, "the HTTP method is not allowed on this path")
-
-enum {
-    MP_PROTO_FIRST = 100,
-#define MP__PENUM(e, name, exit, reg, text) e,
-    MP_PROTO_ERRORS(MP__PENUM)
-#undef MP__PENUM
-        MP_PROTO_LAST
-};
-
-/* Wire name of any code, core or protocol ("self_intersection", "busy"). */
-const char *mp_proto_code_name(int code);
-const char *mp_proto_strerror(int code);
-/* Exit status and Modbus register of any code, core or protocol (the
- * tables' columns; 1 and 255 for a code not in them). */
-int mp_proto_code_exit(int code);
-int mp_proto_code_register(int code);
 
 typedef enum mp_op { MP_OP_PARTITION, MP_OP_PING, MP_OP_CANCEL, MP_OP_STATS, MP_OP_HELLO } mp_op;
 
@@ -94,7 +64,7 @@ typedef struct mp_proto_request {
  * decoded there (jansson never lexes it: its long-string lexer is unsafe
  * when memory runs out, jansson #362); any other string over
  * MP_PROTO_MAX_STRING bytes is refused.  The mesh is not sliced here: the
- * request has r->mesh for mp_proto_request_slice (part.h). */
+ * request has r->mesh for mp_proto_request_slice (slice.h). */
 int mp_proto_request_parse(const char *buf, size_t len, const mp_proto_limits *lim,
                            mp_proto_request **out, char *id_out, mp_error *err);
 
@@ -103,5 +73,14 @@ int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp
                                char *id_out, mp_error *err);
 
 void mp_proto_request_free(mp_proto_request *r);
+
+/* Reads args - a partition_mesh request without its mesh_base64 (id,
+ * params, publish, format, mesh_format, layer_height, first_z, z, axis) -
+ * and the mesh bytes (malloc'ed, taken: the request's on success, freed
+ * on failure) into a partition request with r->mesh set, to be sliced
+ * (HTTP POST /v1/parts; over TCP mp_proto_request_parse does the same
+ * from mesh_base64).  Codes and id_out as in mp_proto_request_from_json. */
+int mp_proto_part_request(const json_t *args, unsigned char *mesh, size_t len, const mp_proto_limits *lim,
+                          mp_proto_request **out, char *id_out, mp_error *err);
 
 #endif

@@ -11,6 +11,7 @@
 #include "event.h"
 #include "incident.h"
 #include "part.h"
+#include "slice.h"
 #include "result.h"
 #include "svg.h"
 

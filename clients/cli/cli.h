@@ -1,7 +1,8 @@
 /*
- * cli.h - what the two halves of the medialpart command share: option
- * parsing, file reading, atomic output, the progress bar (medialpart.c),
- * and the daemon-backed commands (remote.c).
+ * cli.h - what the files of the medialpart command share: the options
+ * (options.c), file reading, atomic output and the progress bar
+ * (output.c), the daemon-backed commands (remote.c) and whole parts
+ * (part.c); main.c holds main and partition.
  */
 #ifndef MP_CLI_H
 #define MP_CLI_H
@@ -61,6 +62,10 @@ int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result
  * robot count; with --alpha-curve prints the curve on stdout. */
 void cli_curve(const cli *c, const mp_result *r);
 #define CLI_STEP_WARN 0.01
+/* The progress callback of an in-process partition: the bar on stderr. */
+void cli_progress(void *user, const mp_progress *p);
+/* Edit distance of two short strings ("did you mean"). */
+size_t cli_distance(const char *a, const char *b);
 void cli_bar_robots(int robots);
 void cli_bar(int generation, int generations, double best);
 

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "codes.h"
 #include "incident.h"
 #include "layer.h"
 #include "medialpart.h"

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "part.h"
+#include "slice.h"
 #include "request.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -35,6 +35,7 @@
 #include "jsonmem.h"
 #include "medialpart.h"
 #include "part.h"
+#include "slice.h"
 #include "request.h"
 #include "result.h"
 

@@ -1,11 +1,7 @@
 /*
- * medialpart.c - the command-line tool: partitions one layer in-process.
- *
- *   medialpart partition LAYER.json [-o result.json] [--svg picture.svg] ...
- *
- * Exit status: 0 success, 2 bad input or parameters (message
- * "medialpart: CODE: message" on stderr, no output file written), 1
- * internal error.
+ * options.c - the command line's words: the help text, the options of
+ * partition and part (cli_parse, with "did you mean"), the robot model's
+ * and the bases' arguments, and the one exit rule (cli_fail).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -18,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "codes.h"
 #include "incident.h"
 #include "jsonmem.h"
 #include "layer.h"
@@ -26,8 +23,6 @@
 #include "request.h"
 #include "result.h"
 #include "svg.h"
-
-#define MAX_INPUT_BYTES (64u << 20) /* 64 MiB */
 
 /* The help text, in two parts (ISO C bounds one string literal at 4095). */
 const char *const cli_usage[2] = {
@@ -215,7 +210,7 @@ static int bases_arg(const char *path, cli *c)
 }
 
 /* Edit distance of a and b (short strings), for "did you mean". */
-static size_t distance(const char *a, const char *b)
+size_t cli_distance(const char *a, const char *b)
 {
     size_t n = strlen(b), row[64];
     if (n >= 64) return 99;
@@ -248,7 +243,7 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
     const char *near = NULL;
     size_t best = 3;
     for (const struct option *o = opts; o->name; o++) {
-        size_t d = distance(base, o->name);
+        size_t d = cli_distance(base, o->name);
         if (d < best || (d == best && near && strlen(o->name) < strlen(near))) best = d, near = o->name;
     }
     if (near) fprintf(stderr, "medialpart: invalid_parameter: unknown option '%s' (did you mean --%s?)\n", arg, near);
@@ -370,225 +365,3 @@ int cli_parse(int argc, char **argv, cli *c, int many)
     return 0;
 }
 
-char *cli_slurp(const char *path, size_t *len, int *code, char *why, size_t whylen)
-{
-    struct stat st;
-    if (strcmp(path, "-") && stat(path, &st) == 0 && S_ISDIR(st.st_mode)) {
-        *code = MP_EPARAM;
-        snprintf(why, whylen, "'%s' is a folder, not a layer file: 'medialpart part %s' partitions every layer in it",
-                 path, path);
-        return NULL;
-    }
-    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
-    char *buf = NULL;
-    size_t cap = 0, n = 0;
-    *code = MP_EFILE;
-    if (!f) {
-        snprintf(why, whylen, "cannot open '%s': %s", path, strerror(errno));
-        return NULL;
-    }
-    for (;;) {
-        if (n == cap) {
-            cap = cap ? 2 * cap : 65536;
-            char *b = realloc(buf, cap + 1);
-            if (!b) {
-                *code = MP_ENOMEM;
-                snprintf(why, whylen, "out of memory reading '%s'", path);
-                goto fail;
-            }
-            buf = b;
-        }
-        size_t k = fread(buf + n, 1, cap - n, f);
-        n += k;
-        if (n > MAX_INPUT_BYTES) {
-            *code = MP_ETOOLARGE;
-            snprintf(why, whylen, "'%s' is larger than %u bytes", path, MAX_INPUT_BYTES);
-            goto fail;
-        }
-        if (k == 0) break;
-    }
-    if (ferror(f)) {
-        snprintf(why, whylen, "cannot read '%s'", path);
-        goto fail;
-    }
-    if (f != stdin) fclose(f);
-    buf[n] = 0; /* the buffer has room for it: callers may treat it as a string */
-    *len = n;
-    return buf;
-fail:
-    if (f != stdin) fclose(f);
-    free(buf);
-    return NULL;
-}
-
-void cli_curve(const cli *c, const mp_result *r)
-{
-    double a = r->params.alpha;
-    if (r->stop_margin < CLI_STEP_WARN) {
-        for (size_t k = 0; k < r->nalpha; k++) {
-            const mp_alpha_step *s = &r->alpha_curve[k];
-            if (!(s->from < a && a <= s->to)) continue;
-            const mp_alpha_step *lo = k > 0 ? s - 1 : NULL, *hi = k + 1 < r->nalpha ? s + 1 : NULL;
-            fprintf(stderr, "medialpart: warning: alpha %g is %.4f from a step of the robot count: %d robots for alpha "
-                    "in (%.4f, %.4f]", a, r->stop_margin, s->robots, s->from, s->to);
-            if (lo) fprintf(stderr, ", %d just below", lo->robots);
-            if (hi) fprintf(stderr, ", %d just above", hi->robots);
-            fputs(" (--alpha-curve shows them all)\n", stderr);
-        }
-    }
-    if (!c->alpha_curve) return;
-    printf("| alpha from (excl.) | alpha to (incl.) | robots | selected vertices |\n|---|---|---|---|\n");
-    for (size_t k = 0; k < r->nalpha; k++) {
-        const mp_alpha_step *s = &r->alpha_curve[k];
-        printf("| %.4f | %.4f | %d | %zu |%s\n", s->from, s->to, s->robots, s->selected,
-               s->from < a && a <= s->to ? " <- alpha" : "");
-    }
-}
-
-void cli_bar_robots(int robots)
-{
-    fprintf(stderr, "\rmedialpart: %d robots suggested%30s\n", robots, "");
-}
-
-void cli_bar(int generation, int generations, double best)
-{
-    if (generations <= 0) return;
-    int w = 40, done = (int)((double)w * generation / generations);
-    fprintf(stderr, "\rplacing [%.*s%*s] %3d/%d  objective %.4g", done, "========================================",
-            w - done, "", generation, generations, best);
-}
-
-static void progress_bar(void *user, const mp_progress *p)
-{
-    (void)user;
-    if (p->stage == MP_STAGE_SELECT) cli_bar_robots(p->partial->robots);
-    if (p->stage == MP_STAGE_PLACE) cli_bar(p->generation, p->generations, p->best);
-}
-
-void cli_layer_name(const char *file, char *name, size_t n)
-{
-    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
-    size_t len = strlen(base);
-    snprintf(name, n, "%.*s", (int)(len > 5 ? len - 5 : len), base);
-}
-
-int cli_write_geojson(const char *path, const mp_result *r)
-{
-    json_t *g = mp_proto_result_geojson(r);
-    char *text = g ? mp_proto_dump(g) : NULL;
-    json_decref(g);
-    int rc = !text ? cli_fail(MP_ENOMEM, "%s", "out of memory writing the GeoJSON")
-             : cli_write_atomic(path, NULL, NULL, text) ? cli_fail(MP_EPARAM, "cannot write '%s'", path)
-                                                         : 0;
-    free(text);
-    return rc;
-}
-
-int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
-{
-    char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) return -1;
-    int bad = text ? fputs(text, f) < 0 || fputc('\n', f) < 0 : mp_proto_svg_write(f, layer, r) != 0;
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return -1;
-    }
-    return 0;
-}
-
-static int partition(int argc, char **argv)
-{
-    cli c = {0};
-    mp_params_init(&c.p);
-    int rc = cli_parse(argc, argv, &c, 0);
-    if (rc) return rc;
-    if (c.server) return cli_remote_partition(&c);
-    size_t len = 0;
-    int code;
-    char why[512];
-    char *buf = cli_slurp(c.input, &len, &code, why, sizeof why);
-    if (!buf) return cli_fail(code, "%s", why);
-    const char *kind = mp_mesh_sniff(buf, len);
-    if (kind) {
-        free(buf);
-        return cli_fail(MP_EGEOJSON, !strcmp(kind, "svg")
-                                         ? "'%s' is an SVG picture, not a GeoJSON layer"
-                                         : "'%s' is a mesh, not a GeoJSON layer: 'medialpart part MODEL --layer-height H' "
-                                           "slices it and partitions every layer",
-                        c.input);
-    }
-    mp_error err;
-    mp_proto_layer *layer;
-    code = mp_proto_layer_parse(buf, len, &layer, &err);
-    free(buf);
-    if (code != MP_OK) return cli_fail(code, "%s", err.msg);
-    int want_mat = c.p.want_mat;
-    if (c.svg) c.p.want_mat = 1; /* the picture draws the MAT */
-    mp_ctx ctx = {0};
-    ctx.max_work = c.max_work;
-    if (!c.quiet && isatty(2)) ctx.progress = progress_bar;
-    mp_result *r;
-    code = mp_partition(mp_proto_layer_view(layer), &c.p, &ctx, &r, &err);
-    if (ctx.progress) fputc('\n', stderr);
-    mp_proto_incident(mp_proto_layer_view(layer), &c.p, &err);
-    if (code != MP_OK) {
-        mp_proto_layer_free(layer);
-        return cli_fail(code, "%s", err.msg);
-    }
-    r->params.want_mat = want_mat;
-    mp_mat_graph *g = r->graph;
-    if (!want_mat) r->graph = NULL;
-    json_t *doc = mp_proto_result_json(r, 0);
-    char *text = doc ? mp_proto_dump(doc) : NULL;
-    json_decref(doc);
-    r->graph = g;
-    rc = 0;
-    if (!text) {
-        rc = cli_fail(MP_ENOMEM, "%s", "out of memory writing the result");
-    } else if (c.output && strcmp(c.output, "-")) {
-        if (cli_write_atomic(c.output, NULL, r, text)) rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.output);
-    } else if (!c.alpha_curve && puts(text) < 0) {
-        rc = 1;
-    }
-    if (!rc) cli_curve(&c, r);
-    if (!rc && c.svg && cli_write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
-        rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.svg);
-    if (!rc && c.geojson) rc = cli_write_geojson(c.geojson, r);
-    free(text);
-    mp_result_free(r);
-    mp_proto_layer_free(layer);
-    return rc;
-}
-
-int main(int argc, char **argv)
-{
-    mp_proto_json_install(); /* out of memory reads as out_of_memory (jsonmem.h) */
-    if (argc >= 2 && strcmp(argv[1], "partition") == 0) return partition(argc - 1, argv + 1);
-    if (argc >= 2 && strcmp(argv[1], "part") == 0) return cli_part(argc - 1, argv + 1);
-    if (argc >= 2 && strcmp(argv[1], "--version") == 0) {
-        printf("medialpart %s\n", MP_VERSION);
-        return 0;
-    }
-    if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        cli_print_usage(stdout);
-        return 0;
-    }
-    if (argc < 2) {
-        cli_print_usage(stderr);
-        return 2;
-    }
-    if (argv[1][0] == '-') {
-        fprintf(stderr, "medialpart: invalid_parameter: '%s' before a command: options follow the command, as in "
-                "'medialpart partition [options] LAYER.json' (medialpart --help)\n", argv[1]);
-        return 2;
-    }
-    const char *near = distance(argv[1], "partition") <= 2 ? "partition" : distance(argv[1], "part") <= 1 ? "part" : NULL;
-    if (near)
-        fprintf(stderr, "medialpart: invalid_parameter: unknown command '%s' (did you mean '%s'?)\n", argv[1], near);
-    else
-        fprintf(stderr, "medialpart: invalid_parameter: '%s' is not a command: 'medialpart partition %s' partitions a "
-                "layer, 'medialpart part %s' a whole part (medialpart --help)\n", argv[1], argv[1], argv[1]);
-    return 2;
-}

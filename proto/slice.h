@@ -1,0 +1,30 @@
+/*
+ * slice.h - a mesh request sliced into the layers of a request (proto
+ * slice): the mesh read, placed, checked against the limits, cut at its
+ * heights (part.h says how a part's rows and events look).
+ */
+#ifndef MP_PROTO_SLICE_H
+#define MP_PROTO_SLICE_H
+
+#include "medialpart.h"
+#include "part.h"
+#include "request.h"
+
+/* Where slicing stops early, and how much room the caller has. */
+typedef struct mp_proto_slice_ctl {
+    const mp_ctx *ctx;      /* cancel and deadline (checked between layers); may be NULL */
+    size_t queue_capacity;  /* jobs the queue holds: more layers are MP_ETOOLARGE; 0 = no check */
+    size_t queue_free;      /* room in it now: more layers are MP_EBUSY */
+} mp_proto_slice_ctl;
+
+/* Slices r's mesh (r->mesh, from mp_proto_request_parse or
+ * mp_proto_part_request) into r->layers and r->part, checking before the
+ * costly steps: the triangles against lim->max_triangles once they are
+ * read (the file's bytes are freed then), the layer count against
+ * lim->max_layers and ctl's queue before the slicer (the mesh and its
+ * AABB tree) is built.  MP_OK, or a code with err; r->mesh is NULL after
+ * either. */
+int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, const mp_proto_slice_ctl *ctl,
+                           mp_error *err);
+
+#endif
