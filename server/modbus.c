@@ -62,7 +62,7 @@ static int32_t um(double mm)
 }
 
 /* Register 7: a fixed number per error, the tables' register column
- * (MP_ERRORS, MP_PROTO_ERRORS; README "Modbus TCP bridge" lists them):
+ * (MP_ERRORS, MP_PROTO_ERRORS; docs/modbus.md lists them):
  * the core's codes from 1, the daemon's from 101, 255 for a code in
  * neither. */
 uint16_t mp_modbus_error_register(int code)

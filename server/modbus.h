@@ -9,7 +9,7 @@
  *   4-5    layer z in um (int32, high word first; 0 without z)
  *   6      heartbeat, +1 every second
  *   7      error of the last failed job (0 none): a fixed number per error
- *          code, see mp_modbus_error_register (README "Modbus TCP bridge")
+ *          code, see mp_modbus_error_register (docs/modbus.md)
  *   8      sites published (<= MP_MB_MAX_SITES)
  *   9      the request's team size ("team"; 0 = none): register 0 is the
  *          layer's active robots, at most this many

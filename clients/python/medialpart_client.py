@@ -94,7 +94,7 @@ class Client:
         return self._t.events(id)
 
     def partition(self, layer, **params):
-        """Partitions one layer and returns the result dict (README "Result JSON");
+        """Partitions one layer and returns the result dict (docs/reference.md, "Result JSON");
         raises MedialpartError on an error event."""
         result = None
         for e in self.events(self.submit(layer=layer, **params)):

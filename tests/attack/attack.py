@@ -2,7 +2,7 @@
 """make attack: every attack of issues 10 and 18 against the real daemon,
 at full size, with figures (RSS peak, slots, log lines, the latency a real client
 sees).  Bounded in time (about 3 minutes).  Prints a Markdown table (the
-README's "Attack suite" table is this output) and exits 1 when a defence
+docs/daemon.md's "Attack suite" table is this output) and exits 1 when a defence
 does not hold.  Usage: attack.py BIN_DIR"""
 import json, os, socket, statistics, subprocess, sys, threading, time
 
