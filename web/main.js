@@ -104,8 +104,10 @@ function showRow(k) {
 async function runMesh() {
   state.rows = [];
   state.results = [];
+  state.summary = null;
+  $("dl-summary").disabled = true;
   $("part").hidden = false;
-  const q = { layer_height: $("layer-height").value, ...params() };
+  const q = { layer_height: $("layer-height").value, svg: true, ...params() }; /* (svg: each layer's picture.svg) */
   if ($("team").value) q.team = Number($("team").value);
   let total = 0, done = 0;
   await partitionMesh(state.mesh, q, (e) => {
@@ -120,6 +122,8 @@ async function runMesh() {
       status(`layer ${done} / ${total}`);
     } else if (e.event === "summary") {
       state.rows = e.summary.layers;
+      state.summary = e.summary;
+      $("dl-summary").disabled = false;
       showPart(e.summary);
       const s = $("z-slider");
       s.max = String(state.rows.length - 1);
@@ -194,6 +198,8 @@ $("dl-json").addEventListener("click", () => {
   const { svg, ...plain } = state.result;
   save(state.layerName + ".result.json", "application/json", JSON.stringify(plain, null, 1));
 });
+$("dl-summary").addEventListener("click", () =>
+  save(state.layerName + ".summary.json", "application/json", JSON.stringify(state.summary, null, 1)));
 $("dl-svg").addEventListener("click", () => save(state.layerName + ".svg", "image/svg+xml", state.result.svg || ""));
 $("dl-geojson").addEventListener("click", () =>
   save(state.layerName + ".geojson", "application/geo+json", JSON.stringify(geojson(state.result))));

@@ -165,6 +165,8 @@ def a_whole_part_with_a_z_slider():
     prow = B.find_elements(By.CSS_SELECTOR, "table#part-robots tr.part-robot-row")
     assert [int(r.find_elements(By.TAG_NAME, "td")[1].text) for r in prow] == ids, (ids, len(prow))
     assert all(r.get("time_s", 0) > 0 for r in summary if r.get("robots")), summary
+    assert all(r.get("svg", "").startswith("<?xml") for r in results if r), "a mesh layer's picture.svg is empty"
+    assert B.find_element(By.ID, "dl-summary").is_enabled()  # the part's summary downloads too
     B.save_screenshot(os.path.join(SHOTS, "web-part.png"))
 
 
