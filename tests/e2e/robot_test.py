@@ -262,22 +262,15 @@ def a_thin_walled_part_gets_a_team_of_tens():
 
 
 def cgal_mesh(name, side):
+    """A mesh of libcgal-demo's data scaled so its longest side is side mm
+    (sweep.py's scaling), as an OFF file here."""
+    sys.path.insert(0, os.path.join(HERE, "..", "sweep"))
+    import sweep  # noqa: E402
     with tarfile.open(DATA) as t:
-        m = next(x for x in t.getmembers() if x.name.endswith("meshes/" + name))
-        text = t.extractfile(m).read().decode()
-    lines = [l for l in (x.split("#")[0].strip() for x in text.split("\n")) if l]
-    head = lines[0][3:].split() or lines[1].split()
-    at = 1 if lines[0][3:].split() else 2
-    nv, nf = int(head[0]), int(head[1])
-    pts = [list(map(float, lines[at + k].split()[:3])) for k in range(nv)]
-    lo = [min(p[a] for p in pts) for a in range(3)]
-    hi = [max(p[a] for p in pts) for a in range(3)]
-    k = side / max(h - l for h, l in zip(hi, lo))
+        text = t.extractfile(next(x for x in t.getmembers() if x.name.endswith("meshes/" + name))).read().decode()
     path = os.path.join(TMP, "%s_%g.off" % (name, side))
     with open(path, "w") as f:
-        f.write("OFF\n%d %d 0\n" % (nv, nf))
-        f.write("".join("%.9g %.9g %.9g\n" % tuple((p[a] - lo[a]) * k for a in range(3)) for p in pts))
-        f.write("\n".join(lines[at + nv:at + nv + nf]) + "\n")
+        f.write(sweep.scaled_off(text, side)[0])
     return path
 
 

@@ -24,9 +24,11 @@ FAST = ["anchor.off", "cactus.off", "elephant.off", "pyramid.off", "rotor.off", 
 INTERNAL = {"out_of_memory", "internal", "geometry_failed"}
 
 
-def scaled_off(text):
+def scaled_off(text, side=None):
     """The OFF text with its vertices scaled and moved so that the longest
-    side of the box is SIDE mm, from the origin; None if not a plain OFF."""
+    side of the box is side (default SIDE) mm, from the origin, and the
+    box's sides; None if not a plain OFF."""
+    side = SIDE if side is None else side
     words = text.split("\n")
     lines = [l.split("#")[0].strip() for l in words]
     lines = [l for l in lines if l]
@@ -38,7 +40,7 @@ def scaled_off(text):
     pts = [list(map(float, lines[at + k].split()[:3])) for k in range(nv)]
     lo = [min(p[a] for p in pts) for a in range(3)]
     hi = [max(p[a] for p in pts) for a in range(3)]
-    s = SIDE / max(h - l for h, l in zip(hi, lo))
+    s = side / max(h - l for h, l in zip(hi, lo))
     out = ["OFF", "%d %d 0" % (nv, nf)]
     out += ["%.9g %.9g %.9g" % tuple((p[a] - lo[a]) * s for a in range(3)) for p in pts]
     out += lines[at + nv:at + nv + nf]
@@ -153,4 +155,5 @@ def main():
     sys.exit(1 if internal or (mode and sw.layers == 0) else 0)
 
 
-main()
+if __name__ == "__main__":
+    main()
