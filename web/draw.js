@@ -56,8 +56,8 @@ function polygonPathPoints(g) {
 export function drawPartition(svg, result, geometry, opts) {
   clear(svg);
   const b = extent(result, geometry);
-  const pad = 0.03 * Math.max(b.x1 - b.x0, b.y1 - b.y0);
-  svg.setAttribute("viewBox", `${b.x0 - pad} ${-b.y1 - pad} ${b.x1 - b.x0 + 2 * pad} ${b.y1 - b.y0 + 2 * pad}`);
+  const pad = 0.03 * Math.max(b.x1 - b.x0, b.y1 - b.y0), keyh = 0.07 * Math.max(b.x1 - b.x0, b.y1 - b.y0);
+  svg.setAttribute("viewBox", `${b.x0 - pad} ${-b.y1 - pad} ${b.x1 - b.x0 + 2 * pad} ${b.y1 - b.y0 + 2 * pad + keyh}`);
   const g = el("g", { transform: "scale(1,-1)" }, svg);
   const cells = el("g", { class: "cells" }, g);
   for (const c of result.cells) {
@@ -90,6 +90,29 @@ export function drawPartition(svg, result, geometry, opts) {
     const c = el("circle", { class: "site", cx: s.x, cy: s.y, r }, sites);
     el("title", {}, c).textContent = `site of robot ${result.cells[k] ? result.cells[k].robot : k}`;
   });
+  keys(svg, b, pad + keyh / 2, opts.mat && graph ? Math.max(...graph.vertices.map((v) => v[2]), 1e-12) : 0);
+}
+
+// A round length near a fifth of w: 1, 2 or 5 times a power of ten.
+function roundLength(w) {
+  const t = w / 5, p = Math.pow(10, Math.floor(Math.log10(t)));
+  return [1, 2, 5, 10].map((k) => k * p).reduce((a, c) => (Math.abs(c - t) < Math.abs(a - t) ? c : a));
+}
+
+// The picture's keys, in its bottom margin (below, at depth `below`): a
+// scale bar in mm and, with the medial axis shown, its colours' radius
+// scale (blue at radius 0 to red at the widest disk, as the axis is drawn).
+function keys(svg, b, below, rmax) {
+  const w = b.x1 - b.x0, len = roundLength(w), y = -b.y0 + below, fs = 0.022 * Math.max(w, b.y1 - b.y0);
+  const k = el("g", { class: "keys", "font-size": fs }, svg);
+  el("line", { class: "scale-bar", x1: b.x0, y1: y, x2: b.x0 + len, y2: y, stroke: "#222", "stroke-width": fs / 4 }, k);
+  el("text", { x: b.x0 + len + fs / 2, y: y + fs / 3 }, k).textContent = `${len} mm`;
+  if (!(rmax > 0)) return;
+  const x0 = b.x0 + 0.5 * w, n = 12, step = 0.3 * w / n;
+  for (let i = 0; i < n; i++)
+    el("rect", { class: "radius-key", x: x0 + i * step, y: y - fs / 3, width: step, height: fs / 1.5,
+      fill: `hsl(${240 - 240 * (i + 0.5) / n}, 80%, 42%)` }, k);
+  el("text", { x: x0, y: y - fs / 1.8 }, k).textContent = `medial axis radius 0 … ${rmax.toPrecision(3)} mm`;
 }
 
 // N(alpha) as steps; onPick(alpha) when one is clicked.

@@ -96,6 +96,12 @@ def a_layer_runs_in_the_browser():
     got = [[td.text for td in r.find_elements(By.TAG_NAME, "td")][1:] for r in rows]
     assert got == [[str(c["robot"]), "%.1f" % c["area"], "%.1f" % c["time_s"]] for c in want["cells"]], got[:3]
     assert B.find_elements(By.CSS_SELECTOR, "svg#view .mat") and B.find_elements(By.CSS_SELECTOR, "svg#view .disk")
+    # the keys: a scale bar in mm, and the medial axis's radius scale
+    bar = B.find_element(By.CSS_SELECTOR, "svg#view .keys .scale-bar")
+    assert float(bar.get_attribute("x2")) > float(bar.get_attribute("x1"))
+    keys = B.find_element(By.CSS_SELECTOR, "svg#view .keys").get_attribute("textContent")
+    assert " mm" in keys and "medial axis radius 0" in keys, keys
+    assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .keys .radius-key")) == 12
     assert len(B.find_elements(By.CSS_SELECTOR, "svg#curve .step")) == len(want["alpha_curve"])
     state = B.execute_script("return window.medialpartState.result")
     assert state["robots"] == n and state["imbalance"] == want["imbalance"], (state["imbalance"], want["imbalance"])
