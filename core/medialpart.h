@@ -367,8 +367,9 @@ typedef struct mp_result {
                                 of the largest inscribed disk */
     int slender;             /* thinness > MP_SLENDER_THINNESS */
     int robots_from_selection; /* N the selection (or params.robots) asked
-                                  for: always robots now (kept for the
-                                  result's readers) */
+                                  for, after the min_cell cap: robots is
+                                  this plus robots_for_reach (with bases:
+                                  the bases that reach the layer) */
     size_t nparts;           /* polygons of the layer */
     int *robots_by_part;     /* robots of each polygon (0: islands) */
     int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */

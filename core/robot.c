@@ -232,11 +232,3 @@ int mp__robot_cell(const mp_robot *rb, mp_cell *c, mp_error *err)
     c->time_s = k.print / rb->speed + k.travel / rb->travel;
     return rc;
 }
-
-int mp__robot_poly_time(const mp_robot *rb, const mp_cell_poly *poly, double *t, mp_error *err)
-{
-    cost k = {0, 0, {0, 0}, 0};
-    int rc = poly_cost(rb, poly, &k, err);
-    *t = k.print / rb->speed + k.travel / rb->travel;
-    return rc;
-}

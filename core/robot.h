@@ -34,7 +34,4 @@ int mp__robot_check(const mp_robot *rb, mp_error *err);
  * from its polygons and islands.  MP_OK, MP_ENOMEM or MP_EGEOM. */
 int mp__robot_cell(const mp_robot *rb, mp_cell *c, mp_error *err);
 
-/* The print time of one polygon on its own (s), into *t.  Same codes. */
-int mp__robot_poly_time(const mp_robot *rb, const mp_cell_poly *poly, double *t, mp_error *err);
-
 #endif

@@ -3,6 +3,8 @@
  */
 #include "codes.h"
 
+#include <string.h>
+
 static const char *const proto_names[] = {
 #define MP__PNAME(e, name, exit, reg, text) name,
     MP_PROTO_ERRORS(MP__PNAME)
@@ -49,4 +51,13 @@ const char *mp_proto_strerror(int code)
 {
     if (code > MP_PROTO_FIRST && code < MP_PROTO_LAST) return proto_texts[code - MP_PROTO_FIRST - 1];
     return mp_strerror(code);
+}
+
+int mp_proto_code_of(const char *name)
+{
+    for (int k = 0; k < MP__NCODES; k++)
+        if (!strcmp(mp_code_name(k), name)) return k;
+    for (int k = MP_PROTO_FIRST + 1; k < MP_PROTO_LAST; k++)
+        if (!strcmp(proto_names[k - MP_PROTO_FIRST - 1], name)) return k;
+    return -1;
 }

@@ -39,6 +39,8 @@ const char *mp_proto_strerror(int code);
 /* Exit status and Modbus register of any code, core or protocol (the
  * tables' columns; 1 and 255 for a code not in them). */
 int mp_proto_code_exit(int code);
+/* The code of a wire name, core or protocol; -1 when it is neither's. */
+int mp_proto_code_of(const char *name);
 int mp_proto_code_register(int code);
 
 #endif

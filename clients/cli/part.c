@@ -248,9 +248,8 @@ static void unplan(job *jobs, size_t n)
 /* The code of a wire name (MP_EINTERNAL when unknown). */
 static int code_of(const char *name)
 {
-    for (int k = 0; k < MP__NCODES; k++)
-        if (!strcmp(mp_code_name(k), name)) return k;
-    return MP_EINTERNAL;
+    int k = mp_proto_code_of(name);
+    return k < 0 ? MP_EINTERNAL : k;
 }
 
 /* A layer the daemon computed: its result (kept as text, read back for

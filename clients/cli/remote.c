@@ -113,11 +113,8 @@ static void on_event(void *user, const mpc_event *e)
  * neither table). */
 static int status_of(const char *code)
 {
-    for (int k = 0; k < MP__NCODES; k++)
-        if (!strcmp(code, mp_code_name(k))) return mp_proto_code_exit(k);
-    for (int k = MP_PROTO_FIRST + 1; k < MP_PROTO_LAST; k++)
-        if (!strcmp(code, mp_proto_code_name(k))) return mp_proto_code_exit(k);
-    return 1;
+    int k = mp_proto_code_of(code);
+    return k < 0 ? 1 : mp_proto_code_exit(k);
 }
 
 static int remote_error(const layer_out *o)
