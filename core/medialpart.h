@@ -158,20 +158,20 @@ typedef struct mp_robot {
 #define MP_ROBOT_WAIT 2.0
 #define MP_ROBOT_MIN_CELL 25.0 /* 5 x 5 mm: about 12 lines of 0.4 mm across */
 
-/* Parameters; mp_params_init() sets the documented defaults. */
+/* Parameters; mp_params_init() sets the defaults of MP_PARAMS below. */
 typedef struct mp_params {
-    double alpha;        /* stop when f(v_k)/f(v_1) < alpha; [0, 1], 0.2 */
+    double alpha;        /* stop when f(v_k)/f(v_1) < alpha */
     int max_robots;      /* cap on N; 0 = no cap */
     int robots;          /* > 0: use this N, skip selection (robot-centric) */
-    int samples;         /* total boundary samples, 1000 (ignored if spacing) */
+    int samples;         /* total boundary samples (ignored if spacing) */
     double spacing;      /* mm between samples; 0 = use samples */
-    int population;      /* GA population, 60 */
-    int generations;     /* GA generations (max), 50 */
-    int stall;           /* stop after this many generations without gain, 50 */
+    int population;      /* GA population */
+    int generations;     /* GA generations (max) */
+    int stall;           /* stop after this many generations without gain */
     int refine;          /* 1 = local search along the boundary after the GA */
     double prune_angle;  /* degrees; ridges whose samples subtend less are
-                            dropped as boundary noise (0 = keep all), 10 */
-    uint64_t seed;       /* 1; drives the placement only, never N */
+                            dropped as boundary noise (0 = keep all) */
+    uint64_t seed;       /* drives the placement only, never N */
     int want_mat;        /* 1 = return the MAT graph in the result */
     int select_hull;     /* 1 = MAT and selection on the layer's convex hull
                             (a hint for slender layers); cells stay on the
@@ -180,7 +180,7 @@ typedef struct mp_params {
                             never get robots of their own: they ride as
                             islands with a robot of another part (which
                             parts get robots is chosen for the least
-                            makespan, cells.h); 0.01 */
+                            makespan, cells.h) */
     int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
                             weights make every cell of a part the same
                             area), MP_BALANCE_TIME (the same, then the
@@ -198,6 +198,105 @@ typedef struct mp_params {
 } mp_params;
 
 enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
+
+/* The parameters' one table: every number and word of mp_params (all but
+ * the bases), from which the defaults and the checks (here), the JSON
+ * reader and writer (proto), the command line's options and help and the
+ * documentation's list (the CLI) are made.
+ *   X(name, arg, type, field, lo, hi, bounds, default, unit, help)
+ * name: the JSON member, params.NAME ("robot.KEY": KEY of the robot
+ * object), and with '-' for '_' the option --NAME (a flag whose default is
+ * on: --no-NAME; robot.KEY: KEY=V in --robot); arg: the option's value in
+ * the help; lo, hi: the range, MP_PARAM_OPEN_LO / _OPEN_HI excluding an
+ * end and MP_PARAM_NONE0 allowing 0 too, meaning none (null in JSON);
+ * unit: the unit, or for MP_PARAM_WORD the words, '|' between them, the
+ * field holding the word's index.  The order is the JSON writer's. */
+#define MP_PARAMS(X)                                                                                        \
+    X("alpha", "A", MP_PARAM_REAL, alpha, 0, 1, 0, 0.2, "",                                                 \
+      "the selection stops when a disk adds less than A times the first's area (higher: fewer robots)")    \
+    X("max_robots", "M", MP_PARAM_INT, max_robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                  \
+      "never suggest more than M robots (0: no cap)")                                                       \
+    X("robots", "N", MP_PARAM_INT, robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                          \
+      "use N robots, skip the selection (robot-centric mode; 0: the selection's N)")                       \
+    X("samples", "K", MP_PARAM_INT, samples, 16, MP_MAX_SAMPLES, 0, 1000, "",                               \
+      "boundary samples in total (unless spacing)")                                                         \
+    X("spacing", "H", MP_PARAM_REAL, spacing, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0, 0, "mm",   \
+      "boundary sample spacing, instead of samples (0: use samples)")                                       \
+    X("population", "P", MP_PARAM_INT, population, 2, MP_MAX_POPULATION, 0, 60, "", "GA population")        \
+    X("generations", "G", MP_PARAM_INT, generations, 0, MP_MAX_GENERATIONS, 0, 50, "",                      \
+      "GA generations at most")                                                                             \
+    X("stall", "S", MP_PARAM_INT, stall, 1, MP_MAX_GENERATIONS, 0, 50, "",                                  \
+      "stop the GA after S generations without gain")                                                       \
+    X("refine", "", MP_PARAM_FLAG, refine, 0, 1, 0, 1, "",                                                  \
+      "the local search along the boundary after the GA")                                                   \
+    X("prune_angle", "D", MP_PARAM_REAL, prune_angle, 0, 180, MP_PARAM_OPEN_HI, 10, "degrees",              \
+      "drop MAT ridges whose samples subtend less than D (0 keeps all)")                                   \
+    X("seed", "S", MP_PARAM_SEED, seed, 0, 9007199254740991.0, 0, 1, "",                                     \
+      "random seed: same input + parameters + seed = same output; drives the placement only, never N")     \
+    X("mat", "", MP_PARAM_FLAG, want_mat, 0, 1, 0, 0, "", "the MAT graph in the result")                    \
+    X("select_on", "WHAT", MP_PARAM_WORD, select_hull, 0, 1, 0, 0, "layer|hull",                            \
+      "count robots on the layer or on its convex hull (slender layers)")                                  \
+    X("min_part_area", "F", MP_PARAM_REAL, min_part_area, 0, 1, 0, 0.01, "",                                 \
+      "parts under this share of the layer's area are islands of another part's robot")                   \
+    X("balance", "MODE", MP_PARAM_WORD, balance, 0, 2, 0, MP_BALANCE_EXACT, "ga|exact|time",                \
+      "ga: the GA's cells as they are; exact: weights make the cells' areas equal; time: then their "      \
+      "print times, walls and islands included")                                                            \
+    X("robot.reach", "R", MP_PARAM_REAL, robot.reach, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0,   \
+      MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                         \
+    X("robot.line", "W", MP_PARAM_REAL, robot.line, 0, 100, MP_PARAM_OPEN_LO, MP_ROBOT_LINE, "mm",          \
+      "the printed line's width")                                                                           \
+    X("robot.speed", "V", MP_PARAM_REAL, robot.speed, 0, 1e4, MP_PARAM_OPEN_LO, MP_ROBOT_SPEED, "mm/s",     \
+      "print speed")                                                                                        \
+    X("robot.travel", "T", MP_PARAM_REAL, robot.travel, 0, 1e5, MP_PARAM_OPEN_LO, MP_ROBOT_TRAVEL, "mm/s",  \
+      "travel speed")                                                                                       \
+    X("robot.walls", "K", MP_PARAM_INT, robot.walls, 0, 100, 0, MP_ROBOT_WALLS, "", "perimeters per cell") \
+    X("robot.infill", "D", MP_PARAM_REAL, robot.infill, 0, 1, MP_PARAM_OPEN_LO, MP_ROBOT_INFILL, "",        \
+      "infill density (1: solid)")                                                                          \
+    X("robot.wait", "S", MP_PARAM_REAL, robot.wait, 0, 86400, 0, MP_ROBOT_WAIT, "s",                        \
+      "the pause between two layers")                                                                       \
+    X("robot.min_cell", "A", MP_PARAM_REAL, robot.min_cell, 0, 1e12, 0, MP_ROBOT_MIN_CELL, "mm²",           \
+      "the smallest cell worth a robot: N is at most the layer's area over it (0: no cap)")
+
+typedef enum mp_param_type {
+    MP_PARAM_REAL,  /* a number */
+    MP_PARAM_INT,   /* an integer (an int field) */
+    MP_PARAM_FLAG,  /* true or false (an int field, 0 or 1) */
+    MP_PARAM_SEED,  /* an integer up to 2^53 - 1 (a uint64_t field) */
+    MP_PARAM_WORD   /* one of the unit's words (an int field: its index) */
+} mp_param_type;
+enum { MP_PARAM_OPEN_LO = 1, MP_PARAM_OPEN_HI = 2, MP_PARAM_NONE0 = 4 };
+
+/* One row of MP_PARAMS. */
+typedef struct mp_param_info {
+    const char *name, *arg;
+    mp_param_type type;
+    double lo, hi;
+    int bounds;
+    double def;
+    const char *unit, *help;
+} mp_param_info;
+
+/* The rows: k in [0, mp_param_count()); NULL past the end. */
+size_t mp_param_count(void);
+const mp_param_info *mp_param_at(size_t k);
+/* The row named name ("alpha", "robot.reach"), or -1. */
+int mp_param_index(const char *name);
+/* Field k of p as a double, and set from one (the caller checks it). */
+double mp_param_get(const mp_params *p, size_t k);
+void mp_param_set(mp_params *p, size_t k, double v);
+/* MP_OK when v is a value of row k, else MP_EPARAM: "NAME must be
+ * DESCRIPTION, got V". */
+int mp_param_check(size_t k, double v, mp_error *err);
+/* What row k takes, in words: "a number in (0, 100] mm", "an integer in
+ * [1, 256], or 0", "'layer' or 'hull'", "true or false". */
+void mp_param_describe(size_t k, char *buf, size_t n);
+/* v as the table writes numbers: integers under 10^6 whole, others in
+ * the fewest digits that read back as v ("1e+07", "0.01"). */
+void mp_param_number(double v, char *buf, size_t n);
+/* The index of word among row k's words, or -1; and the word of index i
+ * into buf (empty when there is none). */
+int mp_param_word(size_t k, const char *word);
+void mp_param_word_at(size_t k, int i, char *buf, size_t n);
 
 void mp_params_init(mp_params *p);
 

@@ -19,61 +19,6 @@
 #include "robot.h"
 #include "select.h"
 
-void mp_params_init(mp_params *p)
-{
-    memset(p, 0, sizeof *p);
-    p->alpha = 0.2;
-    p->samples = 1000;
-    p->population = 60;
-    p->generations = 50;
-    p->stall = 50;
-    p->refine = 1;
-    p->prune_angle = 10;
-    p->seed = 1;
-    p->min_part_area = 0.01;
-    p->balance = MP_BALANCE_EXACT;
-    p->robot = (mp_robot){MP_ROBOT_REACH, MP_ROBOT_LINE, MP_ROBOT_SPEED, MP_ROBOT_TRAVEL, MP_ROBOT_WALLS,
-                          MP_ROBOT_INFILL, MP_ROBOT_WAIT, MP_ROBOT_MIN_CELL};
-}
-
-int mp_params_check(const mp_params *p, mp_error *err)
-{
-    if (!(p->alpha >= 0 && p->alpha <= 1))
-        return mp__seterr(err, MP_EPARAM, "alpha must be in [0, 1], got %g", p->alpha);
-    if (p->max_robots < 0 || p->max_robots > MP_MAX_ROBOTS)
-        return mp__seterr(err, MP_EPARAM, "max_robots must be in [0, %d], got %d", MP_MAX_ROBOTS, p->max_robots);
-    if (p->robots < 0 || p->robots > MP_MAX_ROBOTS)
-        return mp__seterr(err, MP_EPARAM, "robots must be in [0, %d], got %d", MP_MAX_ROBOTS, p->robots);
-    if (p->spacing == 0 && (p->samples < 16 || p->samples > MP_MAX_SAMPLES))
-        return mp__seterr(err, MP_EPARAM, "samples must be in [16, %d], got %d", MP_MAX_SAMPLES, p->samples);
-    if (!(p->spacing >= 0 && isfinite(p->spacing)))
-        return mp__seterr(err, MP_EPARAM, "spacing must be a finite number >= 0 mm, got %g", p->spacing);
-    if (p->population < 2 || p->population > MP_MAX_POPULATION)
-        return mp__seterr(err, MP_EPARAM, "population must be in [2, %d], got %d", MP_MAX_POPULATION, p->population);
-    if (p->generations < 0 || p->generations > MP_MAX_GENERATIONS)
-        return mp__seterr(err, MP_EPARAM, "generations must be in [0, %d], got %d", MP_MAX_GENERATIONS,
-                          p->generations);
-    if (p->stall < 1) return mp__seterr(err, MP_EPARAM, "stall must be >= 1, got %d", p->stall);
-    if (!(p->min_part_area >= 0 && p->min_part_area <= 1))
-        return mp__seterr(err, MP_EPARAM, "min_part_area must be in [0, 1] (a share of the layer's area), got %g",
-                          p->min_part_area);
-    if (p->balance != MP_BALANCE_GA && p->balance != MP_BALANCE_EXACT && p->balance != MP_BALANCE_TIME)
-        return mp__seterr(err, MP_EPARAM, "balance must be MP_BALANCE_GA, MP_BALANCE_EXACT or MP_BALANCE_TIME, got %d",
-                          p->balance);
-    if (p->nbases > MP_MAX_ROBOTS || (p->nbases && !p->bases))
-        return mp__seterr(err, MP_EPARAM, "bases: at most %d, and given when counted (got %zu)", MP_MAX_ROBOTS, p->nbases);
-    for (size_t k = 0; k < p->nbases; k++)
-        if (!isfinite(p->bases[k].x) || !isfinite(p->bases[k].y) || fabs(p->bases[k].x) > MP_MAX_COORD ||
-            fabs(p->bases[k].y) > MP_MAX_COORD)
-            return mp__seterr(err, MP_EPARAM, "bases[%zu]: (%g, %g) is not a point within %g mm", k, p->bases[k].x,
-                              p->bases[k].y, MP_MAX_COORD);
-    int rc = mp__robot_check(&p->robot, err);
-    if (rc != MP_OK) return rc;
-    if (!(p->prune_angle >= 0 && p->prune_angle < 180))
-        return mp__seterr(err, MP_EPARAM, "prune_angle must be in [0, 180) degrees, got %g", p->prune_angle);
-    return MP_OK;
-}
-
 void mp_result_free(mp_result *r)
 {
     if (!r) return;

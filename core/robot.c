@@ -11,28 +11,6 @@
 #include "geom.h"
 #include "validate.h"
 
-int mp__robot_check(const mp_robot *rb, mp_error *err)
-{
-    if (!(rb->reach >= 0 && rb->reach <= MP_MAX_COORD))
-        return mp__seterr(err, MP_EPARAM, "robot.reach must be in [0, %g] mm (0 = unlimited), got %g", MP_MAX_COORD,
-                          rb->reach);
-    if (!(rb->line > 0 && rb->line <= 100))
-        return mp__seterr(err, MP_EPARAM, "robot.line must be in (0, 100] mm, got %g", rb->line);
-    if (!(rb->speed > 0 && rb->speed <= 1e4))
-        return mp__seterr(err, MP_EPARAM, "robot.speed must be in (0, 10000] mm/s, got %g", rb->speed);
-    if (!(rb->travel > 0 && rb->travel <= 1e5))
-        return mp__seterr(err, MP_EPARAM, "robot.travel must be in (0, 100000] mm/s, got %g", rb->travel);
-    if (rb->walls < 0 || rb->walls > 100)
-        return mp__seterr(err, MP_EPARAM, "robot.walls must be in [0, 100], got %d", rb->walls);
-    if (!(rb->infill > 0 && rb->infill <= 1))
-        return mp__seterr(err, MP_EPARAM, "robot.infill must be in (0, 1], got %g", rb->infill);
-    if (!(rb->wait >= 0 && rb->wait <= 86400))
-        return mp__seterr(err, MP_EPARAM, "robot.wait must be in [0, 86400] s, got %g", rb->wait);
-    if (!(rb->min_cell >= 0 && rb->min_cell <= 1e12))
-        return mp__seterr(err, MP_EPARAM, "robot.min_cell must be in [0, 1e12] mm^2, got %g", rb->min_cell);
-    return MP_OK;
-}
-
 /* The pieces printed so far: lengths and where the nozzle is. */
 typedef struct cost {
     double print, travel;

@@ -27,9 +27,6 @@
 /* The grid the offsets are computed on: this share of a line width. */
 #define MP_ROBOT_GRID (1.0 / 4096)
 
-/* Checks the model's fields: MP_OK, or MP_EPARAM naming the field. */
-int mp__robot_check(const mp_robot *rb, mp_error *err);
-
 /* Fills c's reach_mm (from c->from), toolpath_mm, travel_mm and time_s
  * from its polygons and islands.  MP_OK, MP_ENOMEM or MP_EGEOM. */
 int mp__robot_cell(const mp_robot *rb, mp_cell *c, mp_error *err);

@@ -33,33 +33,44 @@ static int int_param(const json_t *v, const char *key, long long lo, long long h
     return MP_OK;
 }
 
-static int num_param(const json_t *v, const char *key, double *out, mp_error *err)
+/* Row k of MP_PARAMS from its JSON value v (null: a none); where names
+ * it in errors ("params.alpha", "robot.walls"). */
+static int param_value(size_t k, const char *where, const json_t *v, mp_params *p, mp_error *err)
 {
-    if (!json_is_number(v)) return mp_error_set(err, MP_EPARAM, "params.%s: expected a number", key);
-    *out = json_number_value(v);
-    return MP_OK;
+    const mp_param_info *row = mp_param_at(k);
+    double d = json_number_value(v);
+    int ok = json_is_number(v);
+    if (json_is_null(v) && (row->bounds & MP_PARAM_NONE0)) d = 0, ok = 1;
+    else if (row->type == MP_PARAM_FLAG) d = json_is_true(v), ok = json_is_boolean(v);
+    else if (row->type == MP_PARAM_WORD) d = json_is_string(v) ? mp_param_word(k, json_string_value(v)) : -1, ok = d >= 0;
+    mp_error why;
+    if (ok && mp_param_check(k, d, &why) == MP_OK) {
+        mp_param_set(p, k, d);
+        return MP_OK;
+    }
+    char what[160];
+    mp_param_describe(k, what, sizeof what);
+    return mp_error_set(err, MP_EPARAM, "%s: expected %s", where, what);
 }
 
-/* robot: an object of the model's fields (robot.h); those absent keep
- * their values. */
-static int read_robot(const json_t *v, mp_robot *rb, mp_error *err)
+/* robot: an object of the model's fields (MP_PARAMS' robot.* rows); those
+ * absent keep their values. */
+static int read_robot(const json_t *v, const char *where, mp_params *p, mp_error *err)
 {
     const char *key;
     json_t *x;
-    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "robot: expected an object {reach, line, speed, travel, walls, infill, wait, min_cell}");
+    char fields[160] = "", name[80];
+    for (size_t k = 0, n = 0; k < mp_param_count(); k++)
+        if (!strncmp(mp_param_at(k)->name, "robot.", 6))
+            n += (size_t)snprintf(fields + n, n < sizeof fields ? sizeof fields - n : 0, "%s%s", n ? ", " : "",
+                                  mp_param_at(k)->name + 6);
+    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "%s: expected an object {%s}", where, fields);
     json_object_foreach((json_t *)v, key, x) {
-        static const char *const names[] = {"reach", "line", "speed", "travel", "infill", "wait", "min_cell"};
-        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, &rb->infill, &rb->wait, &rb->min_cell};
-        size_t k = 0;
-        while (k < 7 && strcmp(key, names[k])) k++;
-        if (!strcmp(key, "reach") && json_is_null(x)) rb->reach = 0;
-        else if (k < 7 && json_is_number(x)) *dst[k] = json_number_value(x);
-        else if (!strcmp(key, "walls") && json_is_integer(x) && json_integer_value(x) >= 0 && json_integer_value(x) <= 100)
-            rb->walls = (int)json_integer_value(x);
-        else if (k < 7 || !strcmp(key, "walls"))
-            return mp_error_set(err, MP_EPARAM, "robot.%s: expected a number%s", key,
-                                !strcmp(key, "walls") ? " (an integer in [0, 100])" : "");
-        else return mp_error_set(err, MP_EPARAM, "robot.%.60s: unknown field (reach, line, speed, travel, walls, infill, wait, min_cell)", key);
+        snprintf(name, sizeof name, "robot.%.60s", key);
+        int k = mp_param_index(name), rc;
+        if (k < 0) return mp_error_set(err, MP_EPARAM, "%s.%.60s: unknown field (%s)", where, key, fields);
+        snprintf(name, sizeof name, "%s.%.60s", where, key);
+        if ((rc = param_value((size_t)k, name, x, p, err)) != MP_OK) return rc;
     }
     return MP_OK;
 }
@@ -91,7 +102,7 @@ static int read_bases(const json_t *v, mp_proto_request *r, mp_error *err)
 static int robot_member(const char *key, const json_t *v, mp_proto_request *r, int *done, mp_error *err)
 {
     *done = 1;
-    if (!strcmp(key, "robot")) return read_robot(v, &r->params.robot, err);
+    if (!strcmp(key, "robot")) return read_robot(v, "robot", &r->params, err);
     if (!strcmp(key, "bases")) return read_bases(v, r, err);
     if (!strcmp(key, "team")) {
         long long i;
@@ -131,38 +142,16 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
         int done;
         if ((rc = robot_member(key, v, r, &done, err)) != MP_OK) return rc;
         if (done) continue;
-        if (!strcmp(key, "alpha")) rc = num_param(v, key, &p->alpha, err);
-        else if (!strcmp(key, "spacing")) rc = num_param(v, key, &p->spacing, err);
-        else if (!strcmp(key, "prune_angle")) rc = num_param(v, key, &p->prune_angle, err);
-        else if (!strcmp(key, "min_part_area")) rc = num_param(v, key, &p->min_part_area, err);
-        else if (!strcmp(key, "max_robots") && json_is_null(v)) p->max_robots = 0;
-        else if (!strcmp(key, "robots") && json_is_null(v)) p->robots = 0;
-        else if (!strcmp(key, "mat") || !strcmp(key, "refine")) {
-            if (!json_is_boolean(v)) return mp_error_set(err, MP_EPARAM, "params.%s: expected true or false", key);
-            if (!strcmp(key, "mat")) p->want_mat = json_is_true(v);
-            else p->refine = json_is_true(v);
-        } else if (!strcmp(key, "select_on")) {
-            const char *on = json_string_value(v);
-            if (!on || (strcmp(on, "layer") && strcmp(on, "hull")))
-                return mp_error_set(err, MP_EPARAM, "params.select_on: expected \"layer\" or \"hull\"");
-            p->select_hull = !strcmp(on, "hull");
-        } else if (!strcmp(key, "balance")) {
-            const char *b = json_string_value(v);
-            if (!b || (strcmp(b, "exact") && strcmp(b, "ga") && strcmp(b, "time")))
-                return mp_error_set(err, MP_EPARAM, "params.balance: expected \"exact\", \"time\" or \"ga\"");
-            p->balance = !strcmp(b, "exact") ? MP_BALANCE_EXACT : !strcmp(b, "time") ? MP_BALANCE_TIME : MP_BALANCE_GA;
-        } else if (!strcmp(key, "seed")) {
-            if ((rc = int_param(v, key, 0, 9007199254740991LL, &i, err)) == MP_OK) p->seed = (uint64_t)i;
+        int k = strchr(key, '.') ? -1 : mp_param_index(key);
+        char where[80];
+        snprintf(where, sizeof where, "params.%.60s", key);
+        if (k >= 0) {
+            rc = param_value((size_t)k, where, v, p, err);
         } else if (!strcmp(key, "deadline_ms")) {
             long long hi = lim && lim->max_deadline_ms > 0 ? lim->max_deadline_ms : 86400000LL;
             if ((rc = int_param(v, key, 1, hi, &i, err)) == MP_OK) r->deadline_ms = i;
         } else {
-            static const char *const ints[] = {"max_robots", "robots", "samples", "population", "generations", "stall"};
-            int *dst[] = {&p->max_robots, &p->robots, &p->samples, &p->population, &p->generations, &p->stall};
-            size_t k = 0;
-            while (k < 6 && strcmp(key, ints[k])) k++;
-            if (k == 6) return mp_error_set(err, MP_EPARAM, "params.%.60s: unknown parameter", key);
-            if ((rc = int_param(v, key, 0, 1000000000, &i, err)) == MP_OK) *dst[k] = (int)i;
+            return mp_error_set(err, MP_EPARAM, "%s: unknown parameter", where);
         }
         if (rc != MP_OK) return rc;
     }

@@ -56,44 +56,45 @@ static json_t *islands_json(const mp_cell *c)
     return a;
 }
 
-static json_t *params_core(const mp_params *p);
-
 static const char *balance_name(int b)
 {
     return b == MP_BALANCE_EXACT ? "exact" : b == MP_BALANCE_TIME ? "time" : "ga";
 }
 
-json_t *mp_proto_robot_json(const mp_robot *rb)
+/* Row k of MP_PARAMS as JSON: null for a none (0), the word of a word. */
+static json_t *param_json(const mp_params *p, size_t k)
 {
-    return json_pack("{s:o,s:o,s:o,s:o,s:i,s:o,s:o,s:o}", "reach", rb->reach > 0 ? num(rb->reach) : json_null(),
-                     "line", num(rb->line), "speed", num(rb->speed), "travel", num(rb->travel), "walls", rb->walls,
-                     "infill", num(rb->infill), "wait", num(rb->wait), "min_cell", num(rb->min_cell));
-}
-
-static json_t *bases_json(const mp_pt *b, size_t n)
-{
-    json_t *a = json_array();
-    for (size_t k = 0; a && k < n; k++) json_array_append_new(a, json_pack("[o,o]", num(b[k].x), num(b[k].y)));
-    return a;
+    const mp_param_info *row = mp_param_at(k);
+    double v = mp_param_get(p, k);
+    char w[32];
+    if (v == 0 && (row->bounds & MP_PARAM_NONE0)) return json_null();
+    switch (row->type) {
+    case MP_PARAM_REAL: return num(v);
+    case MP_PARAM_FLAG: return json_boolean(v != 0);
+    case MP_PARAM_WORD: mp_param_word_at(k, (int)v, w, sizeof w); return json_string(w);
+    default: return json_integer((json_int_t)v);
+    }
 }
 
 json_t *mp_proto_params_json(const mp_params *p)
 {
-    json_t *doc = params_core(p);
-    if (doc) json_object_set_new(doc, "robot", mp_proto_robot_json(&p->robot));
-    if (doc && p->nbases && p->bases) json_object_set_new(doc, "bases", bases_json(p->bases, p->nbases));
+    json_t *doc = json_object(), *robot = NULL;
+    for (size_t k = 0; doc && k < mp_param_count(); k++) {
+        const char *name = mp_param_at(k)->name;
+        json_t *into = doc;
+        if (!strncmp(name, "robot.", 6)) { /* the robot's rows: its object */
+            if (!robot) json_object_set_new(doc, "robot", robot = json_object());
+            into = robot, name += 6;
+        }
+        json_object_set_new(into, name, param_json(p, k));
+    }
+    if (doc && p->nbases && p->bases) {
+        json_t *a = json_array();
+        for (size_t k = 0; a && k < p->nbases; k++)
+            json_array_append_new(a, json_pack("[o,o]", num(p->bases[k].x), num(p->bases[k].y)));
+        json_object_set_new(doc, "bases", a);
+    }
     return doc;
-}
-
-static json_t *params_core(const mp_params *p)
-{
-    return json_pack("{s:o,s:o,s:o,s:i,s:o,s:i,s:i,s:i,s:b,s:o,s:I,s:b,s:s,s:o,s:s}", "alpha", num(p->alpha),
-                     "max_robots", p->max_robots ? json_integer(p->max_robots) : json_null(), "robots",
-                     p->robots ? json_integer(p->robots) : json_null(), "samples", p->samples, "spacing",
-                     p->spacing > 0 ? num(p->spacing) : json_null(), "population", p->population, "generations",
-                     p->generations, "stall", p->stall, "refine", p->refine, "prune_angle", num(p->prune_angle),
-                     "seed", (json_int_t)p->seed, "mat", p->want_mat, "select_on", p->select_hull ? "hull" : "layer",
-                     "min_part_area", num(p->min_part_area), "balance", balance_name(p->balance));
 }
 
 static json_t *by_part_json(const mp_result *r)

@@ -37,10 +37,10 @@ json_t *mp_proto_result_geojson(const mp_result *r);
  * MP_EJSON or MP_ENOMEM. */
 int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err);
 
-/* The parameters as the result's "params" object (new reference). */
+/* The parameters as the result's "params" object, every row of
+ * MP_PARAMS in its order (the robot's in "robot"; a none as null), then
+ * the bases (new reference).  proto/request.c reads it back. */
 json_t *mp_proto_params_json(const mp_params *p);
-/* The robot model as a JSON object (reach null when unlimited). */
-json_t *mp_proto_robot_json(const mp_robot *rb);
 
 /* Serialises a JSON value with the project's number format; caller frees
  * the string with free(). */

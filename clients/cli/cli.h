@@ -38,9 +38,10 @@ typedef struct cli {
     mp_params p;
 } cli;
 
-extern const char *const cli_usage[2];
-/* Prints the help text (both parts of cli_usage). */
+/* Prints the help text (the parameters' from MP_PARAMS). */
 void cli_print_usage(FILE *f);
+/* Prints MP_PARAMS as a Markdown table (medialpart --parameters). */
+void cli_print_parameters(FILE *f);
 
 /* Parses options after the command word; many = several inputs allowed.
  * Returns 0 or the exit status. */

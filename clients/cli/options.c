@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <jansson.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,11 +25,12 @@
 #include "result.h"
 #include "svg.h"
 
-/* The help text, in two parts (ISO C bounds one string literal at 4095). */
-const char *const cli_usage[2] = {
+/* The help text around the parameters' (made from MP_PARAMS). */
+static const char usage_head[] =
     "usage: medialpart partition LAYER.json [options] [--server HOST:PORT]\n"
-    "       medialpart part MODEL.stl|.obj|.off | LAYERS_DIR_OR_FILES... [-o OUTDIR] [--server HOST:PORT] [options]\n"
-    "       medialpart --version | --help\n"
+    "       medialpart part MODEL.stl|.obj|.off|.3mf | LAYERS_DIR_OR_FILES... [-o OUTDIR] [--server HOST:PORT]\n"
+    "                       [options]\n"
+    "       medialpart --version | --help | --parameters\n"
     "\n"
     "Splits one printing layer among robots from its medial axis (MedialPart).\n"
     "LAYER.json is a GeoJSON Polygon/MultiPolygon, a Feature, or {\"geometry\": ..., \"z\": ...};\n"
@@ -40,38 +42,20 @@ const char *const cli_usage[2] = {
     "                         OUTDIR/part.svg)\n"
     "      --geojson FILE     write the cells, sites and selected vertices as a GeoJSON FeatureCollection\n"
     "                         (part: every layer's, each feature with its layer and z)\n"
-    "      --alpha A          selection stops when f(v_k)/f(v_1) < A (default 0.2, range 0..1)\n"
-    "      --max-robots M     never suggest more than M robots (default: no cap, limit 256)\n"
-    "      --robots N         use N robots, skip the selection (robot-centric mode)\n"
-    "      --samples K        boundary samples in total (default 1000, range 16..200000)\n"
-    "      --spacing H        boundary sample spacing in mm (instead of --samples)\n"
-    "      --population P     GA population (default 60, range 2..4096)\n"
-    "      --generations G    GA generations at most (default 50, range 0..100000)\n"
-    "      --stall S          stop the GA after S generations without gain (default 50)\n"
-    "      --no-refine        skip the local search along the boundary after the GA\n"
-    "      --prune-angle D    drop MAT ridges whose samples subtend < D degrees (default 10; 0 keeps all)\n"
-    "      --seed S           random seed (default 1); same input + params + seed = same output\n"
-    "      --select-on WHAT   'layer' (default) or 'hull': count robots on the convex hull (slender layers)\n"
-    "      --balance MODE     'exact' (default: weights make the cells' areas equal), 'time' (then their print\n"
-    "                         times, walls and islands included) or 'ga' (the GA's cells as they are)\n"
-    "      --robot SPEC       the robot model: reach=R,line=W,speed=V,travel=T,walls=K[,infill=D][,wait=S]\n"
-    "                         [,min_cell=A] (mm, mm/s, s, mm²; default reach=300,line=0.4,speed=40,\n"
-    "                         travel=150,walls=2,infill=1,wait=2,min_cell=25; reach=0: unlimited). Cells get\n"
-    "                         reach_mm, toolpath_mm, time_s; no cell extends past the reach (robots are\n"
-    "                         added, or the layer is 'unreachable'); N is at most area / min_cell\n"
     "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
     "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
-    "      --min-part-area F  parts under this share of the layer are islands (default 0.01, range 0..1)\n"
     "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
     "                         evaluations (default 6e7, a few seconds; in-process only)\n"
     "      --alpha-curve      print the robot count for every alpha as a table (the JSON only with -o)\n"
-    "      --mat              include the MAT graph in the result\n"
     "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
     "      --token T          the daemon's auth token, if it has one\n"
     "  -q, --quiet            no progress bar\n"
     "\n"
-    ,
-    "part partitions every layer of a whole part: a mesh (STL binary or ASCII, OBJ, OFF) is\n"
+    "parameters (the request's params members, medialpart --parameters lists them as a table):\n";
+
+static const char usage_part[] =
+    "\n"
+    "part partitions every layer of a whole part: a mesh (STL binary or ASCII, OBJ, OFF, 3MF) is\n"
     "sliced into layers; GeoJSON layers are files, or the *.json files of folders, in name\n"
     "order.  In-process on --jobs threads (default one per core), or on a medialpartd with\n"
     "--server.  Writes OUTDIR/NAME.result.json per layer and OUTDIR/summary.json (default\n"
@@ -95,7 +79,99 @@ const char *const cli_usage[2] = {
     "      --no-coherent      every layer on its own\n"
     "      --team N           plan the part for a team of N robots (default: the recommended team, from\n"
     "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer;\n"
-    "                         --team 0: no team, every layer its own N\n"};
+    "                         --team 0: no team, every layer its own N\n";
+
+#define HELP_COLUMN 25 /* where the options' texts start */
+#define HELP_WIDTH 108 /* where they wrap */
+
+/* Prints text from column col, wrapped at HELP_WIDTH onto lines indented
+ * to indent, then a newline. */
+static void wrap(FILE *f, const char *text, size_t col, size_t indent)
+{
+    while (*text) {
+        size_t room = HELP_WIDTH - col, n = strlen(text);
+        if (n > room) {
+            n = room;
+            while (n > 0 && text[n] != ' ') n--;
+            if (n == 0) n = strcspn(text, " ");
+        }
+        fprintf(f, "%.*s", (int)n, text);
+        text += n;
+        text += strspn(text, " ");
+        if (*text) fprintf(f, "\n%*s", (int)indent, ""), col = indent;
+    }
+    fputc('\n', f);
+}
+
+/* Row k's option: --NAME (a flag on by default: --no-NAME), '_' as '-'. */
+static void option_name(size_t k, char *buf, size_t n)
+{
+    const mp_param_info *row = mp_param_at(k);
+    snprintf(buf, n, "%s%s", row->type == MP_PARAM_FLAG && row->def ? "no-" : "", row->name);
+    for (char *q = buf; *q; q++)
+        if (*q == '_') *q = '-';
+}
+
+/* A row's help: its text, default and range ("with"/"without" for flags). */
+static void row_help(size_t k, char *buf, size_t n)
+{
+    const mp_param_info *row = mp_param_at(k);
+    char what[160], def[48];
+    mp_param_describe(k, what, sizeof what);
+    if (row->type == MP_PARAM_WORD) mp_param_word_at(k, (int)row->def, def + 1, sizeof def - 2), def[0] = '\'',
+        strcat(def, "'");
+    else mp_param_number(row->def, def, sizeof def);
+    if (row->type == MP_PARAM_FLAG) snprintf(buf, n, "%s %s", row->def ? "without" : "with", row->help);
+    else snprintf(buf, n, "%s (default %s; %s)", row->help, def, what);
+}
+
+void cli_print_usage(FILE *f)
+{
+    char opt[64], help[512];
+    fputs(usage_head, f);
+    for (size_t k = 0; k < mp_param_count(); k++) {
+        const mp_param_info *row = mp_param_at(k);
+        if (!strncmp(row->name, "robot.", 6)) continue;
+        option_name(k, opt, sizeof opt);
+        size_t col = 8 + strlen(opt) + (*row->arg ? strlen(row->arg) + 1 : 0); /* after "      --" */
+        size_t pad = col + 1 < HELP_COLUMN ? HELP_COLUMN - col : 1;
+        fprintf(f, "      --%s%s%s%*s", opt, *row->arg ? " " : "", row->arg, (int)pad, "");
+        row_help(k, help, sizeof help);
+        wrap(f, help, col + pad, HELP_COLUMN);
+    }
+    fputs("      --robot SPEC       the robot model as KEY=V,KEY=V,... (the keys not given keep their defaults);\n"
+          "                         cells get reach_mm, toolpath_mm and time_s, no cell extends past the reach\n"
+          "                         (robots are added, or the layer is 'unreachable'):\n", f);
+    for (size_t k = 0; k < mp_param_count(); k++) {
+        const mp_param_info *row = mp_param_at(k);
+        if (strncmp(row->name, "robot.", 6)) continue;
+        snprintf(opt, sizeof opt, "%s=%s", row->name + 6, row->arg);
+        fprintf(f, "%*s%-13s", HELP_COLUMN + 2, "", opt);
+        row_help(k, help, sizeof help);
+        wrap(f, help, HELP_COLUMN + 15, HELP_COLUMN + 15);
+    }
+    fputs(usage_part, f);
+}
+
+/* --parameters: every row of MP_PARAMS as a Markdown table (the
+ * documentation's list, docs/reference.md, is this). */
+void cli_print_parameters(FILE *f)
+{
+    char opt[64], what[160], def[48];
+    fputs("| JSON (params.) | option | default | takes | meaning |\n|---|---|---|---|---|\n", f);
+    for (size_t k = 0; k < mp_param_count(); k++) {
+        const mp_param_info *row = mp_param_at(k);
+        int robot = !strncmp(row->name, "robot.", 6);
+        option_name(k, opt, sizeof opt);
+        mp_param_describe(k, what, sizeof what);
+        if (row->type == MP_PARAM_WORD) mp_param_word_at(k, (int)row->def, def, sizeof def);
+        else if (row->type == MP_PARAM_FLAG) snprintf(def, sizeof def, "%s", row->def ? "true" : "false");
+        else mp_param_number(row->def, def, sizeof def);
+        fprintf(f, "| `%s` | `%s%s%s%s` | %s | %s | %s |\n", row->name, robot ? "--robot " : "--",
+                robot ? row->name + 6 : opt, robot || *row->arg ? (robot ? "=" : " ") : "", row->arg, def, what,
+                row->help);
+    }
+}
 
 int cli_fail(int code, const char *fmt, const char *arg)
 {
@@ -103,12 +179,6 @@ int cli_fail(int code, const char *fmt, const char *arg)
     fprintf(stderr, fmt, arg);
     fputc('\n', stderr);
     return mp_proto_code_exit(code); /* (the tables' exit column) */
-}
-
-void cli_print_usage(FILE *f)
-{
-    fputs(cli_usage[0], f);
-    fputs(cli_usage[1], f);
 }
 
 /* Strict number parsing: the whole argument must be a number. */
@@ -137,33 +207,53 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
     return 0;
 }
 
-/* --robot reach=R,line=W,speed=V,travel=T,walls=K,infill=D,wait=S: the
- * fields given change, the others keep their defaults. */
-static int robot_arg(const char *spec, mp_robot *rb)
+/* --NAME V for row k of MP_PARAMS (opt names it in the error): a number
+ * or a word, checked by the row. */
+static int param_arg(size_t k, const char *opt, const char *s, mp_params *p)
 {
-    static const char *const names[] = {"reach", "line", "speed", "travel", "walls", "infill", "wait", "min_cell"};
+    const mp_param_info *row = mp_param_at(k);
+    double v = NAN;
+    mp_error err;
+    if (row->type == MP_PARAM_WORD) {
+        v = mp_param_word(k, s);
+    } else {
+        char *end;
+        errno = 0;
+        v = strtod(s, &end);
+        if (errno || end == s || *end) v = NAN;
+    }
+    if (row->type == MP_PARAM_WORD ? v < 0 : mp_param_check(k, v, &err) != MP_OK) {
+        char what[160];
+        mp_param_describe(k, what, sizeof what);
+        fprintf(stderr, "medialpart: invalid_parameter: --%s expects %s, got '%s'\n", opt, what, s);
+        return -1;
+    }
+    mp_param_set(p, k, v);
+    return 0;
+}
+
+/* --robot KEY=V,KEY=V,...: the robot.* rows given change, the others keep
+ * their values. */
+static int robot_arg(const char *spec, mp_params *p)
+{
     for (const char *q = spec; *q;) {
-        size_t n = strcspn(q, "="), k = 0;
-        while (k < 8 && (strlen(names[k]) != n || strncmp(q, names[k], n))) k++;
-        char *end = (char *)q;
-        double v = k < 8 && q[n] == '=' ? strtod(q + n + 1, &end) : 0;
-        if (k == 8 || q[n] != '=' || end == q + n + 1 || (*end && *end != ',')) {
-            fprintf(stderr, "medialpart: invalid_parameter: --robot expects reach=R,line=W,speed=V,travel=T,walls=K"
-                            "[,infill=D][,wait=S][,min_cell=A] (mm, mm/s, s, mm²), got '%s'\n", spec);
+        size_t n = strcspn(q, "="), len = strcspn(q, ",");
+        char name[80], opt[80], value[64];
+        snprintf(name, sizeof name, "robot.%.*s", (int)(n < 60 ? n : 60), q);
+        int k = n < len ? mp_param_index(name) : -1;
+        if (k < 0 || len - n - 1 >= sizeof value) {
+            char keys[200] = "";
+            for (size_t j = 0, m = 0; j < mp_param_count(); j++)
+                if (!strncmp(mp_param_at(j)->name, "robot.", 6))
+                    m += (size_t)snprintf(keys + m, m < sizeof keys ? sizeof keys - m : 0, "%s%s=%s", m ? "," : "",
+                                          mp_param_at(j)->name + 6, mp_param_at(j)->arg);
+            fprintf(stderr, "medialpart: invalid_parameter: --robot expects KEY=V,... of %s, got '%s'\n", keys, spec);
             return -1;
         }
-        double *dst[] = {&rb->reach, &rb->line, &rb->speed, &rb->travel, NULL, &rb->infill, &rb->wait, &rb->min_cell};
-        if (k == 4) rb->walls = v == (int)v && v >= 0 && v <= 100 ? (int)v : -1;
-        else *dst[k] = v;
-        q = *end ? end + 1 : end;
-    }
-    mp_error err;
-    mp_params p;
-    mp_params_init(&p);
-    p.robot = *rb;
-    if (mp_params_check(&p, &err)) {
-        fprintf(stderr, "medialpart: invalid_parameter: --robot: %s\n", err.msg);
-        return -1;
+        snprintf(value, sizeof value, "%.*s", (int)(len - n - 1), q + n + 1);
+        snprintf(opt, sizeof opt, "robot %s", name + 6);
+        if (param_arg((size_t)k, opt, value, p)) return -1;
+        q += len + (q[len] == ',');
     }
     return 0;
 }
@@ -251,106 +341,120 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
     return 2;
 }
 
-/* Parses the options of `partition`; returns 0, or the exit status. */
+/* The options' ids past the characters: the command line's own, then
+ * OPT_PARAM + k for row k of MP_PARAMS. */
+enum {
+    OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_ROBOT,
+    OPT_LAYER_HEIGHT, OPT_FIRST_Z, OPT_Z, OPT_AXIS, OPT_UNITS, OPT_SCALE, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y,
+    OPT_CENTER, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT, OPT_TEAM,
+    OPT_PARAM = 512
+};
+#define CLI_MAX_PARAMS 64 /* rows of MP_PARAMS the option table has room for */
+
+static const struct option fixed[] = {
+    {"output", 1, 0, 'o'},           {"quiet", 0, 0, 'q'},          {"help", 0, 0, 'h'},
+    {"svg", 1, 0, OPT_SVG},           {"geojson", 1, 0, OPT_GEOJSON}, {"bases", 1, 0, OPT_BASES},
+    {"max-work", 1, 0, OPT_MAX_WORK}, {"alpha-curve", 0, 0, OPT_ALPHA_CURVE},
+    {"server", 1, 0, OPT_SERVER},     {"token", 1, 0, OPT_TOKEN},    {"robot", 1, 0, OPT_ROBOT},
+    {"layer-height", 1, 0, OPT_LAYER_HEIGHT}, {"first-z", 1, 0, OPT_FIRST_Z}, {"z", 1, 0, OPT_Z},
+    {"axis", 1, 0, OPT_AXIS},         {"units", 1, 0, OPT_UNITS},    {"scale", 1, 0, OPT_SCALE},
+    {"rotate", 1, 0, OPT_ROTATE},     {"rotate-x", 1, 0, OPT_ROTATE_X}, {"rotate-y", 1, 0, OPT_ROTATE_Y},
+    {"center", 0, 0, OPT_CENTER},     {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
+    {"no-coherent", 0, 0, OPT_NO_COHERENT}, {"team", 1, 0, OPT_TEAM}};
+#define NFIXED (sizeof fixed / sizeof *fixed)
+
+/* The option table: the fixed options, then one per parameter row (not
+ * the robot's: they are --robot's keys). */
+static const struct option *options(void)
+{
+    static struct option opts[NFIXED + CLI_MAX_PARAMS + 1];
+    static char names[CLI_MAX_PARAMS][40];
+    size_t n = NFIXED;
+    memcpy(opts, fixed, sizeof fixed);
+    for (size_t k = 0; k < mp_param_count() && k < CLI_MAX_PARAMS; k++) {
+        const mp_param_info *row = mp_param_at(k);
+        if (!strncmp(row->name, "robot.", 6)) continue;
+        option_name(k, names[k], sizeof names[k]);
+        opts[n++] = (struct option){names[k], row->type != MP_PARAM_FLAG, 0, OPT_PARAM + (int)k};
+    }
+    opts[n] = (struct option){0, 0, 0, 0};
+    return opts;
+}
+
+/* The part command's options (meshes and whole parts). */
+static int part_option(int o, cli *c)
+{
+    int bad = 0;
+    switch (o) {
+    case OPT_LAYER_HEIGHT: bad |= num_arg("layer-height", optarg, 1e-3, 1e6, &c->layer_height); break;
+    case OPT_FIRST_Z: bad |= num_arg("first-z", optarg, -1e7, 1e7, &c->first_z), c->has_first_z = 1; break;
+    case OPT_Z: c->zs = optarg; break;
+    case OPT_AXIS:
+        if (strlen(optarg) != 1 || !strchr("xyz", optarg[0])) {
+            fprintf(stderr, "medialpart: invalid_parameter: --axis expects x, y or z, got '%s'\n", optarg);
+            bad = 1;
+        } else {
+            c->axis = optarg[0] - 'x';
+        }
+        break;
+    case OPT_UNITS:
+        if (!mp_mesh_units(optarg, &c->place.units_mm)) {
+            fprintf(stderr, "medialpart: invalid_parameter: --units expects mm, cm, m, in, micron or ft, got '%s'\n",
+                    optarg);
+            bad = 1;
+        }
+        c->units = optarg;
+        break;
+    case OPT_SCALE: bad |= num_arg("scale", optarg, 1e-9, 1e6, &c->place.scale); break;
+    case OPT_ROTATE: bad |= num_arg("rotate", optarg, -3600, 3600, &c->place.rotate[2]); break;
+    case OPT_ROTATE_X: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->place.rotate[0]); break;
+    case OPT_ROTATE_Y: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->place.rotate[1]); break;
+    case OPT_CENTER: c->place.center = 1; break;
+    case OPT_JOBS: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
+    case OPT_COHERENT: c->coherent = 1; break;
+    case OPT_NO_COHERENT: c->coherent = 0; break;
+    case OPT_TEAM:
+        bad |= int_arg("team", optarg, 0, MP_MAX_ROBOTS, &c->team);
+        if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */
+        break;
+    }
+    return bad;
+}
+
+/* Parses the options of `partition` and `part`; returns 0, or the exit
+ * status. */
 int cli_parse(int argc, char **argv, cli *c, int many)
 {
-    static const struct option opts[] = {
-        {"output", 1, 0, 'o'},      {"svg", 1, 0, 1},           {"alpha", 1, 0, 2},       {"max-robots", 1, 0, 3},
-        {"robots", 1, 0, 4},        {"samples", 1, 0, 5},       {"spacing", 1, 0, 6},     {"population", 1, 0, 7},
-        {"generations", 1, 0, 8},   {"seed", 1, 0, 9},          {"mat", 0, 0, 10},        {"quiet", 0, 0, 'q'},
-        {"stall", 1, 0, 11},        {"no-refine", 0, 0, 12},    {"prune-angle", 1, 0, 13}, {"help", 0, 0, 'h'},
-        {"server", 1, 0, 14},       {"token", 1, 0, 15},        {"select-on", 1, 0, 16},  {"alpha-curve", 0, 0, 17},
-        {"balance", 1, 0, 18},      {"min-part-area", 1, 0, 19}, {"max-work", 1, 0, 20},
-        {"layer-height", 1, 0, 21}, {"first-z", 1, 0, 22},      {"z", 1, 0, 23},          {"axis", 1, 0, 24},
-        {"jobs", 1, 0, 25},         {"geojson", 1, 0, 26},      {"coherent", 0, 0, 27},   {"no-coherent", 0, 0, 28},
-        {"robot", 1, 0, 29},        {"bases", 1, 0, 30},        {"team", 1, 0, 31},       {"units", 1, 0, 32},
-        {"scale", 1, 0, 33},        {"rotate", 1, 0, 34},       {"rotate-x", 1, 0, 35},   {"rotate-y", 1, 0, 36},
-        {"center", 0, 0, 37},
-        {0, 0, 0, 0}};
+    const struct option *opts = options();
     int o, bad = 0;
-    double d;
     opterr = 0; /* the messages below name the option and say what to do */
     while ((o = getopt_long(argc, argv, ":o:qh", opts, NULL)) != -1) {
+        if (o >= OPT_PARAM) {
+            size_t k = (size_t)(o - OPT_PARAM);
+            char opt[40];
+            option_name(k, opt, sizeof opt);
+            if (mp_param_at(k)->type == MP_PARAM_FLAG) mp_param_set(&c->p, k, !mp_param_at(k)->def);
+            else bad |= param_arg(k, opt, optarg, &c->p);
+            continue;
+        }
         switch (o) {
         case 'o': c->output = optarg; break;
-        case 1: c->svg = optarg; break;
-        case 2: bad |= num_arg("alpha", optarg, 0, 1, &c->p.alpha); break;
-        case 3: bad |= int_arg("max-robots", optarg, 0, MP_MAX_ROBOTS, &c->p.max_robots); break;
-        case 4: bad |= int_arg("robots", optarg, 1, MP_MAX_ROBOTS, &c->p.robots); break;
-        case 5: bad |= int_arg("samples", optarg, 16, MP_MAX_SAMPLES, &c->p.samples); break;
-        case 6: bad |= num_arg("spacing", optarg, 1e-6, 1e7, &c->p.spacing); break;
-        case 7: bad |= int_arg("population", optarg, 2, MP_MAX_POPULATION, &c->p.population); break;
-        case 8: bad |= int_arg("generations", optarg, 0, MP_MAX_GENERATIONS, &c->p.generations); break;
-        case 9:
-            bad |= num_arg("seed", optarg, 0, 9007199254740992.0, &d);
-            c->p.seed = (uint64_t)d;
-            break;
-        case 10: c->p.want_mat = 1; break;
-        case 11: bad |= int_arg("stall", optarg, 1, MP_MAX_GENERATIONS, &c->p.stall); break;
-        case 12: c->p.refine = 0; break;
-        case 13: bad |= num_arg("prune-angle", optarg, 0, 179.999, &c->p.prune_angle); break;
-        case 14: c->server = optarg; break;
-        case 15: c->token = optarg; break;
-        case 16:
-            if (strcmp(optarg, "layer") && strcmp(optarg, "hull")) {
-                fprintf(stderr, "medialpart: invalid_parameter: --select-on expects 'layer' or 'hull', got '%s'\n", optarg);
-                bad = 1;
-            }
-            c->p.select_hull = !strcmp(optarg, "hull");
-            break;
-        case 17: c->alpha_curve = 1; break;
-        case 18:
-            if (strcmp(optarg, "ga") && strcmp(optarg, "exact") && strcmp(optarg, "time")) {
-                fprintf(stderr, "medialpart: invalid_parameter: --balance expects 'exact', 'time' or 'ga', got '%s'\n",
-                        optarg);
-                bad = 1;
-            }
-            c->p.balance = !strcmp(optarg, "exact") ? MP_BALANCE_EXACT
-                           : !strcmp(optarg, "time") ? MP_BALANCE_TIME : MP_BALANCE_GA;
-            break;
-        case 19: bad |= num_arg("min-part-area", optarg, 0, 1, &c->p.min_part_area); break;
-        case 20: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
-        case 21: bad |= num_arg("layer-height", optarg, 1e-3, 1e6, &c->layer_height); break;
-        case 22: bad |= num_arg("first-z", optarg, -1e7, 1e7, &c->first_z), c->has_first_z = 1; break;
-        case 23: c->zs = optarg; break;
-        case 24:
-            if (strlen(optarg) != 1 || !strchr("xyz", optarg[0])) {
-                fprintf(stderr, "medialpart: invalid_parameter: --axis expects x, y or z, got '%s'\n", optarg);
-                bad = 1;
-            } else {
-                c->axis = optarg[0] - 'x';
-            }
-            break;
-        case 25: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
-        case 26: c->geojson = optarg; break;
-        case 27: c->coherent = 1; break;
-        case 28: c->coherent = 0; break;
-        case 29: bad |= robot_arg(optarg, &c->p.robot); break;
-        case 30: bad |= bases_arg(optarg, c); break;
-        case 32:
-            if (!mp_mesh_units(optarg, &c->place.units_mm)) {
-                fprintf(stderr, "medialpart: invalid_parameter: --units expects mm, cm, m, in, micron or ft, got '%s'\n",
-                        optarg);
-                bad = 1;
-            }
-            c->units = optarg;
-            break;
-        case 33: bad |= num_arg("scale", optarg, 1e-9, 1e6, &c->place.scale); break;
-        case 34: bad |= num_arg("rotate", optarg, -3600, 3600, &c->place.rotate[2]); break;
-        case 35: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->place.rotate[0]); break;
-        case 36: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->place.rotate[1]); break;
-        case 37: c->place.center = 1; break;
-        case 31:
-            bad |= int_arg("team", optarg, 0, MP_MAX_ROBOTS, &c->team);
-            if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */
-            break;
         case 'q': c->quiet = 1; break;
         case 'h': cli_print_usage(stdout); exit(0);
+        case OPT_SVG: c->svg = optarg; break;
+        case OPT_GEOJSON: c->geojson = optarg; break;
+        case OPT_BASES: bad |= bases_arg(optarg, c); break;
+        case OPT_MAX_WORK: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
+        case OPT_ALPHA_CURVE: c->alpha_curve = 1; break;
+        case OPT_SERVER: c->server = optarg; break;
+        case OPT_TOKEN: c->token = optarg; break;
+        case OPT_ROBOT: bad |= robot_arg(optarg, &c->p); break;
         case ':': return bad_option(opts, argv[optind - 1], 1);
-        default: {
+        case '?': {
             char shortopt[3] = {'-', (char)optopt, 0};
             return bad_option(opts, optopt ? shortopt : argv[optind - 1], 0);
         }
+        default: bad |= part_option(o, c); break;
         }
     }
     if (bad) return 2;

@@ -28,23 +28,11 @@ typedef struct remote {
     int lost;         /* out could not grow: layers were lost (out of memory) */
 } remote;
 
-/* The effective parameters as the protocol's params object. */
+/* The effective parameters as the protocol's params object (the one
+ * writer: the daemon reads back what the result would say). */
 static char *params_json(const mp_params *p)
 {
-    json_t *j = json_pack("{s:f,s:i,s:i,s:i,s:i,s:b,s:f,s:I,s:b,s:f,s:s}", "alpha", p->alpha, "samples", p->samples,
-                          "population", p->population, "generations", p->generations, "stall", p->stall, "refine",
-                          p->refine, "prune_angle", p->prune_angle, "seed", (json_int_t)p->seed, "mat", p->want_mat,
-                          "min_part_area", p->min_part_area, "balance",
-                          p->balance == MP_BALANCE_EXACT ? "exact" : p->balance == MP_BALANCE_TIME ? "time" : "ga");
-    if (j) json_object_set_new(j, "robot", mp_proto_robot_json(&p->robot));
-    json_t *b = j && p->nbases ? json_array() : NULL;
-    for (size_t k = 0; b && k < p->nbases; k++)
-        json_array_append_new(b, json_pack("[f,f]", p->bases[k].x, p->bases[k].y));
-    if (b) json_object_set_new(j, "bases", b);
-    if (j && p->max_robots) json_object_set_new(j, "max_robots", json_integer(p->max_robots));
-    if (j && p->robots) json_object_set_new(j, "robots", json_integer(p->robots));
-    if (j && p->spacing > 0) json_object_set_new(j, "spacing", json_real(p->spacing));
-    if (j && p->select_hull) json_object_set_new(j, "select_on", json_string("hull"));
+    json_t *j = mp_proto_params_json(p);
     char *t = j ? json_dumps(j, JSON_COMPACT) : NULL;
     json_decref(j);
     return t;

@@ -29,30 +29,31 @@ def block_after(doc, marker):
     return body_start, end, doc[body_start:end]
 
 
-def helps():
-    cli = subprocess.run([os.path.join(BIN, "medialpart"), "--help"], capture_output=True, text=True).stdout
-    daemon = subprocess.run([os.path.join(BIN, "medialpartd"), "--help"], capture_output=True, text=True).stdout
-    return cli, daemon
+def run(*cmd):
+    return subprocess.run([os.path.join(BIN, cmd[0])] + list(cmd[1:]), capture_output=True, text=True).stdout
 
 
-MARKERS = ("## Command line", "Options (`--help`")
+# (file, the marker its block follows, the command that prints the block)
+BLOCKS = ((README, "## Command line", ("medialpart", "--help")),
+          (README, "Options (`--help`", ("medialpartd", "--help")),
+          (os.path.join(ROOT, "docs", "reference.md"), "## Parameters", ("medialpart", "--parameters")))
 
 if "--update" in sys.argv:
-    doc = text()
-    for marker, help_text in zip(MARKERS, helps()):
+    for path, marker, cmd in BLOCKS:
+        doc = open(path).read()
         a, b, _ = block_after(doc, marker)
-        doc = doc[:a] + help_text + doc[b:]
-    open(README, "w").write(doc)
-    print("README.md: usage blocks regenerated from --help")
+        open(path, "w").write(doc[:a] + run(*cmd) + doc[b:])
+    print("README.md, docs/reference.md: blocks regenerated from --help and --parameters")
     sys.exit(0)
 
 
 @test
 def usage_blocks_are_the_tools_help():
-    doc = text()
-    for marker, help_text in zip(MARKERS, helps()):
-        assert block_after(doc, marker)[2] == help_text, "README block after %r differs from --help " \
-            "(tests/integration/readme_test.py bin --update regenerates it)" % marker
+    for path, marker, cmd in BLOCKS:
+        out = run(*cmd)
+        assert out.count("\n") > 10, (cmd, out)
+        assert block_after(open(path).read(), marker)[2] == out, "%s: the block after %r differs from %s " \
+            "(tests/integration/readme_test.py bin --update regenerates it)" % (path, marker, " ".join(cmd))
 
 
 @test

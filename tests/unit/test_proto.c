@@ -1,3 +1,4 @@
+#define _GNU_SOURCE
 /*
  * test_proto.c - GeoJSON layer reading (errors with line/column or path)
  * and the result JSON's fixed names.
@@ -173,7 +174,7 @@ static void robot_members(void **state)
     static const char *const bad[][2] = {
         {"{" LAYER ",\"robot\":{\"reach\":300,\"nozzle\":1}}", "robot.nozzle: unknown field"},
         {"{" LAYER ",\"robot\":{\"walls\":2.5}}", "robot.walls"},
-        {"{" LAYER ",\"robot\":{\"speed\":0}}", "robot.speed must be in (0, 10000]"},
+        {"{" LAYER ",\"robot\":{\"speed\":0}}", "robot.speed: expected a number in (0, 10000] mm/s"},
         {"{" LAYER ",\"robot\":[300]}", "robot: expected an object"},
         {"{" LAYER ",\"params\":{\"bases\":[[0]]}}", "bases[0]: expected [x, y]"},
         {"{" LAYER ",\"params\":{\"bases\":[[0,1e300]]}}", "bases[0]: (0, 1e+300) is not a point"},
@@ -187,6 +188,57 @@ static void robot_members(void **state)
         if (!strstr(err.msg, bad[k][1])) fail_msg("%s: %s", bad[k][1], err.msg);
     }
 #undef LAYER
+}
+
+/* The parameters' table: the defaults are the rows', each passes its
+ * row's check and the ends' outsides fail; every row set to another value
+ * is written by the params writer and read back the same by the request
+ * reader (JSON names, nulls, words and the robot object included). */
+static void params_table(void **state)
+{
+    (void)state;
+    mp_params p, q;
+    mp_error err;
+    mp_params_init(&p);
+    assert_true(mp_param_count() > 20 && mp_param_at(mp_param_count()) == NULL);
+    assert_int_equal(mp_param_index("robot.min_cell") >= 0, 1);
+    assert_int_equal(mp_param_index("nozzle"), -1);
+    for (size_t k = 0; k < mp_param_count(); k++) {
+        const mp_param_info *row = mp_param_at(k);
+        if (mp_param_get(&p, k) != row->def) fail_msg("%s: default %g, table %g", row->name, mp_param_get(&p, k), row->def);
+        assert_int_equal(mp_param_check(k, row->def, &err), MP_OK);
+        assert_int_equal(mp_param_check(k, row->hi + 1, &err), MP_EPARAM);
+        assert_non_null(strstr(err.msg, row->name));
+        assert_int_equal(mp_param_check(k, row->lo - 1, &err), row->lo - 1 == 0 && (row->bounds & MP_PARAM_NONE0) ? MP_OK : MP_EPARAM);
+        if (row->bounds & MP_PARAM_OPEN_LO) assert_int_equal(mp_param_check(k, row->lo, &err), (row->bounds & MP_PARAM_NONE0) && row->lo == 0 ? MP_OK : MP_EPARAM);
+        if (row->type != MP_PARAM_REAL) assert_int_equal(mp_param_check(k, row->lo + 0.5, &err), MP_EPARAM);
+        double other = row->type == MP_PARAM_FLAG ? !row->def : row->type == MP_PARAM_REAL ? row->lo + (row->hi - row->lo) * 0.375 : row->hi;
+        if (!strcmp(row->name, "robots")) other = 7; /* (within max_robots) */
+        assert_int_equal(mp_param_check(k, other, &err), MP_OK);
+        mp_param_set(&p, k, other);
+    }
+    assert_int_equal(mp_params_check(&p, &err), MP_OK);
+    json_t *params = mp_proto_params_json(&p);
+    char *text = json_dumps(params, JSON_COMPACT), *doc = NULL;
+    json_decref(params);
+    assert_true(asprintf(&doc, "{\"layer\":{\"type\":\"Polygon\",\"coordinates\":[[[0,0],[1,0],[1,1]]]},\"params\":%s}", text) > 0);
+    mp_proto_request *r = NULL;
+    char id[MP_PROTO_MAX_ID + 1];
+    if (mp_proto_request_parse(doc, strlen(doc), NULL, &r, id, &err) != MP_OK) fail_msg("%s: %s", doc, err.msg);
+    q = r->params;
+    for (size_t k = 0; k < mp_param_count(); k++)
+        if (mp_param_get(&q, k) != mp_param_get(&p, k))
+            fail_msg("%s: wrote %g, read %g (%s)", mp_param_at(k)->name, mp_param_get(&p, k), mp_param_get(&q, k), text);
+    mp_proto_request_free(r);
+    free(text);
+    free(doc);
+    char what[160];
+    mp_param_describe((size_t)mp_param_index("balance"), what, sizeof what);
+    assert_string_equal(what, "'ga', 'exact' or 'time'");
+    mp_param_describe((size_t)mp_param_index("robot.line"), what, sizeof what);
+    assert_string_equal(what, "a number in (0, 100] mm");
+    assert_int_equal(mp_param_word((size_t)mp_param_index("select_on"), "hull"), 1);
+    assert_int_equal(mp_param_word((size_t)mp_param_index("select_on"), "hul"), -1);
 }
 
 /* The error tables' columns: every code its own name and register, an
@@ -302,6 +354,6 @@ int main(void)
                                        cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
                                        cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan),
                                        cmocka_unit_test(robot_members), cmocka_unit_test(team_plan),
-                                       cmocka_unit_test(error_tables)};
+                                       cmocka_unit_test(error_tables), cmocka_unit_test(params_table)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }

@@ -1,0 +1,165 @@
+/*
+ * params.c - the parameters' table (MP_PARAMS in medialpart.h): the
+ * defaults, the checks, and the rows as data for the protocol and the
+ * command line to read, write and document every parameter from.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "error.h"
+#include "medialpart.h"
+
+static const mp_param_info rows[] = {
+#define ROW(name, arg, type, field, lo, hi, bounds, def, unit, help) {name, arg, type, lo, hi, bounds, def, unit, help},
+    MP_PARAMS(ROW)
+#undef ROW
+};
+#define NROWS (sizeof rows / sizeof *rows)
+
+size_t mp_param_count(void)
+{
+    return NROWS;
+}
+
+const mp_param_info *mp_param_at(size_t k)
+{
+    return k < NROWS ? &rows[k] : NULL;
+}
+
+int mp_param_index(const char *name)
+{
+    for (size_t k = 0; k < NROWS; k++)
+        if (!strcmp(rows[k].name, name)) return (int)k;
+    return -1;
+}
+
+double mp_param_get(const mp_params *p, size_t k)
+{
+    size_t i = 0;
+#define GET(name, arg, type, field, lo, hi, bounds, def, unit, help) \
+    if (i++ == k) return (double)p->field;
+    MP_PARAMS(GET)
+#undef GET
+    return NAN;
+}
+
+void mp_param_set(mp_params *p, size_t k, double v)
+{
+    size_t i = 0;
+#define SET(name, arg, type, field, lo, hi, bounds, def, unit, help) \
+    if (i++ == k) {                                                  \
+        p->field = v; /* (the field's type) */                       \
+        return;                                                      \
+    }
+    MP_PARAMS(SET)
+#undef SET
+}
+
+/* The number of words of a word row, and the i-th's extent. */
+static size_t words(const mp_param_info *r, int i, const char **at)
+{
+    const char *w = r->unit;
+    for (int k = 0; k < i && *w; k++) w += strcspn(w, "|") + (w[strcspn(w, "|")] == '|');
+    *at = w;
+    return strcspn(w, "|");
+}
+
+int mp_param_word(size_t k, const char *word)
+{
+    const mp_param_info *r = mp_param_at(k);
+    const char *at;
+    for (int i = 0; r && r->type == MP_PARAM_WORD; i++) {
+        size_t n = words(r, i, &at);
+        if (n == 0) break;
+        if (strlen(word) == n && !strncmp(word, at, n)) return i;
+    }
+    return -1;
+}
+
+void mp_param_word_at(size_t k, int i, char *buf, size_t n)
+{
+    const mp_param_info *r = mp_param_at(k);
+    const char *at = "";
+    size_t len = r && r->type == MP_PARAM_WORD && i >= 0 ? words(r, i, &at) : 0;
+    snprintf(buf, n, "%.*s", (int)len, at);
+}
+
+void mp_param_number(double v, char *buf, size_t n)
+{
+    if (v == floor(v) && fabs(v) < 1e6) {
+        snprintf(buf, n, "%.0f", v);
+        return;
+    }
+    for (int digits = 1; digits <= 17; digits++) { /* the shortest that reads back as v */
+        snprintf(buf, n, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v) return;
+    }
+}
+
+void mp_param_describe(size_t k, char *buf, size_t n)
+{
+    const mp_param_info *r = mp_param_at(k);
+    if (!r) {
+        snprintf(buf, n, "nothing");
+        return;
+    }
+    if (r->type == MP_PARAM_FLAG) {
+        snprintf(buf, n, "true or false");
+        return;
+    }
+    if (r->type == MP_PARAM_WORD) {
+        size_t len = 0;
+        char w[32];
+        for (int i = 0; i <= (int)r->hi && len < n; i++) {
+            mp_param_word_at(k, i, w, sizeof w);
+            len += (size_t)snprintf(buf + len, n - len, "%s'%s'", i == 0 ? "" : i == (int)r->hi ? " or " : ", ", w);
+        }
+        return;
+    }
+    char lo[32], hi[32];
+    mp_param_number(r->lo, lo, sizeof lo);
+    mp_param_number(r->hi, hi, sizeof hi);
+    snprintf(buf, n, "%s in %c%s, %s%c%s%s%s", r->type == MP_PARAM_REAL ? "a number" : "an integer",
+             r->bounds & MP_PARAM_OPEN_LO ? '(' : '[', lo, hi, r->bounds & MP_PARAM_OPEN_HI ? ')' : ']',
+             *r->unit ? " " : "", r->unit, r->bounds & MP_PARAM_NONE0 ? ", or 0" : "");
+}
+
+int mp_param_check(size_t k, double v, mp_error *err)
+{
+    const mp_param_info *r = mp_param_at(k);
+    if (!r) return mp__seterr(err, MP_EPARAM, "no parameter %zu", k);
+    int whole = r->type != MP_PARAM_REAL;
+    int in = v >= r->lo && v <= r->hi && (!(r->bounds & MP_PARAM_OPEN_LO) || v > r->lo) &&
+             (!(r->bounds & MP_PARAM_OPEN_HI) || v < r->hi);
+    if ((in || (v == 0 && (r->bounds & MP_PARAM_NONE0))) && (!whole || v == floor(v))) return MP_OK;
+    char what[160];
+    mp_param_describe(k, what, sizeof what);
+    return mp__seterr(err, MP_EPARAM, "%s must be %s, got %.17g", r->name, what, v);
+}
+
+void mp_params_init(mp_params *p)
+{
+    memset(p, 0, sizeof *p);
+#define INIT(name, arg, type, field, lo, hi, bounds, def, unit, help) p->field = def;
+    MP_PARAMS(INIT)
+#undef INIT
+}
+
+int mp_params_check(const mp_params *p, mp_error *err)
+{
+    for (size_t k = 0; k < NROWS; k++) {
+        if (p->spacing > 0 && !strcmp(rows[k].name, "samples")) continue; /* unused then */
+        int rc = mp_param_check(k, mp_param_get(p, k), err);
+        if (rc != MP_OK) return rc;
+    }
+    if (p->nbases > MP_MAX_ROBOTS || (p->nbases && !p->bases))
+        return mp__seterr(err, MP_EPARAM, "bases: at most %d, and given when counted (got %zu)", MP_MAX_ROBOTS, p->nbases);
+    for (size_t k = 0; k < p->nbases; k++)
+        if (!isfinite(p->bases[k].x) || !isfinite(p->bases[k].y) || fabs(p->bases[k].x) > MP_MAX_COORD ||
+            fabs(p->bases[k].y) > MP_MAX_COORD)
+            return mp__seterr(err, MP_EPARAM, "bases[%zu]: (%g, %g) is not a point within %g mm", k, p->bases[k].x,
+                              p->bases[k].y, MP_MAX_COORD);
+    return MP_OK;
+}
