@@ -49,7 +49,7 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
 
-CORE_C := error params rng validate bindex sample mat disks select faces place balance power robot cells check follow partition repair mesh
+CORE_C := error params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair mesh
 CORE_CXX := geom_voronoi geom_mesh geom_clip geom_3mf
 PROTO_C := jsonmem jsonscan layer result svg codes request event team part slice incident
 SERVER_C := log config queue pool metrics srv addr conn parser tcp httpparse http mbframe modbus medialpartd

@@ -16,6 +16,7 @@
 #define MP_VALIDATE_H
 
 #include <math.h>
+#include <stdlib.h>
 
 #include "medialpart.h"
 
@@ -63,6 +64,13 @@ static inline double mp__orient(mp_pt a, mp_pt b, mp_pt c)
 static inline double mp__len(double x, double y)
 {
     return sqrt(x * x + y * y);
+}
+
+/* qsort, but for fewer than two elements too (where the array may be
+ * NULL, which qsort does not allow). */
+static inline void mp__sort(void *p, size_t n, size_t size, int (*cmp)(const void *, const void *))
+{
+    if (n > 1) qsort(p, n, size, cmp);
 }
 
 /* The point of segment ab nearest to p. */
