@@ -1,84 +1,25 @@
 /*
- * conn.c - connections under the daemon's limits (conn.h).
+ * conn.c - a connection's life under the daemon's limits (conn.h): opening,
+ * reading and writing with backpressure, requests and their deadlines,
+ * the periodic sweep, the global budget, closing.  listener.c accepts.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "conn.h"
+#include "conn_private.h"
 
-#include <arpa/inet.h>
-#include <errno.h>
 #include <event2/buffer.h>
 #include <event2/bufferevent.h>
 #include <event2/event.h>
-#include <event2/listener.h>
 #include <fcntl.h>
-#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
-#include "addr.h"
 #include "log.h"
-
-struct mp_conn {
-    mp_conns *g;
-    mp_listener *l;
-    struct bufferevent *bev;
-    struct event *reaper, *kick; /* close / parse again, at the next turn of the loop */
-    void *user;
-    int closing, doomed, authed, held, paused, eof;
-    int lingering;               /* output sent and shut down; input discarded */
-    int64_t linger_until;
-    int64_t since;               /* the current request's start, 0 = none */
-    uint64_t in_total, in_at_begin;
-    size_t in_seen;              /* input length after the last parse */
-    uint64_t out_queued, out_written; /* bytes queued in all; written as of the last sweep */
-    int64_t write_progress;      /* last time output moved (or there was none) */
-    int64_t last_active;         /* last byte either way, or end of a request */
-    int64_t last_progress;       /* last input byte or completed request: eviction order */
-    char peer[64];
-    int64_t opened;              /* accept time */
-    mp_conn *prev, *next;
-};
-
-struct mp_listener {
-    mp_conns *g;
-    struct evconnlistener *lis;
-    struct event *resume;        /* after an EMFILE pause */
-    const mp_conn_ops *ops;
-    void *arg;
-    long max, open, dropped;
-    int64_t last_report;
-    mp_conn *conns;
-    mp_listener *next;
-};
-
-/* Wrong tokens from one address in the current window. */
-typedef struct auth_slot {
-    char ip[64];
-    int64_t window;              /* start, ns */
-    int failures;
-} auth_slot;
-
-#define AUTH_SLOTS 256
-
-struct mp_conns {
-    mp_srv *s;
-    mp_listener *ls;
-    struct event *sweep;
-    int spare;                   /* a descriptor held for EMFILE */
-    auth_slot auth[AUTH_SLOTS];
-};
-
-static int64_t now_ns(void)
-{
-    return mp_now_ns();
-}
 
 /* --- closing --- */
 
-static void free_conn(mp_conn *c)
+void mp__conn_free(mp_conn *c)
 {
     mp_listener *l = c->l;
     if (l->ops->close) l->ops->close(c);
@@ -90,14 +31,14 @@ static void free_conn(mp_conn *c)
     event_free(c->reaper);
     event_free(c->kick);
     mp_log(MP_LOG_INFO, "%s %s closed after %.1f s: %llu bytes in, %llu out", l->ops->name, c->peer,
-           (double)(now_ns() - c->opened) / 1e9, (unsigned long long)c->in_total, (unsigned long long)c->out_queued);
+           (double)(mp_now_ns() - c->opened) / 1e9, (unsigned long long)c->in_total, (unsigned long long)c->out_queued);
     free(c);
 }
 
 static void on_reap(evutil_socket_t fd, short what, void *arg)
 {
     (void)fd, (void)what;
-    free_conn(arg);
+    mp__conn_free(arg);
 }
 
 void mp_conn_close(mp_conn *c)
@@ -131,7 +72,7 @@ static void linger(mp_conn *c)
         return;
     }
     c->lingering = 1;
-    c->linger_until = now_ns() + (int64_t)MP_CONN_LINGER_MS * 1000000;
+    c->linger_until = mp_now_ns() + (int64_t)MP_CONN_LINGER_MS * 1000000;
     struct evbuffer *in = bufferevent_get_input(c->bev);
     evbuffer_drain(in, evbuffer_get_length(in));
     shutdown(bufferevent_getfd(c->bev), SHUT_WR);
@@ -234,7 +175,7 @@ static void on_read(struct bufferevent *bev, void *arg)
 {
     mp_conn *c = arg;
     size_t len = evbuffer_get_length(bufferevent_get_input(bev));
-    int64_t now = now_ns();
+    int64_t now = mp_now_ns();
     if (c->lingering) {
         evbuffer_drain(bufferevent_get_input(bev), len);
         return;
@@ -255,7 +196,7 @@ static void on_write(struct bufferevent *bev, void *arg)
 {
     (void)bev;
     mp_conn *c = arg;
-    c->last_active = c->write_progress = now_ns();
+    c->last_active = c->write_progress = mp_now_ns();
     if (c->closing) {
         if (unsent(c) == 0) linger(c);
         return;
@@ -290,14 +231,14 @@ static void on_event(struct bufferevent *bev, short what, void *arg)
 void mp_conn_begin(mp_conn *c)
 {
     if (c->since) return;
-    c->since = now_ns();
+    c->since = mp_now_ns();
     c->in_at_begin = c->in_total - evbuffer_get_length(bufferevent_get_input(c->bev));
 }
 
 void mp_conn_end(mp_conn *c)
 {
     c->since = 0;
-    c->last_active = c->last_progress = now_ns();
+    c->last_active = c->last_progress = mp_now_ns();
 }
 
 void mp_conn_hold(mp_conn *c, int hold)
@@ -311,43 +252,14 @@ void mp_conn_authed(mp_conn *c)
     c->authed = 1;
 }
 
-/* --- wrong tokens per address --- */
-
-/* The peer's address without the port. */
-static void peer_ip(const mp_conn *c, char *ip, size_t n)
-{
-    snprintf(ip, n, "%s", c->peer);
-    char *colon = strrchr(ip, ':');
-    if (colon && colon != ip) *colon = 0;
-}
-
-/* The slot of c's address (a new or the stalest one when absent). */
-static auth_slot *auth_of(mp_conn *c, int64_t now)
-{
-    char ip[64];
-    peer_ip(c, ip, sizeof ip);
-    auth_slot *old = &c->g->auth[0];
-    for (int k = 0; k < AUTH_SLOTS; k++) {
-        auth_slot *a = &c->g->auth[k];
-        if (!strcmp(a->ip, ip)) {
-            if (now - a->window > (int64_t)MP_CONN_AUTH_WINDOW_MS * 1000000) a->window = now, a->failures = 0;
-            return a;
-        }
-        if (a->window < old->window) old = a;
-    }
-    snprintf(old->ip, sizeof old->ip, "%s", ip);
-    old->window = now, old->failures = 0;
-    return old;
-}
-
 int mp_conn_auth_blocked(mp_conn *c)
 {
-    return auth_of(c, now_ns())->failures >= MP_CONN_AUTH_FAILS;
+    return mp_auth_blocked(c->g->auth, c->peer, mp_now_ns());
 }
 
 void mp_conn_auth_failed(mp_conn *c)
 {
-    auth_of(c, now_ns())->failures++;
+    mp_auth_failed(c->g->auth, c->peer, mp_now_ns());
 }
 
 /* --- the periodic sweep: deadlines, idle and stuck connections --- */
@@ -391,7 +303,7 @@ static void on_sweep(evutil_socket_t fd, short what, void *arg)
 {
     (void)fd, (void)what;
     mp_conns *g = arg;
-    int64_t now = now_ns();
+    int64_t now = mp_now_ns();
     for (mp_listener *l = g->ls; l; l = l->next) {
         for (mp_conn *c = l->conns; c; c = c->next)
             if (!c->doomed) sweep_conn(c, now);
@@ -404,54 +316,11 @@ static void on_sweep(evutil_socket_t fd, short what, void *arg)
     enforce_budget(g);
 }
 
-/* --- accepting --- */
+/* --- opening --- */
 
-/* The connection to close for a newcomer when l is full: no job, not
- * already closing, the one that made progress longest ago. */
-static mp_conn *victim(mp_listener *l)
+mp_conn *mp__conn_new(mp_listener *l, evutil_socket_t fd, const char *peer)
 {
-    mp_conn *v = NULL;
-    for (mp_conn *c = l->conns; c; c = c->next) {
-        if (c->lingering && !c->doomed) return c;
-        if (c->closing || (l->ops->busy && l->ops->busy(c))) continue;
-        if (!v || c->last_progress < v->last_progress) v = c;
-    }
-    return v;
-}
-
-static void peer_name(const struct sockaddr *sa, int fd, char *out, size_t n)
-{
-    char ip[INET6_ADDRSTRLEN];
-    if (sa->sa_family == AF_INET) {
-        const struct sockaddr_in *in = (const struct sockaddr_in *)sa;
-        inet_ntop(AF_INET, &in->sin_addr, ip, sizeof ip);
-        snprintf(out, n, "%s:%d", ip, ntohs(in->sin_port));
-    } else if (sa->sa_family == AF_INET6) {
-        const struct sockaddr_in6 *in = (const struct sockaddr_in6 *)sa;
-        inet_ntop(AF_INET6, &in->sin6_addr, ip, sizeof ip);
-        snprintf(out, n, "[%s]:%d", ip, ntohs(in->sin6_port));
-    } else {
-        snprintf(out, n, "fd%d", fd);
-    }
-}
-
-static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct sockaddr *sa, int salen, void *arg)
-{
-    (void)lis, (void)salen;
-    mp_listener *l = arg;
     mp_srv *s = l->g->s;
-    if (l->open >= l->max) {
-        mp_conn *v = victim(l);
-        if (!v) {
-            if (l->ops->refuse) l->ops->refuse(fd, l->arg);
-            evutil_closesocket(fd);
-            return;
-        }
-        mp_log(MP_LOG_INFO, "%s %s: closed to let a new client in (%ld connections, the most)", l->ops->name, v->peer,
-               l->open);
-        atomic_fetch_add(&s->metrics.conn_evicted, 1);
-        free_conn(v); /* now: its slot is needed */
-    }
     mp_conn *c = calloc(1, sizeof *c);
     struct bufferevent *bev = c ? bufferevent_socket_new(s->base, fd, BEV_OPT_CLOSE_ON_FREE) : NULL;
     if (c) c->reaper = event_new(s->base, -1, 0, on_reap, c), c->kick = event_new(s->base, -1, 0, on_kick, c);
@@ -462,12 +331,12 @@ static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct soc
         if (c && c->kick) event_free(c->kick);
         free(c);
         mp_log(MP_LOG_ERROR, "out of memory accepting a connection");
-        return;
+        return NULL;
     }
     c->g = l->g, c->l = l, c->bev = bev;
-    c->opened = c->last_active = c->last_progress = c->write_progress = now_ns();
+    c->opened = c->last_active = c->last_progress = c->write_progress = mp_now_ns();
     c->authed = !s->cfg.auth_token[0];
-    peer_name(sa, fd, c->peer, sizeof c->peer);
+    snprintf(c->peer, sizeof c->peer, "%s", peer);
     c->next = l->conns;
     if (l->conns) l->conns->prev = c;
     l->conns = c;
@@ -476,97 +345,28 @@ static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct soc
     int bad = bufferevent_enable(bev, EV_READ | EV_WRITE) != 0;
     mp_log(MP_LOG_INFO, "%s %s connected", l->ops->name, c->peer);
     if (bad || l->ops->open(c) != 0) mp_conn_close(c);
+    return c;
 }
 
-static void on_resume(evutil_socket_t fd, short what, void *arg)
-{
-    (void)fd, (void)what;
-    mp_listener *l = arg;
-    evconnlistener_enable(l->lis);
-}
-
-/* accept() failed: out of descriptors pauses the listener and drops the
- * connection waiting (with the spare descriptor), so that the loop does
- * not spin on a listener that stays readable. */
-static void on_accept_error(struct evconnlistener *lis, void *arg)
-{
-    mp_listener *l = arg;
-    int e = EVUTIL_SOCKET_ERROR();
-    if (e != EMFILE && e != ENFILE) {
-        mp_log(MP_LOG_WARN, "%s: accept failed: %s", l->ops->name, strerror(e));
-        return;
-    }
-    mp_conns *g = l->g;
-    if (g->spare >= 0) {
-        close(g->spare);
-        int fd = accept(evconnlistener_get_fd(lis), NULL, NULL);
-        if (fd >= 0) close(fd);
-        g->spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
-    }
-    if (!l->dropped) l->last_report = now_ns();
-    l->dropped++;
-    atomic_fetch_add(&g->s->metrics.accept_emfile, 1);
-    evconnlistener_disable(lis);
-    struct timeval tv = {0, MP_CONN_EMFILE_PAUSE_MS * 1000};
-    event_add(l->resume, &tv);
-}
-
-mp_listener *mp_listen(mp_conns *g, const char *hostport, long max, const mp_conn_ops *ops, void *arg, int *port)
-{
-    mp_addr a;
-    char msg[256];
-    if (mp_addr_parse(hostport, &a, msg, sizeof msg)) {
-        mp_log(MP_LOG_ERROR, "%s: %s", ops->name, msg);
-        return NULL;
-    }
-    mp_listener *l = calloc(1, sizeof *l);
-    if (!l) return NULL;
-    l->g = g, l->ops = ops, l->arg = arg, l->max = max;
-    l->lis = evconnlistener_new_bind(g->s->base, on_accept, l, LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_FREE, 512,
-                                     (struct sockaddr *)&a.ss, (int)a.len);
-    l->resume = event_new(g->s->base, -1, 0, on_resume, l);
-    if (!l->lis || !l->resume) {
-        mp_log(MP_LOG_ERROR, "%s: cannot listen on %s: %s", ops->name, hostport, strerror(errno));
-        if (l->lis) evconnlistener_free(l->lis);
-        if (l->resume) event_free(l->resume);
-        free(l);
-        return NULL;
-    }
-    evconnlistener_set_error_cb(l->lis, on_accept_error);
-    struct sockaddr_storage got;
-    socklen_t gl = sizeof got;
-    getsockname(evconnlistener_get_fd(l->lis), (struct sockaddr *)&got, &gl);
-    *port = ntohs(got.ss_family == AF_INET6 ? ((struct sockaddr_in6 *)&got)->sin6_port
-                                            : ((struct sockaddr_in *)&got)->sin_port);
-    l->next = g->ls;
-    g->ls = l;
-    return l;
-}
-
-void mp_listener_disable(mp_listener *l)
-{
-    if (l && l->lis) evconnlistener_disable(l->lis), event_del(l->resume);
-}
-
-long mp_listener_open(const mp_listener *l)
-{
-    return l ? l->open : 0;
-}
 
 mp_conns *mp_conns_new(mp_srv *s)
 {
     mp_conns *g = calloc(1, sizeof *g);
     if (!g) return NULL;
     g->s = s;
+    g->auth = mp_auth_new();
     g->spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
     g->sweep = event_new(s->base, -1, EV_PERSIST, on_sweep, g);
-    if (!g->sweep) {
+    if (!g->sweep || !g->auth) {
+        if (g->sweep) event_free(g->sweep);
+        mp_auth_free(g->auth);
         free(g);
         return NULL;
     }
     struct timeval tv = {0, 250000};
     if (event_add(g->sweep, &tv) != 0) {
         event_free(g->sweep);
+        mp_auth_free(g->auth);
         free(g);
         return NULL;
     }
@@ -587,11 +387,9 @@ void mp_conns_free(mp_conns *g)
     while (g->ls) {
         mp_listener *l = g->ls;
         g->ls = l->next;
-        while (l->conns) free_conn(l->conns);
-        evconnlistener_free(l->lis);
-        event_free(l->resume);
-        free(l);
+        mp__listener_free(l);
     }
+    mp_auth_free(g->auth);
     event_free(g->sweep);
     if (g->spare >= 0) close(g->spare);
     free(g);

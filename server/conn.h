@@ -1,6 +1,8 @@
 /*
  * conn.h - accepted connections and the daemon's limits on them, shared by
- * the JSON-lines (tcp.c) and HTTP (http.c) front ends (server conn).
+ * the JSON-lines (tcp.c) and HTTP (http.c) front ends (server conn):
+ * conn.c runs a connection's life and limits, listener.c accepts, auth.c
+ * counts wrong tokens.
  *
  * A listener accepts up to its cap of connections.  When it is full, a new
  * client still gets in if some connection is doing nothing useful (no job,
@@ -27,8 +29,8 @@
  *  - a global budget, max_buffered_bytes, over the input and output that
  *    all connections hold, and what their front ends hold for them
  *    (ops->held): past it, the greediest connection is closed;
- *  - wrong tokens: after MP_CONN_AUTH_FAILS from one address within
- *    MP_CONN_AUTH_WINDOW_MS, that address is refused until the window ends
+ *  - wrong tokens: after MP_AUTH_FAILS from one address within
+ *    MP_AUTH_WINDOW_MS (auth.h), that address is refused until the window ends
  *    (the front ends ask mp_conn_auth_blocked before checking a token).
  * All of it runs on the I/O thread.
  */
@@ -45,8 +47,6 @@
 #define MP_CONN_PREAUTH_BYTES 8192
 #define MP_CONN_EMFILE_PAUSE_MS 100
 #define MP_CONN_LINGER_MS 2000      /* a closing connection drains input this long */
-#define MP_CONN_AUTH_FAILS 10        /* wrong tokens per address per window */
-#define MP_CONN_AUTH_WINDOW_MS 60000
 
 struct evbuffer;
 typedef struct mp_conns mp_conns;

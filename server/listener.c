@@ -1,0 +1,157 @@
+/*
+ * listener.c - accepting connections under the listener's cap (conn.h):
+ * a newcomer to a full listener takes the slot of the connection that
+ * made progress longest ago and does nothing useful, or gets the front
+ * end's refusal; running out of descriptors pauses the listener.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "conn_private.h"
+
+#include <arpa/inet.h>
+#include <errno.h>
+#include <event2/event.h>
+#include <event2/listener.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "addr.h"
+#include "log.h"
+
+/* The connection to close for a newcomer when l is full: no job, not
+ * already closing, the one that made progress longest ago. */
+static mp_conn *victim(mp_listener *l)
+{
+    mp_conn *v = NULL;
+    for (mp_conn *c = l->conns; c; c = c->next) {
+        if (c->lingering && !c->doomed) return c;
+        if (c->closing || (l->ops->busy && l->ops->busy(c))) continue;
+        if (!v || c->last_progress < v->last_progress) v = c;
+    }
+    return v;
+}
+
+static void peer_name(const struct sockaddr *sa, int fd, char *out, size_t n)
+{
+    char ip[INET6_ADDRSTRLEN];
+    if (sa->sa_family == AF_INET) {
+        const struct sockaddr_in *in = (const struct sockaddr_in *)sa;
+        inet_ntop(AF_INET, &in->sin_addr, ip, sizeof ip);
+        snprintf(out, n, "%s:%d", ip, ntohs(in->sin_port));
+    } else if (sa->sa_family == AF_INET6) {
+        const struct sockaddr_in6 *in = (const struct sockaddr_in6 *)sa;
+        inet_ntop(AF_INET6, &in->sin6_addr, ip, sizeof ip);
+        snprintf(out, n, "[%s]:%d", ip, ntohs(in->sin6_port));
+    } else {
+        snprintf(out, n, "fd%d", fd);
+    }
+}
+
+static void on_accept(struct evconnlistener *lis, evutil_socket_t fd, struct sockaddr *sa, int salen, void *arg)
+{
+    (void)lis, (void)salen;
+    mp_listener *l = arg;
+    mp_srv *s = l->g->s;
+    if (l->open >= l->max) {
+        mp_conn *v = victim(l);
+        if (!v) {
+            if (l->ops->refuse) l->ops->refuse(fd, l->arg);
+            evutil_closesocket(fd);
+            return;
+        }
+        mp_log(MP_LOG_INFO, "%s %s: closed to let a new client in (%ld connections, the most)", l->ops->name, v->peer,
+               l->open);
+        atomic_fetch_add(&s->metrics.conn_evicted, 1);
+        mp__conn_free(v); /* now: its slot is needed */
+    }
+    char peer[64];
+    peer_name(sa, fd, peer, sizeof peer);
+    mp__conn_new(l, fd, peer);
+}
+
+static void on_resume(evutil_socket_t fd, short what, void *arg)
+{
+    (void)fd, (void)what;
+    mp_listener *l = arg;
+    evconnlistener_enable(l->lis);
+}
+
+/* accept() failed: out of descriptors pauses the listener and drops the
+ * connection waiting (with the spare descriptor), so that the loop does
+ * not spin on a listener that stays readable. */
+static void on_accept_error(struct evconnlistener *lis, void *arg)
+{
+    mp_listener *l = arg;
+    int e = EVUTIL_SOCKET_ERROR();
+    if (e != EMFILE && e != ENFILE) {
+        mp_log(MP_LOG_WARN, "%s: accept failed: %s", l->ops->name, strerror(e));
+        return;
+    }
+    mp_conns *g = l->g;
+    if (g->spare >= 0) {
+        close(g->spare);
+        int fd = accept(evconnlistener_get_fd(lis), NULL, NULL);
+        if (fd >= 0) close(fd);
+        g->spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    }
+    if (!l->dropped) l->last_report = mp_now_ns();
+    l->dropped++;
+    atomic_fetch_add(&g->s->metrics.accept_emfile, 1);
+    evconnlistener_disable(lis);
+    struct timeval tv = {0, MP_CONN_EMFILE_PAUSE_MS * 1000};
+    event_add(l->resume, &tv);
+}
+
+mp_listener *mp_listen(mp_conns *g, const char *hostport, long max, const mp_conn_ops *ops, void *arg, int *port)
+{
+    mp_addr a;
+    char msg[256];
+    if (mp_addr_parse(hostport, &a, msg, sizeof msg)) {
+        mp_log(MP_LOG_ERROR, "%s: %s", ops->name, msg);
+        return NULL;
+    }
+    mp_listener *l = calloc(1, sizeof *l);
+    if (!l) return NULL;
+    l->g = g, l->ops = ops, l->arg = arg, l->max = max;
+    l->lis = evconnlistener_new_bind(g->s->base, on_accept, l, LEV_OPT_REUSEABLE | LEV_OPT_CLOSE_ON_FREE, 512,
+                                     (struct sockaddr *)&a.ss, (int)a.len);
+    l->resume = event_new(g->s->base, -1, 0, on_resume, l);
+    if (!l->lis || !l->resume) {
+        mp_log(MP_LOG_ERROR, "%s: cannot listen on %s: %s", ops->name, hostport, strerror(errno));
+        if (l->lis) evconnlistener_free(l->lis);
+        if (l->resume) event_free(l->resume);
+        free(l);
+        return NULL;
+    }
+    evconnlistener_set_error_cb(l->lis, on_accept_error);
+    struct sockaddr_storage got;
+    socklen_t gl = sizeof got;
+    getsockname(evconnlistener_get_fd(l->lis), (struct sockaddr *)&got, &gl);
+    *port = ntohs(got.ss_family == AF_INET6 ? ((struct sockaddr_in6 *)&got)->sin6_port
+                                            : ((struct sockaddr_in *)&got)->sin_port);
+    l->next = g->ls;
+    g->ls = l;
+    return l;
+}
+
+void mp_listener_disable(mp_listener *l)
+{
+    if (l && l->lis) evconnlistener_disable(l->lis), event_del(l->resume);
+}
+
+long mp_listener_open(const mp_listener *l)
+{
+    return l ? l->open : 0;
+}
+
+void mp__listener_free(mp_listener *l)
+{
+    while (l->conns) mp__conn_free(l->conns);
+    evconnlistener_free(l->lis);
+    event_free(l->resume);
+    free(l);
+}
