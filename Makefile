@@ -49,9 +49,9 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
 
-CORE_C := error params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair mesh
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair mesh
 CORE_CXX := geom_voronoi geom_mesh geom_clip geom_3mf
-PROTO_C := jsonmem jsonscan layer result svg codes request event team part slice incident
+PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice incident
 SERVER_C := log config queue pool metrics srv addr auth conn listener parser tcp httpparse http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
@@ -134,9 +134,9 @@ $(BUILD)/server/webfiles.o: $(BUILD)/server/webfiles.c
 
 $(BUILD)/clients/%.o: clients/%.c
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iclients/lib -c $< -o $@
+	$(CC) $(ALL_CFLAGS) -Icore -Iproto -Iclients/mpclient -c $< -o $@
 
-$(BUILD)/libmedialpart-client.a: $(BUILD)/clients/lib/mpclient.o
+$(BUILD)/libmedialpart-client.a: $(BUILD)/clients/mpclient/mpclient.o
 	rm -f $@ && ar rcs $@ $^
 
 $(CLIENT_LIB): $(BUILD)/libmedialpart-client.a
@@ -290,7 +290,7 @@ install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	install -m 755 $(SHLIB) $(DESTDIR)$(PREFIX)/lib/
 	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
 	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/libmedialpart.so
-	install -m 644 core/medialpart.h clients/lib/mpclient.h $(DESTDIR)$(PREFIX)/include/medialpart/
+	install -m 644 core/medialpart.h clients/mpclient/mpclient.h $(DESTDIR)$(PREFIX)/include/medialpart/
 	for pc in medialpart medialpart-client; do \
 	  sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' deploy/$$pc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/$$pc.pc; \
 	done

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "validate.h"
 
 /* Sum of squared relative errors: what a step must lower. */

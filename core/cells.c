@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "balance.h"
-#include "error.h"
+#include "errors.h"
 #include "faces.h"
 #include "place.h"
 #include "power.h"

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "error.h"
+#include "errors.h"
 
 #define BROKEN(...) mp__seterr(err, MP_EINTERNAL, "the result breaks its invariants: " __VA_ARGS__)
 

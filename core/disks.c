@@ -13,7 +13,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "error.h"
+#include "errors.h"
 
 #define TWO_PI (2 * MP_PI)
 

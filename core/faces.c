@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "validate.h"
 
 void mp__faces_free(mp__faces *f)

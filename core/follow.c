@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 
 /* One span of a row: [x0, x1) printed by robot k. */
 typedef struct span {

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "geom.h"
 
 void mp__mat_free(mp__mat *m)

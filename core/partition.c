@@ -12,7 +12,7 @@
 
 #include "cells.h"
 #include "check.h"
-#include "error.h"
+#include "errors.h"
 #include "follow.h"
 #include "mat.h"
 #include "medialpart.h"

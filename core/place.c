@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "rng.h"
 
 /* The GA runs as this many independent islands (restarts), each for

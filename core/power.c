@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "geom.h"
 
 /* A vertex of a convex cell in the making: the edge that starts here lies

@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "error.h"
+#include "errors.h"
 
 void mp__samples_free(mp__samples *s)
 {

@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "disks.h"
-#include "error.h"
+#include "errors.h"
 
 _Static_assert(MP_DISKS_MAX >= MP_MAX_ROBOTS, "a gain is taken against at most MP_MAX_ROBOTS disks");
 

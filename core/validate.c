@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 
 typedef struct edge {
     double xmin, xmax, ymin, ymax;

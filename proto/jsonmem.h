@@ -7,7 +7,7 @@
  * medialpartd and the medialpart CLI call it first thing - the readers of
  * this library (layer.h, request.h) tell the two apart and answer
  * out_of_memory.  Without it they still work; such a failure then reads as
- * invalid_json.  The result and event writers (result.h, event.h) use
+ * invalid_json.  The result and event writers (result.h, events.h) use
  * the same count to return NULL rather than a document with a member
  * missing (jansson's setters fail silently).
  */

@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
-#include "event.h"
+#include "errors.h"
+#include "events.h"
 #include "layer.h"
 #include "mesh.h"
 #include "result.h"

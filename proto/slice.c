@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "error.h"
+#include "errors.h"
 #include "jsonmem.h"
 #include "layer.h"
 #include "mesh.h"
@@ -19,7 +19,7 @@ static int copy_layer(const mp_slice *s, mp_proto_layer **out, mp_error *err)
     return mp_proto_layer_copy(&s->layer, out) ? mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh") : MP_OK;
 }
 
-/* The core's cancel and deadline check (error.h), saying where it stopped. */
+/* The core's cancel and deadline check (errors.h), saying where it stopped. */
 static int interrupted(const mp_ctx *ctx, size_t k, size_t n, mp_error *err)
 {
     mp_error e;

@@ -26,7 +26,7 @@
 
 #include "conn.h"
 #include "httpparse.h"
-#include "event.h"
+#include "events.h"
 #include "log.h"
 #include "parser.h"
 #include "web.h"

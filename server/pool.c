@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "event.h"
+#include "events.h"
 #include "incident.h"
 #include "part.h"
 #include "slice.h"

@@ -13,7 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "event.h"
+#include "events.h"
 #include "log.h"
 #include "part.h"
 #include "result.h"

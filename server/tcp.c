@@ -11,7 +11,7 @@
 #include <sys/socket.h>
 
 #include "conn.h"
-#include "event.h"
+#include "events.h"
 #include "log.h"
 #include "parser.h"
 

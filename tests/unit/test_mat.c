@@ -8,7 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "error.h"
+#include "errors.h"
 #include "helpers.h"
 #include "mat.h"
 

@@ -1,9 +1,9 @@
 /*
- * error.h - internal helpers for mp_error and for the interrupt checks that
+ * errors.h - internal helpers for mp_error and for the interrupt checks that
  * long loops make (cancel flag, deadline).
  */
-#ifndef MP_ERROR_H
-#define MP_ERROR_H
+#ifndef MP_ERRORS_H
+#define MP_ERRORS_H
 
 #include "medialpart.h"
 

@@ -1,5 +1,5 @@
 /*
- * event.h - the events the daemon streams back (proto event), version 1.
+ * events.h - the events the daemon streams back (proto event), version 1.
  *
  * Each event is one JSON object on one line: {"v": 1, "id": ..., "event":
  * ..., ...}, tagged with the request's id and, for multi-layer requests,

@@ -1,7 +1,7 @@
 /*
- * event.c - event serialisation (event.h).
+ * events.c - event serialisation (events.h).
  */
-#include "event.h"
+#include "events.h"
 #include "jsonmem.h"
 
 #include <math.h>

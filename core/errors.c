@@ -1,9 +1,9 @@
 /*
- * error.c - the error vocabulary of the core (names and descriptions from
+ * errors.c - the error vocabulary of the core (names and descriptions from
  * the MP_ERRORS X-macro) and the cancel/deadline checks.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "error.h"
+#include "errors.h"
 
 #include <stdarg.h>
 #include <stdio.h>
