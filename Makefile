@@ -253,6 +253,7 @@ integration: $(CLI) $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/modbus_test.py $(DAEMON)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/integration/client_test.py $(dir $(CLI))
 	@/usr/bin/python3 tests/integration/readme_test.py $(dir $(CLI))
+	@/usr/bin/python3 tools/doctable.py --check Makefile docs/*.md
 	@/usr/bin/python3 tests/e2e/web_test.py $(dir $(CLI)) $(BUILD)
 
 # Packaging and deployment: install, the example config, systemd, k8s.
@@ -268,9 +269,12 @@ CGAL_DATA := /usr/share/doc/libcgal-dev/data.tar.gz
 $(BUILD)/data/bull.off:
 	mkdir -p $(@D) && tar -xzOf $(CGAL_DATA) --wildcards '*/meshes/bull.off' > $@.tmp && mv $@.tmp $@
 
+# The measuring targets print their tables and update docs/ with them.
+DOCTABLE := /usr/bin/python3 tools/doctable.py
+
 bench: deps-first $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
-	CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
-	/usr/bin/python3 tests/bench/vs_ref.py $(CLI)
+	$(DOCTABLE) docs/performance.md -- env CORPUS=$(CORPUS) MESH=$(BUILD)/data/bull.off $(BENCH_BIN)
+	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/vs_ref.py $(CLI)
 
 # Builds everything (the CLI and the libraries too) and starts the daemon in
 # the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP
@@ -297,6 +301,8 @@ install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	$(CLI) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpart.help.txt
 	$(DAEMON) --help > $(DESTDIR)$(PREFIX)/share/doc/medialpart/medialpartd.help.txt
 	install -m 644 README.md proto/PROTOCOL.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/
+	install -d $(DESTDIR)$(PREFIX)/share/doc/medialpart/docs
+	install -m 644 docs/*.md docs/*.svg $(DESTDIR)$(PREFIX)/share/doc/medialpart/docs/
 	install -m 644 deploy/README.md $(DESTDIR)$(PREFIX)/share/doc/medialpart/DEPLOY.md
 	install -m 644 deploy/medialpartd.conf $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf.example
 	[ -e $(DESTDIR)$(SYSCONFDIR)/medialpart/medialpartd.conf ] || \
@@ -348,20 +354,20 @@ fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
 oom: $(BUILD)/tests/test_oom
 	MP_OOM_FULL=1 $(BUILD)/tests/test_oom
 
-# Attack suite (prints figures, about 3 minutes; README "Attack suite").
+# Attack suite (prints figures, about 3 minutes; docs/daemon.md "Attack suite").
 attack: deps-first $(CLI) $(DAEMON)
-	CORPUS=$(CORPUS) /usr/bin/python3 tests/attack/attack.py $(dir $(CLI))
+	$(DOCTABLE) docs/daemon.md -- env CORPUS=$(CORPUS) /usr/bin/python3 -u tests/attack/attack.py $(dir $(CLI))
 
-# Section sweep (prints the outcomes by code; README "Section sweep"):
+# Section sweep (prints the outcomes by code; docs/testing.md "Section sweep"):
 # every closed mesh of libcgal-demo cut along x, y and z, about 10 minutes.
 sweep: deps-first $(CLI)
-	/usr/bin/python3 tests/sweep/sweep.py $(dir $(CLI))
+	$(DOCTABLE) docs/testing.md -- /usr/bin/python3 -u tests/sweep/sweep.py $(dir $(CLI))
 
-# Load test (prints figures; see README "Load test").
+# Load test (prints figures; docs/daemon.md "Load test").
 loadtest: deps-first $(CLI) $(DAEMON)
-	CORPUS=$(CORPUS) /usr/bin/python3 tests/load/loadtest.py $(dir $(CLI))
+	$(DOCTABLE) docs/daemon.md -- env CORPUS=$(CORPUS) /usr/bin/python3 -u tests/load/loadtest.py $(dir $(CLI))
 
 # Scale-out test (prints figures): three daemons behind HAProxy, one killed
 # mid-run and restarted; see README "Scale-out".
 scaletest: deps-first $(CLI) $(DAEMON)
-	CORPUS=$(CORPUS) /usr/bin/python3 tests/scale/scaletest.py $(dir $(CLI))
+	$(DOCTABLE) docs/daemon.md -- env CORPUS=$(CORPUS) /usr/bin/python3 -u tests/scale/scaletest.py $(dir $(CLI))

@@ -438,7 +438,10 @@ int cli_parse(int argc, char **argv, cli *c, int many)
             continue;
         }
         switch (o) {
-        case 'o': c->output = optarg; break;
+        case 'o': /* (part: a folder; "out/" is "out") */
+            for (size_t n = strlen(optarg); n > 1 && optarg[n - 1] == '/'; n--) optarg[n - 1] = 0;
+            c->output = optarg;
+            break;
         case 'q': c->quiet = 1; break;
         case 'h': cli_print_usage(stdout); exit(0);
         case OPT_SVG: c->svg = optarg; break;

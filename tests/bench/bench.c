@@ -54,7 +54,7 @@ static int count_row(const char *label, const char *file)
         mp_result *res;
         mp_error err;
         if (mp_partition(mp_proto_layer_view(l), &p, NULL, &res, &err) != MP_OK) {
-            printf("| %s | %s | | | | |\n", label, mp_code_name(err.code));
+            printf("| %s | %s | | | | | | |\n", label, mp_code_name(err.code));
             mp_proto_layer_free(l);
             return 0;
         }
@@ -64,8 +64,8 @@ static int count_row(const char *label, const char *file)
     }
     char margin[32] = "none";
     if (isfinite(keep->stop_margin)) snprintf(margin, sizeof margin, "%.4f", keep->stop_margin);
-    printf("| %s | %zu | %d | %.2f | %.2f | %.2f | %s |%s\n", label, keep->mat_vertices, keep->robots, median(mat),
-           median(sel), median(both), margin, keep->slender ? " slender" : "");
+    printf("| %s | %zu | %d | %.2f | %.2f | %.2f | %s | %s |\n", label, keep->mat_vertices, keep->robots, median(mat),
+           median(sel), median(both), margin, keep->slender ? "slender" : "");
     fflush(stdout);
     mp_result_free(keep);
     mp_proto_layer_free(l);

@@ -34,8 +34,9 @@ def run(*cmd):
 
 
 # (file, the marker its block follows, the command that prints the block)
-BLOCKS = ((README, "## Command line", ("medialpart", "--help")),
-          (README, "Options (`--help`", ("medialpartd", "--help")),
+DOCS = os.path.join(ROOT, "docs")
+BLOCKS = ((os.path.join(DOCS, "cli.md"), "## Options", ("medialpart", "--help")),
+          (os.path.join(DOCS, "daemon.md"), "Options (`--help`", ("medialpartd", "--help")),
           (os.path.join(ROOT, "docs", "reference.md"), "## Parameters", ("medialpart", "--parameters")))
 
 if "--update" in sys.argv:
@@ -43,7 +44,7 @@ if "--update" in sys.argv:
         doc = open(path).read()
         a, b, _ = block_after(doc, marker)
         open(path, "w").write(doc[:a] + run(*cmd) + doc[b:])
-    print("README.md, docs/reference.md: blocks regenerated from --help and --parameters")
+    print("docs/cli.md, docs/daemon.md, docs/reference.md: blocks regenerated from --help and --parameters")
     sys.exit(0)
 
 
@@ -54,6 +55,26 @@ def usage_blocks_are_the_tools_help():
         assert out.count("\n") > 10, (cmd, out)
         assert block_after(open(path).read(), marker)[2] == out, "%s: the block after %r differs from %s " \
             "(tests/integration/readme_test.py bin --update regenerates it)" % (path, marker, " ".join(cmd))
+
+
+@test
+def links_in_the_readme_and_docs_resolve():
+    def anchors(path):
+        heads = re.findall(r"^#+ (.*)$", open(path).read(), re.M)
+        return {re.sub(r"[^a-z0-9 _-]", "", h.lower()).replace(" ", "-") for h in heads}
+    pages = [README] + sorted(os.path.join(DOCS, f) for f in os.listdir(DOCS) if f.endswith(".md"))
+    n = 0
+    for page in pages:
+        for target in re.findall(r"\]\(([^)\s]+)\)", open(page).read()):
+            if re.match(r"[a-z]+:", target):
+                continue
+            path, _, anchor = target.partition("#")
+            full = os.path.normpath(os.path.join(os.path.dirname(page), path)) if path else page
+            assert os.path.exists(full), (page, target)
+            if anchor:
+                assert anchor in anchors(full), (page, target, sorted(anchors(full)))
+            n += 1
+    assert n > 20, n
 
 
 @test
@@ -137,8 +158,28 @@ def the_daemon_session_prints_what_it_shows():
 
 
 @test
+def the_first_part_prints_what_the_readme_shows():
+    _, _, cmd = block_after(text(), "## A first part")
+    r = sh(cmd.strip())
+    assert r.returncode == 0, r.stderr[-2000:]
+    _, _, shown = block_after(text()[text().index("## A first part"):], "It prints the plan")
+    rows = [l for l in shown.splitlines() if l.startswith("|")]
+    team = [l for l in shown.splitlines() if l.startswith("team: ")]
+    assert len(rows) >= 4 and len(team) == 1, shown
+    for row in rows:  # each row shown is one the command printed
+        assert row in r.stdout.splitlines(), (row, r.stdout[:2000])
+    assert team[0] in r.stderr.splitlines(), (team, r.stderr[-1000:])
+    s = json.load(open(os.path.join(W, "part", "summary.json")))
+    n = int(team[0].split()[1])
+    assert s["team"]["recommended"] == n and max(l["robots"] for l in s["layers"]) <= n, s["team"]
+    curve = {c["robots"]: c["makespan_s"] for c in s["team"]["curve"]}
+    for a, want in ((1, 2200), (6, 400), (8, 352), (10, 334)):  # the curve figures the README quotes
+        assert abs(curve[a] - want) < 1, (a, curve[a])
+
+
+@test
 def the_python_client_installs_and_its_example_runs():
-    doc = text()
+    doc = open(os.path.join(DOCS, "clients.md")).read()
     _, _, install = block_after(doc, "**Python (integrators).**")
     r = sh(install.split("  #")[0].strip(), timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
