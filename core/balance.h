@@ -1,5 +1,5 @@
 /*
- * balance.h - weights that make the cells of a part equal in area.
+ * balance.h - weights that make the cells of a region equal in area.
  *
  * With fixed sites, a cell's area depends on the weights w of the power
  * distance |x - p|^2 - w (faces.h).  Raising w_k by dw moves the border
@@ -9,7 +9,7 @@
  * steps on A(w) = target (Kitagawa, Merigot and Thibert, 2019) move the
  * weights; a step is kept when it lowers the sum of squared relative
  * errors, else halved.  Such weights exist for any targets (Aurenhammer,
- * Hoffmann and Aronov, 1998).  The cells stay connected and in their part
+ * Hoffmann and Aronov, 1998).  The cells stay connected and in their region
  * whatever the weights: they are made as faces.h says.
  */
 #ifndef MP_BALANCE_H
@@ -31,7 +31,7 @@ double mp__balance_spread(const double *a, size_t n, const double *target);
 void mp__balance_laplacian(const double *L, const mp_pt *pt, size_t n, double *J);
 
 /* Runs up to max_iter Newton steps for the n sites at pt[], aiming at area
- * target[k] for cell k (they add up to the part's area), until the
+ * target[k] for cell k (they add up to the region's area), until the
  * max/min of area / target <= 1 + tol.  w[n] holds the starting
  * weights (mm^2) and gets the best found (by max/min), areas[n] its
  * cells' areas.  The evaluator's last call need not be for the returned

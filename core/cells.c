@@ -1,5 +1,5 @@
 /*
- * cells.c - robots per part, sites and cells (cells.h).
+ * cells.c - robots per region, sites and cells (cells.h).
  */
 #include "cells.h"
 
@@ -38,11 +38,11 @@ typedef struct job {
     const mp_params *p;
     const mp_ctx *ctx;
     mp_result *r;
-    double *part_area;  /* per polygon, mm^2 */
-    mp_pt *part_mid;    /* area centroid per polygon */
+    double *region_area;  /* per polygon, mm^2 */
+    mp_pt *region_mid;    /* area centroid per polygon */
     size_t *first_ring; /* per polygon: its rings are first_ring[p] .. first_ring[p + 1] */
     double plan;        /* the planned makespan: the largest robot's work, mm^2 */
-    size_t *group;      /* per polygon: the part whose robots print it */
+    size_t *group;      /* per polygon: the region whose robots print it */
     size_t *rider;      /* per polygon without robots: the robot printing it */
     double *target;     /* per robot: its cell's area to balance to, mm^2 */
     mp__samples *s;     /* placement samples */
@@ -55,19 +55,19 @@ typedef struct job {
     int gens_done, gens_total;
     size_t *base_of;    /* params.bases: per robot, its base */
     mp_pt *base_at;     /* per base: the boundary point nearest to it */
-    size_t *base_part;  /* per base: the part of that point */
-    size_t *moved;      /* per part: pieces its power cells gave away */
+    size_t *base_region;  /* per base: the region of that point */
+    size_t *moved;      /* per region: pieces its power cells gave away */
 } job;
 
-/* Areas and centroids of the parts. */
-static int measure_parts(job *j)
+/* Areas and centroids of the regions. */
+static int measure_regions(job *j)
 {
     const mp__layer *l = j->l;
     size_t np = l->npolys;
-    j->part_area = calloc(np, sizeof *j->part_area);
-    j->part_mid = calloc(np, sizeof *j->part_mid);
+    j->region_area = calloc(np, sizeof *j->region_area);
+    j->region_mid = calloc(np, sizeof *j->region_mid);
     j->first_ring = calloc(np + 1, sizeof *j->first_ring);
-    if (!j->part_area || !j->part_mid || !j->first_ring) return -1;
+    if (!j->region_area || !j->region_mid || !j->first_ring) return -1;
     double (*m)[2] = calloc(np, sizeof *m);
     if (!m) return -1;
     mp_pt o = l->pts[0];
@@ -77,26 +77,26 @@ static int measure_parts(job *j)
         for (size_t i = a; i < b; i++) {
             mp_pt u = l->pts[i], v = l->pts[i + 1 < b ? i + 1 : a];
             double ux = u.x - o.x, uy = u.y - o.y, vx = v.x - o.x, vy = v.y - o.y, w = ux * vy - vx * uy;
-            j->part_area[p] += w / 2;
+            j->region_area[p] += w / 2;
             m[p][0] += (ux + vx) * w, m[p][1] += (uy + vy) * w;
         }
     }
     j->first_ring[np] = l->nrings;
     for (size_t p = 0; p < np; p++)
-        j->part_mid[p] = (mp_pt){o.x + m[p][0] / (6 * j->part_area[p]), o.y + m[p][1] / (6 * j->part_area[p])};
+        j->region_mid[p] = (mp_pt){o.x + m[p][0] / (6 * j->region_area[p]), o.y + m[p][1] / (6 * j->region_area[p])};
     free(m);
     return 0;
 }
 
 typedef struct ranked {
     double area;
-    size_t part;
+    size_t region;
 } ranked;
 
 static int by_area(const void *a, const void *b)
 {
     const ranked *x = a, *y = b;
-    return x->area > y->area ? -1 : x->area < y->area ? 1 : (x->part > y->part) - (x->part < y->part);
+    return x->area > y->area ? -1 : x->area < y->area ? 1 : (x->region > y->region) - (x->region < y->region);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -105,7 +105,7 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* The makespan of a group: a part of area a and n robots that also print
+/* The makespan of a group: a region of area a and n robots that also print
  * islands il[0 .. n - 1] (mm^2 each; scratch of n doubles): its cells'
  * areas t_k = max(L - il_k, c) add up to a, c = MP_CELLS_MIN_CELL a / n,
  * and robot k's work is t_k + il_k.  Returns the largest work; *level
@@ -141,9 +141,9 @@ static double try_island(double a, size_t n, double *il, double s, double *scrat
     return t;
 }
 
-/* The plan when the first m parts of order[] (largest first) get robots:
- * n[] robots per part (each next robot to the part whose robots carry
- * most), group[] for every other part the part whose robots print it
+/* The plan when the first m regions of order[] (largest first) get robots:
+ * n[] robots per region (each next robot to the region whose robots carry
+ * most), group[] for every other region the region whose robots print it
  * (largest first: the nearest group that takes it without raising the
  * makespan so far, else the one it raises least; within a group, the
  * robot with the fewest islands).  il (robots) and scratch (robots) are
@@ -151,7 +151,7 @@ static double try_island(double a, size_t n, double *il, double s, double *scrat
 static double plan_for(const job *j, const size_t *order, size_t np, size_t m, int robots, int *n, size_t *group,
                        size_t *first, double *il, double *scratch)
 {
-    const double *a = j->part_area;
+    const double *a = j->region_area;
     for (size_t q = 0; q < np; q++) n[order[q]] = q < m, group[order[q]] = order[q];
     for (int left = robots - (int)m; left > 0; left--) {
         size_t best = order[0];
@@ -171,7 +171,7 @@ static double plan_for(const job *j, const size_t *order, size_t np, size_t m, i
         for (size_t q = 0; q < m; q++) {
             size_t g = order[q];
             double t = try_island(a[g], (size_t)n[g], il + first[g], a[p], scratch, &r);
-            double d = mp__len(j->part_mid[g].x - j->part_mid[p].x, j->part_mid[g].y - j->part_mid[p].y);
+            double d = mp__len(j->region_mid[g].x - j->region_mid[p].x, j->region_mid[g].y - j->region_mid[p].y);
             if (t <= top * (1 + 1e-9) && d < nd) nd = d, near = g, rn = r, tn = t;
             if (t < lt) lt = t, least = g, rl = r;
         }
@@ -183,11 +183,11 @@ static double plan_for(const job *j, const size_t *order, size_t np, size_t m, i
     return top;
 }
 
-/* Robots per part (cells.h), into r->robots_by_part and j->group; j->plan
- * gets the planned makespan.  The first m parts (largest first) get
- * robots, m chosen for the least makespan (ties: more parts with robots
- * of their own); parts under min_part_area always ride unless no part
- * reaches it.  Layers with very many parts try fewer values of m. */
+/* Robots per region (cells.h), into r->robots_by_region and j->group; j->plan
+ * gets the planned makespan.  The first m regions (largest first) get
+ * robots, m chosen for the least makespan (ties: more regions with robots
+ * of their own); regions under min_region_area always ride unless no region
+ * reaches it.  Layers with very many regions try fewer values of m. */
 static int share_robots(job *j, int robots)
 {
     size_t np = j->l->npolys, eligible = 0;
@@ -200,11 +200,11 @@ static int share_robots(job *j, int robots)
         return -1;
     }
     for (size_t p = 0; p < np; p++) {
-        rk[p] = (ranked){j->part_area[p], p};
-        eligible += j->part_area[p] >= j->p->min_part_area * j->l->area;
+        rk[p] = (ranked){j->region_area[p], p};
+        eligible += j->region_area[p] >= j->p->min_region_area * j->l->area;
     }
     qsort(rk, np, sizeof *rk, by_area);
-    for (size_t p = 0; p < np; p++) order[p] = rk[p].part;
+    for (size_t p = 0; p < np; p++) order[p] = rk[p].region;
     free(rk);
     if (eligible == 0) eligible = np;
     size_t most = eligible < (size_t)robots ? eligible : (size_t)robots, best = 1;
@@ -214,7 +214,7 @@ static int share_robots(job *j, int robots)
         double t = plan_for(j, order, np, m, robots, n, group, first, il, scratch);
         if (t <= bt * (1 + 1e-9)) bt = fmin(bt, t), best = m;
     }
-    j->plan = plan_for(j, order, np, best, robots, j->r->robots_by_part, j->group, first, il, scratch);
+    j->plan = plan_for(j, order, np, best, robots, j->r->robots_by_region, j->group, first, il, scratch);
     free(order), free(group), free(first), free(n), free(il), free(scratch);
     return robots;
 }
@@ -226,23 +226,23 @@ static void on_generation(void *user, int generation, int generations, double be
     if (j->cb) j->cb(j->cb_user, j->gens_done + generation, j->gens_total, best);
 }
 
-/* The sample of part p's outer ring nearest to the part's centroid: the
- * site of a part with one robot. */
+/* The sample of region p's outer ring nearest to the region's centroid: the
+ * site of a region with one robot. */
 static size_t middle_sample(const job *j, size_t p)
 {
     size_t r = j->first_ring[p], a = j->s->ring_off[r], b = j->s->ring_off[r + 1], best = a;
     double bd = HUGE_VAL;
     for (size_t i = a; i < b; i++) {
         mp_pt q = j->s->pts[i];
-        double d = mp__len(q.x - j->part_mid[p].x, q.y - j->part_mid[p].y);
+        double d = mp__len(q.x - j->region_mid[p].x, q.y - j->region_mid[p].y);
         if (d < bd) bd = d, best = i;
     }
     return best;
 }
 
-/* The warm start of part p (samples [lo, hi)): for each of the warm
- * result's sites whose nearest sample of the layer is in the part, the
- * nearest sample of the part no site took before it; at most n, in the
+/* The warm start of region p (samples [lo, hi)): for each of the warm
+ * result's sites whose nearest sample of the layer is in the region, the
+ * nearest sample of the region no site took before it; at most n, in the
  * warm result's robot order.  Returns how many. */
 static size_t warm_genes(const job *j, size_t lo, size_t hi, size_t n, size_t *genes)
 {
@@ -264,16 +264,16 @@ static size_t warm_genes(const job *j, size_t lo, size_t hi, size_t n, size_t *g
     return m;
 }
 
-/* n sites spread evenly along the outer ring of part p, into site[]. */
+/* n sites spread evenly along the outer ring of region p, into site[]. */
 static void even_sites(const job *j, size_t p, size_t n, size_t *site)
 {
     size_t r = j->first_ring[p], a = j->s->ring_off[r], len = j->s->ring_off[r + 1] - a;
     for (size_t i = 0; i < n; i++) site[i] = a + i * len / n;
 }
 
-/* params.bases: each base's nearest boundary point and its part; the
+/* params.bases: each base's nearest boundary point and its region; the
  * robots are the bases within reach of theirs (every base when reach is
- * 0), listed part by part; a part no base is nearest rides with the
+ * 0), listed region by region; a region no base is nearest rides with the
  * robot whose base is nearest to its centroid.  MP_EUNREACH when no base
  * reaches the layer. */
 static int bases_robots(job *j, mp_error *err)
@@ -282,9 +282,9 @@ static int bases_robots(job *j, mp_error *err)
     const mp_params *p = j->p;
     size_t nb = p->nbases, n = 0, best = 0;
     j->base_at = malloc(sizeof *j->base_at * nb);
-    j->base_part = malloc(sizeof *j->base_part * nb);
+    j->base_region = malloc(sizeof *j->base_region * nb);
     j->base_of = malloc(sizeof *j->base_of * nb);
-    if (!j->base_at || !j->base_part || !j->base_of) return mp__seterr(err, MP_ENOMEM, "out of memory placing the bases");
+    if (!j->base_at || !j->base_region || !j->base_of) return mp__seterr(err, MP_ENOMEM, "out of memory placing the bases");
     double *d = malloc(sizeof *d * nb);
     if (!d) return mp__seterr(err, MP_ENOMEM, "out of memory placing the bases");
     for (size_t b = 0; b < nb; b++) {
@@ -293,14 +293,14 @@ static int bases_robots(job *j, mp_error *err)
             for (size_t i = l->ring_off[r], e = l->ring_off[r + 1]; i < e; i++) {
                 mp_pt a = l->pts[i], c = l->pts[i + 1 < e ? i + 1 : l->ring_off[r]], q = mp__nearest_on_seg(p->bases[b], a, c);
                 double dd = mp__len(q.x - p->bases[b].x, q.y - p->bases[b].y);
-                if (dd < d[b]) d[b] = dd, j->base_at[b] = q, j->base_part[b] = l->ring_poly[r];
+                if (dd < d[b]) d[b] = dd, j->base_at[b] = q, j->base_region[b] = l->ring_poly[r];
             }
         if (d[b] < d[best]) best = b;
     }
     for (size_t q = 0; q < l->npolys; q++)
         for (size_t b = 0; b < nb; b++)
-            if (j->base_part[b] == q && (p->robot.reach == 0 || d[b] <= p->robot.reach))
-                j->base_of[n++] = b, j->r->robots_by_part[q]++;
+            if (j->base_region[b] == q && (p->robot.reach == 0 || d[b] <= p->robot.reach))
+                j->base_of[n++] = b, j->r->robots_by_region[q]++;
     double dbest = d[best];
     free(d);
     if (n == 0)
@@ -309,24 +309,24 @@ static int bases_robots(job *j, mp_error *err)
                           p->bases[best].y, dbest, j->base_at[best].x, j->base_at[best].y, p->robot.reach);
     for (size_t q = 0; q < l->npolys; q++) {
         j->group[q] = q;
-        if (j->r->robots_by_part[q]) continue;
+        if (j->r->robots_by_region[q]) continue;
         double nd = HUGE_VAL;
         for (size_t k = 0; k < n; k++) {
             mp_pt b = p->bases[j->base_of[k]];
-            double dd = mp__len(b.x - j->part_mid[q].x, b.y - j->part_mid[q].y);
-            if (dd < nd) nd = dd, j->group[q] = j->base_part[j->base_of[k]];
+            double dd = mp__len(b.x - j->region_mid[q].x, b.y - j->region_mid[q].y);
+            if (dd < nd) nd = dd, j->group[q] = j->base_region[j->base_of[k]];
         }
     }
     j->plan = 0;
     return (int)n;
 }
 
-/* params.bases: each robot's site, the sample of its part nearest to its
+/* params.bases: each robot's site, the sample of its region nearest to its
  * base's boundary point that no robot took before it. */
 static void sites_at_bases(job *j)
 {
     for (size_t k = 0; k < (size_t)j->r->robots; k++) {
-        size_t b = j->base_of[k], r0 = j->first_ring[j->base_part[b]], r1 = j->first_ring[j->base_part[b] + 1];
+        size_t b = j->base_of[k], r0 = j->first_ring[j->base_region[b]], r1 = j->first_ring[j->base_region[b] + 1];
         double bd = HUGE_VAL;
         j->site[k] = j->s->ring_off[r0];
         for (size_t i = j->s->ring_off[r0]; i < j->s->ring_off[r1]; i++) {
@@ -345,9 +345,9 @@ static int cmp_size(const void *a, const void *b)
     return (p > q) - (p < q);
 }
 
-/* The warm sites of a part (warm_genes), and when the part now has more
+/* The warm sites of a region (warm_genes), and when the region now has more
  * robots than found there, one more site at a time in the middle of the
- * longest run of samples between two sites (the part's samples taken as
+ * longest run of samples between two sites (the region's samples taken as
  * one cycle).  1 when it has n sites so. */
 static int warm_fill(const job *j, size_t lo, size_t hi, size_t n, size_t *genes)
 {
@@ -369,15 +369,15 @@ static int warm_fill(const job *j, size_t lo, size_t hi, size_t n, size_t *genes
     return 1;
 }
 
-/* Robots that stay put: every part's sites from the warm start (the
- * layer below's sites, cells.h), when each part with two robots or more
- * finds at least one there (warm_fill adds the others); parts with one
+/* Robots that stay put: every region's sites from the warm start (the
+ * layer below's sites, cells.h), when each region with two robots or more
+ * finds at least one there (warm_fill adds the others); regions with one
  * robot get their middle sample as ever.  1 when every site came so. */
 static int warm_sites(job *j)
 {
     if (!j->ctx || !j->ctx->warm || !j->faces || j->p->balance == MP_BALANCE_GA) return 0;
     for (size_t p = 0, k = 0; p < j->l->npolys; p++) {
-        size_t n = (size_t)j->r->robots_by_part[p];
+        size_t n = (size_t)j->r->robots_by_region[p];
         size_t lo = j->s->ring_off[j->first_ring[p]], hi = j->s->ring_off[j->first_ring[p + 1]];
         if (n == 1) j->site[k] = middle_sample(j, p);
         else if (n >= 2 && !warm_fill(j, lo, hi, n, j->site + k)) return 0;
@@ -386,17 +386,17 @@ static int warm_sites(job *j)
     return 1;
 }
 
-/* Sites for every part: the GA where a part has two robots or more (sites
+/* Sites for every region: the GA where a region has two robots or more (sites
  * spread evenly when there are no faces). */
 static int place_all(job *j, mp_error *err)
 {
     mp_result *r = j->r;
     size_t k = 0;
     r->search.placement = j->faces ? "ga" : "even";
-    for (size_t p = 0; p < j->l->npolys; p++) j->gens_total += r->robots_by_part[p] >= 2 ? j->p->generations : 0;
+    for (size_t p = 0; p < j->l->npolys; p++) j->gens_total += r->robots_by_region[p] >= 2 ? j->p->generations : 0;
     r->search.ga_objective = r->search.objective = 0;
     for (size_t p = 0; p < j->l->npolys; p++) {
-        int n = r->robots_by_part[p];
+        int n = r->robots_by_region[p];
         size_t lo = j->s->ring_off[j->first_ring[p]], hi = j->s->ring_off[j->first_ring[p + 1]];
         if (n == 1) j->site[k++] = middle_sample(j, p);
         if (n < 2) continue;
@@ -433,8 +433,8 @@ static int island_of(const job *j, size_t p, mp_island *is)
 {
     const mp__layer *l = j->l;
     size_t r0 = j->first_ring[p], r1 = j->first_ring[p + 1];
-    is->part = p;
-    is->area = j->part_area[p];
+    is->region = p;
+    is->area = j->region_area[p];
     is->poly.rings = calloc(r1 - r0, sizeof *is->poly.rings);
     if (!is->poly.rings) return -1;
     is->poly.nrings = r1 - r0; /* (zeroed: mp__cell_clear copes with rings not yet copied) */
@@ -452,7 +452,7 @@ static int island_of(const job *j, size_t p, mp_island *is)
  * weights. */
 typedef struct faces_eval {
     mp__faces *f;
-    size_t part, n;
+    size_t region, n;
     const size_t *site;
     const mp_pt *pt;
     int *owner;
@@ -462,7 +462,7 @@ typedef struct faces_eval {
 static int eval_faces(void *user, const double *w, double *areas, double *J)
 {
     faces_eval *e = user;
-    mp__faces_grow(e->f, e->part, e->site, w, e->n, e->owner, areas);
+    mp__faces_grow(e->f, e->region, e->site, w, e->n, e->owner, areas);
     mp__faces_borders(e->f, e->owner, e->n, e->L);
     mp__balance_laplacian(e->L, e->pt, e->n, J);
     return 0;
@@ -519,13 +519,13 @@ static int balance_raw(power_eval *pe, const mp_pt *pt, size_t m, const double *
     return steps;
 }
 
-/* Weights for the m >= 2 sites pt of part p (robots k0 ..), by Newton
+/* Weights for the m >= 2 sites pt of region p (robots k0 ..), by Newton
  * (cells.h): on the faces for a first guess; on the plain power cells
  * (balance_raw); then on the connected cells themselves, whose areas jump
  * where a concavity cuts a cell in two.  When that stops short of the
  * tolerance, the connected cells from zero weights too, and the better of
  * the two (zero weights when neither leaves every cell some area). */
-static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, const mp_pt *pt, double *w, double *a,
+static int balance_region(job *j, mp__power *pw, size_t p, size_t k0, size_t m, const mp_pt *pt, double *w, double *a,
                         mp_error *err)
 {
     const double *target = j->target + k0;
@@ -561,7 +561,7 @@ static int balance_part(job *j, mp__power *pw, size_t p, size_t k0, size_t m, co
 
 /* Where the balance stopped short (a concavity cuts a cell whatever the
  * weights), the site of the cell furthest from its target slides along
- * its ring by 1, 2 or 4 samples either way and the part is balanced again;
+ * its ring by 1, 2 or 4 samples either way and the region is balanced again;
  * the first slide that helps is kept, up to MP_CELLS_NUDGES balances in
  * all (2 above 64 robots).  a gets the areas of the weights w kept. */
 static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_pt *pt, double *w, double *a,
@@ -586,7 +586,7 @@ static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_
             tries++;
             j->site[k0 + worst] = to, pt[worst] = j->s->pts[to];
             memcpy(w2, w, sizeof *w2 * m);
-            rc = balance_part(j, pw, p, k0, m, pt, w2, a2, err);
+            rc = balance_region(j, pw, p, k0, m, pt, w2, a2, err);
             if (rc == MP_OK) rc = mp__power_cells(pw, pt, w2, m, 1, a2, NULL, err);
             double e2 = rc == MP_OK ? mp__balance_spread(a2, m, target) : HUGE_VAL;
             if (e2 < e) {
@@ -602,8 +602,8 @@ static int nudge_sites(job *j, mp__power *pw, size_t p, size_t k0, size_t m, mp_
     return rc;
 }
 
-/* The sites and exact cells of part p, robots k0 .. k0 + m - 1. */
-static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
+/* The sites and exact cells of region p, robots k0 .. k0 + m - 1. */
+static int cells_of_region(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
 {
     mp_result *r = j->r;
     mp__power *pw = NULL;
@@ -614,7 +614,7 @@ static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_er
     if ((rc = mp__power_new(j->l, p, &pw, err)) != MP_OK) goto out;
     for (size_t k = 0; k < m; k++) pt[k] = j->s->pts[j->site[k0 + k]];
     int exact = j->p->balance != MP_BALANCE_GA && m >= 2;
-    if (exact && (rc = balance_part(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
+    if (exact && (rc = balance_region(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
     if (exact && (rc = nudge_sites(j, pw, p, k0, m, pt, w + k0, a, err)) != MP_OK) goto out;
     if ((rc = mp__power_cells(pw, pt, exact ? w + k0 : NULL, m, 1, a, NULL, err)) != MP_OK) goto out;
     for (size_t k = 0; k < m; k++) {
@@ -626,7 +626,7 @@ static int cells_of_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_er
         if (mp__power_cell(pw, k, c) != MP_OK) goto nomem;
         c->robot = j->base_of ? j->base_of[k0 + k] : k0 + k;
         c->from = j->base_of ? j->p->bases[c->robot] : pt[k];
-        c->part = p;
+        c->region = p;
         c->weight = exact ? w[k0 + k] : 0;
         j->areas[k0 + k] = c->area;
     }
@@ -640,14 +640,14 @@ out:
     return rc;
 }
 
-/* Where robot k (in part order) stands: its base, or its site. */
+/* Where robot k (in region order) stands: its base, or its site. */
 static mp_pt robot_at(const job *j, size_t k)
 {
     return j->base_of ? j->p->bases[j->base_of[k]] : j->s->pts[j->site[k]];
 }
 
-/* The farthest vertex of part p from q. */
-static double part_reach(const job *j, size_t p, mp_pt q)
+/* The farthest vertex of region p from q. */
+static double region_reach(const job *j, size_t p, mp_pt q)
 {
     double d = 0;
     for (size_t r = j->first_ring[p]; r < j->first_ring[p + 1]; r++)
@@ -656,11 +656,11 @@ static double part_reach(const job *j, size_t p, mp_pt q)
     return d;
 }
 
-/* An island (part p, area a) its group cannot reach: the robot of any
- * part that reaches all of it and keeps the makespan so far (the nearest
+/* An island (region p, area a) its group cannot reach: the robot of any
+ * region that reaches all of it and keeps the makespan so far (the nearest
  * such), else the reaching one that raises it least; none reaching: the
- * group's choice k stands.  *g and *t get the robot's part and the
- * makespan then; returns its index within that part. */
+ * group's choice k stands.  *g and *t get the robot's region and the
+ * makespan then; returns its index within that region. */
 static size_t reach_rider(const job *j, size_t p, double a, const size_t *k0, double *il, double *scratch, double top,
                           size_t *g, size_t k, double *t)
 {
@@ -669,11 +669,11 @@ static size_t reach_rider(const job *j, size_t p, double a, const size_t *k0, do
     for (size_t q = 0; q < np; q++)
         for (size_t kk = k0[q]; kk < k0[q + 1]; kk++) {
             mp_pt at = robot_at(j, kk);
-            if (part_reach(j, p, at) > j->p->robot.reach) continue;
+            if (region_reach(j, p, at) > j->p->robot.reach) continue;
             il[kk] += a;
-            double tt = group_makespan(j->part_area[q], k0[q + 1] - k0[q], il + k0[q], scratch, &L);
+            double tt = group_makespan(j->region_area[q], k0[q + 1] - k0[q], il + k0[q], scratch, &L);
             il[kk] -= a;
-            double d = mp__len(at.x - j->part_mid[p].x, at.y - j->part_mid[p].y);
+            double d = mp__len(at.x - j->region_mid[p].x, at.y - j->region_mid[p].y);
             if (tt <= top * (1 + 1e-9) && d < bd) bd = d, bg = q, bk = kk - k0[q], bt = tt;
             if (tt < lt) lt = tt, lg = q, lk = kk - k0[q];
         }
@@ -700,26 +700,26 @@ static int assign_islands(job *j)
     }
     k0[0] = 0;
     for (size_t p = 0; p < np; p++) {
-        k0[p + 1] = k0[p] + (size_t)r->robots_by_part[p];
-        if (r->robots_by_part[p] == 0) is[ni++] = (ranked){j->part_area[p], p};
+        k0[p + 1] = k0[p] + (size_t)r->robots_by_region[p];
+        if (r->robots_by_region[p] == 0) is[ni++] = (ranked){j->region_area[p], p};
     }
     qsort(is, ni, sizeof *is, by_area);
     double top = j->plan, L;
     for (size_t i = 0; i < ni; i++) {
-        size_t p = is[i].part, g = j->group[p], m = k0[g + 1] - k0[g], near = SIZE_MAX, least = 0;
+        size_t p = is[i].region, g = j->group[p], m = k0[g + 1] - k0[g], near = SIZE_MAX, least = 0;
         double nd = HUGE_VAL, lt = HUGE_VAL, tn = 0, *gl = il + k0[g];
         for (size_t k = 0; k < m; k++) {
             mp_pt q = j->s->pts[j->site[k0[g] + k]];
-            double d = mp__len(q.x - j->part_mid[p].x, q.y - j->part_mid[p].y);
+            double d = mp__len(q.x - j->region_mid[p].x, q.y - j->region_mid[p].y);
             gl[k] += is[i].area;
-            double t = group_makespan(j->part_area[g], m, gl, scratch, &L);
+            double t = group_makespan(j->region_area[g], m, gl, scratch, &L);
             gl[k] -= is[i].area;
             if (t <= top * (1 + 1e-9) && d < nd) nd = d, near = k, tn = t;
             if (t < lt) lt = t, least = k;
         }
         size_t k = near != SIZE_MAX ? near : least;
         double t = near != SIZE_MAX ? tn : lt;
-        if (j->p->robot.reach > 0 && part_reach(j, p, robot_at(j, k0[g] + k)) > j->p->robot.reach)
+        if (j->p->robot.reach > 0 && region_reach(j, p, robot_at(j, k0[g] + k)) > j->p->robot.reach)
             k = reach_rider(j, p, is[i].area, k0, il, scratch, top, &g, k, &t);
         j->rider[p] = k0[g] + k;
         il[k0[g] + k] += is[i].area;
@@ -728,10 +728,10 @@ static int assign_islands(job *j)
     for (size_t p = 0; p < np; p++) {
         size_t m = k0[p + 1] - k0[p];
         if (m == 0) continue;
-        group_makespan(j->part_area[p], m, il + k0[p], scratch, &L);
-        double c = MP_CELLS_MIN_CELL * j->part_area[p] / (double)m, sum = 0;
+        group_makespan(j->region_area[p], m, il + k0[p], scratch, &L);
+        double c = MP_CELLS_MIN_CELL * j->region_area[p] / (double)m, sum = 0;
         for (size_t k = k0[p]; k < k0[p + 1]; k++) sum += j->target[k] = fmax(L - il[k], c);
-        for (size_t k = k0[p]; k < k0[p + 1]; k++) j->target[k] *= j->part_area[p] / sum; /* (rounding) */
+        for (size_t k = k0[p]; k < k0[p + 1]; k++) j->target[k] *= j->region_area[p] / sum; /* (rounding) */
     }
     free(is), free(k0), free(il), free(scratch);
     return 0;
@@ -742,21 +742,21 @@ static int attach_islands(job *j)
 {
     mp_result *r = j->r;
     for (size_t p = 0; p < j->l->npolys; p++) {
-        if (r->robots_by_part[p] > 0) continue;
+        if (r->robots_by_region[p] > 0) continue;
         mp_cell *c = &r->cells[j->rider[p]];
         mp_island *x = realloc(c->islands, sizeof *x * (c->nislands + 1));
         if (!x) return -1;
         c->islands = x;
         memset(&x[c->nislands], 0, sizeof *x);
         if (island_of(j, p, &x[c->nislands++])) return -1;
-        c->area += j->part_area[p];
+        c->area += j->region_area[p];
     }
     return 0;
 }
 
-/* The cells of part p built again (robots k0 .. k0 + m - 1, weights w
+/* The cells of region p built again (robots k0 .. k0 + m - 1, weights w
  * warm), their islands kept. */
-static int rebuild_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
+static int rebuild_region(job *j, size_t p, size_t k0, size_t m, double *w, mp_error *err)
 {
     for (size_t k = k0; k < k0 + m; k++) {
         mp_cell *c = &j->r->cells[k];
@@ -766,15 +766,15 @@ static int rebuild_part(job *j, size_t p, size_t k0, size_t m, double *w, mp_err
         mp__cell_clear(c);
         c->islands = is, c->nislands = ni;
     }
-    int rc = cells_of_part(j, p, k0, m, w, err);
+    int rc = cells_of_region(j, p, k0, m, w, err);
     for (size_t k = k0; k < k0 + m; k++)
         for (size_t i = 0; i < j->r->cells[k].nislands; i++) j->r->cells[k].area += j->r->cells[k].islands[i].area;
     return rc;
 }
 
 /* MP_BALANCE_TIME: round after round, each robot's target area is scaled
- * by its part's mean print time over its own (islands included) and the
- * part's cells balanced again from the weights they have, until the
+ * by its region's mean print time over its own (islands included) and the
+ * region's cells balanced again from the weights they have, until the
  * times are within MP_CELLS_TIME_TOL or MP_CELLS_TIME_ROUNDS rounds. */
 static int balance_time(job *j, double *w, mp_error *err)
 {
@@ -787,14 +787,14 @@ static int balance_time(job *j, double *w, mp_error *err)
             rc = mp__robot_cell(&j->p->robot, &r->cells[k], err);
             t[k] = r->cells[k].time_s;
         }
-        for (size_t p = 0, k0 = 0; p < j->l->npolys && rc == MP_OK; k0 += (size_t)r->robots_by_part[p++]) {
-            size_t m = (size_t)r->robots_by_part[p];
+        for (size_t p = 0, k0 = 0; p < j->l->npolys && rc == MP_OK; k0 += (size_t)r->robots_by_region[p++]) {
+            size_t m = (size_t)r->robots_by_region[p];
             double lo = HUGE_VAL, hi = 0, mean = 0, sum = 0;
             for (size_t k = k0; k < k0 + m; k++) lo = fmin(lo, t[k]), hi = fmax(hi, t[k]), mean += t[k] / (double)m;
             if (m < 2 || !(lo > 0) || hi <= lo * (1 + MP_CELLS_TIME_TOL)) continue;
             for (size_t k = k0; k < k0 + m; k++) sum += j->target[k] *= sqrt(mean / t[k]); /* (damped) */
-            for (size_t k = k0; k < k0 + m; k++) j->target[k] *= j->part_area[p] / sum;
-            rc = rebuild_part(j, p, k0, m, w, err);
+            for (size_t k = k0; k < k0 + m; k++) j->target[k] *= j->region_area[p] / sum;
+            rc = rebuild_region(j, p, k0, m, w, err);
             changed = 1;
         }
         if (!changed) break;
@@ -812,8 +812,8 @@ static int fill_result(job *j, double *w, mp_error *err)
     r->cells = calloc(n, sizeof *r->cells);
     if (!r->sites || !r->cells || assign_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
     for (size_t p = 0, k = 0; p < j->l->npolys; p++) {
-        size_t m = (size_t)r->robots_by_part[p];
-        int rc = m ? cells_of_part(j, p, k, m, w, err) : MP_OK;
+        size_t m = (size_t)r->robots_by_region[p];
+        int rc = m ? cells_of_region(j, p, k, m, w, err) : MP_OK;
         if (rc != MP_OK) return rc;
         k += m;
     }
@@ -861,12 +861,12 @@ static int imbalance(mp_result *r)
     r->imbalance.range_over_mean = (hi - lo) / mean;
     r->imbalance.cv = sqrt(var) / mean;
     r->imbalance.objective = mp__imbalance_objective(a, n);
-    r->imbalance.within_parts = 1;
-    for (size_t p = 0; p < r->nparts; p++) { /* cells are listed part by part */
+    r->imbalance.within_regions = 1;
+    for (size_t p = 0; p < r->nregions; p++) { /* cells are listed region by region */
         double plo = HUGE_VAL, phi = 0;
         for (size_t k = 0; k < n; k++)
-            if (r->cells[k].part == p) plo = fmin(plo, r->cells[k].area), phi = fmax(phi, r->cells[k].area);
-        if (phi > 0) r->imbalance.within_parts = fmax(r->imbalance.within_parts, plo > 0 ? phi / plo : HUGE_VAL);
+            if (r->cells[k].region == p) plo = fmin(plo, r->cells[k].area), phi = fmax(phi, r->cells[k].area);
+        if (phi > 0) r->imbalance.within_regions = fmax(r->imbalance.within_regions, plo > 0 ? phi / plo : HUGE_VAL);
     }
     free(a);
     return 0;
@@ -878,9 +878,9 @@ static int imbalance(mp_result *r)
  * mm. */
 static int make_faces(job *j, mp_error *err)
 {
-    double cell = HUGE_VAL; /* the smallest cell a part will have */
+    double cell = HUGE_VAL; /* the smallest cell a region will have */
     for (size_t p = 0; p < j->l->npolys; p++)
-        if (j->r->robots_by_part[p] > 0) cell = fmin(cell, j->part_area[p] / j->r->robots_by_part[p]);
+        if (j->r->robots_by_region[p] > 0) cell = fmin(cell, j->region_area[p] / j->r->robots_by_region[p]);
     double h = sqrt(fmax(cell * MP_CELLS_GA_SHARE, j->l->area / MP_CELLS_GA_FACES));
     size_t want = (size_t)ceil(mp__layer_perimeter(j->l) / h * MP_CELLS_GA_FINE);
     size_t least = (size_t)j->r->robots * MP_CELLS_MIN_SAMPLES_PER_ROBOT;
@@ -891,7 +891,7 @@ static int make_faces(job *j, mp_error *err)
     return mp__faces_build(j->l, j->bi, j->s, h * h, &j->faces, err);
 }
 
-/* The cost model: the placement's work is, per part with a GA, its faces
+/* The cost model: the placement's work is, per region with a GA, its faces
  * times the evaluations (population x (generations + 1), plus the
  * refinement's budget); past ctx->max_work (MP_DEFAULT_MAX_WORK when 0)
  * the job is refused before it starts, with the figures and what to change. */
@@ -903,7 +903,7 @@ static int check_work(job *j, mp_error *err)
     size_t faces = 0;
     double limit = j->ctx && j->ctx->max_work > 0 ? j->ctx->max_work : MP_DEFAULT_MAX_WORK;
     for (size_t q = 0; q < j->l->npolys; q++)
-        if (j->r->robots_by_part[q] >= 2) work += (double)mp__faces_in_part(j->faces, q) * evals, faces += mp__faces_in_part(j->faces, q);
+        if (j->r->robots_by_region[q] >= 2) work += (double)mp__faces_in_region(j->faces, q) * evals, faces += mp__faces_in_region(j->faces, q);
     if (work <= limit) return MP_OK;
     return mp__seterr(err, MP_ETOOLARGE,
                       "placing %d robots would take about %.2g face evaluations (%zu faces x %.0f evaluations; the "
@@ -919,11 +919,11 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
              NULL, NULL, NULL, NULL};
     double *w = NULL;
     int rc = MP_ENOMEM;
-    r->nparts = l->npolys;
-    r->robots_by_part = calloc(l->npolys, sizeof *r->robots_by_part);
+    r->nregions = l->npolys;
+    r->robots_by_region = calloc(l->npolys, sizeof *r->robots_by_region);
     j.group = malloc(sizeof *j.group * l->npolys);
     j.rider = malloc(sizeof *j.rider * l->npolys);
-    if (!r->robots_by_part || !j.group || !j.rider || measure_parts(&j)) goto nomem;
+    if (!r->robots_by_region || !j.group || !j.rider || measure_regions(&j)) goto nomem;
     r->robots_from_selection = robots;
     if (robots < 1 || robots > MP_MAX_ROBOTS) {
         rc = mp__seterr(err, MP_ETOOLARGE, "the layer asks for %d robots; the limit is %d (max_robots caps it)",
@@ -953,7 +953,7 @@ int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const 
     if (!p->nbases && warm_sites(&j)) { /* robots stay put when their cells balance as well (cells.h) */
         int64_t t_warm = mp_now_ns();
         if ((rc = fill_result(&j, w, err)) == MP_OK && imbalance(r)) goto nomem;
-        if (rc == MP_OK && r->imbalance.within_parts <= 1 + MP_CELLS_WARM_TOL) {
+        if (rc == MP_OK && r->imbalance.within_regions <= 1 + MP_CELLS_WARM_TOL) {
             r->search.placement = "warm";
             r->timing_ms.cells = (double)(mp_now_ns() - t_warm) / 1e6;
             goto out;
@@ -973,8 +973,8 @@ nomem:
     rc = mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
 out:
     free(w);
-    free(j.part_area), free(j.part_mid), free(j.first_ring), free(j.site), free(j.owner), free(j.areas);
-    free(j.group), free(j.rider), free(j.target), free(j.moved), free(j.base_of), free(j.base_at), free(j.base_part);
+    free(j.region_area), free(j.region_mid), free(j.first_ring), free(j.site), free(j.owner), free(j.areas);
+    free(j.group), free(j.rider), free(j.target), free(j.moved), free(j.base_of), free(j.base_at), free(j.base_region);
     mp__faces_free(j.faces);
     mp__samples_free(j.s);
     return rc;

@@ -1,17 +1,17 @@
 /*
- * cells.h - the robots' cells of a layer: robots per part, sites, cells.
+ * cells.h - the robots' cells of a layer: robots per region, sites, cells.
  *
  * Given the robot count N (the geometry's, or the user's: it is always
- * kept), mp__cells_build chooses how many robots each part (polygon) gets
- * so that the largest robot's work is least: the parts, largest first, of
- * which the first m get robots (each next robot to the part whose robots
+ * kept), mp__cells_build chooses how many robots each region (polygon) gets
+ * so that the largest robot's work is least: the regions, largest first, of
+ * which the first m get robots (each next robot to the region whose robots
  * carry most), the others riding as islands with the least loaded robot,
- * m chosen for the smallest makespan.  Parts under min_part_area of the
- * layer always ride.  The robots of a part get sites on its boundary by
- * the genetic algorithm (place.h) over the part's faces (faces.h).  The
+ * m chosen for the smallest makespan.  Regions under min_region_area of the
+ * layer always ride.  The robots of a region get sites on its boundary by
+ * the genetic algorithm (place.h) over the region's faces (faces.h).  The
  * cells returned are exact: the power diagram of the sites clipped to the
- * part (power.h); with MP_BALANCE_EXACT, weights make the cells of each
- * part equal in area (balance.h: Newton on the faces for a first guess,
+ * region (power.h); with MP_BALANCE_EXACT, weights make the cells of each
+ * region equal in area (balance.h: Newton on the faces for a first guess,
  * then on the exact cells).  An island goes, largest first, to the
  * nearest robot that can take it without raising the planned makespan.
  */
@@ -40,28 +40,28 @@
 #define MP_CELLS_NUDGES 12 /* balances with a site slid, where it stops short */
 
 /* Robots that stay put: with a warm start (the layer below) whose sites
- * give every part with two robots or more some of its robots (the others
+ * give every region with two robots or more some of its robots (the others
  * go, one at a time, to the middle of the longest run of boundary samples
  * between two sites), the cells are balanced from those sites (no GA)
  * and kept when the largest max/min
- * within a part is at most 1 + MP_CELLS_WARM_TOL (search.placement
+ * within a region is at most 1 + MP_CELLS_WARM_TOL (search.placement
  * "warm"); else the GA places them as without a warm start. */
 #define MP_CELLS_WARM_TOL 0.01
 
 /* MP_BALANCE_TIME: rounds of targets scaled by the print times, and the
- * max/min - 1 of a part's times they stop at. */
+ * max/min - 1 of a region's times they stop at. */
 #define MP_CELLS_TIME_ROUNDS 4
 #define MP_CELLS_TIME_TOL 0.01
 
 /* A robot that prints islands keeps a cell of at least this share of its
- * part's area per robot. */
+ * region's area per robot. */
 #define MP_CELLS_MIN_CELL 0.25
 
-/* Called once per GA generation, over all parts (generation counts up to
+/* Called once per GA generation, over all regions (generation counts up to
  * generations). */
 typedef void (*mp__cells_progress_fn)(void *user, int generation, int generations, double best);
 
-/* Fills r->robots (and robots_from_selection), robots_by_part, sites,
+/* Fills r->robots (and robots_from_selection), robots_by_region, sites,
  * cells (and their polygons), search and balance_iterations for a layer
  * that asks for `robots` robots.  Returns MP_OK, or an error code with
  * err filled (r is then partially filled; mp_result_free releases it). */

@@ -54,13 +54,13 @@ static int check_counts(const mp_params *p, const mp_result *r, mp_error *err)
 {
     int want = (p->robots > 0 ? p->robots : r->robots_from_selection) + r->robots_for_reach, sum = 0;
     if ((!p->nbases && r->robots != want) || r->robots < 1) return BROKEN("%d robots where %d were asked for", r->robots, want);
-    for (size_t q = 0; q < r->nparts; q++) sum += r->robots_by_part[q];
+    for (size_t q = 0; q < r->nregions; q++) sum += r->robots_by_region[q];
     if (sum != r->robots) return BROKEN("robots by part add up to %d, not %d", sum, r->robots);
     for (int k = 1; k < r->robots; k++)
-        if (r->cells[k].part < r->cells[k - 1].part) return BROKEN("cell %d is listed out of part order", k);
+        if (r->cells[k].region < r->cells[k - 1].region) return BROKEN("cell %d is listed out of part order", k);
     for (int k = 0; k < r->robots; k++)
-        if (r->cells[k].part >= r->nparts || r->robots_by_part[r->cells[k].part] == 0)
-            return BROKEN("cell %d is in part %zu, which has no robots", k, r->cells[k].part);
+        if (r->cells[k].region >= r->nregions || r->robots_by_region[r->cells[k].region] == 0)
+            return BROKEN("cell %d is in part %zu, which has no robots", k, r->cells[k].region);
     return MP_OK;
 }
 
@@ -70,7 +70,7 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
     if (rc != MP_OK) return rc;
     double diag = mp__len(l->bbox[2] - l->bbox[0], l->bbox[3] - l->bbox[1]), dtol = MP_CHECK_LENGTH * diag;
     double atol = MP_CHECK_AREA * l->area + mp__layer_perimeter(l) * dtol, total = 0;
-    int *seen = calloc(r->nparts ? r->nparts : 1, sizeof *seen);
+    int *seen = calloc(r->nregions ? r->nregions : 1, sizeof *seen);
     if (!seen) return mp__seterr(err, MP_ENOMEM, "out of memory checking the result");
     for (int k = 0; k < r->robots && rc == MP_OK; k++) {
         const mp_cell *c = &r->cells[k];
@@ -83,8 +83,8 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
             rc = BROKEN("site %d at (%.6g, %.6g) is %.3g mm from its cell, which says it holds it", k, r->sites[k].x,
                         r->sites[k].y, poly_dist(&c->polys[0], (mp_pt){r->sites[k].x, r->sites[k].y}));
         for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) {
-            size_t q = c->islands[i].part;
-            if (q >= r->nparts || r->robots_by_part[q] != 0 || seen[q]++)
+            size_t q = c->islands[i].region;
+            if (q >= r->nregions || r->robots_by_region[q] != 0 || seen[q]++)
                 rc = BROKEN("island %zu of cell %d (part %zu) has robots or is printed twice", i, k, q);
             work += poly_area(&c->islands[i].poly);
         }
@@ -92,8 +92,8 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
             rc = BROKEN("cell %d says %.9g mm^2 of work, its polygons hold %.9g", k, c->area, work);
         total += work;
     }
-    for (size_t q = 0; q < r->nparts && rc == MP_OK; q++)
-        if (r->robots_by_part[q] == 0 && !seen[q]) rc = BROKEN("part %zu has no robot and no robot prints it", q);
+    for (size_t q = 0; q < r->nregions && rc == MP_OK; q++)
+        if (r->robots_by_region[q] == 0 && !seen[q]) rc = BROKEN("part %zu has no robot and no robot prints it", q);
     if (rc == MP_OK && fabs(total - l->area) > atol)
         rc = BROKEN("the cells and islands cover %.9g mm^2 of a %.9g mm^2 layer", total, l->area);
     free(seen);

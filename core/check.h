@@ -3,10 +3,10 @@
  *
  * mp__check_result() tests, cheaply and independently of how the cells
  * were built: the robot count is the one asked for (params.robots, else
- * the selection's); robots by part add up to it and cells are listed part
- * by part; every cell is one non-empty polygon in its part; every site
+ * the selection's); robots by region add up to it and cells are listed region
+ * by region; every cell is one non-empty polygon in its region; every site
  * lies on its cell unless the cell says site_inside = 0; every island is
- * a part without robots, printed once; cell areas plus islands add up to
+ * a region without robots, printed once; cell areas plus islands add up to
  * the cell's work and to the layer's area.  Tolerances scale with the
  * layer: MP_CHECK_LENGTH of its bounding box's diagonal for distances,
  * MP_CHECK_AREA of its area plus its perimeter times MP_CHECK_LENGTH of

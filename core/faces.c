@@ -1,7 +1,7 @@
 /*
  * faces.c - the layer cut into faces (faces.h): the faces' pieces
  * (borders.h) sorted by face, their areas, centroids and neighbours, a
- * face cut in two mended, and the faces listed part by part.  grow.c
+ * face cut in two mended, and the faces listed region by region.  grow.c
  * grows the cells over them.
  */
 #include "faces_private.h"
@@ -30,7 +30,7 @@ size_t mp__faces_count(const mp__faces *f)
     return f->n;
 }
 
-size_t mp__faces_in_part(const mp__faces *f, size_t p)
+size_t mp__faces_in_region(const mp__faces *f, size_t p)
 {
     return f->poff[p + 1] - f->poff[p];
 }
@@ -195,7 +195,7 @@ static mp__border *twin(mp__faces *f, const mp__border *g)
     return NULL;
 }
 
-/* Gives every piece of a face that is cut off from the face's main part
+/* Gives every piece of a face that is cut off from the face's main region
  * (the largest) to the face across its longest ridge.  A face that gives
  * or takes pieces is left alone for the rest of the pass (its pieces are
  * no longer where the index says).  Returns the number of pieces moved,
@@ -327,51 +327,51 @@ static int scratch(mp__faces *f)
            !f->keep_area || f->n >= INT32_MAX;
 }
 
-/* The part of every face (spread from the boundary samples' faces over
- * the adjacency: faces never border across parts), and the faces listed
- * part by part. */
-static int by_part(mp__faces *f)
+/* The region of every face (spread from the boundary samples' faces over
+ * the adjacency: faces never border across regions), and the faces listed
+ * region by region. */
+static int by_region(mp__faces *f)
 {
     const mp__layer *l = f->l;
-    size_t n = f->n, np = l->npolys, *part = malloc(sizeof *part * (n ? n : 1)), top = 0;
-    f->npart = np;
-    f->poff = calloc(np + 3, sizeof *f->poff); /* parts 0 .. np - 1 and np: none */
+    size_t n = f->n, np = l->npolys, *region = malloc(sizeof *region * (n ? n : 1)), top = 0;
+    f->nregion = np;
+    f->poff = calloc(np + 3, sizeof *f->poff); /* regions 0 .. np - 1 and np: none */
     f->pface = malloc(sizeof *f->pface * (n ? n : 1));
     f->pmx = malloc(sizeof *f->pmx * (n ? n : 1)), f->pmy = malloc(sizeof *f->pmy * (n ? n : 1));
-    if (!part || !f->poff || !f->pface || !f->pmx || !f->pmy) {
-        free(part);
+    if (!region || !f->poff || !f->pface || !f->pmx || !f->pmy) {
+        free(region);
         return -1;
     }
-    for (size_t i = 0; i < n; i++) part[i] = i < f->s->n ? l->ring_poly[f->s->ring[i]] : np;
+    for (size_t i = 0; i < n; i++) region[i] = i < f->s->n ? l->ring_poly[f->s->ring[i]] : np;
     for (size_t i = 0; i < f->s->n && i < n; i++) f->stack[top++] = i;
     while (top > 0) {
         size_t i = f->stack[--top];
         for (size_t a = f->adj_off[i]; a < f->adj_off[i + 1]; a++)
-            if (part[f->adj[a]] == np) part[f->adj[a]] = part[i], f->stack[top++] = f->adj[a];
+            if (region[f->adj[a]] == np) region[f->adj[a]] = region[i], f->stack[top++] = f->adj[a];
     }
-    for (size_t i = 0; i < n; i++) f->poff[part[i] + 2]++; /* a face no sample reaches is in no part */
+    for (size_t i = 0; i < n; i++) f->poff[region[i] + 2]++; /* a face no sample reaches is in no region */
     for (size_t p = 0; p <= np; p++) f->poff[p + 2] += f->poff[p + 1];
     f->pos = malloc(sizeof *f->pos * (n ? n : 1));
     if (!f->pos) {
-        free(part);
+        free(region);
         return -1;
     }
-    for (size_t i = 0; i < n; i++) f->pos[i] = f->poff[part[i] + 1], f->pface[f->poff[part[i] + 1]++] = i;
+    for (size_t i = 0; i < n; i++) f->pos[i] = f->poff[region[i] + 1], f->pface[f->poff[region[i] + 1]++] = i;
     for (size_t q = 0; q < n; q++) f->pmx[q] = f->mid[f->pface[q]].x, f->pmy[q] = f->mid[f->pface[q]].y;
     f->pbox = malloc(sizeof *f->pbox * 4 * (np + 1));
     if (!f->pbox) {
-        free(part);
+        free(region);
         return -1;
     }
     for (size_t p = 0; p <= np; p++)
         f->pbox[4 * p] = f->pbox[4 * p + 1] = HUGE_VAL, f->pbox[4 * p + 2] = f->pbox[4 * p + 3] = -HUGE_VAL;
     for (size_t i = 0; i < n; i++) {
-        double *b = f->pbox + 4 * part[i];
+        double *b = f->pbox + 4 * region[i];
         mp_pt m = f->mid[i], q = i < f->s->n ? f->s->pts[i] : m;
         b[0] = fmin(b[0], fmin(m.x, q.x)), b[1] = fmin(b[1], fmin(m.y, q.y));
         b[2] = fmax(b[2], fmax(m.x, q.x)), b[3] = fmax(b[3], fmax(m.y, q.y));
     }
-    free(part);
+    free(region);
     return 0;
 }
 
@@ -432,7 +432,7 @@ int mp__faces_build(const mp__layer *l, const mp__bindex *bi, const mp__samples 
                         "the faces of the placement could not be built: face %zu at (%.6g, %.6g) has area %.3g "
                         "mm^2 after %d tries with other grids (a construction fault: please send the layer)",
                         bad, f->pt[bad].x, f->pt[bad].y, f->area[bad], MP_FACES_TRIES);
-    if (rc == MP_OK && (scratch(f) || by_part(f))) rc = mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
+    if (rc == MP_OK && (scratch(f) || by_region(f))) rc = mp__seterr(err, MP_ENOMEM, "out of memory building the faces");
     if (rc != MP_OK) {
         mp__faces_free(f);
         return rc;

@@ -9,7 +9,7 @@
  * the layer.  The faces tile the layer exactly (their areas, by Green's
  * theorem over the same pieces, add up to the layer's), each is connected
  * (a piece cut off from its point is given to the face beside it) and lies
- * in one part of the layer.
+ * in one region of the layer.
  *
  * They are the genetic algorithm's fast measure (the cells returned are
  * exact: power.h).  The GA's cell of a robot is its power-diagram cell
@@ -18,8 +18,8 @@
  * |x - p|^2 - w (w = 0 unless balancing exactly: plain Voronoi), each cell
  * keeps the largest connected piece of its faces, and a piece cut off from
  * it (by a concavity, a hole) goes to the neighbouring cell whose site is
- * nearest.  So a cell is one connected region inside one part: it cannot
- * leak across a concavity or into another part.
+ * nearest.  So a cell is one connected region inside one region: it cannot
+ * leak across a concavity or into another region.
  */
 #ifndef MP_FACES_H
 #define MP_FACES_H
@@ -52,17 +52,17 @@ int mp__faces_build(const mp__layer *l, const mp__bindex *bi, const mp__samples 
                     mp__faces **out, mp_error *err);
 void mp__faces_free(mp__faces *f);
 
-/* Number of faces (of part p), and the area (mm^2) of face i. */
+/* Number of faces (of region p), and the area (mm^2) of face i. */
 size_t mp__faces_count(const mp__faces *f);
-size_t mp__faces_in_part(const mp__faces *f, size_t p);
+size_t mp__faces_in_region(const mp__faces *f, size_t p);
 double mp__faces_area(const mp__faces *f, size_t i);
 
 /* The cells of the n >= 1 sites (face indices site[k], distinct, all
- * boundary samples of part `part`) with weights w (mm^2; NULL = all 0).
+ * boundary samples of region `region`) with weights w (mm^2; NULL = all 0).
  * owner[i] (mp__faces_count entries) gets the cell of face i, -1 for the
- * faces of other parts; areas[k] the area of cell k.  Uses scratch inside
+ * faces of other regions; areas[k] the area of cell k.  Uses scratch inside
  * f: one call at a time per faces object. */
-void mp__faces_grow(mp__faces *f, size_t part, const size_t *site, const double *w, size_t n, int *owner,
+void mp__faces_grow(mp__faces *f, size_t region, const size_t *site, const double *w, size_t n, int *owner,
                     double *areas);
 
 /* Length (mm) of the border between cells k and j of an assignment, for

@@ -36,12 +36,12 @@ struct mp__faces {
     double *offer;      /* by face: best offer of the heap */
     size_t *stack, *comp, *keep;
     double *keep_area, *carea;
-    size_t npart;       /* parts (polygons of the layer) */
-    size_t *pface;      /* faces part by part: those of part p are */
+    size_t nregion;       /* regions (polygons of the layer) */
+    size_t *pface;      /* faces region by region: those of region p are */
     size_t *pos;        /*   (face i is pface[pos[i]]) */
     size_t *poff;       /*   pface[poff[p] .. poff[p + 1]) */
     double *pmx, *pmy;  /* their centroids, in that order */
-    double *pbox;       /* per part: bounding box of its samples and centroids */
+    double *pbox;       /* per region: bounding box of its samples and centroids */
     size_t *bucket, *bsite; /* nearest_grid's buckets and sites */
     size_t bucket_cap, bsite_cap;
 };

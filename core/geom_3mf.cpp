@@ -6,7 +6,7 @@
  * Implements mp_geom_3mf_read of geom.h.  Every build item is placed by
  * its transform; an object made of components is expanded, each component
  * by its own transform (to MP_GEOM_3MF_DEPTH levels); all objects go into
- * one soup (their layers' sections become parts).  The unit the file
+ * one soup (their layers' sections become regions).  The unit the file
  * declares comes back as mm per unit.  No exception leaves this file.
  */
 #include "geom.h"

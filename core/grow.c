@@ -107,13 +107,13 @@ static size_t bucket_of(double v, double lo, double c, size_t g)
 }
 
 /* The same labels as nearer() over all sites, for many sites: the sites
- * in buckets of a grid over the part (about one per bucket), each face
+ * in buckets of a grid over the region (about one per bucket), each face
  * looking at rings of buckets around its own until no site farther out
  * can be nearer; ties go to the lower site index, as in the scan.
  * Returns -1 (and does nothing) when memory runs out. */
-static int nearest_grid(mp__faces *f, size_t part, const size_t *site, const double *w, size_t n)
+static int nearest_grid(mp__faces *f, size_t region, const size_t *site, const double *w, size_t n)
 {
-    const double *bb = f->pbox + 4 * part;
+    const double *bb = f->pbox + 4 * region;
     double c = sqrt((bb[2] - bb[0]) * (bb[3] - bb[1]) / (double)n);
     c = fmax(c, fmax(bb[2] - bb[0], bb[3] - bb[1]) / 1024); /* at most 1024 x 1024 buckets */
     if (!(c > 0)) return -1;
@@ -139,7 +139,7 @@ static int nearest_grid(mp__faces *f, size_t part, const size_t *site, const dou
     for (size_t k = 0; k < n; k++) in[start[cell[k]]++] = k; /* start[b] is now bucket b's end */
     for (size_t b = nb; b > 0; b--) start[b] = start[b - 1];
     start[0] = 0;
-    for (size_t q = f->poff[part]; q < f->poff[part + 1]; q++) {
+    for (size_t q = f->poff[region]; q < f->poff[region + 1]; q++) {
         double x = f->pmx[q], y = f->pmy[q], best = HUGE_VAL;
         size_t cx = bucket_of(x, bb[0], c, gx), cy = bucket_of(y, bb[1], c, gy), most = gx > gy ? gx : gy;
         int64_t lab = 0;
@@ -170,16 +170,16 @@ static int nearest_grid(mp__faces *f, size_t part, const size_t *site, const dou
     return 0;
 }
 
-/* Cells from the n sites of one part: every face of the part first goes
+/* Cells from the n sites of one region: every face of the region first goes
  * to the site nearest its centroid in power distance |mid - p_k|^2 - w_k
- * (a loop over the part's faces in order, which the compiler vectorises);
+ * (a loop over the region's faces in order, which the compiler vectorises);
  * each cell keeps the largest connected piece of its faces; the faces
  * left (pieces cut off by the layer's shape) are taken, in order of power
  * distance, by a cell beside them (a heap). */
-void mp__faces_grow(mp__faces *f, size_t part, const size_t *site, const double *w, size_t n, int *owner,
+void mp__faces_grow(mp__faces *f, size_t region, const size_t *site, const double *w, size_t n, int *owner,
                     double *areas)
 {
-    size_t q0 = f->poff[part], q1 = f->poff[part + 1], nh = 0, *stack = f->stack, top = 0, left = q1 - q0, nc = 0;
+    size_t q0 = f->poff[region], q1 = f->poff[region + 1], nh = 0, *stack = f->stack, top = 0, left = q1 - q0, nc = 0;
     const size_t *pf = f->pface;
     const double *mx = f->pmx, *my = f->pmy;
     double *bd = f->best, *keep_area = f->keep_area;
@@ -187,7 +187,7 @@ void mp__faces_grow(mp__faces *f, size_t part, const size_t *site, const double 
     size_t *comp = f->comp, *keep = f->keep;
     for (size_t i = 0; i < f->n; i++) owner[i] = -1;
     for (size_t k = 0; k < n; k++) areas[k] = 0, keep[k] = (size_t)-1, keep_area[k] = -1;
-    if (n <= MP_FACES_SCAN || nearest_grid(f, part, site, w, n)) { /* every site against every face */
+    if (n <= MP_FACES_SCAN || nearest_grid(f, region, site, w, n)) { /* every site against every face */
         for (size_t q = q0; q < q1; q++) bd[q] = HUGE_VAL;
         for (size_t k = 0; k < n; k++)
             nearer(mx + q0, my + q0, q1 - q0, f->pt[site[k]], w ? w[k] : 0, (int64_t)k, bd + q0, lab + q0);

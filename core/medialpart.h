@@ -9,6 +9,12 @@
  * algorithm then places that many Voronoi sites on the boundary so that the
  * cells, clipped to the layer, have areas as equal as possible.
  *
+ * Two words: a part is the whole object a cell prints (a mesh: many
+ * layers); a region is one polygon of a layer (an outer ring and its
+ * holes: one Polygon of a MultiPolygon).  The wire keeps version 1's
+ * names, where "part" is a region: robots_by_part, a cell's and an
+ * island's "part", within_parts, min_part_area, parts_overlap.
+ *
  * The library is pure computation: no I/O, no threads, no global state.  It
  * is reentrant; everything per call travels in mp_params and mp_ctx.
  * Inputs are borrowed views; the result is owned by the caller and released
@@ -70,7 +76,7 @@ typedef atomic_int mp_atomic_int;
     X(MP_ETHIN, "too_thin", 2, 19, "the layer is too thin for its boundary sample spacing") \
     X(MP_EMESH, "invalid_mesh", 2, 20, "the mesh cannot be read or has no triangles") \
     X(MP_EMESHOPEN, "mesh_not_closed", 2, 21, "a layer of the mesh does not close, even repaired") \
-    X(MP_EUNREACH, "unreachable", 2, 22, "a region of the layer is out of the robots' reach")
+    X(MP_EUNREACH, "unreachable", 2, 22, "some of the layer is out of the robots' reach")
 
 typedef enum mp_code {
 #define MP__ENUM(e, name, exit, reg, text) e,
@@ -176,13 +182,13 @@ typedef struct mp_params {
     int select_hull;     /* 1 = MAT and selection on the layer's convex hull
                             (a hint for slender layers); cells stay on the
                             layer.  0 = on the layer itself */
-    double min_part_area;/* parts under this share of the layer's area
+    double min_region_area;/* regions under this share of the layer's area
                             never get robots of their own: they ride as
-                            islands with a robot of another part (which
-                            parts get robots is chosen for the least
+                            islands with a robot of another region (which
+                            regions get robots is chosen for the least
                             makespan, cells.h) */
     int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
-                            weights make every cell of a part the same
+                            weights make every cell of a region the same
                             area), MP_BALANCE_TIME (the same, then the
                             robots' print times, walls and islands
                             included, made equal) or MP_BALANCE_GA (the
@@ -192,7 +198,7 @@ typedef struct mp_params {
                             result keeps a copy): robot k stands at
                             bases[k], its site is the boundary point
                             nearest to it, it prints only within reach of
-                            it; bases whose robot reaches no part of the
+                            it; bases whose robot reaches no region of the
                             layer idle.  NULL = no bases */
     size_t nbases;       /* [0, MP_MAX_ROBOTS] */
 } mp_params;
@@ -236,8 +242,8 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
     X("mat", "", MP_PARAM_FLAG, want_mat, 0, 1, 0, 0, "", "the MAT graph in the result")                    \
     X("select_on", "WHAT", MP_PARAM_WORD, select_hull, 0, 1, 0, 0, "layer|hull",                            \
       "count robots on the layer or on its convex hull (slender layers)")                                  \
-    X("min_part_area", "F", MP_PARAM_REAL, min_part_area, 0, 1, 0, 0.01, "",                                 \
-      "parts under this share of the layer's area are islands of another part's robot")                   \
+    X("min_part_area", "F", MP_PARAM_REAL, min_region_area, 0, 1, 0, 0.01, "",                                 \
+      "regions under this share of the layer's area are islands of another region's robot")                   \
     X("balance", "MODE", MP_PARAM_WORD, balance, 0, 2, 0, MP_BALANCE_EXACT, "ga|exact|time",                \
       "ga: the GA's cells as they are; exact: weights make the cells' areas equal; time: then their "      \
       "print times, walls and islands included")                                                            \
@@ -335,11 +341,11 @@ typedef struct mp_ctx {
     double max_work;          /* the cost model's limit: a layer whose
                                  placement would take more face evaluations
                                  (faces x fitness evaluations, summed over
-                                 the parts) is refused with MP_ETOOLARGE
+                                 the regions) is refused with MP_ETOOLARGE
                                  before it starts; 0 = MP_DEFAULT_MAX_WORK */
     const struct mp_result *warm; /* a warm start, e.g. the layer below's
                                  result (borrowed): the placement of each
-                                 part starts from its sites moved to the
+                                 region starts from its sites moved to the
                                  nearest boundary sample of this layer
                                  (see mp_result_follow for the robot ids) */
 } mp_ctx;
@@ -381,17 +387,17 @@ typedef struct mp_cell_poly {
     size_t nrings;
 } mp_cell_poly;
 
-/* A small part (under min_part_area) that a robot prints besides its
+/* A small region (under min_region_area) that a robot prints besides its
  * cell. */
 typedef struct mp_island {
-    size_t part;      /* polygon index (file order) */
+    size_t region;      /* polygon index (file order) */
     double area;      /* mm^2 */
     mp_cell_poly poly;
 } mp_island;
 
 typedef struct mp_cell {
     size_t robot;
-    size_t part;      /* polygon index (file order) of the cell */
+    size_t region;      /* polygon index (file order) of the cell */
     double area;      /* mm^2: the cell and its islands (the robot's work) */
     double share;     /* area / layer area */
     int connected;    /* 1 if the cell is one polygon (always, but for a
@@ -469,8 +475,8 @@ typedef struct mp_result {
                                   for, after the min_cell cap: robots is
                                   this plus robots_for_reach (with bases:
                                   the bases that reach the layer) */
-    size_t nparts;           /* polygons of the layer */
-    int *robots_by_part;     /* robots of each polygon (0: islands) */
+    size_t nregions;           /* polygons of the layer */
+    int *robots_by_region;     /* robots of each polygon (0: islands) */
     int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */
     size_t pieces_moved;     /* pieces of power cells cut off by a concavity
                                 or hole and given to a neighbour (the only
@@ -479,7 +485,7 @@ typedef struct mp_result {
     mp_cell *cells;          /* robots entries */
     struct {
         double max_over_min, range_over_mean, cv, objective; /* over all cells */
-        double within_parts; /* the largest max/min among the cells of one part */
+        double within_regions; /* the largest max/min among the cells of one region */
         double efficiency;   /* (layer area / N) / the largest robot's work
                                 (cell and islands): 1 is perfect */
     } imbalance;
@@ -488,7 +494,7 @@ typedef struct mp_result {
         long evaluations;    /* fitness evaluations (GA + refinement) */
         double ga_objective; /* best objective when the GA stopped */
         double objective;    /* of the sites it returned (the cells' before
-                                any weights), mm^4, summed over parts */
+                                any weights), mm^4, summed over regions */
         const char *placement; /* "ga", or "even" (static): the faces the
                                 GA measures could not be built on this
                                 layer, so the sites were spread evenly

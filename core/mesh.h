@@ -5,7 +5,7 @@
  * A layer is the cut of the mesh by the plane axis = z: the cut's closed
  * loops become rings, nested by containment (even depth: an outer ring,
  * odd depth: a hole of the ring around it), so one layer can hold several
- * parts with holes.  Loops whose area is under MP_MESH_SLIVER times the
+ * regions with holes.  Loops whose area is under MP_MESH_SLIVER times the
  * layer's bounding-box area, or with fewer than 3 distinct points, are
  * numerical noise (a plane through a vertex or along a face) and are
  * dropped; the slice counts them.  In a loop, points within MP_MESH_SNAP

@@ -29,7 +29,7 @@ void mp_result_free(mp_result *r)
     }
     free(r->selection);
     free(r->alpha_curve);
-    free(r->robots_by_part);
+    free(r->robots_by_region);
     free(r->sites);
     free(r->bases);
     if (r->cells)
@@ -179,8 +179,8 @@ static int stage_mat_select(run *u, const mp_params *p, mp_error *err)
 static void unbuild_cells(mp_result *r)
 {
     for (size_t k = 0; r->cells && k < (size_t)r->robots; k++) mp__cell_clear(&r->cells[k]);
-    free(r->cells), free(r->sites), free(r->robots_by_part);
-    r->cells = NULL, r->sites = NULL, r->robots_by_part = NULL;
+    free(r->cells), free(r->sites), free(r->robots_by_region);
+    r->cells = NULL, r->sites = NULL, r->robots_by_region = NULL;
     memset(&r->search, 0, sizeof r->search);
     r->pieces_moved = 0;
     r->balance_iterations = 0;

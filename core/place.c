@@ -23,9 +23,9 @@
 typedef struct ga {
     const mp__samples *s;
     mp__faces *faces;
-    size_t part;       /* the layer polygon placed */
+    size_t region;       /* the layer polygon placed */
     size_t lo, hi;     /* its samples: genes are in [lo, hi) */
-    size_t first_outer, outer_n; /* the part's outer ring: samples */
+    size_t first_outer, outer_n; /* the region's outer ring: samples */
     size_t n;          /* sites */
     int *owner;        /* scratch: the faces' cells */
     double *areas;     /* scratch */
@@ -50,7 +50,7 @@ double mp__imbalance_objective(const double *areas, size_t n)
 
 static double fitness(ga *g, const size_t *genes)
 {
-    mp__faces_grow(g->faces, g->part, genes, NULL, g->n, g->owner, g->areas);
+    mp__faces_grow(g->faces, g->region, genes, NULL, g->n, g->owner, g->areas);
     g->evals++;
     return mp__imbalance_objective(g->areas, g->n);
 }
@@ -61,7 +61,7 @@ static int cmp_size(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* A random sample of the part. */
+/* A random sample of the region. */
 static size_t any_sample(ga *g)
 {
     return g->lo + mp__rng_below(&g->rng, g->hi - g->lo);
@@ -86,7 +86,7 @@ static size_t slide(const mp__samples *s, size_t i, long steps)
     return a + (size_t)(li < 0 ? li + (long)m : li);
 }
 
-/* Starting solutions: kind 0 random samples of the part; kind 1 evenly
+/* Starting solutions: kind 0 random samples of the region; kind 1 evenly
  * spaced along all its rings end to end, kind 2 along its outer ring only
  * (an annulus balances best with every site outside), both with a random
  * offset. */
@@ -392,12 +392,12 @@ static int run_island(ga *g, island *w, const mp__warm *warm, int gens, int stal
     return MP_OK;
 }
 
-int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
+int mp__place(mp__faces *faces, const mp__samples *s, size_t region, size_t lo, size_t hi, size_t n,
               const mp_params *p, const mp_ctx *ctx, const mp__warm *warm, mp__generation_fn cb, void *cb_user,
               mp__placement *out, mp_error *err)
 {
     size_t P = (size_t)p->population;
-    ga g = {s, faces, part, lo, hi, lo, s->ring_off[s->ring[lo] + 1] - lo, n,
+    ga g = {s, faces, region, lo, hi, lo, s->ring_off[s->ring[lo] + 1] - lo, n,
             malloc(sizeof(int) * mp__faces_count(faces)), malloc(sizeof(double) * n), calloc(s->n, 1), {{0}}, 0};
     island w = {malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P * n), malloc(sizeof(size_t) * P),
                 malloc(sizeof(double) * P), malloc(sizeof(double) * P), P};
@@ -410,7 +410,7 @@ int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, si
         rc = mp__seterr(err, MP_ENOMEM, "out of memory in the placement");
         goto out;
     }
-    mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL ^ (uint64_t)lo * 0x9e3779b97f4a7c15ULL); /* a stream per part */
+    mp__rng_seed(&g.rng, p->seed ^ 0x706c616365ULL ^ (uint64_t)lo * 0x9e3779b97f4a7c15ULL); /* a stream per region */
     int per = (p->generations + MP_PLACE_ISLANDS - 1) / MP_PLACE_ISLANDS;
     long budget = (long)(MP_PLACE_REFINE_MAX * fmin(1.0, 64.0 / (double)n)) / MP_PLACE_ISLANDS; /* (dear past 64) */
     int stall = p->stall / MP_PLACE_ISLANDS > 5 ? p->stall / MP_PLACE_ISLANDS : 5;

@@ -43,11 +43,11 @@ typedef struct mp__warm {
 #define MP_PLACE_WARM_KEEP 0.5
 
 /* Places n sites on the samples [lo, hi) of s (all the rings of layer
- * polygon `part`, the first its outer ring; 2 <= n <= hi - lo), the cells
+ * polygon `region`, the first its outer ring; 2 <= n <= hi - lo), the cells
  * made of faces (built from the same samples), from warm when not NULL.
  * Returns MP_OK with out filled, or MP_ENOMEM / MP_ECANCELED /
  * MP_EDEADLINE with err filled. */
-int mp__place(mp__faces *faces, const mp__samples *s, size_t part, size_t lo, size_t hi, size_t n,
+int mp__place(mp__faces *faces, const mp__samples *s, size_t region, size_t lo, size_t hi, size_t n,
               const mp_params *p, const mp_ctx *ctx, const mp__warm *warm, mp__generation_fn cb, void *cb_user,
               mp__placement *out, mp_error *err);
 

@@ -1,14 +1,14 @@
 /*
- * power.c - exact power cells of a part, clipped and kept connected
+ * power.c - exact power cells of a region, clipped and kept connected
  * (power.h).
  *
- * Each power cell is first made in doubles, as the bounding box of the part
+ * Each power cell is first made in doubles, as the bounding box of the region
  * cut by one half-plane per other site (Sutherland-Hodgman, one plane at a
  * time), each edge remembering the line it lies on.  Its vertices are then
  * recomputed from those lines in a canonical way (the same two lines, in
  * the same order, for every cell that shares the vertex) and rounded to
  * the grid, so neighbouring cells share their corners exactly.  Clipper
- * intersects it with the part; the pieces are then settled (power.h).
+ * intersects it with the region; the pieces are then settled (power.h).
  */
 #include "power.h"
 
@@ -79,7 +79,7 @@ static int geom_err(int rc, const char *msg, mp_error *err)
     return mp__seterr(err, MP_EGEOM, "clipping the cells failed: %s", msg);
 }
 
-int mp__power_new(const mp__layer *l, size_t part, mp__power **out, mp_error *err)
+int mp__power_new(const mp__layer *l, size_t region, mp__power **out, mp_error *err)
 {
     *out = NULL;
     mp__power *pw = calloc(1, sizeof *pw);
@@ -88,7 +88,7 @@ int mp__power_new(const mp__layer *l, size_t part, mp__power **out, mp_error *er
     double b[4] = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
     size_t nr = 0, np = 0;
     for (size_t k = 0; k < l->nrings; k++) {
-        if (l->ring_poly[k] != part) continue;
+        if (l->ring_poly[k] != region) continue;
         nr++;
         for (size_t i = l->ring_off[k]; i < l->ring_off[k + 1]; i++, np++) {
             b[0] = fmin(b[0], l->pts[i].x), b[1] = fmin(b[1], l->pts[i].y);
@@ -111,7 +111,7 @@ int mp__power_new(const mp__layer *l, size_t part, mp__power **out, mp_error *er
     }
     off[0] = 0;
     for (size_t k = 0, r = 0, i = 0; k < l->nrings; k++) {
-        if (l->ring_poly[k] != part) continue;
+        if (l->ring_poly[k] != region) continue;
         for (size_t t = l->ring_off[k]; t < l->ring_off[k + 1]; t++, i++) {
             xy[2 * i] = llround((l->pts[t].x - pw->ox) / pw->q);
             xy[2 * i + 1] = llround((l->pts[t].y - pw->oy) / pw->q);

@@ -1,14 +1,14 @@
 /*
- * power.h - the exact cells of one part of a layer: the power diagram of
- * its robots' sites, clipped to the part, kept connected.
+ * power.h - the exact cells of one region of a layer: the power diagram of
+ * its robots' sites, clipped to the region, kept connected.
  *
- * Site k with weight w_k owns the points x of the part where
+ * Site k with weight w_k owns the points x of the region where
  * |x - p_k|^2 - w_k is least: a convex polygon cut by straight borders
- * (half-planes), intersected with the part by Clipper (geom.h) on an
+ * (half-planes), intersected with the region by Clipper (geom.h) on an
  * integer grid of quantum q, a power of two about 1 / MP_POWER_GRID of
- * the part's size (Clipper's full 62-bit range): every border between two cells is a straight segment, and two
+ * the region's size (Clipper's full 62-bit range): every border between two cells is a straight segment, and two
  * cells meet along the very same grid points.  A power cell that the
- * part's concavities or holes cut in pieces keeps one piece, the one
+ * region's concavities or holes cut in pieces keeps one piece, the one
  * holding its site (the nearest to it when a weight moved the border past
  * the site: site_inside is then 0); every other piece goes to the
  * neighbouring cell it shares the longest border with, so each cell is one
@@ -23,18 +23,18 @@
 #include "validate.h"
 
 #define MP_POWER_GRID 1099511627776.0 /* 2^40 */
-/* Two points, edges or lines closer than this share of the part's size
+/* Two points, edges or lines closer than this share of the region's size
  * are the same (the rounding of corners computed in doubles). */
 #define MP_POWER_TOL 1e-9
 
 typedef struct mp__power mp__power;
 
-/* Prepares polygon `part` of l (borrowed; it must outlive the object).
+/* Prepares polygon `region` of l (borrowed; it must outlive the object).
  * Returns MP_OK, MP_ENOMEM or MP_EGEOM with err filled. */
-int mp__power_new(const mp__layer *l, size_t part, mp__power **out, mp_error *err);
+int mp__power_new(const mp__layer *l, size_t region, mp__power **out, mp_error *err);
 void mp__power_free(mp__power *pw);
 
-/* The cells of the n >= 1 sites pt (distinct, in the part) with weights w
+/* The cells of the n >= 1 sites pt (distinct, in the region) with weights w
  * (mm^2; NULL = all 0): areas[k] (mm^2) of the connected cells (of the
  * plain power cells, pieces and all, unless connect); when J is
  * not NULL, J[k * n + j] = dA_k / dw_j, the derivative of the connected

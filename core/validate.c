@@ -2,7 +2,7 @@
  * validate.c - checks a layer and builds its normalised copy (validate.h).
  *
  * Self-intersections and ring crossings are found with a sweep over the
- * edges sorted by their smallest x; nesting (holes in outer rings, parts
+ * edges sorted by their smallest x; nesting (holes in outer rings, regions
  * apart) is decided with point-in-ring tests once no two edges cross.
  */
 #include "validate.h"
@@ -268,9 +268,9 @@ static int ring_in_ring(const mp__layer *l, size_t a, size_t b, double (*bb)[4])
     return mp__ring_contains(l, b, l->pts[l->ring_off[a]]);
 }
 
-/* Outer ring of part a lies in the region of part b (inside its outer ring,
+/* Outer ring of region a lies in region b (inside its outer ring,
  * in no hole of it). */
-static int part_in_part(const mp__layer *l, size_t outer_a, size_t outer_b, double (*bb)[4])
+static int region_in_region(const mp__layer *l, size_t outer_a, size_t outer_b, double (*bb)[4])
 {
     if (!ring_in_ring(l, outer_a, outer_b, bb)) return 0;
     for (size_t h = outer_b + 1; h < l->nrings && l->ring_hole[h]; h++)
@@ -307,7 +307,7 @@ static int check_nesting(builder *b)
         if (l->ring_hole[a]) continue;
         for (size_t c = 0; c < l->nrings && rc == MP_OK; c++) {
             if (c == a || l->ring_hole[c]) continue;
-            if (part_in_part(l, a, c, bb)) {
+            if (region_in_region(l, a, c, bb)) {
                 mp_pt p = l->pts[l->ring_off[a]];
                 rc = mp__seterr(b->err, MP_EOVERLAP, "polygon %zu (ring %zu, vertex 0 at (%.6g, %.6g)) overlaps polygon %zu",
                                 l->ring_poly[a], a, p.x, p.y, l->ring_poly[c]);

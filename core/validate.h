@@ -4,7 +4,7 @@
  * mp__layer_build() checks a borrowed mp_layer_in before any geometry work
  * (finite and bounded coordinates, >= 3 distinct vertices per ring, no
  * self-intersection, no two rings crossing or touching, holes inside their
- * outer ring and not inside each other, parts of a MultiPolygon disjoint,
+ * outer ring and not inside each other, regions of a MultiPolygon disjoint,
  * positive area, size limits) and returns an owned, normalised copy: closing
  * and repeated points removed, outer rings counter-clockwise, holes
  * clockwise (so the interior is always on the left of every edge), every

@@ -143,7 +143,7 @@ json_t *mp_proto_placement_json(const mp_mesh_placement *pl, const char *units, 
 static json_t *row_json(const mp_proto_row *row, size_t index)
 {
     json_t *o = json_pack("{s:I,s:f,s:f,s:I,s:I}", "index", (json_int_t)index, "z", row->z, "area", row->area,
-                          "parts", (json_int_t)row->parts, "holes", (json_int_t)row->holes);
+                          "parts", (json_int_t)row->regions, "holes", (json_int_t)row->holes);
     if (!o) return NULL;
     if (row->gaps_closed || row->open_dropped || row->united) /* repaired as slicers repair (mesh.h) */
         json_object_set_new(o, "repaired", json_pack("{s:I,s:I,s:b,s:f}", "gaps_closed", (json_int_t)row->gaps_closed,
@@ -173,7 +173,7 @@ static json_t *team_json(const mp_proto_part *p, double *makespan)
     *makespan = 0;
     for (size_t k = 0; tl && k < p->nrows; k++) {
         const mp_proto_row *w = &p->rows[k];
-        tl[k].parts = w->parts, tl[k].holes = w->holes;
+        tl[k].regions = w->regions, tl[k].holes = w->holes;
         if (!w->decided || w->code != MP_OK || w->empty || w->robots < 1) continue;
         tl[k].robots = w->robots, tl[k].work_s = w->work_s;
         tl[k].eff = w->time_s > 0 ? w->work_s / (w->robots * w->time_s) : 1;

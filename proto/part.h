@@ -24,7 +24,7 @@
 /* One layer of the part. */
 typedef struct mp_proto_row {
     double z, area;   /* mm, mm^2 (holes subtracted) */
-    size_t parts, holes;
+    size_t regions, holes;
     int decided;      /* its outcome is known */
     int empty;        /* the plane misses the mesh */
     int code;         /* outcome; MP_OK with robots, or an error code */

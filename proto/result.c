@@ -49,7 +49,7 @@ static json_t *islands_json(const mp_cell *c)
     json_t *a = json_array();
     for (size_t k = 0; k < c->nislands; k++) {
         const mp_island *is = &c->islands[k];
-        json_array_append_new(a, json_pack("{s:I,s:o,s:{s:s,s:o}}", "part", (json_int_t)is->part, "area",
+        json_array_append_new(a, json_pack("{s:I,s:o,s:{s:s,s:o}}", "part", (json_int_t)is->region, "area",
                                            num(is->area), "geometry", "type", "Polygon", "coordinates",
                                            poly_json(&is->poly)));
     }
@@ -100,7 +100,7 @@ json_t *mp_proto_params_json(const mp_params *p)
 static json_t *by_part_json(const mp_result *r)
 {
     json_t *a = json_array();
-    for (size_t p = 0; p < r->nparts; p++) json_array_append_new(a, json_integer(r->robots_by_part[p]));
+    for (size_t p = 0; p < r->nregions; p++) json_array_append_new(a, json_integer(r->robots_by_region[p]));
     return a;
 }
 
@@ -174,7 +174,7 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         json_array_append_new(sites, json_pack("{s:o,s:o,s:I,s:o}", "x", num(s->x), "y", num(s->y), "ring",
                                                (json_int_t)s->ring, "s", num(s->s)));
         json_array_append_new(cells, json_pack("{s:I,s:I,s:o,s:o,s:b,s:b,s:o,s:[o,o],s:o,s:o,s:o,s:o,s:o,s:o}",
-                                               "robot", (json_int_t)c->robot, "part", (json_int_t)c->part, "area",
+                                               "robot", (json_int_t)c->robot, "part", (json_int_t)c->region, "area",
                                                num(c->area), "share", num(c->share), "connected", c->connected,
                                                "site_inside", c->site_inside, "weight", num(c->weight), "from",
                                                num(c->from.x), num(c->from.y), "reach_mm", num(c->reach_mm),
@@ -186,14 +186,14 @@ json_t *mp_proto_result_json(const mp_result *r, int flags)
         "{s:s,s:o,s:{s:o,s:I,s:I,s:I,s:o},s:o,s:o,s:o,s:o,s:o,s:o,s:b,s:i,s:i,s:o,s:b,s:o,s:o,"
         "s:{s:o,s:o,s:o,s:o,s:o,s:o},s:{s:s,s:i,s:I},s:{s:i,s:I,s:o,s:o,s:s}}",
         "version", MP_VERSION, "params", mp_proto_params_json(&r->params), "layer", "area", num(r->area), "rings",
-        (json_int_t)r->rings, "vertices", (json_int_t)r->vertices, "parts", (json_int_t)r->nparts, "z",
+        (json_int_t)r->rings, "vertices", (json_int_t)r->vertices, "parts", (json_int_t)r->nregions, "z",
         r->has_z ? num(r->z) : json_null(), "mat", mat, "selection", selection_array(r), "selection_stop",
         stop_json(r), "stop_margin", num(r->stop_margin), "alpha_curve", curve_json(r), "thinness",
         num(r->thinness), "slender", r->slender, "robots", r->robots, "robots_from_selection",
         r->robots_from_selection, "robots_by_part", by_part_json(r), "capped", r->capped, "sites", sites, "cells",
         cells, "imbalance", "max_over_min", num(r->imbalance.max_over_min), "range_over_mean",
         num(r->imbalance.range_over_mean), "cv", num(r->imbalance.cv), "objective", num(r->imbalance.objective),
-        "within_parts", num(r->imbalance.within_parts), "efficiency", num(r->imbalance.efficiency), "balance",
+        "within_parts", num(r->imbalance.within_regions), "efficiency", num(r->imbalance.efficiency), "balance",
         "mode", balance_name(r->params.balance), "iterations", r->balance_iterations,
         "pieces_moved", (json_int_t)r->pieces_moved, "search",
         "generations", r->search.generations, "evaluations", (json_int_t)r->search.evaluations, "ga_objective",
@@ -221,7 +221,7 @@ json_t *mp_proto_result_geojson(const mp_result *r)
         json_array_append_new(features, json_pack("{s:s,s:o,s:{s:s,s:I,s:o,s:o,s:I,s:b,s:I}}", "type", "Feature",
                                                   "geometry", cell_geometry(c), "properties", "kind", "cell", "robot",
                                                   (json_int_t)c->robot, "area", num(c->area), "share", num(c->share),
-                                                  "part", (json_int_t)c->part, "connected", c->connected, "islands",
+                                                  "part", (json_int_t)c->region, "connected", c->connected, "islands",
                                                   (json_int_t)c->nislands));
         json_object_set_new(json_object_get(json_array_get(features, json_array_size(features) - 1), "properties"),
                             "time_s", num(c->time_s));
@@ -300,7 +300,7 @@ static int read_cells(const json_t *cells, mp_result *r)
         cell->share = getnum(c, "share");
         cell->connected = json_is_true(json_object_get(c, "connected"));
         cell->site_inside = json_is_true(json_object_get(c, "site_inside"));
-        cell->part = (size_t)json_integer_value(json_object_get(c, "part"));
+        cell->region = (size_t)json_integer_value(json_object_get(c, "part"));
         cell->weight = getnum(c, "weight");
         cell->npolys = multi ? json_array_size(coords) : 1;
         cell->polys = calloc(cell->npolys, sizeof *cell->polys);
@@ -313,7 +313,7 @@ static int read_cells(const json_t *cells, mp_result *r)
         if (!cell->islands) return -1;
         for (size_t i = 0; i < cell->nislands; i++) {
             const json_t *is = json_array_get(islands, i);
-            cell->islands[i].part = (size_t)json_integer_value(json_object_get(is, "part"));
+            cell->islands[i].region = (size_t)json_integer_value(json_object_get(is, "part"));
             cell->islands[i].area = getnum(is, "area");
             if (read_poly(json_object_get(json_object_get(is, "geometry"), "coordinates"), &cell->islands[i].poly))
                 return -1;
@@ -409,7 +409,7 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->imbalance.range_over_mean = getnum(im, "range_over_mean");
     r->imbalance.cv = getnum(im, "cv");
     r->imbalance.objective = getnum(im, "objective");
-    r->imbalance.within_parts = getnum(im, "within_parts");
+    r->imbalance.within_regions = getnum(im, "within_parts");
     r->imbalance.efficiency = getnum(im, "efficiency");
     const json_t *by_part = json_object_get(doc, "robots_by_part");
     r->robots_from_selection = (int)json_integer_value(json_object_get(doc, "robots_from_selection"));
@@ -418,11 +418,11 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     r->balance_iterations = (int)json_integer_value(json_object_get(balance, "iterations"));
     r->params.balance = mode && !strcmp(mode, "ga") ? MP_BALANCE_GA : mode && !strcmp(mode, "time") ? MP_BALANCE_TIME
                                                                                                 : MP_BALANCE_EXACT;
-    r->nparts = json_array_size(by_part);
-    r->robots_by_part = calloc(r->nparts ? r->nparts : 1, sizeof *r->robots_by_part);
-    bad |= !r->robots_by_part;
-    for (size_t q = 0; !bad && q < r->nparts; q++)
-        r->robots_by_part[q] = (int)json_integer_value(json_array_get(by_part, q));
+    r->nregions = json_array_size(by_part);
+    r->robots_by_region = calloc(r->nregions ? r->nregions : 1, sizeof *r->robots_by_region);
+    bad |= !r->robots_by_region;
+    for (size_t q = 0; !bad && q < r->nregions; q++)
+        r->robots_by_region[q] = (int)json_integer_value(json_array_get(by_part, q));
     if (bad || read_cells(cells, r) || read_graph(json_object_get(json_object_get(doc, "mat"), "graph"), r)) {
         mp_result_free(r);
         return mp_error_set(err, MP_ENOMEM, "out of memory reading the result");

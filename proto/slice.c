@@ -51,7 +51,7 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_
             row->decided = 1, p->ndecided++;
             continue;
         }
-        row->area = s.area, row->parts = s.layer.npolys, row->holes = s.holes;
+        row->area = s.area, row->regions = s.layer.npolys, row->holes = s.holes;
         row->gaps_closed = s.gaps_closed, row->open_dropped = s.open_dropped, row->united = s.united;
         row->area_before = s.area_before;
         if (s.layer.npolys == 0) {

@@ -54,13 +54,13 @@ static void cells(const view *v, const mp_result *r)
                 col, v->w * 0.6);
         for (size_t p = 0; p < c->npolys; p++) poly_path(v, &c->polys[p]);
         fprintf(v->f, "\"><title>robot %zu: %.1f mm² (%.1f%%), %.1f s, part %zu%s</title></path>\n", c->robot, c->area,
-                100 * c->share, c->time_s, c->part, c->nislands ? ", with islands" : "");
+                100 * c->share, c->time_s, c->region, c->nislands ? ", with islands" : "");
         for (size_t i = 0; i < c->nislands; i++) {
             fprintf(v->f, "<path class=\"island\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\" d=\"",
                     col, 2 * v->w, v->w * 0.8);
             poly_path(v, &c->islands[i].poly);
             fprintf(v->f, "\"><title>island: part %zu, %.1f mm², printed by robot %d</title></path>\n",
-                    c->islands[i].part, c->islands[i].area, (int)c->robot);
+                    c->islands[i].region, c->islands[i].area, (int)c->robot);
         }
     }
 }
@@ -173,8 +173,8 @@ static void labels(const view *v, const mp_result *r)
     free(placed);
 }
 
-/* The parts of a multi-part layer, outlined and labelled with their robots. */
-static void parts(const view *v, const mp_layer_in *layer, const mp_result *r)
+/* The regions of a multi-region layer, outlined and labelled with their robots. */
+static void regions(const view *v, const mp_layer_in *layer, const mp_result *r)
 {
     if (layer->npolys < 2) return;
     for (size_t p = 0; p < layer->npolys; p++) {
@@ -185,7 +185,7 @@ static void parts(const view *v, const mp_layer_in *layer, const mp_result *r)
             mp_pt q = poly->rings[0].pts[k];
             x0 = fmin(x0, q.x), x1 = fmax(x1, q.x), y1 = fmax(y1, q.y);
         }
-        int n = p < r->nparts && r->robots_by_part ? r->robots_by_part[p] : 0;
+        int n = p < r->nregions && r->robots_by_region ? r->robots_by_region[p] : 0;
         fprintf(v->f, "<path class=\"part\" fill=\"none\" stroke=\"#000\" stroke-width=\"%.3f\" stroke-dasharray=\"%.3f %.3f\" d=\"",
                 v->w * 2.5, 6 * v->w, 2 * v->w);
         ring_path(v, poly->rings[0].pts, poly->rings[0].n);
@@ -275,7 +275,7 @@ int mp_proto_svg_write(FILE *f, const mp_layer_in *layer, const mp_result *r)
             r->area, r->imbalance.max_over_min, r->imbalance.efficiency);
     cells(&v, r);
     boundary(&v, layer);
-    parts(&v, layer, r);
+    regions(&v, layer, r);
     mat(&v, r);
     disks_and_sites(&v, r);
     labels(&v, r);

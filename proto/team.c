@@ -8,7 +8,7 @@
 
 static int same_topology(const mp_proto_team_layer *p, const mp_proto_team_layer *q)
 {
-    return p->parts == q->parts && p->holes == q->holes;
+    return p->regions == q->regions && p->holes == q->holes;
 }
 
 static double layer_time(const mp_proto_team_layer *l, int a)

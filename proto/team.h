@@ -18,7 +18,7 @@
  * layers as planned, not modelled (summary.json makespan_s).
  *
  * Active robots.  Layer k wants min(N_k, team).  Bottom to top, the
- * count changes from the layer below's only where the topology (parts,
+ * count changes from the layer below's only where the topology (regions,
  * holes) changes, or where the change holds: the next MP_PROTO_TEAM_HOLD (3)
  * layers all want to go the same way (the count then goes to the nearest
  * of what they want).  So robots are not added and removed for one or
@@ -40,7 +40,7 @@ typedef struct mp_proto_team_layer {
     int robots;       /* N_k: 0 = no robots (empty, or an error) */
     double work_s;    /* U_k, s */
     double eff;       /* e_k in (0, 1] */
-    size_t parts, holes;
+    size_t regions, holes;
 } mp_proto_team_layer;
 
 /* makespan_s[m - 1] for m = 1 .. most: the modelled curve (each team's

@@ -77,7 +77,7 @@ typedef struct cli_remote_out {
     char code[64];
     char message[512];
     double z, area;
-    size_t parts;
+    size_t regions;
     int empty;
 } cli_remote_out;
 

@@ -44,7 +44,7 @@ typedef struct job {
     const mp_layer_in *layer;
     double z, area;
     int has_z;
-    size_t parts;
+    size_t regions;
     int code;             /* outcome */
     char msg[512];
     char *text;           /* result JSON */
@@ -204,7 +204,7 @@ static int make_plan(const cli *c, job *jobs, size_t n, plan *pl)
     }
     for (size_t k = 0; k < n; k++) {
         const mp_result *r = has_result(&jobs[k]) ? jobs[k].r : NULL;
-        tl[k].parts = jobs[k].parts, tl[k].holes = jobs[k].holes;
+        tl[k].regions = jobs[k].regions, tl[k].holes = jobs[k].holes;
         if (!r) continue;
         tl[k].robots = jobs[k].wanted = r->robots;
         for (int q = 0; q < r->robots; q++) tl[k].work_s += r->cells[q].time_s;
@@ -365,7 +365,7 @@ static int add_remote_mesh(cli *c, const char *file, const char *text, size_t le
     free(runs), free(first);
     free(slicing);
     c->slicing = NULL;
-    if (!rc && m == 1 && !out[0].result && out[0].code[0] && !out[0].empty && out[0].parts == 0 && out[0].area == 0) {
+    if (!rc && m == 1 && !out[0].result && out[0].code[0] && !out[0].empty && out[0].regions == 0 && out[0].area == 0) {
         rc = cli_fail(code_of(out[0].code), "%s", out[0].message); /* refused as a whole */
         m = 0;
     }
@@ -376,7 +376,7 @@ static int add_remote_mesh(cli *c, const char *file, const char *text, size_t le
         job *j = &all[(*n)++];
         memset(j, 0, sizeof *j);
         snprintf(j->name, sizeof j->name, "%.40s_%04zu", base, k);
-        j->z = out[k].z, j->has_z = 1, j->area = out[k].area, j->parts = out[k].parts;
+        j->z = out[k].z, j->has_z = 1, j->area = out[k].area, j->regions = out[k].regions;
         take_remote(j, &out[k]);
     }
     if (all) *jobs = all;
@@ -460,7 +460,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
         j->z = z[k], j->has_z = 1;
         j->code = mp_mesh_slice(*keep, c->axis, z[k], &j->slice, &err);
         if (j->code != MP_OK) snprintf(j->msg, sizeof j->msg, "%s", err.msg);
-        j->layer = &j->slice.layer, j->area = j->slice.area, j->parts = j->slice.layer.npolys, j->holes = j->slice.holes;
+        j->layer = &j->slice.layer, j->area = j->slice.area, j->regions = j->slice.layer.npolys, j->holes = j->slice.holes;
     }
     free(z);
     *ms += now_ms() - t0;
@@ -480,7 +480,7 @@ static int add_layer(const char *file, char *text, size_t len, job **jobs, size_
     j->code = mp_proto_layer_parse(text, len, &j->pl, &err);
     if (j->code != MP_OK) return cli_fail(j->code, "%s", err.msg);
     j->layer = mp_proto_layer_view(j->pl);
-    j->z = j->layer->z, j->has_z = j->layer->has_z, j->parts = j->layer->npolys;
+    j->z = j->layer->z, j->has_z = j->layer->has_z, j->regions = j->layer->npolys;
     for (size_t p = 0; p < j->layer->npolys; p++) j->holes += j->layer->polys[p].nrings - 1;
     return 0;
 }
@@ -522,7 +522,7 @@ static int team_json(const cli *c, const plan *pl, const job *jobs, size_t n, js
         if (!has_result(&jobs[k])) continue;
         const mp_result *r = jobs[k].r;
         makespan += r->time_s + c->p.robot.wait;
-        tl[na] = (mp_proto_team_layer){r->robots, 0, 1, jobs[k].parts, jobs[k].holes};
+        tl[na] = (mp_proto_team_layer){r->robots, 0, 1, jobs[k].regions, jobs[k].holes};
         act[na++] = r->robots;
         for (int q = 0; q < r->robots; q++) {
             size_t id = r->cells[q].robot;
@@ -564,7 +564,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
     int bad = 0, *robots = malloc(sizeof *robots * (n ? n : 1)), nr = 0, most = 0;
     double *carried = malloc(sizeof *carried * (n ? n : 1)), *carried_of = malloc(sizeof *carried * (n ? n : 1));
     size_t nc = 0, nco = 0, repaired = 0;
-    printf("| layer | z | parts | robots | max/min | efficiency | time s | carried | result |\n"
+    printf("| layer | z | regions | robots | max/min | efficiency | time s | carried | result |\n"
            "|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < n; k++) {
         job *j = &jobs[k];
@@ -572,9 +572,9 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
         if (j->has_z) snprintf(z, sizeof z, "%g", j->z);
         snprintf(path, sizeof path, "%s/%s.result.json", dir, j->name);
         json_t *row = json_pack("{s:I,s:o,s:f,s:I}", "index", (json_int_t)k, "z", j->has_z ? json_real(j->z) : json_null(),
-                                "area", j->area, "parts", (json_int_t)j->parts);
+                                "area", j->area, "parts", (json_int_t)j->regions);
         if (j->code != MP_OK) {
-            printf("| %s | %s | %zu | | | | | | %s: %s |\n", j->name, z, j->parts, mp_code_name(j->code), j->msg);
+            printf("| %s | %s | %zu | | | | | | %s: %s |\n", j->name, z, j->regions, mp_code_name(j->code), j->msg);
             json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_code_name(j->code), "message", j->msg));
             bad++;
         } else if (!j->text) {
@@ -585,7 +585,7 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
             if (cli_write_atomic(path, NULL, NULL, j->text)) bad++;
             char carried_s[16] = "";
             if (j->r->carried >= 0) snprintf(carried_s, sizeof carried_s, "%.3f", j->r->carried);
-            printf("| %s | %s | %zu | %d | %.4f | %.3f | %.1f | %s | %s |\n", j->name, z, j->parts, j->robots,
+            printf("| %s | %s | %zu | %d | %.4f | %.3f | %.1f | %s | %s |\n", j->name, z, j->regions, j->robots,
                    j->max_over_min, j->r->imbalance.efficiency, j->r->time_s, carried_s, path);
             if (carried && j->r->carried >= 0) carried[nc++] = j->r->carried;
             json_object_set_new(row, "time_s", json_real(j->r->time_s));

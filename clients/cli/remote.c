@@ -67,7 +67,7 @@ static void mesh_layer(remote *r, size_t k, const mpc_event *e)
     json_t *ev = json_loads(e->line, 0, &je);
     layer_out *o = &r->out[k];
     o->z = json_number_value(json_object_get(ev, "z")), o->area = json_number_value(json_object_get(ev, "area"));
-    o->parts = (size_t)json_integer_value(json_object_get(ev, "parts"));
+    o->regions = (size_t)json_integer_value(json_object_get(ev, "parts"));
     o->empty = json_is_true(json_object_get(ev, "empty"));
     json_decref(ev);
     if (e->result) keep_result(o, e->result);

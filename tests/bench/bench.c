@@ -103,9 +103,9 @@ static void speed_table(void)
                 t[r] = res->timing_ms.total;
                 if (keep) mp_result_free(keep);
                 keep = res;
-                if (res->robots > 15 || res->nparts > 1) break; /* not compact: skipped */
+                if (res->robots > 15 || res->nregions > 1) break; /* not compact: skipped */
             }
-            if (keep && keep->robots <= 15 && keep->nparts == 1) {
+            if (keep && keep->robots <= 15 && keep->nregions == 1) {
                 double m = median(t);
                 printf("| %s | %d | %s | %.4f | %.1f | %.0f |\n", *f, keep->robots, mode ? "ga" : "exact",
                        keep->imbalance.max_over_min, m, 2300 / m);
@@ -135,7 +135,7 @@ static void robots256_table(void)
             printf("| %s | %s | | | | |\n", *f, mp_code_name(err.code));
         } else {
             printf("| %s | %.0f | %.0f | %.0f | %.4g | %.3f |\n", *f, res->timing_ms.place, res->timing_ms.cells,
-                   res->timing_ms.total, res->imbalance.within_parts, res->imbalance.efficiency);
+                   res->timing_ms.total, res->imbalance.within_regions, res->imbalance.efficiency);
             mp_result_free(res);
         }
         fflush(stdout);
@@ -280,11 +280,11 @@ int main(int argc, char **argv)
         char *dot = strrchr(name, '.');
         if (dot) *dot = 0;
         char parts[64] = "";
-        for (size_t q = 0; q < keep->nparts && strlen(parts) < 50; q++)
-            snprintf(parts + strlen(parts), sizeof parts - strlen(parts), "%s%d", q ? "+" : "", keep->robots_by_part[q]);
+        for (size_t q = 0; q < keep->nregions && strlen(parts) < 50; q++)
+            snprintf(parts + strlen(parts), sizeof parts - strlen(parts), "%s%d", q ? "+" : "", keep->robots_by_region[q]);
         printf("| %s | %zu | %d | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f | %.4f | %.4f | %.3f |\n", name,
                keep->vertices, keep->robots, parts, median(t[0]), median(t[1]), median(t[2]), median(t[3]),
-               median(t[4]), median(t[5]), keep->imbalance.max_over_min, keep->imbalance.within_parts,
+               median(t[4]), median(t[5]), keep->imbalance.max_over_min, keep->imbalance.within_regions,
                keep->imbalance.efficiency);
         fflush(stdout);
         mp_result_free(keep);

@@ -402,7 +402,7 @@ def the_daemon_takes_meshes():
         assert r.returncode == 0, r.stderr
         remote = json.load(open(os.path.join(out, "summary.json")))["layers"]
         assert [l["robots"] for l in remote] == [l["robots"] for l in rows] and remote[1]["carried"] >= 0.99, remote
-        assert r.stdout.splitlines()[0] == "| layer | z | parts | robots | max/min | efficiency | time s | carried | result |"
+        assert r.stdout.splitlines()[0] == "| layer | z | regions | robots | max/min | efficiency | time s | carried | result |"
         # bad meshes: each its code and status
         text = os.path.join(T, "notes.txt")
         open(text, "w").write("just some notes\n")

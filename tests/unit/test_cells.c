@@ -157,11 +157,11 @@ static void one_connected_cell_per_robot_and_a_robot_per_part(void **state)
         if (!r) continue;
         mp__layer *l = th_layer(files[f]);
         double sum = 0;
-        assert_int_equal(r->nparts, l->npolys);
+        assert_int_equal(r->nregions, l->npolys);
         if (!(r->imbalance.efficiency > 0 && r->imbalance.efficiency <= 1 + 1e-12)) /* (the corpus targets: cells_test.py) */
             fail_msg("%s: efficiency %.3f", files[f], r->imbalance.efficiency);
         int total = 0;
-        for (size_t q = 0; q < r->nparts; q++) total += r->robots_by_part[q];
+        for (size_t q = 0; q < r->nregions; q++) total += r->robots_by_region[q];
         assert_int_equal(total, r->robots);
         for (int k = 0; k < r->robots; k++) {
             const mp_cell *c = &r->cells[k];
@@ -170,11 +170,11 @@ static void one_connected_cell_per_robot_and_a_robot_per_part(void **state)
                 split++;
                 fprintf(stderr, "  %s: cell %d in %zu pieces\n", files[f], k, c->npolys);
             }
-            assert_int_equal(c->part, part_of_site(l, &r->sites[k]));
-            assert_true(r->robots_by_part[c->part] >= 1);
+            assert_int_equal(c->region, part_of_site(l, &r->sites[k]));
+            assert_true(r->robots_by_region[c->region] >= 1);
             double own = c->area;
             for (size_t i = 0; i < c->nislands; i++) {
-                assert_int_equal(r->robots_by_part[c->islands[i].part], 0); /* islands: parts with no robot */
+                assert_int_equal(r->robots_by_region[c->islands[i].region], 0); /* islands: parts with no robot */
                 own -= c->islands[i].area;
             }
             if (!(own > 0)) fail_msg("%s: cell %d has area %g", files[f], k, own);
@@ -216,17 +216,17 @@ static void small_parts_are_islands(void **state)
     assert_int_equal(mp_partition(&in, &p, NULL, &r, &err), MP_OK);
     assert_int_equal(r->robots, 5);
     assert_int_equal(r->robots_from_selection, 5);
-    assert_int_equal(r->robots_by_part[0], 3);
-    assert_int_equal(r->robots_by_part[1], 2);
-    assert_int_equal(r->robots_by_part[2], 0);
+    assert_int_equal(r->robots_by_region[0], 3);
+    assert_int_equal(r->robots_by_region[1], 2);
+    assert_int_equal(r->robots_by_region[2], 0);
     size_t islands = 0;
     for (int k = 0; k < r->robots; k++) {
         const mp_cell *c = &r->cells[k];
         for (size_t i = 0; i < c->nislands; i++) {
             islands++;
-            assert_int_equal(c->islands[i].part, 2);
+            assert_int_equal(c->islands[i].region, 2);
             assert_true(fabs(c->islands[i].area - 25) < 1e-9);
-            assert_int_equal(c->part, 1);
+            assert_int_equal(c->region, 1);
         }
     }
     assert_int_equal(islands, 1);
@@ -236,7 +236,7 @@ static void small_parts_are_islands(void **state)
     p.robots = 1; /* fewer robots than parts: N is kept, the other parts ride */
     assert_int_equal(mp_partition(&in, &p, NULL, &r, &err), MP_OK);
     assert_int_equal(r->robots, 1);
-    assert_int_equal(r->robots_by_part[0], 1);
+    assert_int_equal(r->robots_by_region[0], 1);
     assert_int_equal(r->cells[0].nislands, 2);
     assert_true(fabs(r->imbalance.efficiency - 1) < 1e-9);
     mp_result_free(r);
@@ -246,8 +246,8 @@ static void small_parts_are_islands(void **state)
     ring[1] = (mp_ring_in){twin, 4};
     in.npolys = 2;
     assert_int_equal(mp_partition(&in, &p, NULL, &r, &err), MP_OK);
-    assert_int_equal(r->robots_by_part[0], 1);
-    assert_int_equal(r->robots_by_part[1], 1);
+    assert_int_equal(r->robots_by_region[0], 1);
+    assert_int_equal(r->robots_by_region[1], 1);
     mp_result_free(r);
 }
 
@@ -267,8 +267,8 @@ static void exact_balance(void **state)
         if (f >= 5 && !present(file)) continue;
         mp_result *r = run(file, &p);
         if (r->robots > 1) {
-            if (!(r->imbalance.within_parts <= 1.01))
-                fail_msg("%s: %d robots, max/min %.4f", file, r->robots, r->imbalance.within_parts);
+            if (!(r->imbalance.within_regions <= 1.01))
+                fail_msg("%s: %d robots, max/min %.4f", file, r->robots, r->imbalance.within_regions);
             int weighted = 0;
             for (int k = 0; k < r->robots; k++) {
                 assert_int_equal(r->cells[k].npolys, 1);
@@ -323,7 +323,7 @@ static void right_triangle_is_answered(void **state)
         if (mp_partition(&in, &p, NULL, &r, &err) != MP_OK) fail_msg("%d robots: %s", robots, err.msg);
         assert_true(r->search.placement && (!strcmp(r->search.placement, "ga") || !strcmp(r->search.placement, "even")));
         assert_true(fabs(r->area - 2812.5) < 1e-9);
-        if (!(r->imbalance.within_parts <= 1.01)) fail_msg("%d robots: max/min %.4f", r->robots, r->imbalance.within_parts);
+        if (!(r->imbalance.within_regions <= 1.01)) fail_msg("%d robots: max/min %.4f", r->robots, r->imbalance.within_regions);
         mp_result_free(r);
     }
 }
@@ -341,10 +341,10 @@ static void invariants_are_checked(void **state)
     mp_error err;
     assert_int_equal(mp__check_result(l, &p, r, &err), MP_OK);
     int n = r->robots;
-    r->robots_by_part[0]++; /* robots by part do not add up */
+    r->robots_by_region[0]++; /* robots by part do not add up */
     assert_int_equal(mp__check_result(l, &p, r, &err), MP_EINTERNAL);
     assert_non_null(strstr(err.msg, "robots by part"));
-    r->robots_by_part[0]--;
+    r->robots_by_region[0]--;
     double a = r->cells[0].area; /* a cell's work is not its polygons' */
     r->cells[0].area *= 1.01;
     assert_int_equal(mp__check_result(l, &p, r, &err), MP_EINTERNAL);

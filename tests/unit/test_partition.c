@@ -132,7 +132,7 @@ static void bad_params(void **state)
     assert_null(run("syn_L.json", &p, NULL, &rc, &err));
     assert_int_equal(rc, MP_EPARAM);
     assert_non_null(strstr(err.msg, "balance"));
-    mp_params_init(&p), p.min_part_area = 1.5;
+    mp_params_init(&p), p.min_region_area = 1.5;
     assert_null(run("syn_L.json", &p, NULL, &rc, &err));
     assert_int_equal(rc, MP_EPARAM);
     assert_non_null(strstr(err.msg, "min_part_area"));

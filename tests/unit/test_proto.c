@@ -291,7 +291,7 @@ static void team_plan(void **state)
     int expect[] = {6, 6, 6, 6, 6, 6, 6, 8, 8, 8, 8}; /* the one-layer 8 and the two-layer 3 do not hold */
     for (int k = 0; k < 11; k++) assert_int_equal(a[k], expect[k]);
     assert_int_equal(mp_proto_team_blips(w, a, 11), 0);
-    w[5].parts = w[6].parts = 2; /* a topology change: the count follows at once */
+    w[5].regions = w[6].regions = 2; /* a topology change: the count follows at once */
     mp_proto_team_active(w, 11, 8, a);
     assert_int_equal(a[5], 3);
     mp_proto_team_active(w, 11, 4, a); /* a team of 4 caps every layer */
