@@ -182,11 +182,11 @@ typedef struct mp_params {
     int select_hull;     /* 1 = MAT and selection on the layer's convex hull
                             (a hint for slender layers); cells stay on the
                             layer.  0 = on the layer itself */
-    double min_region_area;/* regions under this share of the layer's area
-                            never get robots of their own: they ride as
-                            islands with a robot of another region (which
-                            regions get robots is chosen for the least
-                            makespan, cells.h) */
+    double min_region_area; /* regions under this share of the layer's
+                               area never get robots of their own: they
+                               ride as islands with a robot of another
+                               region (which regions get robots is chosen
+                               for the least makespan, cells.h) */
     int balance;         /* MP_BALANCE_EXACT (the default: after the GA,
                             weights make every cell of a region the same
                             area), MP_BALANCE_TIME (the same, then the
@@ -217,50 +217,50 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
  * end and MP_PARAM_NONE0 allowing 0 too, meaning none (null in JSON);
  * unit: the unit, or for MP_PARAM_WORD the words, '|' between them, the
  * field holding the word's index.  The order is the JSON writer's. */
-#define MP_PARAMS(X)                                                                                        \
-    X("alpha", "A", MP_PARAM_REAL, alpha, 0, 1, 0, 0.2, "",                                                 \
-      "the selection stops when a disk adds less than A times the first's area (higher: fewer robots)")    \
-    X("max_robots", "M", MP_PARAM_INT, max_robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                  \
-      "never suggest more than M robots (0: no cap)")                                                       \
-    X("robots", "N", MP_PARAM_INT, robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                          \
-      "use N robots, skip the selection (robot-centric mode; 0: the selection's N)")                       \
-    X("samples", "K", MP_PARAM_INT, samples, 16, MP_MAX_SAMPLES, 0, 1000, "",                               \
-      "boundary samples in total (unless spacing)")                                                         \
-    X("spacing", "H", MP_PARAM_REAL, spacing, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0, 0, "mm",   \
-      "boundary sample spacing, instead of samples (0: use samples)")                                       \
-    X("population", "P", MP_PARAM_INT, population, 2, MP_MAX_POPULATION, 0, 60, "", "GA population")        \
-    X("generations", "G", MP_PARAM_INT, generations, 0, MP_MAX_GENERATIONS, 0, 50, "",                      \
-      "GA generations at most")                                                                             \
-    X("stall", "S", MP_PARAM_INT, stall, 1, MP_MAX_GENERATIONS, 0, 50, "",                                  \
-      "stop the GA after S generations without gain")                                                       \
-    X("refine", "", MP_PARAM_FLAG, refine, 0, 1, 0, 1, "",                                                  \
-      "the local search along the boundary after the GA")                                                   \
-    X("prune_angle", "D", MP_PARAM_REAL, prune_angle, 0, 180, MP_PARAM_OPEN_HI, 10, "degrees",              \
-      "drop MAT ridges whose samples subtend less than D (0 keeps all)")                                   \
-    X("seed", "S", MP_PARAM_SEED, seed, 0, 9007199254740991.0, 0, 1, "",                                     \
-      "random seed: same input + parameters + seed = same output; drives the placement only, never N")     \
-    X("mat", "", MP_PARAM_FLAG, want_mat, 0, 1, 0, 0, "", "the MAT graph in the result")                    \
-    X("select_on", "WHAT", MP_PARAM_WORD, select_hull, 0, 1, 0, 0, "layer|hull",                            \
-      "count robots on the layer or on its convex hull (slender layers)")                                  \
+#define MP_PARAMS(X)                                                                                           \
+    X("alpha", "A", MP_PARAM_REAL, alpha, 0, 1, 0, 0.2, "",                                                    \
+      "the selection stops when a disk adds less than A times the first's area (higher: fewer robots)")        \
+    X("max_robots", "M", MP_PARAM_INT, max_robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                    \
+      "never suggest more than M robots (0: no cap)")                                                          \
+    X("robots", "N", MP_PARAM_INT, robots, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                            \
+      "use N robots, skip the selection (robot-centric mode; 0: the selection's N)")                           \
+    X("samples", "K", MP_PARAM_INT, samples, 16, MP_MAX_SAMPLES, 0, 1000, "",                                  \
+      "boundary samples in total (unless spacing)")                                                            \
+    X("spacing", "H", MP_PARAM_REAL, spacing, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0, 0, "mm",     \
+      "boundary sample spacing, instead of samples (0: use samples)")                                          \
+    X("population", "P", MP_PARAM_INT, population, 2, MP_MAX_POPULATION, 0, 60, "", "GA population")           \
+    X("generations", "G", MP_PARAM_INT, generations, 0, MP_MAX_GENERATIONS, 0, 50, "",                         \
+      "GA generations at most")                                                                                \
+    X("stall", "S", MP_PARAM_INT, stall, 1, MP_MAX_GENERATIONS, 0, 50, "",                                     \
+      "stop the GA after S generations without gain")                                                          \
+    X("refine", "", MP_PARAM_FLAG, refine, 0, 1, 0, 1, "",                                                     \
+      "the local search along the boundary after the GA")                                                      \
+    X("prune_angle", "D", MP_PARAM_REAL, prune_angle, 0, 180, MP_PARAM_OPEN_HI, 10, "degrees",                 \
+      "drop MAT ridges whose samples subtend less than D (0 keeps all)")                                       \
+    X("seed", "S", MP_PARAM_SEED, seed, 0, 9007199254740991.0, 0, 1, "",                                       \
+      "random seed: same input + parameters + seed = same output; drives the placement only, never N")         \
+    X("mat", "", MP_PARAM_FLAG, want_mat, 0, 1, 0, 0, "", "the MAT graph in the result")                       \
+    X("select_on", "WHAT", MP_PARAM_WORD, select_hull, 0, 1, 0, 0, "layer|hull",                               \
+      "count robots on the layer or on its convex hull (slender layers)")                                      \
     X("min_part_area", "F", MP_PARAM_REAL, min_region_area, 0, 1, 0, 0.01, "",                                 \
-      "regions under this share of the layer's area are islands of another region's robot")                   \
-    X("balance", "MODE", MP_PARAM_WORD, balance, 0, 2, 0, MP_BALANCE_EXACT, "ga|exact|time",                \
-      "ga: the GA's cells as they are; exact: weights make the cells' areas equal; time: then their "      \
-      "print times, walls and islands included")                                                            \
-    X("robot.reach", "R", MP_PARAM_REAL, robot.reach, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0,   \
-      MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                         \
-    X("robot.line", "W", MP_PARAM_REAL, robot.line, 0, 100, MP_PARAM_OPEN_LO, MP_ROBOT_LINE, "mm",          \
-      "the printed line's width")                                                                           \
-    X("robot.speed", "V", MP_PARAM_REAL, robot.speed, 0, 1e4, MP_PARAM_OPEN_LO, MP_ROBOT_SPEED, "mm/s",     \
-      "print speed")                                                                                        \
-    X("robot.travel", "T", MP_PARAM_REAL, robot.travel, 0, 1e5, MP_PARAM_OPEN_LO, MP_ROBOT_TRAVEL, "mm/s",  \
-      "travel speed")                                                                                       \
-    X("robot.walls", "K", MP_PARAM_INT, robot.walls, 0, 100, 0, MP_ROBOT_WALLS, "", "perimeters per cell") \
-    X("robot.infill", "D", MP_PARAM_REAL, robot.infill, 0, 1, MP_PARAM_OPEN_LO, MP_ROBOT_INFILL, "",        \
-      "infill density (1: solid)")                                                                          \
-    X("robot.wait", "S", MP_PARAM_REAL, robot.wait, 0, 86400, 0, MP_ROBOT_WAIT, "s",                        \
-      "the pause between two layers")                                                                       \
-    X("robot.min_cell", "A", MP_PARAM_REAL, robot.min_cell, 0, 1e12, 0, MP_ROBOT_MIN_CELL, "mm²",           \
+      "regions under this share of the layer's area are islands of another region's robot")                    \
+    X("balance", "MODE", MP_PARAM_WORD, balance, 0, 2, 0, MP_BALANCE_EXACT, "ga|exact|time",                   \
+      "ga: the GA's cells as they are; exact: weights make the cells' areas equal; time: then their "          \
+      "print times, walls and islands included")                                                               \
+    X("robot.reach", "R", MP_PARAM_REAL, robot.reach, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0,      \
+      MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                             \
+    X("robot.line", "W", MP_PARAM_REAL, robot.line, 0, 100, MP_PARAM_OPEN_LO, MP_ROBOT_LINE, "mm",             \
+      "the printed line's width")                                                                              \
+    X("robot.speed", "V", MP_PARAM_REAL, robot.speed, 0, 1e4, MP_PARAM_OPEN_LO, MP_ROBOT_SPEED, "mm/s",        \
+      "print speed")                                                                                           \
+    X("robot.travel", "T", MP_PARAM_REAL, robot.travel, 0, 1e5, MP_PARAM_OPEN_LO, MP_ROBOT_TRAVEL, "mm/s",     \
+      "travel speed")                                                                                          \
+    X("robot.walls", "K", MP_PARAM_INT, robot.walls, 0, 100, 0, MP_ROBOT_WALLS, "", "perimeters per cell")     \
+    X("robot.infill", "D", MP_PARAM_REAL, robot.infill, 0, 1, MP_PARAM_OPEN_LO, MP_ROBOT_INFILL, "",           \
+      "infill density (1: solid)")                                                                             \
+    X("robot.wait", "S", MP_PARAM_REAL, robot.wait, 0, 86400, 0, MP_ROBOT_WAIT, "s",                           \
+      "the pause between two layers")                                                                          \
+    X("robot.min_cell", "A", MP_PARAM_REAL, robot.min_cell, 0, 1e12, 0, MP_ROBOT_MIN_CELL, "mm²",              \
       "the smallest cell worth a robot: N is at most the layer's area over it (0: no cap)")
 
 typedef enum mp_param_type {
@@ -390,14 +390,14 @@ typedef struct mp_cell_poly {
 /* A small region (under min_region_area) that a robot prints besides its
  * cell. */
 typedef struct mp_island {
-    size_t region;      /* polygon index (file order) */
+    size_t region;    /* polygon index (file order) */
     double area;      /* mm^2 */
     mp_cell_poly poly;
 } mp_island;
 
 typedef struct mp_cell {
     size_t robot;
-    size_t region;      /* polygon index (file order) of the cell */
+    size_t region;    /* polygon index (file order) of the cell */
     double area;      /* mm^2: the cell and its islands (the robot's work) */
     double share;     /* area / layer area */
     int connected;    /* 1 if the cell is one polygon (always, but for a
@@ -475,8 +475,8 @@ typedef struct mp_result {
                                   for, after the min_cell cap: robots is
                                   this plus robots_for_reach (with bases:
                                   the bases that reach the layer) */
-    size_t nregions;           /* polygons of the layer */
-    int *robots_by_region;     /* robots of each polygon (0: islands) */
+    size_t nregions;         /* polygons of the layer */
+    int *robots_by_region;   /* robots of each polygon (0: islands) */
     int balance_iterations;  /* MP_BALANCE_EXACT: weight updates made */
     size_t pieces_moved;     /* pieces of power cells cut off by a concavity
                                 or hole and given to a neighbour (the only

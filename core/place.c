@@ -16,6 +16,21 @@
  * more than its length (measured: 50 generations do as well as 200). */
 #define MP_PLACE_ISLANDS 4
 
+/* The GA's operators (textbook values, not tuned: changing them moves
+ * every golden result; the islands and the refinement matter more):
+ * genes mutated per child on average (rate MUTATE / n); the share of
+ * mutations that jump anywhere on the region's boundary (the others slide
+ * along it, by up to SLIDE x max(1, ring samples / (4 n)) samples, small
+ * slides likelier); the share of children made by one-point crossover
+ * (the others copy their first parent); 1 / ELITE of the population kept
+ * as it is; parents chosen as the best of TOURNAMENT. */
+#define MP_PLACE_MUTATE 1.5
+#define MP_PLACE_JUMP 0.1
+#define MP_PLACE_SLIDE 3
+#define MP_PLACE_CROSSOVER 0.9
+#define MP_PLACE_ELITE 16
+#define MP_PLACE_TOURNAMENT 3
+
 /* Fitness evaluations of the refinement, all islands together, at most
  * (times 64 / n above 64 sites, where each costs more). */
 #define MP_PLACE_REFINE_MAX 1000
@@ -23,7 +38,7 @@
 typedef struct ga {
     const mp__samples *s;
     mp__faces *faces;
-    size_t region;       /* the layer polygon placed */
+    size_t region;     /* the layer polygon placed */
     size_t lo, hi;     /* its samples: genes are in [lo, hi) */
     size_t first_outer, outer_n; /* the region's outer ring: samples */
     size_t n;          /* sites */
@@ -102,7 +117,7 @@ static void init_one(ga *g, size_t *genes, int kind)
 static size_t tournament(ga *g, const double *fit, size_t P)
 {
     size_t best = mp__rng_below(&g->rng, P);
-    for (int k = 1; k < 3; k++) {
+    for (int k = 1; k < MP_PLACE_TOURNAMENT; k++) {
         size_t c = mp__rng_below(&g->rng, P);
         if (fit[c] < fit[best]) best = c;
     }
@@ -111,16 +126,16 @@ static size_t tournament(ga *g, const double *fit, size_t P)
 
 static void mutate(ga *g, size_t *genes)
 {
-    double pm = 1.5 / (double)g->n;
+    double pm = MP_PLACE_MUTATE / (double)g->n;
     for (size_t k = 0; k < g->n; k++) {
         if (mp__rng_unit(&g->rng) >= pm) continue;
-        if (mp__rng_unit(&g->rng) < 0.1) {
+        if (mp__rng_unit(&g->rng) < MP_PLACE_JUMP) {
             genes[k] = any_sample(g);
             continue;
         }
         size_t r = g->s->ring[genes[k]], m = g->s->ring_off[r + 1] - g->s->ring_off[r];
         double sigma = fmax(1.0, (double)m / (4.0 * (double)g->n)), u = mp__rng_unit(&g->rng);
-        long mag = 1 + (long)(u * u * u * 3 * sigma);
+        long mag = 1 + (long)(u * u * u * MP_PLACE_SLIDE * sigma);
         genes[k] = slide(g->s, genes[k], mp__rng_unit(&g->rng) < 0.5 ? -mag : mag);
     }
 }
@@ -307,7 +322,7 @@ static int refine(ga *g, size_t *genes, double *best, long budget, const mp_ctx 
 static void breed(ga *g, const size_t *pop, const double *fit, const size_t *rank, size_t P, size_t *next,
                   double *nfit)
 {
-    size_t n = g->n, elite = P / 16 ? P / 16 : 1;
+    size_t n = g->n, elite = P / MP_PLACE_ELITE ? P / MP_PLACE_ELITE : 1;
     for (size_t k = 0; k < elite; k++) {
         memcpy(next + k * n, pop + rank[k] * n, sizeof *next * n);
         nfit[k] = fit[rank[k]]; /* known: not evaluated again */
@@ -315,7 +330,7 @@ static void breed(ga *g, const size_t *pop, const double *fit, const size_t *ran
     for (size_t k = elite; k < P; k++) {
         const size_t *a = pop + tournament(g, fit, P) * n, *b = pop + tournament(g, fit, P) * n;
         size_t *c = next + k * n, cut = n > 1 ? 1 + mp__rng_below(&g->rng, n - 1) : n;
-        if (mp__rng_unit(&g->rng) >= 0.9) cut = n;
+        if (mp__rng_unit(&g->rng) >= MP_PLACE_CROSSOVER) cut = n;
         memcpy(c, a, sizeof *c * cut);
         memcpy(c + cut, b + cut, sizeof *c * (n - cut));
         mutate(g, c);
