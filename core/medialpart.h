@@ -285,24 +285,28 @@ typedef struct mp_param_info {
 /* The rows: k in [0, mp_param_count()); NULL past the end. */
 size_t mp_param_count(void);
 const mp_param_info *mp_param_at(size_t k);
-/* The row named name ("alpha", "robot.reach"), or -1. */
+/* The row named name ("alpha", "robot.reach"), or -1; and the row named
+ * name among table[0..n) (any table of this form), or NULL. */
 int mp_param_index(const char *name);
+const mp_param_info *mp_param_find(const mp_param_info *table, size_t n, const char *name);
 /* Field k of p as a double, and set from one (the caller checks it). */
 double mp_param_get(const mp_params *p, size_t k);
 void mp_param_set(mp_params *p, size_t k, double v);
-/* MP_OK when v is a value of row k, else MP_EPARAM: "NAME must be
+/* The functions below take a row: of MP_PARAMS, or of another table of
+ * the same form (the protocol's part members, proto/members.h). */
+/* MP_OK when v is a value of row r, else MP_EPARAM: "NAME must be
  * DESCRIPTION, got V". */
-int mp_param_check(size_t k, double v, mp_error *err);
-/* What row k takes, in words: "a number in (0, 100] mm", "an integer in
+int mp_param_check(const mp_param_info *r, double v, mp_error *err);
+/* What row r takes, in words: "a number in (0, 100] mm", "an integer in
  * [1, 256], or 0", "'layer' or 'hull'", "true or false". */
-void mp_param_describe(size_t k, char *buf, size_t n);
+void mp_param_describe(const mp_param_info *r, char *buf, size_t n);
 /* v as the table writes numbers: integers under 10^6 whole, others in
  * the fewest digits that read back as v ("1e+07", "0.01"). */
 void mp_param_number(double v, char *buf, size_t n);
-/* The index of word among row k's words, or -1; and the word of index i
+/* The index of word among row r's words, or -1; and the word of index i
  * into buf (empty when there is none). */
-int mp_param_word(size_t k, const char *word);
-void mp_param_word_at(size_t k, int i, char *buf, size_t n);
+int mp_param_word(const mp_param_info *r, const char *word);
+void mp_param_word_at(const mp_param_info *r, int i, char *buf, size_t n);
 
 void mp_params_init(mp_params *p);
 

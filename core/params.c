@@ -28,11 +28,17 @@ const mp_param_info *mp_param_at(size_t k)
     return k < NROWS ? &rows[k] : NULL;
 }
 
+const mp_param_info *mp_param_find(const mp_param_info *table, size_t n, const char *name)
+{
+    for (size_t k = 0; k < n; k++)
+        if (!strcmp(table[k].name, name)) return &table[k];
+    return NULL;
+}
+
 int mp_param_index(const char *name)
 {
-    for (size_t k = 0; k < NROWS; k++)
-        if (!strcmp(rows[k].name, name)) return (int)k;
-    return -1;
+    const mp_param_info *r = mp_param_find(rows, NROWS, name);
+    return r ? (int)(r - rows) : -1;
 }
 
 double mp_param_get(const mp_params *p, size_t k)
@@ -66,9 +72,8 @@ static size_t words(const mp_param_info *r, int i, const char **at)
     return strcspn(w, "|");
 }
 
-int mp_param_word(size_t k, const char *word)
+int mp_param_word(const mp_param_info *r, const char *word)
 {
-    const mp_param_info *r = mp_param_at(k);
     const char *at;
     for (int i = 0; r && r->type == MP_PARAM_WORD; i++) {
         size_t n = words(r, i, &at);
@@ -78,9 +83,8 @@ int mp_param_word(size_t k, const char *word)
     return -1;
 }
 
-void mp_param_word_at(size_t k, int i, char *buf, size_t n)
+void mp_param_word_at(const mp_param_info *r, int i, char *buf, size_t n)
 {
-    const mp_param_info *r = mp_param_at(k);
     const char *at = "";
     size_t len = r && r->type == MP_PARAM_WORD && i >= 0 ? words(r, i, &at) : 0;
     snprintf(buf, n, "%.*s", (int)len, at);
@@ -98,9 +102,8 @@ void mp_param_number(double v, char *buf, size_t n)
     }
 }
 
-void mp_param_describe(size_t k, char *buf, size_t n)
+void mp_param_describe(const mp_param_info *r, char *buf, size_t n)
 {
-    const mp_param_info *r = mp_param_at(k);
     if (!r) {
         snprintf(buf, n, "nothing");
         return;
@@ -113,7 +116,7 @@ void mp_param_describe(size_t k, char *buf, size_t n)
         size_t len = 0;
         char w[32];
         for (int i = 0; i <= (int)r->hi && len < n; i++) {
-            mp_param_word_at(k, i, w, sizeof w);
+            mp_param_word_at(r, i, w, sizeof w);
             len += (size_t)snprintf(buf + len, n - len, "%s'%s'", i == 0 ? "" : i == (int)r->hi ? " or " : ", ", w);
         }
         return;
@@ -126,16 +129,15 @@ void mp_param_describe(size_t k, char *buf, size_t n)
              *r->unit ? " " : "", r->unit, r->bounds & MP_PARAM_NONE0 ? ", or 0" : "");
 }
 
-int mp_param_check(size_t k, double v, mp_error *err)
+int mp_param_check(const mp_param_info *r, double v, mp_error *err)
 {
-    const mp_param_info *r = mp_param_at(k);
-    if (!r) return mp__seterr(err, MP_EPARAM, "no parameter %zu", k);
+    if (!r) return mp__seterr(err, MP_EPARAM, "no such parameter");
     int whole = r->type != MP_PARAM_REAL;
     int in = v >= r->lo && v <= r->hi && (!(r->bounds & MP_PARAM_OPEN_LO) || v > r->lo) &&
              (!(r->bounds & MP_PARAM_OPEN_HI) || v < r->hi);
     if ((in || (v == 0 && (r->bounds & MP_PARAM_NONE0))) && (!whole || v == floor(v))) return MP_OK;
     char what[160];
-    mp_param_describe(k, what, sizeof what);
+    mp_param_describe(r, what, sizeof what);
     return mp__seterr(err, MP_EPARAM, "%s must be %s, got %.17g", r->name, what, v);
 }
 
@@ -151,7 +153,7 @@ int mp_params_check(const mp_params *p, mp_error *err)
 {
     for (size_t k = 0; k < NROWS; k++) {
         if (p->spacing > 0 && !strcmp(rows[k].name, "samples")) continue; /* unused then */
-        int rc = mp_param_check(k, mp_param_get(p, k), err);
+        int rc = mp_param_check(&rows[k], mp_param_get(p, k), err);
         if (rc != MP_OK) return rc;
     }
     if (p->nbases > MP_MAX_ROBOTS || (p->nbases && !p->bases))

@@ -3,6 +3,7 @@
  * (part.h).
  */
 #include "part.h"
+#include "members.h"
 #include "codes.h"
 #include "team.h"
 #include "jsonmem.h"
@@ -50,24 +51,13 @@ unsigned char *mp_proto_base64_decode(const char *text, size_t n, size_t *len, s
     return out;
 }
 
-/* A finite number member of doc, or def when absent; -1 when not a number. */
-static int num_member(const json_t *doc, const char *key, double lo, double hi, double *out, mp_error *err)
-{
-    const json_t *v = json_object_get(doc, key);
-    if (!v) return 0;
-    double d = json_number_value(v);
-    if (!json_is_number(v) || !(d >= lo && d <= hi))
-        return mp_error_set(err, MP_EPARAM, "%s: expected a number in [%g, %g]", key, lo, hi), -1;
-    *out = d;
-    return 1;
-}
-
 double *mp_proto_part_heights(const json_t *doc, double lo, double hi, size_t max, size_t *n, mp_error *err)
 {
     const json_t *zs = json_object_get(doc, "z");
-    double h = 1, z0 = 0;
+    double h, z0;
     *n = 0;
-    int rc_h = num_member(doc, "layer_height", 1e-3, 1e6, &h, err), rc_z = num_member(doc, "first_z", -1e7, 1e7, &z0, err);
+    int rc_h = mp_proto_member_read(doc, "layer_height", MP_EPARAM, &h, err);
+    int rc_z = rc_h < 0 ? 0 : mp_proto_member_read(doc, "first_z", MP_EPARAM, &z0, err);
     if (rc_h < 0 || rc_z < 0) return NULL;
     if (zs && (!json_is_array(zs) || json_array_size(zs) == 0)) {
         mp_error_set(err, MP_EREQUEST, "z: expected a non-empty array of heights");
@@ -107,22 +97,20 @@ double *mp_proto_part_heights(const json_t *doc, double lo, double hi, size_t ma
 
 int mp_proto_placement_read(const json_t *doc, int axis, mp_mesh_placement *pl, char *units, size_t n, mp_error *err)
 {
-    const json_t *u = json_object_get(doc, "units"), *s = json_object_get(doc, "scale"),
-                 *rot = json_object_get(doc, "rotate"), *c = json_object_get(doc, "center");
+    const json_t *rot = json_object_get(doc, "rotate");
+    double u, scale, center;
     *pl = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, axis}; /* (units 0: the file's) */
     snprintf(units, n, "%s", "");
-    if (u && (!json_is_string(u) || !mp_mesh_units(json_string_value(u), &pl->units_mm)))
-        return mp_error_set(err, MP_EREQUEST, "units: expected \"mm\", \"cm\", \"m\", \"in\", \"micron\" or \"ft\"");
-    if (u) snprintf(units, n, "%s", json_string_value(u));
-    if (s && (!json_is_number(s) || !(json_number_value(s) > 0)))
-        return mp_error_set(err, MP_EREQUEST, "scale: expected a number > 0");
-    if (s) pl->scale = json_number_value(s);
+    int given = mp_proto_member_read(doc, "units", MP_EREQUEST, &u, err);
+    if (given < 0 || mp_proto_member_read(doc, "scale", MP_EREQUEST, &scale, err) < 0 ||
+        mp_proto_member_read(doc, "center", MP_EREQUEST, &center, err) < 0)
+        return MP_EREQUEST;
+    if (given) mp_param_word_at(mp_proto_member("units"), (int)u, units, n), mp_mesh_units(units, &pl->units_mm);
+    pl->scale = scale, pl->center = center != 0;
     if (rot && json_is_number(rot)) pl->rotate[2] = json_number_value(rot);
     else if (rot && json_is_array(rot) && json_array_size(rot) == 3)
         for (int a = 0; a < 3; a++) pl->rotate[a] = json_number_value(json_array_get(rot, (size_t)a));
     else if (rot) return mp_error_set(err, MP_EREQUEST, "rotate: expected degrees about z, or [x, y, z] degrees");
-    if (c && !json_is_boolean(c)) return mp_error_set(err, MP_EREQUEST, "center: expected true or false");
-    pl->center = json_is_true(c);
     return MP_OK;
 }
 

@@ -2,6 +2,7 @@
  * request.c - request parsing (request.h).
  */
 #include "request.h"
+#include "members.h"
 #include "part.h"
 #include "jsonmem.h"
 #include "jsonscan.h"
@@ -38,18 +39,13 @@ static int int_param(const json_t *v, const char *key, long long lo, long long h
 static int param_value(size_t k, const char *where, const json_t *v, mp_params *p, mp_error *err)
 {
     const mp_param_info *row = mp_param_at(k);
-    double d = json_number_value(v);
-    int ok = json_is_number(v);
-    if (json_is_null(v) && (row->bounds & MP_PARAM_NONE0)) d = 0, ok = 1;
-    else if (row->type == MP_PARAM_FLAG) d = json_is_true(v), ok = json_is_boolean(v);
-    else if (row->type == MP_PARAM_WORD) d = json_is_string(v) ? mp_param_word(k, json_string_value(v)) : -1, ok = d >= 0;
-    mp_error why;
-    if (ok && mp_param_check(k, d, &why) == MP_OK) {
+    double d;
+    if (mp_proto_param_value(row, v, &d) == 0) {
         mp_param_set(p, k, d);
         return MP_OK;
     }
     char what[160];
-    mp_param_describe(k, what, sizeof what);
+    mp_param_describe(row, what, sizeof what);
     return mp_error_set(err, MP_EPARAM, "%s: expected %s", where, what);
 }
 
@@ -105,10 +101,10 @@ static int robot_member(const char *key, const json_t *v, mp_proto_request *r, i
     if (!strcmp(key, "robot")) return read_robot(v, "robot", &r->params, err);
     if (!strcmp(key, "bases")) return read_bases(v, r, err);
     if (!strcmp(key, "team")) {
-        long long i;
-        int rc = int_param(v, key, 1, MP_MAX_ROBOTS, &i, err);
-        if (rc == MP_OK) r->team = (int)i;
-        return rc;
+        double team;
+        int rc = mp_proto_member_value("team", v, MP_EPARAM, &team, err);
+        if (rc > 0) r->team = (int)team;
+        return rc < 0 ? MP_EPARAM : MP_OK;
     }
     *done = 0;
     return MP_OK;
@@ -133,7 +129,7 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
 {
     const char *key;
     json_t *v;
-    long long i;
+    long long i = 0;
     int rc = MP_OK;
     if (!params) return MP_OK;
     if (!json_is_object(params)) return mp_error_set(err, MP_EREQUEST, "params: expected an object");
@@ -243,22 +239,22 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
                                      : mp_error_set(err, MP_EREQUEST, "mesh_base64: not base64 at character %zu", bad);
     }
     r->mesh = mesh, r->mesh_len = len;
-    const json_t *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
-    const char *format = fmt ? json_string_value(fmt) : NULL, *axis = ax ? json_string_value(ax) : "z";
+    const json_t *fmt = json_object_get(doc, "mesh_format");
+    const char *format = fmt ? json_string_value(fmt) : NULL;
     if (fmt && (!format || (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "off") && strcmp(format, "3mf"))))
         return mp_error_set(err, MP_EREQUEST, "mesh_format: expected \"stl\", \"obj\", \"off\" or \"3mf\"");
-    if (!axis || strlen(axis) != 1 || !strchr("xyz", axis[0]))
-        return mp_error_set(err, MP_EREQUEST, "axis: expected \"x\", \"y\" or \"z\"");
+    double axis;
+    if (mp_proto_member_read(doc, "axis", MP_EREQUEST, &axis, err) < 0) return MP_EREQUEST;
     mp_mesh_placement pl;
     char units[16];
-    int rc = mp_proto_placement_read(doc, axis[0] - 'x', &pl, units, sizeof units, err); /* (checked now, applied when sliced) */
+    int rc = mp_proto_placement_read(doc, (int)axis, &pl, units, sizeof units, err); /* (checked now, applied when sliced) */
     if (rc != MP_OK) return rc;
-    static const char *const keep[] = {"mesh_format", "axis", "layer_height", "first_z", "z", "units", "scale", "rotate",
-                                       "center"};
+    static const char *const keep[] = {"mesh_format", "z", "rotate"}; /* and the members' (members.h) */
     if (!(r->slicing = json_object())) return mp_error_set(err, MP_ENOMEM, "out of memory");
-    for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) {
-        json_t *v = json_object_get(doc, keep[k]);
-        if (v && json_object_set(r->slicing, keep[k], v)) return mp_error_set(err, MP_ENOMEM, "out of memory");
+    for (size_t k = 0; k < sizeof keep / sizeof *keep + mp_proto_member_count(); k++) {
+        const char *name = k < sizeof keep / sizeof *keep ? keep[k] : mp_proto_member_at(k - sizeof keep / sizeof *keep)->name;
+        json_t *v = strcmp(name, "team") ? json_object_get(doc, name) : NULL; /* (the team is the request's) */
+        if (v && json_object_set(r->slicing, name, v)) return mp_error_set(err, MP_ENOMEM, "out of memory");
     }
     return MP_OK;
 }

@@ -71,7 +71,7 @@ static json_t *param_json(const mp_params *p, size_t k)
     switch (row->type) {
     case MP_PARAM_REAL: return num(v);
     case MP_PARAM_FLAG: return json_boolean(v != 0);
-    case MP_PARAM_WORD: mp_param_word_at(k, (int)v, w, sizeof w); return json_string(w);
+    case MP_PARAM_WORD: mp_param_word_at(row, (int)v, w, sizeof w); return json_string(w);
     default: return json_integer((json_int_t)v);
     }
 }

@@ -20,6 +20,7 @@
 #include "jsonmem.h"
 #include "layer.h"
 #include "medialpart.h"
+#include "members.h"
 #include "mesh.h"
 #include "request.h"
 #include "result.h"
@@ -60,15 +61,12 @@ static const char usage_part[] =
     "order.  In-process on --jobs threads (default one per core), or on a medialpartd with\n"
     "--server.  Writes OUTDIR/NAME.result.json per layer and OUTDIR/summary.json (default\n"
     "OUTDIR: the current folder) and prints a table: z, robots, imbalance.\n"
-    "      --layer-height H   slice a mesh every H mm (default 1), the first layer at H/2\n"
-    "      --first-z Z        the first layer's height instead\n"
+    "part members (the request's, medialpart --parameters lists them as a table too):\n";
+
+static const char usage_tail[] =
     "      --z Z1,Z2,...      slice at these heights instead\n"
-    "      --axis x|y|z       the build direction (default z)\n"
-    "      --units U          the mesh's units: mm (default), cm, m, in, micron, ft (3MF files say theirs)\n"
-    "      --scale F          scale the mesh by F (after the units)\n"
     "      --rotate D         rotate the mesh by D degrees about z (then --rotate-x, --rotate-y: about x, y,\n"
     "                         applied x, then y, then z)\n"
-    "      --center           centre the part on x = y = 0, its bottom on z = 0 (along --axis)\n"
     "      --jobs J           layers partitioned at once (default: one per core); with --server and a\n"
     "                         mesh, connections at once (default 4): the part goes as runs of 16 layers,\n"
     "                         each to whichever daemon the load balancer picks\n"
@@ -76,10 +74,7 @@ static const char usage_part[] =
     "                         layer starts from the sites of the one below (in runs of 16 layers)\n"
     "                         and robot ids follow the largest overlap; 'carried' in the table\n"
     "                         is the share of a layer printed by the same robot as below\n"
-    "      --no-coherent      every layer on its own\n"
-    "      --team N           plan the part for a team of N robots (default: the recommended team, from\n"
-    "                         the makespan curve in summary.json 'team'); robot ids are 0..N-1 on every layer;\n"
-    "                         --team 0: no team, every layer its own N\n";
+    "      --no-coherent      every layer on its own\n";
 
 #define HELP_COLUMN 25 /* where the options' texts start */
 #define HELP_WIDTH 108 /* where they wrap */
@@ -103,42 +98,44 @@ static void wrap(FILE *f, const char *text, size_t col, size_t indent)
     fputc('\n', f);
 }
 
-/* Row k's option: --NAME (a flag on by default: --no-NAME), '_' as '-'. */
-static void option_name(size_t k, char *buf, size_t n)
+/* A row's option: --NAME (a flag on by default: --no-NAME), '_' as '-'. */
+static void option_name(const mp_param_info *row, char *buf, size_t n)
 {
-    const mp_param_info *row = mp_param_at(k);
     snprintf(buf, n, "%s%s", row->type == MP_PARAM_FLAG && row->def ? "no-" : "", row->name);
     for (char *q = buf; *q; q++)
         if (*q == '_') *q = '-';
 }
 
 /* A row's help: its text, default and range ("with"/"without" for flags). */
-static void row_help(size_t k, char *buf, size_t n)
+static void row_help(const mp_param_info *row, char *buf, size_t n)
 {
-    const mp_param_info *row = mp_param_at(k);
     char what[160], def[48];
-    mp_param_describe(k, what, sizeof what);
-    if (row->type == MP_PARAM_WORD) mp_param_word_at(k, (int)row->def, def + 1, sizeof def - 2), def[0] = '\'',
+    mp_param_describe(row, what, sizeof what);
+    if (row->type == MP_PARAM_WORD) mp_param_word_at(row, (int)row->def, def + 1, sizeof def - 2), def[0] = '\'',
         strcat(def, "'");
     else mp_param_number(row->def, def, sizeof def);
     if (row->type == MP_PARAM_FLAG) snprintf(buf, n, "%s %s", row->def ? "without" : "with", row->help);
     else snprintf(buf, n, "%s (default %s; %s)", row->help, def, what);
 }
 
+/* A row as the help's option line: --NAME ARG, its help wrapped. */
+static void print_option(FILE *f, const mp_param_info *row)
+{
+    char opt[64], help[512];
+    option_name(row, opt, sizeof opt);
+    size_t col = 8 + strlen(opt) + (*row->arg ? strlen(row->arg) + 1 : 0); /* after "      --" */
+    size_t pad = col + 1 < HELP_COLUMN ? HELP_COLUMN - col : 1;
+    fprintf(f, "      --%s%s%s%*s", opt, *row->arg ? " " : "", row->arg, (int)pad, "");
+    row_help(row, help, sizeof help);
+    wrap(f, help, col + pad, HELP_COLUMN);
+}
+
 void cli_print_usage(FILE *f)
 {
     char opt[64], help[512];
     fputs(usage_head, f);
-    for (size_t k = 0; k < mp_param_count(); k++) {
-        const mp_param_info *row = mp_param_at(k);
-        if (!strncmp(row->name, "robot.", 6)) continue;
-        option_name(k, opt, sizeof opt);
-        size_t col = 8 + strlen(opt) + (*row->arg ? strlen(row->arg) + 1 : 0); /* after "      --" */
-        size_t pad = col + 1 < HELP_COLUMN ? HELP_COLUMN - col : 1;
-        fprintf(f, "      --%s%s%s%*s", opt, *row->arg ? " " : "", row->arg, (int)pad, "");
-        row_help(k, help, sizeof help);
-        wrap(f, help, col + pad, HELP_COLUMN);
-    }
+    for (size_t k = 0; k < mp_param_count(); k++)
+        if (strncmp(mp_param_at(k)->name, "robot.", 6)) print_option(f, mp_param_at(k));
     fputs("      --robot SPEC       the robot model as KEY=V,KEY=V,... (the keys not given keep their defaults);\n"
           "                         cells get reach_mm, toolpath_mm and time_s, no cell extends past the reach\n"
           "                         (robots are added, or the layer is 'unreachable'):\n", f);
@@ -147,30 +144,40 @@ void cli_print_usage(FILE *f)
         if (strncmp(row->name, "robot.", 6)) continue;
         snprintf(opt, sizeof opt, "%s=%s", row->name + 6, row->arg);
         fprintf(f, "%*s%-13s", HELP_COLUMN + 2, "", opt);
-        row_help(k, help, sizeof help);
+        row_help(row, help, sizeof help);
         wrap(f, help, HELP_COLUMN + 15, HELP_COLUMN + 15);
     }
     fputs(usage_part, f);
+    for (size_t k = 0; k < mp_proto_member_count(); k++) print_option(f, mp_proto_member_at(k));
+    fputs(usage_tail, f);
 }
 
-/* --parameters: every row of MP_PARAMS as a Markdown table (the
- * documentation's list, docs/reference.md, is this). */
-void cli_print_parameters(FILE *f)
+/* One table of rows as Markdown; robot = the robot's rows (--robot KEY=V). */
+static void print_table(FILE *f, const char *json, const mp_param_info *(*at)(size_t), size_t n)
 {
     char opt[64], what[160], def[48];
-    fputs("| JSON (params.) | option | default | takes | meaning |\n|---|---|---|---|---|\n", f);
-    for (size_t k = 0; k < mp_param_count(); k++) {
-        const mp_param_info *row = mp_param_at(k);
+    fprintf(f, "| JSON (%s) | option | default | takes | meaning |\n|---|---|---|---|---|\n", json);
+    for (size_t k = 0; k < n; k++) {
+        const mp_param_info *row = at(k);
         int robot = !strncmp(row->name, "robot.", 6);
-        option_name(k, opt, sizeof opt);
-        mp_param_describe(k, what, sizeof what);
-        if (row->type == MP_PARAM_WORD) mp_param_word_at(k, (int)row->def, def, sizeof def);
+        option_name(row, opt, sizeof opt);
+        mp_param_describe(row, what, sizeof what);
+        if (row->type == MP_PARAM_WORD) mp_param_word_at(row, (int)row->def, def, sizeof def);
         else if (row->type == MP_PARAM_FLAG) snprintf(def, sizeof def, "%s", row->def ? "true" : "false");
         else mp_param_number(row->def, def, sizeof def);
         fprintf(f, "| `%s` | `%s%s%s%s` | %s | %s | %s |\n", row->name, robot ? "--robot " : "--",
                 robot ? row->name + 6 : opt, robot || *row->arg ? (robot ? "=" : " ") : "", row->arg, def, what,
                 row->help);
     }
+}
+
+/* --parameters: MP_PARAMS and the part members (members.h) as Markdown
+ * tables (the documentation's list, docs/reference.md, is this). */
+void cli_print_parameters(FILE *f)
+{
+    print_table(f, "params.", mp_param_at, mp_param_count());
+    fputs("\n", f);
+    print_table(f, "a part's request", mp_proto_member_at, mp_proto_member_count());
 }
 
 int cli_fail(int code, const char *fmt, const char *arg)
@@ -207,28 +214,27 @@ static int int_arg(const char *name, const char *s, double lo, double hi, int *o
     return 0;
 }
 
-/* --NAME V for row k of MP_PARAMS (opt names it in the error): a number
- * or a word, checked by the row. */
-static int param_arg(size_t k, const char *opt, const char *s, mp_params *p)
+/* --NAME V for a row (opt names it in the error): a number or a word,
+ * checked by the row, into *out. */
+static int param_arg(const mp_param_info *row, const char *opt, const char *s, double *out)
 {
-    const mp_param_info *row = mp_param_at(k);
     double v = NAN;
     mp_error err;
     if (row->type == MP_PARAM_WORD) {
-        v = mp_param_word(k, s);
+        v = mp_param_word(row, s);
     } else {
         char *end;
         errno = 0;
         v = strtod(s, &end);
         if (errno || end == s || *end) v = NAN;
     }
-    if (row->type == MP_PARAM_WORD ? v < 0 : mp_param_check(k, v, &err) != MP_OK) {
+    if (row->type == MP_PARAM_WORD ? v < 0 : mp_param_check(row, v, &err) != MP_OK) {
         char what[160];
-        mp_param_describe(k, what, sizeof what);
+        mp_param_describe(row, what, sizeof what);
         fprintf(stderr, "medialpart: invalid_parameter: --%s expects %s, got '%s'\n", opt, what, s);
         return -1;
     }
-    mp_param_set(p, k, v);
+    *out = v;
     return 0;
 }
 
@@ -252,7 +258,9 @@ static int robot_arg(const char *spec, mp_params *p)
         }
         snprintf(value, sizeof value, "%.*s", (int)(len - n - 1), q + n + 1);
         snprintf(opt, sizeof opt, "robot %s", name + 6);
-        if (param_arg((size_t)k, opt, value, p)) return -1;
+        double v;
+        if (param_arg(mp_param_at((size_t)k), opt, value, &v)) return -1;
+        mp_param_set(p, (size_t)k, v);
         q += len + (q[len] == ',');
     }
     return 0;
@@ -342,81 +350,88 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
 }
 
 /* The options' ids past the characters: the command line's own, then
- * OPT_PARAM + k for row k of MP_PARAMS. */
+ * OPT_PARAM + k for row k of MP_PARAMS, OPT_MEMBER + k for row k of the
+ * part members (members.h). */
 enum {
     OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_ROBOT,
-    OPT_LAYER_HEIGHT, OPT_FIRST_Z, OPT_Z, OPT_AXIS, OPT_UNITS, OPT_SCALE, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y,
-    OPT_CENTER, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT, OPT_TEAM,
-    OPT_PARAM = 512
+    OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT,
+    OPT_PARAM = 512,
+    OPT_MEMBER = 1024
 };
-#define CLI_MAX_PARAMS 64 /* rows of MP_PARAMS the option table has room for */
+#define CLI_MAX_ROWS 64 /* rows of each table the option table has room for */
 
 static const struct option fixed[] = {
     {"output", 1, 0, 'o'},           {"quiet", 0, 0, 'q'},          {"help", 0, 0, 'h'},
     {"svg", 1, 0, OPT_SVG},           {"geojson", 1, 0, OPT_GEOJSON}, {"bases", 1, 0, OPT_BASES},
     {"max-work", 1, 0, OPT_MAX_WORK}, {"alpha-curve", 0, 0, OPT_ALPHA_CURVE},
     {"server", 1, 0, OPT_SERVER},     {"token", 1, 0, OPT_TOKEN},    {"robot", 1, 0, OPT_ROBOT},
-    {"layer-height", 1, 0, OPT_LAYER_HEIGHT}, {"first-z", 1, 0, OPT_FIRST_Z}, {"z", 1, 0, OPT_Z},
-    {"axis", 1, 0, OPT_AXIS},         {"units", 1, 0, OPT_UNITS},    {"scale", 1, 0, OPT_SCALE},
-    {"rotate", 1, 0, OPT_ROTATE},     {"rotate-x", 1, 0, OPT_ROTATE_X}, {"rotate-y", 1, 0, OPT_ROTATE_Y},
-    {"center", 0, 0, OPT_CENTER},     {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
-    {"no-coherent", 0, 0, OPT_NO_COHERENT}, {"team", 1, 0, OPT_TEAM}};
+    {"z", 1, 0, OPT_Z},               {"rotate", 1, 0, OPT_ROTATE},  {"rotate-x", 1, 0, OPT_ROTATE_X},
+    {"rotate-y", 1, 0, OPT_ROTATE_Y}, {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
+    {"no-coherent", 0, 0, OPT_NO_COHERENT}};
 #define NFIXED (sizeof fixed / sizeof *fixed)
 
-/* The option table: the fixed options, then one per parameter row (not
- * the robot's: they are --robot's keys). */
+/* The option table: the fixed options, then one per row of the two
+ * tables (not the robot's rows: they are --robot's keys). */
 static const struct option *options(void)
 {
-    static struct option opts[NFIXED + CLI_MAX_PARAMS + 1];
-    static char names[CLI_MAX_PARAMS][40];
+    static struct option opts[NFIXED + 2 * CLI_MAX_ROWS + 1];
+    static char names[2][CLI_MAX_ROWS][40];
     size_t n = NFIXED;
     memcpy(opts, fixed, sizeof fixed);
-    for (size_t k = 0; k < mp_param_count() && k < CLI_MAX_PARAMS; k++) {
-        const mp_param_info *row = mp_param_at(k);
-        if (!strncmp(row->name, "robot.", 6)) continue;
-        option_name(k, names[k], sizeof names[k]);
-        opts[n++] = (struct option){names[k], row->type != MP_PARAM_FLAG, 0, OPT_PARAM + (int)k};
-    }
+    for (int t = 0; t < 2; t++)
+        for (size_t k = 0; k < (t ? mp_proto_member_count() : mp_param_count()) && k < CLI_MAX_ROWS; k++) {
+            const mp_param_info *row = t ? mp_proto_member_at(k) : mp_param_at(k);
+            if (!strncmp(row->name, "robot.", 6)) continue;
+            option_name(row, names[t][k], sizeof names[t][k]);
+            opts[n++] = (struct option){names[t][k], row->type != MP_PARAM_FLAG, 0, (t ? OPT_MEMBER : OPT_PARAM) + (int)k};
+        }
     opts[n] = (struct option){0, 0, 0, 0};
     return opts;
 }
 
-/* The part command's options (meshes and whole parts). */
+/* A part member's value v (members.h), into c. */
+static void member_option(const char *name, double v, cli *c)
+{
+    if (!strcmp(name, "team")) c->team = v ? (int)v : -1; /* --team 0: no team, every layer its own N */
+    else if (!strcmp(name, "units")) {
+        static char units[16];
+        mp_param_word_at(mp_proto_member("units"), (int)v, units, sizeof units);
+        mp_mesh_units(units, &c->place.units_mm);
+        c->units = units;
+    } else if (!strcmp(name, "scale")) c->place.scale = v;
+    else if (!strcmp(name, "center")) c->place.center = v != 0;
+    else if (!strcmp(name, "layer_height")) c->layer_height = v;
+    else if (!strcmp(name, "first_z")) c->first_z = v, c->has_first_z = 1;
+    else if (!strcmp(name, "axis")) c->axis = (int)v;
+}
+
+/* An option of one of the two tables: its row's value, into c. */
+static int row_option(int o, const char *arg, cli *c)
+{
+    int member = o >= OPT_MEMBER;
+    size_t k = (size_t)(o - (member ? OPT_MEMBER : OPT_PARAM));
+    const mp_param_info *row = member ? mp_proto_member_at(k) : mp_param_at(k);
+    char opt[40];
+    double v = !row->def;
+    option_name(row, opt, sizeof opt);
+    if (row->type != MP_PARAM_FLAG && param_arg(row, opt, arg, &v)) return 1;
+    if (member) member_option(row->name, v, c);
+    else mp_param_set(&c->p, k, v);
+    return 0;
+}
+
+/* The part command's own options (meshes and whole parts). */
 static int part_option(int o, cli *c)
 {
     int bad = 0;
     switch (o) {
-    case OPT_LAYER_HEIGHT: bad |= num_arg("layer-height", optarg, 1e-3, 1e6, &c->layer_height); break;
-    case OPT_FIRST_Z: bad |= num_arg("first-z", optarg, -1e7, 1e7, &c->first_z), c->has_first_z = 1; break;
     case OPT_Z: c->zs = optarg; break;
-    case OPT_AXIS:
-        if (strlen(optarg) != 1 || !strchr("xyz", optarg[0])) {
-            fprintf(stderr, "medialpart: invalid_parameter: --axis expects x, y or z, got '%s'\n", optarg);
-            bad = 1;
-        } else {
-            c->axis = optarg[0] - 'x';
-        }
-        break;
-    case OPT_UNITS:
-        if (!mp_mesh_units(optarg, &c->place.units_mm)) {
-            fprintf(stderr, "medialpart: invalid_parameter: --units expects mm, cm, m, in, micron or ft, got '%s'\n",
-                    optarg);
-            bad = 1;
-        }
-        c->units = optarg;
-        break;
-    case OPT_SCALE: bad |= num_arg("scale", optarg, 1e-9, 1e6, &c->place.scale); break;
     case OPT_ROTATE: bad |= num_arg("rotate", optarg, -3600, 3600, &c->place.rotate[2]); break;
     case OPT_ROTATE_X: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->place.rotate[0]); break;
     case OPT_ROTATE_Y: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->place.rotate[1]); break;
-    case OPT_CENTER: c->place.center = 1; break;
     case OPT_JOBS: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
     case OPT_COHERENT: c->coherent = 1; break;
     case OPT_NO_COHERENT: c->coherent = 0; break;
-    case OPT_TEAM:
-        bad |= int_arg("team", optarg, 0, MP_MAX_ROBOTS, &c->team);
-        if (c->team == 0) c->team = -1; /* --team 0: no team, every layer its own N */
-        break;
     }
     return bad;
 }
@@ -430,11 +445,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
     opterr = 0; /* the messages below name the option and say what to do */
     while ((o = getopt_long(argc, argv, ":o:qh", opts, NULL)) != -1) {
         if (o >= OPT_PARAM) {
-            size_t k = (size_t)(o - OPT_PARAM);
-            char opt[40];
-            option_name(k, opt, sizeof opt);
-            if (mp_param_at(k)->type == MP_PARAM_FLAG) mp_param_set(&c->p, k, !mp_param_at(k)->def);
-            else bad |= param_arg(k, opt, optarg, &c->p);
+            bad |= row_option(o, optarg, c);
             continue;
         }
         switch (o) {

@@ -500,7 +500,7 @@ def units_scale_rotate_center():
     assert r.returncode == 0 and all(abs(p - q) < 1e-4 for p, q in zip(pl["bbox"], want)), pl
     assert pl["rotate"] == [0, 0, 90] and pl["center"] is True and pl["scale"] == 2
     r = part(mm, "-o", os.path.join(T, "u_bad"), "--units", "furlong")
-    assert r.returncode == 2 and "--units expects mm, cm, m, in" in r.stderr, r.stderr
+    assert r.returncode == 2 and "--units expects 'mm', 'cm', 'm', 'in'" in r.stderr, r.stderr
     d = Daemon(path=os.path.join(BIN, "medialpartd"))
     try:
         base = "http://127.0.0.1:%d/v1/parts?" % d.ports["http"]

@@ -13,6 +13,7 @@
 #include "helpers.h"
 #include "jsonscan.h"
 #include "layer.h"
+#include "members.h"
 #include "request.h"
 #include "team.h"
 #include "result.h"
@@ -178,7 +179,7 @@ static void robot_members(void **state)
         {"{" LAYER ",\"robot\":[300]}", "robot: expected an object"},
         {"{" LAYER ",\"params\":{\"bases\":[[0]]}}", "bases[0]: expected [x, y]"},
         {"{" LAYER ",\"params\":{\"bases\":[[0,1e300]]}}", "bases[0]: (0, 1e+300) is not a point"},
-        {"{" LAYER ",\"team\":0}", "params.team: expected an integer in [1, 256]"},
+        {"{" LAYER ",\"team\":-1}", "team: expected an integer in [1, 256], or 0"},
         {"{" LAYER ",\"team\":2,\"params\":{\"robots\":3}}", "params.robots (3) is more than the team (2)"},
         {"{" LAYER ",\"team\":1,\"bases\":[[0,0],[1,1]]}", "bases: 2 of them for a team of 1"}};
     for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
@@ -206,15 +207,15 @@ static void params_table(void **state)
     for (size_t k = 0; k < mp_param_count(); k++) {
         const mp_param_info *row = mp_param_at(k);
         if (mp_param_get(&p, k) != row->def) fail_msg("%s: default %g, table %g", row->name, mp_param_get(&p, k), row->def);
-        assert_int_equal(mp_param_check(k, row->def, &err), MP_OK);
-        assert_int_equal(mp_param_check(k, row->hi + 1, &err), MP_EPARAM);
+        assert_int_equal(mp_param_check(row, row->def, &err), MP_OK);
+        assert_int_equal(mp_param_check(row, row->hi + 1, &err), MP_EPARAM);
         assert_non_null(strstr(err.msg, row->name));
-        assert_int_equal(mp_param_check(k, row->lo - 1, &err), row->lo - 1 == 0 && (row->bounds & MP_PARAM_NONE0) ? MP_OK : MP_EPARAM);
-        if (row->bounds & MP_PARAM_OPEN_LO) assert_int_equal(mp_param_check(k, row->lo, &err), (row->bounds & MP_PARAM_NONE0) && row->lo == 0 ? MP_OK : MP_EPARAM);
-        if (row->type != MP_PARAM_REAL) assert_int_equal(mp_param_check(k, row->lo + 0.5, &err), MP_EPARAM);
+        assert_int_equal(mp_param_check(row, row->lo - 1, &err), row->lo - 1 == 0 && (row->bounds & MP_PARAM_NONE0) ? MP_OK : MP_EPARAM);
+        if (row->bounds & MP_PARAM_OPEN_LO) assert_int_equal(mp_param_check(row, row->lo, &err), (row->bounds & MP_PARAM_NONE0) && row->lo == 0 ? MP_OK : MP_EPARAM);
+        if (row->type != MP_PARAM_REAL) assert_int_equal(mp_param_check(row, row->lo + 0.5, &err), MP_EPARAM);
         double other = row->type == MP_PARAM_FLAG ? !row->def : row->type == MP_PARAM_REAL ? row->lo + (row->hi - row->lo) * 0.375 : row->hi;
         if (!strcmp(row->name, "robots")) other = 7; /* (within max_robots) */
-        assert_int_equal(mp_param_check(k, other, &err), MP_OK);
+        assert_int_equal(mp_param_check(row, other, &err), MP_OK);
         mp_param_set(&p, k, other);
     }
     assert_int_equal(mp_params_check(&p, &err), MP_OK);
@@ -233,12 +234,59 @@ static void params_table(void **state)
     free(text);
     free(doc);
     char what[160];
-    mp_param_describe((size_t)mp_param_index("balance"), what, sizeof what);
+    mp_param_describe(mp_param_at((size_t)mp_param_index("balance")), what, sizeof what);
     assert_string_equal(what, "'ga', 'exact' or 'time'");
-    mp_param_describe((size_t)mp_param_index("robot.line"), what, sizeof what);
+    mp_param_describe(mp_param_at((size_t)mp_param_index("robot.line")), what, sizeof what);
     assert_string_equal(what, "a number in (0, 100] mm");
-    assert_int_equal(mp_param_word((size_t)mp_param_index("select_on"), "hull"), 1);
-    assert_int_equal(mp_param_word((size_t)mp_param_index("select_on"), "hul"), -1);
+    assert_int_equal(mp_param_word(mp_param_at((size_t)mp_param_index("select_on")), "hull"), 1);
+    assert_int_equal(mp_param_word(mp_param_at((size_t)mp_param_index("select_on")), "hul"), -1);
+}
+
+/* The part members' table (members.h): a partition_mesh request's
+ * members read by their rows, kept for the slicing (the team apart), and
+ * each bad value refused naming the member. */
+static void part_members(void **state)
+{
+    (void)state;
+    mp_error err;
+    for (size_t k = 0; k < mp_proto_member_count(); k++) {
+        const mp_param_info *row = mp_proto_member_at(k);
+        assert_int_equal(mp_param_check(row, row->def, &err), MP_OK);
+        assert_int_equal(mp_param_check(row, row->hi + 1, &err), MP_EPARAM);
+        assert_ptr_equal(mp_proto_member(row->name), row);
+    }
+    assert_null(mp_proto_member_at(mp_proto_member_count()));
+    mp_proto_request *r = NULL;
+    char id[MP_PROTO_MAX_ID + 1];
+    const char *ok = "{\"op\":\"partition_mesh\",\"mesh_base64\":\"T0ZG\",\"units\":\"in\",\"axis\":\"x\",\"team\":3,"
+                     "\"center\":true,\"scale\":2,\"layer_height\":0.5}";
+    if (mp_proto_request_parse(ok, strlen(ok), NULL, &r, id, &err) != MP_OK) fail_msg("%s", err.msg);
+    assert_int_equal(r->team, 3);
+    assert_int_equal(r->params.max_robots, 3);
+    double v;
+    assert_int_equal(mp_proto_member_read(r->slicing, "units", MP_EREQUEST, &v, &err), 1);
+    assert_int_equal((int)v, mp_param_word(mp_proto_member("units"), "in"));
+    assert_int_equal(mp_proto_member_read(r->slicing, "axis", MP_EREQUEST, &v, &err), 1);
+    assert_int_equal((int)v, 0);
+    assert_int_equal(mp_proto_member_read(r->slicing, "layer_height", MP_EREQUEST, &v, &err), 1);
+    assert_true(v == 0.5);
+    assert_int_equal(mp_proto_member_read(r->slicing, "first_z", MP_EREQUEST, &v, &err), 0); /* absent: the default */
+    assert_null(json_object_get(r->slicing, "team"));
+    mp_proto_request_free(r);
+    static const struct { const char *member; int code; const char *msg; } bad[] = {
+        {"\"units\":\"furlong\"", MP_EREQUEST, "units: expected 'mm', 'cm', 'm', 'in', 'micron' or 'ft'"},
+        {"\"axis\":\"q\"", MP_EREQUEST, "axis: expected 'x', 'y' or 'z'"},
+        {"\"scale\":0", MP_EREQUEST, "scale: expected a number in (0, 1e+06]"},
+        {"\"center\":1", MP_EREQUEST, "center: expected true or false"},
+        {"\"team\":300", MP_EPARAM, "team: expected an integer in [1, 256], or 0"}};
+    for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+        char doc[200];
+        snprintf(doc, sizeof doc, "{\"op\":\"partition_mesh\",\"mesh_base64\":\"T0ZG\",%s}", bad[k].member);
+        r = NULL;
+        assert_int_equal(mp_proto_request_parse(doc, strlen(doc), NULL, &r, id, &err), bad[k].code);
+        assert_null(r);
+        if (!strstr(err.msg, bad[k].msg)) fail_msg("%s: %s", bad[k].msg, err.msg);
+    }
 }
 
 /* The error tables' columns: every code its own name and register, an
@@ -354,6 +402,7 @@ int main(void)
                                        cmocka_unit_test(accepted_forms), cmocka_unit_test(result_names),
                                        cmocka_unit_test(strict_requests), cmocka_unit_test(raw_scan),
                                        cmocka_unit_test(robot_members), cmocka_unit_test(team_plan),
-                                       cmocka_unit_test(error_tables), cmocka_unit_test(params_table)};
+                                       cmocka_unit_test(error_tables), cmocka_unit_test(params_table),
+                                       cmocka_unit_test(part_members)};
     return cmocka_run_group_tests_name("proto", tests, NULL, NULL);
 }
