@@ -42,6 +42,8 @@ typedef struct cli {
 void cli_print_usage(FILE *f);
 /* Prints MP_PARAMS as a Markdown table (medialpart --parameters). */
 void cli_print_parameters(FILE *f);
+/* Prints the error codes as a Markdown table (medialpart --errors). */
+void cli_print_errors(FILE *f);
 
 /* Parses options after the command word; many = several inputs allowed.
  * Returns 0 or the exit status. */

@@ -106,6 +106,10 @@ int main(int argc, char **argv)
         cli_print_parameters(stdout);
         return 0;
     }
+    if (argc >= 2 && strcmp(argv[1], "--errors") == 0) {
+        cli_print_errors(stdout);
+        return 0;
+    }
     if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
         cli_print_usage(stdout);
         return 0;

@@ -31,7 +31,7 @@ static const char usage_head[] =
     "usage: medialpart partition LAYER.json [options] [--server HOST:PORT]\n"
     "       medialpart part MODEL.stl|.obj|.off|.3mf | LAYERS_DIR_OR_FILES... [-o OUTDIR] [--server HOST:PORT]\n"
     "                       [options]\n"
-    "       medialpart --version | --help | --parameters\n"
+    "       medialpart --version | --help | --parameters | --errors\n"
     "\n"
     "Splits one printing layer among robots from its medial axis (MedialPart).\n"
     "LAYER.json is a GeoJSON Polygon/MultiPolygon, a Feature, or {\"geometry\": ..., \"z\": ...};\n"
@@ -178,6 +178,20 @@ void cli_print_parameters(FILE *f)
     print_table(f, "params.", mp_param_at, mp_param_count());
     fputs("\n", f);
     print_table(f, "a part's request", mp_proto_member_at, mp_proto_member_count());
+}
+
+/* --errors: both error tables (the core's MP_ERRORS, the protocol's
+ * MP_PROTO_ERRORS) as one Markdown table: the wire name, the command
+ * line's exit status, the Modbus bridge's register 7 value and the
+ * description (docs/reference.md holds it). */
+void cli_print_errors(FILE *f)
+{
+    fputs("| code | exit status | Modbus register 7 | description |\n|---|---|---|---|\n", f);
+    for (int k = 1; k < MP_PROTO_LAST; k++) {
+        if (k >= MP__NCODES && k <= MP_PROTO_FIRST) continue;
+        fprintf(f, "| `%s` | %d | %d | %s |\n", mp_proto_code_name(k), mp_proto_code_exit(k), mp_proto_code_register(k),
+                mp_proto_strerror(k));
+    }
 }
 
 int cli_fail(int code, const char *fmt, const char *arg)

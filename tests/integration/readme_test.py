@@ -37,7 +37,8 @@ def run(*cmd):
 DOCS = os.path.join(ROOT, "docs")
 BLOCKS = ((os.path.join(DOCS, "cli.md"), "## Options", ("medialpart", "--help")),
           (os.path.join(DOCS, "daemon.md"), "Options (`--help`", ("medialpartd", "--help")),
-          (os.path.join(ROOT, "docs", "reference.md"), "## Parameters", ("medialpart", "--parameters")))
+          (os.path.join(DOCS, "reference.md"), "## Parameters", ("medialpart", "--parameters")),
+          (os.path.join(DOCS, "reference.md"), "prints this from the two error tables", ("medialpart", "--errors")))
 
 if "--update" in sys.argv:
     for path, marker, cmd in BLOCKS:
