@@ -401,11 +401,11 @@ static int place_all(job *j, mp_error *err)
         if (n == 1) j->site[k++] = middle_sample(j, p);
         if (n < 2) continue;
         if ((size_t)n > hi - lo)
-            return mp__seterr(err, MP_EPARAM, "part %zu needs %d robots and has %zu boundary samples: use more samples",
+            return mp__seterr(err, MP_EPARAM, "region %zu needs %d robots and has %zu boundary samples: use more samples",
                               p, n, hi - lo);
         size_t outer = j->s->ring_off[j->first_ring[p] + 1] - lo;
         if (!j->faces && (size_t)n > outer)
-            return mp__seterr(err, MP_EPARAM, "part %zu needs %d robots and has %zu samples on its outer ring: use more "
+            return mp__seterr(err, MP_EPARAM, "region %zu needs %d robots and has %zu samples on its outer ring: use more "
                               "samples", p, n, outer);
         if (!j->faces) {
             even_sites(j, p, (size_t)n, j->site + k);

@@ -55,12 +55,12 @@ static int check_counts(const mp_params *p, const mp_result *r, mp_error *err)
     int want = (p->robots > 0 ? p->robots : r->robots_from_selection) + r->robots_for_reach, sum = 0;
     if ((!p->nbases && r->robots != want) || r->robots < 1) return BROKEN("%d robots where %d were asked for", r->robots, want);
     for (size_t q = 0; q < r->nregions; q++) sum += r->robots_by_region[q];
-    if (sum != r->robots) return BROKEN("robots by part add up to %d, not %d", sum, r->robots);
+    if (sum != r->robots) return BROKEN("robots by region add up to %d, not %d", sum, r->robots);
     for (int k = 1; k < r->robots; k++)
-        if (r->cells[k].region < r->cells[k - 1].region) return BROKEN("cell %d is listed out of part order", k);
+        if (r->cells[k].region < r->cells[k - 1].region) return BROKEN("cell %d is listed out of region order", k);
     for (int k = 0; k < r->robots; k++)
         if (r->cells[k].region >= r->nregions || r->robots_by_region[r->cells[k].region] == 0)
-            return BROKEN("cell %d is in part %zu, which has no robots", k, r->cells[k].region);
+            return BROKEN("cell %d is in region %zu, which has no robots", k, r->cells[k].region);
     return MP_OK;
 }
 
@@ -85,7 +85,7 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
         for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) {
             size_t q = c->islands[i].region;
             if (q >= r->nregions || r->robots_by_region[q] != 0 || seen[q]++)
-                rc = BROKEN("island %zu of cell %d (part %zu) has robots or is printed twice", i, k, q);
+                rc = BROKEN("island %zu of cell %d (region %zu) has robots or is printed twice", i, k, q);
             work += poly_area(&c->islands[i].poly);
         }
         if (rc == MP_OK && fabs(work - c->area) > atol)
@@ -93,7 +93,7 @@ int mp__check_result(const mp__layer *l, const mp_params *p, const mp_result *r,
         total += work;
     }
     for (size_t q = 0; q < r->nregions && rc == MP_OK; q++)
-        if (r->robots_by_region[q] == 0 && !seen[q]) rc = BROKEN("part %zu has no robot and no robot prints it", q);
+        if (r->robots_by_region[q] == 0 && !seen[q]) rc = BROKEN("region %zu has no robot and no robot prints it", q);
     if (rc == MP_OK && fabs(total - l->area) > atol)
         rc = BROKEN("the cells and islands cover %.9g mm^2 of a %.9g mm^2 layer", total, l->area);
     free(seen);

@@ -53,13 +53,13 @@ static void cells(const view *v, const mp_result *r)
         fprintf(v->f, "<path class=\"cell\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-width=\"%.3f\" d=\"",
                 col, v->w * 0.6);
         for (size_t p = 0; p < c->npolys; p++) poly_path(v, &c->polys[p]);
-        fprintf(v->f, "\"><title>robot %zu: %.1f mm² (%.1f%%), %.1f s, part %zu%s</title></path>\n", c->robot, c->area,
+        fprintf(v->f, "\"><title>robot %zu: %.1f mm² (%.1f%%), %.1f s, region %zu%s</title></path>\n", c->robot, c->area,
                 100 * c->share, c->time_s, c->region, c->nislands ? ", with islands" : "");
         for (size_t i = 0; i < c->nislands; i++) {
             fprintf(v->f, "<path class=\"island\" fill=\"%s\" fill-opacity=\"0.55\" fill-rule=\"evenodd\" stroke=\"#333\" stroke-dasharray=\"%.3f\" stroke-width=\"%.3f\" d=\"",
                     col, 2 * v->w, v->w * 0.8);
             poly_path(v, &c->islands[i].poly);
-            fprintf(v->f, "\"><title>island: part %zu, %.1f mm², printed by robot %d</title></path>\n",
+            fprintf(v->f, "\"><title>island: region %zu, %.1f mm², printed by robot %d</title></path>\n",
                     c->islands[i].region, c->islands[i].area, (int)c->robot);
         }
     }
@@ -186,14 +186,14 @@ static void regions(const view *v, const mp_layer_in *layer, const mp_result *r)
             x0 = fmin(x0, q.x), x1 = fmax(x1, q.x), y1 = fmax(y1, q.y);
         }
         int n = p < r->nregions && r->robots_by_region ? r->robots_by_region[p] : 0;
-        fprintf(v->f, "<path class=\"part\" fill=\"none\" stroke=\"#000\" stroke-width=\"%.3f\" stroke-dasharray=\"%.3f %.3f\" d=\"",
+        fprintf(v->f, "<path class=\"region\" fill=\"none\" stroke=\"#000\" stroke-width=\"%.3f\" stroke-dasharray=\"%.3f %.3f\" d=\"",
                 v->w * 2.5, 6 * v->w, 2 * v->w);
         ring_path(v, poly->rings[0].pts, poly->rings[0].n);
         fputs("\"/>\n", v->f);
         char what[32];
         if (n == 0) snprintf(what, sizeof what, "island");
         else snprintf(what, sizeof what, "%d robot%s", n, n > 1 ? "s" : "");
-        fprintf(v->f, "<text class=\"part-label\" x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">part %zu: %s</text>\n",
+        fprintf(v->f, "<text class=\"region-label\" x=\"%.3f\" y=\"%.3f\" font-size=\"%.3f\" text-anchor=\"middle\">region %zu: %s</text>\n",
                 X(v, (x0 + x1) / 2), Y(v, y1) - 2 * v->w, 5 * v->w, p, what);
     }
 }

@@ -43,6 +43,7 @@ struct mpc_client {
     job *jobs;
     size_t open;
     long resubmissions;
+    int gone;                /* the last send failed because the peer had closed */
     char err[256];
 };
 
@@ -108,7 +109,10 @@ static int send_all(mpc_client *c, const char *s, size_t n)
     while (n) {
         ssize_t w = send(c->fd, s, n, MSG_NOSIGNAL);
         if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) return fail(c, "send to %s failed: %s", c->hostport, strerror(errno));
+        if (w <= 0) {
+            c->gone = errno == EPIPE || errno == ECONNRESET;
+            return fail(c, "send to %s failed: %s", c->hostport, strerror(errno));
+        }
         s += w, n -= (size_t)w;
     }
     return 0;
@@ -145,10 +149,13 @@ static int grow(mpc_client *c)
 /* A ping, and the first line back within MPC_HANDSHAKE_MS: a JSON event
  * (it stays in the buffer, for mpc_run), or the peer is not a medialpart
  * daemon: an HTTP listener (the daemon's --http port, a proxy) or
- * anything else, said at once instead of reconnecting for ever. */
+ * anything else, said at once instead of reconnecting for ever.  -2 when
+ * the peer closed the connection before a byte (a load balancer whose
+ * daemon just died does that: worth another try). */
 static int handshake(mpc_client *c)
 {
-    if (send_line(c, "{\"v\":1,\"id\":\"mpc-handshake\",\"op\":\"ping\"}")) return -1;
+    int closed = 0;
+    if (send_line(c, "{\"v\":1,\"id\":\"mpc-handshake\",\"op\":\"ping\"}")) return c->gone ? -2 : -1;
     int64_t end = now_ms() + MPC_HANDSHAKE_MS;
     char *nl = NULL;
     while (!(nl = c->len ? memchr(c->buf, '\n', c->len) : NULL)) {
@@ -159,9 +166,13 @@ static int handshake(mpc_client *c)
         if (r <= 0) break;
         if (grow(c)) return -1;
         ssize_t n = recv(c->fd, c->buf + c->len, c->cap - c->len - 1, 0);
-        if (n <= 0) break;
+        if (n <= 0) {
+            closed = n == 0 || errno == ECONNRESET;
+            break;
+        }
         c->len += (size_t)n;
     }
+    if (closed && c->len == 0) return -2;
     json_error_t je;
     if (c->len >= 5 && !memcmp(c->buf, "HTTP/", 5)) { /* medialpartd's HTTP port says where its TCP one is */
         c->buf[c->len < c->cap ? c->len : c->cap - 1] = 0;
@@ -183,6 +194,16 @@ static int handshake(mpc_client *c)
                 c->len ? "no JSON event in its answer to a ping" : "no answer to a ping", MPC_HANDSHAKE_MS);
 }
 
+/* A new connection, its hello and its handshake: 0, -1, or -2 when the
+ * peer closed it before answering (handshake). */
+static int open_checked(mpc_client *c)
+{
+    c->gone = 0;
+    if (dial(c)) return -1;
+    if (hello(c)) return c->gone ? -2 : -1;
+    return handshake(c);
+}
+
 mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token, mpc_event_fn cb, void *user,
                         char *err, size_t errlen)
 {
@@ -195,7 +216,15 @@ mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token,
     snprintf(c->token, sizeof c->token, "%s", token ? token : "");
     c->timeout_ms = timeout_ms > 0 ? timeout_ms : 5000;
     c->cb = cb, c->user = user, c->fd = -1;
-    if (dial(c) || hello(c) || handshake(c)) {
+    int rc = open_checked(c);
+    for (int k = 0; rc == -2 && k < MPC_RETRIES; k++) { /* closed unanswered: again, as reconnect does */
+        struct timespec nap = {0, (long)(100 << (k < 4 ? k : 4)) * 1000000};
+        nanosleep(&nap, NULL);
+        close(c->fd), c->fd = -1;
+        rc = open_checked(c);
+    }
+    if (rc == -2) fail(c, "%s closed the connection before answering a ping (%d tries)", c->hostport, MPC_RETRIES + 1);
+    if (rc) {
         snprintf(err, errlen, "%s", c->err);
         mpc_close(c);
         return NULL;

@@ -172,18 +172,24 @@ class _Tcp:
             if e.get("event") != "hello":
                 raise MedialpartError(e.get("code", "unauthorized"), e.get("message", ""))
         else:  # a ping, answered within a second, or the peer is not a medialpart daemon (its HTTP port, say)
-            self._raw({"v": 1, "id": "handshake", "op": "ping"})
-            self._handshake(host, port)
+            try:
+                self._raw({"v": 1, "id": "handshake", "op": "ping"})
+                self._handshake(host, port)
+            except (ConnectionResetError, BrokenPipeError):
+                raise ConnectionError("%s:%s closed the connection before answering a ping" % (host, port)) from None
 
     def _handshake(self, host, port):
         self.s.settimeout(1.0)
+        timed_out = False
         try:
             line = self.f.readline()
         except socket.timeout:
-            line = b""
+            line, timed_out = b"", True
         finally:
             self.s.settimeout(self.timeout)
         where = "%s:%s" % (host, port)
+        if not line and not timed_out:  # closed unanswered (a balancer whose daemon just died): a try to repeat
+            raise ConnectionError("%s closed the connection before answering a ping" % where)
         if line.startswith(b"HTTP/"):
             raise MedialpartError("unreachable", "%s answered HTTP (the TCP protocol is on the daemon's --tcp port, "
                                   "7878 by default)" % where)

@@ -59,8 +59,8 @@ import sys, xml.dom.minidom as m
 x = m.parse(sys.argv[1]); want = sys.argv[2]
 paths = x.getElementsByTagName("path")
 cls = [p.getAttribute("class") for p in paths]
-if want == "islands": assert "island" in cls and "part" in cls, cls
-if want == "parts": assert cls.count("part") == 3, cls
+if want == "islands": assert "island" in cls and "region" in cls, cls
+if want == "regions": assert cls.count("region") == 3, cls
 boxes = []
 for t in x.getElementsByTagName("text"):
     if t.getAttribute("class") != "label": continue
@@ -75,10 +75,10 @@ PYEOF
 }
 if [ -f "$CORPUS/real_armadillo_z050.json" ]; then
   "$CLI" partition "$CORPUS/real_armadillo_z050.json" -q --generations 5 --svg "$T/arm.svg" -o "$T/arm.json" &&
-    svg_check "$T/arm.svg" islands 3 && ok || ko "SVG: islands and parts"
+    svg_check "$T/arm.svg" islands 3 && ok || ko "SVG: islands and regions"
 fi
 "$CLI" partition "$D0/three_discs.json" -q --robots 3 --generations 5 --svg "$T/td.svg" -o "$T/td.json" &&
-  svg_check "$T/td.svg" parts 3 && ok || ko "SVG: parts"
+  svg_check "$T/td.svg" regions 3 && ok || ko "SVG: regions"
 "$CLI" partition "$D0/letter_E.json" -q --robots 48 --generations 3 --svg "$T/e.svg" -o "$T/e.json" &&
   svg_check "$T/e.svg" labels 30 && ok || ko "SVG: 48 labels that do not overlap"
 

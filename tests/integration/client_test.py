@@ -56,6 +56,75 @@ def cli_server_errors_keep_their_codes():
     assert r.returncode == 1 and "unreachable" in r.stderr, r.stderr
 
 
+def balancer(close_first):
+    """A TCP 'load balancer' on a free port: it closes its first close_first
+    connections without a byte (as HAProxy does while a killed daemon is
+    still in its pool), and joins the later ones to the daemon."""
+    import socket, threading
+    lis = socket.socket()
+    lis.bind(("127.0.0.1", 0))
+    lis.listen(16)
+    seen = [0]
+
+    def pipe(a, b):
+        try:
+            while True:
+                data = a.recv(65536)
+                if not data:
+                    break
+                b.sendall(data)
+        except OSError:
+            pass
+        for s in (a, b):
+            try:
+                s.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+
+    def serve():
+        while True:
+            try:
+                c, _ = lis.accept()
+            except OSError:
+                return
+            seen[0] += 1
+            if seen[0] <= close_first:
+                c.close()
+                continue
+            d = socket.create_connection(("127.0.0.1", D.tcp))
+            threading.Thread(target=pipe, args=(c, d), daemon=True).start()
+            threading.Thread(target=pipe, args=(d, c), daemon=True).start()
+
+    threading.Thread(target=serve, daemon=True).start()
+    return lis, seen
+
+
+@h.test
+def a_connection_closed_unanswered_is_tried_again():
+    """The C library (the CLI's --server) and the Python client meet a
+    balancer that closes a new connection before the daemon answers: they
+    try again; one that always does so is named, not waited on for ever."""
+    f = os.path.join(h.CORPUS, "syn_plus.json")
+    lis, seen = balancer(2)
+    r = cli("partition", f, "-q", *FASTARGS, "--server", "127.0.0.1:%d" % lis.getsockname()[1])
+    assert r.returncode == 0 and json.loads(r.stdout)["robots"] >= 1 and seen[0] == 3, (r.returncode, r.stderr, seen)
+    lis.close()
+    lis, seen = balancer(10 ** 6)
+    r = cli("partition", f, "-q", *FASTARGS, "--server", "127.0.0.1:%d" % lis.getsockname()[1])
+    want = "closed the connection before answering a ping (9 tries)"
+    assert r.returncode == 1 and "unreachable" in r.stderr and want in r.stderr and seen[0] == 9, (r.stderr, seen)
+    lis.close()
+    lis, seen = balancer(1)
+    try:
+        Client.tcp("127.0.0.1", lis.getsockname()[1])
+        raise AssertionError("the Python client took a closed connection for a daemon")
+    except ConnectionError as e:  # transient: the caller's retry (the farm's) gets the next one
+        assert "closed the connection before answering a ping" in str(e), e
+    with Client.tcp("127.0.0.1", lis.getsockname()[1]) as c:
+        assert c.partition(load_layer(f), samples=200, population=8, generations=2, refine=False)["robots"] >= 1
+    lis.close()
+
+
 @h.test
 def cli_part_writes_one_result_per_layer_and_a_summary():
     t = tempfile.mkdtemp()

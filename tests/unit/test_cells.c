@@ -343,7 +343,7 @@ static void invariants_are_checked(void **state)
     int n = r->robots;
     r->robots_by_region[0]++; /* robots by part do not add up */
     assert_int_equal(mp__check_result(l, &p, r, &err), MP_EINTERNAL);
-    assert_non_null(strstr(err.msg, "robots by part"));
+    assert_non_null(strstr(err.msg, "robots by region"));
     r->robots_by_region[0]--;
     double a = r->cells[0].area; /* a cell's work is not its polygons' */
     r->cells[0].area *= 1.01;
