@@ -125,6 +125,11 @@ def quick_start_cli_and_curl():
     r = sh(cli[0])
     assert r.returncode == 0, r.stderr
     assert json.load(open(os.path.join(W, "out.json")))["robots"] >= 1 and os.path.getsize(os.path.join(W, "out.svg"))
+    r = json.load(open(os.path.join(W, "out.json")))  # what "A first layer" says of it
+    doc = text()[text().index("## A first layer"):text().index("## A first part")]
+    assert "12 here" in doc and r["robots"] == 12 and len(r["selection"]) == 4, (r["robots"], len(r["selection"]))
+    assert "(0.05, 0.21]" in doc and [s for s in r["alpha_curve"] if s["robots"] == 12][0]["to"] < 0.215, r["alpha_curve"]
+    assert r["imbalance"]["max_over_min"] < 1.0001 and round(r["time_s"]) == 55, (r["imbalance"], r["time_s"])
     curl = [c for c in cmds if c.startswith("curl")]
     assert len(curl) == 1
     r = sh(curl[0])
