@@ -3,7 +3,6 @@
  */
 #include "members.h"
 
-
 static const mp_param_info rows[] = {
 #define ROW(name, arg, type, lo, hi, bounds, def, unit, help) {name, arg, type, lo, hi, bounds, def, unit, help},
     MP_PROTO_MEMBERS(ROW)
@@ -25,7 +24,7 @@ const mp_param_info *mp_proto_member(const char *name)
     return mp_param_find(rows, mp_proto_member_count(), name);
 }
 
-int mp_proto_param_value(const mp_param_info *r, const json_t *j, double *v)
+int mp_proto_param_read(const mp_param_info *r, const char *where, const json_t *j, int code, double *v, mp_error *err)
 {
     double d = json_number_value(j);
     int ok = json_is_number(j);
@@ -33,9 +32,13 @@ int mp_proto_param_value(const mp_param_info *r, const json_t *j, double *v)
     else if (r->type == MP_PARAM_FLAG) d = json_is_true(j), ok = json_is_boolean(j);
     else if (r->type == MP_PARAM_WORD) d = json_is_string(j) ? mp_param_word(r, json_string_value(j)) : -1, ok = d >= 0;
     mp_error why;
-    if (!ok || mp_param_check(r, d, &why) != MP_OK) return -1;
-    *v = d;
-    return 0;
+    if (ok && mp_param_check(r, d, &why) == MP_OK) {
+        *v = d;
+        return MP_OK;
+    }
+    char what[160];
+    mp_param_describe(r, what, sizeof what);
+    return mp_error_set(err, code, "%s: expected %s", where, what);
 }
 
 int mp_proto_member_read(const json_t *doc, const char *name, int code, double *v, mp_error *err)
@@ -48,9 +51,5 @@ int mp_proto_member_value(const char *name, const json_t *j, int code, double *v
     const mp_param_info *row = mp_proto_member(name);
     *v = row ? row->def : 0;
     if (!row || !j) return 0;
-    if (mp_proto_param_value(row, j, v) == 0) return 1;
-    char what[160];
-    mp_param_describe(row, what, sizeof what);
-    mp_error_set(err, code, "%s: expected %s", name, what);
-    return -1;
+    return mp_proto_param_read(row, name, j, code, v, err) == MP_OK ? 1 : -1;
 }

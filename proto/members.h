@@ -38,8 +38,10 @@ const mp_param_info *mp_proto_member_at(size_t k);
 const mp_param_info *mp_proto_member(const char *name);
 
 /* The value of row r from JSON j into *v (null: 0 for a row that has
- * none; a word: its index): 0, or -1 when j is not one of r's values. */
-int mp_proto_param_value(const mp_param_info *r, const json_t *j, double *v);
+ * none; a word: its index): MP_OK, or code with err "WHERE: expected
+ * DESCRIPTION" when j is not one of r's values (where names it:
+ * "params.alpha", "robot.walls", "units"). */
+int mp_proto_param_read(const mp_param_info *r, const char *where, const json_t *j, int code, double *v, mp_error *err);
 
 /* Member name, given as j (NULL: absent), into *v: 1 when given (null:
  * 0 for a row that has none), 0 when absent (*v the row's default), or

@@ -38,15 +38,20 @@ static int int_param(const json_t *v, const char *key, long long lo, long long h
  * it in errors ("params.alpha", "robot.walls"). */
 static int param_value(size_t k, const char *where, const json_t *v, mp_params *p, mp_error *err)
 {
-    const mp_param_info *row = mp_param_at(k);
     double d;
-    if (mp_proto_param_value(row, v, &d) == 0) {
-        mp_param_set(p, k, d);
-        return MP_OK;
-    }
-    char what[160];
-    mp_param_describe(row, what, sizeof what);
-    return mp_error_set(err, MP_EPARAM, "%s: expected %s", where, what);
+    int rc = mp_proto_param_read(mp_param_at(k), where, v, MP_EPARAM, &d, err);
+    if (rc == MP_OK) mp_param_set(p, k, d);
+    return rc;
+}
+
+/* The robot's fields (MP_PARAMS' robot.* rows), "reach, line, ...". */
+static void robot_fields(char *buf, size_t n)
+{
+    size_t len = 0;
+    buf[0] = 0;
+    for (size_t k = 0; k < mp_param_count(); k++)
+        if (!strncmp(mp_param_at(k)->name, "robot.", 6))
+            len += (size_t)snprintf(buf + len, len < n ? n - len : 0, "%s%s", len ? ", " : "", mp_param_at(k)->name + 6);
 }
 
 /* robot: an object of the model's fields (MP_PARAMS' robot.* rows); those
@@ -55,16 +60,18 @@ static int read_robot(const json_t *v, const char *where, mp_params *p, mp_error
 {
     const char *key;
     json_t *x;
-    char fields[160] = "", name[80];
-    for (size_t k = 0, n = 0; k < mp_param_count(); k++)
-        if (!strncmp(mp_param_at(k)->name, "robot.", 6))
-            n += (size_t)snprintf(fields + n, n < sizeof fields ? sizeof fields - n : 0, "%s%s", n ? ", " : "",
-                                  mp_param_at(k)->name + 6);
-    if (!json_is_object(v)) return mp_error_set(err, MP_EPARAM, "%s: expected an object {%s}", where, fields);
+    char fields[160], name[80];
+    if (!json_is_object(v)) {
+        robot_fields(fields, sizeof fields);
+        return mp_error_set(err, MP_EPARAM, "%s: expected an object {%s}", where, fields);
+    }
     json_object_foreach((json_t *)v, key, x) {
         snprintf(name, sizeof name, "robot.%.60s", key);
         int k = mp_param_index(name), rc;
-        if (k < 0) return mp_error_set(err, MP_EPARAM, "%s.%.60s: unknown field (%s)", where, key, fields);
+        if (k < 0) {
+            robot_fields(fields, sizeof fields);
+            return mp_error_set(err, MP_EPARAM, "%s.%.60s: unknown field (%s)", where, key, fields);
+        }
         snprintf(name, sizeof name, "%s.%.60s", where, key);
         if ((rc = param_value((size_t)k, name, x, p, err)) != MP_OK) return rc;
     }
@@ -225,6 +232,14 @@ static int read_partition(const json_t *doc, const mp_proto_limits *lim, mp_prot
     return rc == MP_OK ? read_format(doc, r, err) : rc;
 }
 
+/* doc's member name, if any, kept in the slicing members: 0, or -1 when
+ * memory runs out. */
+static int keep_member(mp_proto_request *r, const json_t *doc, const char *name)
+{
+    json_t *v = json_object_get(doc, name);
+    return v && json_object_set(r->slicing, name, v) ? -1 : 0;
+}
+
 /* partition_mesh: the mesh (taken) from mesh (the HTTP body, or the
  * mesh_base64 found in the raw text) or else doc's mesh_base64, kept with
  * the slicing members for mp_proto_request_slice. */
@@ -249,14 +264,13 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
     char units[16];
     int rc = mp_proto_placement_read(doc, (int)axis, &pl, units, sizeof units, err); /* (checked now, applied when sliced) */
     if (rc != MP_OK) return rc;
-    static const char *const keep[] = {"mesh_format", "z", "rotate"}; /* and the members' (members.h) */
     if (!(r->slicing = json_object())) return mp_error_set(err, MP_ENOMEM, "out of memory");
-    for (size_t k = 0; k < sizeof keep / sizeof *keep + mp_proto_member_count(); k++) {
-        const char *name = k < sizeof keep / sizeof *keep ? keep[k] : mp_proto_member_at(k - sizeof keep / sizeof *keep)->name;
-        json_t *v = strcmp(name, "team") ? json_object_get(doc, name) : NULL; /* (the team is the request's) */
-        if (v && json_object_set(r->slicing, name, v)) return mp_error_set(err, MP_ENOMEM, "out of memory");
-    }
-    return MP_OK;
+    static const char *const keep[] = {"mesh_format", "z", "rotate"};
+    int bad = 0;
+    for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) bad |= keep_member(r, doc, keep[k]);
+    for (size_t k = 0; k < mp_proto_member_count(); k++) /* and the members' (members.h); the team is the request's */
+        if (strcmp(mp_proto_member_at(k)->name, "team")) bad |= keep_member(r, doc, mp_proto_member_at(k)->name);
+    return bad ? mp_error_set(err, MP_ENOMEM, "out of memory") : MP_OK;
 }
 
 static int from_json(const json_t *doc, unsigned char *mesh, size_t mesh_len, int upload, const mp_proto_limits *lim,

@@ -106,14 +106,27 @@ static void option_name(const mp_param_info *row, char *buf, size_t n)
         if (*q == '_') *q = '-';
 }
 
+/* A row's default as text: its word (quoted: 'exact'), true or false,
+ * or its number. */
+static void default_text(const mp_param_info *row, int quoted, char *buf, size_t n)
+{
+    char w[32];
+    if (row->type == MP_PARAM_WORD) {
+        mp_param_word_at(row, (int)row->def, w, sizeof w);
+        snprintf(buf, n, quoted ? "'%s'" : "%s", w);
+    } else if (row->type == MP_PARAM_FLAG) {
+        snprintf(buf, n, "%s", row->def ? "true" : "false");
+    } else {
+        mp_param_number(row->def, buf, n);
+    }
+}
+
 /* A row's help: its text, default and range ("with"/"without" for flags). */
 static void row_help(const mp_param_info *row, char *buf, size_t n)
 {
     char what[160], def[48];
     mp_param_describe(row, what, sizeof what);
-    if (row->type == MP_PARAM_WORD) mp_param_word_at(row, (int)row->def, def + 1, sizeof def - 2), def[0] = '\'',
-        strcat(def, "'");
-    else mp_param_number(row->def, def, sizeof def);
+    default_text(row, 1, def, sizeof def);
     if (row->type == MP_PARAM_FLAG) snprintf(buf, n, "%s %s", row->def ? "without" : "with", row->help);
     else snprintf(buf, n, "%s (default %s; %s)", row->help, def, what);
 }
@@ -162,9 +175,7 @@ static void print_table(FILE *f, const char *json, const mp_param_info *(*at)(si
         int robot = !strncmp(row->name, "robot.", 6);
         option_name(row, opt, sizeof opt);
         mp_param_describe(row, what, sizeof what);
-        if (row->type == MP_PARAM_WORD) mp_param_word_at(row, (int)row->def, def, sizeof def);
-        else if (row->type == MP_PARAM_FLAG) snprintf(def, sizeof def, "%s", row->def ? "true" : "false");
-        else mp_param_number(row->def, def, sizeof def);
+        default_text(row, 0, def, sizeof def);
         fprintf(f, "| `%s` | `%s%s%s%s` | %s | %s | %s |\n", row->name, robot ? "--robot " : "--",
                 robot ? row->name + 6 : opt, robot || *row->arg ? (robot ? "=" : " ") : "", row->arg, def, what,
                 row->help);
@@ -403,16 +414,12 @@ static const struct option *options(void)
     return opts;
 }
 
-/* A part member's value v (members.h), into c. */
-static void member_option(const char *name, double v, cli *c)
+/* A part member's value v (members.h; arg, the option's text), into c. */
+static void member_option(const char *name, double v, const char *arg, cli *c)
 {
     if (!strcmp(name, "team")) c->team = v ? (int)v : -1; /* --team 0: no team, every layer its own N */
-    else if (!strcmp(name, "units")) {
-        static char units[16];
-        mp_param_word_at(mp_proto_member("units"), (int)v, units, sizeof units);
-        mp_mesh_units(units, &c->place.units_mm);
-        c->units = units;
-    } else if (!strcmp(name, "scale")) c->place.scale = v;
+    else if (!strcmp(name, "units")) mp_mesh_units(arg, &c->place.units_mm), c->units = arg; /* (a word of the row) */
+    else if (!strcmp(name, "scale")) c->place.scale = v;
     else if (!strcmp(name, "center")) c->place.center = v != 0;
     else if (!strcmp(name, "layer_height")) c->layer_height = v;
     else if (!strcmp(name, "first_z")) c->first_z = v, c->has_first_z = 1;
@@ -429,7 +436,7 @@ static int row_option(int o, const char *arg, cli *c)
     double v = !row->def;
     option_name(row, opt, sizeof opt);
     if (row->type != MP_PARAM_FLAG && param_arg(row, opt, arg, &v)) return 1;
-    if (member) member_option(row->name, v, c);
+    if (member) member_option(row->name, v, arg, c);
     else mp_param_set(&c->p, k, v);
     return 0;
 }

@@ -55,6 +55,14 @@ static int64_t now_ms(void)
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
+/* The pause before try k + 1 of a connection: 100 ms, doubling, at most
+ * 1.6 s. */
+static void backoff(int k)
+{
+    struct timespec nap = {0, (long)(100 << (k < 4 ? k : 4)) * 1000000};
+    nanosleep(&nap, NULL);
+}
+
 static int fail(mpc_client *c, const char *fmt, ...)
 {
     va_list ap;
@@ -218,8 +226,7 @@ mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token,
     c->cb = cb, c->user = user, c->fd = -1;
     int rc = open_checked(c);
     for (int k = 0; rc == -2 && k < MPC_RETRIES; k++) { /* closed unanswered: again, as reconnect does */
-        struct timespec nap = {0, (long)(100 << (k < 4 ? k : 4)) * 1000000};
-        nanosleep(&nap, NULL);
+        backoff(k);
         close(c->fd), c->fd = -1;
         rc = open_checked(c);
     }
@@ -448,8 +455,7 @@ static int reconnect(mpc_client *c)
 {
     if (c->fd >= 0) close(c->fd), c->fd = -1;
     for (int k = 0; k < MPC_RETRIES; k++) {
-        struct timespec nap = {0, (long)(100 << (k < 4 ? k : 4)) * 1000000};
-        nanosleep(&nap, NULL);
+        backoff(k);
         if (dial(c) == 0 && hello(c) == 0) {
             int ok = 1;
             for (job *j = c->jobs; j && ok; j = j->next) ok = send_line(c, j->request) == 0, c->resubmissions++;
