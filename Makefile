@@ -26,7 +26,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy lib3mf-dev valgrind
+  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -47,10 +47,10 @@ CFLAGS ?= $(OPT) -g
 CXXFLAGS ?= $(OPT) -g
 ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
-LDLIBS := -lpolyclipping -l3MF -lgmp -lmpfr -lm -pthread
+LDLIBS := -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 
-CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair mesh
-CORE_CXX := geom_voronoi geom_mesh geom_clip geom_3mf
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair nest zip mesh_3mf mesh
+CORE_CXX := geom_voronoi geom_mesh geom_clip
 PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident
 SERVER_C := log config queue pool metrics srv addr auth conn listener parser tcp httpparse query http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
@@ -62,7 +62,7 @@ CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
-FUZZ_TARGETS := request layer mbframe mesh http
+FUZZ_TARGETS := 3mf request layer mbframe mesh http
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
 BENCH_BIN := $(BUILD)/tests/mp_bench
 
@@ -110,11 +110,6 @@ $(BUILD)/core/%.o: core/%.c
 $(BUILD)/core/%.o: core/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -c $< -o $@
-
-# lib3mf's headers live under their own root (pkg-config lib3MF).
-$(BUILD)/core/geom_3mf.o: core/geom_3mf.cpp
-	@mkdir -p $(@D)
-	$(CXX) $(ALL_CXXFLAGS) -fPIC -Icore -I/usr/include/lib3mf -c $< -o $@
 
 $(BUILD)/proto/%.o: proto/%.c
 	@mkdir -p $(@D)
@@ -331,18 +326,20 @@ clean:
 
 # make fuzz [FUZZ_SECONDS=60]: each libFuzzer target for that long, with
 # ASan+UBSan (clang from Debian); crashes land in build/fuzz/ (keep them in
-# tests/fuzz/crashes/TARGET/).  The CGAL file comes from the release build.
+# tests/fuzz/crashes/TARGET/).  The C++ files (CGAL, Clipper) come from the
+# release build.
 FUZZ_SECONDS ?= 60
 FUZZ_CC := clang
 FUZZ_FLAGS := -std=c11 -g -O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
 FUZZ_SRC := $(CORE_C:%=core/%.c) $(PROTO_C:%=proto/%.c) server/mbframe.c server/httpparse.c
-fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
+FUZZ_CXX_OBJS := $(CORE_CXX:%=build/rel/core/%.o)
+fuzz: $(FUZZ_CXX_OBJS)
 	@for p in clang libclang-rt-14-dev; do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { SUDO=""; [ "$$(id -u)" -eq 0 ] || SUDO=sudo; $$SUDO apt-get install -y -qq $$p; }; done
 	@mkdir -p build/fuzz
 	@for t in $(FUZZ_TARGETS); do \
 	  $(FUZZ_CC) $(FUZZ_FLAGS) -fsanitize=fuzzer -Icore -Iproto -Iserver -o build/fuzz/fuzz_$$t tests/fuzz/fuzz_$$t.c \
-	    $(FUZZ_SRC) build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o -ljansson $(LDLIBS) -lstdc++ || exit 1; \
+	    $(FUZZ_SRC) $(FUZZ_CXX_OBJS) -ljansson $(LDLIBS) -lstdc++ || exit 1; \
 	done
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p build/fuzz/corpus/$$t; dict=""; case $$t in request|layer) dict=-dict=tests/fuzz/json.dict;; esac; \
@@ -350,7 +347,7 @@ fuzz: build/rel/core/geom_voronoi.o build/rel/core/geom_mesh.o
 	  (cd build/fuzz && ASAN_OPTIONS=allocator_may_return_null=1 ./fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -max_len=65536 -rss_limit_mb=2048 \
 	    $$(echo $$dict | sed 's|=|=../../|') -artifact_prefix=./$$t- corpus/$$t ../../tests/fuzz/seeds/$$t \
 	    2>&1 | grep -E "^#[0-9]+ +DONE|ERROR|SUMMARY|Done [0-9]+ runs" ) ; \
-	  ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* build/fuzz/$$t-timeout-* 2>/dev/null && exit 1; \
+	  if ls build/fuzz/$$t-crash-* build/fuzz/$$t-leak-* build/fuzz/$$t-timeout-* 2>/dev/null | grep .; then exit 1; fi; \
 	done; echo "fuzz: no crash"
 
 # Allocation-failure injection at every allocation (make test tries a stride).

@@ -117,14 +117,6 @@ int mp_geom_region_clip(const void *h, const long long *cxy, size_t n, mp_geom_p
  * *out. */
 int mp_geom_union(const mp_geom_polys *in, size_t nin, mp_geom_polys *out, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
 
-/* A 3MF file (len bytes) as a triangle soup: every build item placed by
- * its transform, components expanded (MP_GEOM_3MF_DEPTH levels), every
- * object in it; *xyz (3 per vertex) and *tri (3 per triangle) malloc'ed,
- * *mm_per_unit the unit the file declares, *objects the mesh objects. */
-#define MP_GEOM_3MF_DEPTH 16
-int mp_geom_3mf_read(const void *data, size_t len, double **xyz, size_t *nv, size_t **tri, size_t *nt,
-                     double *mm_per_unit, size_t *objects, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
-
 /* The polygons of in (nonzero rule) offset by delta grid units (< 0:
  * inwards), mitred corners (limit 2), into *out (zeroed first; nothing
  * when the offset swallows them). */

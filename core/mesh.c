@@ -11,6 +11,9 @@
 
 #include "errors.h"
 #include "geom.h"
+#include "mesh_3mf.h"
+#include "nest.h"
+#include "zip.h"
 #include "repair.h"
 #include "validate.h"
 
@@ -47,7 +50,7 @@ static int is_3mf(const void *data, size_t len)
 {
     static const char name[] = "3D/3dmodel.model";
     const unsigned char *u = data;
-    if (len < 30 || u[0] != 'P' || u[1] != 'K' || u[2] != 3 || u[3] != 4) return 0;
+    if (!mp__zip_is(data, len)) return 0;
     for (size_t i = 0; i + sizeof name - 1 <= len; i++)
         if (u[i] == '3' && !memcmp(u + i, name, sizeof name - 1)) return 1;
     return 0;
@@ -87,7 +90,16 @@ typedef struct soup {
     size_t nv, capv;
     size_t *tri;
     size_t nt, capt;
+    size_t max_v, max_t; /* the budget (mp_mesh_limits) */
 } soup;
+
+/* The soup's growth past its budget: MP_ETOOLARGE, else MP_ENOMEM. */
+static int grow_failed(const soup *s, mp_error *err)
+{
+    if (s->nt >= s->max_t) return mp__seterr(err, MP_ETOOLARGE, "more than %zu triangles (the limit)", s->max_t);
+    if (s->nv >= s->max_v) return mp__seterr(err, MP_ETOOLARGE, "more than %zu vertices (the limit)", s->max_v);
+    return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+}
 
 /* Three numbers from text (OFF and OBJ vertices): 0, or -1 if fewer. */
 static int read_xyz(const char *text, double v[3])
@@ -104,6 +116,7 @@ static int read_xyz(const char *text, double v[3])
 
 static int add_vertex(soup *s, const double *p)
 {
+    if (s->nv >= s->max_v) return -1;
     if (s->nv == s->capv) {
         size_t cap = s->capv ? 2 * s->capv : 1024;
         double *x = realloc(s->xyz, sizeof *x * 3 * cap);
@@ -116,6 +129,7 @@ static int add_vertex(soup *s, const double *p)
 
 static int add_triangle(soup *s, size_t a, size_t b, size_t c)
 {
+    if (s->nt >= s->max_t) return -1;
     if (s->nt == s->capt) {
         size_t cap = s->capt ? 2 * s->capt : 1024;
         size_t *t = realloc(s->tri, sizeof *t * 3 * cap);
@@ -192,8 +206,7 @@ static size_t vertex_of(vtable *t, soup *s, const double *p)
 static int read_stl_binary(const unsigned char *u, size_t len, soup *s, mp_error *err)
 {
     size_t nt = (len - 84) / 50;
-    if (nt > MP_MAX_MESH_TRIANGLES)
-        return mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %d", nt, MP_MAX_MESH_TRIANGLES);
+    if (nt > s->max_t) return mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %zu", nt, s->max_t);
     vtable t = {NULL, 0};
     s->tri = malloc(sizeof *s->tri * 3 * (nt ? nt : 1));
     s->capt = nt;
@@ -203,12 +216,12 @@ static int read_stl_binary(const unsigned char *u, size_t len, soup *s, mp_error
         for (int c = 0; rc == MP_OK && c < 3; c++) {
             double p[3] = {le_float(f + 12 * c), le_float(f + 12 * c + 4), le_float(f + 12 * c + 8)};
             size_t v = vertex_of(&t, s, p);
-            if (v == (size_t)-1) rc = MP_ENOMEM;
+            if (v == (size_t)-1) rc = s->nv >= s->max_v ? MP_ETOOLARGE : MP_ENOMEM;
             else s->tri[3 * k + (size_t)c] = v;
         }
     }
     free(t.slot);
-    if (rc != MP_OK) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+    if (rc != MP_OK) return grow_failed(s, err);
     s->nt = nt;
     return MP_OK;
 }
@@ -277,7 +290,7 @@ static int read_off(const char *p, size_t len, soup *s, mp_error *err)
         if (stage == 2) {
             double v[3];
             if (read_xyz(q, v)) return mp__seterr(err, MP_EMESH, "OFF: line %ld: a vertex needs x y z", no);
-            if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+            if (add_vertex(s, v)) return grow_failed(s, err);
             if (s->nv == nv) stage = 3;
             continue;
         }
@@ -292,7 +305,7 @@ static int read_off(const char *p, size_t len, soup *s, mp_error *err)
                 return mp__seterr(err, MP_EMESH, "OFF: line %ld: vertex index %llu of %llu vertices", no, id, nv);
             ids[k] = (size_t)id, e = f;
         }
-        if (add_face(s, ids, n)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+        if (add_face(s, ids, n)) return grow_failed(s, err);
         if (--nf == 0) break;
     }
     if (stage < 3 || s->nv != nv) return mp__seterr(err, MP_EMESH, "OFF: the file ends before its %llu vertices", nv);
@@ -311,7 +324,7 @@ static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
         if (q[0] == 'v' && (q[1] == ' ' || q[1] == '\t')) {
             double v[3];
             if (read_xyz(q + 1, v)) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a vertex needs x y z", no);
-            if (add_vertex(s, v)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+            if (add_vertex(s, v)) return grow_failed(s, err);
         } else if (q[0] == 'f' && (q[1] == ' ' || q[1] == '\t')) {
             size_t n = 0;
             char *e = q + 1;
@@ -329,7 +342,7 @@ static int read_obj(const char *p, size_t len, soup *s, mp_error *err)
                 e = f;
             }
             if (n < 3) return mp__seterr(err, MP_EMESH, "OBJ: line %ld: a face of %zu vertices", no, n);
-            if (add_face(s, ids, n)) return mp__seterr(err, MP_ENOMEM, "out of memory reading the mesh");
+            if (add_face(s, ids, n)) return grow_failed(s, err);
         }
     }
     return MP_OK;
@@ -408,7 +421,15 @@ const char *mp_mesh_size_warning(const mp_mesh *m, char *buf, size_t n)
 
 int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err)
 {
+    return mp_mesh_read_soup_within(data, len, format, NULL, out, err);
+}
+
+int mp_mesh_read_soup_within(const void *data, size_t len, const char *format, const mp_mesh_limits *lim,
+                             mp_mesh **out, mp_error *err)
+{
     *out = NULL;
+    size_t max_t = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES;
+    size_t max_v = lim && lim->max_vertices ? lim->max_vertices : max_t;
     if (!format) format = mp_mesh_sniff(data, len);
     if (!format || !strcmp(format, "svg"))
         return mp__seterr(err, MP_EMESH, "not a mesh: expected STL (binary or ASCII), OBJ or OFF");
@@ -430,12 +451,17 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
     int g = MP_GEOM_OK, rc = MP_OK;
     int binary = !strcmp(format, "stl") && len >= 84 && (!starts(data, len, "solid") || 84 + 50 * (unsigned long long)stl_count(u) == len);
     if (!strcmp(format, "3mf")) {
-        g = mp_geom_3mf_read(data, len, &m->xyz, &m->nv, &m->tri, &m->nt, &m->file_mm, &m->objects, msg, sizeof msg);
-        if (g == MP_GEOM_EFAIL) g = MP_GEOM_OK, rc = mp__seterr(err, MP_EMESH, "3mf: %s", msg);
+        mp_mesh_limits l = {max_t, max_v, lim ? lim->ctx : NULL};
+        rc = mp__mesh_3mf_read(data, len, &l, &m->xyz, &m->nv, &m->tri, &m->nt, &m->file_mm, &m->objects, err);
+        if (rc != MP_OK) {
+            mp_mesh_free(m);
+            return rc;
+        }
     } else if (!strcmp(format, "stl") && !binary) {
         g = mp_geom_mesh_read(data, len, format, &m->xyz, &m->nv, &m->tri, &m->nt, msg, sizeof msg);
     } else {
         soup sp = {0};
+        sp.max_v = max_v, sp.max_t = max_t;
         rc = binary ? read_stl_binary(u, len, &sp, err) : !strcmp(format, "off") ? read_off(data, len, &sp, err)
                                                                                  : read_obj(data, len, &sp, err);
         m->xyz = sp.xyz, m->nv = sp.nv, m->tri = sp.tri, m->nt = sp.nt;
@@ -451,8 +477,8 @@ int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh 
         rc = mp__seterr(err, MP_ENOMEM, "%s", msg);
     else if (g != MP_GEOM_OK) rc = mp__seterr(err, MP_EMESH, "%s: %s", format, msg);
     else if (rc == MP_OK && m->nt == 0) rc = mp__seterr(err, MP_EMESH, "%s: no triangles (an empty or truncated file?)", format);
-    else if (m->nt > MP_MAX_MESH_TRIANGLES)
-        rc = mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %d", m->nt, MP_MAX_MESH_TRIANGLES);
+    else if (m->nt > max_t)
+        rc = mp__seterr(err, MP_ETOOLARGE, "%zu triangles; the limit is %zu", m->nt, max_t);
     for (size_t i = 0; rc == MP_OK && i < 3 * m->nv; i++)
         if (!isfinite(m->xyz[i])) rc = mp__seterr(err, MP_ENONFINITE, "vertex %zu is not finite", i / 3);
     if (rc == MP_OK) {
@@ -559,13 +585,7 @@ static size_t clean_ring(mp_pt *p, size_t n, double eps)
     return n;
 }
 
-typedef struct loop {
-    size_t first, n;
-    double area; /* signed */
-    long parent; /* enclosing loop, -1 none */
-    int depth;
-    size_t poly; /* outer loops: polygon index */
-} loop;
+typedef mp__loop loop;
 
 static int by_area(const void *a, const void *b)
 {
@@ -573,18 +593,14 @@ static int by_area(const void *a, const void *b)
     return x > y ? -1 : x < y;
 }
 
-/* The loops of one cut into polygons with holes, by nesting. */
-static int nest(mp_slice *s, loop *L, size_t nl, mp_error *err)
+/* The loops of one cut into polygons with holes, by nesting (nest.h). */
+static int nest(mp_slice *s, loop *L, size_t nl, const mp_ctx *ctx, mp_error *err)
 {
     qsort(L, nl, sizeof *L, by_area);
+    int rc = mp__nest(s->pts, L, nl, ctx, err);
+    if (rc != MP_OK) return rc;
     size_t npoly = 0;
     for (size_t k = 0; k < nl; k++) {
-        L[k].parent = -1, L[k].depth = 0;
-        for (size_t j = k; j-- > 0;) /* the smallest loop around it: the last bigger one that holds a point */
-            if (mp__pt_in_ring(s->pts + L[j].first, L[j].n, s->pts[L[k].first])) {
-                L[k].parent = (long)j, L[k].depth = L[j].depth + 1;
-                break;
-            }
         if (L[k].depth % 2 == 0) L[k].poly = npoly++;
         else s->holes++;
     }
@@ -677,7 +693,7 @@ static int unite_if_crossed(mp_slice *s, mp_error *err)
     return MP_OK;
 }
 
-int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *err)
+int mp_mesh_slice(const mp_mesh *m, int axis, double z, const mp_ctx *ctx, mp_slice *s, mp_error *err)
 {
     memset(s, 0, sizeof *s);
     s->layer.z = z, s->layer.has_z = 1;
@@ -709,8 +725,7 @@ int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *e
     size_t *joff = NULL, nj = 0;
     if (rc == MP_OK && nopen) { /* the gaps of a cut that did not close, joined (repair.h) */
         double close = MP_REPAIR_CLOSE * hypot(box[2] - box[0], box[3] - box[1]);
-        if (mp__repair_join(xy, off, open, nlines, close, &jxy, &joff, &nj, &s->gaps_closed, &s->open_dropped))
-            rc = mp__seterr(err, MP_ENOMEM, "out of memory closing the layer's gaps");
+        rc = mp__repair_join(xy, off, open, nlines, close, ctx, &jxy, &joff, &nj, &s->gaps_closed, &s->open_dropped, err);
         loop *L2 = rc == MP_OK ? realloc(L, sizeof *L * (nlines + nj + 1)) : NULL;
         mp_pt *p2 = rc == MP_OK ? realloc(s->pts, sizeof *p2 * (npts + 1)) : NULL;
         if (L2) L = L2;
@@ -722,7 +737,7 @@ int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *s, mp_error *e
                             "there wider than %.3g mm (%g%% of the section), also cut %g away", z,
                             xy[2 * off[first_open]], xy[2 * off[first_open] + 1], close, 100 * MP_REPAIR_CLOSE, at - z);
     }
-    if (rc == MP_OK) rc = nest(s, L, nl, err);
+    if (rc == MP_OK) rc = nest(s, L, nl, ctx, err);
     if (rc == MP_OK) rc = unite_if_crossed(s, err);
     free(xy), free(off), free(open), free(L), free(jxy), free(joff);
     if (rc != MP_OK) {

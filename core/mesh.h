@@ -43,12 +43,27 @@ const char *mp_mesh_sniff(const void *data, size_t len);
 int mp_mesh_read(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err);
 void mp_mesh_free(mp_mesh *m);
 
+/* What reading a mesh may cost, checked while the soup grows (never
+ * after): triangles (a 3MF's components and build items expanded),
+ * vertices (a 3MF's parsed, and its expanded), and ctx's cancel and
+ * deadline.  Zeros are the defaults: MP_MAX_MESH_TRIANGLES, and as many
+ * vertices as triangles. */
+typedef struct mp_mesh_limits {
+    size_t max_triangles;
+    size_t max_vertices;
+    const mp_ctx *ctx; /* may be NULL */
+} mp_mesh_limits;
+
 /* mp_mesh_read in two steps, so that a caller can check the triangles and
  * the extent (and so the layer count) before the costly part: read_soup
  * reads the triangles (codes as mp_mesh_read but MP_EMESHOPEN); prepare
  * builds the slicer (the mesh and its AABB tree; MP_EMESHOPEN when not
  * closed) and frees the soup.  Slicing needs a prepared mesh. */
 int mp_mesh_read_soup(const void *data, size_t len, const char *format, mp_mesh **out, mp_error *err);
+/* The same within lim (NULL: the defaults); MP_ETOOLARGE the moment a
+ * budget is crossed, MP_ECANCELED / MP_EDEADLINE when lim->ctx says. */
+int mp_mesh_read_soup_within(const void *data, size_t len, const char *format, const mp_mesh_limits *lim,
+                             mp_mesh **out, mp_error *err);
 int mp_mesh_prepare(mp_mesh *m, mp_error *err);
 
 size_t mp_mesh_triangles(const mp_mesh *m);
@@ -113,8 +128,10 @@ int mp_mesh_open(const mp_mesh *m);
 
 /* The layer at height z along axis (coordinates in the plane: y, z for x;
  * z, x for y; x, y for z).  MP_OK (possibly empty), MP_EMESHOPEN when the
- * cut does not close, MP_ENOMEM, MP_EGEOM. */
-int mp_mesh_slice(const mp_mesh *m, int axis, double z, mp_slice *out, mp_error *err);
+ * cut does not close, MP_ENOMEM, MP_EGEOM; MP_ECANCELED / MP_EDEADLINE
+ * when ctx (may be NULL) asks to stop: the repair and the nesting check
+ * it as they go. */
+int mp_mesh_slice(const mp_mesh *m, int axis, double z, const mp_ctx *ctx, mp_slice *out, mp_error *err);
 void mp_slice_clear(mp_slice *s);
 
 #endif

@@ -32,19 +32,113 @@ static double dist(const double *xy, size_t a, size_t b)
     return hypot(xy[2 * a] - xy[2 * b], xy[2 * a + 1] - xy[2 * b + 1]);
 }
 
-/* The unused open polyline whose one end is nearest to point `at`: its
- * index (nlines when none within close), *rev when it is its last point. */
-static size_t nearest_end(const double *xy, const size_t *off, const int *open, const char *used, size_t nlines,
-                          size_t at, double close, int *rev)
+/* --- the ends of the open polylines in a grid of cells at least `close`
+ * wide, so that a query looks at the 3 x 3 cells around a point; a used
+ * polyline's ends are dropped from their cells as queries pass them --- */
+
+typedef struct ends {
+    double x0, y0, cell;
+    size_t nx, ny;
+    size_t *start;   /* cell c holds entries start[c] .. start[c] + count[c] - 1 */
+    size_t *count;
+    size_t *entry;   /* 2 k: polyline k's first point, 2 k + 1: its last */
+} ends;
+
+static void ends_free(ends *g)
 {
-    size_t best = nlines;
+    free(g->start), free(g->count), free(g->entry);
+}
+
+static size_t cell_of(const ends *g, double x, double y)
+{
+    double fx = (x - g->x0) / g->cell, fy = (y - g->y0) / g->cell;
+    size_t cx = fx <= 0 ? 0 : fx >= (double)(g->nx - 1) ? g->nx - 1 : (size_t)fx;
+    size_t cy = fy <= 0 ? 0 : fy >= (double)(g->ny - 1) ? g->ny - 1 : (size_t)fy;
+    return cy * g->nx + cx;
+}
+
+static size_t end_point(const size_t *off, size_t e)
+{
+    return e % 2 ? off[e / 2 + 1] - 1 : off[e / 2];
+}
+
+static int joinable(const size_t *off, const int *open, size_t k)
+{
+    return open[k] && off[k + 1] - off[k] >= 2;
+}
+
+/* The grid of the joinable polylines' ends (about one cell per end). */
+static int ends_build(ends *g, const double *xy, const size_t *off, const int *open, size_t nlines, double close)
+{
+    memset(g, 0, sizeof *g);
+    double x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+    size_t n = 0;
+    g->x0 = g->y0 = HUGE_VAL;
+    for (size_t k = 0; k < nlines; k++)
+        for (int e = 0; joinable(off, open, k) && e < 2; e++, n++) {
+            const double *p = xy + 2 * end_point(off, 2 * k + (size_t)e);
+            g->x0 = fmin(g->x0, p[0]), g->y0 = fmin(g->y0, p[1]), x1 = fmax(x1, p[0]), y1 = fmax(y1, p[1]);
+        }
+    double w = n ? fmax(x1 - g->x0, y1 - g->y0) : 0;
+    g->cell = fmax(close, w / (sqrt((double)n) + 1));
+    if (!(g->cell > 0)) g->cell = 1;
+    g->nx = n ? (size_t)((x1 - g->x0) / g->cell) + 1 : 1, g->ny = n ? (size_t)((y1 - g->y0) / g->cell) + 1 : 1;
+    size_t nc = g->nx * g->ny;
+    g->start = calloc(nc + 1, sizeof *g->start), g->count = calloc(nc, sizeof *g->count);
+    g->entry = malloc(sizeof *g->entry * (n ? n : 1));
+    if (!g->start || !g->count || !g->entry) return -1;
+    for (size_t k = 0; k < nlines; k++)
+        for (size_t e = 2 * k; joinable(off, open, k) && e < 2 * k + 2; e++)
+            g->count[cell_of(g, xy[2 * end_point(off, e)], xy[2 * end_point(off, e) + 1])]++;
+    for (size_t c = 0; c < nc; c++) g->start[c + 1] = g->start[c] + g->count[c], g->count[c] = 0;
+    for (size_t k = 0; k < nlines; k++) /* (in polyline order within a cell) */
+        for (size_t e = 2 * k; joinable(off, open, k) && e < 2 * k + 2; e++) {
+            size_t c = cell_of(g, xy[2 * end_point(off, e)], xy[2 * end_point(off, e) + 1]);
+            g->entry[g->start[c] + g->count[c]++] = e;
+        }
+    return 0;
+}
+
+/* 1 when the end (polyline k, its first point or not) at distance d
+ * beats the best so far (best == nlines: none yet, bd = close) as a scan
+ * of the polylines in order would have it: a first point qualifies at
+ * exactly close, a last one only under it; at a tie a first point wins
+ * over a last one, the latest first point, the earliest last point. */
+static int beats(double d, size_t k, int first, double bd, size_t best, int best_first, size_t nlines)
+{
+    if (d != bd) return d < bd;
+    if (best == nlines) return first;
+    if (first != best_first) return first;
+    return first ? k > best : k < best;
+}
+
+/* The unused open polyline whose one end is nearest to point `at`: its
+ * index (nlines when none within close), *rev when it is its last point
+ * (ties as beats() has them, but an end at distance 0 is taken at once). */
+static size_t nearest_end(ends *g, const double *xy, const size_t *off, const char *used, size_t nlines, size_t at,
+                          double close, int *rev)
+{
+    size_t best = nlines, cx = cell_of(g, xy[2 * at], xy[2 * at + 1]), cy = cx / g->nx;
     double bd = close;
-    for (size_t k = 0; k < nlines; k++) {
-        if (!open[k] || used[k] || off[k + 1] - off[k] < 2) continue;
-        double a = dist(xy, at, off[k]), b = dist(xy, at, off[k + 1] - 1);
-        if (a <= bd) bd = a, best = k, *rev = 0;
-        if (b < bd) bd = b, best = k, *rev = 1;
-    }
+    cx %= g->nx;
+    for (size_t y = cy ? cy - 1 : 0; y <= cy + 1 && y < g->ny; y++)
+        for (size_t x = cx ? cx - 1 : 0; x <= cx + 1 && x < g->nx; x++) {
+            size_t c = y * g->nx + x, *e = g->entry + g->start[c];
+            for (size_t i = 0; i < g->count[c];) {
+                size_t k = e[i] / 2;
+                if (used[k]) { /* dropped from the cell (its order does not matter: beats() decides) */
+                    e[i] = e[--g->count[c]];
+                    continue;
+                }
+                double d = dist(xy, at, end_point(off, e[i]));
+                int first = e[i] % 2 == 0;
+                if (beats(d, k, first, bd, best, !*rev, nlines)) {
+                    bd = d, best = k, *rev = !first;
+                    if (d == 0) return best; /* (nothing is nearer) */
+                }
+                i++;
+            }
+        }
     return best;
 }
 
@@ -65,47 +159,61 @@ static int emit(const double *xy, const chain *c, chain *pts, chain *offs)
     return push(offs, pts->n);
 }
 
+/* Polyline k grown into a chain as far as its ends join others, then
+ * emitted when it closes; 0, -1 when memory runs out. */
+static int grow_chain(ends *g, const double *xy, const size_t *off, char *used, size_t nlines, size_t k, double close,
+                      chain *c, chain *pts, chain *offs, size_t *joined, size_t *dropped)
+{
+    int rc = 0;
+    used[k] = 1, c->n = 0;
+    for (size_t i = off[k]; rc == 0 && i < off[k + 1]; i++) rc = push(c, i);
+    for (;;) {
+        int rev = 0;
+        size_t j = c->n ? nearest_end(g, xy, off, used, nlines, c->p[c->n - 1], close, &rev) : nlines;
+        double self = c->n >= 3 ? dist(xy, c->p[0], c->p[c->n - 1]) : HUGE_VAL;
+        if (rc || (j == nlines && self > close)) { /* no end near: it closes on its own chord, or not at all */
+            if (rc == 0 && c->n >= 3 && self <= MP_REPAIR_CHORD * length(xy, c)) {
+                rc = emit(xy, c, pts, offs);
+                *joined += 1;
+            } else {
+                *dropped += rc == 0;
+            }
+            return rc;
+        }
+        if (j == nlines || self <= dist(xy, c->p[c->n - 1], rev ? off[j + 1] - 1 : off[j])) { /* it closes */
+            *joined += 1;
+            return emit(xy, c, pts, offs);
+        }
+        used[j] = 1, *joined += 1;
+        for (size_t i = 0; rc == 0 && i < off[j + 1] - off[j]; i++) rc = push(c, rev ? off[j + 1] - 1 - i : off[j] + i);
+    }
+}
+
 int mp__repair_join(const double *xy, const size_t *off, const int *open, size_t nlines, double close,
-                    double **lxy, size_t **loff, size_t *nloops, size_t *joined, size_t *dropped)
+                    const mp_ctx *ctx, double **lxy, size_t **loff, size_t *nloops, size_t *joined, size_t *dropped,
+                    mp_error *err)
 {
     char *used = calloc(nlines ? nlines : 1, 1);
     chain c = {0}, pts = {0}, offs = {0};
-    int rc = used && !push(&offs, 0) ? 0 : -1;
-    *joined = *dropped = 0;
-    for (size_t k = 0; rc == 0 && k < nlines; k++) {
+    ends g;
+    memset(&g, 0, sizeof g);
+    int oom = !used || push(&offs, 0) || ends_build(&g, xy, off, open, nlines, close), rc = MP_OK;
+    *joined = *dropped = 0, *lxy = NULL, *loff = NULL, *nloops = 0;
+    for (size_t k = 0; !oom && rc == MP_OK && k < nlines; k++) {
         if (!open[k] || used[k]) continue;
-        used[k] = 1, c.n = 0;
-        for (size_t i = off[k]; rc == 0 && i < off[k + 1]; i++) rc = push(&c, i);
-        for (;;) {
-            int rev = 0;
-            size_t j = c.n ? nearest_end(xy, off, open, used, nlines, c.p[c.n - 1], close, &rev) : nlines;
-            double self = c.n >= 3 ? dist(xy, c.p[0], c.p[c.n - 1]) : HUGE_VAL;
-            if (rc || (j == nlines && self > close)) { /* no end near: it closes on its own chord, or not at all */
-                if (rc == 0 && c.n >= 3 && self <= MP_REPAIR_CHORD * length(xy, &c)) {
-                    rc = emit(xy, &c, &pts, &offs);
-                    *joined += 1;
-                } else {
-                    *dropped += rc == 0;
-                }
-                break;
-            }
-            if (j == nlines || self <= dist(xy, c.p[c.n - 1], rev ? off[j + 1] - 1 : off[j])) { /* it closes */
-                rc = emit(xy, &c, &pts, &offs);
-                *joined += 1;
-                break;
-            }
-            used[j] = 1, *joined += 1;
-            for (size_t i = 0; rc == 0 && i < off[j + 1] - off[j]; i++) rc = push(&c, rev ? off[j + 1] - 1 - i : off[j] + i);
-        }
+        if (k % 256 == 0 && (rc = mp__interrupted(ctx, err)) != MP_OK) break;
+        oom = grow_chain(&g, xy, off, used, nlines, k, close, &c, &pts, &offs, joined, dropped) != 0;
     }
-    *lxy = rc == 0 ? malloc(sizeof **lxy * 2 * (pts.n ? pts.n : 1)) : NULL;
+    *lxy = !oom && rc == MP_OK ? malloc(sizeof **lxy * 2 * (pts.n ? pts.n : 1)) : NULL;
     if (*lxy)
         for (size_t i = 0; i < pts.n; i++) (*lxy)[2 * i] = xy[2 * pts.p[i]], (*lxy)[2 * i + 1] = xy[2 * pts.p[i] + 1];
     *loff = *lxy ? offs.p : NULL;
     *nloops = *lxy ? offs.n - 1 : 0;
     if (!*lxy) free(offs.p);
     free(used), free(c.p), free(pts.p);
-    return *lxy ? 0 : -1;
+    ends_free(&g);
+    if (rc != MP_OK) return rc;
+    return *lxy ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory closing the layer's gaps");
 }
 
 int mp__repair_crossing(int code)

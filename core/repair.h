@@ -33,9 +33,12 @@
  * closed loops as above: *loops gets the loops (malloc'ed, same layout,
  * the closing point not repeated: *nloops of them, *lxy their points),
  * *joined the gaps closed and *dropped the chains that could not close.
- * 0, or -1 when memory runs out. */
+ * The ends are found through a grid (time about linear in the ends), and
+ * ctx's cancel and deadline are checked as the chains grow.  MP_OK,
+ * MP_ENOMEM, MP_ECANCELED or MP_EDEADLINE (err set). */
 int mp__repair_join(const double *xy, const size_t *off, const int *open, size_t nlines, double close,
-                    double **lxy, size_t **loff, size_t *nloops, size_t *joined, size_t *dropped);
+                    const mp_ctx *ctx, double **lxy, size_t **loff, size_t *nloops, size_t *joined, size_t *dropped,
+                    mp_error *err);
 
 /* 1 if code is one a union repairs. */
 int mp__repair_crossing(int code);

@@ -44,8 +44,10 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_
         mp_slice s;
         mp_error e;
         row->z = z[k];
-        row->code = mp_mesh_slice(m, axis, z[k], &s, &e);
+        row->code = mp_mesh_slice(m, axis, z[k], ctx, &s, &e);
         if (row->code == MP_ENOMEM) return mp_error_set(err, MP_ENOMEM, "out of memory slicing the mesh");
+        if (row->code == MP_ECANCELED || row->code == MP_EDEADLINE)
+            return mp_error_set(err, row->code, "%s while slicing the mesh (layer %zu of %zu)", e.msg, k, nz);
         if (row->code != MP_OK) {
             snprintf(row->msg, sizeof row->msg, "%s", e.msg);
             row->decided = 1, p->ndecided++;
@@ -108,7 +110,7 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
 {
     const json_t *doc = r->slicing, *fmt = json_object_get(doc, "mesh_format"), *ax = json_object_get(doc, "axis");
     const char *format = fmt ? json_string_value(fmt) : mp_mesh_sniff(r->mesh, r->mesh_len);
-    int axis = ax ? json_string_value(ax)[0] - 'x' : MP_AXIS_Z, rc;
+    int axis = ax ? json_string_value(ax)[0] - 'x' : MP_AXIS_Z, rc = MP_OK;
     mp_mesh *m = NULL;
     mp_proto_part *p = NULL;
     if (!format)
@@ -117,13 +119,13 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
         rc = mp_error_set(err, MP_EMESH, "the mesh is an SVG picture, not STL, OBJ or OFF");
     else if (!(p = calloc(1, sizeof *p)))
         rc = mp_error_set(err, MP_ENOMEM, "out of memory");
-    else
-        rc = mp_mesh_read_soup(r->mesh, r->mesh_len, format, &m, err);
+    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
+    mp_mesh_limits ml = {most, most, ctl ? ctl->ctx : NULL}; /* (checked while the soup grows) */
+    if (p) rc = mp_mesh_read_soup_within(r->mesh, r->mesh_len, format, &ml, &m, err);
     free(r->mesh); /* read: its bytes go back before the costly part */
     r->mesh = NULL;
     if (p) snprintf(p->format, sizeof p->format, "%s", format), r->part = p, r->multi = 1;
     if (p) p->wait_s = r->params.robot.wait, p->team = r->team;
-    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
     if (rc == MP_OK && (p->triangles = mp_mesh_triangles(m)) > most)
         rc = mp_error_set(err, MP_ETOOLARGE, "the mesh has %zu triangles; the limit is %zu", p->triangles, most);
     if (rc == MP_OK) rc = place(doc, m, axis, p, err);

@@ -458,7 +458,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
         memset(j, 0, sizeof *j);
         snprintf(j->name, sizeof j->name, "%.40s_%04zu", base, k);
         j->z = z[k], j->has_z = 1;
-        j->code = mp_mesh_slice(*keep, c->axis, z[k], &j->slice, &err);
+        j->code = mp_mesh_slice(*keep, c->axis, z[k], NULL, &j->slice, &err);
         if (j->code != MP_OK) snprintf(j->msg, sizeof j->msg, "%s", err.msg);
         j->layer = &j->slice.layer, j->area = j->slice.area, j->regions = j->slice.layer.npolys, j->holes = j->slice.holes;
     }

@@ -179,7 +179,7 @@ static void mesh_table(const char *path)
         mp_mesh_range(m, MP_AXIS_Z, &lo, &hi);
         for (int k = 0; k < LAYERS; k++) {
             mp_slice_clear(&sl[k]);
-            mp_mesh_slice(m, MP_AXIS_Z, lo + (hi - lo) * (k + 0.5) / LAYERS, &sl[k], &err);
+            mp_mesh_slice(m, MP_AXIS_Z, lo + (hi - lo) * (k + 0.5) / LAYERS, NULL, &sl[k], &err);
         }
         t[r] = now_ms() - t0;
     }

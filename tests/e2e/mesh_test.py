@@ -623,6 +623,106 @@ def a_3mf_file_like_the_same_part_as_stl():
         assert d.stop() == 0
 
 
+def write_zip_3mf(path, model):
+    """A 3MF package holding the model text as its root part."""
+    import zipfile
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("_rels/.rels", '<?xml version="1.0"?><Relationships xmlns="http://schemas.openxmlformats.org/package/'
+                   '2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="r0" Type="http://schemas.microsoft.com/'
+                   '3dmanufacturing/2013/01/3dmodel"/></Relationships>')
+        z.writestr("3D/3dmodel.model", model)
+
+
+CUBE_3MF = ('<object id="1" type="model"><mesh><vertices>' +
+            "".join('<vertex x="%d" y="%d" z="%d"/>' % (x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)) +
+            '</vertices><triangles>' +
+            "".join('<triangle v1="%d" v2="%d" v3="%d"/>' % t for t in
+                    [(0, 2, 3), (0, 3, 1), (4, 5, 7), (4, 7, 6), (0, 1, 5), (0, 5, 4), (2, 6, 7), (2, 7, 3), (0, 4, 6),
+                     (0, 6, 2), (1, 3, 7), (1, 7, 5)]) + '</triangles></mesh></object>')
+
+
+def model(body, build='<item objectid="1"/>'):
+    return ('<?xml version="1.0" encoding="UTF-8"?><model unit="millimeter" xmlns="http://schemas.microsoft.com/'
+            '3dmanufacturing/core/2015/02"><resources>%s</resources><build>%s</build></model>' % (body, build))
+
+
+@test
+def hostile_3mf_is_refused_as_it_grows():
+    """The 3MF reader's budgets (core/mesh_3mf.h): a component bomb of 10^6
+    cubes in about a kilobyte is refused before anything is expanded;
+    vertices past the limit are refused while they are read; cycles, deep
+    nesting, a DOCTYPE and dangling ids are named."""
+    levels = "".join('<object id="%d" type="model"><components>%s</components></object>' %
+                     (k + 2, '<component objectid="%d" transform="1 0 0 0 1 0 0 0 1 %d 0 0"/>' % (k + 1, 0) * 10)
+                     for k in range(6))
+    bomb = os.path.join(T, "bomb.3mf")
+    write_zip_3mf(bomb, model(CUBE_3MF + levels, '<item objectid="7"/>'))
+    size = os.path.getsize(bomb)
+    t0 = time.time()
+    r = part(bomb, "-o", os.path.join(T, "bomb"))
+    took = time.time() - t0
+    print("  a %d-byte component bomb (10^6 cubes, 1.2e7 triangles): exit %d in %.0f ms" % (size, r.returncode, 1000 * took))
+    assert size < 2000 and r.returncode == 2 and "too_large: 3mf: the build places 12000000 triangles; the limit is" \
+        in r.stderr, r.stderr
+    cases = [
+        (CUBE_3MF + '<object id="2"><components><component objectid="3"/></components></object>'
+         '<object id="3"><components><component objectid="2"/></components></object>', '<item objectid="2"/>',
+         "contains itself"),
+        ("".join('<object id="%d"><components><component objectid="%d"/></components></object>' % (k + 2, k + 1)
+                 for k in range(20)) + CUBE_3MF, '<item objectid="21"/>', "nest deeper than 16 levels"),
+        (CUBE_3MF, '<item objectid="9"/>', "build item 1 names object 9"),
+        (CUBE_3MF.replace('v3="3"', 'v3="8"', 1), '<item objectid="1"/>', "triangle 0: v3 names no vertex of its 8"),
+    ]
+    for k, (body, build, want) in enumerate(cases):
+        path = os.path.join(T, "bad%d.3mf" % k)
+        write_zip_3mf(path, model(body, build))
+        r = part(path, "-o", os.path.join(T, "bad%d" % k))
+        assert r.returncode == 2 and "invalid_mesh: 3mf: " in r.stderr and want in r.stderr, (want, r.stderr)
+    doc = os.path.join(T, "doctype.3mf")
+    write_zip_3mf(doc, '<?xml version="1.0"?><!DOCTYPE lol [<!ENTITY a "aaaa">]>' + model(CUBE_3MF)[21:])
+    r = part(doc, "-o", os.path.join(T, "doc"))
+    assert r.returncode == 2 and "DOCTYPE" in r.stderr, r.stderr
+    # vertices never used, past the daemon's limit: refused while read (the limit is max_mesh_triangles)
+    unused = os.path.join(T, "unused.3mf")
+    write_zip_3mf(unused, model(CUBE_3MF.replace("</vertices>", '<vertex x="0" y="0" z="0"/>' * 200000 + "</vertices>")))
+    d = Daemon("--max-mesh-triangles", "1000", path=os.path.join(BIN, "medialpartd"))
+    try:
+        code, body = curl("http://127.0.0.1:%d/v1/parts?layer_height=0.5" % d.ports["http"], "--data-binary", "@" + unused,
+                          "-H", "Content-Type: model/3mf")
+        assert code == 413 and "more than 1000 vertices" in body.decode(), (code, body[:300])
+        code, body = curl("http://127.0.0.1:%d/v1/parts?layer_height=0.5" % d.ports["http"], "--data-binary", "@" + bomb,
+                          "-H", "Content-Type: model/3mf")
+        assert code == 413 and "the build places 12000000 triangles" in body.decode(), (code, body[:300])
+    finally:
+        assert d.stop() == 0
+
+
+@test
+def a_real_3mf_reads_as_its_own_xml_says():
+    """lib3mf's own example (Debian's lib3mf-doc: Helix.3mf) against the
+    same mesh read from its XML by Python and written as OFF: the same
+    layers."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+    src = "/usr/share/doc/lib3mf-dev/examples/Files/Helix.3mf"
+    root = ET.fromstring(zipfile.ZipFile(src).read("3D/3dmodel.model"))
+    ns = {"m": "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"}
+    vs = [tuple(float(v.get(k)) for k in "xyz") for v in root.iterfind(".//m:vertex", ns)]
+    ts = [tuple(int(t.get(k)) for k in ("v1", "v2", "v3")) for t in root.iterfind(".//m:triangle", ns)]
+    off = os.path.join(T, "helix.off")
+    with open(off, "w") as f:
+        f.write("OFF\n%d %d 0\n" % (len(vs), len(ts)))
+        f.writelines("%r %r %r\n" % tuple(float(struct.unpack("f", struct.pack("f", c))[0]) for c in v) for v in vs)
+        f.writelines("3 %d %d %d\n" % t for t in ts)
+    a = part(src, "-o", os.path.join(T, "helix3"), "--layer-height", "4", *FAST)
+    b = part(off, "-o", os.path.join(T, "helixo"), "--layer-height", "4", *FAST)
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    la = json.load(open(os.path.join(T, "helix3", "summary.json")))["layers"]
+    lb = json.load(open(os.path.join(T, "helixo", "summary.json")))["layers"]
+    assert len(vs) == 252 and len(ts) == 500 and len(la) == len(lb) > 5
+    assert [(l["area"], l["parts"], l["robots"]) for l in la] == [(l["area"], l["parts"], l["robots"]) for l in lb]
+
+
 @test
 def cgal_dirty_meshes_are_repaired():
     """CGAL's pig.stl (open: 1,296 edges with one triangle) is cut with its

@@ -19,7 +19,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         double lo, hi;
         mp_mesh_range(m, MP_AXIS_Z, &lo, &hi);
         mp_slice s;
-        if (mp_mesh_slice(m, MP_AXIS_Z, (lo + hi) / 2, &s, &err) == MP_OK) mp_slice_clear(&s);
+        if (mp_mesh_slice(m, MP_AXIS_Z, (lo + hi) / 2, NULL, &s, &err) == MP_OK) mp_slice_clear(&s);
         mp_mesh_free(m);
     }
     return 0;
