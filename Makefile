@@ -170,18 +170,13 @@ $(DAEMON): $(SERVER_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
 	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson $(LDLIBS)
 
-# Allocation-failure injection: the allocators wrapped at link time.
-OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=_Znwm,--wrap=_Znam,--wrap=_ZdlPvm,--wrap=_ZdaPv,--wrap=_ZdlPv
-# Clipper is a shared library: blocks it allocates would be freed by the
-# wrapped allocators and the other way round, so the test links the clip
-# wrapper as a shared object of its own, outside the injection.
-$(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) \
-  $(filter-out %/geom_clip.o,$(CORE_OBJS)) $(BUILD)/tests/libmpclip.so
-	$(CXX) $(SAN_LD) $(OOM_WRAP) -Wl,-rpath,'$$ORIGIN' -o $@ $^ -lcmocka -ljansson $(LDLIBS)
-
-$(BUILD)/tests/libmpclip.so: $(BUILD)/core/geom_clip.o
-	@mkdir -p $(@D)
-	$(CXX) $(SAN_LD) -shared -Wl,-soname,libmpclip.so -o $@ $^ -lpolyclipping
+# Allocation-failure injection: the C allocators wrapped at link time, the
+# C++ ones replaced (tests/unit/oom_new.cpp), so that it reaches every
+# allocation: ours, zlib's (through the core's malloc), CGAL's and
+# Clipper's (a shared library, whose operator new is the executable's).
+OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free
+$(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PROTO_LIB) $(CORE_OBJS)
+	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
 
 $(BUILD)/tests/unit/%.o: tests/unit/%.cpp
 	@mkdir -p $(@D)

@@ -91,8 +91,9 @@ int put(const PolyTree &tree, mp_geom_polys *out)
 }
 
 /* Clipper's Execute swallows every exception, std::bad_alloc included,
- * and returns false.  So a failed run is tried once more; if it fails
- * again and a small allocation fails too, it was memory. */
+ * and returns false (ClipperOffset's Execute returns nothing: its result
+ * is then empty).  So a failed run is tried once more; if it fails again
+ * and a small allocation fails too, it was memory. */
 template <class F> int execute(F run, PolyTree &tree, char *msg, size_t msglen, const char *what)
 {
     if (run(tree)) return MP_GEOM_OK;
@@ -197,6 +198,13 @@ extern "C" int mp_geom_offset(const mp_geom_polys *in, double delta, mp_geom_pol
             }
             PolyTree tree;
             co.Execute(tree, delta);
+            if (tree.Total() == 0 && in->nrings) { /* swallowed or real: the guard's retry and probe */
+                tree.Clear();
+                co.Execute(tree, delta);
+                void *probe = tree.Total() ? nullptr : std::malloc(1 << 16);
+                std::free(probe);
+                if (tree.Total() == 0 && !probe) throw std::bad_alloc();
+            }
             return put(tree, out);
         },
         msg, msglen, "offsetting a cell");
