@@ -171,6 +171,16 @@ int mp_proto_layer_parse(const char *buf, size_t len, mp_proto_layer **out, mp_e
     return rc;
 }
 
+size_t mp_proto_layer_bytes(const mp_proto_layer *l)
+{
+    size_t n = sizeof *l + sizeof *l->polys * l->view.npolys;
+    for (size_t p = 0; p < l->view.npolys; p++) {
+        n += sizeof *l->rings * l->view.polys[p].nrings;
+        for (size_t r = 0; r < l->view.polys[p].nrings; r++) n += sizeof *l->pts * l->view.polys[p].rings[r].n;
+    }
+    return n;
+}
+
 int mp_proto_layer_copy(const mp_layer_in *in, mp_proto_layer **out)
 {
     size_t nr = 0, np = 0;

@@ -30,6 +30,10 @@ int mp_proto_layer_from_json(const json_t *doc, const char *where, mp_proto_laye
 /* The layer as the core's input view; valid while the layer lives. */
 const mp_layer_in *mp_proto_layer_view(const mp_proto_layer *l);
 
+/* The bytes the layer holds (its points, rings and polygons): what a
+ * queued layer costs the daemon's budget. */
+size_t mp_proto_layer_bytes(const mp_proto_layer *l);
+
 /* A deep copy of a core layer view (a mesh slice): 0, or -1 when memory
  * runs out. */
 int mp_proto_layer_copy(const mp_layer_in *in, mp_proto_layer **out);

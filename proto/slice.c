@@ -27,11 +27,18 @@ static int interrupted(const mp_ctx *ctx, size_t k, size_t n, mp_error *err)
     return rc == MP_OK ? MP_OK : mp_error_set(err, rc, "%s while slicing the mesh (layer %zu of %zu)", e.msg, k, n);
 }
 
-/* Cuts m at every height into r's layers and p's rows, checking ctx
- * between layers. */
-static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_ctx *ctx, mp_proto_request *r,
-               mp_proto_part *p, mp_error *err)
+/* ctl's charge for bytes (MP_OK when there is none). */
+static int ctx_charge(const mp_proto_slice_ctl *ctl, size_t bytes, const char *what, mp_error *err)
 {
+    return ctl && ctl->charge ? ctl->charge(ctl->charge_user, bytes, what, err) : MP_OK;
+}
+
+/* Cuts m at every height into r's layers and p's rows, checking ctx
+ * between layers and charging the sections to cctl. */
+static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_proto_slice_ctl *cctl,
+               mp_proto_request *r, mp_proto_part *p, mp_error *err)
+{
+    const mp_ctx *ctx = cctl ? cctl->ctx : NULL;
     p->rows = calloc(nz ? nz : 1, sizeof *p->rows);
     p->job_row = calloc(nz ? nz : 1, sizeof *p->job_row);
     r->layers = calloc(nz ? nz : 1, sizeof *r->layers);
@@ -61,6 +68,8 @@ static int cut(const mp_mesh *m, int axis, const double *z, size_t nz, const mp_
         } else {
             s.layer.z = z[k], s.layer.has_z = 1;
             rc = copy_layer(&s, &r->layers[r->nlayers], err);
+            if (rc == MP_OK && ctx_charge(cctl, mp_proto_layer_bytes(r->layers[r->nlayers]), "the sections", err) != MP_OK)
+                mp_proto_layer_free(r->layers[r->nlayers]), r->layers[r->nlayers] = NULL, rc = err->code;
             if (rc != MP_OK) {
                 mp_slice_clear(&s);
                 return rc;
@@ -131,8 +140,11 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
     if (rc == MP_OK) rc = place(doc, m, axis, p, err);
     double *z = rc == MP_OK ? heights(doc, m, axis, lim, ctl, &nz, err) : NULL;
     if (rc == MP_OK && !z) rc = err->code;
+    char what[96];
+    snprintf(what, sizeof what, "slicing %zu triangles", p ? p->triangles : 0);
+    if (rc == MP_OK) rc = ctx_charge(ctl, p->triangles * MP_MESH_SLICER_BYTES, what, err);
     if (rc == MP_OK) rc = mp_mesh_prepare(m, err);
-    if (rc == MP_OK) rc = cut(m, axis, z, nz, ctl ? ctl->ctx : NULL, r, p, err);
+    if (rc == MP_OK) rc = cut(m, axis, z, nz, ctl, r, p, err);
     free(z);
     mp_mesh_free(m);
     json_decref(r->slicing);

@@ -15,7 +15,18 @@ typedef struct mp_proto_slice_ctl {
     const mp_ctx *ctx;      /* cancel and deadline (checked between layers); may be NULL */
     size_t queue_capacity;  /* jobs the queue holds: more layers are MP_ETOOLARGE; 0 = no check */
     size_t queue_free;      /* room in it now: more layers are MP_EBUSY */
+    /* Asked before memory is taken beyond the soup (the slicer: about
+     * MP_MESH_SLICER_BYTES a triangle; then each section's points): MP_OK,
+     * or a code (busy, too_large) with err that stops the slicing.  NULL:
+     * nothing asked. */
+    int (*charge)(void *user, size_t bytes, const char *what, mp_error *err);
+    void *charge_user;
 } mp_proto_slice_ctl;
+
+/* What the slicer of a mesh costs a triangle (its surface mesh and AABB
+ * tree, with the soup while it is built): 570 B measured on a 307,200-
+ * triangle STL (peak RSS), rounded up. */
+#define MP_MESH_SLICER_BYTES 600
 
 /* Slices r's mesh (r->mesh, from mp_proto_request_parse or
  * mp_proto_part_request) into r->layers and r->part, checking before the

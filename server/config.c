@@ -37,7 +37,7 @@ static const option table[] = {
     L(max_http_connections, 256, 1, 100000, "HTTP connections at once (same rule)"),
     L(max_layers, 10000, 1, 1000000, "layers in one request (a mesh: the layers it is cut into)"),
     L(max_mesh_triangles, 2000000, 1, 5000000, "triangles of one mesh (POST /v1/parts, partition_mesh); its bytes count against max_request_bytes"),
-    L(max_inflight, 100000, 1, 100000000, "jobs queued or running for one connection"),
+    L(max_inflight, 0, 0, 100000000, "jobs queued or running for one client (a TCP connection, or an HTTP client address); 0 = three quarters of the queue plus the workers, so that one client never fills the queue"),
     L(idle_timeout_ms, 300000, 100, 86400000, "close a TCP connection idle this long (no job, no data)"),
     L(read_timeout_ms, 10000, 100, 3600000, "a request (line, or HTTP headers and body) must be complete this long after its first byte, plus 1 s per MiB"),
     L(write_timeout_ms, 30000, 100, 3600000, "close a connection whose unsent output moves for none of this long"),

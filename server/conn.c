@@ -101,13 +101,22 @@ int mp_conn_ready(const mp_conn *c)
 
 /* --- limits --- */
 
-/* Past the global budget: the connections holding the most go first. */
-static void enforce_budget(mp_conns *g)
+/* What every connection holds (srv.h's held hook). */
+static size_t held_total(void *user)
 {
-    size_t total = 0, budget = (size_t)g->s->cfg.max_buffered_bytes;
+    mp_conns *g = user;
+    size_t total = 0;
     for (mp_listener *l = g->ls; l; l = l->next)
         for (mp_conn *c = l->conns; c; c = c->next)
             if (!c->doomed) total += held_bytes(c);
+    atomic_store(&g->s->budget.held, total);
+    return total;
+}
+
+/* Past the global budget: the connections holding the most go first. */
+static void enforce_budget(mp_conns *g)
+{
+    size_t total = held_total(g), budget = (size_t)g->s->cfg.max_buffered_bytes;
     while (total > budget) {
         mp_conn *worst = NULL;
         for (mp_listener *l = g->ls; l; l = l->next)
@@ -118,7 +127,12 @@ static void enforce_budget(mp_conns *g)
         mp_log(MP_LOG_WARN, "%s %s: %zu bytes buffered, all connections %zu (budget %zu): dropping it",
                worst->l->ops->name, worst->peer, b, total, budget);
         atomic_fetch_add(&g->s->metrics.conn_shed, 1);
-        mp_conn_close(worst);
+        char why[200];
+        snprintf(why, sizeof why, "shed: this connection held %zu MB of the daemon's %zu MB budget (max_buffered_bytes), "
+                 "all connections %zu MB; retry with less at once", b >> 20, budget >> 20, total >> 20);
+        if (worst->l->ops->shed && !worst->closing) worst->l->ops->shed(worst, why);
+        else mp_conn_close(worst);
+        if (!worst->doomed && held_bytes(worst) >= b) mp_conn_close(worst); /* (it still holds it all) */
         total -= b;
     }
 }
@@ -316,6 +330,12 @@ static void on_sweep(evutil_socket_t fd, short what, void *arg)
     enforce_budget(g);
 }
 
+void mp_conn_grew(mp_conn *c)
+{
+    if (!c->doomed && held_total(c->g) > (size_t)c->g->s->cfg.max_buffered_bytes)
+        event_active(c->g->sweep, EV_TIMEOUT, 0); /* (shed at the next turn, outside the caller's callbacks) */
+}
+
 /* --- opening --- */
 
 mp_conn *mp__conn_new(mp_listener *l, evutil_socket_t fd, const char *peer)
@@ -370,6 +390,7 @@ mp_conns *mp_conns_new(mp_srv *s)
         free(g);
         return NULL;
     }
+    s->held = held_total, s->held_user = g;
     return g;
 }
 
@@ -384,6 +405,7 @@ size_t mp_conns_unsent(const mp_conns *g)
 void mp_conns_free(mp_conns *g)
 {
     if (!g) return;
+    g->s->held = NULL, g->s->held_user = NULL;
     while (g->ls) {
         mp_listener *l = g->ls;
         g->ls = l->next;

@@ -76,7 +76,16 @@ typedef struct mp_conn_ops {
      * being read, a request on the parser thread): counted in the budget
      * like them.  May be NULL. */
     size_t (*held)(const mp_conn *c);
+    /* Past the daemon's budget, c is the greediest: its jobs and what it
+     * holds are dropped and a last word sent (why, with a status), then it
+     * is closed after the flush (mp_conn_close_after_flush).  NULL, or a
+     * connection already closing: closed at once. */
+    void (*shed)(mp_conn *c, const char *why);
 } mp_conn_ops;
+
+/* What the front end holds for c grew (a result kept): past the budget,
+ * the greediest connection is shed at the next turn of the loop. */
+void mp_conn_grew(mp_conn *c);
 
 /* All the daemon's connections, against s->cfg's limits. */
 mp_conns *mp_conns_new(mp_srv *s);

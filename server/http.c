@@ -273,6 +273,7 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
     }
     if (q->mesh && !m->terminal && j->layer < 0 && !q->stream) { /* the summary */
         if (!q->summary && m->text && !(q->summary = strdup(m->text))) q->lost = 1;
+        if (q->summary) q->sink.held_bytes += strlen(q->summary);
         return;
     }
     if (q->stream) {
@@ -292,7 +293,8 @@ static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
         if (m->text && !hc->head_only) chunk(hc, m->text, strlen(m->text));
     } else if (m->terminal) {
         size_t at = j->layer >= 0 ? (size_t)j->layer : 0;
-        if (at < q->nlayers && q->bodies && !q->bodies[at] && m->text) q->bodies[at] = strdup(m->text);
+        if (at < q->nlayers && q->bodies && !q->bodies[at] && m->text && (q->bodies[at] = strdup(m->text)))
+            q->sink.held_bytes += strlen(q->bodies[at]), mp_conn_grew(hc->c); /* kept until the answer: in the budget */
         if (!q->multi) q->first_code = m->code;
     }
     if (m->terminal && ++q->ndone == q->nlayers) event_active(q->done, EV_READ, 0);
@@ -395,7 +397,11 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
     h->active = q;
     h->nactive++;
     hc->active = q;
-    mp_sink_open(s, &q->sink, &http_sink, q);
+    char addr[64]; /* one client per address (its port cut) */
+    snprintf(addr, sizeof addr, "%s", mp_conn_peer(hc->c));
+    char *colon = strrchr(addr, ':');
+    if (colon && colon != addr) *colon = 0;
+    mp_sink_open(s, &q->sink, &http_sink, q, addr);
     snprintf(q->sink.peer, sizeof q->sink.peer, "%s", mp_conn_peer(hc->c));
     mp_srv_submit(s, &q->sink, r, q->stream ? MP_JOB_EVENTS : MP_JOB_BODY);
     mp_proto_request_free(r);
@@ -663,6 +669,20 @@ static void on_close(mp_conn *c)
     free(hc);
 }
 
+static void shed(mp_conn *c, const char *why)
+{
+    hconn *hc = mp_conn_user(c);
+    hreq *q = hc->active;
+    if ((q && q->started) || (!q && !hc->parsing && hc->state == READING && !hc->body_len)) { /* an answer under way, or none asked */
+        mp_conn_close(c);
+        return;
+    }
+    if (q) q->hc = NULL, hc->active = NULL, finish(q); /* its jobs and results go */
+    if (hc->parsing) mp_parse_abandon(hc->parsing), hc->parsing = NULL, hc->handed = 0;
+    hc->state = BUSY, hc->keep_alive = 0;
+    respond_error(hc, MP_EBUSY, why);
+}
+
 static int busy(const mp_conn *c)
 {
     const hconn *hc = mp_conn_user(c);
@@ -699,10 +719,10 @@ static void refuse(int fd, void *arg)
 static size_t held(const mp_conn *c)
 {
     const hconn *hc = mp_conn_user(c);
-    return hc->body_len + hc->handed + (hc->active ? hc->active->sink.mesh_bytes : 0);
+    return hc->body_len + hc->handed + (hc->active ? hc->active->sink.held_bytes : 0);
 }
 
-static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};
+static const mp_conn_ops http_ops = {"http", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held, shed};
 
 /* Every 250 ms: a half-closed client that was sent the probe and answered
  * it with a reset is gone: its connection closes (and its jobs end). */

@@ -38,7 +38,8 @@ typedef struct mp_job {
     struct mp_proto_part *part;    /* a mesh request's layer: one `layer` event, no others (part.h) */
     mp_proto_request *mesh;        /* a mesh to read and slice (owned), instead of a layer */
     mp_proto_limits lim;           /* ... under these limits */
-    size_t mesh_bytes;             /* its file's size (the sink counts them while it waits) */
+    size_t held_bytes;             /* what its sink counts in the budget: a mesh's file while it waits, a layer's
+                                      points while it is queued or running */
     atomic_int cancel;
     int64_t queued_ns, started_ns;
     struct mp_job *qnext;          /* queue link (under the queue's lock) */

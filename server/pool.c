@@ -17,6 +17,7 @@
 
 struct mp_pool {
     mp_queue *q;
+    mp_budget *budget;
     mp_metrics *metrics;
     void (*notify)(void *);
     void *user;
@@ -175,14 +176,29 @@ static mp_msg *terminal(mp_job *j, int code, const mp_result *res, const mp_erro
 
 /* A mesh job: the mesh read and sliced into its request's layers (the
  * terminal message carries the request), or the mesh's error. */
+typedef struct charged {
+    mp_budget *b;
+    size_t total;
+} charged;
+
+static int charge(void *user, size_t bytes, const char *what, mp_error *err)
+{
+    charged *c = user;
+    int rc = c->b ? mp_budget_charge(c->b, bytes, what, err) : MP_OK;
+    if (rc == MP_OK) c->total += bytes;
+    return rc;
+}
+
 static mp_msg *slice(mp_pool *p, mp_job *j, const mp_ctx *ctx)
 {
     mp_error err = {0, ""};
-    mp_proto_slice_ctl ctl = {ctx, mp_queue_capacity(p->q), 0};
+    charged ch = {p->budget, 0};
+    mp_proto_slice_ctl ctl = {ctx, mp_queue_capacity(p->q), 0, charge, &ch};
     size_t len = mp_queue_length(p->q);
     ctl.queue_free = ctl.queue_capacity > len ? ctl.queue_capacity - len : 0;
     int code = atomic_load(&j->cancel) ? mp_error_set(&err, MP_ECANCELED, "canceled before it started")
                                        : mp_proto_request_slice(j->mesh, &j->lim, &ctl, &err);
+    if (ch.b) mp_budget_release(ch.b, ch.total); /* (the mesh is gone; its sections are the I/O thread's to count) */
     if (code != MP_OK) return terminal(j, code, NULL, &err);
     mp_msg *m = calloc(1, sizeof *m);
     if (!m) return NULL;
@@ -231,11 +247,11 @@ static void *worker(void *arg)
     return NULL;
 }
 
-mp_pool *mp_pool_create(size_t n, mp_queue *q, mp_metrics *m, void (*notify)(void *), void *user)
+mp_pool *mp_pool_create(size_t n, mp_queue *q, mp_budget *b, mp_metrics *m, void (*notify)(void *), void *user)
 {
     mp_pool *p = calloc(1, sizeof *p);
     if (!p) return NULL;
-    p->q = q, p->metrics = m, p->notify = notify, p->user = user;
+    p->q = q, p->budget = b, p->metrics = m, p->notify = notify, p->user = user;
     pthread_mutex_init(&p->mu, NULL);
     p->threads = calloc(n, sizeof *p->threads);
     if (!p->threads) {

@@ -13,6 +13,7 @@
 
 #include <stddef.h>
 
+#include "budget.h"
 #include "job.h"
 #include "metrics.h"
 #include "queue.h"
@@ -41,9 +42,10 @@ typedef struct mp_msg {
 
 typedef struct mp_pool mp_pool;
 
-/* Starts n workers on q.  notify(user) runs on a worker thread whenever the
- * mailbox goes from empty to non-empty.  NULL on failure. */
-mp_pool *mp_pool_create(size_t n, mp_queue *q, mp_metrics *m, void (*notify)(void *), void *user);
+/* Starts n workers on q; a mesh job charges b (may be NULL) for what it
+ * builds.  notify(user) runs on a worker thread whenever the mailbox goes
+ * from empty to non-empty.  NULL on failure. */
+mp_pool *mp_pool_create(size_t n, mp_queue *q, mp_budget *b, mp_metrics *m, void (*notify)(void *), void *user);
 
 /* Takes every message, oldest first (a list through next). */
 mp_msg *mp_pool_take(mp_pool *p);

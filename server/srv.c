@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "events.h"
+#include "layer.h"
 #include "log.h"
 #include "part.h"
 #include "result.h"
@@ -35,12 +36,43 @@ static mp_sink *lookup(mp_srv *s, uint64_t id)
     return NULL;
 }
 
-void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner)
+size_t mp_srv_share(const mp_srv *s)
+{
+    size_t q = mp_queue_capacity(s->queue);
+    return s->cfg.max_inflight > 0 ? (size_t)s->cfg.max_inflight : q - q / 4 + (size_t)s->cfg.workers;
+}
+
+/* The shared client called key (made when new; NULL when memory runs out). */
+static mp_client *client_get(mp_srv *s, const char *key)
+{
+    for (mp_client *c = s->clients; c; c = c->next)
+        if (!strcmp(c->key, key)) return c->refs++, c;
+    mp_client *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    snprintf(c->key, sizeof c->key, "%s", key);
+    c->refs = 1, c->next = s->clients, s->clients = c;
+    return c;
+}
+
+static void client_put(mp_srv *s, mp_client *c)
+{
+    if (--c->refs) return;
+    for (mp_client **p = &s->clients; *p; p = &(*p)->next)
+        if (*p == c) {
+            *p = c->next;
+            break;
+        }
+    free(c);
+}
+
+void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner, const char *client)
 {
     memset(k, 0, sizeof *k);
     k->id = ++s->next_sink;
     k->ops = ops;
     k->owner = owner;
+    k->client = client ? client_get(s, client) : NULL;
+    if (!k->client) k->client = &k->own, k->own.refs = 1; /* (a shared one that could not be made: its own) */
     size_t b = slot(k->id);
     k->hnext = s->reg[b];
     s->reg[b] = k;
@@ -62,8 +94,8 @@ static void unlink_job(mp_sink *k, mp_job *j)
     else k->jobs = j->snext;
     if (j->snext) j->snext->sprev = j->sprev;
     j->sprev = j->snext = NULL;
-    k->njobs--;
-    k->mesh_bytes -= j->mesh_bytes;
+    k->njobs--, k->client->jobs--;
+    k->held_bytes -= j->held_bytes;
 }
 
 void mp_sink_close(mp_srv *s, mp_sink *k)
@@ -84,8 +116,11 @@ void mp_sink_close(mp_srv *s, mp_sink *k)
         }
     }
     k->jobs = NULL;
+    k->client->jobs -= k->njobs;
     k->njobs = 0;
-    k->mesh_bytes = 0;
+    k->held_bytes = 0;
+    if (k->client != &k->own) client_put(s, k->client);
+    k->client = &k->own;
 }
 
 void mp_srv_reject(mp_srv *s, mp_sink *k, mp_job_format format, const char *id, long layer, int code,
@@ -226,16 +261,42 @@ static void submit_part(mp_sink *k, mp_proto_request *r, mp_job **jobs, size_t a
     if (r->nlayers == 0) mp_proto_part_free(p);
 }
 
+/* Why n jobs holding bytes may not be queued for k now (NULL: they may),
+ * with *code: the daemon draining, the queue or the client's share too
+ * small ever (too_large) or now (busy), the memory budget likewise. */
+static const char *refusal(mp_srv *s, const mp_sink *k, size_t n, size_t bytes, int part, int *code, char *buf,
+                           size_t cap)
+{
+    size_t q = mp_queue_capacity(s->queue), share = mp_srv_share(s), budget = (size_t)s->cfg.max_buffered_bytes;
+    size_t used = (s->held ? s->held(s->held_user) : 0) + atomic_load(&s->budget.working);
+    const char *hint = part ? ": use a larger layer_height" : "";
+    *code = MP_ETOOLARGE;
+    if (s->draining) return *code = MP_EDRAIN, "the daemon is shutting down; send this to another instance";
+    if (n > q) snprintf(buf, cap, "%zu layers; the queue holds %zu jobs (option queue)%s", n, q, hint);
+    else if (n > share) snprintf(buf, cap, "%zu layers; a client's share of the queue is %zu jobs (option max_inflight)%s", n, share, hint);
+    else if (bytes > budget) snprintf(buf, cap, "%zu bytes of layers; the daemon's budget is %zu (option max_buffered_bytes)", bytes, budget);
+    else if (k->client->jobs + n > share)
+        *code = MP_EBUSY, snprintf(buf, cap, "this client has %zu jobs queued or running and its share is %zu (option "
+                                   "max_inflight); retry when some are done", k->client->jobs, share);
+    else if (used + bytes > budget - budget / 4) /* (a quarter stays the buffers') */
+        *code = MP_EBUSY, snprintf(buf, cap, "the daemon holds %zu of its %zu-byte budget (max_buffered_bytes; jobs may "
+                                   "hold three quarters); these %zu bytes do not fit now; retry later", used, budget, bytes);
+    else return NULL;
+    return buf;
+}
+
 /* A mesh to read and slice: one job of its own (mp_srv_submit). */
 static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
 {
     size_t ahead = 0;
-    mp_job *j = s->draining ? NULL : make_job(s, k, r, 0, format);
-    const char *why = s->draining ? "the daemon is shutting down; send this to another instance" : "out of memory queueing the mesh";
-    int code = s->draining ? MP_EDRAIN : MP_ENOMEM;
+    int code = MP_ENOMEM;
+    char buf[256];
+    const char *why = refusal(s, k, 1, r->mesh_len, 0, &code, buf, sizeof buf);
+    mp_job *j = why ? NULL : make_job(s, k, r, 0, format);
+    if (!why) why = "out of memory queueing the mesh";
     if (j && !(j->mesh = malloc(sizeof *j->mesh))) free(j->bases), free(j), j = NULL;
     if (j) { /* the job takes what r owns: r is left empty for its caller to free */
-        j->layer = -1, j->publish = 0, j->part = NULL, j->mesh_bytes = r->mesh_len;
+        j->layer = -1, j->publish = 0, j->part = NULL, j->held_bytes = r->mesh_len;
         j->lim = mp_srv_limits(s);
         *j->mesh = *r;
         r->mesh = NULL, r->slicing = NULL, r->layers = NULL, r->nlayers = 0, r->part = NULL, r->bases = NULL;
@@ -249,11 +310,11 @@ static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_for
         mp_srv_reject(s, k, format, r->id, -1, code, why);
         return 0;
     }
-    k->mesh_bytes += j->mesh_bytes;
+    k->held_bytes += j->held_bytes;
     j->snext = k->jobs;
     if (k->jobs) k->jobs->sprev = j;
     k->jobs = j;
-    k->njobs++;
+    k->njobs++, k->client->jobs++;
     s->live_jobs++;
     return 1;
 }
@@ -261,26 +322,17 @@ static size_t submit_mesh(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_for
 size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format format)
 {
     if (r->mesh) return submit_mesh(s, k, r, format);
-    size_t n = r->nlayers, ahead = 0;
+    size_t n = r->nlayers, ahead = 0, bytes = 0;
     int code = MP_OK;
-    const char *why = NULL;
-    char buf[160];
-    if (s->draining) code = MP_EDRAIN, why = "the daemon is shutting down; send this to another instance";
-    else if (k->njobs + n > (size_t)s->cfg.max_inflight) {
-        snprintf(buf, sizeof buf, "this connection already has %zu jobs in flight; the limit is %ld", k->njobs,
-                 s->cfg.max_inflight);
-        code = MP_ETOOLARGE, why = buf;
-    }
-    if (code == MP_OK && n > mp_queue_capacity(s->queue)) {
-        snprintf(buf, sizeof buf, "%zu layers; the queue holds %zu jobs (option queue)%s", n, mp_queue_capacity(s->queue),
-                 r->part ? ": use a larger layer_height" : "");
-        code = MP_ETOOLARGE, why = buf;
-    }
+    char buf[256];
+    for (size_t i = 0; i < n; i++) bytes += mp_proto_layer_bytes(r->layers[i]);
+    const char *why = refusal(s, k, n, bytes, r->part != NULL, &code, buf, sizeof buf);
+    if (!why) code = MP_OK;
     mp_job **jobs = code == MP_OK ? calloc(n ? n : 1, sizeof *jobs) : NULL;
     if (code == MP_OK && !jobs) code = MP_ENOMEM, why = "out of memory queueing the job";
     for (size_t i = 0; code == MP_OK && i < n; i++) {
         if (!(jobs[i] = make_job(s, k, r, i, format))) code = MP_ENOMEM, why = "out of memory queueing the job";
-        else jobs[i]->input = r->layers[i]; /* set before a worker can see the job */
+        else jobs[i]->input = r->layers[i], jobs[i]->held_bytes = mp_proto_layer_bytes(r->layers[i]); /* (before a worker sees it) */
     }
     if (code == MP_OK && mp_queue_push(s->queue, jobs, n, &ahead) != 0) {
         snprintf(buf, sizeof buf, "the queue is full (%zu jobs); retry later", mp_queue_capacity(s->queue));
@@ -302,7 +354,8 @@ size_t mp_srv_submit(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_format f
         j->snext = k->jobs;
         if (k->jobs) k->jobs->sprev = j;
         k->jobs = j;
-        k->njobs++;
+        k->njobs++, k->client->jobs++;
+        k->held_bytes += j->held_bytes;
         s->live_jobs++;
     }
     for (size_t i = 0; i < n; i++)
@@ -426,7 +479,8 @@ int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base)
         mp_log(MP_LOG_ERROR, "out of memory starting up");
         return -1;
     }
-    s->pool = mp_pool_create((size_t)workers, s->queue, &s->metrics, wake, s);
+    mp_budget_init(&s->budget, (size_t)cfg->max_buffered_bytes);
+    s->pool = mp_pool_create((size_t)workers, s->queue, &s->budget, &s->metrics, wake, s);
     if (!s->pool) {
         mp_log(MP_LOG_ERROR, "cannot start %ld worker threads", workers);
         return -1;

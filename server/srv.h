@@ -29,6 +29,16 @@ struct mp_proto_part;
 
 typedef struct mp_sink mp_sink;
 
+/* Who jobs count against for the share of the queue (max_inflight): a
+ * TCP connection is a client of its own, HTTP connections from one
+ * address are one client. */
+typedef struct mp_client {
+    char key[64];
+    size_t jobs;               /* queued or running */
+    size_t refs;               /* sinks on it (a shared one) */
+    struct mp_client *next;
+} mp_client;
+
 typedef struct mp_sink_ops {
     /* A job's event (text, newline-terminated for MP_JOB_EVENTS) or, when
      * m->terminal, its result/error; text may be NULL only for a terminal
@@ -46,7 +56,9 @@ struct mp_sink {
     void *owner;
     mp_job *jobs;     /* this sink's live jobs (queued or running) */
     size_t njobs;
-    size_t mesh_bytes; /* of its meshes waiting to be read (counted in the connection's budget) */
+    size_t held_bytes; /* its jobs' inputs (counted in the connection's budget) and, for HTTP, the results kept */
+    mp_client *client; /* its own, or a shared one */
+    mp_client own;
     mp_sink *hnext;   /* registry chain */
     char peer[64];    /* the client's address (the log's peer field), set by the front end */
 };
@@ -73,6 +85,12 @@ typedef struct mp_srv {
     void *publish_user;
     int publish_all;             /* publish every job, not only "publish": true */
     atomic_int max_robots_override; /* > 0: max_robots for published jobs (PLC register 200) */
+    mp_client *clients;          /* the shared ones */
+    mp_budget budget;            /* max_buffered_bytes, with the workers' charges */
+    /* The bytes every connection holds now, against max_buffered_bytes
+     * (set by conn.c; NULL: none counted). */
+    size_t (*held)(void *user);
+    void *held_user;
 } mp_srv;
 
 /* Sets up the queue, the workers and the wake event on base.  Returns 0 or
@@ -81,7 +99,9 @@ int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base);
 /* Stops the workers (after the queue is empty) and frees everything. */
 void mp_srv_fini(mp_srv *s);
 
-void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner);
+/* Opens k; client names the shared client it counts against (an HTTP
+ * address), NULL for one of its own (a TCP connection). */
+void mp_sink_open(mp_srv *s, mp_sink *k, const mp_sink_ops *ops, void *owner, const char *client);
 /* Unregisters k: queued jobs are dropped, running ones canceled. */
 void mp_sink_close(mp_srv *s, mp_sink *k);
 
@@ -108,6 +128,11 @@ void mp_srv_cancel_all(mp_srv *s);
 
 /* The stats reply members as JSON text (malloc'ed). */
 char *mp_srv_stats_json(mp_srv *s);
+
+/* The jobs one client may have queued or running: max_inflight, or (0)
+ * three quarters of the queue plus the workers, so that one client never
+ * fills the queue. */
+size_t mp_srv_share(const mp_srv *s);
 
 /* The limits a request is read and a mesh sliced under: the config's
  * max_layers, max_deadline_ms and max_mesh_triangles. */

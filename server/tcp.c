@@ -226,7 +226,7 @@ static int on_open(mp_conn *c)
     if (!t) return -1;
     t->c = c;
     mp_conn_set_user(c, t);
-    mp_sink_open(tcp->s, &t->sink, &tcp_sink, t);
+    mp_sink_open(tcp->s, &t->sink, &tcp_sink, t, NULL);
     snprintf(t->sink.peer, sizeof t->sink.peer, "%s", mp_conn_peer(c));
     atomic_fetch_add(&tcp->s->metrics.tcp_open, 1);
     atomic_fetch_add(&tcp->s->metrics.tcp_total, 1);
@@ -251,6 +251,16 @@ static void on_close(mp_conn *c)
     mp_sink_close(tcp->s, &t->sink);
     atomic_fetch_sub(&tcp->s->metrics.tcp_open, 1);
     free(t);
+}
+
+static void shed(mp_conn *c, const char *why)
+{
+    tconn *t = mp_conn_user(c);
+    mp_tcp *tcp = mp_conn_arg(c);
+    if (t->parsing) mp_parse_abandon(t->parsing), t->parsing = NULL, t->handed = 0, mp_conn_hold(c, 0);
+    mp_sink_close(tcp->s, &t->sink); /* (again at on_close: a closed sink is closed) */
+    send_error(t, "null", MP_EBUSY, why);
+    mp_conn_close_after_flush(c);
 }
 
 static int busy(const mp_conn *c)
@@ -281,10 +291,10 @@ static void refuse(int fd, void *arg)
 static size_t held(const mp_conn *c)
 {
     const tconn *t = mp_conn_user(c);
-    return t->handed + t->sink.mesh_bytes;
+    return t->handed + t->sink.held_bytes;
 }
 
-static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held};
+static const mp_conn_ops tcp_ops = {"tcp", on_open, on_data, on_eof, on_close, busy, on_timeout, refuse, held, shed};
 
 mp_tcp *mp_tcp_start(mp_srv *s, mp_conns *g, const char *hostport, int *port)
 {

@@ -201,7 +201,11 @@ def log_has_one_line_per_job():
 
 @test
 def queue_full_gives_busy_and_429():
-    d = Daemon("--workers", "1", "--queue", "2", *UNBOUNDED)
+    """A client past its share (three quarters of the queue plus the
+    workers: 4 jobs, one running, three queued) gets busy while the queue
+    still has room and /readyz stays 200; a second client filling the
+    queue makes a third's POST 429."""
+    d = Daemon("--workers", "1", "--queue", "4", *UNBOUNDED)
     try:
         c = d.conn()
         c.send({"v": 1, "id": "b0", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
@@ -209,11 +213,21 @@ def queue_full_gives_busy_and_429():
         for k in range(1, 6):
             c.send({"v": 1, "id": "b%d" % k, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
         busy = [e for e in c.until(lambda e: e["event"] == "error" and e["id"] == "b5") if e["event"] == "error"]
-        assert [e["id"] for e in busy] == ["b3", "b4", "b5"] and all(e["code"] == "busy" for e in busy), busy
+        assert [e["id"] for e in busy] == ["b4", "b5"] and all(e["code"] == "busy" for e in busy), busy
+        assert "its share is 4 (option max_inflight)" in busy[0]["message"], busy[0]
+        assert curl("http://127.0.0.1:%d/readyz" % d.http)[0] == 200  # one client over its share: still ready
+        c2 = d.conn()
+        for k in (1,):  # another client is served: the queue (b1, b2, b3 waiting) has room for one
+            c2.send({"v": 1, "id": "o%d" % k, "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+            assert c2.until(lambda e: e["event"] in ("accepted", "error"))[-1]["event"] == "accepted"
+        c2.send({"v": 1, "id": "o2", "op": "partition", "layer": layer("syn_H.json"), "params": SLOW})
+        e = c2.until(lambda e: e["event"] in ("accepted", "error"))[-1]
+        assert e["event"] == "error" and e["code"] == "busy" and "queue is full" in e["message"], e
         code, body = curl("-D", "-", "--data-binary", json.dumps({"layer": layer("syn_T.json")}),
                           "http://127.0.0.1:%d/v1/partition" % d.http)
         assert code == 429 and "Retry-After: 1" in body, (code, body[:300])
         assert curl("http://127.0.0.1:%d/readyz" % d.http)[0] == 503
+        c2.close()
         c.close()  # disconnect: queued dropped, running canceled
         t0 = time.time()
         while time.time() - t0 < 5:

@@ -455,4 +455,91 @@ def cli_server_reports_an_oversized_line_instead_of_hanging():
         d.stop()
 
 
+def circle(n, r=50.0):
+    import math
+    pts = [[r * math.cos(2 * math.pi * k / n), r * math.sin(2 * math.pi * k / n)] for k in range(n)]
+    return {"type": "Polygon", "coordinates": [pts + [pts[0]]]}
+
+
+SLOW_JOB = {"generations": 100000, "stall": 100000}
+
+
+@test
+def queued_layers_are_in_the_budget():
+    """A queued layer holds its parsed points: they count against
+    max_buffered_bytes, so past it a new request is busy (with the figures),
+    never queued to grow the daemon (issue 28, 3)."""
+    d = Daemon("--workers", "1", "--max-buffered-bytes", str(4 << 20), "--max-work", "1000000000000000")
+    try:
+        c = d.conn()
+        c.send({"v": 1, "id": "run", "op": "partition", "layer": SQUARE, "params": SLOW_JOB})
+        c.until(lambda e: e["event"] == "progress")
+        big = circle(20000)  # 20,000 points: 320 kB parsed
+        codes = []
+        for k in range(30):
+            c.send({"v": 1, "id": "q%d" % k, "op": "partition", "layer": big, "params": FAST})
+            e = c.until(lambda e: e["event"] in ("accepted", "error"))[-1]
+            codes.append(e.get("code", "accepted"))
+            if e["event"] == "error":
+                break
+        assert codes[-1] == "busy" and 3 < len(codes) < 30, codes
+        assert "of its 4194304-byte budget (max_buffered_bytes; jobs may hold three quarters)" in e["message"], e
+        c2 = d.conn()  # another client's small job still fits
+        c2.send({"v": 1, "id": "small", "op": "partition", "layer": SQUARE, "params": FAST})
+        assert c2.until(lambda e: e["event"] in ("accepted", "error"))[-1]["event"] == "accepted"
+        c2.close()
+        c.close()
+    finally:
+        assert d.stop() == 0
+
+
+@test
+def a_sync_answer_over_the_budget_is_shed_with_a_status():
+    """POST /v1/partition keeps every layer's result until it answers: the
+    results count against the budget, and past it the request is answered
+    busy (429, Retry-After) and its jobs dropped, never cut without a word
+    (issue 28, 9)."""
+    d = Daemon("--workers", "2", "--max-buffered-bytes", str(1 << 20))
+    try:
+        layers = [SQUARE] * 400
+        t0 = time.time()
+        code, body = curl("-D", "-", "--data-binary", json.dumps({"layers": layers, "params": FAST}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        took = time.time() - t0
+        assert code == 429 and "Retry-After: 1" in body and "shed: this connection held" in body, (code, body[:400])
+        print("  400 layers' results on a 1 MiB budget: 429 after %.1f s" % took)
+        code, body = curl("--data-binary", json.dumps({"layer": SQUARE, "params": FAST}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 200, (code, body[:300])  # the daemon goes on
+    finally:
+        assert d.stop() == 0
+
+
+@test
+def a_mesh_that_cannot_fit_is_refused_by_its_cost():
+    """A mesh's slicer costs about 600 bytes a triangle: charged before it is
+    built, so a mesh over the budget is too_large naming the figures."""
+    import struct
+    tris = []
+    for i in range(60):  # 60 x 60 cubes: 43,200 triangles, ~26 MB to slice
+        for j in range(60):
+            v = [(2 * i + x, 2 * j + y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+            for t in [(0, 2, 3), (0, 3, 1), (4, 5, 7), (4, 7, 6), (0, 1, 5), (0, 5, 4), (2, 6, 7), (2, 7, 3), (0, 4, 6),
+                      (0, 6, 2), (1, 3, 7), (1, 7, 5)]:
+                tris.append([v[k] for k in t])
+    path = tempfile.mktemp(suffix=".stl")
+    with open(path, "wb") as f:
+        f.write(b"\0" * 80 + struct.pack("<I", len(tris)))
+        for t in tris:
+            f.write(struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *p) for p in t) + b"\0\0")
+    d = Daemon("--max-buffered-bytes", str(16 << 20))
+    try:
+        code, body = curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
+                          "http://127.0.0.1:%d/v1/parts?layer_height=0.5" % d.http)
+        assert code == 413 and "slicing 43200 triangles needs about 24 MB; the daemon's budget is 16 MB" in body, (code, body[:300])
+    finally:
+        assert d.stop() == 0
+        os.unlink(path)
+
+
 finish("hardening", D)
