@@ -52,7 +52,7 @@ LDLIBS := -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check follow partition repair nest zip mesh_3mf mesh
 CORE_CXX := geom_voronoi geom_mesh geom_clip
 PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident
-SERVER_C := log config budget queue pool metrics srv addr auth conn listener parser tcp httpparse query http mbframe modbus medialpartd
+SERVER_C := log config budget queue pool metrics srv addr auth proxy conn listener parser tcp httpparse query http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)

@@ -36,7 +36,13 @@ static void peer_ip(const char *peer, char *ip, size_t n)
     if (colon && colon != ip) *colon = 0;
 }
 
-/* The slot of peer's address (a new or the stalest one when absent). */
+static int expired(const slot *t, int64_t now)
+{
+    return !t->ip[0] || now - t->window > (int64_t)MP_AUTH_WINDOW_MS * 1000000;
+}
+
+/* The slot of peer's address; when absent, an expired one, else the one
+ * with the fewest failures (the stalest of those). */
 static slot *slot_of(mp_auth *a, const char *peer, int64_t now)
 {
     char ip[64];
@@ -45,10 +51,11 @@ static slot *slot_of(mp_auth *a, const char *peer, int64_t now)
     for (int k = 0; k < MP_AUTH_SLOTS; k++) {
         slot *t = &a->s[k];
         if (!strcmp(t->ip, ip)) {
-            if (now - t->window > (int64_t)MP_AUTH_WINDOW_MS * 1000000) t->window = now, t->failures = 0;
+            if (expired(t, now)) t->window = now, t->failures = 0;
             return t;
         }
-        if (t->window < old->window) old = t;
+        int te = expired(t, now), oe = expired(old, now);
+        if (te != oe ? te : t->failures != old->failures ? t->failures < old->failures : t->window < old->window) old = t;
     }
     snprintf(old->ip, sizeof old->ip, "%s", ip);
     old->window = now, old->failures = 0;
@@ -63,4 +70,12 @@ int mp_auth_blocked(mp_auth *a, const char *peer, int64_t now)
 void mp_auth_failed(mp_auth *a, const char *peer, int64_t now)
 {
     slot_of(a, peer, now)->failures++;
+}
+
+int mp_auth_token_equal(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b), n = la > lb ? la : lb;
+    unsigned char diff = (unsigned char)(la != lb);
+    for (size_t i = 0; i < n; i++) diff |= (unsigned char)((i < la ? a[i] : 0) ^ (i < lb ? b[i] : 0));
+    return diff == 0;
 }

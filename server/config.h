@@ -36,6 +36,7 @@ typedef struct mp_srv_config {
     char log_format[8];     /* "text" or "json" */
     char cors_origin[256];  /* Access-Control-Allow-Origin, "" = no CORS headers */
     char auth_token[256];   /* "" = no authentication */
+    char proxy_from[512];   /* balancers' addresses whose connections may start with a PROXY v2 header */
     char ports_file[512];   /* write the bound ports here (tests, supervisors) */
     char modbus_mode[16];   /* off | server | client */
     char modbus_listen[128];/* server mode: HOST:PORT */

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "log.h"
+#include "proxy.h"
 
 /* --- closing --- */
 
@@ -185,6 +186,33 @@ static void on_kick(evutil_socket_t fd, short what, void *arg)
     parse(arg);
 }
 
+/* A PROXY v2 header at the start of c's input (proxy.h): read, and the
+ * client's address becomes c's peer.  1 when the input is c's own now, 0
+ * while the header is incomplete, -1 when c was closed (malformed). */
+static int proxy_header(mp_conn *c)
+{
+    struct evbuffer *in = bufferevent_get_input(c->bev);
+    size_t n = evbuffer_get_length(in);
+    unsigned char buf[MP_PROXY_MAX];
+    char was[64];
+    size_t k = evbuffer_copyout(in, buf, n < sizeof buf ? n : sizeof buf) < 0 ? 0 : (n < sizeof buf ? n : sizeof buf);
+    snprintf(was, sizeof was, "%s", c->peer);
+    int got = mp_proxy_parse(buf, k, c->peer, sizeof c->peer);
+    if (got == 0) return 0;
+    c->proxy = 0;
+    if (got == -2) {
+        mp_log(MP_LOG_WARN, "%s %s: a malformed PROXY protocol header; closing", c->l->ops->name, c->peer);
+        mp_conn_close(c);
+        return -1;
+    }
+    if (got > 0) {
+        evbuffer_drain(in, (size_t)got);
+        c->in_seen = evbuffer_get_length(in);
+        mp_log(MP_LOG_DEBUG, "%s %s: PROXY header from %s", c->l->ops->name, c->peer, was);
+    }
+    return 1;
+}
+
 static void on_read(struct bufferevent *bev, void *arg)
 {
     mp_conn *c = arg;
@@ -197,6 +225,7 @@ static void on_read(struct bufferevent *bev, void *arg)
     if (len > c->in_seen) c->in_total += len - c->in_seen, c->last_progress = now;
     c->in_seen = len;
     c->last_active = now;
+    if (c->proxy && proxy_header(c) <= 0) return; /* (waiting for it, or closed) */
     if (preauth(c) && len > MP_CONN_PREAUTH_BYTES) {
         mp_log(MP_LOG_INFO, "%s %s: %zu bytes before authenticating; closing", c->l->ops->name, c->peer, len);
         mp_conn_close(c);
@@ -357,6 +386,7 @@ mp_conn *mp__conn_new(mp_listener *l, evutil_socket_t fd, const char *peer)
     c->opened = c->last_active = c->last_progress = c->write_progress = mp_now_ns();
     c->authed = !s->cfg.auth_token[0];
     snprintf(c->peer, sizeof c->peer, "%s", peer);
+    c->proxy = s->cfg.proxy_from[0] && mp_proxy_trusted(s->cfg.proxy_from, peer);
     c->next = l->conns;
     if (l->conns) l->conns->prev = c;
     l->conns = c;

@@ -23,6 +23,7 @@ struct mp_conn {
     void *user;
     int closing, doomed, authed, held, paused, eof;
     int lingering;               /* output sent and shut down; input discarded */
+    int proxy;                   /* from a proxy_from address: a PROXY v2 header may come first */
     int64_t linger_until;
     int64_t since;               /* the current request's start, 0 = none */
     uint64_t in_total, in_at_begin;

@@ -26,6 +26,7 @@
 #include "conn.h"
 #include "httpparse.h"
 #include "events.h"
+#include "auth.h"
 #include "log.h"
 #include "query.h"
 #include "parser.h"
@@ -316,8 +317,7 @@ static int authorized(hconn *hc)
 {
     const char *want = hc->h->s->cfg.auth_token;
     if (!want[0]) return 1;
-    if (mp_conn_auth_blocked(hc->c)) return 0;
-    int ok = !strncasecmp(hc->p.auth, "Bearer ", 7) && mp_tcp_token_equal(hc->p.auth + 7, want);
+    int ok = !strncasecmp(hc->p.auth, "Bearer ", 7) && mp_auth_token_equal(hc->p.auth + 7, want); /* (never refused) */
     if (!ok) mp_conn_auth_failed(hc->c);
     return ok;
 }
@@ -449,7 +449,8 @@ static int is_post_path(const char *path)
 /* A POST without the right token (checked when its head came). */
 static void deny(hconn *hc)
 {
-    respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c) ? "too many wrong tokens from this address; try again in a minute"
+    hc->keep_alive = hc->keep_alive && !mp_conn_auth_blocked(hc->c);
+    respond_error(hc, MP_EAUTH, mp_conn_auth_blocked(hc->c) ? "wrong token; too many from this address lately: closing"
                                                             : "missing or wrong 'Authorization: Bearer' token");
 }
 

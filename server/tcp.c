@@ -12,6 +12,7 @@
 
 #include "conn.h"
 #include "events.h"
+#include "auth.h"
 #include "log.h"
 #include "parser.h"
 
@@ -31,14 +32,6 @@ struct mp_tcp {
     mp_srv *s;
     mp_listener *l;
 };
-
-int mp_tcp_token_equal(const char *a, const char *b)
-{
-    size_t la = strlen(a), lb = strlen(b), n = la > lb ? la : lb;
-    unsigned char diff = (unsigned char)(la != lb);
-    for (size_t i = 0; i < n; i++) diff |= (unsigned char)((i < la ? a[i] : 0) ^ (i < lb ? b[i] : 0));
-    return diff == 0;
-}
 
 static void send_text(tconn *t, const char *text)
 {
@@ -77,25 +70,22 @@ static void reply(tconn *t, const char *id, const char *event, const char *membe
     free(e);
 }
 
-/* {"op":"hello"}: three wrong tokens close the connection, whatever else
- * it has sent; an address with too many lately is not even checked. */
+/* {"op":"hello"}: the right token is always taken; three wrong ones close
+ * the connection, whatever else it has sent, and an address with too many
+ * lately has its connection closed at the first. */
 static void handle_hello(tconn *t, const mp_proto_request *r)
 {
     const char *want = mp_conn_srv(t->c)->cfg.auth_token;
-    if (want[0] && mp_conn_auth_blocked(t->c)) {
-        send_error(t, r->id, MP_EAUTH, "too many wrong tokens from this address; try again in a minute");
-        mp_conn_close_after_flush(t->c);
-        return;
-    }
-    if (!want[0] || mp_tcp_token_equal(r->token, want)) {
+    if (!want[0] || mp_auth_token_equal(r->token, want)) {
         t->authed = 1;
         mp_conn_authed(t->c);
         reply(t, r->id, "hello", "{\"ok\":true}");
         return;
     }
+    int blocked = mp_conn_auth_blocked(t->c);
     mp_conn_auth_failed(t->c);
-    send_error(t, r->id, MP_EAUTH, "wrong token");
-    if (++t->auth_failures >= 3) mp_conn_close_after_flush(t->c);
+    send_error(t, r->id, MP_EAUTH, blocked ? "wrong token; too many from this address: closing" : "wrong token");
+    if (blocked || ++t->auth_failures >= 3) mp_conn_close_after_flush(t->c);
 }
 
 /* A parsed request line (rc, and r or the error). */
@@ -108,10 +98,10 @@ static void handle_request(tconn *t, int rc, mp_proto_request *r, const char *id
     }
     if (r->op == MP_OP_HELLO) {
         handle_hello(t, r);
+    } else if (r->op == MP_OP_PING) { /* (before the token too: a balancer's health check, which says nothing) */
+        reply(t, r->id, "pong", "{}");
     } else if (s->cfg.auth_token[0] && !t->authed) {
         send_error(t, r->id, MP_EAUTH, "send {\"op\":\"hello\",\"token\":...} first");
-    } else if (r->op == MP_OP_PING) {
-        reply(t, r->id, "pong", "{}");
     } else if (r->op == MP_OP_STATS) {
         char *st = mp_srv_stats_json(s);
         reply(t, r->id, "stats", st);
@@ -147,6 +137,7 @@ static void handle_line(tconn *t, char *line, size_t n)
     mp_srv *s = mp_conn_srv(t->c);
     mp_proto_limits lim = mp_srv_limits(s);
     atomic_fetch_add(&s->metrics.requests_tcp, 1);
+    snprintf(t->sink.peer, sizeof t->sink.peer, "%s", mp_conn_peer(t->c)); /* (a PROXY header may have named it) */
     if (n >= MP_PARSER_ASYNC_BYTES && (t->parsing = mp_parser_submit(s->parser, line, n, &lim, on_parsed, t))) {
         t->handed = n;
         mp_conn_hold(t->c, 1);

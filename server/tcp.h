@@ -29,7 +29,5 @@ void mp_tcp_stop_accepting(mp_tcp *t);
 /* Frees the front end (after mp_conns_free closed its connections). */
 void mp_tcp_free(mp_tcp *t);
 
-/* Constant-time string equality (token checks). */
-int mp_tcp_token_equal(const char *a, const char *b);
 
 #endif

@@ -419,7 +419,7 @@ def unauthenticated_bodies():
 
 
 def smuggling():
-    d = h.Daemon()
+    d = h.Daemon("--proxy-from", "127.0.0.1")  # (deploy/haproxy.cfg sends PROXY v2)
     env = dict(os.environ)
     ports = []
     for _ in range(2):

@@ -303,7 +303,9 @@ def auth_token():
     d = Daemon("--auth-token", "s3cret")
     try:
         c = d.conn()
-        c.send({"v": 1, "id": 1, "op": "ping"})
+        c.send({"v": 1, "id": 1, "op": "ping"})  # a balancer's health check needs no token (it learns nothing)
+        assert c.recv()["event"] == "pong"
+        c.send({"v": 1, "id": 1, "op": "stats"})
         assert c.recv()["code"] == "unauthorized"
         c.send({"v": 1, "id": 2, "op": "hello", "token": "wrong"})
         assert c.recv()["code"] == "unauthorized"

@@ -11,7 +11,7 @@ Last line: "hardening: N passed, M failed"."""
 import json, os, socket, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import (DAEMON, FAST, Daemon, connect_many, curl, finish, http_statuses, layer, metric,  # noqa: E402
+from harness import (DAEMON, FAST, Conn, Daemon, connect_many, curl, finish, http_statuses, layer, metric,  # noqa: E402
                      raw_http, terminal, test)
 
 BIN = os.path.dirname(DAEMON)
@@ -207,14 +207,22 @@ def pipelined_wrong_tokens_close_at_the_third():
                 c.send({"v": 1, "id": k, "op": "hello", "token": "nope"})
             c.until(lambda e: False)
             c.close()
-        c = d.conn()
-        c.send({"v": 1, "id": "late", "op": "hello", "token": "s3cret"})
+        c = d.conn()  # blocked: a wrong token closes at the first ...
+        c.send({"v": 1, "id": "late", "op": "hello", "token": "nope"})
         e = c.recv()
-        assert e["code"] == "unauthorized" and "too many wrong tokens" in e["message"], e
+        assert e["code"] == "unauthorized" and "too many from this address: closing" in e["message"], e
+        assert c.recv() is None
         c.close()
-        code, body = curl("-H", "Authorization: Bearer s3cret", "--data-binary", json.dumps({"layer": SQUARE}),
+        c = d.conn()  # ... and the right one is still taken (issue 28, 5: the lockout never refuses it)
+        c.send({"v": 1, "id": "right", "op": "hello", "token": "s3cret"})
+        assert c.recv()["event"] == "hello"
+        c.close()
+        code, body = curl("-D", "-", "-H", "Authorization: Bearer nope", "--data-binary", json.dumps({"layer": SQUARE}),
                           "http://127.0.0.1:%d/v1/partition" % d.http)
-        assert code == 401 and "too many wrong tokens" in body, (code, body)
+        assert code == 401 and "too many from this address" in body and "Connection: close" in body, (code, body)
+        code, body = curl("-H", "Authorization: Bearer s3cret", "--data-binary", json.dumps({"layer": SQUARE, "params": FAST}),
+                          "http://127.0.0.1:%d/v1/partition" % d.http)
+        assert code == 200, (code, body[:300])
     finally:
         d.stop()
 
@@ -540,6 +548,79 @@ def a_mesh_that_cannot_fit_is_refused_by_its_cost():
     finally:
         assert d.stop() == 0
         os.unlink(path)
+
+
+def haproxy_on(d):
+    """deploy/haproxy.cfg in front of daemon d (its three servers all d):
+    (process, tcp port, http port), once its checks have passed."""
+    ports = []
+    for _ in range(2):
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        ports.append(s.getsockname()[1])
+        s.close()
+    env = dict(os.environ, MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
+    for k in range(1, 4):
+        env["MP%d_TCP" % k], env["MP%d_HTTP" % k] = "127.0.0.1:%d" % d.tcp, "127.0.0.1:%d" % d.http
+    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "haproxy.cfg")],
+                          env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(2.5)  # rise 2 at 1 s
+    return hp, ports[0], ports[1]
+
+
+def post_from(src, port, token, body):
+    """A POST /v1/partition from source address src: (status, body)."""
+    s = socket.socket()
+    s.bind((src, 0))
+    s.settimeout(30)
+    s.connect(("127.0.0.1", port))
+    head = "POST /v1/partition HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer %s\r\nContent-Length: %d\r\n" \
+           "Connection: close\r\n\r\n" % (token, len(body))
+    s.sendall(head.encode() + body)
+    got = b""
+    try:
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            got += b
+    except (ConnectionResetError, socket.timeout):
+        pass
+    s.close()
+    codes = http_statuses(got)
+    return (codes[0] if codes else 0), got.decode(errors="replace")
+
+
+@test
+def behind_haproxy_the_right_token_is_never_locked_out():
+    """deploy/haproxy.cfg with a token: its TCP check (an unauthenticated
+    ping) keeps the servers up, PROXY v2 tells the daemon each client's
+    address, and one client's 24 wrong tokens lock out neither another
+    client nor its own right token (issue 28, 5 and 6)."""
+    d = Daemon("--auth-token", "s3cret-token", "--proxy-from", "127.0.0.1")
+    hp, tcp, http = haproxy_on(d)
+    try:
+        c = Conn(tcp)  # through HAProxy's TCP pool: up only if its check passed
+        c.send({"v": 1, "id": "h", "op": "hello", "token": "s3cret-token"})
+        assert c.recv()["event"] == "hello"
+        c.send({"v": 1, "id": "p", "op": "partition", "layer": SQUARE, "params": FAST})
+        assert c.until(terminal)[-1]["event"] == "result"
+        c.close()
+        body = json.dumps({"layer": SQUARE, "params": FAST}).encode()
+        wrong = [post_from("127.0.0.2", http, "guess%d" % k, body) for k in range(24)]
+        assert all(code == 401 for code, _ in wrong), [code for code, _ in wrong]
+        assert "too many from this address" in wrong[-1][1] and "too many" not in wrong[0][1], wrong[-1][1][-200:]
+        assert post_from("127.0.0.3", http, "s3cret-token", body)[0] == 200  # another client
+        assert post_from("127.0.0.2", http, "s3cret-token", body)[0] == 200  # the guesser's own right token
+        log = d.logtext()
+        assert "127.0.0.2:" in log and "127.0.0.3:" in log, log[-800:]  # the clients, not HAProxy
+        raw = socket.create_connection(("127.0.0.1", d.http), timeout=10)  # a malformed header from a trusted address
+        raw.sendall(b"\r\n\r\n\0\r\nQUIT\n\x99\x11\x00\x0c" + b"\0" * 12)
+        assert closed(raw)[1]
+    finally:
+        hp.terminate()
+        hp.wait()
+        assert d.stop() == 0
 
 
 finish("hardening", D)

@@ -31,7 +31,8 @@ class Instance:
 
     def start(self):
         self.p = subprocess.Popen([os.path.join(BIN, "medialpartd"), "--tcp", "127.0.0.1:%d" % self.tcp, "--http",
-                                   "127.0.0.1:%d" % self.http, "--workers", "1", "--log-level", "warn"])
+                                   "127.0.0.1:%d" % self.http, "--workers", "1", "--log-level", "warn",
+                                   "--proxy-from", "127.0.0.1"])  # (deploy/haproxy.cfg sends PROXY v2)
         for _ in range(100):
             try:
                 socket.create_connection(("127.0.0.1", self.tcp), timeout=1).close()
