@@ -13,11 +13,14 @@
 #include "medialpart.h"
 #include "mesh.h"
 
+#define CLI_SERVER_TIMEOUT_S 120 /* s: 20 times the longest layer at the default cost limit */
+
 typedef struct cli {
     const char *input, *output, *svg, *geojson;
     const char *const *inputs; /* all positional arguments (part) */
     size_t ninputs;
     const char *server, *token;
+    double server_timeout_s; /* --server-timeout: a daemon silent this long is taken for hung (CLI_SERVER_TIMEOUT_S) */
     int quiet;
     int alpha_curve; /* print N(alpha) as a table (the JSON only with -o) */
     double max_work; /* cost model limit (in-process only); 0 = default */

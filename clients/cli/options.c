@@ -50,6 +50,10 @@ static const char usage_head[] =
     "      --alpha-curve      print the robot count for every alpha as a table (the JSON only with -o)\n"
     "      --server HOST:PORT compute on a medialpartd instead of in-process (same output)\n"
     "      --token T          the daemon's auth token, if it has one\n"
+    "      --server-timeout S a daemon silent for S seconds (no event at all) while it has our jobs is taken\n"
+    "                         for hung: the connection is dropped and the jobs sent again, through a\n"
+    "                         balancer to another daemon (default 120: 20 times the longest layer at the\n"
+    "                         default cost limit)\n"
     "  -q, --quiet            no progress bar\n"
     "\n"
     "parameters (the request's params members, medialpart --parameters lists them as a table):\n";
@@ -378,7 +382,7 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
  * OPT_PARAM + k for row k of MP_PARAMS, OPT_MEMBER + k for row k of the
  * part members (members.h). */
 enum {
-    OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_ROBOT,
+    OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_SERVER_TIMEOUT, OPT_ROBOT,
     OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT,
     OPT_PARAM = 512,
     OPT_MEMBER = 1024
@@ -389,7 +393,7 @@ static const struct option fixed[] = {
     {"output", 1, 0, 'o'},           {"quiet", 0, 0, 'q'},          {"help", 0, 0, 'h'},
     {"svg", 1, 0, OPT_SVG},           {"geojson", 1, 0, OPT_GEOJSON}, {"bases", 1, 0, OPT_BASES},
     {"max-work", 1, 0, OPT_MAX_WORK}, {"alpha-curve", 0, 0, OPT_ALPHA_CURVE},
-    {"server", 1, 0, OPT_SERVER},     {"token", 1, 0, OPT_TOKEN},    {"robot", 1, 0, OPT_ROBOT},
+    {"server", 1, 0, OPT_SERVER},     {"token", 1, 0, OPT_TOKEN},    {"server-timeout", 1, 0, OPT_SERVER_TIMEOUT},    {"robot", 1, 0, OPT_ROBOT},
     {"z", 1, 0, OPT_Z},               {"rotate", 1, 0, OPT_ROTATE},  {"rotate-x", 1, 0, OPT_ROTATE_X},
     {"rotate-y", 1, 0, OPT_ROTATE_Y}, {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
     {"no-coherent", 0, 0, OPT_NO_COHERENT}};
@@ -464,6 +468,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
     const struct option *opts = options();
     int o, bad = 0;
     opterr = 0; /* the messages below name the option and say what to do */
+    if (!c->server_timeout_s) c->server_timeout_s = CLI_SERVER_TIMEOUT_S;
     while ((o = getopt_long(argc, argv, ":o:qh", opts, NULL)) != -1) {
         if (o >= OPT_PARAM) {
             bad |= row_option(o, optarg, c);
@@ -483,6 +488,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case OPT_ALPHA_CURVE: c->alpha_curve = 1; break;
         case OPT_SERVER: c->server = optarg; break;
         case OPT_TOKEN: c->token = optarg; break;
+        case OPT_SERVER_TIMEOUT: bad |= num_arg("server-timeout", optarg, 0.1, 86400, &c->server_timeout_s); break;
         case OPT_ROBOT: bad |= robot_arg(optarg, &c->p); break;
         case ':': return bad_option(opts, argv[optind - 1], 1);
         case '?': {

@@ -42,6 +42,7 @@ static char *params_json(const mp_params *p)
  * is then an error, never an answer left out). */
 static void keep_result(layer_out *o, const char *result)
 {
+    free(o->result); /* (a job resubmitted after a hang: its layers come again) */
     if ((o->result = strdup(result))) return;
     snprintf(o->code, sizeof o->code, "out_of_memory");
     snprintf(o->message, sizeof o->message, "out of memory keeping the daemon's result");
@@ -132,9 +133,13 @@ static int run(cli *c, remote *r, const char *const *layers, size_t n, int part)
     int rc = r->mesh ? mpc_submit_mesh(mc, id, c->mesh, c->mesh_len, c->slicing, params)
              : part  ? mpc_submit_part(mc, id, layers, n, params)
                      : mpc_submit(mc, id, layers[0], params, 0);
+    mpc_set_silence(mc, (int)(c->server_timeout_s * 1000));
     if (rc == 0) rc = mpc_run(mc, -1);
     if (rc) fprintf(stderr, "medialpart: unreachable: %s\n", mpc_last_error(mc));
     if (r->bar) fputc('\n', stderr);
+    if (mpc_silences(mc) > 0)
+        fprintf(stderr, "medialpart: %s was silent for %g s with jobs open %ld time(s): taken for hung, its jobs sent again\n",
+                c->server, c->server_timeout_s, mpc_silences(mc));
     if (mpc_resubmissions(mc) > 0)
         fprintf(stderr, "medialpart: the connection to %s dropped; reconnected and resubmitted %ld request(s)\n",
                 c->server, mpc_resubmissions(mc));

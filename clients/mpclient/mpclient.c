@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #define MPC_RETRIES 8 /* reconnect attempts before mpc_run gives up */
+#define MPC_SILENT_TRIES 3 /* connections whose ping gets no answer at all before mpc_connect gives up */
 #define MPC_HANDSHAKE_MS 1000 /* for the first answer of a new connection */
 
 typedef struct job {
@@ -43,6 +44,9 @@ struct mpc_client {
     job *jobs;
     size_t open;
     long resubmissions;
+    int silence_ms;          /* a daemon silent this long with jobs open is taken for hung (0 = never) */
+    int64_t last_rx;         /* when a byte last came (or the connection was made) */
+    long silences;           /* connections given up so */
     int gone;                /* the last send failed because the peer had closed */
     char err[256];
 };
@@ -198,12 +202,13 @@ static int handshake(mpc_client *c)
     int ok = json_is_string(json_object_get(e, "event"));
     json_decref(e);
     if (ok) return 0;
-    return fail(c, "%s does not speak the medialpart protocol (%s within %d ms)", c->hostport,
-                c->len ? "no JSON event in its answer to a ping" : "no answer to a ping", MPC_HANDSHAKE_MS);
+    fail(c, "%s does not speak the medialpart protocol (%s within %d ms)", c->hostport,
+         c->len ? "no JSON event in its answer to a ping" : "no answer to a ping", MPC_HANDSHAKE_MS);
+    return c->len ? -1 : -3; /* (silent: a hung daemon behind a balancer, worth another try) */
 }
 
-/* A new connection, its hello and its handshake: 0, -1, or -2 when the
- * peer closed it before answering (handshake). */
+/* A new connection, its hello and its handshake: 0, -1, -2 when the
+ * peer closed it before answering, -3 when it said nothing (handshake). */
 static int open_checked(mpc_client *c)
 {
     c->gone = 0;
@@ -224,13 +229,18 @@ mpc_client *mpc_connect(const char *hostport, int timeout_ms, const char *token,
     snprintf(c->token, sizeof c->token, "%s", token ? token : "");
     c->timeout_ms = timeout_ms > 0 ? timeout_ms : 5000;
     c->cb = cb, c->user = user, c->fd = -1;
-    int rc = open_checked(c);
-    for (int k = 0; rc == -2 && k < MPC_RETRIES; k++) { /* closed unanswered: again, as reconnect does */
-        backoff(k);
+    int rc = open_checked(c), silent = 0;
+    for (int k = 0; (rc == -2 && k < MPC_RETRIES) || (rc == -3 && ++silent < MPC_SILENT_TRIES); k++) {
+        backoff(k); /* closed unanswered, or silent: again, as reconnect does (a balancer picks another) */
         close(c->fd), c->fd = -1;
         rc = open_checked(c);
     }
     if (rc == -2) fail(c, "%s closed the connection before answering a ping (%d tries)", c->hostport, MPC_RETRIES + 1);
+    if (rc == -3) {
+        char was[256];
+        snprintf(was, sizeof was, "%s", c->err);
+        fail(c, "%s (%d tries)", was, MPC_SILENT_TRIES);
+    }
     if (rc) {
         snprintf(err, errlen, "%s", c->err);
         mpc_close(c);
@@ -454,9 +464,10 @@ static void dispatch(mpc_client *c, const char *line)
 static int reconnect(mpc_client *c)
 {
     if (c->fd >= 0) close(c->fd), c->fd = -1;
+    c->len = 0; /* (a line cut by the drop is sent again with its job) */
     for (int k = 0; k < MPC_RETRIES; k++) {
         backoff(k);
-        if (dial(c) == 0 && hello(c) == 0) {
+        if (open_checked(c) == 0) { /* (a ping answered: not the hung daemon again) */
             int ok = 1;
             for (job *j = c->jobs; j && ok; j = j->next) ok = send_line(c, j->request) == 0, c->resubmissions++;
             if (ok) return 0;
@@ -466,22 +477,49 @@ static int reconnect(mpc_client *c)
     return fail(c, "lost %s and could not reconnect: %s", c->hostport, c->err);
 }
 
+void mpc_set_silence(mpc_client *c, int ms)
+{
+    c->silence_ms = ms > 0 ? ms : 0;
+}
+
+long mpc_silences(const mpc_client *c)
+{
+    return c->silences;
+}
+
+/* A daemon silent for silence_ms with jobs open: hung (SIGSTOPped, a
+ * machine gone without a reset); its connection is dropped and the jobs
+ * go again on a new one (through a balancer, to another daemon). */
+static int hung(mpc_client *c)
+{
+    int64_t now = now_ms();
+    if (!c->silence_ms || !c->open || now - c->last_rx < c->silence_ms) return 0;
+    c->silences++;
+    int rc = reconnect(c);
+    c->last_rx = now_ms();
+    return rc ? -1 : 1;
+}
+
 int mpc_run(mpc_client *c, int timeout_ms)
 {
     int64_t end = timeout_ms < 0 ? -1 : now_ms() + timeout_ms;
+    c->last_rx = now_ms();
     while (c->open) {
         int wait = end < 0 ? 1000 : (int)(end - now_ms());
         if (end >= 0 && wait <= 0) return 1;
         struct pollfd p = {c->fd, POLLIN, 0};
-        int r = c->fd >= 0 ? poll(&p, 1, wait > 1000 ? 1000 : wait) : -1;
+        int r = c->fd >= 0 ? poll(&p, 1, wait > 250 ? 250 : wait) : -1;
+        if (r == 0 && hung(c) < 0) return -1;
         if (r == 0) continue;
         if (r < 0 && errno == EINTR) continue;
         if (grow(c)) return -1;
         ssize_t n = r > 0 ? recv(c->fd, c->buf + c->len, c->cap - c->len - 1, 0) : -1;
         if (n <= 0) {
             if (reconnect(c)) return -1;
+            c->last_rx = now_ms();
             continue;
         }
+        c->last_rx = now_ms();
         c->len += (size_t)n;
         char *start = c->buf, *nl;
         while ((nl = memchr(start, '\n', c->len - (size_t)(start - c->buf)))) {

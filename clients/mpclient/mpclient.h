@@ -70,6 +70,14 @@ int mpc_cancel(mpc_client *c, const char *id);
  * daemon stayed unreachable (after reconnect attempts; err filled). */
 int mpc_run(mpc_client *c, int timeout_ms);
 
+/* A daemon silent for ms (no byte at all) while jobs are open is taken
+ * for hung: mpc_run drops the connection, reconnects (a balancer sends it
+ * to another daemon) and resubmits the open jobs, their terminal events
+ * reported once.  0 (the default) = wait for ever.  mpc_silences counts
+ * the connections given up so. */
+void mpc_set_silence(mpc_client *c, int ms);
+long mpc_silences(const mpc_client *c);
+
 size_t mpc_open_jobs(const mpc_client *c);
 long mpc_resubmissions(const mpc_client *c);
 const char *mpc_last_error(const mpc_client *c);

@@ -125,6 +125,85 @@ def a_connection_closed_unanswered_is_tried_again():
     lis.close()
 
 
+def haproxy_on(ds):
+    """deploy/haproxy.cfg in front of daemons ds (its three servers cycling
+    through them): (process, tcp port), once its checks have passed."""
+    import socket
+    ports = []
+    for _ in range(2):
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        ports.append(s.getsockname()[1])
+        s.close()
+    env = dict(os.environ, MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
+    for k in range(3):
+        env["MP%d_TCP" % (k + 1)], env["MP%d_HTTP" % (k + 1)] = "127.0.0.1:%d" % ds[k % len(ds)].tcp, "127.0.0.1:%d" % ds[k % len(ds)].http
+    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "haproxy.cfg")],
+                          env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(2.5)  # rise 2 at 1 s
+    return hp, ports[0]
+
+
+def summary(path):
+    d = json.load(open(path))
+    for k in ("timing_ms", "source"):
+        d.pop(k, None)
+    for l in d.get("layers", []):
+        l.pop("file", None)
+    return d
+
+
+@h.test
+def a_hung_daemon_does_not_hang_the_farm():
+    """part --server through HAProxy with one of two daemons SIGSTOPped (for
+    good, and for a while): its silent connections are given up after
+    --server-timeout and their runs go to the other daemon; every layer
+    counted once, the summary the same as on a healthy daemon.  A lone
+    daemon stopped for good: exit 1 with a message, not a hang (issue 28, 7)."""
+    import signal
+    t = tempfile.mkdtemp()
+    mesh = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "bracket.off")
+    args = ["part", mesh, "-q", "--layer-height", "2", "--no-coherent", "--team", "0", "--jobs", "4", "--generations",
+            "2000", "--stall", "2000"]  # (about 0.4 s a layer: the runs are under way when the daemon stops)
+    ref = cli(*args, "-o", t + "/ref", "--server", SERVER)
+    assert ref.returncode == 0, ref.stderr
+    a, b = (h.Daemon("--workers", "1", "--proxy-from", "127.0.0.1", *h.UNBOUNDED) for _ in range(2))
+    hp, port = haproxy_on([a, b])
+    try:
+        for pause in (None, 6):
+            t0 = time.time()
+            p = subprocess.Popen([CLI, *args, "-o", t + "/farm%s" % pause, "--server", "127.0.0.1:%d" % port,
+                                  "--server-timeout", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            time.sleep(1)
+            os.kill(a.p.pid, signal.SIGSTOP)
+            if pause:
+                subprocess.Popen(["sh", "-c", "sleep %d; kill -CONT %d" % (pause, a.p.pid)])
+            out, err = p.communicate(timeout=120)
+            r = subprocess.CompletedProcess(p.args, p.returncode, out, err)
+            took = time.time() - t0
+            print("  one of two daemons stopped %s: exit %d in %.1f s" % ("for %d s" % pause if pause else "for good",
+                                                                       r.returncode, took))
+            assert r.returncode == 0 and summary(t + "/farm%s/summary.json" % pause) == summary(t + "/ref/summary.json"), \
+                r.stderr[-600:]
+            assert "taken for hung" in r.stderr, r.stderr[-400:]
+            if not pause:
+                os.kill(a.p.pid, signal.SIGCONT)
+            time.sleep(6)  # (HAProxy sees it up again: rise 2 at 1 s, after its checks time out)
+        t0 = time.time()  # a lone daemon, direct, stopped for good in the middle of the part
+        p = subprocess.Popen([CLI, *args, "-o", t + "/alone", "--server", "127.0.0.1:%d" % a.tcp, "--server-timeout", "2"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(1)
+        os.kill(a.p.pid, signal.SIGSTOP)
+        out, err = p.communicate(timeout=120)
+        print("  a lone daemon stopped for good: exit %d in %.1f s" % (p.returncode, time.time() - t0))
+        assert p.returncode == 1 and "taken for hung" in err and "unreachable" in err, err[-400:]
+        os.kill(a.p.pid, signal.SIGCONT)
+    finally:
+        hp.terminate()
+        hp.wait()
+        a.stop(), b.stop()
+
+
 @h.test
 def cli_part_writes_one_result_per_layer_and_a_summary():
     t = tempfile.mkdtemp()
