@@ -249,7 +249,7 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
       "print times, walls and islands included")                                                               \
     X("robot.reach", "R", MP_PARAM_REAL, robot.reach, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0,      \
       MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                             \
-    X("robot.line", "W", MP_PARAM_REAL, robot.line, 0, 100, MP_PARAM_OPEN_LO, MP_ROBOT_LINE, "mm",             \
+    X("robot.line", "W", MP_PARAM_REAL, robot.line, 0.01, 100, 0, MP_ROBOT_LINE, "mm",                         \
       "the printed line's width")                                                                              \
     X("robot.speed", "V", MP_PARAM_REAL, robot.speed, 0, 1e4, MP_PARAM_OPEN_LO, MP_ROBOT_SPEED, "mm/s",        \
       "print speed")                                                                                           \

@@ -89,6 +89,7 @@ int mp_http_status(int code)
     case MP_OK: return 200;
     case MP_EBUSY: return 429;
     case MP_ETOOLARGE: return 413;
+    case MP_EUNREACH: return 422; /* (the request is well-formed; the robots cannot do it) */
     case MP_EDRAIN: case MP_ENOMEM: case MP_ECANCELED: return 503;
     case MP_EDEADLINE: return 504;
     case MP_EAUTH: return 401;
@@ -553,7 +554,7 @@ static int on_head(hconn *hc)
         dispatch(hc, route);
         return 0;
     }
-    if (body && p->expect_continue) {
+    if (body && p->expect_continue && p->http11) { /* (an HTTP/1.0 client's expectation is ignored: RFC 9110 10.1.1) */
         static const char cont[] = "HTTP/1.1 100 Continue\r\n\r\n";
         mp_conn_send(hc->c, cont, sizeof cont - 1);
     }

@@ -197,8 +197,8 @@ static int field(mp_httpp *h, const char *p, size_t n)
         if (!eq_nocase(v, vn, "chunked")) return fail(h, 501, "a transfer coding other than chunked");
         h->chunked = 1;
     } else if (eq_nocase(p, nl, "Connection")) {
-        if (has_token(v, vn, "close")) h->keep_alive = 0;
-        else if (has_token(v, vn, "keep-alive")) h->keep_alive = 1;
+        if (has_token(v, vn, "close")) h->keep_alive = 0, h->close_seen = 1;
+        else if (has_token(v, vn, "keep-alive") && !h->close_seen) h->keep_alive = 1; /* (close, once said, holds) */
     } else if (eq_nocase(p, nl, "Expect")) {
         if (!eq_nocase(v, vn, "100-continue")) return fail(h, 417, "an expectation other than 100-continue");
         h->expect_continue = 1;

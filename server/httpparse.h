@@ -59,6 +59,7 @@ typedef struct mp_httpp {
     int chunked;
     long long length;      /* Content-Length, -1 when none */
     int expect_continue;
+    int close_seen;        /* a Connection: close came: a later keep-alive does not undo it */
     int ndjson;            /* Accept names application/x-ndjson */
     char content_type[128];
     char auth[300];        /* Authorization, "" when none (longer ones are refused: 400) */

@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -27,7 +28,7 @@
 #include "svg.h"
 #include "team.h"
 
-#define MAX_LAYERS 100000 /* layers of one part */
+#define MAX_LAYERS 10000 /* layers of one part: the daemon's default max_layers */
 
 static double now_ms(void)
 {
@@ -327,6 +328,10 @@ static int farm_runs(cli *c, const char *file, const char *text, size_t len, con
     json_error_t je;
     json_t *doc = json_loads(slicing, 0, &je);
     double *z = doc ? mp_proto_part_heights(doc, lo, hi, MAX_LAYERS, nz, &err) : NULL;
+    if (z && *nz == 0) {
+        free(z), z = NULL;
+        mp_error_set(&err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g mm along %c)", lo, hi, 'x' + c->axis);
+    }
     if (!z) {
         json_decref(doc);
         return doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
@@ -445,6 +450,10 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     double *z = doc ? mp_proto_part_heights(doc, lo, hi, MAX_LAYERS, &nz, &err) : NULL;
     free(slicing);
     json_decref(doc);
+    if (z && nz == 0) { /* (as the daemon says it) */
+        free(z), z = NULL;
+        mp_error_set(&err, MP_EMESH, "no layer: the heights miss the mesh (%g .. %g mm along %c)", lo, hi, 'x' + c->axis);
+    }
     if (!z && !rc) rc = doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
     job *all = z ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
     if (!all) {
@@ -574,8 +583,8 @@ static int write_out(const cli *c, const plan *pl, const char *source, job *jobs
         json_t *row = json_pack("{s:I,s:o,s:f,s:I}", "index", (json_int_t)k, "z", j->has_z ? json_real(j->z) : json_null(),
                                 "area", j->area, "parts", (json_int_t)j->regions);
         if (j->code != MP_OK) {
-            printf("| %s | %s | %zu | | | | | | %s: %s |\n", j->name, z, j->regions, mp_code_name(j->code), j->msg);
-            json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_code_name(j->code), "message", j->msg));
+            printf("| %s | %s | %zu | | | | | | %s: %s |\n", j->name, z, j->regions, mp_proto_code_name(j->code), j->msg);
+            json_object_set_new(row, "error", json_pack("{s:s,s:s}", "code", mp_proto_code_name(j->code), "message", j->msg));
             bad++;
         } else if (!j->text) {
             printf("| %s | %s | 0 | 0 | | | | | empty: the plane misses the part |\n", j->name, z);
@@ -758,6 +767,16 @@ static int write_svg(const char *path, const plan *pl, job *jobs, size_t n)
     return fclose(f) != 0;
 }
 
+/* 1 when path's name ends as a mesh's does (.stl, .obj, .off, .3mf, any case). */
+static int mesh_named(const char *path)
+{
+    static const char *const ext[] = {".stl", ".obj", ".off", ".3mf"};
+    size_t n = strlen(path);
+    for (size_t k = 0; k < 4; k++)
+        if (n > 4 && !strcasecmp(path + n - 4, ext[k])) return 1;
+    return 0;
+}
+
 int cli_part_local(cli *c, char **files, size_t n)
 {
     job *jobs = NULL;
@@ -777,7 +796,9 @@ int cli_part_local(cli *c, char **files, size_t n)
             rc = cli_fail(code, "%s", why);
             break;
         }
-        if (!mp_mesh_sniff(texts[k], len)) rc = add_layer(files[k], texts[k], len, &jobs, &nj);
+        if (!mp_mesh_sniff(texts[k], len) && mesh_named(files[k]))
+            rc = cli_fail(MP_EMESH, "%s: not STL, OBJ, OFF or 3MF, whatever its name says", files[k]);
+        else if (!mp_mesh_sniff(texts[k], len)) rc = add_layer(files[k], texts[k], len, &jobs, &nj);
         else if (c->server) rc = add_remote_mesh(c, files[k], texts[k], len, &jobs, &nj);
         else rc = add_mesh(c, files[k], texts[k], len, &meshes[k], &jobs, &nj, &read_ms);
     }

@@ -480,7 +480,7 @@ def units_scale_rotate_center():
     write_stl_binary(inch, box(2, 1, 0.5))
     mm = os.path.join(T, "box_mm.stl")
     write_stl_binary(mm, box(50.8, 25.4, 12.7))
-    r = part(inch, "-o", os.path.join(T, "in_raw"), "--layer-height", "1", *FAST)
+    r = part(inch, "-o", os.path.join(T, "in_raw"), "--layer-height", "0.25", *FAST)
     assert r.returncode == 0 and "is it in inches? try --units in" in r.stderr, r.stderr[-300:]
     raw = json.load(open(os.path.join(T, "in_raw", "summary.json")))
     assert raw["placement"]["units"] == "mm" and "inches" in raw["placement"]["warning"], raw["placement"]
@@ -721,6 +721,39 @@ def a_real_3mf_reads_as_its_own_xml_says():
     lb = json.load(open(os.path.join(T, "helixo", "summary.json")))["layers"]
     assert len(vs) == 252 and len(ts) == 500 and len(la) == len(lb) > 5
     assert [(l["area"], l["parts"], l["robots"]) for l in la] == [(l["area"], l["parts"], l["robots"]) for l in lb]
+
+
+@test
+def small_faults_have_their_codes():
+    """Issue 28, 11: a bad .stl is invalid_mesh (was invalid_json); a 1 nm
+    cube has no layer: exit 2 as the daemon says (was exit 0); a line width
+    of 1e-15 mm is refused by the table (was geometry_failed, exit 1); the
+    layer count has the daemon's cap (10^5 layers ran past 120 s);
+    unreachable is HTTP 422."""
+    bad = os.path.join(T, "bad84.stl")
+    open(bad, "w").write("x" * 84)
+    r = part(bad, "-o", os.path.join(T, "b84"))
+    assert r.returncode == 2 and "invalid_mesh: " in r.stderr and "whatever its name says" in r.stderr, r.stderr
+    nm = os.path.join(T, "nm.off")
+    write_off(nm, prism([(0, 0), (1e-6, 0), (1e-6, 1e-6), (0, 1e-6)], None, 1e-6))
+    r = part(nm, "-o", os.path.join(T, "nm"))
+    assert r.returncode == 2 and "invalid_mesh: no layer: the heights miss the mesh (0 .. 1e-06 mm along z)" in r.stderr, r.stderr
+    sq = os.path.join(T, "sq.json")
+    open(sq, "w").write(json.dumps({"type": "Polygon", "coordinates": [[[0, 0], [10, 0], [10, 10], [0, 10], [0, 0]]]}))
+    r = subprocess.run([CLI, "partition", sq, "-q", "--robot", "line=1e-15"], capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 2 and "--robot line expects a number in [0.01, 100] mm" in r.stderr, r.stderr
+    t0 = time.time()
+    r = part(os.path.join(T, "b.stl"), "-o", os.path.join(T, "many"), "--layer-height", "0.001", "--scale", "3")
+    assert r.returncode == 2 and "too_large" in r.stderr and time.time() - t0 < 60, r.stderr
+    d = Daemon(path=os.path.join(BIN, "medialpartd"))
+    try:
+        big = {"type": "Polygon", "coordinates": [[[0, 0], [1000, 0], [1000, 1000], [0, 1000], [0, 0]]]}
+        code, body = curl("http://127.0.0.1:%d/v1/partition" % d.ports["http"], "--data-binary",
+                          json.dumps({"layer": big, "params": {"robot": {"reach": 50}, "robots": 1}}))
+        assert code == 422 and b"unreachable" in body, (code, body[:300])
+    finally:
+        assert d.stop() == 0
 
 
 @test

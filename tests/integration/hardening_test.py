@@ -623,4 +623,20 @@ def behind_haproxy_the_right_token_is_never_locked_out():
         assert d.stop() == 0
 
 
+@test
+def http_keep_alive_and_continue_as_the_rfc_says():
+    """A second Connection: keep-alive does not undo close; an HTTP/1.0
+    client's Expect: 100-continue is ignored (RFC 9110 10.1.1) (issue 28, 11)."""
+    body = json.dumps({"layer": SQUARE, "params": FAST}).encode()
+    got = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nConnection: close\r\nConnection: keep-alive\r\n"
+                   b"Content-Length: %d\r\n\r\n" % len(body) + body + b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n")
+    assert http_statuses(got) == [200] and b"Connection: close" in got, got[:300]
+    got = raw_http(D.http, b"POST /v1/partition HTTP/1.0\r\nExpect: 100-continue\r\nContent-Length: %d\r\n\r\n"
+                   % len(body) + body)
+    assert http_statuses(got) == [200] and b"100 Continue" not in got, got[:300]
+    got = raw_http(D.http, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\nConnection: close\r\n"
+                   b"Content-Length: %d\r\n\r\n" % len(body) + body)
+    assert http_statuses(got) == [100, 200], got[:300]
+
+
 finish("hardening", D)

@@ -176,6 +176,14 @@ static void head_fields(void **state)
     assert_string_equal(o.h.request_id, "");
     assert_true(!o.h.http11 && o.h.keep_alive);
     assert_int_equal(o.h.length, -1);
+    /* close, once said, holds: a later keep-alive does not undo it (issue 28, 11) */
+    const char *both = "GET / HTTP/1.1\r\nHost: h\r\nConnection: close\r\nConnection: keep-alive\r\n\r\n";
+    o = run(both, strlen(both), 100, 7);
+    assert_int_equal(o.status, 0);
+    assert_false(o.h.keep_alive);
+    const char *ten = "GET / HTTP/1.0\r\nConnection: keep-alive\r\nConnection: close\r\n\r\n";
+    o = run(ten, strlen(ten), 100, 7);
+    assert_false(o.h.keep_alive);
     /* an absolute-form target with only a query */
     const char *abs = "GET HTTPS://h?a=1 HTTP/1.1\r\nHost: h\r\n\r\n";
     o = run(abs, strlen(abs), 100, 5);
