@@ -24,9 +24,12 @@ typedef struct mp_proto_slice_ctl {
 } mp_proto_slice_ctl;
 
 /* What the slicer of a mesh costs a triangle (its surface mesh and AABB
- * tree, with the soup while it is built): 570 B measured on a 307,200-
- * triangle STL (peak RSS), rounded up. */
-#define MP_MESH_SLICER_BYTES 600
+ * tree, with the soup while it is built), peak RSS less the file: 180 B
+ * measured on a 180,000-triangle torus (make attack's), rounded up.  A
+ * mesh of many small closed pieces costs more: 530 B a triangle measured
+ * on 25,600 separate cubes (307,200 triangles), so there the charge is
+ * about half of what it holds. */
+#define MP_MESH_SLICER_BYTES 256
 
 /* Slices r's mesh (r->mesh, from mp_proto_request_parse or
  * mp_proto_part_request) into r->layers and r->part, checking before the

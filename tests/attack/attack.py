@@ -550,10 +550,125 @@ def fd_flood_probes():
     d.stop()
 
 
+def zip_3mf(path, parts):
+    """A 3MF whose model is the text pieces of parts (an iterable), streamed."""
+    import zipfile
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("_rels/.rels", '<?xml version="1.0"?><Relationships xmlns="http://schemas.openxmlformats.org/package/'
+                   '2006/relationships"><Relationship Target="/3D/3dmodel.model" Id="r0" Type="http://schemas.microsoft.'
+                   'com/3dmanufacturing/2013/01/3dmodel"/></Relationships>')
+        with z.open("3D/3dmodel.model", "w", force_zip64=True) as f:
+            for piece in parts:
+                f.write(piece.encode())
+
+
+CUBE = ('<object id="1" type="model"><mesh><vertices>%s</vertices><triangles>%s</triangles></mesh></object>' % (
+    "".join('<vertex x="%d" y="%d" z="%d"/>' % (x, y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)),
+    "".join('<triangle v1="%d" v2="%d" v3="%d"/>' % t for t in [(0, 2, 3), (0, 3, 1), (4, 5, 7), (4, 7, 6), (0, 1, 5),
+            (0, 5, 4), (2, 6, 7), (2, 7, 3), (0, 4, 6), (0, 6, 2), (1, 3, 7), (1, 7, 5)])))
+HEAD = ('<?xml version="1.0" encoding="UTF-8"?><model unit="millimeter" xmlns="http://schemas.microsoft.com/3dmanufacturing/'
+        'core/2015/02"><resources>')
+
+
+def post_mesh(d, path, query="layer_height=0.5"):
+    t0 = time.time()
+    code, body = h.curl("--data-binary", "@" + path, "-H", "Content-Type: model/3mf",
+                        "http://127.0.0.1:%d/v1/parts?%s" % (d.http, query))
+    return code, body, (time.time() - t0) * 1000
+
+
+def three_mf():
+    tmp = os.environ.get("TMPDIR", "/tmp")
+    bomb = os.path.join(tmp, "medialpart-bomb-%d.3mf" % os.getpid())
+    levels = "".join('<object id="%d" type="model"><components>%s</components></object>' % (
+        k + 2, '<component objectid="%d"/>' % (k + 1) * 10) for k in range(6))
+    zip_3mf(bomb, [HEAD, CUBE, levels, '</resources><build><item objectid="7"/></build></model>'])
+    d = h.Daemon("--max-buffered-bytes", str(64 << 20))
+    code, body, ms = post_mesh(d, bomb)
+    row("28.1", "a %d-byte 3MF of nested components (10^6 cubes)" % os.path.getsize(bomb), "917 MB, 5.6 s, then 413",
+        "%d in %.0f ms, RSS peak %d MB" % (code, ms, rss(d.p.pid)), code == 413 and ms < 100 + 1000 and rss(d.p.pid) < 64 + 64)
+    d.stop()
+    unused = os.path.join(tmp, "medialpart-unused-%d.3mf" % os.getpid())
+    line = '<vertex x="0" y="0" z="0"/>' * 1000
+    zip_3mf(unused, [HEAD, CUBE.replace("</vertices>", ""), *(line for _ in range(10000)),
+                     "</vertices><triangles/></mesh></object></resources><build><item objectid='1'/></build></model>"])
+    d = h.Daemon("--max-buffered-bytes", str(64 << 20))
+    code, body, ms = post_mesh(d, unused)
+    row("28.1", "a %d KB 3MF with 10^7 unused vertices" % (os.path.getsize(unused) >> 10), "612 MB, answered 200",
+        "%d in %.0f ms, RSS peak %d MB: %s" % (code, ms, rss(d.p.pid), body.split('"message":"')[-1][:40]),
+        code == 413 and rss(d.p.pid) < 64 + 64)
+    d.stop()
+    os.unlink(bomb), os.unlink(unused)
+
+
+def repair_and_deadline():
+    import struct
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), "medialpart-dup-%d.stl" % os.getpid())
+    with open(path, "wb") as f:
+        f.write(b"\0" * 80 + struct.pack("<I", 100000))
+        tri = struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *p) for p in [(0, 0, 0), (10, 0, 10), (0, 10, 5)]) + b"\0\0"
+        f.write(tri * 100000)
+    d = h.Daemon()
+    t0 = time.time()
+    code, body = h.curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
+                        "http://127.0.0.1:%d/v1/parts?layer_height=0.5&deadline_ms=3000" % d.http)
+    took = time.time() - t0
+    row("28.2", "100,000 copies of one triangle, 20 layers, deadline_ms=3000", "answered after 73.6 s",
+        "%d in %.1f s" % (code, took), took < 3 + 1)
+    d.stop()
+    os.unlink(path)
+
+
+def queued_budget():
+    d = h.Daemon("--workers", "1", "--max-buffered-bytes", str(64 << 20), *h.UNBOUNDED)
+    c = d.conn()
+    c.send({"v": 1, "id": "run", "op": "partition", "layer": SQUARE, "params": {"generations": 100000, "stall": 100000}})
+    c.until(lambda e: e["event"] == "progress")
+    layer = json.dumps(json.loads(big_layer(99000))["layer"])
+    accepted = busy = 0
+    for k in range(245):
+        c.send('{"v":1,"id":"q%d","op":"partition","layer":%s}' % (k, layer))
+        e = c.until(lambda e: e["event"] in ("accepted", "error"))[-1]
+        accepted += e["event"] == "accepted"
+        busy += e.get("code") == "busy"
+    peak = rss(d.p.pid)
+    c.close()
+    row("28.3", "245 queued 99k-vertex layers on a 64 MiB budget", "RSS 457 MB, all queued",
+        "%d queued, %d busy; RSS peak %d MB" % (accepted, busy, peak), busy > 0 and peak < 64 + 64)
+    d.stop()
+
+
+def one_client_share():
+    d = h.Daemon("--workers", "1", "--queue", "1024", *h.UNBOUNDED)
+    c = d.conn()
+    for k in range(1100):
+        c.send({"v": 1, "id": "hog%d" % k, "op": "partition", "layer": SQUARE, "params": {"generations": 100000, "stall": 100000}})
+    c.until(lambda e: e.get("id") == "hog1099" and e["event"] in ("accepted", "error"))
+    codes = [h.curl("-o", "/dev/null", "--data-binary", json.dumps({"layer": SQUARE, "params": h.FAST, "deadline_ms": 100}),
+                    "http://127.0.0.1:%d/v1/partition" % d.http)[0] for _ in range(6)]
+    ready = h.curl("http://127.0.0.1:%d/readyz" % d.http)[0]
+    c.close()
+    row("28.8", "one TCP client keeping its queue full: another's 6 POSTs, /readyz", "429 on 4 of 6, readyz 503",
+        "POSTs %s, readyz %d" % (",".join(map(str, codes)), ready), 429 not in codes and ready == 200)
+    d.stop()
+
+
+def sync_answer():
+    d = h.Daemon("--max-buffered-bytes", str(64 << 20))
+    body = json.dumps({"layers": [SQUARE] * 3000, "params": h.FAST})
+    t0 = time.time()
+    code, text = h.curl("-D", "-", "--data-binary", body, "http://127.0.0.1:%d/v1/partition" % d.http)
+    row("28.9", "POST /v1/partition with 3,000 layers, 64 MiB budget", "515 MB RSS, no status after 29 s",
+        "%d after %.1f s (%s), RSS peak %d MB" % (code, time.time() - t0, "shed" if "shed:" in text else "answered",
+                                                  rss(d.p.pid)), code in (200, 429) and rss(d.p.pid) < 64 + 64)
+    d.stop()
+
+
 def main():
     t0 = time.time()
     for part in (determinism, memory, slots, fds, modbus, auth, expensive, small_ones, chunk_wrap, unauthenticated_bodies,
-                 smuggling, framing, mesh_jobs, fd_flood_probes):
+                 smuggling, framing, mesh_jobs, fd_flood_probes, three_mf, repair_and_deadline, queued_budget,
+                 one_client_share, sync_answer):
         if os.environ.get("ATTACK_ONLY") and part.__name__ not in os.environ["ATTACK_ONLY"].split(","):
             continue  # ATTACK_ONLY=name,name runs only those
         print(part.__name__, flush=True)

@@ -525,11 +525,11 @@ def a_sync_answer_over_the_budget_is_shed_with_a_status():
 
 @test
 def a_mesh_that_cannot_fit_is_refused_by_its_cost():
-    """A mesh's slicer costs about 600 bytes a triangle: charged before it is
+    """A mesh's slicer costs about 256 bytes a triangle: charged before it is
     built, so a mesh over the budget is too_large naming the figures."""
     import struct
     tris = []
-    for i in range(60):  # 60 x 60 cubes: 43,200 triangles, ~26 MB to slice
+    for i in range(60):  # 60 x 60 cubes: 43,200 triangles, ~10 MB charged
         for j in range(60):
             v = [(2 * i + x, 2 * j + y, z) for x in (0, 1) for y in (0, 1) for z in (0, 1)]
             for t in [(0, 2, 3), (0, 3, 1), (4, 5, 7), (4, 7, 6), (0, 1, 5), (0, 5, 4), (2, 6, 7), (2, 7, 3), (0, 4, 6),
@@ -540,11 +540,11 @@ def a_mesh_that_cannot_fit_is_refused_by_its_cost():
         f.write(b"\0" * 80 + struct.pack("<I", len(tris)))
         for t in tris:
             f.write(struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *p) for p in t) + b"\0\0")
-    d = Daemon("--max-buffered-bytes", str(16 << 20))
+    d = Daemon("--max-buffered-bytes", str(8 << 20))
     try:
         code, body = curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
                           "http://127.0.0.1:%d/v1/parts?layer_height=0.5" % d.http)
-        assert code == 413 and "slicing 43200 triangles needs about 24 MB; the daemon's budget is 16 MB" in body, (code, body[:300])
+        assert code == 413 and "slicing 43200 triangles needs about 10 MB; the daemon's budget is 8 MB" in body, (code, body[:300])
     finally:
         assert d.stop() == 0
         os.unlink(path)

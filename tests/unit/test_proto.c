@@ -237,7 +237,7 @@ static void params_table(void **state)
     mp_param_describe(mp_param_at((size_t)mp_param_index("balance")), what, sizeof what);
     assert_string_equal(what, "'ga', 'exact' or 'time'");
     mp_param_describe(mp_param_at((size_t)mp_param_index("robot.line")), what, sizeof what);
-    assert_string_equal(what, "a number in (0, 100] mm");
+    assert_string_equal(what, "a number in [0.01, 100] mm");
     assert_int_equal(mp_param_word(mp_param_at((size_t)mp_param_index("select_on")), "hull"), 1);
     assert_int_equal(mp_param_word(mp_param_at((size_t)mp_param_index("select_on")), "hul"), -1);
 }
