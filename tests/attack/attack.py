@@ -590,8 +590,9 @@ def three_mf():
     d.stop()
     unused = os.path.join(tmp, "medialpart-unused-%d.3mf" % os.getpid())
     line = '<vertex x="0" y="0" z="0"/>' * 1000
-    zip_3mf(unused, [HEAD, CUBE.replace("</vertices>", ""), *(line for _ in range(10000)),
-                     "</vertices><triangles/></mesh></object></resources><build><item objectid='1'/></build></model>"])
+    head, tail = CUBE.split("</vertices>")  # the unused vertices inside the object, after its own
+    zip_3mf(unused, [HEAD, head, *(line for _ in range(10000)), "</vertices>", tail,
+                     "</resources><build><item objectid='1'/></build></model>"])
     d = h.Daemon("--max-buffered-bytes", str(64 << 20))
     code, body, ms = post_mesh(d, unused)
     row("28.1", "a %d KB 3MF with 10^7 unused vertices" % (os.path.getsize(unused) >> 10), "612 MB, answered 200",
@@ -609,12 +610,29 @@ def repair_and_deadline():
         tri = struct.pack("<3f", 0, 0, 0) + b"".join(struct.pack("<3f", *p) for p in [(0, 0, 0), (10, 0, 10), (0, 10, 5)]) + b"\0\0"
         f.write(tri * 100000)
     d = h.Daemon()
+    probes = []
+    th = threading.Thread(target=lambda: probes.append(watch(lambda: curl_ms("http://127.0.0.1:%d/healthz" % d.http), 3, 0.2)))
+    th.start()
     t0 = time.time()
     code, body = h.curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
                         "http://127.0.0.1:%d/v1/parts?layer_height=0.5&deadline_ms=3000" % d.http)
     took = time.time() - t0
-    row("28.2", "100,000 copies of one triangle, 20 layers, deadline_ms=3000", "answered after 73.6 s",
-        "%d in %.1f s" % (code, took), took < 3 + 1)
+    th.join()
+    med, worst, fails = probes[0]
+    row("28.2", "100,000 copies of one triangle, 20 layers, deadline_ms=3000; /healthz during", "answered after 73.6 s",
+        "%d in %.1f s; healthz median %.1f ms, max %.1f ms" % (code, took, med, worst), took < 3 + 1 and worst < 100 and not fails)
+    import base64
+    c = d.conn()  # the same mesh at 0.05 mm (200 layers), canceled after 1 s
+    c.send({"v": 1, "id": "m", "op": "partition_mesh", "mesh_base64": base64.b64encode(open(path, "rb").read()).decode(),
+            "layer_height": 0.05, "params": h.FAST})
+    time.sleep(1)
+    t0 = time.time()
+    c.send({"v": 1, "id": "c", "op": "cancel", "target": "m"})
+    evs = c.until(lambda e: e.get("id") == "m" and e["event"] in ("error", "summary"))
+    took = time.time() - t0
+    c.close()
+    row("28.2", "the same mesh at 0.05 mm (200 layers) over TCP, canceled after 1 s", "9 s to act",
+        "%s %.2f s after the cancel" % (evs[-1].get("code", evs[-1]["event"]), took), took < 1)
     d.stop()
     os.unlink(path)
 
@@ -641,23 +659,26 @@ def queued_budget():
 def one_client_share():
     d = h.Daemon("--workers", "1", "--queue", "1024", *h.UNBOUNDED)
     c = d.conn()
-    for k in range(1100):
-        c.send({"v": 1, "id": "hog%d" % k, "op": "partition", "layer": SQUARE, "params": {"generations": 100000, "stall": 100000}})
+    for k in range(1100):  # (each about 0.1 s: the fair queue serves the other client next)
+        c.send({"v": 1, "id": "hog%d" % k, "op": "partition", "layer": SQUARE, "params": {"generations": 300, "stall": 300}})
     c.until(lambda e: e.get("id") == "hog1099" and e["event"] in ("accepted", "error"))
-    codes = [h.curl("-o", "/dev/null", "--data-binary", json.dumps({"layer": SQUARE, "params": h.FAST, "deadline_ms": 100}),
+    codes = [h.curl("-o", "/dev/null", "--data-binary", json.dumps({"layer": SQUARE, "params": h.FAST}),
                     "http://127.0.0.1:%d/v1/partition" % d.http)[0] for _ in range(6)]
     ready = h.curl("http://127.0.0.1:%d/readyz" % d.http)[0]
     c.close()
     row("28.8", "one TCP client keeping its queue full: another's 6 POSTs, /readyz", "429 on 4 of 6, readyz 503",
-        "POSTs %s, readyz %d" % (",".join(map(str, codes)), ready), 429 not in codes and ready == 200)
+        "POSTs %s, readyz %d" % (",".join(map(str, codes)), ready), codes == [200] * 6 and ready == 200)
     d.stop()
 
 
 def sync_answer():
     d = h.Daemon("--max-buffered-bytes", str(64 << 20))
-    body = json.dumps({"layers": [SQUARE] * 3000, "params": h.FAST})
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), "medialpart-3000-%d.json" % os.getpid())
+    with open(path, "w") as f:
+        json.dump({"layers": [SQUARE] * 3000, "params": h.FAST}, f)
     t0 = time.time()
-    code, text = h.curl("-D", "-", "--data-binary", body, "http://127.0.0.1:%d/v1/partition" % d.http)
+    code, text = h.curl("-D", "-", "--data-binary", "@" + path, "http://127.0.0.1:%d/v1/partition" % d.http)
+    os.unlink(path)
     row("28.9", "POST /v1/partition with 3,000 layers, 64 MiB budget", "515 MB RSS, no status after 29 s",
         "%d after %.1f s (%s), RSS peak %d MB" % (code, time.time() - t0, "shed" if "shed:" in text else "answered",
                                                   rss(d.p.pid)), code in (200, 429) and rss(d.p.pid) < 64 + 64)
