@@ -60,7 +60,7 @@ PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
-UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue
+UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue auth
 UNIT_BINS := $(UNIT_TESTS:%=$(BUILD)/tests/test_%)
 FUZZ_TARGETS := 3mf request layer mbframe mesh http
 FUZZ_REPLAY := $(FUZZ_TARGETS:%=$(BUILD)/tests/fuzz_%)
@@ -188,6 +188,9 @@ $(BUILD)/tests/test_httpparse: $(BUILD)/tests/unit/test_httpparse.o $(BUILD)/ser
 
 $(BUILD)/tests/test_queue: $(BUILD)/tests/unit/test_queue.o $(BUILD)/server/queue.o
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -pthread
+
+$(BUILD)/tests/test_auth: $(BUILD)/tests/unit/test_auth.o $(BUILD)/server/auth.o
+	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka
 
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)

@@ -205,6 +205,26 @@ def a_hung_daemon_does_not_hang_the_farm():
 
 
 @h.test
+def part_server_names_the_protocol_codes():
+    """A layer the daemon refuses with one of the protocol's own codes (busy:
+    its queue is full) is printed by that name, not 'unknown' (issue 28, 11)."""
+    d = h.Daemon("--workers", "1", "--queue", "2", "--max-inflight", "8", *h.UNBOUNDED)
+    try:
+        c = d.conn()
+        slow = {"generations": 100000, "stall": 100000}
+        for k in range(3):  # one running, two queued: the queue is full
+            c.send({"v": 1, "id": "s%d" % k, "op": "partition", "layer": load_layer(os.path.join(h.CORPUS, "syn_L.json")),
+                    "params": slow})
+            c.until(lambda e: e["event"] in ("accepted", "error"))
+        f = os.path.join(h.CORPUS, "syn_T.json")
+        r = cli("part", f, "-q", "-o", tempfile.mkdtemp(), "--server", "127.0.0.1:%d" % d.tcp)
+        assert r.returncode == 1 and "| busy: the queue is full" in r.stdout and "unknown" not in r.stdout, (r.stdout, r.stderr)
+        c.close()
+    finally:
+        d.stop()
+
+
+@h.test
 def cli_part_writes_one_result_per_layer_and_a_summary():
     t = tempfile.mkdtemp()
     src = os.path.join(t, "layers")
