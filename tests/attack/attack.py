@@ -420,23 +420,11 @@ def unauthenticated_bodies():
 
 def smuggling():
     d = h.Daemon("--proxy-from", "127.0.0.1")  # (deploy/haproxy.cfg sends PROXY v2)
-    env = dict(os.environ)
-    ports = []
-    for _ in range(2):
-        s = socket.socket()
-        s.bind(("127.0.0.1", 0))
-        ports.append(s.getsockname()[1])
-        s.close()
-    env.update(MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
-    for k in range(1, 4):
-        env["MP%d_TCP" % k], env["MP%d_HTTP" % k] = "127.0.0.1:%d" % d.tcp, "127.0.0.1:%d" % d.http
-    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(HERE, "..", "..", "deploy", "haproxy.cfg")], env=env,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(2.5)
+    hp, _, http_port = h.haproxy([d])
     inner = json.dumps({"layer": SQUARE, "params": h.FAST}).encode()
     hidden = b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nContent-Length: %d\r\n\r\n" % len(inner) + inner
     before = h.metric(d.http, 'medialpart_requests_total{proto="http"}')
-    got = h.raw_http(ports[1], b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
+    got = h.raw_http(http_port, b"POST /v1/partition HTTP/1.1\r\nHost: x\r\nX-A: a\0b\r\nContent-Length: %d\r\n\r\n"
               % len(hidden) + hidden)
     time.sleep(0.5)
     after = h.metric(d.http, 'medialpart_requests_total{proto="http"}')

@@ -125,25 +125,6 @@ def a_connection_closed_unanswered_is_tried_again():
     lis.close()
 
 
-def haproxy_on(ds):
-    """deploy/haproxy.cfg in front of daemons ds (its three servers cycling
-    through them): (process, tcp port), once its checks have passed."""
-    import socket
-    ports = []
-    for _ in range(2):
-        s = socket.socket()
-        s.bind(("127.0.0.1", 0))
-        ports.append(s.getsockname()[1])
-        s.close()
-    env = dict(os.environ, MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
-    for k in range(3):
-        env["MP%d_TCP" % (k + 1)], env["MP%d_HTTP" % (k + 1)] = "127.0.0.1:%d" % ds[k % len(ds)].tcp, "127.0.0.1:%d" % ds[k % len(ds)].http
-    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "haproxy.cfg")],
-                          env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(2.5)  # rise 2 at 1 s
-    return hp, ports[0]
-
-
 def summary(path):
     d = json.load(open(path))
     for k in ("timing_ms", "source"):
@@ -168,7 +149,7 @@ def a_hung_daemon_does_not_hang_the_farm():
     ref = cli(*args, "-o", t + "/ref", "--server", SERVER)
     assert ref.returncode == 0, ref.stderr
     a, b = (h.Daemon("--workers", "1", "--proxy-from", "127.0.0.1", *h.UNBOUNDED) for _ in range(2))
-    hp, port = haproxy_on([a, b])
+    hp, port, _ = h.haproxy([a, b])
     try:
         for pause in (None, 6):
             t0 = time.time()

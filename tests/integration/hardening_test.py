@@ -11,7 +11,7 @@ Last line: "hardening: N passed, M failed"."""
 import json, os, socket, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from harness import (DAEMON, FAST, Conn, Daemon, connect_many, curl, finish, http_statuses, layer, metric,  # noqa: E402
+from harness import (DAEMON, FAST, Conn, Daemon, connect_many, curl, finish, haproxy, http_statuses, layer, metric,  # noqa: E402
                      raw_http, terminal, test)
 
 BIN = os.path.dirname(DAEMON)
@@ -550,43 +550,11 @@ def a_mesh_that_cannot_fit_is_refused_by_its_cost():
         os.unlink(path)
 
 
-def haproxy_on(d):
-    """deploy/haproxy.cfg in front of daemon d (its three servers all d):
-    (process, tcp port, http port), once its checks have passed."""
-    ports = []
-    for _ in range(2):
-        s = socket.socket()
-        s.bind(("127.0.0.1", 0))
-        ports.append(s.getsockname()[1])
-        s.close()
-    env = dict(os.environ, MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
-    for k in range(1, 4):
-        env["MP%d_TCP" % k], env["MP%d_HTTP" % k] = "127.0.0.1:%d" % d.tcp, "127.0.0.1:%d" % d.http
-    hp = subprocess.Popen(["haproxy", "-db", "-f", os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "haproxy.cfg")],
-                          env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(2.5)  # rise 2 at 1 s
-    return hp, ports[0], ports[1]
-
-
 def post_from(src, port, token, body):
     """A POST /v1/partition from source address src: (status, body)."""
-    s = socket.socket()
-    s.bind((src, 0))
-    s.settimeout(30)
-    s.connect(("127.0.0.1", port))
     head = "POST /v1/partition HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer %s\r\nContent-Length: %d\r\n" \
            "Connection: close\r\n\r\n" % (token, len(body))
-    s.sendall(head.encode() + body)
-    got = b""
-    try:
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            got += b
-    except (ConnectionResetError, socket.timeout):
-        pass
-    s.close()
+    got = raw_http(port, head.encode() + body, timeout=30, src=src)
     codes = http_statuses(got)
     return (codes[0] if codes else 0), got.decode(errors="replace")
 
@@ -598,7 +566,7 @@ def behind_haproxy_the_right_token_is_never_locked_out():
     address, and one client's 24 wrong tokens lock out neither another
     client nor its own right token (issue 28, 5 and 6)."""
     d = Daemon("--auth-token", "s3cret-token", "--proxy-from", "127.0.0.1")
-    hp, tcp, http = haproxy_on(d)
+    hp, tcp, http = haproxy([d])
     try:
         c = Conn(tcp)  # through HAProxy's TCP pool: up only if its check passed
         c.send({"v": 1, "id": "h", "op": "hello", "token": "s3cret-token"})

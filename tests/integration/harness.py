@@ -96,9 +96,34 @@ def connect_many(port, n, timeout=5):
     return socks
 
 
-def raw_http(port, data, timeout=10):
-    """Sends data on a fresh connection; every byte the daemon answers until it closes."""
-    s = socket.create_connection(("127.0.0.1", port), timeout=timeout)
+def haproxy(daemons):
+    """deploy/haproxy.cfg (PROXY v2 to its servers: start the daemons with
+    --proxy-from 127.0.0.1) in front of daemons, its three servers cycling
+    through them: (process, TCP port, HTTP port), once its checks passed."""
+    ports = []
+    for _ in range(2):
+        s = socket.socket()
+        s.bind(("127.0.0.1", 0))
+        ports.append(s.getsockname()[1])
+        s.close()
+    env = dict(os.environ, MP_TCP_BIND="127.0.0.1:%d" % ports[0], MP_HTTP_BIND="127.0.0.1:%d" % ports[1])
+    for k in range(3):
+        d = daemons[k % len(daemons)]
+        env["MP%d_TCP" % (k + 1)], env["MP%d_HTTP" % (k + 1)] = "127.0.0.1:%d" % d.tcp, "127.0.0.1:%d" % d.http
+    cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "haproxy.cfg")
+    hp = subprocess.Popen(["haproxy", "-db", "-f", cfg], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(2.5)  # health checks: rise 2 at 1 s
+    return hp, ports[0], ports[1]
+
+
+def raw_http(port, data, timeout=10, src=None):
+    """Sends data on a fresh connection (from address src, if given); every
+    byte the daemon answers until it closes."""
+    s = socket.socket()
+    s.settimeout(timeout)
+    if src:
+        s.bind((src, 0))
+    s.connect(("127.0.0.1", port))
     s.sendall(data)
     got = b""
     try:
