@@ -147,7 +147,7 @@ static int place(const grid *g, const mp_pt *pts, mp__loop *L, size_t k, size_t 
         size_t i = g->big[t], lp = g->loop_of[i];
         if (lp < k && crossing(pts, i, next_pt(L, g, i), p) != -HUGE_VAL && add_hit(hits, &n, cap, lp)) return -1;
     }
-    qsort(*hits, n, sizeof **hits, by_value);
+    if (n) qsort(*hits, n, sizeof **hits, by_value);
     L[k].parent = -1;
     for (size_t i = 0; i < n;) {
         size_t j = i;
