@@ -15,6 +15,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 namespace {
@@ -131,9 +132,9 @@ extern "C" int mp_geom_region_new(const long long *xy, const size_t *ring_off, s
     *h = nullptr;
     return mp_geom::guarded(
         [&]() -> int {
-            Region *g = new Region;
+            std::unique_ptr<Region> g(new Region); /* (freed if a ring's copy throws) */
             for (size_t r = 0; r < nrings; r++) g->rings.push_back(to_path(xy, ring_off[r], ring_off[r + 1]));
-            *h = g;
+            *h = g.release();
             return MP_GEOM_OK;
         },
         msg, msglen, "the clip region");

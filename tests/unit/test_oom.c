@@ -21,7 +21,9 @@
  * not exception-safe under std::bad_alloc (Compact_container's
  * allocate_new_block loses the block it just made when recording it
  * throws; Surface_mesh's constructor loses its property maps when a later
- * one throws), so a failed operator new inside CGAL may leak a block.  The
+ * one throws), so a failed operator new inside CGAL may leak a block; so
+ * may Clipper's (its AddPath and CreateOutRec lose what they made: under
+ * LeakSanitizer, tests/lsan_oom.supp names them for this test alone).  The
  * code and the answer are still checked there.
  */
 #define _GNU_SOURCE /* dladdr */
