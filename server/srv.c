@@ -38,8 +38,7 @@ static mp_sink *lookup(mp_srv *s, uint64_t id)
 
 size_t mp_srv_share(const mp_srv *s)
 {
-    size_t q = mp_queue_capacity(s->queue);
-    return s->cfg.max_inflight > 0 ? (size_t)s->cfg.max_inflight : q - q / 4 + (size_t)s->cfg.workers;
+    return (size_t)s->cfg.max_inflight; /* (0 was made the default share at init) */
 }
 
 /* The shared client called key (made when new; NULL when memory runs out). */
@@ -473,6 +472,7 @@ int mp_srv_init(mp_srv *s, const mp_srv_config *cfg, struct event_base *base)
     long workers = cfg->workers > 0 ? cfg->workers : sysconf(_SC_NPROCESSORS_ONLN);
     if (workers < 1) workers = 1;
     s->cfg.workers = workers;
+    if (s->cfg.max_inflight <= 0) s->cfg.max_inflight = cfg->queue - cfg->queue / 4 + workers; /* (the share: /metrics shows it) */
     s->queue = mp_queue_create((size_t)cfg->queue);
     s->wake = event_new(base, -1, EV_PERSIST, on_wake, s);
     if (!s->queue || !s->wake) {
