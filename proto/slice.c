@@ -128,7 +128,7 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
         rc = mp_error_set(err, MP_EMESH, "the mesh is an SVG picture, not STL, OBJ or OFF");
     else if (!(p = calloc(1, sizeof *p)))
         rc = mp_error_set(err, MP_ENOMEM, "out of memory");
-    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0;
+    size_t most = lim && lim->max_triangles ? lim->max_triangles : MP_MAX_MESH_TRIANGLES, nz = 0, file = r->mesh_len;
     mp_mesh_limits ml = {most, most, ctl ? ctl->ctx : NULL}; /* (checked while the soup grows) */
     if (p) rc = mp_mesh_read_soup_within(r->mesh, r->mesh_len, format, &ml, &m, err);
     free(r->mesh); /* read: its bytes go back before the costly part */
@@ -140,9 +140,11 @@ int mp_proto_request_slice(mp_proto_request *r, const mp_proto_limits *lim, cons
     if (rc == MP_OK) rc = place(doc, m, axis, p, err);
     double *z = rc == MP_OK ? heights(doc, m, axis, lim, ctl, &nz, err) : NULL;
     if (rc == MP_OK && !z) rc = err->code;
-    char what[96];
-    snprintf(what, sizeof what, "slicing %zu triangles", p ? p->triangles : 0);
-    if (rc == MP_OK) rc = ctx_charge(ctl, p->triangles * MP_MESH_SLICER_BYTES, what, err);
+    char what[96]; /* (the file is freed by then: the slicer's growth beyond it is charged) */
+    size_t slicer = p ? p->triangles * MP_MESH_SLICER_BYTES : 0, net = slicer > file ? slicer - file : 0;
+    snprintf(what, sizeof what, "slicing %zu triangles (%zu MB, beyond the file's %zu)", p ? p->triangles : 0, slicer >> 20,
+             file >> 20);
+    if (rc == MP_OK) rc = ctx_charge(ctl, net, what, err);
     if (rc == MP_OK) rc = mp_mesh_prepare(m, err);
     if (rc == MP_OK) rc = cut(m, axis, z, nz, ctl, r, p, err);
     free(z);

@@ -544,7 +544,8 @@ def a_mesh_that_cannot_fit_is_refused_by_its_cost():
     try:
         code, body = curl("--data-binary", "@" + path, "-H", "Content-Type: model/stl",
                           "http://127.0.0.1:%d/v1/parts?layer_height=0.5" % d.http)
-        assert code == 413 and "slicing 43200 triangles needs about 10 MB; the daemon's budget is 8 MB" in body, (code, body[:300])
+        assert code == 413 and "slicing 43200 triangles (10 MB, beyond the file's 2) needs about 8 MB; the daemon's budget is 8 MB" \
+            in body, (code, body[:300])
     finally:
         assert d.stop() == 0
         os.unlink(path)
