@@ -22,8 +22,8 @@
  * allocate_new_block loses the block it just made when recording it
  * throws; Surface_mesh's constructor loses its property maps when a later
  * one throws), so a failed operator new inside CGAL may leak a block; so
- * may Clipper's (its AddPath and CreateOutRec lose what they made: under
- * LeakSanitizer, tests/lsan_oom.supp names them for this test alone).  The
+ * may Clipper's (its AddPath and CreateOutRec lose what they made; under
+ * LeakSanitizer, __lsan_default_suppressions below names them).  The
  * code and the answer are still checked there.
  */
 #define _GNU_SOURCE /* dladdr */
@@ -441,13 +441,33 @@ static void a_whole_part_in_base64(void **state)
           "\"population\":4,\"generations\":2,\"robots\":3}}");
 }
 
-/* Under ASan: LeakSanitizer is told about the CGAL leaks described above
- * (and only those). */
+/* The same box as a 3MF (deflated, a component moving it 5 mm): the zip
+ * reader, zlib through the core's allocator, the XML and the expansion. */
+static void a_whole_part_in_3mf(void **state)
+{
+    (void)state;
+    sweep("a 3MF box (zip, deflate, a component): two layers",
+          "{\"op\":\"partition_mesh\",\"layer_height\":1.5,\"mesh_format\":\"3mf\",\"mesh_base64\":\""
+          "UEsDBBQAAAAIAAIwll2xSd6BcwAAAJQAAAALAAAAX3JlbHMvLnJlbHNVjkEKwyAQRa8icwAnqbuiWXXTbckFBjVRiI7oZNHblxYK7ebD"
+          "W7zHt494kGSuI+U2FvuLaqW+R3GA5oYmFA7x0J8FdQ8OOqj12aKDJNKuiMOnWGjokn3nwZtoz+UtUj038nL2XHe8TLPBaf4GAReL/yde"
+          "UEsDBBQAAAAIAAIwll0VXeLPOwEAANEDAAAQAAAAM0QvM2Rtb2RlbC5tb2RlbIWTAY6DIBBFr0I4QEdQ22Sj9iwWactGoAE07Z5+EcwW"
+          "Y3Vjwox5zP+MDtX5KXs0cmOFVjUmhwyfm0rqjvdoUMLVWIq+F5I7bjDye5Wt8d25xxeAZXcuW3uQghlt9dUdmJaQd7JVw7VlbjBC3YBp"
+          "w4FmpISM4qYy3OrBMG6bSl++OXNIdN7XE8ntvan8UZwIeMr4Ez1rnGH0CuvPtEKKih0WEd2r+wxTzXzHL9/x+1yXQni36oxo1a1PUzSS"
+          "oDhSX+VDPld94nnkZMWLyMvIT1v8FPlxS59EXm7xWb9YcRr5ccufLvw3+yv+Od+sT1ecLL7P2p8s/EN/kPwLiCMJcVAXAzuNsp/2h1Zc"
+          "OZvkKG6KQ42caZW9aiP9G8rC847lFINnqvTnBslVuQyi75pKOC4Tg9AwzAzCpW1+AVBLAQIUAxQAAAAIAAIwll2xSd6BcwAAAJQAAAAL"
+          "AAAAAAAAAAAAAACAAQAAAABfcmVscy8ucmVsc1BLAQIUAxQAAAAIAAIwll0VXeLPOwEAANEDAAAQAAAAAAAAAAAAAACAAZwAAAAzRC8z"
+          "ZG1vZGVsLm1vZGVsUEsFBgAAAAACAAIAdwAAAAUCAAAAAA=="
+          "\",\"params\":{\"samples\":120,\"population\":4,\"generations\":2,\"robots\":3}}");
+}
+
+/* Under ASan: LeakSanitizer is told about the C++ libraries' leaks
+ * described above (and only those). */
 const char *__lsan_default_suppressions(void);
 const char *__lsan_default_suppressions(void)
 {
     return "leak:CGAL::Compact_container\n"
-           "leak:CGAL::Properties::Property_container\n"; /* a Surface_mesh whose constructor's new threw */
+           "leak:CGAL::Properties::Property_container\n" /* a Surface_mesh whose constructor's new threw */
+           "leak:libpolyclipping.so\n";                    /* Clipper's blocks lost under bad_alloc */
 }
 
 int main(void)
@@ -459,6 +479,7 @@ int main(void)
         cmocka_unit_test(selection_by_the_medial_axis),
         cmocka_unit_test(a_whole_part),
         cmocka_unit_test(a_whole_part_in_base64),
+        cmocka_unit_test(a_whole_part_in_3mf),
         cmocka_unit_test(robot_ids_after_a_permutation),
         cmocka_unit_test(repaired_parts),
     };
