@@ -144,8 +144,9 @@ def a_hung_daemon_does_not_hang_the_farm():
     import signal
     t = tempfile.mkdtemp()
     mesh = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "bracket.off")
+    gens = "300" if "/san/" in CLI else "2000"  # (about 0.4 s a layer, ASan's build about 7 times slower: the runs are
     args = ["part", mesh, "-q", "--layer-height", "2", "--no-coherent", "--team", "0", "--jobs", "4", "--generations",
-            "2000", "--stall", "2000"]  # (about 0.4 s a layer: the runs are under way when the daemon stops)
+            gens, "--stall", gens]  # under way when the daemon stops)
     ref = cli(*args, "-o", t + "/ref", "--server", SERVER)
     assert ref.returncode == 0, ref.stderr
     a, b = (h.Daemon("--workers", "1", "--proxy-from", "127.0.0.1", *h.UNBOUNDED) for _ in range(2))
@@ -159,7 +160,7 @@ def a_hung_daemon_does_not_hang_the_farm():
             os.kill(a.p.pid, signal.SIGSTOP)
             if pause:
                 subprocess.Popen(["sh", "-c", "sleep %d; kill -CONT %d" % (pause, a.p.pid)])
-            out, err = p.communicate(timeout=120)
+            out, err = p.communicate(timeout=300)
             r = subprocess.CompletedProcess(p.args, p.returncode, out, err)
             took = time.time() - t0
             print("  one of two daemons stopped %s: exit %d in %.1f s" % ("for %d s" % pause if pause else "for good",
@@ -175,7 +176,7 @@ def a_hung_daemon_does_not_hang_the_farm():
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         time.sleep(1)
         os.kill(a.p.pid, signal.SIGSTOP)
-        out, err = p.communicate(timeout=120)
+        out, err = p.communicate(timeout=300)
         print("  a lone daemon stopped for good: exit %d in %.1f s" % (p.returncode, time.time() - t0))
         assert p.returncode == 1 and "taken for hung" in err and "unreachable" in err, err[-400:]
         os.kill(a.p.pid, signal.SIGCONT)
