@@ -134,7 +134,85 @@ static void *worker(void *arg)
     return NULL;
 }
 
-/* Runs phase of w on nt threads. */
+/* The corners of ring r (points where it turns by more than eps, an area
+ * against the box), into out from the lowest-then-leftmost one: the same
+ * outline whatever points along its edges the mesh had there.  Returns
+ * how many. */
+static size_t corners(const mp_ring_in *r, double eps, mp_pt *out)
+{
+    size_t m = 0, n = r->n;
+    if (n > 1 && r->pts[0].x == r->pts[n - 1].x && r->pts[0].y == r->pts[n - 1].y) n--; /* (a closing point) */
+    for (size_t i = 0; i < n; i++) {
+        mp_pt a = r->pts[(i + n - 1) % n], b = r->pts[i], c = r->pts[(i + 1) % n];
+        double cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
+        if (fabs(cross) > eps) out[m++] = b;
+    }
+    size_t lo = 0;
+    for (size_t i = 1; i < m; i++)
+        if (out[i].y < out[lo].y || (out[i].y == out[lo].y && out[i].x < out[lo].x)) lo = i;
+    for (size_t k = 0; k < lo; k++) { /* rotate by one, lo times (rings are small next to a layer's work) */
+        mp_pt first = out[0];
+        memmove(out, out + 1, sizeof *out * (m - 1));
+        out[m - 1] = first;
+    }
+    return m;
+}
+
+/* 1 when a and b are the same section: rings of the same corners, within
+ * 1e-9 of the box's diagonal (a mesh cut at two heights through the same
+ * prism gives the same outline, with other points along its edges). */
+static int same_section(const mp_layer_in *a, const mp_layer_in *b)
+{
+    if (!a || !b || a->npolys != b->npolys || !a->npolys) return 0;
+    double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
+    size_t most = 0;
+    for (size_t p = 0; p < a->npolys; p++)
+        for (size_t r = 0; r < a->polys[p].nrings; r++)
+            for (size_t i = 0; i < a->polys[p].rings[r].n; i++) {
+                mp_pt q = a->polys[p].rings[r].pts[i];
+                x0 = fmin(x0, q.x), y0 = fmin(y0, q.y), x1 = fmax(x1, q.x), y1 = fmax(y1, q.y);
+            }
+    for (size_t p = 0; p < a->npolys; p++)
+        for (size_t r = 0; r < a->polys[p].nrings && p < b->npolys && r < b->polys[p].nrings; r++)
+            for (const mp_ring_in *q = &a->polys[p].rings[r]; q; q = q == &b->polys[p].rings[r] ? NULL : &b->polys[p].rings[r])
+                most = q->n > most ? q->n : most;
+    double d = hypot(x1 - x0, y1 - y0), tol = 1e-9 * d;
+    mp_pt *ca = malloc(sizeof *ca * (most ? most : 1)), *cb = malloc(sizeof *cb * (most ? most : 1));
+    int same = ca && cb;
+    for (size_t p = 0; same && p < a->npolys; p++) {
+        same = a->polys[p].nrings == b->polys[p].nrings;
+        for (size_t r = 0; same && r < a->polys[p].nrings; r++) {
+            size_t na = corners(&a->polys[p].rings[r], tol * d, ca), nb = corners(&b->polys[p].rings[r], tol * d, cb);
+            same = na == nb;
+            for (size_t i = 0; same && i < na; i++) same = fabs(ca[i].x - cb[i].x) <= tol && fabs(ca[i].y - cb[i].y) <= tol;
+        }
+    }
+    free(ca), free(cb);
+    return same;
+}
+
+/* Robots keep their cells across the runs' boundaries: a run whose first
+ * layer is the same section as the layer below (the last of the run
+ * before) is partitioned again, in order, warm-started from that layer,
+ * as far as its layers have results.  After the runs went in parallel,
+ * one run at a time, so the output does not depend on --jobs. */
+static void chain_runs(work *w)
+{
+    for (size_t k = w->run; w->run > 1 && k < w->n; k += w->run) {
+        const job *below = &w->jobs[k - 1];
+        if (w->jobs[k].remote || !has_result(&w->jobs[k]) || !has_result(below) ||
+            !same_section(w->jobs[k].layer, below->layer))
+            continue;
+        for (size_t q = k; q < w->n && q < k + w->run && has_result(&w->jobs[q]); q++) {
+            job *j = &w->jobs[q];
+            mp_result_free(j->r);
+            j->r = NULL, j->code = MP_OK;
+            partition_one(w->c, j, has_result(&w->jobs[q - 1]) ? w->jobs[q - 1].r : NULL, w->team);
+        }
+    }
+}
+
+/* Runs phase of w on nt threads (phase 0: then the runs chained). */
 static void run_phase(work *w, size_t nt, int phase)
 {
     pthread_t th[256];
@@ -145,6 +223,7 @@ static void run_phase(work *w, size_t nt, int phase)
         if (pthread_create(&th[started], NULL, worker, w)) break;
     if (started == 0) worker(w);
     for (size_t k = 0; k < started; k++) pthread_join(th[k], NULL);
+    if (phase == 0) chain_runs(w);
 }
 
 /* A daemon's result renumbered as j->r now is (sites moved from before):

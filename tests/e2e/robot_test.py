@@ -311,5 +311,27 @@ def the_same_plan_with_one_or_two_jobs():
           % (s["team"]["size"], s["makespan_s"], s["carried_median"], len(rows)))
 
 
+@test
+def robots_keep_their_cells_across_run_boundaries():
+    """Issue 29, 2: layers are planned in runs of 16 that go in parallel; a
+    run whose first layer is the section below (examples/bracket.off's
+    layer 16, z = 33, the 20 x 40 mm block again) was planned afresh:
+    carried 0.570, all 8 robots moved.  Now every layer whose section and
+    robot count are the layer below's keeps its cells (carried >= 0.99),
+    with --jobs 1 and 2 alike."""
+    bracket = os.path.join(HERE, "..", "..", "examples", "bracket.off")
+    sums = []
+    for jobs in ("1", "2"):
+        out = os.path.join(TMP, "bracket_j" + jobs)
+        rc, _, err = run("part", bracket, "--layer-height", "2", "-o", out, "-q", "--jobs", jobs)
+        assert rc == 0, err
+        sums.append(strip(json.load(open(os.path.join(out, "summary.json")))))
+    assert sums[0] == sums[1], "the plan differs with --jobs 1 and 2"
+    rows = sums[0]["layers"]
+    same = [k for k in range(1, len(rows)) if rows[k]["area"] == rows[k - 1]["area"] and rows[k]["robots"] == rows[k - 1]["robots"]]
+    low = [(k, rows[k]["carried"]) for k in same if rows[k]["carried"] < 0.99]
+    assert 16 in same and not low, low
+
+
 print("robot: %d passed, %d failed" % (passed, failed))
 sys.exit(1 if failed else 0)
