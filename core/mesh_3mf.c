@@ -164,6 +164,7 @@ static int on_object(reader *r, const attr *a, size_t na, mp_error *err)
     const char *s = get(a, na, "id");
     if (!s || index_of(s, &id) || id == 0)
         return mp__seterr(err, MP_EMESH, "3mf: object %zu has no id (a positive integer)", r->no + 1);
+    if (r->no >= r->max_t) return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu objects", r->max_t);
     if (grow((void **)&r->o, &r->capo, r->no + 1, sizeof *r->o)) return oom(err);
     r->o[r->no] = (object){id, 0, r->nv, 0, r->nt, 0, r->nc, 0, 0, 0, 0};
     r->cur = (long)r->no++;
@@ -385,11 +386,27 @@ static size_t sat_add(size_t a, size_t b)
     return a > SIZE_MAX / 4 - b ? SIZE_MAX / 4 : a + b;
 }
 
-static object *find(reader *r, unsigned long id)
+static int by_id(const void *a, const void *b)
 {
-    for (size_t k = 0; k < r->no; k++) /* (objects are few next to their triangles) */
-        if (r->o[k].id == id) return &r->o[k];
-    return NULL;
+    unsigned long x = ((const object *)a)->id, y = ((const object *)b)->id;
+    return x < y ? -1 : x > y;
+}
+
+/* The object called id (the objects sorted by id: sort_objects). */
+static object *find(const reader *r, unsigned long id)
+{
+    object key;
+    key.id = id;
+    return bsearch(&key, r->o, r->no, sizeof *r->o, by_id);
+}
+
+/* The objects in id order, for find; two with one id are refused. */
+static int sort_objects(reader *r, mp_error *err)
+{
+    if (r->no) qsort(r->o, r->no, sizeof *r->o, by_id);
+    for (size_t k = 1; k < r->no; k++)
+        if (r->o[k].id == r->o[k - 1].id) return mp__seterr(err, MP_EMESH, "3mf: two objects have id %lu", r->o[k].id);
+    return MP_OK;
 }
 
 /* o's counts once expanded (memoised), checking nesting and cycles. */
@@ -436,7 +453,7 @@ static void emit(const reader *r, const object *o, const affine *t, soup_out *s)
     for (size_t k = 0; o->kind == 2 && k < o->nc; k++) {
         const ref *c = &r->c[o->c0 + k];
         affine u = compose(t, &c->t);
-        emit(r, find((reader *)r, c->id), &u, s);
+        emit(r, find(r, c->id), &u, s);
     }
 }
 
@@ -444,12 +461,13 @@ static void emit(const reader *r, const object *o, const affine *t, soup_out *s)
 static int expand(reader *r, soup_out *out, mp_error *err)
 {
     size_t xv = 0, xt = 0;
+    int rc = sort_objects(r, err);
+    if (rc != MP_OK) return rc;
     for (size_t k = 0; k < r->ni; k++) {
         object *o = find(r, r->items[k].id);
         if (!o) return mp__seterr(err, MP_EMESH, "3mf: build item %zu names object %lu, which the model does not have", k + 1,
                                   r->items[k].id);
-        int rc = count(r, o, 0, err);
-        if (rc != MP_OK) return rc;
+        if ((rc = count(r, o, 0, err)) != MP_OK) return rc;
         xv = sat_add(xv, o->xv), xt = sat_add(xt, o->xt);
     }
     if (xt > r->max_t)

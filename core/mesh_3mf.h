@@ -17,6 +17,9 @@
  *     counts are computed from the objects' counts before anything is
  *     copied, and refused MP_ETOOLARGE when over the limits (a 1 KB file
  *     of nested components asking for 10^9 triangles costs nothing);
+ *   - objects, components and build items: each at most as many as the
+ *     triangle limit; objects are found by id in sorted order (two with
+ *     one id are refused);
  *   - components nest at most MP_3MF_DEPTH levels, and may not cycle;
  *   - a tag is at most MP_3MF_TAG_MAX bytes; a DOCTYPE (entities) is
  *     refused.

@@ -44,7 +44,7 @@ static size_t next_pt(const mp__loop *L, const grid *g, size_t i)
     return i + 1 < l->first + l->n ? i + 1 : l->first;
 }
 
-/* Calls back for every cell of edge i's box; returns its cell count. */
+/* The cells of the box of edge i -> j (columns c0..c1, rows r0..r1); returns how many. */
 static size_t edge_cells(const grid *g, const mp_pt *pts, size_t i, size_t j, size_t *c0, size_t *c1, size_t *r0,
                          size_t *r1)
 {

@@ -135,10 +135,10 @@ static void *worker(void *arg)
 }
 
 /* The corners of ring r (points where it turns by more than eps, an area
- * against the box), into out from the lowest-then-leftmost one: the same
- * outline whatever points along its edges the mesh had there.  Returns
- * how many. */
-static size_t corners(const mp_ring_in *r, double eps, mp_pt *out)
+ * against the box) into out; returns how many, and in *lo the lowest-
+ * then-leftmost one's index, where a comparison starts: the same outline
+ * whatever points along its edges the mesh had there. */
+static size_t corners(const mp_ring_in *r, double eps, mp_pt *out, size_t *lo)
 {
     size_t m = 0, n = r->n;
     if (n > 1 && r->pts[0].x == r->pts[n - 1].x && r->pts[0].y == r->pts[n - 1].y) n--; /* (a closing point) */
@@ -147,14 +147,9 @@ static size_t corners(const mp_ring_in *r, double eps, mp_pt *out)
         double cross = (b.x - a.x) * (c.y - b.y) - (b.y - a.y) * (c.x - b.x);
         if (fabs(cross) > eps) out[m++] = b;
     }
-    size_t lo = 0;
+    *lo = 0;
     for (size_t i = 1; i < m; i++)
-        if (out[i].y < out[lo].y || (out[i].y == out[lo].y && out[i].x < out[lo].x)) lo = i;
-    for (size_t k = 0; k < lo; k++) { /* rotate by one, lo times (rings are small next to a layer's work) */
-        mp_pt first = out[0];
-        memmove(out, out + 1, sizeof *out * (m - 1));
-        out[m - 1] = first;
-    }
+        if (out[i].y < out[*lo].y || (out[i].y == out[*lo].y && out[i].x < out[*lo].x)) *lo = i;
     return m;
 }
 
@@ -166,27 +161,28 @@ static int same_section(const mp_layer_in *a, const mp_layer_in *b)
     if (!a || !b || a->npolys != b->npolys || !a->npolys) return 0;
     double x0 = HUGE_VAL, y0 = HUGE_VAL, x1 = -HUGE_VAL, y1 = -HUGE_VAL;
     size_t most = 0;
-    for (size_t p = 0; p < a->npolys; p++)
-        for (size_t r = 0; r < a->polys[p].nrings; r++)
-            for (size_t i = 0; i < a->polys[p].rings[r].n; i++) {
-                mp_pt q = a->polys[p].rings[r].pts[i];
-                x0 = fmin(x0, q.x), y0 = fmin(y0, q.y), x1 = fmax(x1, q.x), y1 = fmax(y1, q.y);
-            }
-    for (size_t p = 0; p < a->npolys; p++)
-        for (size_t r = 0; r < a->polys[p].nrings && p < b->npolys && r < b->polys[p].nrings; r++)
-            for (const mp_ring_in *q = &a->polys[p].rings[r]; q; q = q == &b->polys[p].rings[r] ? NULL : &b->polys[p].rings[r])
-                most = q->n > most ? q->n : most;
-    double d = hypot(x1 - x0, y1 - y0), tol = 1e-9 * d;
-    mp_pt *ca = malloc(sizeof *ca * (most ? most : 1)), *cb = malloc(sizeof *cb * (most ? most : 1));
-    int same = ca && cb;
-    for (size_t p = 0; same && p < a->npolys; p++) {
-        same = a->polys[p].nrings == b->polys[p].nrings;
-        for (size_t r = 0; same && r < a->polys[p].nrings; r++) {
-            size_t na = corners(&a->polys[p].rings[r], tol * d, ca), nb = corners(&b->polys[p].rings[r], tol * d, cb);
-            same = na == nb;
-            for (size_t i = 0; same && i < na; i++) same = fabs(ca[i].x - cb[i].x) <= tol && fabs(ca[i].y - cb[i].y) <= tol;
+    for (size_t p = 0; p < a->npolys; p++) {
+        if (a->polys[p].nrings != b->polys[p].nrings) return 0;
+        for (size_t r = 0; r < a->polys[p].nrings; r++) {
+            const mp_ring_in *ra = &a->polys[p].rings[r], *rb = &b->polys[p].rings[r];
+            most = ra->n > most ? ra->n : most;
+            most = rb->n > most ? rb->n : most;
+            for (size_t i = 0; i < ra->n; i++)
+                x0 = fmin(x0, ra->pts[i].x), y0 = fmin(y0, ra->pts[i].y), x1 = fmax(x1, ra->pts[i].x), y1 = fmax(y1, ra->pts[i].y);
         }
     }
+    double d = hypot(x1 - x0, y1 - y0), tol = 1e-9 * d;
+    mp_pt *ca = malloc(sizeof *ca * most), *cb = malloc(sizeof *cb * most);
+    int same = ca && cb;
+    for (size_t p = 0; same && p < a->npolys; p++)
+        for (size_t r = 0; same && r < a->polys[p].nrings; r++) {
+            size_t la, lb, na = corners(&a->polys[p].rings[r], tol * d, ca, &la), nb = corners(&b->polys[p].rings[r], tol * d, cb, &lb);
+            same = na == nb;
+            for (size_t i = 0; same && i < na; i++) {
+                mp_pt u = ca[(la + i) % na], v = cb[(lb + i) % nb];
+                same = fabs(u.x - v.x) <= tol && fabs(u.y - v.y) <= tol;
+            }
+        }
     free(ca), free(cb);
     return same;
 }

@@ -672,6 +672,7 @@ def hostile_3mf_is_refused_as_it_grows():
                  for k in range(20)) + CUBE_3MF, '<item objectid="21"/>', "nest deeper than 16 levels"),
         (CUBE_3MF, '<item objectid="9"/>', "build item 1 names object 9"),
         (CUBE_3MF.replace('v3="3"', 'v3="8"', 1), '<item objectid="1"/>', "triangle 0: v3 names no vertex of its 8"),
+        (CUBE_3MF + CUBE_3MF, '<item objectid="1"/>', "two objects have id 1"),
     ]
     for k, (body, build, want) in enumerate(cases):
         path = os.path.join(T, "bad%d.3mf" % k)

@@ -293,17 +293,22 @@ def strip(s):
     return s
 
 
-@test
-def the_same_plan_with_one_or_two_jobs():
-    bull = cgal_mesh("bull.off", 60.0)
+def plan_with_one_and_two_jobs(mesh, name):
+    """The part's summary at 2 mm layers (timings stripped), the same with
+    --jobs 1 and 2."""
     sums = []
     for jobs in ("1", "2"):
-        out = os.path.join(TMP, "bull_j" + jobs)
-        rc, _, err = run("part", bull, "--layer-height", "2", "-o", out, "-q", "--jobs", jobs)
+        out = os.path.join(TMP, "%s_j%s" % (name, jobs))
+        rc, _, err = run("part", mesh, "--layer-height", "2", "-o", out, "-q", "--jobs", jobs)
         assert rc == 0, err
         sums.append(strip(json.load(open(os.path.join(out, "summary.json")))))
     assert sums[0] == sums[1], "the plan differs with --jobs 1 and 2"
-    s = sums[0]
+    return sums[0]
+
+
+@test
+def the_same_plan_with_one_or_two_jobs():
+    s = plan_with_one_and_two_jobs(cgal_mesh("bull.off", 60.0), "bull")
     rows = [r for r in s["layers"] if r.get("robots")]
     assert s["blips"] == 0, s["blips"]
     assert max(r["robots"] for r in rows) <= s["team"]["size"], s["team"]
@@ -319,15 +324,7 @@ def robots_keep_their_cells_across_run_boundaries():
     carried 0.570, all 8 robots moved.  Now every layer whose section and
     robot count are the layer below's keeps its cells (carried >= 0.99),
     with --jobs 1 and 2 alike."""
-    bracket = os.path.join(HERE, "..", "..", "examples", "bracket.off")
-    sums = []
-    for jobs in ("1", "2"):
-        out = os.path.join(TMP, "bracket_j" + jobs)
-        rc, _, err = run("part", bracket, "--layer-height", "2", "-o", out, "-q", "--jobs", jobs)
-        assert rc == 0, err
-        sums.append(strip(json.load(open(os.path.join(out, "summary.json")))))
-    assert sums[0] == sums[1], "the plan differs with --jobs 1 and 2"
-    rows = sums[0]["layers"]
+    rows = plan_with_one_and_two_jobs(os.path.join(HERE, "..", "..", "examples", "bracket.off"), "bracket")["layers"]
     same = [k for k in range(1, len(rows)) if rows[k]["area"] == rows[k - 1]["area"] and rows[k]["robots"] == rows[k - 1]["robots"]]
     low = [(k, rows[k]["carried"]) for k in same if rows[k]["carried"] < 0.99]
     assert 16 in same and not low, low
