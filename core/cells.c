@@ -51,6 +51,7 @@ typedef struct job {
     int *owner;         /* per face */
     double *areas;      /* per robot: its cell (islands apart) */
     mp__cells_progress_fn cb;
+    mp__cells_time_fn clock; /* MP_BALANCE_TIME's times (NULL: the print times) */
     void *cb_user;
     int gens_done, gens_total;
     size_t *base_of;    /* params.bases: per robot, its base */
@@ -773,22 +774,51 @@ static int rebuild_region(job *j, size_t p, size_t k0, size_t m, double *w, mp_e
     return rc;
 }
 
-/* MP_BALANCE_TIME: round after round, each robot's target area is scaled
- * by its region's mean print time over its own (islands included) and the
- * region's cells balanced again from the weights they have, until the
- * times are within MP_CELLS_TIME_TOL or MP_CELLS_TIME_ROUNDS rounds. */
-static int balance_time(job *j, double *w, mp_error *err)
+/* The robots' times for MP_BALANCE_TIME into t (j->clock's, or their
+ * print times). */
+static int robot_times(job *j, double *t, mp_error *err)
 {
     mp_result *r = j->r;
-    double *t = malloc(sizeof *t * (size_t)r->robots);
-    int rc = t ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory balancing the print times");
-    for (int round = 0; rc == MP_OK && round < MP_CELLS_TIME_ROUNDS; round++) {
+    int rc = MP_OK;
+    for (int k = 0; k < r->robots && rc == MP_OK; k++) {
+        rc = mp__robot_cell(&j->p->robot, &r->cells[k], err);
+        t[k] = r->cells[k].time_s;
+    }
+    return rc == MP_OK && j->clock ? j->clock(j->cb_user, r, t, err) : rc;
+}
+
+/* Every region's cells built again from the targets tg (copied in). */
+static int rebuild_all(job *j, const double *tg, double *w, mp_error *err)
+{
+    int rc = MP_OK;
+    memcpy(j->target, tg, sizeof *tg * (size_t)j->r->robots);
+    for (size_t p = 0, k0 = 0; p < j->l->npolys && rc == MP_OK; k0 += (size_t)j->r->robots_by_region[p++])
+        if (j->r->robots_by_region[p] > 0) rc = rebuild_region(j, p, k0, (size_t)j->r->robots_by_region[p], w, err);
+    return rc;
+}
+
+/* MP_BALANCE_TIME: round after round, each robot's target area is scaled
+ * by its region's mean time over its own (robot_times: the schedule's
+ * ends, waits included, or the print times) and the region's cells
+ * balanced again from the weights they have, until the times are within
+ * MP_CELLS_TIME_TOL or MP_CELLS_TIME_ROUNDS rounds.  The round whose
+ * slowest robot ends first is kept: built again from its targets and the
+ * weights it was built from (w0: those of the first). */
+static int balance_time(job *j, double *w, const double *w0, mp_error *err)
+{
+    mp_result *r = j->r;
+    size_t n = (size_t)r->robots, sz = sizeof *w * n;
+    double *t = malloc(sz), *bt = malloc(sz), *bw = malloc(sz), *cw = malloc(sz), t_best = HUGE_VAL;
+    int rc = t && bt && bw && cw ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory balancing the print times"), last = 1;
+    if (rc == MP_OK) memcpy(cw, w0, sz);
+    for (int round = 0; rc == MP_OK && round <= MP_CELLS_TIME_ROUNDS; round++) {
+        if ((rc = robot_times(j, t, err)) != MP_OK) break;
+        double span = 0;
+        for (size_t k = 0; k < n; k++) span = fmax(span, t[k]);
+        if ((last = span < t_best)) t_best = span, memcpy(bt, j->target, sz), memcpy(bw, cw, sz);
         int changed = 0;
-        for (int k = 0; k < r->robots && rc == MP_OK; k++) {
-            rc = mp__robot_cell(&j->p->robot, &r->cells[k], err);
-            t[k] = r->cells[k].time_s;
-        }
-        for (size_t p = 0, k0 = 0; p < j->l->npolys && rc == MP_OK; k0 += (size_t)r->robots_by_region[p++]) {
+        memcpy(cw, w, sz);
+        for (size_t p = 0, k0 = 0; round < MP_CELLS_TIME_ROUNDS && p < j->l->npolys && rc == MP_OK; k0 += (size_t)r->robots_by_region[p++]) {
             size_t m = (size_t)r->robots_by_region[p];
             double lo = HUGE_VAL, hi = 0, mean = 0, sum = 0;
             for (size_t k = k0; k < k0 + m; k++) lo = fmin(lo, t[k]), hi = fmax(hi, t[k]), mean += t[k] / (double)m;
@@ -800,7 +830,9 @@ static int balance_time(job *j, double *w, mp_error *err)
         }
         if (!changed) break;
     }
-    free(t);
+    if (rc == MP_OK && !last) memcpy(w, bw, sz), rc = rebuild_all(j, bt, w, err);
+    for (int k = 0; rc == MP_OK && !last && k < r->robots; k++) rc = mp__robot_cell(&j->p->robot, &r->cells[k], err);
+    free(t), free(bt), free(bw), free(cw);
     return rc;
 }
 
@@ -812,17 +844,22 @@ static int fill_result(job *j, double *w, mp_error *err)
     r->sites = calloc(n, sizeof *r->sites);
     r->cells = calloc(n, sizeof *r->cells);
     if (!r->sites || !r->cells || assign_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
+    double *w0 = j->p->balance == MP_BALANCE_TIME ? malloc(sizeof *w0 * n) : NULL;
+    if (j->p->balance == MP_BALANCE_TIME && !w0) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
+    if (w0) memcpy(w0, w, sizeof *w0 * n);
     for (size_t p = 0, k = 0; p < j->l->npolys; p++) {
         size_t m = (size_t)r->robots_by_region[p];
         int rc = m ? cells_of_region(j, p, k, m, w, err) : MP_OK;
-        if (rc != MP_OK) return rc;
+        if (rc != MP_OK) {
+            free(w0);
+            return rc;
+        }
         k += m;
     }
-    if (attach_islands(j)) return mp__seterr(err, MP_ENOMEM, "out of memory building the cells");
-    if (j->p->balance == MP_BALANCE_TIME) {
-        int rc = balance_time(j, w, err);
-        if (rc != MP_OK) return rc;
-    }
+    int rc = attach_islands(j) ? mp__seterr(err, MP_ENOMEM, "out of memory building the cells") : MP_OK;
+    if (rc == MP_OK && w0) rc = balance_time(j, w, w0, err);
+    free(w0);
+    if (rc != MP_OK) return rc;
     for (size_t k = 0; k < n; k++) r->cells[k].share = r->cells[k].area / j->l->area;
     for (size_t p = 0; p < j->l->npolys; p++) r->pieces_moved += j->moved[p];
     return MP_OK;
@@ -914,9 +951,9 @@ static int check_work(job *j, mp_error *err)
 }
 
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
-                    mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err)
+                    mp__cells_progress_fn cb, mp__cells_time_fn clock, void *cb_user, mp_result *r, mp_error *err)
 {
-    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, cb_user, 0, 0,
+    job j = {l, bi, p, ctx, r, NULL, NULL, NULL, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, cb, clock, cb_user, 0, 0,
              NULL, NULL, NULL, NULL};
     double *w = NULL;
     int rc = MP_ENOMEM;

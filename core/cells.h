@@ -61,12 +61,17 @@
  * generations). */
 typedef void (*mp__cells_progress_fn)(void *user, int generation, int generations, double best);
 
+/* MP_BALANCE_TIME's clock: t[k], the time robot k of r's cells (their
+ * print times measured) ends, when that is more than its print time (the
+ * layer's schedule, with its waits).  MP_OK or an error code. */
+typedef int (*mp__cells_time_fn)(void *user, mp_result *r, double *t, mp_error *err);
+
 /* Fills r->robots (and robots_from_selection), robots_by_region, sites,
  * cells (and their polygons), search and balance_iterations for a layer
  * that asks for `robots` robots.  Returns MP_OK, or an error code with
  * err filled (r is then partially filled; mp_result_free releases it). */
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
-                    mp__cells_progress_fn cb, void *cb_user, mp_result *r, mp_error *err);
+                    mp__cells_progress_fn cb, mp__cells_time_fn clock, void *cb_user, mp_result *r, mp_error *err);
 
 /* Releases the polygons and islands of a cell (not the cell itself). */
 void mp__cell_clear(mp_cell *c);

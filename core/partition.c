@@ -246,6 +246,23 @@ static int too_deep(const mp__mat *m, const mp_params *p, mp_error *err)
                       p->robot.reach);
 }
 
+/* MP_BALANCE_TIME's clock with a clearance (cells.h): when each robot's
+ * last task of the layer's schedule ends. */
+static int scheduled_ends(void *user, mp_result *r, double *t, mp_error *err)
+{
+    run *u = user;
+    const mp_robot *rb = &r->params.robot;
+    if (rb->clearance <= 0 || r->robots < 2) return MP_OK;
+    int rc = mp__schedule_build(r, rb, u->ctx, err);
+    for (int k = 0; rc == MP_OK && k < r->robots; k++) {
+        t[k] = 0;
+        for (size_t i = 0; i < r->schedule.ntasks; i++)
+            if (r->schedule.tasks[i].robot == r->cells[k].robot) t[k] = fmax(t[k], r->schedule.tasks[i].end_s);
+    }
+    mp__schedule_clear(&r->schedule);
+    return rc;
+}
+
 /* Stages from the robot count to the cells, robots added for reach. */
 static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
 {
@@ -253,7 +270,7 @@ static int stage_place_cells(run *u, const mp_params *p, mp_error *err)
     int cap, n = reach_count(r, p, &cap), asked = r->robots, rc;
     if ((rc = too_deep(u->mat, p, err)) != MP_OK) return rc;
     for (int round = 0;; round++) {
-        if ((rc = mp__cells_build(u->layer, u->bi, n, p, u->ctx, on_generation, u, r, err)) != MP_OK) return rc;
+        if ((rc = mp__cells_build(u->layer, u->bi, n, p, u->ctx, on_generation, scheduled_ends, u, r, err)) != MP_OK) return rc;
         r->robots_from_selection = asked;
         r->robots_for_reach = p->nbases ? 0 : n - asked;
         size_t worst = 0;

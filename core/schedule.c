@@ -119,8 +119,11 @@ static int geom_code(int g)
 typedef struct sched {
     const mp_ctx *ctx;  /* cancel and deadline, checked as the loops go (may be NULL) */
     const mp_result *r;
+    const mp_robot *rb;
     double c;         /* clearance, mm */
+    double tile;      /* border zones are cut into squares this wide, mm */
     zone *cell, *grown; /* per cell; grown: by the clearance (when needed) */
+    zone *fill;       /* per cell: inside its walls (the infill's region) */
     zone *tz;         /* each task's zone */
     size_t n, cap;
     unsigned char *conflict; /* n x n */
@@ -137,7 +140,24 @@ static int grown(sched *w, zone *from, zone *to, mp_error *err)
     return MP_OK;
 }
 
-/* Task zone z (taken) of cell k: a border near cell j, or (j < 0) its safe zone. */
+/* Zone z's toolpath of cell k, in mm^2 of bead (length x line): its wall
+ * band (z outside the cell's infill region) is all bead, its infill
+ * region bead at the infill's density.  -1: no memory, -2: Clipper. */
+static double bead(sched *w, const zone *z, size_t k)
+{
+    char msg[160];
+    zone in = {0};
+    if (!w->fill[k].g.nrings) return z->area; /* (a cell all walls) */
+    int g = mp_geom_boolean(&z->g, &w->fill[k].g, MP_GEOM_AND, &in.g, msg, sizeof msg);
+    if (g != MP_GEOM_OK) return g == MP_GEOM_ENOMEM ? -1 : -2;
+    measure(&in);
+    zone_free(&in);
+    return (z->area - in.area) + in.area * w->rb->infill;
+}
+
+/* Task zone z (taken) of cell k: a border near cell j, or (j < 0) its
+ * safe zone.  Its time_s holds its bead until cell_tasks shares the
+ * cell's time out.  0, -1 (memory) or -2 (Clipper). */
 static int add_task(sched *w, zone *z, size_t k, long j)
 {
     if (w->n == w->cap) {
@@ -148,27 +168,87 @@ static int add_task(sched *w, zone *z, size_t k, long j)
         if (!q) return -1;
         w->tz = q, w->cap = cap;
     }
+    double b = bead(w, z, k);
+    if (b < 0) return (int)b;
     mp_task *t = &w->s->tasks[w->n];
     memset(t, 0, sizeof *t);
     t->robot = w->r->cells[k].robot, t->border = j >= 0, t->near = j >= 0 ? w->r->cells[j].robot : 0;
-    t->area = z->area;
-    double all = w->cell[k].area > 0 ? w->cell[k].area : 1;
-    t->time_s = w->r->cells[k].time_s * z->area / all;
+    t->area = z->area, t->time_s = b;
     w->tz[w->n] = *z, w->s->ntasks = ++w->n;
     memset(z, 0, sizeof *z);
     return task_polys(&w->tz[w->n - 1], t);
 }
 
-/* Cell k's tasks: border zones near each neighbour in turn, then what is
- * left, the safe zone. */
+/* A square of the tile grid, [x0, x0 + s] x [y0, y0 + s] mm. */
+static void square(long long *xy, double x0, double y0, double s)
+{
+    long long a = llround(x0 / MP_SCHEDULE_GRID), b = llround(y0 / MP_SCHEDULE_GRID), d = llround(s / MP_SCHEDULE_GRID);
+    long long v[8] = {a, b, a + d, b, a + d, b + d, a, b + d};
+    memcpy(xy, v, sizeof v);
+}
+
+/* Border zone z (taken) of cell k near cell j, cut by the tile grid (so
+ * that far ends of a seam can print at once): one task per square it
+ * meets.  MP_OK or the error. */
+static int add_tiles(sched *w, zone *z, size_t k, long j, double tiny, mp_error *err)
+{
+    double s = w->tile;
+    long long sq[8];
+    size_t ro[2] = {0, 4}, po[2] = {0, 1};
+    mp_geom_polys box = {sq, ro, 1, po, 1};
+    char msg[160];
+    int rc = MP_OK;
+    double gx0 = floor(z->x0 / s) * s, gy0 = floor(z->y0 / s) * s;
+    if (z->x1 - z->x0 <= s && z->y1 - z->y0 <= s) gx0 = z->x1 + 1; /* (small: the zone whole) */
+    for (double y = gy0; gx0 <= z->x1 && y < z->y1 && rc == MP_OK; y += s)
+        for (double x = gx0; x < z->x1 && rc == MP_OK; x += s) {
+            zone t = {0};
+            square(sq, x, y, s);
+            int g = mp_geom_boolean(&z->g, &box, MP_GEOM_AND, &t.g, msg, sizeof msg);
+            if (g != MP_GEOM_OK) rc = mp__seterr(err, geom_code(g), "the schedule's border tiles: %s", msg);
+            measure(&t);
+            if (rc == MP_OK && t.area > tiny && (g = add_task(w, &t, k, j)))
+                rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
+            zone_free(&t);
+        }
+    if (rc == MP_OK && gx0 > z->x1) {
+        int g = add_task(w, z, k, j);
+        if (g) rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
+    }
+    zone_free(z);
+    return rc;
+}
+
+/* Cell k's infill region: inside its walls (robot.h's model). */
+static int fill_of(sched *w, size_t k, mp_error *err)
+{
+    char msg[160];
+    int g = mp_geom_offset(&w->cell[k].g, -w->rb->walls * w->rb->line / MP_SCHEDULE_GRID, &w->fill[k].g, msg, sizeof msg);
+    if (g != MP_GEOM_OK) return mp__seterr(err, geom_code(g), "the schedule's infill region of robot %zu: %s", w->r->cells[k].robot, msg);
+    measure(&w->fill[k]);
+    return MP_OK;
+}
+
+/* Cell k's print time shared among its tasks from `first` on, by bead. */
+static void share_time(sched *w, size_t k, size_t first)
+{
+    double all = 0;
+    for (size_t a = first; a < w->n; a++) all += w->s->tasks[a].time_s;
+    for (size_t a = first; a < w->n; a++)
+        w->s->tasks[a].time_s = all > 0 ? w->r->cells[k].time_s * w->s->tasks[a].time_s / all : 0;
+}
+
+/* Cell k's tasks: border zones near each neighbour in turn (cut into
+ * tiles), then what is left, the safe zone; the cell's time shared by
+ * their toolpath. */
 static int cell_tasks(sched *w, size_t k, mp_error *err)
 {
-    size_t nc = (size_t)w->r->robots;
+    size_t nc = (size_t)w->r->robots, first = w->n;
     zone rest = {0}, z;
     const mp_geom_polys *cur = &w->cell[k].g;
     double tiny = 1e-6 * w->cell[k].area;
     char msg[160];
-    int rc = MP_OK;
+    int rc = fill_of(w, k, err);
     for (size_t j = 0; j < nc && rc == MP_OK; j++) {
         if (j == k || apart(&w->cell[k], &w->cell[j], w->c)) continue;
         if ((rc = grown(w, &w->cell[j], &w->grown[j], err)) != MP_OK) break;
@@ -182,7 +262,7 @@ static int cell_tasks(sched *w, size_t k, mp_error *err)
             break;
         }
         measure(&z), measure(&left);
-        if (z.area > tiny && add_task(w, &z, k, (long)j)) rc = mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
+        if (z.area > tiny) rc = add_tiles(w, &z, k, (long)j, tiny, err);
         zone_free(&z), zone_free(&rest);
         rest = left, cur = &rest.g;
     }
@@ -193,8 +273,10 @@ static int cell_tasks(sched *w, size_t k, mp_error *err)
             rc = mp__seterr(err, geom_code(g), "the schedule's safe zone of robot %zu: %s", w->r->cells[k].robot, m2);
         measure(&rest);
     }
-    if (rc == MP_OK && rest.area > tiny && add_task(w, &rest, k, -1)) rc = mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
+    int g = rc == MP_OK && rest.area > tiny ? add_task(w, &rest, k, -1) : 0;
+    if (g) rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
     zone_free(&rest);
+    if (rc == MP_OK) share_time(w, k, first);
     return rc;
 }
 
@@ -249,32 +331,53 @@ static void arms(sched *w)
         }
 }
 
+/* The squared distance from p to segment ab. */
+static double seg_d2(double px, double py, double ax, double ay, double bx, double by)
+{
+    double dx = bx - ax, dy = by - ay, l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((px - ax) * dx + (py - ay) * dy) / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double ex = ax + t * dx - px, ey = ay + t * dy - py;
+    return ex * ex + ey * ey;
+}
+
+/* 1 when zones a and b (disjoint: different robots' cells) are closer
+ * than c, exactly: the least distance between their outlines (each
+ * vertex of one to each edge of the other). */
+static int closer(const zone *a, const zone *b, double c)
+{
+    double gx = fmax(0, fmax(a->x0 - b->x1, b->x0 - a->x1)), gy = fmax(0, fmax(a->y0 - b->y1, b->y0 - a->y1));
+    if (gx * gx + gy * gy >= c * c) return 0; /* (their boxes are that far) */
+    double c2 = (c / MP_SCHEDULE_GRID) * (c / MP_SCHEDULE_GRID);
+    for (int pass = 0; pass < 2; pass++) {
+        const mp_geom_polys *p = pass ? &b->g : &a->g, *q = pass ? &a->g : &b->g;
+        for (size_t i = 0, np = p->ring_off[p->nrings]; i < np; i++) {
+            double px = (double)p->xy[2 * i], py = (double)p->xy[2 * i + 1];
+            for (size_t r = 0; r < q->nrings; r++)
+                for (size_t j = q->ring_off[r], e = q->ring_off[r + 1]; j < e; j++) {
+                    size_t k = j + 1 < e ? j + 1 : q->ring_off[r];
+                    if (seg_d2(px, py, (double)q->xy[2 * j], (double)q->xy[2 * j + 1], (double)q->xy[2 * k],
+                               (double)q->xy[2 * k + 1]) < c2)
+                        return 1;
+                }
+        }
+    }
+    return 0; /* (two segments that do not cross are closest at an end of one) */
+}
+
 /* Which border tasks of different robots are closer than the clearance
- * (the one grown by it meets the other). */
+ * (closer()), and which would cross arms (arms()). */
 static int conflicts(sched *w, mp_error *err)
 {
     size_t n = w->n;
-    zone *g = calloc(n ? n : 1, sizeof *g);
     w->conflict = calloc(n > 0 ? n * n : 1, 1);
-    int rc = g && w->conflict ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
-    char msg[160];
+    int rc = w->conflict ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
     for (size_t a = 0; rc == MP_OK && a < n && (rc = mp__interrupted(w->ctx, err)) == MP_OK; a++)
-        for (size_t b = a + 1; rc == MP_OK && b < n; b++) {
+        for (size_t b = a + 1; b < n; b++) {
             const mp_task *ta = &w->s->tasks[a], *tb = &w->s->tasks[b];
-            if (!ta->border || !tb->border || ta->robot == tb->robot || apart(&w->tz[a], &w->tz[b], w->c)) continue;
-            if ((rc = grown(w, &w->tz[a], &g[a], err)) != MP_OK) break;
-            zone meet = {0};
-            int gc = mp_geom_boolean(&g[a].g, &w->tz[b].g, MP_GEOM_AND, &meet.g, msg, sizeof msg);
-            if (gc != MP_GEOM_OK) {
-                rc = mp__seterr(err, geom_code(gc), "the schedule's conflicts: %s", msg);
-                break;
-            }
-            measure(&meet);
-            if (meet.area > 0) w->conflict[a * n + b] = w->conflict[b * n + a] = 1, w->s->conflicts++;
-            zone_free(&meet);
+            if (!ta->border || !tb->border || ta->robot == tb->robot || !closer(&w->tz[a], &w->tz[b], w->c)) continue;
+            w->conflict[a * n + b] = w->conflict[b * n + a] = 1, w->s->conflicts++;
         }
-    for (size_t a = 0; g && a < n; a++) zone_free(&g[a]);
-    free(g);
     if (rc == MP_OK) arms(w);
     return rc;
 }
@@ -422,13 +525,13 @@ int mp__schedule_build(mp_result *r, const mp_robot *rb, const mp_ctx *ctx, mp_e
 {
     mp_schedule *s = &r->schedule;
     memset(s, 0, sizeof *s);
-    sched w = {ctx, r, rb->clearance, NULL, NULL, NULL, 0, 0, NULL, s};
+    sched w = {ctx, r, rb, rb->clearance, rb->clearance * MP_SCHEDULE_TILE, NULL, NULL, NULL, NULL, 0, 0, NULL, s};
     size_t nc = (size_t)r->robots;
     int rc = MP_OK;
     if (rb->clearance <= 0 || nc < 2) rc = all_at_once(r, err);
     else {
-        w.cell = calloc(nc, sizeof *w.cell), w.grown = calloc(nc, sizeof *w.grown);
-        rc = w.cell && w.grown ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
+        w.cell = calloc(nc, sizeof *w.cell), w.grown = calloc(nc, sizeof *w.grown), w.fill = calloc(nc, sizeof *w.fill);
+        rc = w.cell && w.grown && w.fill ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
         for (size_t k = 0; rc == MP_OK && k < nc; k++)
             if (cell_zone(&r->cells[k], &w.cell[k])) rc = mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
         for (size_t k = 0; rc == MP_OK && k < nc && (rc = mp__interrupted(ctx, err)) == MP_OK; k++)
@@ -442,9 +545,10 @@ int mp__schedule_build(mp_result *r, const mp_robot *rb, const mp_ctx *ctx, mp_e
     for (size_t k = 0; k < nc; k++) {
         if (w.cell) zone_free(&w.cell[k]);
         if (w.grown) zone_free(&w.grown[k]);
+        if (w.fill) zone_free(&w.fill[k]);
     }
     for (size_t k = 0; k < w.n; k++) zone_free(&w.tz[k]);
-    free(w.cell), free(w.grown), free(w.tz), free(w.conflict);
+    free(w.cell), free(w.grown), free(w.fill), free(w.tz), free(w.conflict);
     if (rc != MP_OK) {
         mp__schedule_clear(s);
         return rc;

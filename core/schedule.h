@@ -27,6 +27,12 @@
 #include "medialpart.h"
 
 #define MP_SCHEDULE_GRID (1.0 / 1024)
+/* Border zones are cut into squares of this many clearances (a grid
+ * aligned with the layer's origin), so that the far ends of a seam can
+ * print at the same moment. */
+#ifndef MP_SCHEDULE_TILE
+#define MP_SCHEDULE_TILE 0.25
+#endif
 /* Layers solved exactly (milp.h) after the list schedule: this many
  * robots and tasks at most. */
 #define MP_SCHEDULE_EXACT 8

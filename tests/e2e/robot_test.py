@@ -52,6 +52,7 @@ def test(fn):
     except Exception as e:  # noqa: BLE001 - report and go on
         failed += 1
         print("FAIL", fn.__name__, repr(e)[:800])
+        if os.environ.get("TRACE"): import traceback; traceback.print_exc()
     return fn
 
 
@@ -424,6 +425,17 @@ def robots_stand_on_bases_that_fit():
     assert mobile["bases"] is None and mobile["team"]["fits"] is None, mobile["team"]
 
 
+def valid(g):
+    """g, or (when Clipper's rounding to its integer grid left a ring
+    crossing itself, by a grid unit: 1/1024 mm) g repaired, which must
+    change its area by no more than that."""
+    if g.is_valid:
+        return g
+    h = g.buffer(0)
+    assert abs(h.area - g.area) <= 1e-3 * max(1.0, g.length / 100), (g.area, h.area)
+    return h
+
+
 def check_schedule(res, clearance):
     """A result's schedule recomputed with shapely, apart from the code that
     built it: tasks of different robots running at once are >= clearance
@@ -435,7 +447,7 @@ def check_schedule(res, clearance):
     s = res["schedule"]
     tasks = s["tasks"]
     frm = {c["robot"]: c["from"] for c in res["cells"]}
-    geo = [shape(t["geometry"]) if t["geometry"] else None for t in tasks]
+    geo = [valid(shape(t["geometry"])) if t["geometry"] else None for t in tasks]
     eps = 1e-6
     for a in range(len(tasks)):
         for b in range(a + 1, len(tasks)):
