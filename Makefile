@@ -26,7 +26,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev
+  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev gpx
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -49,7 +49,7 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lglpk -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 
-CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp schedule follow partition repair nest zip mesh_3mf mesh
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest zip mesh_3mf mesh gcode
 CORE_CXX := geom_voronoi geom_mesh geom_clip
 PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident
 PLAN_C := bases plan
@@ -59,7 +59,7 @@ WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 PLAN_OBJS := $(PLAN_C:%=$(BUILD)/plan/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o
+CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o $(BUILD)/clients/cli/gcode.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue auth
@@ -244,6 +244,7 @@ e2e: $(CLI) $(DAEMON)
 	@tests/e2e/golden.sh $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/cells_test.py $(CLI)
 	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/robot_test.py $(dir $(CLI))
+	@CORPUS=$(CORPUS) /usr/bin/python3 tests/e2e/gcode_test.py $(dir $(CLI))
 	@/usr/bin/python3 tests/sweep/sweep.py --fixtures tests/sweep/fixtures.txt $(dir $(CLI))
 	@/usr/bin/python3 tests/sweep/sweep.py --fast $(dir $(CLI))
 	@/usr/bin/python3 tests/e2e/mesh_test.py $(dir $(CLI))

@@ -611,6 +611,45 @@ int mp_result_follow_team(const mp_result *prev, mp_result *cur, int team, mp_er
 /* Releases a result; NULL is a no-op. */
 void mp_result_free(mp_result *r);
 
+/* Programs for the robots (Marlin/RepRap G-code: G90 absolute XYZ, M83
+ * relative E, feeds in mm/min).  A layer's program per robot starts with
+ * a move to its park and a `; SYNC layer L` line, the barrier at which
+ * the cell holds every robot until all have arrived; then its tasks in
+ * the schedule's order, each after a `; TASK` comment, waits as G4 dwells
+ * at the park (gcode.c says how the programs keep the clearance). */
+typedef struct mp_gcode_opts {
+    int layer;            /* its index in the part (0: a lone layer); the
+                             infill runs along x on even layers, y on odd */
+    double z;             /* mm: the nozzle's height on this layer */
+    double height;        /* mm: the layer height (the bead's), > 0 */
+    double filament;      /* mm: filament diameter (MP_GCODE_FILAMENT) */
+    double retract;       /* mm of filament pulled back for travel */
+    double retract_speed; /* mm/s */
+    double hop;           /* mm: z lift for travel */
+    int robot_frame;      /* 1: X and Y from each robot's base (where it
+                             stands); 0: the cell's frame */
+} mp_gcode_opts;
+
+#define MP_GCODE_FILAMENT 1.75
+#define MP_GCODE_RETRACT 0.8       /* PrusaSlicer's Original Prusa i3 MK3 profile */
+#define MP_GCODE_RETRACT_SPEED 35.0
+#define MP_GCODE_HOP 0.4
+
+/* Opts with the defaults above, for a layer at z of height h. */
+mp_gcode_opts mp_gcode_defaults(int layer, double z, double h);
+
+/* Writes r's layer programs: out[k] (r->robots entries) is cells[k]'s
+ * robot's, malloc'd and NUL-terminated, the caller frees each; *makespan_s
+ * (may be NULL) the programs' time from the SYNC to the last robot's end
+ * of printing.  MP_OK, MP_ENOMEM or MP_EGEOM (out[] all NULL then). */
+int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, double *makespan_s, mp_error *err);
+
+/* The head of robot `robot`'s program (standing at *base; NULL: a mobile
+ * robot): `; key = value` comments as PrusaSlicer writes them, then G21,
+ * G90, M83.  Malloc'd into *out; MP_OK or MP_ENOMEM. */
+int mp_gcode_header(const mp_params *p, size_t robot, const mp_pt *base, const mp_gcode_opts *o, char **out,
+                    mp_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -3,6 +3,7 @@
  */
 #include "result.h"
 #include "jsonmem.h"
+#include "members.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -310,12 +311,27 @@ static int read_poly(const json_t *rings, mp_cell_poly *p)
     return 0;
 }
 
+/* A GeoJSON Polygon or MultiPolygon into *polys (owned) and *n; null:
+ * none.  0, or -1 when memory runs out (what was read is kept for
+ * freeing). */
+static int read_geometry(const json_t *g, mp_cell_poly **polys, size_t *n)
+{
+    const json_t *coords = json_object_get(g, "coordinates");
+    const char *type = json_string_value(json_object_get(g, "type"));
+    int multi = type && !strcmp(type, "MultiPolygon");
+    size_t np = !coords ? 0 : multi ? json_array_size(coords) : 1;
+    *n = 0;
+    if (!(*polys = calloc(np ? np : 1, sizeof **polys))) return -1;
+    *n = np; /* (counts set once their arrays exist: freed as read) */
+    for (size_t p = 0; p < np; p++)
+        if (read_poly(multi ? json_array_get(coords, p) : coords, &(*polys)[p])) return -1;
+    return 0;
+}
+
 static int read_cells(const json_t *cells, mp_result *r)
 {
     for (int k = 0; k < r->robots; k++) {
         const json_t *c = json_array_get(cells, (size_t)k), *g = json_object_get(c, "geometry");
-        const json_t *coords = json_object_get(g, "coordinates");
-        int multi = !strcmp(json_string_value(json_object_get(g, "type")) ? json_string_value(json_object_get(g, "type")) : "", "MultiPolygon");
         mp_cell *cell = &r->cells[k];
         json_int_t id = json_integer_value(json_object_get(c, "robot"));
         cell->robot = id >= 0 && id < MP_MAX_ROBOTS ? (size_t)id : (size_t)k;
@@ -331,11 +347,7 @@ static int read_cells(const json_t *cells, mp_result *r)
         cell->site_inside = json_is_true(json_object_get(c, "site_inside"));
         cell->region = (size_t)json_integer_value(json_object_get(c, "part"));
         cell->weight = getnum(c, "weight");
-        size_t np = multi ? json_array_size(coords) : 1; /* (counts set once their arrays exist: freed as read) */
-        if (!(cell->polys = calloc(np, sizeof *cell->polys))) return -1;
-        cell->npolys = np;
-        for (size_t p = 0; p < cell->npolys; p++)
-            if (read_poly(multi ? json_array_get(coords, p) : coords, &cell->polys[p])) return -1;
+        if (read_geometry(g, &cell->polys, &cell->npolys)) return -1;
         const json_t *islands = json_object_get(c, "islands");
         size_t ni = json_array_size(islands);
         if (!(cell->islands = calloc(ni ? ni : 1, sizeof *cell->islands))) return -1;
@@ -402,8 +414,28 @@ static int read_schedule(const json_t *j, mp_schedule *s)
         a->near = (size_t)json_integer_value(json_object_get(t, "near"));
         a->area = getnum(t, "area"), a->start_s = getnum(t, "start_s"), a->end_s = getnum(t, "end_s");
         a->time_s = a->end_s - a->start_s;
+        if (read_geometry(json_object_get(t, "geometry"), &a->polys, &a->npolys)) return -1;
     }
     return 0;
+}
+
+/* The result's params, row by row of MP_PARAMS (the robot's rows from
+ * its object); rows absent keep their defaults.  MP_OK or MP_EJSON. */
+static int read_params(const json_t *params, mp_params *p, mp_error *err)
+{
+    mp_params_init(p);
+    for (size_t k = 0; k < mp_param_count(); k++) {
+        const char *name = mp_param_at(k)->name;
+        const json_t *v = !strncmp(name, "robot.", 6) ? json_object_get(json_object_get(params, "robot"), name + 6)
+                                                      : json_object_get(params, name);
+        char where[80];
+        double d;
+        snprintf(where, sizeof where, "params.%s", name);
+        if (!v) continue;
+        if (mp_proto_param_read(mp_param_at(k), where, v, MP_EJSON, &d, err) != MP_OK) return MP_EJSON;
+        mp_param_set(p, k, d);
+    }
+    return MP_OK;
 }
 
 int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
@@ -417,6 +449,10 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     mp_result *r = calloc(1, sizeof *r);
     if (!r) return mp_error_set(err, MP_ENOMEM, "out of memory");
     r->robots = (int)json_integer_value(robots);
+    if (read_params(json_object_get(doc, "params"), &r->params, err) != MP_OK) {
+        mp_result_free(r);
+        return MP_EJSON;
+    }
     r->area = getnum(json_object_get(doc, "layer"), "area");
     r->nselection = json_array_size(sel);
     r->selection = calloc(r->nselection ? r->nselection : 1, sizeof *r->selection);
@@ -463,7 +499,6 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     }
     r->robots_for_reach = (int)json_integer_value(json_object_get(doc, "robots_for_reach"));
     bad |= read_schedule(json_object_get(doc, "schedule"), &r->schedule);
-    r->params.alpha = getnum(json_object_get(doc, "params"), "alpha");
     const json_t *im = json_object_get(doc, "imbalance");
     r->imbalance.max_over_min = getnum(im, "max_over_min");
     r->imbalance.range_over_mean = getnum(im, "range_over_mean");
@@ -474,10 +509,7 @@ int mp_proto_result_from_json(const json_t *doc, mp_result **out, mp_error *err)
     const json_t *by_part = json_object_get(doc, "robots_by_part");
     r->robots_from_selection = (int)json_integer_value(json_object_get(doc, "robots_from_selection"));
     const json_t *balance = json_object_get(doc, "balance");
-    const char *mode = json_string_value(json_object_get(balance, "mode"));
     r->balance_iterations = (int)json_integer_value(json_object_get(balance, "iterations"));
-    r->params.balance = mode && !strcmp(mode, "ga") ? MP_BALANCE_GA : mode && !strcmp(mode, "time") ? MP_BALANCE_TIME
-                                                                                                : MP_BALANCE_EXACT;
     r->nregions = json_array_size(by_part);
     r->robots_by_region = calloc(r->nregions ? r->nregions : 1, sizeof *r->robots_by_region);
     bad |= !r->robots_by_region;

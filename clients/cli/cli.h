@@ -37,6 +37,9 @@ typedef struct cli {
     double file_mm;  /* ... and the unit its file declares */
     char size_warning[200];
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
+    const char *gcode, *gcode_start, *gcode_end; /* --gcode DIR, its templates */
+    int gcode_robot_frame; /* --gcode-frame robot */
+    double gcode_height;   /* --gcode-height H (0: --layer-height, else half the line) */
     mp_params p;
 } cli;
 
@@ -97,6 +100,18 @@ typedef struct cli_farm {
 int cli_farm_exec(void *user, mp_plan *p, mp_plan_task *t, size_t n);
 /* Closes the farm's connections (saying on stderr which were resubmitted). */
 void cli_farm_close(cli_farm *f);
+
+/* --gcode DIR (gcode.c): DIR/robot_K.gcode per robot K of a team of
+ * `team` (bases: where each stands, or NULL), layer by layer.  Each
+ * returns 0 or the exit status (said on stderr); close(ok 0) removes what
+ * was written. */
+#define CLI_GCODE_MAX_HEIGHT 0.8 /* x robot.line: PrusaSlicer's bound for its nozzle */
+typedef struct cli_gcode cli_gcode;
+double cli_gcode_height(const cli *c);
+int cli_gcode_check(const cli *c); /* the layer height against the line */
+int cli_gcode_open(const cli *c, size_t team, const mp_pt *bases, cli_gcode **out);
+int cli_gcode_layer(cli_gcode *g, const mp_result *r, int layer, double z);
+int cli_gcode_close(cli_gcode *g, int ok);
 
 /* partition --server, and part. */
 int cli_remote_partition(cli *c);

@@ -43,6 +43,12 @@ static const char usage_head[] =
     "                         OUTDIR/part.svg)\n"
     "      --geojson FILE     write the cells, sites and selected vertices as a GeoJSON FeatureCollection\n"
     "                         (part: every layer's, each feature with its layer and z)\n"
+    "      --gcode DIR        write each robot's program, DIR/robot_K.gcode (Marlin: G90, M83; a '; SYNC layer L'\n"
+    "                         barrier per layer, the schedule's waits as G4 dwells at the robot's park)\n"
+    "      --gcode-start FILE, --gcode-end FILE  text put at the start (after the header) and the end of each\n"
+    "      --gcode-frame F    cell (default: the cell's coordinates) or robot (each robot's base at 0, 0)\n"
+    "      --gcode-height H   the bead's height (default: part's layer height; partition: half the line);\n"
+    "                         more than 0.8 x robot.line is refused\n"
     "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
     "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
     "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
@@ -383,7 +389,8 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
  * part members (members.h). */
 enum {
     OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_SERVER_TIMEOUT, OPT_ROBOT,
-    OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT,
+    OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT, OPT_GCODE, OPT_GCODE_START,
+    OPT_GCODE_END, OPT_GCODE_FRAME, OPT_GCODE_HEIGHT,
     OPT_PARAM = 512,
     OPT_MEMBER = 1024
 };
@@ -396,7 +403,8 @@ static const struct option fixed[] = {
     {"server", 1, 0, OPT_SERVER},     {"token", 1, 0, OPT_TOKEN},    {"server-timeout", 1, 0, OPT_SERVER_TIMEOUT},    {"robot", 1, 0, OPT_ROBOT},
     {"z", 1, 0, OPT_Z},               {"rotate", 1, 0, OPT_ROTATE},  {"rotate-x", 1, 0, OPT_ROTATE_X},
     {"rotate-y", 1, 0, OPT_ROTATE_Y}, {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
-    {"no-coherent", 0, 0, OPT_NO_COHERENT}};
+    {"no-coherent", 0, 0, OPT_NO_COHERENT}, {"gcode", 1, 0, OPT_GCODE}, {"gcode-start", 1, 0, OPT_GCODE_START},
+    {"gcode-end", 1, 0, OPT_GCODE_END},  {"gcode-frame", 1, 0, OPT_GCODE_FRAME}, {"gcode-height", 1, 0, OPT_GCODE_HEIGHT}};
 #define NFIXED (sizeof fixed / sizeof *fixed)
 
 /* The option table: the fixed options, then one per row of the two
@@ -482,10 +490,19 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case 'q': c->quiet = 1; break;
         case 'h': cli_print_usage(stdout); exit(0);
         case OPT_SVG: c->svg = optarg; break;
+        case OPT_GCODE: c->gcode = optarg; break;
+        case OPT_GCODE_START: c->gcode_start = optarg; break;
+        case OPT_GCODE_END: c->gcode_end = optarg; break;
+        case OPT_GCODE_FRAME:
+            if (strcmp(optarg, "robot") && strcmp(optarg, "cell"))
+                return cli_fail(MP_EPARAM, "--gcode-frame is 'cell' (the cell's coordinates) or 'robot' (each robot's base at the origin), not '%s'", optarg);
+            c->gcode_robot_frame = !strcmp(optarg, "robot");
+            break;
         case OPT_GEOJSON: c->geojson = optarg; break;
         case OPT_BASES: bad |= bases_arg(optarg, c); break;
         case OPT_MAX_WORK: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
         case OPT_ALPHA_CURVE: c->alpha_curve = 1; break;
+        case OPT_GCODE_HEIGHT: bad |= num_arg("gcode-height", optarg, 0.001, 100, &c->gcode_height); break;
         case OPT_SERVER: c->server = optarg; break;
         case OPT_TOKEN: c->token = optarg; break;
         case OPT_SERVER_TIMEOUT: bad |= num_arg("server-timeout", optarg, 0.1, 86400, &c->server_timeout_s); break;

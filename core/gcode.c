@@ -1,0 +1,325 @@
+/*
+ * gcode.c - a layer's programs, one per robot (medialpart.h, mp_gcode_*).
+ *
+ * Each robot's tasks are laid as toolpaths (toolpath.h) and run in the
+ * order of the schedule's start times.  The schedule was made with task
+ * times by share; the toolpaths' own times differ, so the programs are
+ * timed again: a task starts once its robot is free and once every task of
+ * another robot that the schedule ended before it started has ended.  The
+ * order of every pair of tasks that did not run at once is kept, so two
+ * tasks that run at once in the programs ran at once in the schedule: they
+ * are at least the clearance apart.  A robot that must wait goes to its
+ * park (its base; without bases its site pushed out from its cell by the
+ * clearance), dwells (G4) and comes back.  Times are counted from the
+ * program text itself (coordinates as printed, feeds in mm/min, dwells in
+ * whole ms), as a reader of it counts them.
+ */
+#include "medialpart.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "errors.h"
+#include "toolpath.h"
+#include "validate.h"
+
+#define MP_GCODE_SHORT 2.0 /* mm: shorter travel is not retracted (PrusaSlicer's retract_before_travel) */
+
+typedef struct text {
+    char *s;
+    size_t n, cap;
+    int bad; /* out of memory */
+} text;
+
+static void put(text *t, const char *fmt, ...)
+{
+    va_list ap;
+    for (int pass = 0; pass < 2 && !t->bad; pass++) {
+        va_start(ap, fmt);
+        int k = vsnprintf(t->s ? t->s + t->n : NULL, t->s ? t->cap - t->n : 0, fmt, ap);
+        va_end(ap);
+        if (k < 0) {
+            t->bad = 1;
+            return;
+        }
+        if (t->s && t->n + (size_t)k < t->cap) {
+            t->n += (size_t)k;
+            return;
+        }
+        size_t cap = t->cap ? t->cap : 4096;
+        while (cap <= t->n + (size_t)k) cap *= 2;
+        char *s = realloc(t->s, cap);
+        if (!s) {
+            t->bad = 1;
+            return;
+        }
+        t->s = s, t->cap = cap;
+    }
+}
+
+/* One robot's program as it is written: where the nozzle is and when. */
+typedef struct prog {
+    text out;
+    double x, y, z;  /* as printed (rounded to MP_GCODE_DIGITS) */
+    double clock;    /* s since the layer's SYNC */
+    mp_pt park, org; /* its park; the frame's origin (0, 0 or its base) */
+    int parked;
+} prog;
+
+static double rnd(double v)
+{
+    return round(v * 1000) / 1000;
+}
+
+/* A move to (x, y, z) at f mm/s with e mm of filament (relative): printed
+ * and timed as a reader times it. */
+static void move(prog *p, const char *g, double x, double y, double z, double e, double f)
+{
+    x = rnd(x), y = rnd(y), z = rnd(z);
+    double F = round(f * 60), d = sqrt((x - p->x) * (x - p->x) + (y - p->y) * (y - p->y) + (z - p->z) * (z - p->z));
+    e = round(e * 100000) / 100000;
+    if (d == 0 && e == 0) return;
+    put(&p->out, "%s", g);
+    if (x != p->x) put(&p->out, " X%.3f", x - p->org.x);
+    if (y != p->y) put(&p->out, " Y%.3f", y - p->org.y);
+    if (z != p->z) put(&p->out, " Z%.3f", z);
+    if (e != 0) put(&p->out, " E%.5f", e);
+    put(&p->out, " F%.0f\n", F);
+    p->clock += (d > 0 ? d : fabs(e)) / (F / 60);
+    p->x = x, p->y = y, p->z = z;
+}
+
+static void dwell(prog *p, double s)
+{
+    double ms = ceil(s * 1000);
+    if (ms <= 0) return;
+    put(&p->out, "G4 P%.0f\n", ms);
+    p->clock += ms / 1000;
+}
+
+typedef struct run {
+    const mp_result *r;
+    const mp_gcode_opts *o;
+    const mp_robot *rb;
+    double e_per_mm; /* filament per mm of bead */
+} run;
+
+/* Travel to (x, y): retract, hop, move, down, prime; a move under
+ * MP_GCODE_SHORT mm goes straight. */
+static void travel(const run *u, prog *p, mp_pt to)
+{
+    double d = mp__len(rnd(to.x) - p->x, rnd(to.y) - p->y);
+    if (d == 0) return;
+    if (d < MP_GCODE_SHORT) {
+        move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
+        return;
+    }
+    move(p, "G1", p->x, p->y, p->z, -u->o->retract, u->o->retract_speed);
+    move(p, "G0", p->x, p->y, u->o->z + u->o->hop, 0, u->rb->travel);
+    move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
+    move(p, "G0", p->x, p->y, u->o->z, 0, u->rb->travel);
+    move(p, "G1", p->x, p->y, p->z, u->o->retract, u->o->retract_speed);
+}
+
+static void go_park(const run *u, prog *p)
+{
+    if (p->parked) return;
+    move(p, "G1", p->x, p->y, p->z, -u->o->retract, u->o->retract_speed);
+    move(p, "G0", p->x, p->y, u->o->z + u->o->hop, 0, u->rb->travel);
+    move(p, "G0", p->park.x, p->park.y, p->z, 0, u->rb->travel);
+    p->parked = 1;
+}
+
+/* The time from where p is (parked: hopped, retracted) to printing at
+ * `to`, as move() counts it. */
+static double reach_time(const run *u, const prog *p, mp_pt to)
+{
+    double dx = rnd(to.x) - p->x, dy = rnd(to.y) - p->y, F = round(u->rb->travel * 60) / 60;
+    double hop = rnd(u->o->z + u->o->hop) - rnd(u->o->z), e = round(u->o->retract * 100000) / 100000;
+    double prime = e / (round(u->o->retract_speed * 60) / 60), d = sqrt(dx * dx + dy * dy);
+    if (p->parked) return d / F + hop / F + prime;
+    if (d < MP_GCODE_SHORT) return d / F;
+    return prime + hop / F + d / F + hop / F + prime;
+}
+
+static void unpark(const run *u, prog *p, mp_pt to)
+{
+    move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
+    move(p, "G0", p->x, p->y, u->o->z, 0, u->rb->travel);
+    move(p, "G1", p->x, p->y, p->z, u->o->retract, u->o->retract_speed);
+    p->parked = 0;
+}
+
+/* The moves of tp. */
+static void print_path(const run *u, prog *p, const mp__toolpath *tp)
+{
+    for (size_t i = 0; i < tp->n; i++) {
+        mp_pt q = tp->m[i].to;
+        if (!tp->m[i].print) {
+            travel(u, p, q);
+            continue;
+        }
+        double d = mp__len(rnd(q.x) - p->x, rnd(q.y) - p->y);
+        move(p, "G1", q.x, q.y, p->z, d * u->e_per_mm, u->rb->speed);
+    }
+}
+
+/* Where robot k parks (see the contract). */
+static mp_pt park_of(const mp_result *r, size_t k)
+{
+    const mp_cell *c = &r->cells[k];
+    if (r->bases || c->npolys == 0 || c->polys[0].nrings == 0) return c->from;
+    const mp_cell_ring *ring = &c->polys[0].rings[0];
+    mp_pt m = {0, 0};
+    for (size_t i = 0; i < ring->n; i++) m.x += ring->pts[i].x / (double)ring->n, m.y += ring->pts[i].y / (double)ring->n;
+    double dx = c->from.x - m.x, dy = c->from.y - m.y, l = mp__len(dx, dy), d = fmax(r->params.robot.clearance, 10);
+    return l > 0 ? (mp_pt){c->from.x + dx / l * d, c->from.y + dy / l * d} : c->from;
+}
+
+static size_t cell_of(const mp_result *r, size_t robot)
+{
+    for (size_t k = 0; k < (size_t)r->robots; k++)
+        if (r->cells[k].robot == robot) return k;
+    return 0;
+}
+
+/* Task order: by start, then robot (an insertion sort: tasks are few). */
+static void order_tasks(const mp_schedule *s, size_t *ord)
+{
+    for (size_t i = 0; i < s->ntasks; i++) ord[i] = i;
+    for (size_t i = 1; i < s->ntasks; i++)
+        for (size_t j = i; j > 0; j--) {
+            const mp_task *a = &s->tasks[ord[j - 1]], *b = &s->tasks[ord[j]];
+            if (a->start_s < b->start_s || (a->start_s == b->start_s && a->robot <= b->robot)) break;
+            size_t t = ord[j];
+            ord[j] = ord[j - 1], ord[j - 1] = t;
+        }
+}
+
+/* Task i of robot k: when it may start (the tasks the schedule ended
+ * before it, of other robots, ended), its toolpath, the wait at the park. */
+static int run_task(const run *u, prog *pg, mp__toolpath_cell **tc, const size_t *ord, size_t at, double *end,
+                    mp_error *err)
+{
+    const mp_schedule *s = &u->r->schedule;
+    const mp_task *t = &s->tasks[ord[at]];
+    size_t k = cell_of(u->r, t->robot);
+    prog *p = &pg[k];
+    double need = 0;
+    for (size_t b = 0; b < at; b++) {
+        const mp_task *q = &s->tasks[ord[b]];
+        if (q->robot != t->robot && q->end_s <= t->start_s + 1e-9) need = fmax(need, end[ord[b]]);
+    }
+    mp__toolpath tp = {0};
+    int rc = mp__toolpath_zone(tc[k], t->polys, t->npolys, &tp, err);
+    if (rc == MP_OK && tp.n > 0) {
+        mp_pt first = tp.m[0].to;
+        if (p->parked || need > p->clock + reach_time(u, p, first)) {
+            go_park(u, p);
+            dwell(p, need - p->clock - reach_time(u, p, first));
+            unpark(u, p, first);
+        }
+        if (t->border)
+            put(&p->out, "; TASK border near robot %zu, scheduled %.3f-%.3f s, starts %.3f s\n", t->near, t->start_s,
+                t->end_s, p->clock);
+        else
+            put(&p->out, "; TASK safe, scheduled %.3f-%.3f s, starts %.3f s\n", t->start_s, t->end_s, p->clock);
+        print_path(u, p, &tp);
+    }
+    end[ord[at]] = p->clock;
+    mp__toolpath_free(&tp);
+    return rc;
+}
+
+/* The cells as one task each (no schedule: no clearance). */
+static int lay_all(const run *u, prog *pg, mp__toolpath_cell **tc, mp_error *err)
+{
+    int rc = MP_OK;
+    for (size_t k = 0; k < (size_t)u->r->robots && rc == MP_OK; k++) {
+        const mp_cell *c = &u->r->cells[k];
+        mp__toolpath tp = {0};
+        for (size_t q = 0; q < c->npolys && rc == MP_OK; q++) rc = mp__toolpath_zone(tc[k], &c->polys[q], 1, &tp, err);
+        for (size_t q = 0; q < c->nislands && rc == MP_OK; q++) rc = mp__toolpath_zone(tc[k], &c->islands[q].poly, 1, &tp, err);
+        if (rc == MP_OK && tp.n) unpark(u, &pg[k], tp.m[0].to), print_path(u, &pg[k], &tp);
+        mp__toolpath_free(&tp);
+    }
+    return rc;
+}
+
+static int lay_layer(const run *u, prog *pg, mp_error *err)
+{
+    size_t n = (size_t)u->r->robots, nt = u->r->schedule.ntasks;
+    mp__toolpath_cell **tc = calloc(n ? n : 1, sizeof *tc);
+    size_t *ord = malloc(sizeof *ord * (nt ? nt : 1));
+    double *end = calloc(nt ? nt : 1, sizeof *end);
+    int rc = tc && ord && end ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
+    for (size_t k = 0; k < n && rc == MP_OK; k++) rc = mp__toolpath_cell_create(u->rb, &u->r->cells[k], u->o->layer, &tc[k], err);
+    int by_task = nt > 0 && u->r->schedule.method && strcmp(u->r->schedule.method, "none") != 0;
+    if (rc == MP_OK && by_task) order_tasks(&u->r->schedule, ord);
+    for (size_t i = 0; rc == MP_OK && by_task && i < nt; i++) rc = run_task(u, pg, tc, ord, i, end, err);
+    if (rc == MP_OK && !by_task) rc = lay_all(u, pg, tc, err);
+    for (size_t k = 0; tc && k < n; k++) mp__toolpath_cell_free(tc[k]);
+    free(tc), free(ord), free(end);
+    return rc;
+}
+
+int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, double *makespan_s, mp_error *err)
+{
+    size_t n = (size_t)r->robots;
+    const mp_robot *rb = &r->params.robot;
+    double h = o->height, area = h * (rb->line - h * (1 - MP_PI / 4)), fil = MP_PI * o->filament * o->filament / 4;
+    run u = {r, o, rb, area / fil};
+    prog *pg = calloc(n ? n : 1, sizeof *pg);
+    for (size_t k = 0; k < n; k++) out[k] = NULL;
+    if (!pg) return mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
+    for (size_t k = 0; k < n; k++) {
+        prog *p = &pg[k];
+        p->park = park_of(r, k);
+        p->org = o->robot_frame ? (mp_pt){rnd(r->cells[k].from.x), rnd(r->cells[k].from.y)} : (mp_pt){0, 0};
+        p->x = rnd(p->park.x), p->y = rnd(p->park.y), p->z = rnd(o->z + o->hop), p->parked = 1;
+        if (o->robot_frame) put(&p->out, "; ORIGIN = %.3f, %.3f\n", p->org.x, p->org.y);
+        put(&p->out, "G0 X%.3f Y%.3f Z%.3f F%.0f\n; SYNC layer %d\n; LAYER_Z = %.3f\n", p->x - p->org.x, p->y - p->org.y,
+            p->z, round(rb->travel * 60), o->layer, o->z);
+    }
+    int rc = lay_layer(&u, pg, err);
+    double span = 0;
+    for (size_t k = 0; k < n; k++) {
+        span = fmax(span, pg[k].clock);
+        go_park(&u, &pg[k]);
+        if (pg[k].out.bad && rc == MP_OK) rc = mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
+    }
+    for (size_t k = 0; k < n; k++) {
+        if (rc == MP_OK) out[k] = pg[k].out.s;
+        else free(pg[k].out.s);
+    }
+    free(pg);
+    if (makespan_s) *makespan_s = span;
+    return rc;
+}
+
+mp_gcode_opts mp_gcode_defaults(int layer, double z, double h)
+{
+    return (mp_gcode_opts){layer, z, h, MP_GCODE_FILAMENT, MP_GCODE_RETRACT, MP_GCODE_RETRACT_SPEED, MP_GCODE_HOP, 0};
+}
+
+int mp_gcode_header(const mp_params *p, size_t robot, const mp_pt *base, const mp_gcode_opts *o, char **out, mp_error *err)
+{
+    text t = {0};
+    const mp_robot *rb = &p->robot;
+    put(&t, "; generated by medialpart %s\n; robot = %zu\n", MP_VERSION, robot);
+    if (base) put(&t, "; base = %.3f, %.3f\n", base->x, base->y);
+    else put(&t, "; base = mobile (where it stands on each layer: the ORIGIN lines in the robot frame)\n");
+    put(&t, "; frame = %s\n", o->robot_frame ? "robot" : "cell");
+    put(&t, "; layer_height = %g\n; extrusion_width = %g\n; filament_diameter = %g\n; perimeters = %d\n", o->height,
+        rb->line, o->filament, rb->walls);
+    put(&t, "; fill_density = %g%%\n; perimeter_speed = %g\n; travel_speed = %g\n; retract_length = %g\n", rb->infill * 100,
+        rb->speed, rb->travel, o->retract);
+    put(&t, "; retract_speed = %g\n; retract_lift = %g\n; clearance = %g\n", o->retract_speed, o->hop, rb->clearance);
+    put(&t, "G21 ; millimetres\nG90 ; absolute XYZ\nM83 ; relative E\n");
+    *out = t.bad ? NULL : t.s;
+    if (t.bad) free(t.s);
+    return t.bad ? mp__seterr(err, MP_ENOMEM, "out of memory writing G-code") : MP_OK;
+}

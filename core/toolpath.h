@@ -1,0 +1,56 @@
+/*
+ * toolpath.h - the moves that print one zone of a cell (core toolpath;
+ * internal to the core).
+ *
+ * A cell's toolpath is laid as robot.h measures it - `walls` perimeters,
+ * the k-th the cell offset inwards by (k + 1/2) line widths, then infill
+ * rows inside the last wall, line / infill mm apart - with two differences
+ * a program needs: the rows lie on a grid fixed in the layer's frame (row
+ * j at (j + 1/2) spacings), so that neighbouring cells' rows meet, and on
+ * odd layers they run along y instead of x (infill 0/90 degrees).  Rows
+ * are linked as slicers link them: one zig-zag while the next row starts
+ * within two spacings of where the last ended, travel otherwise.
+ *
+ * mp__toolpath_zone lays the part of a cell's toolpath inside one zone of
+ * it (a schedule task's geometry): the walls clipped to the zone, the rows
+ * cut by it.  Moves are appended to an mp__toolpath, which owns them; the
+ * caller frees it with mp__toolpath_free.  Lengths in mm; time = printed /
+ * speed + travel / travel speed (robot.h's model).
+ */
+#ifndef MP_TOOLPATH_H
+#define MP_TOOLPATH_H
+
+#include "medialpart.h"
+
+typedef struct mp__move {
+    mp_pt to;
+    int print; /* 1: a printing move, 0: travel */
+} mp__move;
+
+typedef struct mp__toolpath {
+    mp__move *m; /* n moves (owned) */
+    size_t n, cap;
+    mp_pt at;        /* where the last move ended */
+    int started;     /* 0 until the first move */
+    double print_mm, travel_mm;
+} mp__toolpath;
+
+/* A cell's walls and infill region, laid once for its zones (opaque). */
+typedef struct mp__toolpath_cell mp__toolpath_cell;
+
+/* Lays cell c's wall loops and infill region for robot rb (layer: its
+ * index, odd layers' rows along y).  MP_OK, MP_ENOMEM or MP_EGEOM. */
+int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, mp__toolpath_cell **out, mp_error *err);
+void mp__toolpath_cell_free(mp__toolpath_cell *tc);
+
+/* Appends to t the moves printing the part of tc inside zone (npolys
+ * polygons, even-odd over their rings).  MP_OK or MP_ENOMEM. */
+int mp__toolpath_zone(const mp__toolpath_cell *tc, const mp_cell_poly *zone, size_t npolys, mp__toolpath *t,
+                      mp_error *err);
+
+/* The time of t's moves for robot rb, s. */
+double mp__toolpath_time(const mp__toolpath *t, const mp_robot *rb);
+
+void mp__toolpath_free(mp__toolpath *t);
+
+#endif

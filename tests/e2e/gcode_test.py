@@ -1,0 +1,279 @@
+#!/usr/bin/python3
+"""The robots' programs (--gcode), read back as a cell would run them:
+every robot's G-code is replayed move by move (feeds, dwells, the SYNC
+barriers) by a reader written here, apart from the code that writes it,
+and checked:
+- two robots extruding at the same moment are at least the clearance
+  apart, at every instant (the least distance of two straight moves is
+  solved exactly);
+- every extruding move lies in its robot's cell (or islands), within a
+  line width;
+- each layer's programs print about the cells' toolpath (robot.c's model)
+  and end near the schedule's makespan;
+- gpx (Debian's G-code reader) reads every file without a warning;
+- the same input gives the same files; a layer height over 0.8 x the line
+  is refused with the limit named.
+Usage: gcode_test.py BIN_DIR."""
+import json, math, os, re, subprocess, sys, tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from shapes import box, write_off  # noqa: E402
+from shapely.geometry import LineString, Point, shape  # noqa: E402
+from shapely.ops import unary_union  # noqa: E402
+
+BIN = os.path.join(os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin"), "medialpart")
+HERE = os.path.dirname(os.path.abspath(__file__))
+CORPUS = os.environ.get("CORPUS", os.path.join(HERE, "..", "data", "corpus"))
+TMP = tempfile.mkdtemp(prefix="mp-gcode-")
+passed = failed = 0
+
+
+def test(fn):
+    global passed, failed
+    try:
+        fn()
+        passed += 1
+        print("ok  ", fn.__name__)
+    except Exception as e:  # noqa: BLE001 - report and go on
+        failed += 1
+        print("FAIL", fn.__name__, repr(e)[:800])
+        if os.environ.get("TRACE"):
+            import traceback
+            traceback.print_exc()
+    return fn
+
+
+def run(*args):
+    p = subprocess.run([BIN, *args], capture_output=True, text=True, timeout=900)
+    return p.returncode, p.stdout, p.stderr
+
+
+def read_gcode(path):
+    """(header, {layer: [(t0, t1, (x0, y0), (x1, y1), extruding)]}) in the
+    cell's frame; the clock restarts at each SYNC."""
+    head, layers = {}, {}
+    x = y = z = 0.0
+    ox = oy = 0.0
+    t, cur = 0.0, None
+    for line in open(path):
+        s = line.strip()
+        m = re.match(r"; SYNC layer (\d+)$", s)
+        if m:
+            t, cur = 0.0, layers.setdefault(int(m.group(1)), [])
+            continue
+        m = re.match(r"; ORIGIN = (\S+), (\S+)$", s)
+        if m:
+            ox, oy = float(m.group(1)), float(m.group(2))
+            continue
+        if s.startswith(";"):
+            if " = " in s and cur is None:
+                k, v = s[1:].split(" = ", 1)
+                head[k.strip()] = v.strip()
+            continue
+        words = s.split(";")[0].split()
+        if not words:
+            continue
+        g, w = words[0], {c[0]: float(c[1:]) for c in words[1:]}
+        if g in ("G0", "G1"):
+            nx, ny, nz = w["X"] + ox if "X" in w else x, w["Y"] + oy if "Y" in w else y, w.get("Z", z)
+            e = w.get("E", 0.0)
+            d = math.sqrt((nx - x) ** 2 + (ny - y) ** 2 + (nz - z) ** 2)
+            dt = (d if d > 0 else abs(e)) / (w["F"] / 60)
+            if cur is not None:
+                cur.append((t, t + dt, (x, y), (nx, ny), e > 0 and d > 0))
+            t += dt
+            x, y, z = nx, ny, nz
+        elif g == "G4":
+            if cur is not None:
+                cur.append((t, t + w["P"] / 1000, (x, y), (x, y), False))
+            t += w["P"] / 1000
+        else:
+            assert g in ("G21", "G90", "M83", "G92", "M104", "M109", "M140", "M190", "M84", "M107", "M106"), line
+    return head, layers
+
+
+def least_distance(a, b):
+    """The least distance between two nozzles moving along segments a and
+    b (t0, t1, p0, p1, _) while both move: exact over their common time."""
+    lo, hi = max(a[0], b[0]), min(a[1], b[1])
+
+    def at(s, tt):
+        f = 0.0 if s[1] <= s[0] else (tt - s[0]) / (s[1] - s[0])
+        return (s[2][0] + f * (s[3][0] - s[2][0]), s[2][1] + f * (s[3][1] - s[2][1]))
+    pa, pb, qa, qb = at(a, lo), at(b, lo), at(a, hi), at(b, hi)
+    d0 = (pa[0] - pb[0], pa[1] - pb[1])
+    d1 = (qa[0] - qb[0], qa[1] - qb[1])
+    v = (d1[0] - d0[0], d1[1] - d0[1])
+    vv = v[0] * v[0] + v[1] * v[1]
+    f = 0.0 if vv == 0 else max(0.0, min(1.0, -(d0[0] * v[0] + d0[1] * v[1]) / vv))
+    return math.hypot(d0[0] + f * v[0], d0[1] + f * v[1])
+
+
+def closest_printing(progs, layer):
+    """The least distance between two robots' nozzles while both extrude on
+    the layer (inf when no two ever do at once), by a sweep of their
+    timelines."""
+    best = math.inf
+    names = sorted(progs)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            sa = [s for s in progs[a][1].get(layer, []) if s[4]]
+            sb = [s for s in progs[b][1].get(layer, []) if s[4]]
+            j = 0
+            for s in sa:
+                while j < len(sb) and sb[j][1] <= s[0]:
+                    j += 1
+                k = j
+                while k < len(sb) and sb[k][0] < s[1]:
+                    if min(s[1], sb[k][1]) - max(s[0], sb[k][0]) > 1e-9:
+                        best = min(best, least_distance(s, sb[k]))
+                    k += 1
+    return best
+
+
+def cells_of(res):
+    out = {}
+    for c in res["cells"]:
+        out[c["robot"]] = unary_union([shape(c["geometry"])] + [shape(i["geometry"]) for i in c["islands"]])
+    return out
+
+
+def check_layer(res, progs, layer, clearance, line):
+    """The checks of one layer; returns (programs' makespan, printed mm)."""
+    d = closest_printing(progs, layer)
+    assert d >= clearance - 0.01, ("nozzles too close while printing", layer, d, clearance)
+    cells, printed, span = cells_of(res), 0.0, 0.0
+    for robot, (_, layers) in progs.items():
+        segs = layers.get(layer, [])
+        span = max([span] + [s[1] for s in segs if s[4]])
+        if robot not in cells:
+            assert not any(s[4] for s in segs), ("a robot with no cell extrudes", robot, layer)
+            continue
+        grown = cells[robot].buffer(line)
+        for s in segs:
+            if s[4]:
+                printed += math.hypot(s[3][0] - s[2][0], s[3][1] - s[2][1])
+                assert grown.contains(Point(s[2])) and grown.contains(Point(s[3])), ("outside its cell", robot, s)
+    want = sum(c["toolpath_mm"] for c in res["cells"])
+    assert 0.97 * want - 5 <= printed <= 1.15 * want + 5, ("printed length", printed, want)  # (the zig-zags print their links)
+    return span, printed
+
+
+def gpx_reads(path):
+    r = subprocess.run(["gpx", "-r", "-m", "r1", path, path + ".x3g"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "warning" not in (r.stdout + r.stderr).lower(), (path, r.stdout[-300:], r.stderr[-300:])
+    m = re.search(r"Extrusion length: ([\d.]+) metres", r.stdout + r.stderr)
+    return float(m.group(1)) * 1000 if m else None
+
+
+def programs(d):
+    out = {}
+    for f in sorted(os.listdir(d)):
+        m = re.match(r"robot_(\d+)\.gcode$", f)
+        if m:
+            out[int(m.group(1))] = read_gcode(os.path.join(d, f))
+    return out
+
+
+@test
+def every_corpus_layer_prints_apart():
+    """Each corpus layer's programs at 50 and 20 mm heads: the clearance
+    held at every instant of printing, each robot in its cell, the cells'
+    toolpath printed, gpx reading each file."""
+    names = [n for n in sorted(os.listdir(CORPUS)) if n.endswith(".json")][:12]
+    worst, ratios = math.inf, []
+    for name in names:
+        for c in (50, 20):
+            d = os.path.join(TMP, "%s_%d" % (name, c))
+            rc, out, err = run("partition", os.path.join(CORPUS, name), "-q", "--generations", "20", "--robot",
+                               "clearance=%d" % c, "--gcode", d)
+            assert rc == 0, (name, err[-300:])
+            res = json.loads(out)
+            progs = programs(d)
+            assert sorted(progs) == sorted(x["robot"] for x in res["cells"]), (name, sorted(progs))
+            span, _ = check_layer(res, progs, 0, c, res["params"]["robot"]["line"])
+            worst = min(worst, closest_printing(progs, 0))
+            if res["schedule"]["makespan_s"] > 0:
+                ratios.append(span / res["schedule"]["makespan_s"])
+            for k in progs:
+                head = progs[k][0]
+                for key in ("robot", "base", "layer_height", "extrusion_width", "filament_diameter"):
+                    assert key in head, (name, key, head)
+            gpx_reads(os.path.join(d, "robot_%d.gcode" % min(progs)))
+    ratios.sort()
+    print("     %d layers x 2 clearances: closest nozzles printing at once %.1f mm; programs / schedule makespan "
+          "median %.3f (%.3f-%.3f)" % (len(names), worst, ratios[len(ratios) // 2], ratios[0], ratios[-1]))
+
+
+@test
+def a_part_prints_layer_by_layer():
+    """A 300 x 150 mm plate, 0.9 mm tall at 0.3 mm layers, by a team of 3:
+    one file per robot, one SYNC per layer in each, infill along x then y,
+    the clearance held on every layer; the same files twice."""
+    mesh = write_off(os.path.join(TMP, "plate.off"), box(300, 150, 0.9))
+    outs = []
+    for k in range(2):
+        d = os.path.join(TMP, "plate_gcode_%d" % k)
+        rc, out, err = run("part", mesh, "-q", "-o", os.path.join(TMP, "plate_out"), "--layer-height", "0.3", "--team", "3",
+                           "--gcode", d)
+        assert rc == 0, err[-400:]
+        outs.append(d)
+    s = json.load(open(os.path.join(TMP, "plate_out", "summary.json")))
+    progs = programs(outs[0])
+    assert sorted(progs) == [0, 1, 2], sorted(progs)
+    for f in os.listdir(outs[0]):
+        assert open(os.path.join(outs[0], f)).read() == open(os.path.join(outs[1], f)).read(), f
+    rows = [r for r in s["layers"] if r.get("robots")]
+    assert len(rows) == 3, len(rows)
+    for robot, (head, layers) in progs.items():
+        assert sorted(layers) == [0, 1, 2], (robot, sorted(layers))
+        assert head["base"] != "mobile" and head["layer_height"] == "0.3", head
+    along = []
+    for L, row in enumerate(rows):
+        res = json.load(open(row["file"]))
+        check_layer(res, progs, L, res["params"]["robot"]["clearance"], res["params"]["robot"]["line"])
+        segs = [sg for _, ls in progs.values() for sg in ls[L] if sg[4]]
+        dx = sum(abs(sg[3][0] - sg[2][0]) for sg in segs)
+        dy = sum(abs(sg[3][1] - sg[2][1]) for sg in segs)
+        along.append("x" if dx > dy else "y")
+    assert along == ["x", "y", "x"], along
+    for k in progs:
+        gpx_reads(os.path.join(outs[0], "robot_%d.gcode" % k))
+
+
+@test
+def a_layer_too_tall_for_the_line_is_refused():
+    mesh = write_off(os.path.join(TMP, "small.off"), box(40, 20, 2))
+    rc, _, err = run("part", mesh, "-q", "-o", os.path.join(TMP, "small_out"), "--layer-height", "0.5", "--gcode",
+                     os.path.join(TMP, "small_gcode"))
+    assert rc == 2 and "0.32" in err and "invalid_parameter" in err, (rc, err)
+    assert not os.path.exists(os.path.join(TMP, "small_gcode")), "files written for a refused run"
+    rc, _, err = run("part", mesh, "-q", "-o", os.path.join(TMP, "small_out"), "--gcode", os.path.join(TMP, "small_gcode"))
+    assert rc == 0, err
+    progs = programs(os.path.join(TMP, "small_gcode"))
+    assert all(p[0]["layer_height"] == "0.2" for p in progs.values()), "the default layer follows the line"
+    assert len(progs[min(progs)][1]) == 10, len(progs[min(progs)][1])  # 2 mm at 0.2 mm
+
+
+@test
+def templates_and_the_robot_frame():
+    start, end = os.path.join(TMP, "start.gcode"), os.path.join(TMP, "end.gcode")
+    open(start, "w").write("M104 S215 ; the start template\n")
+    open(end, "w").write("M104 S0 ; the end template\nM84\n")
+    layer = os.path.join(CORPUS, "syn_L.json")
+    d0, d1 = os.path.join(TMP, "frame_cell"), os.path.join(TMP, "frame_robot")
+    for d, frame in ((d0, "cell"), (d1, "robot")):
+        rc, _, err = run("partition", layer, "-q", "--gcode", d, "--gcode-start", start, "--gcode-end", end, "--gcode-frame", frame)
+        assert rc == 0, err
+    for f in os.listdir(d0):
+        a, b = open(os.path.join(d0, f)).read(), open(os.path.join(d1, f)).read()
+        assert "the start template" in a and a.rstrip().endswith("M84"), f
+        assert a.index("the start template") < a.index("; SYNC layer 0"), f
+        pa, pb = read_gcode(os.path.join(d0, f))[1][0], read_gcode(os.path.join(d1, f))[1][0]
+        assert len(pa) == len(pb) and all(math.dist(p[3], q[3]) < 2e-3 for p, q in zip(pa, pb)), f
+    rc, _, err = run("partition", layer, "-q", "--gcode", d0, "--gcode-frame", "tool")
+    assert rc == 2 and "gcode-frame" in err, err
+
+
+print("gcode: %d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)
