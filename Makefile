@@ -26,7 +26,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev gpx
+  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev gpx prusa-slicer
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -280,6 +280,7 @@ bench: deps-first $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/vs_ref.py $(CLI)
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/plan.py $(dir $(CLI))
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/bodies.py $(dir $(CLI))
+	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/slicer.py $(dir $(CLI))
 
 # Builds everything (the CLI and the libraries too) and starts the daemon in
 # the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP

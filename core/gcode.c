@@ -270,7 +270,7 @@ int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, doubl
 {
     size_t n = (size_t)r->robots;
     const mp_robot *rb = &r->params.robot;
-    double h = o->height, area = h * (rb->line - h * (1 - MP_PI / 4)), fil = MP_PI * o->filament * o->filament / 4;
+    double area = rb->height * (rb->line - rb->height * (1 - MP_PI / 4)), fil = MP_PI * o->filament * o->filament / 4;
     run u = {r, o, rb, area / fil};
     prog *pg = calloc(n ? n : 1, sizeof *pg);
     for (size_t k = 0; k < n; k++) out[k] = NULL;
@@ -300,9 +300,9 @@ int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, doubl
     return rc;
 }
 
-mp_gcode_opts mp_gcode_defaults(int layer, double z, double h)
+mp_gcode_opts mp_gcode_defaults(int layer, double z)
 {
-    return (mp_gcode_opts){layer, z, h, MP_GCODE_FILAMENT, MP_GCODE_RETRACT, MP_GCODE_RETRACT_SPEED, MP_GCODE_HOP, 0};
+    return (mp_gcode_opts){layer, z, MP_GCODE_FILAMENT, MP_GCODE_RETRACT, MP_GCODE_RETRACT_SPEED, MP_GCODE_HOP, 0};
 }
 
 int mp_gcode_header(const mp_params *p, size_t robot, const mp_pt *base, const mp_gcode_opts *o, char **out, mp_error *err)
@@ -313,7 +313,7 @@ int mp_gcode_header(const mp_params *p, size_t robot, const mp_pt *base, const m
     if (base) put(&t, "; base = %.3f, %.3f\n", base->x, base->y);
     else put(&t, "; base = mobile (where it stands on each layer: the ORIGIN lines in the robot frame)\n");
     put(&t, "; frame = %s\n", o->robot_frame ? "robot" : "cell");
-    put(&t, "; layer_height = %g\n; extrusion_width = %g\n; filament_diameter = %g\n; perimeters = %d\n", o->height,
+    put(&t, "; layer_height = %g\n; extrusion_width = %g\n; filament_diameter = %g\n; perimeters = %d\n", rb->height,
         rb->line, o->filament, rb->walls);
     put(&t, "; fill_density = %g%%\n; perimeter_speed = %g\n; travel_speed = %g\n; retract_length = %g\n", rb->infill * 100,
         rb->speed, rb->travel, o->retract);

@@ -144,8 +144,15 @@ typedef struct mp_layer_in {
 typedef struct mp_robot {
     double reach;   /* mm, MP_ROBOT_REACH; 0 = unlimited */
     double line;    /* mm, MP_ROBOT_LINE; (0, 100] */
+    double height;  /* mm, MP_ROBOT_HEIGHT: the bead's height (the layer
+                       height of a print); beads are laid line -
+                       height (1 - pi/4) apart, as slicers space rounded
+                       beads */
     double speed;   /* print speed, mm/s, MP_ROBOT_SPEED */
     double travel;  /* travel speed, mm/s, MP_ROBOT_TRAVEL */
+    double accel;   /* mm/s^2, MP_ROBOT_ACCEL: each move speeds up from and
+                       slows down to MP_ROBOT_JERK mm/s (a trapezoid, as
+                       PrusaSlicer's Marlin estimate); 0 = no acceleration */
     int walls;      /* perimeters per cell, MP_ROBOT_WALLS; [0, 100] */
     double infill;  /* infill density, (0, 1], MP_ROBOT_INFILL (solid) */
     double wait;    /* s between layers, MP_ROBOT_WAIT */
@@ -168,8 +175,11 @@ typedef struct mp_robot {
 
 #define MP_ROBOT_REACH 300.0
 #define MP_ROBOT_LINE 0.4
+#define MP_ROBOT_HEIGHT 0.2 /* half the line, PrusaSlicer's 0.2 mm profiles for a 0.4 mm nozzle */
 #define MP_ROBOT_SPEED 40.0
 #define MP_ROBOT_TRAVEL 150.0
+#define MP_ROBOT_ACCEL 1500.0 /* PrusaSlicer 2.5's machine_max_acceleration_extruding (normal mode) */
+#define MP_ROBOT_JERK 10.0    /* mm/s: its machine_max_jerk_x, the speed a move starts and ends at */
 #define MP_ROBOT_WALLS 2
 #define MP_ROBOT_INFILL 1.0
 #define MP_ROBOT_WAIT 2.0
@@ -269,10 +279,14 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
       MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                             \
     X("robot.line", "W", MP_PARAM_REAL, robot.line, 0.01, 100, 0, MP_ROBOT_LINE, "mm",                         \
       "the printed line's width")                                                                              \
+    X("robot.height", "H", MP_PARAM_REAL, robot.height, 0, 100, MP_PARAM_OPEN_LO, MP_ROBOT_HEIGHT, "mm",       \
+      "the bead's height, a print's layer height: beads W - H (1 - pi/4) apart")                               \
     X("robot.speed", "V", MP_PARAM_REAL, robot.speed, 0, 1e4, MP_PARAM_OPEN_LO, MP_ROBOT_SPEED, "mm/s",        \
       "print speed")                                                                                           \
     X("robot.travel", "T", MP_PARAM_REAL, robot.travel, 0, 1e5, MP_PARAM_OPEN_LO, MP_ROBOT_TRAVEL, "mm/s",     \
       "travel speed")                                                                                          \
+    X("robot.accel", "A", MP_PARAM_REAL, robot.accel, 0, 1e6, 0, MP_ROBOT_ACCEL, "mm/s²",                      \
+      "acceleration: each move a trapezoid from and to 10 mm/s (0: none)")                                     \
     X("robot.walls", "K", MP_PARAM_INT, robot.walls, 0, 100, 0, MP_ROBOT_WALLS, "", "perimeters per cell")     \
     X("robot.infill", "D", MP_PARAM_REAL, robot.infill, 0, 1, MP_PARAM_OPEN_LO, MP_ROBOT_INFILL, "",           \
       "infill density (1: solid)")                                                                             \
@@ -620,8 +634,8 @@ void mp_result_free(mp_result *r);
 typedef struct mp_gcode_opts {
     int layer;            /* its index in the part (0: a lone layer); the
                              infill runs along x on even layers, y on odd */
-    double z;             /* mm: the nozzle's height on this layer */
-    double height;        /* mm: the layer height (the bead's), > 0 */
+    double z;             /* mm: the nozzle's height on this layer (the
+                             bead's height is robot.height) */
     double filament;      /* mm: filament diameter (MP_GCODE_FILAMENT) */
     double retract;       /* mm of filament pulled back for travel */
     double retract_speed; /* mm/s */
@@ -635,8 +649,8 @@ typedef struct mp_gcode_opts {
 #define MP_GCODE_RETRACT_SPEED 35.0
 #define MP_GCODE_HOP 0.4
 
-/* Opts with the defaults above, for a layer at z of height h. */
-mp_gcode_opts mp_gcode_defaults(int layer, double z, double h);
+/* Opts with the defaults above, for layer `layer` at z. */
+mp_gcode_opts mp_gcode_defaults(int layer, double z);
 
 /* Writes r's layer programs: out[k] (r->robots entries) is cells[k]'s
  * robot's, malloc'd and NUL-terminated, the caller frees each; *makespan_s

@@ -11,6 +11,7 @@
 #include "errors.h"
 #include "geom.h"
 #include "milp.h"
+#include "toolpath.h"
 
 typedef struct zone {
     mp_geom_polys g;  /* grid units */
@@ -223,7 +224,7 @@ static int add_tiles(sched *w, zone *z, size_t k, long j, double tiny, mp_error 
 static int fill_of(sched *w, size_t k, mp_error *err)
 {
     char msg[160];
-    int g = mp_geom_offset(&w->cell[k].g, -w->rb->walls * w->rb->line / MP_SCHEDULE_GRID, &w->fill[k].g, msg, sizeof msg);
+    int g = mp_geom_offset(&w->cell[k].g, -mp__toolpath_inset(w->rb, w->rb->walls) / MP_SCHEDULE_GRID, &w->fill[k].g, msg, sizeof msg);
     if (g != MP_GEOM_OK) return mp__seterr(err, geom_code(g), "the schedule's infill region of robot %zu: %s", w->r->cells[k].robot, msg);
     measure(&w->fill[k]);
     return MP_OK;

@@ -9,7 +9,6 @@
 
 #include "errors.h"
 #include "geom.h"
-#include "robot.h"
 #include "validate.h"
 
 typedef struct ring {
@@ -96,12 +95,24 @@ static int offset_into(const mp_cell_poly *poly, double mm, double q, int swap, 
     return rc;
 }
 
+double mp__toolpath_spacing(const mp_robot *rb)
+{
+    return fmax(rb->line - rb->height * (1 - MP_PI / 4), rb->line / 10);
+}
+
+double mp__toolpath_inset(const mp_robot *rb, int k)
+{
+    double s = mp__toolpath_spacing(rb);
+    if (k < rb->walls) return rb->line / 2 + k * s;
+    return rb->walls ? rb->line / 2 + (rb->walls - 0.5) * s : 0;
+}
+
 static int cell_poly(mp__toolpath_cell *tc, const mp_robot *rb, const mp_cell_poly *poly, mp_error *err)
 {
-    double q = rb->line * MP_ROBOT_GRID;
+    double q = rb->line * MP_TOOLPATH_GRID;
     int rc = MP_OK;
-    for (int k = 0; k < rb->walls && rc == MP_OK; k++) rc = offset_into(poly, -(k + 0.5) * rb->line, q, tc->swap, &tc->walls, err);
-    if (rc == MP_OK) rc = offset_into(poly, -rb->walls * rb->line, q, tc->swap, &tc->fill, err);
+    for (int k = 0; k < rb->walls && rc == MP_OK; k++) rc = offset_into(poly, -mp__toolpath_inset(rb, k), q, tc->swap, &tc->walls, err);
+    if (rc == MP_OK) rc = offset_into(poly, -mp__toolpath_inset(rb, rb->walls), q, tc->swap, &tc->fill, err);
     return rc;
 }
 
@@ -110,7 +121,7 @@ int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, mp
     mp__toolpath_cell *tc = calloc(1, sizeof *tc);
     *out = NULL;
     if (!tc) return mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath");
-    tc->line = rb->line, tc->spacing = rb->line / rb->infill, tc->swap = layer % 2 != 0;
+    tc->line = rb->line, tc->spacing = mp__toolpath_spacing(rb) / rb->infill, tc->swap = layer % 2 != 0;
     int rc = MP_OK;
     for (size_t p = 0; p < c->npolys && rc == MP_OK; p++) rc = cell_poly(tc, rb, &c->polys[p], err);
     for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) rc = cell_poly(tc, rb, &c->islands[i].poly, err);
@@ -153,11 +164,6 @@ void mp__toolpath_free(mp__toolpath *t)
 {
     free(t->m);
     memset(t, 0, sizeof *t);
-}
-
-double mp__toolpath_time(const mp__toolpath *t, const mp_robot *rb)
-{
-    return t->print_mm / rb->speed + t->travel_mm / rb->travel;
 }
 
 /* ---- the zone ---- */
@@ -346,5 +352,51 @@ int mp__toolpath_zone(const mp__toolpath_cell *tc, const mp_cell_poly *zone, siz
     if (rc == 0) rc = rows_in(tc, &z, t);
     free(ts);
     rings_free(&z);
+    return rc ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath") : MP_OK;
+}
+
+/* The rows of the whole fill region: its spans, linked. */
+static int rows_all(const mp__toolpath_cell *tc, mp__toolpath *t)
+{
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    size_t edges = 0;
+    for (size_t r = 0; r < tc->fill.n; r++)
+        for (size_t i = 0; i < tc->fill.r[r].n; i++)
+            lo = fmin(lo, tc->fill.r[r].p[i].y), hi = fmax(hi, tc->fill.r[r].p[i].y), edges++;
+    if (!(lo < hi)) return 0;
+    double *xa = malloc(sizeof *xa * (edges + 2));
+    span *s = NULL;
+    size_t n = 0, cap = 0;
+    int rc = xa ? 0 : -1;
+    for (long j = (long)floor(lo / tc->spacing - 0.5); rc == 0 && ((double)j + 0.5) * tc->spacing < hi; j++) {
+        size_t nx = crossings(&tc->fill, ((double)j + 0.5) * tc->spacing, xa, edges + 2);
+        for (size_t i = 0; rc == 0 && i < nx; i += 2) {
+            if (xa[i + 1] - xa[i] <= 1e-9) continue;
+            if (n == cap) {
+                size_t c2 = cap ? 2 * cap : 64;
+                span *q = realloc(s, sizeof *q * c2);
+                if (!q) {
+                    rc = -1;
+                    break;
+                }
+                s = q, cap = c2;
+            }
+            s[n++] = (span){j, xa[i], xa[i + 1]};
+        }
+    }
+    if (rc == 0) rc = link_rows(tc, s, n, t);
+    free(xa), free(s);
+    return rc;
+}
+
+int mp__toolpath_whole(const mp__toolpath_cell *tc, mp__toolpath *t, mp_error *err)
+{
+    int rc = 0;
+    for (size_t w = 0; rc == 0 && w < tc->walls.n; w++) {
+        const ring *l = &tc->walls.r[w];
+        rc = add_move(t, l->p[0], 0, tc->swap);
+        for (size_t i = 1; rc == 0 && i <= l->n; i++) rc = add_move(t, l->p[i % l->n], 1, tc->swap);
+    }
+    if (rc == 0) rc = rows_all(tc, t);
     return rc ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath") : MP_OK;
 }

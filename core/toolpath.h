@@ -14,13 +14,23 @@
  * mp__toolpath_zone lays the part of a cell's toolpath inside one zone of
  * it (a schedule task's geometry): the walls clipped to the zone, the rows
  * cut by it.  Moves are appended to an mp__toolpath, which owns them; the
- * caller frees it with mp__toolpath_free.  Lengths in mm; time = printed /
- * speed + travel / travel speed (robot.h's model).
+ * caller frees it with mp__toolpath_free.  Lengths in mm (robot.h times
+ * them).
  */
 #ifndef MP_TOOLPATH_H
 #define MP_TOOLPATH_H
 
 #include "medialpart.h"
+
+/* The grid the offsets are computed on: this share of a line width. */
+#define MP_TOOLPATH_GRID (1.0 / 4096)
+
+/* The bead spacing: line - height (1 - pi/4), a tenth of the line at least. */
+double mp__toolpath_spacing(const mp_robot *rb);
+/* How far inside a cell's edge wall k's centre runs (k < walls: line / 2
+ * + k spacings), and (k = walls) where the infill region starts: half a
+ * spacing past the last wall's centre (0 without walls). */
+double mp__toolpath_inset(const mp_robot *rb, int k);
 
 typedef struct mp__move {
     mp_pt to;
@@ -48,8 +58,9 @@ void mp__toolpath_cell_free(mp__toolpath_cell *tc);
 int mp__toolpath_zone(const mp__toolpath_cell *tc, const mp_cell_poly *zone, size_t npolys, mp__toolpath *t,
                       mp_error *err);
 
-/* The time of t's moves for robot rb, s. */
-double mp__toolpath_time(const mp__toolpath *t, const mp_robot *rb);
+/* Appends to t the moves printing all of tc (no zone: robot.c's model
+ * of a cell).  MP_OK or MP_ENOMEM. */
+int mp__toolpath_whole(const mp__toolpath_cell *tc, mp__toolpath *t, mp_error *err);
 
 void mp__toolpath_free(mp__toolpath *t);
 

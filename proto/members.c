@@ -53,3 +53,9 @@ int mp_proto_member_value(const char *name, const json_t *j, int code, double *v
     if (!row || !j) return 0;
     return mp_proto_param_read(row, name, j, code, v, err) == MP_OK ? 1 : -1;
 }
+
+void mp_proto_print_beads(mp_params *p, double layer_height)
+{
+    if (layer_height > 0 && layer_height <= MP_PROTO_MAX_BEAD * p->robot.line && p->robot.height == MP_ROBOT_HEIGHT)
+        p->robot.height = layer_height;
+}

@@ -50,4 +50,11 @@ int mp_proto_param_read(const mp_param_info *r, const char *where, const json_t 
 int mp_proto_member_value(const char *name, const json_t *j, int code, double *v, mp_error *err);
 int mp_proto_member_read(const json_t *doc, const char *name, int code, double *v, mp_error *err);
 
+/* A print's layers are its beads: a part cut every layer_height mm that a
+ * line can print (at most MP_PROTO_MAX_BEAD x robot.line) has its beads
+ * that high, when p's robot.height is the default's.  The one rule of
+ * every front end (the CLI, partition_mesh, POST /v1/parts). */
+#define MP_PROTO_MAX_BEAD 0.8 /* x the line: PrusaSlicer's bound for its nozzle */
+void mp_proto_print_beads(mp_params *p, double layer_height);
+
 #endif

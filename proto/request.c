@@ -282,6 +282,9 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
     for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) bad |= keep_member(r, doc, keep[k]);
     for (size_t k = 0; k < mp_proto_member_count(); k++) /* and the members' (members.h); the team is the request's */
         if (strcmp(mp_proto_member_at(k)->name, "team")) bad |= keep_member(r, doc, mp_proto_member_at(k)->name);
+    double h;
+    if (!json_object_get(doc, "z") && mp_proto_member_read(doc, "layer_height", MP_EPARAM, &h, err) > 0)
+        mp_proto_print_beads(&r->params, h);
     return bad ? mp_error_set(err, MP_ENOMEM, "out of memory") : MP_OK;
 }
 

@@ -39,7 +39,6 @@ typedef struct cli {
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     const char *gcode, *gcode_start, *gcode_end; /* --gcode DIR, its templates */
     int gcode_robot_frame; /* --gcode-frame robot */
-    double gcode_height;   /* --gcode-height H (0: --layer-height, else half the line) */
     mp_params p;
 } cli;
 
@@ -105,10 +104,13 @@ void cli_farm_close(cli_farm *f);
  * `team` (bases: where each stands, or NULL), layer by layer.  Each
  * returns 0 or the exit status (said on stderr); close(ok 0) removes what
  * was written. */
-#define CLI_GCODE_MAX_HEIGHT 0.8 /* x robot.line: PrusaSlicer's bound for its nozzle */
 typedef struct cli_gcode cli_gcode;
-double cli_gcode_height(const cli *c);
-int cli_gcode_check(const cli *c); /* the layer height against the line */
+/* part (part 1): a print's layers are its beads (--layer-height sets
+ * robot.height when a line can print it and robot.height is the
+ * default's; with --gcode and no layers asked, the layers follow
+ * robot.height); then, with --gcode, a layer the line cannot print is
+ * refused.  0 or the exit status. */
+int cli_gcode_check(cli *c, int part);
 int cli_gcode_open(const cli *c, size_t team, const mp_pt *bases, cli_gcode **out);
 int cli_gcode_layer(cli_gcode *g, const mp_result *r, int layer, double z);
 int cli_gcode_close(cli_gcode *g, int ok);

@@ -9,6 +9,7 @@
  */
 #include "cli.h"
 #include "codes.h"
+#include "members.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -22,25 +23,22 @@ struct cli_gcode {
     char **path;    /* the final names */
     mp_pt *park;    /* where each robot waits when it has no cell */
     int *has_park;
-    double height;
     const char *end; /* --gcode-end's text (owned) */
     int bad;
 };
 
-double cli_gcode_height(const cli *c)
+int cli_gcode_check(cli *c, int part)
 {
-    return c->gcode_height > 0 ? c->gcode_height : c->layer_height > 0 ? c->layer_height : c->p.robot.line / 2;
-}
-
-int cli_gcode_check(const cli *c)
-{
-    double h = cli_gcode_height(c), most = CLI_GCODE_MAX_HEIGHT * c->p.robot.line;
+    double most = MP_PROTO_MAX_BEAD * c->p.robot.line;
+    if (part && c->gcode && c->layer_height == 0 && !c->zs) c->layer_height = c->p.robot.height; /* (a print) */
+    if (part && !c->zs) mp_proto_print_beads(&c->p, c->layer_height);
+    double h = part && c->gcode && c->layer_height > 0 ? c->layer_height : c->p.robot.height;
     if (!c->gcode || h <= most) return 0;
     char why[400];
     snprintf(why, sizeof why,
              "--gcode: a %g mm layer is more than a %g mm line can print (at most %g x the line, %g mm, as PrusaSlicer "
-             "allows for its nozzle): give --layer-height %g or less, or a wider robot.line",
-             h, c->p.robot.line, CLI_GCODE_MAX_HEIGHT, most, most);
+             "allows for its nozzle): give %s %g or less, or a wider robot.line",
+             h, c->p.robot.line, MP_PROTO_MAX_BEAD, most, part ? "--layer-height" : "--robot height=", most);
     return cli_fail(MP_EPARAM, "%s", why);
 }
 
@@ -71,10 +69,10 @@ int cli_gcode_open(const cli *c, size_t team, const mp_pt *bases, cli_gcode **ou
         return rc ? rc : cli_fail(MP_ENOMEM, "%s", "out of memory");
     }
     mkdir(c->gcode, 0777);
-    g->c = c, g->team = team, g->height = cli_gcode_height(c), g->end = end;
+    g->c = c, g->team = team, g->end = end;
     g->f = calloc(team, sizeof *g->f), g->path = calloc(team, sizeof *g->path);
     g->park = calloc(team, sizeof *g->park), g->has_park = calloc(team, sizeof *g->has_park);
-    mp_gcode_opts o = mp_gcode_defaults(0, 0, g->height);
+    mp_gcode_opts o = mp_gcode_defaults(0, 0);
     o.robot_frame = c->gcode_robot_frame;
     for (size_t k = 0; g->f && g->path && g->park && g->has_park && k < team && !rc; k++) {
         char tmp[1200], *head = NULL;
@@ -116,7 +114,7 @@ static void idle(cli_gcode *g, size_t k, int layer, double z)
 
 int cli_gcode_layer(cli_gcode *g, const mp_result *r, int layer, double z)
 {
-    mp_gcode_opts o = mp_gcode_defaults(layer, z, g->height);
+    mp_gcode_opts o = mp_gcode_defaults(layer, z);
     o.robot_frame = g->c->gcode_robot_frame;
     char **text = calloc((size_t)r->robots + 1, sizeof *text);
     char *done = calloc(g->team + 1, 1);

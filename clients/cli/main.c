@@ -41,7 +41,7 @@ static int write_gcode(const cli *c, const mp_result *r)
     }
     cli_gcode *g;
     int rc = cli_gcode_open(c, team, at, &g);
-    if (!rc) rc = cli_gcode_layer(g, r, 0, r->has_z ? r->z : cli_gcode_height(c));
+    if (!rc) rc = cli_gcode_layer(g, r, 0, r->has_z ? r->z : c->p.robot.height);
     int rc2 = cli_gcode_close(g, !rc);
     return rc ? rc : rc2;
 }
@@ -51,7 +51,7 @@ static int partition(int argc, char **argv)
     cli c = {0};
     mp_params_init(&c.p);
     int rc = cli_parse(argc, argv, &c, 0);
-    if (!rc) rc = cli_gcode_check(&c);
+    if (!rc) rc = cli_gcode_check(&c, 0);
     if (rc) return rc;
     if (c.server) return cli_remote_partition(&c);
     size_t len = 0;

@@ -47,8 +47,8 @@ static const char usage_head[] =
     "                         barrier per layer, the schedule's waits as G4 dwells at the robot's park)\n"
     "      --gcode-start FILE, --gcode-end FILE  text put at the start (after the header) and the end of each\n"
     "      --gcode-frame F    cell (default: the cell's coordinates) or robot (each robot's base at 0, 0)\n"
-    "      --gcode-height H   the bead's height (default: part's layer height; partition: half the line);\n"
-    "                         more than 0.8 x robot.line is refused\n"
+    "                         (the beads are robot.height high: part's --layer-height when a line prints\n"
+    "                         it; more than 0.8 x robot.line is refused with --gcode)\n"
     "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
     "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
     "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
@@ -390,7 +390,7 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
 enum {
     OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_SERVER_TIMEOUT, OPT_ROBOT,
     OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT, OPT_GCODE, OPT_GCODE_START,
-    OPT_GCODE_END, OPT_GCODE_FRAME, OPT_GCODE_HEIGHT,
+    OPT_GCODE_END, OPT_GCODE_FRAME,
     OPT_PARAM = 512,
     OPT_MEMBER = 1024
 };
@@ -404,7 +404,7 @@ static const struct option fixed[] = {
     {"z", 1, 0, OPT_Z},               {"rotate", 1, 0, OPT_ROTATE},  {"rotate-x", 1, 0, OPT_ROTATE_X},
     {"rotate-y", 1, 0, OPT_ROTATE_Y}, {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
     {"no-coherent", 0, 0, OPT_NO_COHERENT}, {"gcode", 1, 0, OPT_GCODE}, {"gcode-start", 1, 0, OPT_GCODE_START},
-    {"gcode-end", 1, 0, OPT_GCODE_END},  {"gcode-frame", 1, 0, OPT_GCODE_FRAME}, {"gcode-height", 1, 0, OPT_GCODE_HEIGHT}};
+    {"gcode-end", 1, 0, OPT_GCODE_END},  {"gcode-frame", 1, 0, OPT_GCODE_FRAME}};
 #define NFIXED (sizeof fixed / sizeof *fixed)
 
 /* The option table: the fixed options, then one per row of the two
@@ -502,7 +502,6 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case OPT_BASES: bad |= bases_arg(optarg, c); break;
         case OPT_MAX_WORK: bad |= num_arg("max-work", optarg, 1e5, 1e15, &c->max_work); break;
         case OPT_ALPHA_CURVE: c->alpha_curve = 1; break;
-        case OPT_GCODE_HEIGHT: bad |= num_arg("gcode-height", optarg, 0.001, 100, &c->gcode_height); break;
         case OPT_SERVER: c->server = optarg; break;
         case OPT_TOKEN: c->token = optarg; break;
         case OPT_SERVER_TIMEOUT: bad |= num_arg("server-timeout", optarg, 0.1, 86400, &c->server_timeout_s); break;

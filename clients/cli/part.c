@@ -565,7 +565,7 @@ static int write_gcode(const cli *c, const mp_plan *p, const job *jobs, size_t n
     cli_gcode *g;
     int rc = cli_gcode_open(c, team, bases, &g);
     for (size_t k = 0; !rc && k < n; k++)
-        if (mp_plan_result(p, k)) rc = cli_gcode_layer(g, mp_plan_result(p, k), (int)k, jobs[k].z + cli_gcode_height(c) / 2);
+        if (mp_plan_result(p, k)) rc = cli_gcode_layer(g, mp_plan_result(p, k), (int)k, jobs[k].z + c->p.robot.height / 2);
     int rc2 = cli_gcode_close(g, !rc);
     return rc ? rc : rc2;
 }

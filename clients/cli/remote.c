@@ -356,8 +356,7 @@ int cli_part(int argc, char **argv)
     c.coherent = 1;
     c.place = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, 2}; /* (units 0: the file's, mm but for 3MF) */
     int rc = cli_parse(argc, argv, &c, 1);
-    if (!rc && c.gcode && c.layer_height == 0 && !c.zs) c.layer_height = cli_gcode_height(&c); /* (a print: the line's layers) */
-    if (!rc) rc = cli_gcode_check(&c);
+    if (!rc) rc = cli_gcode_check(&c, 1);
     if (rc) return rc;
     c.place.axis = c.axis;
     size_t n = 0;

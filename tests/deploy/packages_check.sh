@@ -14,12 +14,12 @@ check() { # what-it-is path
 }
 check "the meshes the tests cut" /usr/share/doc/libcgal-dev/data.tar.gz  # (libcgal-demo puts it there)
 check "the real 3MF the tests read" /usr/share/doc/lib3mf-dev/examples/Files/Helix.3mf
-for tool in chromium chromedriver wrk haproxy mbpoll curl valgrind; do
+for tool in chromium chromedriver wrk haproxy mbpoll curl valgrind gpx prusa-slicer; do
   path=$(command -v "$tool") || { echo "FAIL: $tool is not installed (make deps)"; fail=$((fail + 1)); continue; }
   check "$tool" "$(readlink -f "$path")"
 done
 for h in CGAL/version.h jansson.h cmocka.h modbus/modbus.h event2/event.h polyclipping/clipper.hpp \
-         zlib.h; do
+         zlib.h glpk.h; do
   check "header $h" "/usr/include/$h"
 done
 for m in shapely scipy selenium pymodbus yaml serial; do

@@ -86,29 +86,46 @@ def cell_points(c):
 
 @test
 def toolpath_of_a_rectangle_by_hand():
-    # walls at 0.2 and 0.6 mm inside: 2 (99.6 + 19.6) + 2 (98.8 + 18.8) = 473.6 mm;
-    # infill inside 0.8 mm: 98.4 x 18.4, rows 0.4 mm apart: 46 rows of 98.4 mm = 4526.4 mm
-    d = partition(RECT, "--robots", "1", "--robot", "line=0.4,walls=2,infill=1,speed=40,travel=150")
+    # beads 0.4 mm wide and 0.2 mm high lie s = 0.4 - 0.2 (1 - pi/4) = 0.357080 mm apart;
+    # walls at 0.2 and 0.2 + s inside: 2 (99.6 + 19.6) + 2 (98.88584 + 18.88584) = 473.94336 mm;
+    # infill inside 0.2 + 1.5 s = 0.73562 mm: 98.52876 x 18.52876, rows on the layer's grid (y = (j + 1/2) s)
+    # printed as one zig-zag: the rows, and a link of s between each two
+    s = 0.4 - 0.2 * (1 - math.pi / 4)
+    inset = 0.2 + 1.5 * s
+    rows = [j for j in range(-2, 80) if inset < (j + 0.5) * s < 20 - inset]
+    want = 2 * (99.6 + 19.6) + 2 * (100 - 2 * (0.2 + s) + 20 - 2 * (0.2 + s)) + len(rows) * (100 - 2 * inset) + (len(rows) - 1) * s
+    d = partition(RECT, "--robots", "1", "--robot", "line=0.4,height=0.2,walls=2,infill=1,speed=40,travel=150,accel=0")
     c = d["cells"][0]
-    assert abs(c["toolpath_mm"] - 5000.0) < 0.01, c["toolpath_mm"]
+    assert len(rows) == 52 and abs(c["toolpath_mm"] - want) < 0.01, (c["toolpath_mm"], want)
     assert abs(c["time_s"] - (c["toolpath_mm"] / 40 + c["travel_mm"] / 150)) < 1e-6, c
-    # 45 row links of 0.4 mm at least, and less than one more lap of the rectangle
-    assert 45 * 0.4 <= c["travel_mm"] < 45 * 0.4 + 240 + 1e-9, c["travel_mm"]
+    assert c["travel_mm"] < 240, c["travel_mm"]  # (from wall to wall to the rows: less than a lap)
     assert d["time_s"] == c["time_s"]
+    # with acceleration (1500 mm/s^2 from and to 10 mm/s) each row takes 2 (40 - 10) / 1500 - 2 d / 40 longer,
+    # d = (40^2 - 10^2) / 3000 = 0.5 mm: 0.015 s; the links are too short to reach 40 mm/s
+    a = partition(RECT, "--robots", "1", "--robot", "line=0.4,height=0.2,walls=2,infill=1,speed=40,travel=150")["cells"][0]
+    assert 52 * 0.015 < a["time_s"] - c["time_s"] < 52 * 0.015 + 51 * 0.05 + 2, (a["time_s"], c["time_s"])
     d = partition(RECT, "--robots", "1", "--robot", "line=0.4,walls=0,infill=0.5")
-    # no walls, half density: rows 0.8 mm apart over the whole 20 mm: 25 rows of 100 mm
-    assert abs(d["cells"][0]["toolpath_mm"] - 2500.0) < 0.01, d["cells"][0]["toolpath_mm"]
+    # no walls, half density: rows 2 s = 0.714 mm apart on the grid over the whole 20 mm: 28 rows of 100 mm
+    # and 27 links
+    assert abs(d["cells"][0]["toolpath_mm"] - (2800.0 + 27 * 2 * s)) < 0.01, d["cells"][0]["toolpath_mm"]
 
 
 @test
 def toolpath_around_a_hole_by_hand():
-    # 100 mm square, 50 mm square hole in the middle; line 1 mm, 1 wall, solid:
-    # walls 4 x 99 (outer, 0.5 in) + 4 x 51 (hole, 0.5 out) = 600 mm; infill inside 1 mm:
-    # 98 x 98 - 52 x 52 = 6,900 mm of 1 mm rows (52 rows cut in two by the hole)
+    # 100 mm square, 50 mm square hole in the middle; line 1 mm, 0.2 mm beads (s = 1 - 0.2 (1 - pi/4)), 1 wall,
+    # solid: walls 4 x 99 (outer, 0.5 in) + 4 x 51 (hole, 0.5 out) = 600 mm; infill inside 0.5 + s/2 mm of
+    # both: rows s apart from half a spacing above its bottom, cut by the grown hole
     sq = write("frame.json", {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 100], [0, 100], [0, 0]],
                                                                   [[25, 25], [25, 75], [75, 75], [75, 25], [25, 25]]]})
-    c = partition(sq, "--robots", "1", "--robot", "line=1,walls=1,infill=1,reach=0")["cells"][0]
-    assert abs(c["toolpath_mm"] - 7500.0) < 0.01, c["toolpath_mm"]
+    c = partition(sq, "--robots", "1", "--robot", "line=1,height=0.2,walls=1,infill=1,reach=0")["cells"][0]
+    s = 1 - 0.2 * (1 - math.pi / 4)
+    i = 0.5 + s / 2
+    side, hole = 100 - 2 * i, 50 + 2 * i
+    ys = [(j + 0.5) * s for j in range(-2, 120) if i < (j + 0.5) * s < 100 - i]
+    cut = [y for y in ys if 25 - i < y < 75 + i]
+    spans = 600 + sum(side - (hole if y in cut else 0) for y in ys)
+    # the zig-zags add a link of about s per row, at most one per span
+    assert spans < c["toolpath_mm"] <= spans + (len(ys) + len(cut)) * s * 1.01, (c["toolpath_mm"], spans)
 
 
 @test

@@ -287,8 +287,9 @@ def python_client_http():
     assert isinstance(part[0], dict) and isinstance(part[1], MedialpartError) and part[1].code == "self_intersection"
     # the robot model, the team and bases over the wire (TCP does the same)
     rect = {"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 20], [0, 20], [0, 0]]]}
-    r = c.partition(rect, robots=1, robot={"line": 0.4, "walls": 2, "infill": 1, "speed": 40})
-    assert abs(r["cells"][0]["toolpath_mm"] - 5000.0) < 0.01 and r["params"]["robot"]["walls"] == 2, r["cells"][0]
+    r = c.partition(rect, robots=1, robot={"line": 0.4, "height": 0.2, "walls": 2, "infill": 1, "speed": 40})
+    # (robot_test's rectangle by hand: 473.94 mm of walls, 52 rows of 98.53 mm and 51 links of 0.357 mm)
+    assert abs(r["cells"][0]["toolpath_mm"] - 5615.648) < 0.01 and r["params"]["robot"]["walls"] == 2, r["cells"][0]
     r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_H.json")), team=3, generations=3)
     assert r["robots"] <= 3 and r["params"]["max_robots"] == 3, r["robots"]
     r = c.partition(rect, bases=[[0, -10], [100, -10]], robot={"reach": 80, "base_spacing": 100})
