@@ -281,6 +281,7 @@ bench: deps-first $(BENCH_BIN) $(BUILD)/data/bull.off $(CLI)
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/plan.py $(dir $(CLI))
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/bodies.py $(dir $(CLI))
 	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/slicer.py $(dir $(CLI))
+	$(DOCTABLE) docs/performance.md -- /usr/bin/python3 -u tests/bench/seams.py $(dir $(CLI))
 
 # Builds everything (the CLI and the libraries too) and starts the daemon in
 # the foreground with its built-in defaults (TCP 127.0.0.1:7878, HTTP

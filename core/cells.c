@@ -684,6 +684,23 @@ static size_t reach_rider(const job *j, size_t p, double a, const size_t *k0, do
     return k;
 }
 
+/* seam_shift: the targets of a region's robots k0 .. k0 + m - 1 moved up
+ * and down by the area a seam as long as the cell is wide (its area's
+ * root) sweeps moving seam_shift mm, at most MP_CELLS_STAGGER_MAX of the
+ * target (slender cells' seams are shorter than their width): alternately (+1, -1) for an even m;
+ * for an odd m by sin(2 pi k / m), so that no two robots next to each
+ * other in a ring of them move alike; the region's total kept. */
+static void stagger(job *j, size_t k0, size_t m, double area)
+{
+    double sum = 0;
+    for (size_t k = k0; k < k0 + m; k++) {
+        double d = fmin(j->p->seam_shift * sqrt(j->target[k]), MP_CELLS_STAGGER_MAX * j->target[k]), i = (double)(k - k0);
+        double f = m % 2 ? sin(2 * MP_PI * i / (double)m) : (k - k0) % 2 ? -1 : 1;
+        sum += j->target[k] = fmax(j->target[k] + f * d, j->target[k] / 2);
+    }
+    for (size_t k = k0; k < k0 + m; k++) j->target[k] *= area / sum;
+}
+
 /* Each island to a robot of its group (the plan's), largest first: the
  * nearest robot whose taking it keeps the group within the makespan so
  * far, else the one that raises it least; then every robot's target, its
@@ -734,6 +751,7 @@ static int assign_islands(job *j)
         double c = MP_CELLS_MIN_CELL * j->region_area[p] / (double)m, sum = 0;
         for (size_t k = k0[p]; k < k0[p + 1]; k++) sum += j->target[k] = fmax(L - il[k], c);
         for (size_t k = k0[p]; k < k0[p + 1]; k++) j->target[k] *= j->region_area[p] / sum; /* (rounding) */
+        if (m >= 2 && j->p->seam_shift > 0) stagger(j, k0[p], m, j->region_area[p]);
     }
     free(is), free(k0), free(il), free(scratch);
     return 0;

@@ -51,6 +51,7 @@
 /* MP_BALANCE_TIME: rounds of targets scaled by the print times, and the
  * max/min - 1 of a region's times they stop at. */
 #define MP_CELLS_TIME_ROUNDS 4
+#define MP_CELLS_STAGGER_MAX 0.05 /* seam_shift moves a robot's area by this share of it at most */
 #define MP_CELLS_TIME_TOL 0.01
 
 /* A robot that prints islands keeps a cell of at least this share of its

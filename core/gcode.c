@@ -255,8 +255,13 @@ static int lay_layer(const run *u, prog *pg, mp_error *err)
     mp__toolpath_cell **tc = calloc(n ? n : 1, sizeof *tc);
     size_t *ord = malloc(sizeof *ord * (nt ? nt : 1));
     double *end = calloc(nt ? nt : 1, sizeof *end);
+    mp_geom_polys lay = {0};
     int rc = tc && ord && end ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
-    for (size_t k = 0; k < n && rc == MP_OK; k++) rc = mp__toolpath_cell_create(u->rb, &u->r->cells[k], u->o->layer, &tc[k], err);
+    int seams = u->rb->seam_overlap > 0 && n >= 2;
+    if (rc == MP_OK && seams && mp__toolpath_layer(u->r, &lay)) rc = mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
+    for (size_t k = 0; k < n && rc == MP_OK; k++)
+        rc = mp__toolpath_cell_create(u->rb, &u->r->cells[k], u->o->layer, seams ? &lay : NULL, &tc[k], err);
+    mp__toolpath_layer_free(&lay);
     int by_task = nt > 0 && u->r->schedule.method && strcmp(u->r->schedule.method, "none") != 0;
     if (rc == MP_OK && by_task) order_tasks(&u->r->schedule, ord);
     for (size_t i = 0; rc == MP_OK && by_task && i < nt; i++) rc = run_task(u, pg, tc, ord, i, end, err);

@@ -150,6 +150,9 @@ typedef struct mp_robot {
                        beads */
     double speed;   /* print speed, mm/s, MP_ROBOT_SPEED */
     double travel;  /* travel speed, mm/s, MP_ROBOT_TRAVEL */
+    double seam_overlap; /* mm, MP_ROBOT_SEAM_OVERLAP: how far two robots'
+                       beads overlap at a seam (the programs lay each
+                       cell's walls and rows half of it nearer the seam) */
     double accel;   /* mm/s^2, MP_ROBOT_ACCEL: each move speeds up from and
                        slows down to MP_ROBOT_JERK mm/s (a trapezoid, as
                        PrusaSlicer's Marlin estimate); 0 = no acceleration */
@@ -175,9 +178,11 @@ typedef struct mp_robot {
 
 #define MP_ROBOT_REACH 300.0
 #define MP_ROBOT_LINE 0.4
+#define MP_SEAM_STAGGER 3.0 /* mm: well past the 1 mm within which a seam is taken as stacked on the one below */
 #define MP_ROBOT_HEIGHT 0.2 /* half the line, PrusaSlicer's 0.2 mm profiles for a 0.4 mm nozzle */
 #define MP_ROBOT_SPEED 40.0
 #define MP_ROBOT_TRAVEL 150.0
+#define MP_ROBOT_SEAM_OVERLAP 0.1 /* mm: PrusaSlicer's infill_overlap, 25 % of a 0.4 mm line */
 #define MP_ROBOT_ACCEL 1500.0 /* PrusaSlicer 2.5's machine_max_acceleration_extruding (normal mode) */
 #define MP_ROBOT_JERK 10.0    /* mm/s: its machine_max_jerk_x, the speed a move starts and ends at */
 #define MP_ROBOT_WALLS 2
@@ -221,6 +226,16 @@ typedef struct mp_params {
                             robots' print times, walls and islands
                             included, made equal) or MP_BALANCE_GA (the
                             GA's cells as they are: the paper's method) */
+    double seam_shift;   /* mm: the seams move about this far: the robots'
+                            target areas alternately up and down by what
+                            a seam as long as the cell is wide sweeps
+                            (cells.h), so a layer's seams lie apart from
+                            those of a layer without.  0 = none (the
+                            default) */
+    double seam_stagger; /* mm, MP_SEAM_STAGGER: a part's odd layers are
+                            partitioned with seam_shift this (the
+                            planner's: plan.h), so seams do not stack
+                            through the height.  0 = stacked seams */
     mp_robot robot;      /* the robot model */
     const mp_pt *bases;  /* nbases robot bases (borrowed for the call; the
                             result keeps a copy): robot k stands at
@@ -275,6 +290,10 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
     X("balance", "MODE", MP_PARAM_WORD, balance, 0, 2, 0, MP_BALANCE_EXACT, "ga|exact|time",                   \
       "ga: the GA's cells as they are; exact: weights make the cells' areas equal; time: then their "          \
       "print times, walls and islands included")                                                               \
+    X("seam_shift", "S", MP_PARAM_REAL, seam_shift, 0, MP_MAX_COORD, 0, 0, "mm",                               \
+      "the seams move about S: the robots' areas alternately up and down by what S sweeps (0: balanced)")     \
+    X("seam_stagger", "S", MP_PARAM_REAL, seam_stagger, 0, MP_MAX_COORD, 0, MP_SEAM_STAGGER, "mm",             \
+      "a part's odd layers get seam_shift S, so seams do not stack through the height (0: stacked)")          \
     X("robot.reach", "R", MP_PARAM_REAL, robot.reach, 0, MP_MAX_COORD, MP_PARAM_OPEN_LO | MP_PARAM_NONE0,      \
       MP_ROBOT_REACH, "mm", "how far a robot prints from its base (0: unlimited)")                             \
     X("robot.line", "W", MP_PARAM_REAL, robot.line, 0.01, 100, 0, MP_ROBOT_LINE, "mm",                         \
@@ -285,6 +304,8 @@ enum { MP_BALANCE_GA = 0, MP_BALANCE_EXACT = 1, MP_BALANCE_TIME = 2 };
       "print speed")                                                                                           \
     X("robot.travel", "T", MP_PARAM_REAL, robot.travel, 0, 1e5, MP_PARAM_OPEN_LO, MP_ROBOT_TRAVEL, "mm/s",     \
       "travel speed")                                                                                          \
+    X("robot.seam_overlap", "O", MP_PARAM_REAL, robot.seam_overlap, 0, 100, 0, MP_ROBOT_SEAM_OVERLAP, "mm",      \
+      "how far two robots' beads overlap at a seam (0: butt joints)")                                          \
     X("robot.accel", "A", MP_PARAM_REAL, robot.accel, 0, 1e6, 0, MP_ROBOT_ACCEL, "mm/s²",                      \
       "acceleration: each move a trapezoid from and to 10 mm/s (0: none)")                                     \
     X("robot.walls", "K", MP_PARAM_INT, robot.walls, 0, 100, 0, MP_ROBOT_WALLS, "", "perimeters per cell")     \

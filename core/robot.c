@@ -61,7 +61,7 @@ int mp__robot_cell(const mp_robot *rb, mp_cell *c, mp_error *err)
     for (size_t i = 0; i < c->nislands; i++) c->reach_mm = fmax(c->reach_mm, far_from(&c->islands[i].poly, c->from));
     mp__toolpath_cell *tc;
     mp__toolpath t = {0};
-    int rc = mp__toolpath_cell_create(rb, c, 0, &tc, err);
+    int rc = mp__toolpath_cell_create(rb, c, 0, NULL, &tc, err);
     if (rc == MP_OK) rc = mp__toolpath_whole(tc, &t, err);
     c->toolpath_mm = t.print_mm;
     c->travel_mm = t.travel_mm;

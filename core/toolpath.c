@@ -51,33 +51,68 @@ static void rings_free(rings *rs)
     memset(rs, 0, sizeof *rs);
 }
 
-/* poly offset by mm (< 0: inwards) on a grid of q mm, its rings appended
- * to out in the (swapped) frame.  MP_OK, MP_ENOMEM or MP_EGEOM. */
-static int offset_into(const mp_cell_poly *poly, double mm, double q, int swap, rings *out, mp_error *err)
+/* Polygons (n of them, one set, nonzero rule) on the grid of q mm from o,
+ * into *g (owned: free its three arrays).  0, or -1 when memory runs out. */
+static int to_grid(const mp_cell_poly *polys, size_t n, mp_pt o, double q, mp_geom_polys *g)
 {
-    size_t n = 0;
-    for (size_t r = 0; r < poly->nrings; r++) n += poly->rings[r].n;
-    if (n == 0) return MP_OK;
-    mp_pt o = poly->rings[0].pts[0];
-    mp_geom_polys in = {malloc(sizeof(long long) * 2 * n), malloc(sizeof(size_t) * (poly->nrings + 1)), poly->nrings,
-                        malloc(sizeof(size_t) * 2), 1};
-    mp_geom_polys res;
-    memset(&res, 0, sizeof res);
-    int rc = in.xy && in.ring_off && in.poly_off ? MP_OK : mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath");
-    for (size_t r = 0, k = 0; rc == MP_OK && r < poly->nrings; r++) {
-        in.ring_off[r] = k;
-        for (size_t i = 0; i < poly->rings[r].n; i++, k++) {
-            in.xy[2 * k] = llround((poly->rings[r].pts[i].x - o.x) / q);
-            in.xy[2 * k + 1] = llround((poly->rings[r].pts[i].y - o.y) / q);
+    size_t np = 0, nr = 0;
+    for (size_t p = 0; p < n; p++)
+        for (size_t r = 0; r < polys[p].nrings; r++) np += polys[p].rings[r].n, nr++;
+    *g = (mp_geom_polys){malloc(sizeof(long long) * 2 * (np ? np : 1)), malloc(sizeof(size_t) * (nr + 1)), nr,
+                         malloc(sizeof(size_t) * 2), 1};
+    if (!g->xy || !g->ring_off || !g->poly_off) return -1;
+    size_t k = 0, ri = 0;
+    g->ring_off[0] = 0, g->poly_off[0] = 0, g->poly_off[1] = nr;
+    for (size_t p = 0; p < n; p++)
+        for (size_t r = 0; r < polys[p].nrings; r++) {
+            for (size_t i = 0; i < polys[p].rings[r].n; i++, k++) {
+                g->xy[2 * k] = llround((polys[p].rings[r].pts[i].x - o.x) / q);
+                g->xy[2 * k + 1] = llround((polys[p].rings[r].pts[i].y - o.y) / q);
+            }
+            g->ring_off[++ri] = k;
         }
-        in.ring_off[r + 1] = k;
+    return 0;
+}
+
+static void grid_free(mp_geom_polys *g)
+{
+    free(g->xy), free(g->ring_off), free(g->poly_off);
+}
+
+static int geom_rc(int g, const char *msg, mp_error *err)
+{
+    if (g == MP_GEOM_OK) return MP_OK;
+    return g == MP_GEOM_ENOMEM ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath")
+                               : mp__seterr(err, MP_EGEOM, "offsetting a cell for its toolpath: %s", msg);
+}
+
+/* poly grown by `grow` mm into the layer (lay: every cell and island of
+ * it; NULL or grow 0: none), then offset by mm (< 0: inwards) on a grid of
+ * q mm, its rings appended to out in the (swapped) frame.  MP_OK,
+ * MP_ENOMEM or MP_EGEOM. */
+static int offset_into(const mp_cell_poly *poly, const mp_geom_polys *lay, double grow, double mm, double q, int swap,
+                       rings *out, mp_error *err)
+{
+    if (poly->nrings == 0 || poly->rings[0].n == 0) return MP_OK;
+    mp_pt o = poly->rings[0].pts[0];
+    mp_geom_polys in, big, cut, res;
+    memset(&big, 0, sizeof big), memset(&cut, 0, sizeof cut), memset(&res, 0, sizeof res);
+    char msg[160] = "";
+    int rc = to_grid(poly, 1, o, q, &in) ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath") : MP_OK;
+    const mp_geom_polys *from = &in;
+    if (rc == MP_OK && lay && grow > 0) { /* (the layer's grid is the cell's: lay is in mm from 0, shifted here) */
+        mp_geom_polys l2 = *lay;
+        long long *xy = malloc(sizeof *xy * 2 * (lay->ring_off[lay->nrings] + 1));
+        if (!xy) rc = mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath");
+        for (size_t i = 0; rc == MP_OK && i < lay->ring_off[lay->nrings]; i++)
+            xy[2 * i] = lay->xy[2 * i] - llround(o.x / q), xy[2 * i + 1] = lay->xy[2 * i + 1] - llround(o.y / q);
+        l2.xy = xy;
+        if (rc == MP_OK) rc = geom_rc(mp_geom_offset(&in, grow / q, &big, msg, sizeof msg), msg, err);
+        if (rc == MP_OK) rc = geom_rc(mp_geom_boolean(&big, &l2, MP_GEOM_AND, &cut, msg, sizeof msg), msg, err);
+        free(xy);
+        from = &cut;
     }
-    if (rc == MP_OK) in.ring_off[0] = 0, in.poly_off[0] = 0, in.poly_off[1] = poly->nrings;
-    char msg[160];
-    int g = rc == MP_OK ? mp_geom_offset(&in, mm / q, &res, msg, sizeof msg) : MP_GEOM_OK;
-    if (g != MP_GEOM_OK)
-        rc = g == MP_GEOM_ENOMEM ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath")
-                                 : mp__seterr(err, MP_EGEOM, "offsetting a cell for its toolpath: %s", msg);
+    if (rc == MP_OK) rc = geom_rc(mp_geom_offset(from, mm / q, &res, msg, sizeof msg), msg, err);
     for (size_t r = 0; rc == MP_OK && r < res.nrings; r++) {
         size_t a = res.ring_off[r], m = res.ring_off[r + 1] - a;
         mp_pt *p = m >= 2 ? malloc(sizeof *p * m) : NULL;
@@ -90,9 +125,31 @@ static int offset_into(const mp_cell_poly *poly, double mm, double q, int swap, 
         for (size_t i = 0; i < m; i++)
             p[i] = sw((mp_pt){o.x + (double)res.xy[2 * (a + i)] * q, o.y + (double)res.xy[2 * (a + i) + 1] * q}, swap);
     }
-    free(in.xy), free(in.ring_off), free(in.poly_off);
-    mp_geom_polys_free(&res);
+    grid_free(&in);
+    mp_geom_polys_free(&big), mp_geom_polys_free(&cut), mp_geom_polys_free(&res);
     return rc;
+}
+
+int mp__toolpath_layer(const mp_result *r, mp_geom_polys *out)
+{
+    size_t n = 0, k = 0;
+    for (int c = 0; c < r->robots; c++) n += r->cells[c].npolys + r->cells[c].nislands;
+    mp_cell_poly *all = malloc(sizeof *all * (n ? n : 1));
+    if (!all) return -1;
+    for (int c = 0; c < r->robots; c++) {
+        for (size_t q = 0; q < r->cells[c].npolys; q++) all[k++] = r->cells[c].polys[q];
+        for (size_t i = 0; i < r->cells[c].nislands; i++) all[k++] = r->cells[c].islands[i].poly;
+    }
+    int rc = to_grid(all, n, (mp_pt){0, 0}, r->params.robot.line * MP_TOOLPATH_GRID, out);
+    free(all);
+    if (rc) grid_free(out), memset(out, 0, sizeof *out);
+    return rc;
+}
+
+void mp__toolpath_layer_free(mp_geom_polys *g)
+{
+    grid_free(g);
+    memset(g, 0, sizeof *g);
 }
 
 double mp__toolpath_spacing(const mp_robot *rb)
@@ -107,24 +164,27 @@ double mp__toolpath_inset(const mp_robot *rb, int k)
     return rb->walls ? rb->line / 2 + (rb->walls - 0.5) * s : 0;
 }
 
-static int cell_poly(mp__toolpath_cell *tc, const mp_robot *rb, const mp_cell_poly *poly, mp_error *err)
+static int cell_poly(mp__toolpath_cell *tc, const mp_robot *rb, const mp_cell_poly *poly, const mp_geom_polys *lay,
+                     mp_error *err)
 {
-    double q = rb->line * MP_TOOLPATH_GRID;
+    double q = rb->line * MP_TOOLPATH_GRID, g = rb->seam_overlap / 2;
     int rc = MP_OK;
-    for (int k = 0; k < rb->walls && rc == MP_OK; k++) rc = offset_into(poly, -mp__toolpath_inset(rb, k), q, tc->swap, &tc->walls, err);
-    if (rc == MP_OK) rc = offset_into(poly, -mp__toolpath_inset(rb, rb->walls), q, tc->swap, &tc->fill, err);
+    for (int k = 0; k < rb->walls && rc == MP_OK; k++)
+        rc = offset_into(poly, lay, g, -mp__toolpath_inset(rb, k), q, tc->swap, &tc->walls, err);
+    if (rc == MP_OK) rc = offset_into(poly, lay, g, -mp__toolpath_inset(rb, rb->walls), q, tc->swap, &tc->fill, err);
     return rc;
 }
 
-int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, mp__toolpath_cell **out, mp_error *err)
+int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, const mp_geom_polys *lay,
+                             mp__toolpath_cell **out, mp_error *err)
 {
     mp__toolpath_cell *tc = calloc(1, sizeof *tc);
     *out = NULL;
     if (!tc) return mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath");
     tc->line = rb->line, tc->spacing = mp__toolpath_spacing(rb) / rb->infill, tc->swap = layer % 2 != 0;
     int rc = MP_OK;
-    for (size_t p = 0; p < c->npolys && rc == MP_OK; p++) rc = cell_poly(tc, rb, &c->polys[p], err);
-    for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) rc = cell_poly(tc, rb, &c->islands[i].poly, err);
+    for (size_t p = 0; p < c->npolys && rc == MP_OK; p++) rc = cell_poly(tc, rb, &c->polys[p], lay, err);
+    for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) rc = cell_poly(tc, rb, &c->islands[i].poly, lay, err);
     if (rc != MP_OK) {
         mp__toolpath_cell_free(tc);
         return rc;

@@ -20,6 +20,7 @@
 #ifndef MP_TOOLPATH_H
 #define MP_TOOLPATH_H
 
+#include "geom.h"
 #include "medialpart.h"
 
 /* The grid the offsets are computed on: this share of a line width. */
@@ -49,8 +50,20 @@ typedef struct mp__toolpath {
 typedef struct mp__toolpath_cell mp__toolpath_cell;
 
 /* Lays cell c's wall loops and infill region for robot rb (layer: its
- * index, odd layers' rows along y).  MP_OK, MP_ENOMEM or MP_EGEOM. */
-int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, mp__toolpath_cell **out, mp_error *err);
+ * index, odd layers' rows along y).  With lay (mp__toolpath_layer's: every
+ * cell and island of the layer; NULL: none) the cell is first grown by
+ * half of robot.seam_overlap into its neighbours, so that the walls and
+ * rows along a seam lie that much nearer to it and the two robots' beads
+ * overlap by seam_overlap; along the part's outline nothing changes.
+ * MP_OK, MP_ENOMEM or MP_EGEOM. */
+int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, const mp_geom_polys *lay,
+                             mp__toolpath_cell **out, mp_error *err);
+
+/* r's cells and islands on the toolpath's grid (line x MP_TOOLPATH_GRID
+ * from 0, 0), for mp__toolpath_cell_create; free with
+ * mp__toolpath_layer_free.  0, or -1 when memory runs out. */
+int mp__toolpath_layer(const mp_result *r, mp_geom_polys *out);
+void mp__toolpath_layer_free(mp_geom_polys *g);
 void mp__toolpath_cell_free(mp__toolpath_cell *tc);
 
 /* Appends to t the moves printing the part of tc inside zone (npolys

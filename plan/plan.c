@@ -262,6 +262,7 @@ static mp_plan_task *add_task(mp_plan *p, mp_plan_kind kind, size_t k)
     mp_plan_task *t = &p->tasks[p->ntasks++];
     memset(t, 0, sizeof *t);
     t->kind = kind, t->layer = k, t->in = p->L[k].l.in, t->params = p->o.params, t->plan = p;
+    t->params.seam_shift = k % 2 ? p->o.params.seam_stagger : 0; /* (odd layers: seams apart from the ones below) */
     return t;
 }
 
@@ -903,6 +904,52 @@ static json_t *bases_json(const mp_plan *p)
     return a;
 }
 
+/* The length of a ring set's outlines, mm. */
+static double outline(const mp_cell_poly *p)
+{
+    double len = 0;
+    for (size_t r = 0; r < p->nrings; r++)
+        for (size_t i = 0, n = p->rings[r].n; i < n; i++) {
+            mp_pt a = p->rings[r].pts[i], b = p->rings[r].pts[(i + 1) % n];
+            len += hypot(b.x - a.x, b.y - a.y);
+        }
+    return len;
+}
+
+/* Layer k's seams (the borders between two robots' cells), mm: half of
+ * what the cells' and islands' outlines have beyond the section's. */
+static double seam_length(const mp_plan *p, size_t k)
+{
+    const lay *y = &p->L[k];
+    double cells = 0, section = 0;
+    for (int c = 0; c < y->r->robots; c++) {
+        for (size_t q = 0; q < y->r->cells[c].npolys; q++) cells += outline(&y->r->cells[c].polys[q]);
+        for (size_t i = 0; i < y->r->cells[c].nislands; i++) cells += outline(&y->r->cells[c].islands[i].poly);
+    }
+    for (size_t q = 0; q < y->l.in->npolys; q++)
+        for (size_t r = 0; r < y->l.in->polys[q].nrings; r++) {
+            const mp_ring_in *g = &y->l.in->polys[q].rings[r];
+            for (size_t i = 0; i < g->n; i++)
+                section += hypot(g->pts[(i + 1) % g->n].x - g->pts[i].x, g->pts[(i + 1) % g->n].y - g->pts[i].y);
+        }
+    return fmax(0, (cells - section) / 2);
+}
+
+/* summary.seams: their length over the layers, and the area of the cold
+ * joints they make (each layer's seams times its thickness: the gap to
+ * the next section, or robot.height without heights). */
+static json_t *seams_json(const mp_plan *p)
+{
+    double len = 0, area = 0;
+    for (size_t k = 0; k < p->n; k++) {
+        if (!has_result(&p->L[k])) continue;
+        const mp_layer_in *a = p->L[k].l.in, *b = k + 1 < p->n ? p->L[k + 1].l.in : k ? p->L[k - 1].l.in : NULL;
+        double h = a->has_z && b && b->has_z && b->z != a->z ? fabs(b->z - a->z) : p->o.params.robot.height, l = seam_length(p, k);
+        len += l, area += l * h;
+    }
+    return json_pack("{s:f,s:f,s:f}", "length_mm", len, "area_mm2", area, "stagger_mm", p->o.params.seam_stagger);
+}
+
 json_t *mp_plan_summary(const mp_plan *p)
 {
     unsigned long failures = mp_proto__json_failures(); /* (never a summary with a member missing) */
@@ -933,6 +980,7 @@ json_t *mp_plan_summary(const mp_plan *p)
         p->o.params.robot.wait, "robots", robots_json(p), "blips", (json_int_t)blips, "carried_median",
         median(carried, nc), "carried_of_possible_median", median(of, no));
     if (s) json_object_set_new(s, "bases", bases_json(p));
+    if (s) json_object_set_new(s, "seams", seams_json(p));
     if (bad) json_decref(layers);
     free(robots), free(act), free(carried), free(of), free(tl);
     if (s && mp_proto__json_failures() != failures) json_decref(s), s = NULL;

@@ -38,6 +38,7 @@ typedef struct cli {
     char size_warning[200];
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     const char *gcode, *gcode_start, *gcode_end; /* --gcode DIR, its templates */
+    const char *csv;       /* part --csv FILE */
     int gcode_robot_frame; /* --gcode-frame robot */
     mp_params p;
 } cli;

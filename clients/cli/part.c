@@ -545,6 +545,48 @@ static void choose_pictures(job *jobs, size_t n)
 }
 
 /* The layers planned (in-process, or on c->server's farm), then written. */
+/* --csv FILE: a row per layer and robot; start_s and end_s from the
+ * part's start (each layer after the one below and the cell's wait), the
+ * robot's first task's start and last task's end in the layer's schedule;
+ * time_s its print time. */
+static int write_csv(const char *path, const mp_plan *p, const job *jobs, size_t n)
+{
+    size_t cap = 4096, len = 0;
+    char *t = malloc(cap);
+    int bad = !t;
+    double at = 0;
+    for (size_t k = 0; !bad && k <= n; k++) {
+        const mp_result *r = k ? mp_plan_result(p, k - 1) : NULL;
+        if (k && !r) continue;
+        for (int c = 0; !bad && c < (k ? r->robots : 1); c++) {
+            char row[400];
+            if (!k) {
+                snprintf(row, sizeof row, "layer,z,robot,area_mm2,toolpath_mm,travel_mm,time_s,start_s,end_s\n");
+            } else {
+                const mp_cell *cell = &r->cells[c];
+                double s0 = HUGE_VAL, s1 = 0;
+                for (size_t i = 0; i < r->schedule.ntasks; i++)
+                    if (r->schedule.tasks[i].robot == cell->robot)
+                        s0 = fmin(s0, r->schedule.tasks[i].start_s), s1 = fmax(s1, r->schedule.tasks[i].end_s);
+                if (s0 == HUGE_VAL) s0 = 0, s1 = cell->time_s;
+                snprintf(row, sizeof row, "%zu,%.9g,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k - 1, jobs[k - 1].z, cell->robot,
+                         cell->area, cell->toolpath_mm, cell->travel_mm, cell->time_s, at + s0, at + s1);
+            }
+            size_t m = strlen(row);
+            if (len + m + 1 > cap) {
+                char *u = realloc(t, cap = 2 * (len + m + 1));
+                if (!u) bad = 1;
+                else t = u;
+            }
+            if (!bad) memcpy(t + len, row, m + 1), len += m;
+        }
+        if (k) at += r->time_s + r->params.robot.wait; /* (as the plan's makespan counts the part) */
+    }
+    if (!bad) bad = cli_write_atomic(path, NULL, NULL, t);
+    free(t);
+    return bad;
+}
+
 /* --gcode DIR: the team's programs for the whole part, layer by layer,
  * the nozzle half a layer above each section (cut mid-layer); a plan with
  * failed layers gets none. */
@@ -597,6 +639,7 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
         if (write_svg(c->svg ? c->svg : svg, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->svg ? c->svg : svg);
         if (c->geojson && write_geojson(c->geojson, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
         if (!rc && c->gcode) rc = write_gcode(c, p, jobs, n);
+        if (!rc && c->csv && write_csv(c->csv, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->csv);
     }
     mp_plan_free(p);
     return rc;

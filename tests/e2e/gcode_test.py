@@ -215,7 +215,7 @@ def a_part_prints_layer_by_layer():
     for k in range(2):
         d = os.path.join(TMP, "plate_gcode_%d" % k)
         rc, out, err = run("part", mesh, "-q", "-o", os.path.join(TMP, "plate_out"), "--layer-height", "0.3", "--team", "3",
-                           "--gcode", d)
+                           "--gcode", d, "--csv", os.path.join(TMP, "plate.csv"))
         assert rc == 0, err[-400:]
         outs.append(d)
     s = json.load(open(os.path.join(TMP, "plate_out", "summary.json")))
@@ -237,6 +237,18 @@ def a_part_prints_layer_by_layer():
         dy = sum(abs(sg[3][1] - sg[2][1]) for sg in segs)
         along.append("x" if dx > dy else "y")
     assert along == ["x", "y", "x"], along
+    import csv  # the plan as CSV: a row per layer and robot, in the part's time
+    table = list(csv.DictReader(open(os.path.join(TMP, "plate.csv"))))
+    assert len(table) == 9 and sorted({int(t["robot"]) for t in table}) == [0, 1, 2], table[:3]
+    for L, row in enumerate(rows):
+        mine = [t for t in table if int(t["layer"]) == L]
+        res = json.load(open(row["file"]))
+        first = sum(r2["time_s"] + s["wait_s"] for r2 in rows[:L])
+        for t in mine:
+            cell = next(c for c in res["cells"] if c["robot"] == int(t["robot"]))
+            assert abs(float(t["area_mm2"]) - cell["area"]) < 1e-3 * cell["area"] and float(t["time_s"]) > 0, t
+            assert first - 1e-3 <= float(t["start_s"]) < float(t["end_s"]) <= first + res["time_s"] + 1e-3, (t, first)
+    assert abs(max(float(t["end_s"]) for t in table) + s["wait_s"] - s["makespan_s"]) < 0.01 * s["makespan_s"], s["makespan_s"]
     for k in progs:
         gpx_reads(os.path.join(outs[0], "robot_%d.gcode" % k))
 
@@ -273,6 +285,31 @@ def templates_and_the_robot_frame():
         assert len(pa) == len(pb) and all(math.dist(p[3], q[3]) < 2e-3 for p, q in zip(pa, pb)), f
     rc, _, err = run("partition", layer, "-q", "--gcode", d0, "--gcode-frame", "tool")
     assert rc == 2 and "gcode-frame" in err, err
+
+
+@test
+def neighbours_beads_overlap_at_their_seam():
+    """robot.seam_overlap: each robot's walls along a seam lie (line -
+    overlap) / 2 from it, so the two beads overlap by the overlap; 0 gives
+    butt joints, line / 2 from the seam.  Along the outline nothing moves."""
+    rect = os.path.join(TMP, "rect.json")
+    json.dump({"type": "Polygon", "coordinates": [[[0, 0], [100, 0], [100, 40], [0, 40], [0, 0]]]}, open(rect, "w"))
+    for ov in (0.1, 0.0):
+        d = os.path.join(TMP, "overlap_%g" % ov)
+        rc, out, err = run("partition", rect, "-q", "--robots", "2", "--robot", "clearance=0,seam_overlap=%g" % ov,
+                           "--gcode", d)
+        assert rc == 0, err
+        res, progs = json.loads(out), programs(d)
+        cells = cells_of(res)
+        outline = unary_union(list(cells.values())).exterior
+        line = res["params"]["robot"]["line"]
+        for a, b in ((0, 1), (1, 0)):
+            ra, rb = res["cells"][a]["robot"], res["cells"][b]["robot"]
+            moves = [LineString([sg[2], sg[3]]) for sg in progs[ra][1][0] if sg[4] and sg[2] != sg[3]]
+            near = min(m.distance(cells[rb]) for m in moves)
+            edge = min(m.distance(outline) for m in moves)
+            assert abs(near - (line - ov) / 2) < 0.01, (ov, ra, near)
+            assert abs(edge - line / 2) < 0.01, (ov, ra, edge)
 
 
 print("gcode: %d passed, %d failed" % (passed, failed))

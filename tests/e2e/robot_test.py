@@ -328,7 +328,8 @@ def robots_keep_their_cells_across_run_boundaries():
     robot count are the layer below's keeps its cells (carried >= 0.99),
     with --jobs 1 and 2 alike."""
     rows = plan_with_one_and_two_jobs(os.path.join(HERE, "..", "..", "examples", "bracket.off"), "bracket", "--robot",
-                                      "mobile=1,clearance=0")["layers"]  # (robots that stand on each layer's sites)
+                                      "mobile=1,clearance=0", "--seam-stagger", "0")["layers"]
+    # (robots that stand on each layer's sites; seams stacked: staggered ones move every other layer by design)
     same = [k for k in range(1, len(rows)) if rows[k]["area"] == rows[k - 1]["area"] and rows[k]["robots"] == rows[k - 1]["robots"]]
     low = [(k, rows[k]["carried"]) for k in same if rows[k]["carried"] < 0.99]
     assert 16 in same and not low, low
@@ -537,6 +538,34 @@ def no_clearance_violation_on_the_corpus_or_a_real_part():
             if r.get("robots"):
                 check_schedule(json.load(open(r["file"])), c)
     print("     %d corpus layers and the bull's %d layers at 50 and 20 mm: no violation" % (len(layers), len(s["layers"])))
+
+
+def seam_lines(res):
+    from shapely.ops import unary_union
+    cells = [shape(c["geometry"]) for c in res["cells"] if c["geometry"]]
+    return unary_union([c.boundary for c in cells]).difference(unary_union(cells).boundary.buffer(0.05))
+
+
+@test
+def seams_do_not_stack():
+    """Issue 31: a part's odd layers are partitioned with their seams moved
+    (seam_stagger, 3 mm): on a 300 x 150 mm plate by 3 robots, little of
+    layer 1's seams lies within 1 mm of layer 0's (all of it with
+    --seam-stagger 0), the robots keep their cells (carried >= 0.9), and
+    summary.seams reports the seams' length and area, as shapely finds them."""
+    mesh = off_of(box(300, 150, 0.9), os.path.join(TMP, "seam_plate.off"))
+    got = {}
+    for stagger in ("3", "0"):
+        s = summary_of(mesh, "--layer-height", "0.3", "--team", "3", "--seam-stagger", stagger)
+        rows = [json.load(open(r["file"])) for r in s["layers"] if r.get("file")]
+        lines = [seam_lines(r) for r in rows]
+        got[stagger] = lines[1].intersection(lines[0].buffer(1.0)).length / lines[1].length
+        length = sum(x.length for x in lines)
+        assert abs(s["seams"]["length_mm"] - length) < 0.01 * length + 1, (s["seams"], length)
+        assert abs(s["seams"]["area_mm2"] - 0.3 * length) < 0.01 * 0.3 * length + 1, (s["seams"], length)
+        assert s["carried_median"] >= 0.9, s["carried_median"]
+    assert got["3"] <= 0.3 and got["0"] >= 0.9, got
+    print("     seams within 1 mm of the layer below's: %.3f staggered, %.3f stacked" % (got["3"], got["0"]))
 
 
 print("robot: %d passed, %d failed" % (passed, failed))
