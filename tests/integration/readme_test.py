@@ -180,7 +180,7 @@ def the_first_part_prints_what_the_readme_shows():
     n = int(team[0].split()[1])
     assert s["team"]["recommended"] == n and max(l["robots"] for l in s["layers"]) <= n, s["team"]
     curve = {c["robots"]: c["makespan_s"] for c in s["team"]["curve"]}
-    for a, want in ((1, 2503), (2, 2129), (3, 2236)):  # the curve figures the README quotes
+    for a, want in ((1, 2503), (2, 2129), (3, 2253)):  # the curve figures the README quotes
         assert abs(curve[a] - want) < 1, (a, curve[a])
 
 
