@@ -36,7 +36,7 @@
 /* Layers solved exactly (milp.h) after the list schedule: this many
  * robots and tasks at most. */
 #define MP_SCHEDULE_EXACT 8
-#define MP_SCHEDULE_EXACT_TASKS 48
+#define MP_SCHEDULE_EXACT_TASKS 16 /* (48 made small parts' plans 40x slower for no shorter schedule) */
 #define MP_SCHEDULE_CLOSE 1.01 /* ... when the list schedule is more than 1 % over its bound */
 
 /* Fills r->schedule from its cells (and sets r->time_s to its makespan),
