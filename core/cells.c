@@ -31,6 +31,13 @@ void mp__cell_clear(mp_cell *c)
     c->npolys = c->nislands = 0;
 }
 
+size_t mp__cell_of(const mp_result *r, size_t robot)
+{
+    for (size_t k = 0; k < (size_t)r->robots; k++)
+        if (r->cells[k].robot == robot) return k;
+    return 0;
+}
+
 /* What the stages share. */
 typedef struct job {
     const mp__layer *l;

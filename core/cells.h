@@ -74,6 +74,9 @@ typedef int (*mp__cells_time_fn)(void *user, mp_result *r, double *t, mp_error *
 int mp__cells_build(const mp__layer *l, const mp__bindex *bi, int robots, const mp_params *p, const mp_ctx *ctx,
                     mp__cells_progress_fn cb, mp__cells_time_fn clock, void *cb_user, mp_result *r, mp_error *err);
 
+/* The index in r->cells of robot id `robot`'s cell (0 when it has none). */
+size_t mp__cell_of(const mp_result *r, size_t robot);
+
 /* Releases the polygons and islands of a cell (not the cell itself). */
 void mp__cell_clear(mp_cell *c);
 

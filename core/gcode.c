@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cells.h"
 #include "errors.h"
 #include "toolpath.h"
 #include "validate.h"
@@ -63,7 +64,7 @@ static void put(text *t, const char *fmt, ...)
 /* One robot's program as it is written: where the nozzle is and when. */
 typedef struct prog {
     text out;
-    double x, y, z;  /* as printed (rounded to MP_GCODE_DIGITS) */
+    double x, y, z;  /* as printed (rnd(): to the micrometre) */
     double clock;    /* s since the layer's SYNC */
     mp_pt park, org; /* its park; the frame's origin (0, 0 or its base) */
     int parked;
@@ -74,21 +75,32 @@ static double rnd(double v)
     return round(v * 1000) / 1000;
 }
 
+/* A feed of f mm/s as printed (whole mm/min), in mm/s. */
+static double feed(double f)
+{
+    return round(f * 60) / 60;
+}
+
+/* Filament mm as printed (5 decimals). */
+static double rnd_e(double e)
+{
+    return round(e * 100000) / 100000;
+}
+
 /* A move to (x, y, z) at f mm/s with e mm of filament (relative): printed
  * and timed as a reader times it. */
 static void move(prog *p, const char *g, double x, double y, double z, double e, double f)
 {
-    x = rnd(x), y = rnd(y), z = rnd(z);
-    double F = round(f * 60), d = sqrt((x - p->x) * (x - p->x) + (y - p->y) * (y - p->y) + (z - p->z) * (z - p->z));
-    e = round(e * 100000) / 100000;
+    x = rnd(x), y = rnd(y), z = rnd(z), e = rnd_e(e);
+    double F = feed(f), d = sqrt((x - p->x) * (x - p->x) + (y - p->y) * (y - p->y) + (z - p->z) * (z - p->z));
     if (d == 0 && e == 0) return;
     put(&p->out, "%s", g);
     if (x != p->x) put(&p->out, " X%.3f", x - p->org.x);
     if (y != p->y) put(&p->out, " Y%.3f", y - p->org.y);
     if (z != p->z) put(&p->out, " Z%.3f", z);
     if (e != 0) put(&p->out, " E%.5f", e);
-    put(&p->out, " F%.0f\n", F);
-    p->clock += (d > 0 ? d : fabs(e)) / (F / 60);
+    put(&p->out, " F%.0f\n", F * 60);
+    p->clock += (d > 0 ? d : fabs(e)) / F;
     p->x = x, p->y = y, p->z = z;
 }
 
@@ -107,50 +119,55 @@ typedef struct run {
     double e_per_mm; /* filament per mm of bead */
 } run;
 
-/* Travel to (x, y): retract, hop, move, down, prime; a move under
- * MP_GCODE_SHORT mm goes straight. */
+/* Retract and hop: the nozzle off the layer. */
+static void lift(const run *u, prog *p)
+{
+    move(p, "G1", p->x, p->y, p->z, -u->o->retract, u->o->retract_speed);
+    move(p, "G0", p->x, p->y, u->o->z + u->o->hop, 0, u->rb->travel);
+}
+
+/* Down and prime: the nozzle back on the layer. */
+static void lower(const run *u, prog *p)
+{
+    move(p, "G0", p->x, p->y, u->o->z, 0, u->rb->travel);
+    move(p, "G1", p->x, p->y, p->z, u->o->retract, u->o->retract_speed);
+}
+
+/* Travel to (x, y): lifted, but a move under MP_GCODE_SHORT mm goes
+ * straight. */
 static void travel(const run *u, prog *p, mp_pt to)
 {
     double d = mp__len(rnd(to.x) - p->x, rnd(to.y) - p->y);
     if (d == 0) return;
-    if (d < MP_GCODE_SHORT) {
-        move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
-        return;
-    }
-    move(p, "G1", p->x, p->y, p->z, -u->o->retract, u->o->retract_speed);
-    move(p, "G0", p->x, p->y, u->o->z + u->o->hop, 0, u->rb->travel);
+    if (d >= MP_GCODE_SHORT) lift(u, p);
     move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
-    move(p, "G0", p->x, p->y, u->o->z, 0, u->rb->travel);
-    move(p, "G1", p->x, p->y, p->z, u->o->retract, u->o->retract_speed);
+    if (d >= MP_GCODE_SHORT) lower(u, p);
 }
 
 static void go_park(const run *u, prog *p)
 {
     if (p->parked) return;
-    move(p, "G1", p->x, p->y, p->z, -u->o->retract, u->o->retract_speed);
-    move(p, "G0", p->x, p->y, u->o->z + u->o->hop, 0, u->rb->travel);
+    lift(u, p);
     move(p, "G0", p->park.x, p->park.y, p->z, 0, u->rb->travel);
     p->parked = 1;
-}
-
-/* The time from where p is (parked: hopped, retracted) to printing at
- * `to`, as move() counts it. */
-static double reach_time(const run *u, const prog *p, mp_pt to)
-{
-    double dx = rnd(to.x) - p->x, dy = rnd(to.y) - p->y, F = round(u->rb->travel * 60) / 60;
-    double hop = rnd(u->o->z + u->o->hop) - rnd(u->o->z), e = round(u->o->retract * 100000) / 100000;
-    double prime = e / (round(u->o->retract_speed * 60) / 60), d = sqrt(dx * dx + dy * dy);
-    if (p->parked) return d / F + hop / F + prime;
-    if (d < MP_GCODE_SHORT) return d / F;
-    return prime + hop / F + d / F + hop / F + prime;
 }
 
 static void unpark(const run *u, prog *p, mp_pt to)
 {
     move(p, "G0", to.x, to.y, p->z, 0, u->rb->travel);
-    move(p, "G0", p->x, p->y, u->o->z, 0, u->rb->travel);
-    move(p, "G1", p->x, p->y, p->z, u->o->retract, u->o->retract_speed);
+    lower(u, p);
     p->parked = 0;
+}
+
+/* The time from where p is (parked: lifted) to printing at `to`, as
+ * move() counts travel(), or unpark() from the park. */
+static double reach_time(const run *u, const prog *p, mp_pt to)
+{
+    double F = feed(u->rb->travel), d = mp__len(rnd(to.x) - p->x, rnd(to.y) - p->y);
+    double hop = (rnd(u->o->z + u->o->hop) - rnd(u->o->z)) / F, prime = rnd_e(u->o->retract) / feed(u->o->retract_speed);
+    if (p->parked) return d / F + hop + prime;
+    if (d < MP_GCODE_SHORT) return d / F;
+    return prime + hop + d / F + hop + prime;
 }
 
 /* The moves of tp. */
@@ -179,13 +196,6 @@ static mp_pt park_of(const mp_result *r, size_t k)
     return l > 0 ? (mp_pt){c->from.x + dx / l * d, c->from.y + dy / l * d} : c->from;
 }
 
-static size_t cell_of(const mp_result *r, size_t robot)
-{
-    for (size_t k = 0; k < (size_t)r->robots; k++)
-        if (r->cells[k].robot == robot) return k;
-    return 0;
-}
-
 /* Task order: by start, then robot (an insertion sort: tasks are few). */
 static void order_tasks(const mp_schedule *s, size_t *ord)
 {
@@ -206,7 +216,7 @@ static int run_task(const run *u, prog *pg, mp__toolpath_cell **tc, const size_t
 {
     const mp_schedule *s = &u->r->schedule;
     const mp_task *t = &s->tasks[ord[at]];
-    size_t k = cell_of(u->r, t->robot);
+    size_t k = mp__cell_of(u->r, t->robot);
     prog *p = &pg[k];
     double need = 0;
     for (size_t b = 0; b < at; b++) {

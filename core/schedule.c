@@ -180,6 +180,13 @@ static int add_task(sched *w, zone *z, size_t k, long j)
     return task_polys(&w->tz[w->n - 1], t);
 }
 
+/* add_task's failure (-1: memory, -2: Clipper) as an error code. */
+static int task_rc(int g, mp_error *err)
+{
+    if (g == 0) return MP_OK;
+    return g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
+}
+
 /* A square of the tile grid, [x0, x0 + s] x [y0, y0 + s] mm. */
 static void square(long long *xy, double x0, double y0, double s)
 {
@@ -199,23 +206,21 @@ static int add_tiles(sched *w, zone *z, size_t k, long j, double tiny, mp_error 
     mp_geom_polys box = {sq, ro, 1, po, 1};
     char msg[160];
     int rc = MP_OK;
-    double gx0 = floor(z->x0 / s) * s, gy0 = floor(z->y0 / s) * s;
-    if (z->x1 - z->x0 <= s && z->y1 - z->y0 <= s) gx0 = z->x1 + 1; /* (small: the zone whole) */
-    for (double y = gy0; gx0 <= z->x1 && y < z->y1 && rc == MP_OK; y += s)
-        for (double x = gx0; x < z->x1 && rc == MP_OK; x += s) {
+    if (z->x1 - z->x0 <= s && z->y1 - z->y0 <= s) { /* (small: the zone whole) */
+        rc = task_rc(add_task(w, z, k, j), err);
+        zone_free(z);
+        return rc;
+    }
+    for (double y = floor(z->y0 / s) * s; y < z->y1 && rc == MP_OK; y += s)
+        for (double x = floor(z->x0 / s) * s; x < z->x1 && rc == MP_OK; x += s) {
             zone t = {0};
             square(sq, x, y, s);
             int g = mp_geom_boolean(&z->g, &box, MP_GEOM_AND, &t.g, msg, sizeof msg);
             if (g != MP_GEOM_OK) rc = mp__seterr(err, geom_code(g), "the schedule's border tiles: %s", msg);
             measure(&t);
-            if (rc == MP_OK && t.area > tiny && (g = add_task(w, &t, k, j)))
-                rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
+            if (rc == MP_OK && t.area > tiny) rc = task_rc(add_task(w, &t, k, j), err);
             zone_free(&t);
         }
-    if (rc == MP_OK && gx0 > z->x1) {
-        int g = add_task(w, z, k, j);
-        if (g) rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
-    }
     zone_free(z);
     return rc;
 }
@@ -274,8 +279,7 @@ static int cell_tasks(sched *w, size_t k, mp_error *err)
             rc = mp__seterr(err, geom_code(g), "the schedule's safe zone of robot %zu: %s", w->r->cells[k].robot, m2);
         measure(&rest);
     }
-    int g = rc == MP_OK && rest.area > tiny ? add_task(w, &rest, k, -1) : 0;
-    if (g) rc = g == -1 ? mp__seterr(err, MP_ENOMEM, "out of memory scheduling") : mp__seterr(err, MP_EGEOM, "the schedule's toolpath shares");
+    if (rc == MP_OK && rest.area > tiny) rc = task_rc(add_task(w, &rest, k, -1), err);
     zone_free(&rest);
     if (rc == MP_OK) share_time(w, k, first);
     return rc;
@@ -309,14 +313,6 @@ static int cross(mp_pt p, mp_pt q, mp_pt r, mp_pt s)
     return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
 
-/* The cell index of robot id `robot`. */
-static size_t cell_of(const sched *w, size_t robot)
-{
-    size_t k = 0;
-    while (k + 1 < (size_t)w->r->robots && w->r->cells[k].robot != robot) k++;
-    return k;
-}
-
 /* Tasks whose straight arms (from the robot's base, or where it stands,
  * to the zone's centre) would cross conflict too: they never run at once. */
 static void arms(sched *w)
@@ -326,7 +322,7 @@ static void arms(sched *w)
         for (size_t b = a + 1; b < n; b++) {
             const mp_task *ta = &w->s->tasks[a], *tb = &w->s->tasks[b];
             if (ta->robot == tb->robot || w->conflict[a * n + b]) continue;
-            mp_pt fa = w->r->cells[cell_of(w, ta->robot)].from, fb = w->r->cells[cell_of(w, tb->robot)].from;
+            mp_pt fa = w->r->cells[mp__cell_of(w->r, ta->robot)].from, fb = w->r->cells[mp__cell_of(w->r, tb->robot)].from;
             if (!cross(fa, centre(&w->tz[a]), fb, centre(&w->tz[b]))) continue;
             w->conflict[a * n + b] = w->conflict[b * n + a] = 1, w->s->arm_crossings++;
         }

@@ -22,7 +22,7 @@ typedef struct rings {
 } rings;
 
 struct mp__toolpath_cell {
-    double line, spacing; /* mm: the bead's width, the rows' spacing */
+    double spacing;       /* mm: the rows' spacing */
     int swap;             /* odd layer: x and y exchanged (rows along y) */
     rings walls, fill;    /* in the (swapped) frame */
 };
@@ -181,7 +181,7 @@ int mp__toolpath_cell_create(const mp_robot *rb, const mp_cell *c, int layer, co
     mp__toolpath_cell *tc = calloc(1, sizeof *tc);
     *out = NULL;
     if (!tc) return mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath");
-    tc->line = rb->line, tc->spacing = mp__toolpath_spacing(rb) / rb->infill, tc->swap = layer % 2 != 0;
+    tc->spacing = mp__toolpath_spacing(rb) / rb->infill, tc->swap = layer % 2 != 0;
     int rc = MP_OK;
     for (size_t p = 0; p < c->npolys && rc == MP_OK; p++) rc = cell_poly(tc, rb, &c->polys[p], lay, err);
     for (size_t i = 0; i < c->nislands && rc == MP_OK; i++) rc = cell_poly(tc, rb, &c->islands[i].poly, lay, err);
@@ -311,23 +311,29 @@ static size_t crossings(const rings *rs, double y, double *xs, size_t cap)
     return n & ~(size_t)1;
 }
 
-/* Row y's spans: the fill's intervals cut by the zone's, appended. */
+static int push_span(span **sp, size_t *n, size_t *cap, span x)
+{
+    if (*n == *cap) {
+        size_t c2 = *cap ? 2 * *cap : 64;
+        span *s = realloc(*sp, sizeof *s * c2);
+        if (!s) return -1;
+        *sp = s, *cap = c2;
+    }
+    (*sp)[(*n)++] = x;
+    return 0;
+}
+
+/* Row j's spans: the fill's intervals, cut by the zone's (z NULL: the
+ * whole fill), appended. */
 static int row_spans(const mp__toolpath_cell *tc, const rings *z, long j, span **sp, size_t *n, size_t *cap, double *xa,
                      double *xb, size_t xcap)
 {
     double y = ((double)j + 0.5) * tc->spacing;
-    size_t na = crossings(&tc->fill, y, xa, xcap), nb = crossings(z, y, xb, xcap);
+    size_t na = crossings(&tc->fill, y, xa, xcap), nb = z ? crossings(z, y, xb, xcap) : 2;
+    if (!z) xb[0] = -HUGE_VAL, xb[1] = HUGE_VAL;
     for (size_t i = 0, k = 0; i < na && k < nb;) {
         double a = fmax(xa[i], xb[k]), b = fmin(xa[i + 1], xb[k + 1]);
-        if (b - a > 1e-9) {
-            if (*n == *cap) {
-                size_t c2 = *cap ? 2 * *cap : 64;
-                span *s = realloc(*sp, sizeof *s * c2);
-                if (!s) return -1;
-                *sp = s, *cap = c2;
-            }
-            (*sp)[(*n)++] = (span){j, a, b};
-        }
+        if (b - a > 1e-9 && push_span(sp, n, cap, (span){j, a, b})) return -1;
         if (xa[i + 1] < xb[k + 1]) i += 2;
         else k += 2;
     }
@@ -369,12 +375,15 @@ static int link_rows(const mp__toolpath_cell *tc, span *s, size_t n, mp__toolpat
     return 0;
 }
 
+/* The rows inside zone z (NULL: all of the fill), linked. */
 static int rows_in(const mp__toolpath_cell *tc, const rings *z, mp__toolpath *t)
 {
+    const rings *bound = z ? z : &tc->fill;
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     size_t edges = 0;
-    for (size_t r = 0; r < z->n; r++)
-        for (size_t i = 0; i < z->r[r].n; i++) lo = fmin(lo, z->r[r].p[i].y), hi = fmax(hi, z->r[r].p[i].y), edges++;
+    for (size_t r = 0; r < bound->n; r++)
+        for (size_t i = 0; i < bound->r[r].n; i++) lo = fmin(lo, bound->r[r].p[i].y), hi = fmax(hi, bound->r[r].p[i].y);
+    for (size_t r = 0; z && r < z->n; r++) edges += z->r[r].n;
     for (size_t r = 0; r < tc->fill.n; r++) edges += tc->fill.r[r].n;
     if (!(lo < hi) || tc->fill.n == 0) return 0;
     double *xa = malloc(sizeof *xa * (edges + 2)), *xb = malloc(sizeof *xb * (edges + 2));
@@ -415,40 +424,6 @@ int mp__toolpath_zone(const mp__toolpath_cell *tc, const mp_cell_poly *zone, siz
     return rc ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath") : MP_OK;
 }
 
-/* The rows of the whole fill region: its spans, linked. */
-static int rows_all(const mp__toolpath_cell *tc, mp__toolpath *t)
-{
-    double lo = HUGE_VAL, hi = -HUGE_VAL;
-    size_t edges = 0;
-    for (size_t r = 0; r < tc->fill.n; r++)
-        for (size_t i = 0; i < tc->fill.r[r].n; i++)
-            lo = fmin(lo, tc->fill.r[r].p[i].y), hi = fmax(hi, tc->fill.r[r].p[i].y), edges++;
-    if (!(lo < hi)) return 0;
-    double *xa = malloc(sizeof *xa * (edges + 2));
-    span *s = NULL;
-    size_t n = 0, cap = 0;
-    int rc = xa ? 0 : -1;
-    for (long j = (long)floor(lo / tc->spacing - 0.5); rc == 0 && ((double)j + 0.5) * tc->spacing < hi; j++) {
-        size_t nx = crossings(&tc->fill, ((double)j + 0.5) * tc->spacing, xa, edges + 2);
-        for (size_t i = 0; rc == 0 && i < nx; i += 2) {
-            if (xa[i + 1] - xa[i] <= 1e-9) continue;
-            if (n == cap) {
-                size_t c2 = cap ? 2 * cap : 64;
-                span *q = realloc(s, sizeof *q * c2);
-                if (!q) {
-                    rc = -1;
-                    break;
-                }
-                s = q, cap = c2;
-            }
-            s[n++] = (span){j, xa[i], xa[i + 1]};
-        }
-    }
-    if (rc == 0) rc = link_rows(tc, s, n, t);
-    free(xa), free(s);
-    return rc;
-}
-
 int mp__toolpath_whole(const mp__toolpath_cell *tc, mp__toolpath *t, mp_error *err)
 {
     int rc = 0;
@@ -457,6 +432,6 @@ int mp__toolpath_whole(const mp__toolpath_cell *tc, mp__toolpath *t, mp_error *e
         rc = add_move(t, l->p[0], 0, tc->swap);
         for (size_t i = 1; rc == 0 && i <= l->n; i++) rc = add_move(t, l->p[i % l->n], 1, tc->swap);
     }
-    if (rc == 0) rc = rows_all(tc, t);
+    if (rc == 0) rc = rows_in(tc, NULL, t);
     return rc ? mp__seterr(err, MP_ENOMEM, "out of memory laying a toolpath") : MP_OK;
 }
