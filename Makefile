@@ -26,7 +26,7 @@ CORPUS ?= $(if $(wildcard ../shared/corpus/syn_L.json),../shared/corpus,tests/da
 DEB_PACKAGES := g++ make pkg-config libcgal-dev libgmp-dev libmpfr-dev libjansson-dev libcmocka-dev \
   libevent-dev curl libmodbus-dev mbpoll python3-pymodbus python3-serial haproxy python3-yaml python3-shapely \
   python3-venv python3-pip python3-setuptools python3-wheel chromium chromium-driver python3-selenium \
-  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev gpx prusa-slicer
+  libcgal-demo wrk libpolyclipping-dev python3-scipy zlib1g-dev lib3mf-doc valgrind libglpk-dev gpx prusa-slicer libzip-dev
 
 ifeq ($(SANITIZE),1)
 BUILD := build/san
@@ -49,9 +49,9 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lglpk -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 
-CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest zip mesh_3mf mesh gcode
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest unzip mesh_3mf mesh gcode
 CORE_CXX := geom_voronoi geom_mesh geom_clip
-PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident
+PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident archive
 PLAN_C := bases plan
 SERVER_C := log config budget queue pool metrics srv addr auth proxy conn listener parser tcp httpparse query http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
@@ -174,7 +174,7 @@ $(CLI): $(CLI_OBJS) $(PLAN_OBJS) $(BUILD)/libmedialpart-client.a $(PROTO_LIB) $(
 
 $(DAEMON): $(SERVER_OBJS) $(PLAN_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
-	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson $(LDLIBS)
+	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -levent_pthreads -levent -lmodbus -ljansson -lzip $(LDLIBS)
 
 # Allocation-failure injection: the C allocators wrapped at link time, the
 # C++ ones replaced (tests/unit/oom_new.cpp), so that it reaches every
@@ -182,7 +182,7 @@ $(DAEMON): $(SERVER_OBJS) $(PLAN_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 # Clipper's (a shared library, whose operator new is the executable's).
 OOM_WRAP := -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free
 $(BUILD)/tests/test_oom: $(BUILD)/tests/unit/test_oom.o $(BUILD)/tests/unit/oom_new.o $(PLAN_OBJS) $(PROTO_LIB) $(CORE_OBJS)
-	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+	$(CXX) $(SAN_LD) $(OOM_WRAP) -o $@ $^ -lcmocka -ljansson -lzip $(LDLIBS)
 
 $(BUILD)/tests/unit/%.o: tests/unit/%.cpp
 	@mkdir -p $(@D)
@@ -199,7 +199,7 @@ $(BUILD)/tests/test_auth: $(BUILD)/tests/unit/test_auth.o $(BUILD)/server/auth.o
 	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka
 
 $(BUILD)/tests/test_%: $(BUILD)/tests/unit/test_%.o $(BUILD)/tests/unit/helpers.o $(PROTO_LIB) $(BUILD)/libmedialpart.a
-	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson $(LDLIBS)
+	$(CXX) $(SAN_LD) -o $@ $^ -lcmocka -ljansson -lzip $(LDLIBS)
 
 # The fuzz targets over their seeds and past crashes (tests/fuzz/README.md),
 # with the ordinary compiler: part of make test.

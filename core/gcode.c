@@ -315,6 +315,41 @@ int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, doubl
     return rc;
 }
 
+int mp_gcode_idle(const mp_params *p, const mp_pt *park, const mp_gcode_opts *o, char **out, mp_error *err)
+{
+    text t = {0};
+    mp_pt org = park && o->robot_frame ? (mp_pt){rnd(park->x), rnd(park->y)} : (mp_pt){0, 0};
+    if (park && o->robot_frame) put(&t, "; ORIGIN = %.3f, %.3f\n", org.x, org.y);
+    if (park)
+        put(&t, "G0 X%.3f Y%.3f Z%.3f F%.0f\n", rnd(park->x) - org.x, rnd(park->y) - org.y, rnd(o->z + o->hop),
+            round(p->robot.travel * 60));
+    put(&t, "; SYNC layer %d\n; LAYER_Z = %.3f\n; idle: no cell on this layer\n", o->layer, o->z);
+    *out = t.bad ? NULL : t.s;
+    if (t.bad) free(t.s);
+    return t.bad ? mp__seterr(err, MP_ENOMEM, "out of memory writing G-code") : MP_OK;
+}
+
+int mp_gcode_team(const mp_result *r, const mp_gcode_opts *o, size_t team, const mp_pt *bases, char **out, mp_error *err)
+{
+    size_t n = (size_t)r->robots;
+    char **by_cell = calloc(n ? n : 1, sizeof *by_cell);
+    for (size_t id = 0; id < team; id++) out[id] = NULL;
+    if (!by_cell) return mp__seterr(err, MP_ENOMEM, "out of memory writing G-code");
+    int rc = mp_gcode_layer(r, o, by_cell, NULL, err);
+    for (size_t k = 0; k < n; k++) {
+        size_t id = r->cells[k].robot;
+        if (rc == MP_OK && id >= team)
+            rc = mp__seterr(err, MP_EPARAM, "robot %zu has a cell but the team is %zu robots (0 .. %zu)", id, team, team - 1);
+        if (rc == MP_OK) out[id] = by_cell[k], by_cell[k] = NULL;
+        free(by_cell[k]);
+    }
+    free(by_cell);
+    for (size_t id = 0; rc == MP_OK && id < team; id++)
+        if (!out[id]) rc = mp_gcode_idle(&r->params, bases ? &bases[id] : NULL, o, &out[id], err);
+    for (size_t id = 0; rc != MP_OK && id < team; id++) free(out[id]), out[id] = NULL;
+    return rc;
+}
+
 mp_gcode_opts mp_gcode_defaults(int layer, double z)
 {
     return (mp_gcode_opts){layer, z, MP_GCODE_FILAMENT, MP_GCODE_RETRACT, MP_GCODE_RETRACT_SPEED, MP_GCODE_HOP, 0};

@@ -679,6 +679,19 @@ mp_gcode_opts mp_gcode_defaults(int layer, double z);
  * of printing.  MP_OK, MP_ENOMEM or MP_EGEOM (out[] all NULL then). */
 int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, double *makespan_s, mp_error *err);
 
+/* A robot with no cell on the layer: its move to *park (NULL: it stays
+ * where it is), the layer's SYNC and an `; idle` line, malloc'd into *out.
+ * MP_OK or MP_ENOMEM. */
+int mp_gcode_idle(const mp_params *p, const mp_pt *park, const mp_gcode_opts *o, char **out, mp_error *err);
+
+/* The layer's program for every robot of a team of `team` (ids 0 .. team
+ * - 1, every cell's robot among them): out[id] (team entries) is robot
+ * id's, mp_gcode_layer's for a robot with a cell, mp_gcode_idle's at
+ * bases[id] (NULL: in place) for one without; the caller frees each.
+ * MP_OK, MP_ENOMEM, MP_EGEOM, or MP_EPARAM for a cell beyond the team
+ * (out[] all NULL then). */
+int mp_gcode_team(const mp_result *r, const mp_gcode_opts *o, size_t team, const mp_pt *bases, char **out, mp_error *err);
+
 /* The head of robot `robot`'s program (standing at *base; NULL: a mobile
  * robot): `; key = value` comments as PrusaSlicer writes them, then G21,
  * G90, M83.  Malloc'd into *out; MP_OK or MP_ENOMEM. */

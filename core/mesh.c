@@ -13,7 +13,7 @@
 #include "geom.h"
 #include "mesh_3mf.h"
 #include "nest.h"
-#include "zip.h"
+#include "unzip.h"
 #include "repair.h"
 #include "validate.h"
 

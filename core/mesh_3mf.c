@@ -17,7 +17,7 @@
 #include <string.h>
 
 #include "errors.h"
-#include "zip.h"
+#include "unzip.h"
 
 #define MAX_ATTRS 32
 

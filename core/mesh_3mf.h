@@ -3,7 +3,7 @@
  * write) read into a triangle soup (core mesh; internal to the core:
  * mesh.c's reader for "3mf").
  *
- * A 3MF is a zip (zip.h) whose root model part (_rels/.rels names it;
+ * A 3MF is a zip (unzip.h) whose root model part (_rels/.rels names it;
  * 3D/3dmodel.model by default) is XML of the 3MF core specification:
  * objects holding a mesh (vertices, triangles) or components (other
  * objects, each by its transform), and build items placing objects.  The

@@ -11,6 +11,7 @@
 #include "plan.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,9 +25,10 @@
 #include "result.h"
 #include "team.h"
 
-enum { COUNT, PASS1, EVAL, PASS2, FOLLOW, DONE };
+enum { COUNT, PASS1, EVAL, PASS2, FOLLOW, GCODE, DONE };
 
 #define EVAL_LAYERS 24 /* layers a team size is planned on to weigh it (EVAL) */
+#define GCODE_BATCH 32 /* layers of a GCODE batch: the text held past max_gcode_bytes is at most a batch's */
 
 typedef struct lay {
     mp_plan_layer l;
@@ -39,6 +41,7 @@ typedef struct lay {
     mp_result *r;             /* ... read back */
     char *first_text;         /* pass 1's, while pass 2 decides */
     mp_result *first_r;
+    char **gcode;             /* the team's programs of the layer (GCODE) */
 } lay;
 
 struct mp_plan {
@@ -72,6 +75,10 @@ struct mp_plan {
     int eval_most;            /* team sizes 1 .. eval_most */
     mp_pt *eval_bases;        /* eval_most x eval_most: size m's at (m - 1) * eval_most */
     double *eval_time;        /* eval_most x nsample: scheduled layer times (HUGE_VAL: failed) */
+    /* GCODE: the programs, layer by layer */
+    size_t gcode_team, gcode_next, gcode_bytes;
+    int gcode_code;
+    char gcode_msg[700];
 };
 
 static int has_result(const lay *y)
@@ -235,11 +242,18 @@ static int plan_footprint(mp_plan *p, mp_error *err)
     return 0;
 }
 
+static void free_programs(char **g, size_t team)
+{
+    for (size_t id = 0; g && id < team; id++) free(g[id]);
+    free(g);
+}
+
 static void clear_task(mp_plan_task *t)
 {
     free(t->text);
     mp_result_free(t->r);
-    t->text = NULL, t->r = NULL;
+    free_programs(t->gcode, t->plan ? t->plan->gcode_team : 0);
+    t->text = NULL, t->r = NULL, t->gcode = NULL;
 }
 
 void mp_plan_free(mp_plan *p)
@@ -248,6 +262,7 @@ void mp_plan_free(mp_plan *p)
     for (size_t k = 0; k < p->n; k++) {
         free(p->L[k].text), free(p->L[k].first_text);
         mp_result_free(p->L[k].r), mp_result_free(p->L[k].first_r);
+        free_programs(p->L[k].gcode, p->gcode_team);
     }
     for (size_t k = 0; k < p->ntasks; k++) clear_task(&p->tasks[k]);
     free(p->L), free(p->tasks), free(p->start), free(p->curve), free(p->bases), free(p->eval_bases), free(p->eval_time);
@@ -304,6 +319,7 @@ static int run_partition(mp_plan_task *t, const mp_ctx *ctx)
 }
 
 static int run_follow(mp_plan *p);
+static void run_gcode(mp_plan_task *t, const mp_ctx *ctx);
 
 int mp_plan_task_run(mp_plan_task *t, const mp_ctx *ctx)
 {
@@ -314,6 +330,8 @@ int mp_plan_task_run(mp_plan_task *t, const mp_ctx *ctx)
             snprintf(t->msg, sizeof t->msg, "%s", err.msg);
     } else if (t->kind == MP_PLAN_PARTITION) {
         run_partition(t, ctx);
+    } else if (t->kind == MP_PLAN_GCODE) {
+        run_gcode(t, ctx);
     } else if (run_follow(t->plan)) {
         t->code = MP_ENOMEM, snprintf(t->msg, sizeof t->msg, "out of memory numbering the robots along z");
     }
@@ -433,6 +451,8 @@ static void eval_tasks(mp_plan *p)
 
 static void make_team(mp_plan *p);
 static void finish(mp_plan *p);
+static int start_gcode(mp_plan *p);
+static void gcode_tasks(mp_plan *p);
 
 mp_plan_task *mp_plan_next(mp_plan *p, size_t *n)
 {
@@ -473,8 +493,11 @@ mp_plan_task *mp_plan_next(mp_plan *p, size_t *n)
             add_task(p, MP_PLAN_FOLLOW, 0);
             p->issued = 1, p->done = 0, p->total = 1;
         } else if (p->stage == FOLLOW) {
-            p->stage = DONE;
             finish(p);
+            p->stage = start_gcode(p) ? GCODE : DONE;
+        } else if (p->stage == GCODE) {
+            gcode_tasks(p);
+            if (!p->ntasks) p->stage = DONE;
         }
         if (p->ntasks || p->stage == DONE) break;
     }
@@ -523,10 +546,13 @@ static void take(mp_plan *p, mp_plan_task *t)
     else if (p->stage == PASS2) keep_sooner(y);
 }
 
+static void take_gcode(mp_plan *p, mp_plan_task *t);
+
 void mp_plan_step(mp_plan *p)
 {
     for (size_t k = 0; k < p->ntasks; k++)
-        if (p->tasks[k].kind != MP_PLAN_FOLLOW) take(p, &p->tasks[k]);
+        if (p->tasks[k].kind == MP_PLAN_GCODE) take_gcode(p, &p->tasks[k]);
+        else if (p->tasks[k].kind != MP_PLAN_FOLLOW) take(p, &p->tasks[k]);
         else if (p->tasks[k].code != MP_OK) p->oom = 1;
     p->done += p->ntasks;
 }
@@ -535,7 +561,8 @@ void mp_plan_where(const mp_plan *p, int *pass, int *passes, size_t *done, size_
 {
     int eval = p->eval_most > 0 || weighs_teams(p);
     *pass = p->stage == COUNT ? 0 : p->stage == PASS1 ? 1 : p->stage == EVAL ? 2 : 2 + eval;
-    *passes = 2 + eval;
+    *pass += p->stage >= GCODE && p->o.gcode;
+    *passes = 2 + eval + (p->o.gcode != 0);
     *done = p->done, *total = p->total;
 }
 
@@ -717,6 +744,121 @@ static int run_follow(mp_plan *p)
         if (rc) return -1;
     }
     return 0;
+}
+
+/* --- the programs (GCODE) ------------------------------------------- */
+
+/* Where robot id stands for its programs: the part's bases (planned or
+ * given), NULL for mobile robots. */
+static const mp_pt *gcode_bases(const mp_plan *p)
+{
+    if (p->fixed && p->bases) return p->bases;
+    return p->o.params.nbases >= p->gcode_team ? p->o.params.bases : NULL;
+}
+
+/* After finish: programs only for a plan whose every layer is answered
+ * (a program that skips a layer prints a different part).  1 when the
+ * GCODE stage runs. */
+static int start_gcode(mp_plan *p)
+{
+    const char *why;
+    if (!p->o.gcode) return 0;
+    int team = mp_plan_team(p);
+    p->gcode_team = team > 0 ? (size_t)team : 1;
+    if ((p->gcode_code = mp_plan_status(p, &why)) != MP_OK) {
+        snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %s", why);
+        return 0;
+    }
+    for (size_t k = 0; k < p->n; k++)
+        if (p->L[k].code != MP_OK) {
+            p->gcode_code = p->L[k].code;
+            snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %zu of %zu layers failed (layer %zu: %s)", p->failed,
+                     p->n, k, p->L[k].msg);
+            return 0;
+        }
+    for (size_t id = 0; id < p->gcode_team; id++) { /* (the heads count in the bytes) */
+        char *head;
+        mp_error err;
+        if (mp_plan_gcode_head(p, id, &head, &err) != MP_OK) {
+            p->gcode_code = err.code, snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %s", err.msg);
+            return 0;
+        }
+        p->gcode_bytes += strlen(head);
+        free(head);
+    }
+    p->gcode_next = 0, p->done = 0, p->total = p->planned;
+    return 1;
+}
+
+/* The next batch: up to GCODE_BATCH layers with robots, while the text
+ * is within its limit and nothing failed. */
+static void gcode_tasks(mp_plan *p)
+{
+    for (; p->gcode_code == MP_OK && p->gcode_next < p->n && p->ntasks < GCODE_BATCH; p->gcode_next++)
+        if (has_result(&p->L[p->gcode_next])) add_task(p, MP_PLAN_GCODE, p->gcode_next);
+}
+
+/* Layer t->layer's programs, the nozzle half a layer above its section
+ * (cut mid-layer). */
+static void run_gcode(mp_plan_task *t, const mp_ctx *ctx)
+{
+    const mp_plan *p = t->plan;
+    const lay *y = &p->L[t->layer];
+    mp_error err = {0, ""};
+    mp_gcode_opts o = mp_gcode_defaults((int)t->layer, (y->l.has_z ? y->l.z : 0) + p->o.params.robot.height / 2);
+    o.robot_frame = p->o.robot_frame;
+    if (ctx && ctx->cancel && atomic_load(ctx->cancel)) mp_error_set(&err, MP_ECANCELED, "canceled by the caller");
+    else if (ctx && ctx->deadline_ns && mp_now_ns() > ctx->deadline_ns) mp_error_set(&err, MP_EDEADLINE, "deadline passed");
+    else if (!(t->gcode = calloc(p->gcode_team, sizeof *t->gcode))) mp_error_set(&err, MP_ENOMEM, "out of memory writing G-code");
+    else mp_gcode_team(y->r, &o, p->gcode_team, gcode_bases(p), t->gcode, &err);
+    if ((t->code = err.code) != MP_OK) {
+        snprintf(t->msg, sizeof t->msg, "layer %zu: %s", t->layer, err.msg);
+        free_programs(t->gcode, p->gcode_team), t->gcode = NULL;
+    }
+}
+
+static void take_gcode(mp_plan *p, mp_plan_task *t)
+{
+    size_t bytes = 0;
+    for (size_t id = 0; t->gcode && id < p->gcode_team; id++) bytes += strlen(t->gcode[id]);
+    if (t->code == MP_OK && p->o.max_gcode_bytes && p->gcode_bytes + bytes > p->o.max_gcode_bytes)
+        t->code = MP_ETOOLARGE, snprintf(t->msg, sizeof t->msg, "the programs pass %zu bytes (max_gcode_bytes) at layer %zu of %zu",
+                                         p->o.max_gcode_bytes, t->layer, p->n);
+    if (t->code != MP_OK && p->gcode_code == MP_OK)
+        p->gcode_code = t->code, snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %s", t->msg);
+    if (t->code != MP_OK) return;
+    p->L[t->layer].gcode = t->gcode, t->gcode = NULL;
+    p->gcode_bytes += bytes;
+}
+
+int mp_plan_gcode_status(const mp_plan *p, const char **msg)
+{
+    int code = p->o.gcode ? p->gcode_code : MP_EPARAM;
+    if (msg) *msg = !p->o.gcode ? "no programs were asked for" : p->gcode_msg;
+    return code;
+}
+
+size_t mp_plan_gcode_team(const mp_plan *p)
+{
+    return p->gcode_team;
+}
+
+int mp_plan_gcode_head(const mp_plan *p, size_t robot, char **out, mp_error *err)
+{
+    const mp_pt *b = gcode_bases(p);
+    mp_gcode_opts o = mp_gcode_defaults(0, 0);
+    o.robot_frame = p->o.robot_frame;
+    return mp_gcode_header(&p->o.params, robot, b ? &b[robot] : NULL, &o, out, err);
+}
+
+const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot)
+{
+    return p->gcode_code == MP_OK && p->L[k].gcode && robot < p->gcode_team ? p->L[k].gcode[robot] : NULL;
+}
+
+size_t mp_plan_gcode_bytes(const mp_plan *p)
+{
+    return p->gcode_code == MP_OK ? p->gcode_bytes : 0;
 }
 
 /* --- the plan made --------------------------------------------------- */
@@ -950,6 +1092,16 @@ static json_t *seams_json(const mp_plan *p)
     return json_pack("{s:f,s:f,s:f}", "length_mm", len, "area_mm2", area, "stagger_mm", p->o.params.seam_stagger);
 }
 
+/* The programs: {"robots", "bytes" (heads and layers), "frame"}, or why there are none
+ * {"code", "message"}. */
+static json_t *gcode_json(const mp_plan *p)
+{
+    if (p->gcode_code != MP_OK)
+        return json_pack("{s:s,s:s}", "code", mp_proto_code_name(p->gcode_code), "message", p->gcode_msg);
+    return json_pack("{s:I,s:I,s:s}", "robots", (json_int_t)p->gcode_team, "bytes", (json_int_t)p->gcode_bytes, "frame",
+                     p->o.robot_frame ? "robot" : "cell");
+}
+
 json_t *mp_plan_summary(const mp_plan *p)
 {
     unsigned long failures = mp_proto__json_failures(); /* (never a summary with a member missing) */
@@ -981,6 +1133,7 @@ json_t *mp_plan_summary(const mp_plan *p)
         median(carried, nc), "carried_of_possible_median", median(of, no));
     if (s) json_object_set_new(s, "bases", bases_json(p));
     if (s) json_object_set_new(s, "seams", seams_json(p));
+    if (s && p->o.gcode) json_object_set_new(s, "gcode", gcode_json(p));
     if (bad) json_decref(layers);
     free(robots), free(act), free(carried), free(of), free(tl);
     if (s && mp_proto__json_failures() != failures) json_decref(s), s = NULL;

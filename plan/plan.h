@@ -67,12 +67,16 @@ typedef struct mp_plan_options {
     mp_params params;         /* bases borrowed */
     int team;                 /* > 0 the team; 0 the recommended one; < 0 none (each layer its own N) */
     int coherent;             /* runs and robot ids along z; 0: every layer alone */
+    int gcode;                /* 1: every robot's program too (GCODE tasks, after the ids) */
+    int robot_frame;          /* ... in each robot's frame (its base at 0, 0) */
+    size_t max_gcode_bytes;   /* ... at most this much text for the part (0: no limit) */
 } mp_plan_options;
 
 typedef enum mp_plan_kind {
     MP_PLAN_COUNT,            /* the geometry's N of a layer */
     MP_PLAN_PARTITION,        /* a layer partitioned */
-    MP_PLAN_FOLLOW            /* the ids along z, every layer (one task) */
+    MP_PLAN_FOLLOW,           /* the ids along z, every layer (one task) */
+    MP_PLAN_GCODE             /* a layer's program for every robot of the team */
 } mp_plan_kind;
 
 typedef struct mp_plan mp_plan;
@@ -91,6 +95,7 @@ typedef struct mp_plan_task {
     int robots;               /* COUNT */
     char *text;               /* PARTITION: the result JSON (owned) */
     mp_result *r;             /* ... read back from it */
+    char **gcode;             /* GCODE: the team's programs of the layer (owned) */
 } mp_plan_task;
 
 struct mp_proto_request;
@@ -144,6 +149,23 @@ int mp_plan_team(const mp_plan *p);                               /* the team pl
 /* The plan line every front end prints ("team: 6 robots (recommended) ...",
  * or "no plan: ..."), into buf (n bytes). */
 void mp_plan_line(const mp_plan *p, char *buf, size_t n);
+/* The programs (options.gcode), once the plan is made.  The status:
+ * MP_OK; or, when there are none, why: a layer failed (its code: no
+ * program skips a layer), the text passed max_gcode_bytes (MP_ETOOLARGE),
+ * memory ran out, or the plan was canceled or ran past its deadline. */
+int mp_plan_gcode_status(const mp_plan *p, const char **msg);
+/* The team whose programs these are (ids 0 .. n - 1), and robot id's
+ * head (mp_gcode_header: where it stands, the process), malloc'd into
+ * *out: MP_OK or MP_ENOMEM. */
+size_t mp_plan_gcode_team(const mp_plan *p);
+int mp_plan_gcode_head(const mp_plan *p, size_t robot, char **out, mp_error *err);
+/* Robot id's program for layer k (NULL: the layer has no section, or no
+ * programs).  A robot's file is its head, then its layers in order. */
+const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot);
+/* The programs' bytes, all robots' heads and layers (what
+ * max_gcode_bytes bounds). */
+size_t mp_plan_gcode_bytes(const mp_plan *p);
+
 /* The figures of part.svg's team panel. */
 typedef struct mp_plan_figures {
     int team, recommended, most; /* the team, the rule's, the curve's length */

@@ -31,6 +31,12 @@ char *mp_proto_event_make(const char *id, const char *name, long layer, json_t *
     return out;
 }
 
+char *mp_proto_event_gcode(const char *id, long layer, size_t robot, const char *text)
+{
+    unsigned long failures = mp_proto__json_failures();
+    return mp_proto_event_make(id, "gcode", layer, json_pack("{s:I,s:s}", "robot", (json_int_t)robot, "text", text), failures);
+}
+
 char *mp_proto_event_accepted(const char *id, long layer, size_t queue_position)
 {
     unsigned long failures = mp_proto__json_failures();

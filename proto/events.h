@@ -31,6 +31,10 @@ char *mp_proto_event_result(const char *id, long layer, const mp_result *r);
  * stolen). */
 char *mp_proto_event_result_doc(const char *id, long layer, json_t *result);
 char *mp_proto_event_error(const char *id, long layer, int code, const char *message);
+/* A robot's program piece (partition_mesh "gcode": true): {"event":
+ * "gcode", "robot": id, "layer": n (absent for the file's head), "text":
+ * the G-code}.  A robot's file is its pieces' texts in event order. */
+char *mp_proto_event_gcode(const char *id, long layer, size_t robot, const char *text);
 /* The HTTP error body {"error":{"code","message"}}, compact, no newline. */
 char *mp_proto_error_body(int code, const char *message);
 /* A reply with extra members given as a JSON object text (e.g. "{}"). */

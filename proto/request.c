@@ -252,6 +252,32 @@ static int keep_member(mp_proto_request *r, const json_t *doc, const char *name)
     return v && json_object_set(r->slicing, name, v) ? -1 : 0;
 }
 
+/* "gcode": true or 1 (false, 0: none), "gcode_frame": "cell" or "robot".
+ * As the CLI's --gcode: with no layers asked (no z, no layer_height h)
+ * the print's layers are robot.height apart; a layer over what the line
+ * can print is refused. */
+static int read_gcode(const json_t *doc, int sections, double h, mp_proto_request *r, mp_error *err)
+{
+    const json_t *g = json_object_get(doc, "gcode"), *f = json_object_get(doc, "gcode_frame");
+    int ok = !g || json_is_boolean(g) || (json_is_integer(g) && (json_integer_value(g) == 0 || json_integer_value(g) == 1));
+    if (!ok) return mp_error_set(err, MP_EREQUEST, "gcode: expected true or false (or 1, 0)");
+    r->gcode = json_is_true(g) || (json_is_integer(g) && json_integer_value(g) == 1);
+    const char *frame = f ? json_string_value(f) : "cell";
+    if (!frame || (strcmp(frame, "cell") && strcmp(frame, "robot")))
+        return mp_error_set(err, MP_EREQUEST, "gcode_frame: expected \"cell\" (the cell's coordinates) or \"robot\" (each "
+                            "robot's base at 0, 0)");
+    r->gcode_robot_frame = !strcmp(frame, "robot");
+    if (!r->gcode) return MP_OK;
+    if (!sections && h == 0 && json_object_set_new(r->slicing, "layer_height", json_real(r->params.robot.height)))
+        return mp_error_set(err, MP_ENOMEM, "out of memory");
+    double most = MP_PROTO_MAX_BEAD * r->params.robot.line, layer = !sections && h > 0 ? h : r->params.robot.height;
+    if (layer > most)
+        return mp_error_set(err, MP_EPARAM, "gcode: a %g mm layer is more than a %g mm line can print (at most %g x the "
+                            "line, %g mm, as PrusaSlicer allows for its nozzle): a layer_height of %g or less, or a wider "
+                            "robot.line", layer, r->params.robot.line, MP_PROTO_MAX_BEAD, most, most);
+    return MP_OK;
+}
+
 /* partition_mesh: the mesh (taken) from mesh (the HTTP body, or the
  * mesh_base64 found in the raw text) or else doc's mesh_base64, kept with
  * the slicing members for mp_proto_request_slice. */
@@ -282,10 +308,11 @@ static int read_mesh(const json_t *doc, unsigned char *mesh, size_t len, mp_prot
     for (size_t k = 0; k < sizeof keep / sizeof *keep; k++) bad |= keep_member(r, doc, keep[k]);
     for (size_t k = 0; k < mp_proto_member_count(); k++) /* and the members' (members.h); the team is the request's */
         if (strcmp(mp_proto_member_at(k)->name, "team")) bad |= keep_member(r, doc, mp_proto_member_at(k)->name);
-    double h;
-    if (!json_object_get(doc, "z") && mp_proto_member_read(doc, "layer_height", MP_EPARAM, &h, err) > 0)
-        mp_proto_print_beads(&r->params, h);
-    return bad ? mp_error_set(err, MP_ENOMEM, "out of memory") : MP_OK;
+    double h = 0;
+    int sections = json_object_get(doc, "z") != NULL;
+    if (sections || mp_proto_member_read(doc, "layer_height", MP_EPARAM, &h, err) <= 0) h = 0; /* (0: none asked) */
+    else mp_proto_print_beads(&r->params, h);
+    return bad ? mp_error_set(err, MP_ENOMEM, "out of memory") : read_gcode(doc, sections, h, r, err);
 }
 
 static int from_json(const json_t *doc, unsigned char *mesh, size_t mesh_len, int upload, const mp_proto_limits *lim,
@@ -319,7 +346,7 @@ static int check_members(const json_t *doc, const char *op, const char *known, m
 
 #define PARTITION_MEMBERS "layer layers params publish format svg robot bases team warm"
 #define MESH_MEMBERS "mesh_base64 mesh_format layer_height first_z z axis params publish format svg robot bases team " \
-                     "units scale rotate center"
+                     "units scale rotate center gcode gcode_frame"
 
 int mp_proto_request_from_json(const json_t *doc, const mp_proto_limits *lim, mp_proto_request **out,
                                char *id_out, mp_error *err)

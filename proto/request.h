@@ -43,6 +43,8 @@ typedef struct mp_proto_request {
     char token[256];              /* hello */
     int geojson;                  /* "format": "geojson": results as FeatureCollections */
     int svg;                      /* "svg": true: the result object gains "svg", the CLI's picture */
+    int gcode;                    /* partition_mesh "gcode": true (or 1): every robot's program too */
+    int gcode_robot_frame;        /* ... "gcode_frame": "robot" (each base at 0, 0), not "cell" */
     struct mp_proto_part *part;   /* partition_mesh (op is then MP_OP_PARTITION) once sliced: the mesh's layers (part.h) */
     /* partition_mesh as read, before mp_proto_request_slice: the mesh file
      * and the slicing members (mesh_format, axis, layer_height, first_z,

@@ -45,6 +45,7 @@ static const option table[] = {
     L(max_deadline_ms, 600000, 0, 86400000, "default and cap of a job's deadline_ms (0 = none)"),
     L(drain_timeout_ms, 30000, 0, 3600000, "on SIGTERM, time running jobs get before they are canceled"),
     L(progress_ms, 250, 0, 60000, "progress events per job at most this often"),
+    L(max_gcode_bytes, 128L << 20, 1 << 16, 1L << 34, "G-code of one part (partition_mesh \"gcode\": true, POST /v1/parts?gcode=1), all robots; past it the part gets 'too_large' and no programs"),
     L(max_output_bytes, 256L << 20, 1 << 16, 1L << 34, "unsent output of one connection before it is dropped"),
     L(max_buffered_bytes, 512L << 20, 1 << 20, 1L << 36, "input and output held by all connections; past it the greediest is dropped"),
     S(log_level, "info", "error, warn, info or debug"),

@@ -28,6 +28,7 @@ typedef struct mp_srv_config {
     long max_deadline_ms;   /* cap and default for a job's deadline_ms; 0 = none */
     long drain_timeout_ms;  /* SIGTERM: time for running jobs before they are canceled */
     long progress_ms;       /* progress events at most this often per job */
+    long max_gcode_bytes;   /* G-code of one part, all robots */
     long max_output_bytes;  /* unsent output per connection before it is dropped */
     long max_buffered_bytes;/* input and output held by all connections together */
     long max_http_connections; /* HTTP connections at once */

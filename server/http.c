@@ -26,6 +26,7 @@
 #include "conn.h"
 #include "httpparse.h"
 #include "events.h"
+#include "archive.h"
 #include "auth.h"
 #include "log.h"
 #include "query.h"
@@ -68,6 +69,9 @@ struct hreq {
     char **bodies;            /* sync: per-layer body */
     int mesh;                 /* POST /v1/parts */
     char *summary;            /* sync mesh: the summary event */
+    int gcode;                /* sync mesh with ?gcode=1: the answer is a zip of the programs */
+    struct evbuffer **prog;   /* ... robot id's program so far (nprog entries) */
+    size_t nprog;
     int first_code;           /* sync single: outcome */
     int lost;                 /* a result could not be kept (out of memory): 503 */
     struct event *done;       /* finishes the request outside callbacks */
@@ -192,16 +196,62 @@ static void on_done(evutil_socket_t fd, short what, void *arg)
 /* Answers 200 with prefix, the bodies joined by commas, then suffix; 503
  * out_of_memory when any piece cannot be added or a body is missing (its
  * text could not be kept). */
-static void respond_list(hconn *hc, const char *prefix, char *const *bodies, size_t n, const char *suffix)
+static struct evbuffer *list_body(const char *prefix, char *const *bodies, size_t n, const char *suffix)
 {
     struct evbuffer *b = evbuffer_new();
     int bad = !b || evbuffer_add(b, prefix, strlen(prefix));
     for (size_t k = 0; !bad && k < n; k++)
         bad = !bodies[k] || (k && evbuffer_add(b, ",", 1)) || evbuffer_add(b, bodies[k], strlen(bodies[k]));
-    bad = bad || evbuffer_add(b, suffix, strlen(suffix));
-    const char *text = bad ? NULL : (const char *)evbuffer_pullup(b, -1);
-    if (text) respond(hc, 200, "application/json", text, evbuffer_get_length(b));
+    bad = bad || evbuffer_add(b, suffix, strlen(suffix)) || !evbuffer_pullup(b, -1);
+    if (bad && b) evbuffer_free(b), b = NULL;
+    return b;
+}
+
+static void respond_list(hconn *hc, const char *prefix, char *const *bodies, size_t n, const char *suffix)
+{
+    struct evbuffer *b = list_body(prefix, bodies, n, suffix);
+    if (b) respond(hc, 200, "application/json", (const char *)evbuffer_pullup(b, -1), evbuffer_get_length(b));
     else respond_error(hc, MP_ENOMEM, "out of memory writing the results");
+    if (b) evbuffer_free(b);
+}
+
+/* The code of a wire name (MP_EINTERNAL for none). */
+static int code_of(const char *name)
+{
+    for (int c = 0; name && c < MP_PROTO_LAST; c++)
+        if (!strcmp(mp_proto_code_name(c), name)) return c;
+    return MP_EINTERNAL;
+}
+
+/* ?gcode=1: a zip of plan.json (the JSON answer) and robot_K.gcode per
+ * robot; the summary's error when there are no programs. */
+static void respond_zip(hconn *hc, hreq *q, const json_t *gcode, const char *prefix, const char *suffix)
+{
+    const json_t *why = json_object_get(gcode, "code");
+    if (why || !gcode) {
+        respond_error(hc, gcode ? code_of(json_string_value(why)) : MP_EINTERNAL,
+                      gcode ? json_string_value(json_object_get(gcode, "message")) : "the summary has no programs");
+        return;
+    }
+    struct evbuffer *b = list_body(prefix, q->bodies, q->nlayers, suffix);
+    mp_proto_file *f = b ? calloc(q->nprog + 1, sizeof *f) : NULL;
+    char (*names)[32] = f ? calloc(q->nprog + 1, sizeof *names) : NULL;
+    char *zip = NULL;
+    size_t len = 0;
+    mp_error err = {MP_ENOMEM, "out of memory writing the programs"};
+    if (names) {
+        f[0] = (mp_proto_file){"plan.json", (const char *)evbuffer_pullup(b, -1), evbuffer_get_length(b)};
+        for (size_t k = 0; k < q->nprog; k++) {
+            snprintf(names[k], sizeof names[k], "robot_%zu.gcode", k);
+            f[k + 1].name = names[k];
+            f[k + 1].len = q->prog[k] ? evbuffer_get_length(q->prog[k]) : 0;
+            f[k + 1].data = q->prog[k] ? (const char *)evbuffer_pullup(q->prog[k], -1) : "";
+        }
+        mp_proto_archive(f, q->nprog + 1, &zip, &len, &err);
+    }
+    if (zip) respond(hc, 200, "application/zip", zip, len);
+    else respond_error(hc, err.code, err.msg);
+    free(zip), free(names), free(f);
     if (b) evbuffer_free(b);
 }
 
@@ -216,8 +266,15 @@ static void finish_mesh(hconn *hc, hreq *q)
     char prefix[64 + MP_PROTO_MAX_ID], *suffix = sum ? malloc(strlen(sum) + 16) : NULL;
     snprintf(prefix, sizeof prefix, "{\"v\":%d,\"id\":%s,\"layers\":[", MP_PROTO_VERSION, q->id);
     if (suffix) sprintf(suffix, "],\"summary\":%s}", sum);
-    if (suffix) respond_list(hc, prefix, q->bodies, q->nlayers, suffix);
-    else respond_error(hc, MP_ENOMEM, "out of memory writing the summary");
+    if (suffix && q->gcode) {
+        json_t *s = json_loads(sum, 0, &je);
+        respond_zip(hc, q, json_object_get(s, "gcode"), prefix, suffix);
+        json_decref(s);
+    } else if (suffix) {
+        respond_list(hc, prefix, q->bodies, q->nlayers, suffix);
+    } else {
+        respond_error(hc, MP_ENOMEM, "out of memory writing the summary");
+    }
     free(sum), free(suffix);
 }
 
@@ -252,6 +309,9 @@ static void finish(hreq *q)
     for (size_t k = 0; q->bodies && k < q->nlayers; k++) free(q->bodies[k]);
     free(q->bodies);
     free(q->summary);
+    for (size_t k = 0; k < q->nprog; k++)
+        if (q->prog[k]) evbuffer_free(q->prog[k]);
+    free(q->prog);
     if (q->prev) q->prev->next = q->next;
     else h->active = q->next;
     if (q->next) q->next->prev = q->prev;
@@ -259,11 +319,35 @@ static void finish(hreq *q)
     free(q);
 }
 
+/* A program piece of a sync ?gcode=1 answer, kept in its robot's text
+ * (in the budget until the answer). */
+static void keep_program(hreq *q, const mp_msg *m)
+{
+    if (m->robot >= q->nprog) {
+        struct evbuffer **p = m->robot < MP_MAX_ROBOTS ? realloc(q->prog, sizeof *p * (m->robot + 1)) : NULL;
+        if (!p) {
+            q->lost = 1;
+            return;
+        }
+        for (size_t k = q->nprog; k <= m->robot; k++) p[k] = NULL;
+        q->prog = p, q->nprog = m->robot + 1;
+    }
+    size_t n = strlen(m->program);
+    if (!q->prog[m->robot] && !(q->prog[m->robot] = evbuffer_new())) q->lost = 1;
+    if (q->prog[m->robot] && evbuffer_add(q->prog[m->robot], m->program, n)) q->lost = 1;
+    q->sink.held_bytes += n;
+    mp_conn_grew(q->hc->c);
+}
+
 static void deliver(mp_sink *k, mp_job *j, const mp_msg *m)
 {
     hreq *q = k->owner;
     hconn *hc = q->hc;
     if (!hc) return;
+    if (m->gcode && !q->stream) {
+        if (q->gcode) keep_program(q, m);
+        return;
+    }
     if (q->mesh && m->terminal && j->layer < 0) { /* a mesh refused as a whole: its status */
         q->ndone = q->nlayers;
         q->hc = NULL;
@@ -391,7 +475,7 @@ static void start_partition(hconn *hc, int rc, mp_proto_request *r, const mp_err
         { respond_error(hc, MP_ENOMEM, "out of memory"); return; }
     }
     q->h = h, q->hc = hc, q->nlayers = r->nlayers, q->multi = r->multi, q->stream = hc->p.ndjson;
-    if (r->mesh) q->mesh = 1, q->multi = 1;
+    if (r->mesh) q->mesh = 1, q->multi = 1, q->gcode = r->gcode;
     memcpy(q->id, r->id, sizeof q->id);
     q->next = h->active;
     if (h->active) h->active->prev = q;

@@ -38,6 +38,9 @@ typedef struct mp_msg {
     double sites[2 * MP_MSG_MAX_SITES];
     double run_ms;   /* terminal: time in the core */
     mp_proto_request *sliced; /* terminal, ok, a mesh job: its request sliced (owned) */
+    int gcode;       /* a part's program piece (not terminal): robot's, for the job's layer (-1: the head) */
+    size_t robot;
+    const char *program; /* ... its G-code (borrowed for the call; text is its gcode event, or NULL for a body) */
     struct mp_msg *next;
 } mp_msg;
 

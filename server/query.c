@@ -51,7 +51,7 @@ static json_t *query_value(const char *v)
 json_t *mp_query_mesh_args(const char *query, const char *content_type, char *why, size_t n)
 {
     static const char *const top[] = {"id",     "layer_height", "first_z", "axis",  "publish", "output", "format",
-                                      "z",      "svg",          "units",   "scale", "rotate",  "center"};
+                                      "z",      "svg",          "units",   "scale", "rotate",  "center", "gcode", "gcode_frame"};
     json_t *args = json_pack("{s:s,s:{}}", "op", "partition_mesh", "params");
     const char *ct = content_type;
     const char *fmt = !strncasecmp(ct, "model/stl", 9) ? "stl" : !strncasecmp(ct, "model/obj", 9) ? "obj"

@@ -345,7 +345,42 @@ static void splan_send(mp_sink *k, const mp_srv_plan *sp, long row, int terminal
     free(text);
 }
 
-/* The plan is made: every row's layer event, then the summary. */
+/* A program piece of robot id for row (-1: its head): as a gcode event
+ * for streams, the text alone for bodies.  0, or -1 when memory ran out. */
+static int splan_piece(mp_sink *k, const mp_srv_plan *sp, long row, size_t id, const char *program)
+{
+    mp_job j = {0};
+    mp_msg m = {0};
+    snprintf(j.id, sizeof j.id, "%s", sp->req->id);
+    j.layer = row, j.format = sp->format;
+    m.job = &j, m.gcode = 1, m.robot = id, m.program = program;
+    if (sp->format == MP_JOB_EVENTS && !(m.text = mp_proto_event_gcode(sp->req->id, row, id, program))) return -1;
+    k->ops->deliver(k, &j, &m);
+    free(m.text);
+    return 0;
+}
+
+/* The programs' heads (before the rows) or row's pieces, when asked and
+ * made.  0, or -1 when memory ran out. */
+static int splan_programs(mp_sink *k, const mp_srv_plan *sp, long row)
+{
+    const mp_plan *p = sp->plan;
+    if (!sp->req->gcode || mp_plan_gcode_status(p, NULL) != MP_OK) return 0;
+    for (size_t id = 0; id < mp_plan_gcode_team(p); id++) {
+        char *head = NULL;
+        mp_error err;
+        const char *text = row < 0 ? (mp_plan_gcode_head(p, id, &head, &err) == MP_OK ? head : NULL)
+                                   : mp_plan_gcode(p, (size_t)row, id);
+        int bad = row < 0 && !text;
+        if (text && splan_piece(k, sp, row, id, text)) bad = 1;
+        free(head);
+        if (bad) return -1;
+    }
+    return 0;
+}
+
+/* The plan is made: every row's layer event (and its programs), then
+ * the summary. */
 static void splan_finish(mp_srv *s, mp_sink *k, mp_srv_plan *sp)
 {
     const char *msg;
@@ -359,12 +394,19 @@ static void splan_finish(mp_srv *s, mp_sink *k, mp_srv_plan *sp)
         splan_free(sp);
         return;
     }
+    int lost = splan_programs(k, sp, -1);
     for (size_t row = 0; row < mp_plan_count(sp->plan); row++) {
         int code = mp_plan_outcome(sp->plan, row, &msg);
         mp_metrics_job(&s->metrics, code, 0, NULL);
+        if (!lost) lost = splan_programs(k, sp, (long)row);
         splan_send(k, sp, (long)row, 1, code, splan_layer(sp, row));
     }
-    splan_send(k, sp, -1, 0, MP_OK, summary);
+    if (lost) { /* (programs with a piece missing are no programs) */
+        free(summary);
+        mp_srv_reject(s, k, sp->format, sp->req->id, -1, MP_ENOMEM, "out of memory sending the programs");
+    } else {
+        splan_send(k, sp, -1, 0, MP_OK, summary);
+    }
     splan_free(sp);
 }
 
@@ -448,7 +490,7 @@ static void splan_start(mp_srv *s, mp_sink *k, mp_proto_request *r, mp_job_forma
     const char *why = refusal(s, k, r->nlayers, bytes, 1, &code, buf, sizeof buf);
     mp_srv_plan *sp = why ? NULL : calloc(1, sizeof *sp);
     mp_plan_layer *rows = sp ? mp_plan_part_layers(r) : NULL;
-    mp_plan_options o = {r->params, r->team, 1};
+    mp_plan_options o = {r->params, r->team, 1, r->gcode, r->gcode_robot_frame, (size_t)s->cfg.max_gcode_bytes};
     if (rows && !(sp->plan = mp_plan_create(rows, r->part->nrows, &o, &err))) code = err.code, why = err.msg;
     free(rows);
     if (!why && (!sp || !sp->plan)) why = "out of memory planning the part";

@@ -101,20 +101,20 @@ int cli_farm_exec(void *user, mp_plan *p, mp_plan_task *t, size_t n);
 /* Closes the farm's connections (saying on stderr which were resubmitted). */
 void cli_farm_close(cli_farm *f);
 
-/* --gcode DIR (gcode.c): DIR/robot_K.gcode per robot K of a team of
- * `team` (bases: where each stands, or NULL), layer by layer.  Each
- * returns 0 or the exit status (said on stderr); close(ok 0) removes what
- * was written. */
-typedef struct cli_gcode cli_gcode;
+/* --gcode DIR (gcode.c): DIR/robot_K.gcode per robot K, the core's
+ * programs (the plan's for a part, mp_gcode_team's for a layer) with
+ * --gcode-start after each head and --gcode-end last.  Each returns 0 or
+ * the exit status (said on stderr). */
 /* part (part 1): a print's layers are its beads (--layer-height sets
  * robot.height when a line can print it and robot.height is the
  * default's; with --gcode and no layers asked, the layers follow
  * robot.height); then, with --gcode, a layer the line cannot print is
  * refused.  0 or the exit status. */
 int cli_gcode_check(cli *c, int part);
-int cli_gcode_open(const cli *c, size_t team, const mp_pt *bases, cli_gcode **out);
-int cli_gcode_layer(cli_gcode *g, const mp_result *r, int layer, double z);
-int cli_gcode_close(cli_gcode *g, int ok);
+/* The part's programs (the plan was made with options.gcode). */
+int cli_gcode_part(const cli *c, const mp_plan *p);
+/* One layer's, each robot standing at its cell's `from`, at height z. */
+int cli_gcode_partition(const cli *c, const mp_result *r, double z);
 
 /* partition --server, and part. */
 int cli_remote_partition(cli *c);

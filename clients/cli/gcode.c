@@ -3,9 +3,9 @@
  * per robot K of the team, the header and --gcode-start first, then every
  * layer's program (mp_gcode_layer), then --gcode-end.  Each file is
  * written as DIR/robot_K.gcode.tmp and renamed when all are complete, so
- * a failed run leaves no half program under the real name.  A robot of
- * the team with no cell on a layer still meets the layer's SYNC, parked
- * (at its base; mobile robots where they last parked).
+ * a failed run leaves no half program under the real name.  The programs
+ * are the core's (a part's: the plan's GCODE stage, the same text the
+ * daemon sends; a layer's: mp_gcode_team); only the files are the CLI's.
  */
 #include "cli.h"
 #include "codes.h"
@@ -16,16 +16,15 @@
 #include <string.h>
 #include <sys/stat.h>
 
-struct cli_gcode {
+/* The files being written: DIR/robot_K.gcode.tmp until all are whole. */
+typedef struct files {
     const cli *c;
     size_t team;
     FILE **f;       /* team entries */
     char **path;    /* the final names */
-    mp_pt *park;    /* where each robot waits when it has no cell */
-    int *has_park;
-    const char *end; /* --gcode-end's text (owned) */
+    char *start, *end; /* the templates' text (owned) */
     int bad;
-};
+} files;
 
 int cli_gcode_check(cli *c, int part)
 {
@@ -53,93 +52,48 @@ static char *template_of(const char *path, int *rc)
     return t;
 }
 
-static void emit(cli_gcode *g, size_t k, const char *s)
+static void emit(files *g, size_t k, const char *s)
 {
     if (s && fputs(s, g->f[k]) < 0) g->bad = 1;
 }
 
-int cli_gcode_open(const cli *c, size_t team, const mp_pt *bases, cli_gcode **out)
+/* Opens the team's files and reads the templates: 0 or the exit status. */
+static int open_files(files *g, const cli *c, size_t team)
 {
     int rc = 0;
-    char *start = template_of(c->gcode_start, &rc), *end = rc ? NULL : template_of(c->gcode_end, &rc);
-    cli_gcode *g = rc ? NULL : calloc(1, sizeof *g);
-    *out = NULL;
-    if (rc || !g) {
-        free(start), free(end);
-        return rc ? rc : cli_fail(MP_ENOMEM, "%s", "out of memory");
-    }
+    memset(g, 0, sizeof *g);
+    g->c = c, g->team = team;
+    g->start = template_of(c->gcode_start, &rc);
+    if (!rc) g->end = template_of(c->gcode_end, &rc);
+    if (rc) return rc;
     mkdir(c->gcode, 0777);
-    g->c = c, g->team = team, g->end = end;
     g->f = calloc(team, sizeof *g->f), g->path = calloc(team, sizeof *g->path);
-    g->park = calloc(team, sizeof *g->park), g->has_park = calloc(team, sizeof *g->has_park);
-    mp_gcode_opts o = mp_gcode_defaults(0, 0);
-    o.robot_frame = c->gcode_robot_frame;
-    for (size_t k = 0; g->f && g->path && g->park && g->has_park && k < team && !rc; k++) {
-        char tmp[1200], *head = NULL;
-        mp_error err;
+    if (!g->f || !g->path) return cli_fail(MP_ENOMEM, "%s", "out of memory");
+    for (size_t k = 0; k < team; k++) {
+        char tmp[1200];
         size_t n = strlen(c->gcode) + 32;
-        if (!(g->path[k] = malloc(n))) break;
+        if (!(g->path[k] = malloc(n))) return cli_fail(MP_ENOMEM, "%s", "out of memory");
         snprintf(g->path[k], n, "%s/robot_%zu.gcode", c->gcode, k);
         snprintf(tmp, sizeof tmp, "%s.tmp", g->path[k]);
-        if (!(g->f[k] = fopen(tmp, "w"))) {
-            rc = cli_fail(MP_EFILE, "cannot write '%s'", tmp);
-            break;
-        }
-        if (bases) g->park[k] = bases[k], g->has_park[k] = 1;
-        if (mp_gcode_header(&c->p, k, bases ? &bases[k] : NULL, &o, &head, &err) != MP_OK) {
-            rc = cli_fail(err.code, "%s", err.msg);
-            break;
-        }
-        emit(g, k, head), emit(g, k, start);
-        free(head);
+        if (!(g->f[k] = fopen(tmp, "w"))) return cli_fail(MP_EFILE, "cannot write '%s'", tmp);
     }
-    free(start);
-    if (!rc && (!g->f || !g->path || !g->park || !g->has_park)) rc = cli_fail(MP_ENOMEM, "%s", "out of memory");
-    *out = g;
-    return rc;
+    return 0;
 }
 
-/* A robot with no cell on layer L: parked (where it last was) at the SYNC. */
-static void idle(cli_gcode *g, size_t k, int layer, double z)
+/* Robot k's head, then --gcode-start (head taken). */
+static void head(files *g, size_t k, char *text)
 {
-    char line[200];
-    mp_pt o = g->c->gcode_robot_frame ? g->park[k] : (mp_pt){0, 0};
-    if (g->has_park[k])
-        snprintf(line, sizeof line, "G0 X%.3f Y%.3f Z%.3f F%.0f\n", g->park[k].x - o.x, g->park[k].y - o.y, z + MP_GCODE_HOP,
-                 round(g->c->p.robot.travel * 60));
-    emit(g, k, g->has_park[k] ? line : NULL);
-    snprintf(line, sizeof line, "; SYNC layer %d\n; LAYER_Z = %.3f\n; idle: no cell on this layer\n", layer, z);
-    emit(g, k, line);
+    emit(g, k, text), emit(g, k, g->start);
+    free(text);
 }
 
-int cli_gcode_layer(cli_gcode *g, const mp_result *r, int layer, double z)
+/* Closes the files: renamed to their names when ok and all were written,
+ * else removed.  0 or the exit status. */
+static int close_files(files *g, int ok)
 {
-    mp_gcode_opts o = mp_gcode_defaults(layer, z);
-    o.robot_frame = g->c->gcode_robot_frame;
-    char **text = calloc((size_t)r->robots + 1, sizeof *text);
-    char *done = calloc(g->team + 1, 1);
-    mp_error err;
-    int rc = text && done ? 0 : cli_fail(MP_ENOMEM, "%s", "out of memory");
-    if (!rc && mp_gcode_layer(r, &o, text, NULL, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
-    for (size_t k = 0; !rc && k < (size_t)r->robots; k++) {
-        size_t id = r->cells[k].robot;
-        if (id >= g->team) continue; /* (not the team's: cannot happen for a plan's layer) */
-        emit(g, id, text[k]);
-        done[id] = 1;
-    }
-    for (size_t id = 0; !rc && id < g->team; id++)
-        if (!done[id]) idle(g, id, layer, z);
-    for (size_t k = 0; text && k < (size_t)r->robots; k++) free(text[k]);
-    free(text), free(done);
-    return rc;
-}
-
-int cli_gcode_close(cli_gcode *g, int ok)
-{
-    if (!g) return 0;
     int rc = 0;
-    for (size_t k = 0; k < g->team; k++) {
-        if (!g->f || !g->f[k]) continue;
+    for (size_t k = 0; g->f && k < g->team; k++) {
+        if (!g->f[k]) continue;
         if (ok) emit(g, k, g->end);
         if (fclose(g->f[k])) g->bad = 1;
         char tmp[1200];
@@ -149,7 +103,55 @@ int cli_gcode_close(cli_gcode *g, int ok)
     }
     if (ok && g->bad) rc = cli_fail(MP_EFILE, "cannot write the G-code in '%s'", g->c->gcode);
     for (size_t k = 0; g->path && k < g->team; k++) free(g->path[k]);
-    free(g->f), free(g->path), free(g->park), free(g->has_park), free((char *)g->end);
-    free(g);
+    free(g->f), free(g->path), free(g->start), free(g->end);
     return rc;
+}
+
+int cli_gcode_part(const cli *c, const mp_plan *p)
+{
+    const char *why;
+    int code = mp_plan_gcode_status(p, &why);
+    if (code != MP_OK) return cli_fail(code, "--gcode: %s", why);
+    files g;
+    size_t team = mp_plan_gcode_team(p);
+    int rc = open_files(&g, c, team);
+    for (size_t k = 0; !rc && k < team; k++) {
+        char *text;
+        mp_error err;
+        if (mp_plan_gcode_head(p, k, &text, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
+        else head(&g, k, text);
+    }
+    for (size_t L = 0; !rc && L < mp_plan_count(p); L++)
+        for (size_t k = 0; k < team; k++) emit(&g, k, mp_plan_gcode(p, L, k));
+    int rc2 = close_files(&g, !rc);
+    return rc ? rc : rc2;
+}
+
+int cli_gcode_partition(const cli *c, const mp_result *r, double z)
+{
+    size_t team = 0;
+    mp_pt at[MP_MAX_ROBOTS] = {{0, 0}};
+    for (int k = 0; k < r->robots; k++) {
+        team = r->cells[k].robot + 1 > team ? r->cells[k].robot + 1 : team;
+        if (r->cells[k].robot < MP_MAX_ROBOTS) at[r->cells[k].robot] = r->cells[k].from;
+    }
+    if (team > MP_MAX_ROBOTS) return cli_fail(MP_EPARAM, "--gcode: %s", "a robot id past MP_MAX_ROBOTS");
+    files g;
+    mp_error err;
+    mp_gcode_opts o = mp_gcode_defaults(0, z);
+    o.robot_frame = c->gcode_robot_frame;
+    char *text[MP_MAX_ROBOTS] = {NULL};
+    int rc = open_files(&g, c, team);
+    for (size_t k = 0; !rc && k < team; k++) {
+        char *h;
+        if (mp_gcode_header(&c->p, k, &at[k], &o, &h, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
+        else head(&g, k, h);
+    }
+    if (!rc && mp_gcode_team(r, &o, team, at, text, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
+    for (size_t k = 0; k < team; k++) {
+        if (!rc) emit(&g, k, text[k]);
+        free(text[k]);
+    }
+    int rc2 = close_files(&g, !rc);
+    return rc ? rc : rc2;
 }

@@ -29,23 +29,6 @@
 #include "result.h"
 #include "svg.h"
 
-/* --gcode DIR for one layer: a program per robot of it, each standing
- * where its cell's `from` is (its base, or its site). */
-static int write_gcode(const cli *c, const mp_result *r)
-{
-    size_t team = 0;
-    mp_pt at[MP_MAX_ROBOTS] = {{0, 0}};
-    for (int k = 0; k < r->robots; k++) {
-        team = r->cells[k].robot + 1 > team ? r->cells[k].robot + 1 : team;
-        if (r->cells[k].robot < MP_MAX_ROBOTS) at[r->cells[k].robot] = r->cells[k].from;
-    }
-    cli_gcode *g;
-    int rc = cli_gcode_open(c, team, at, &g);
-    if (!rc) rc = cli_gcode_layer(g, r, 0, r->has_z ? r->z : c->p.robot.height);
-    int rc2 = cli_gcode_close(g, !rc);
-    return rc ? rc : rc2;
-}
-
 static int partition(int argc, char **argv)
 {
     cli c = {0};
@@ -105,7 +88,7 @@ static int partition(int argc, char **argv)
     if (!rc && c.svg && cli_write_atomic(c.svg, mp_proto_layer_view(layer), r, NULL))
         rc = cli_fail(MP_EPARAM, "cannot write '%s'", c.svg);
     if (!rc && c.geojson) rc = cli_write_geojson(c.geojson, r);
-    if (!rc && c.gcode) rc = write_gcode(&c, r);
+    if (!rc && c.gcode) rc = cli_gcode_partition(&c, r, r->has_z ? r->z : c.p.robot.height);
     free(text);
     mp_result_free(r);
     mp_proto_layer_free(layer);

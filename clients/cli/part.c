@@ -587,36 +587,11 @@ static int write_csv(const char *path, const mp_plan *p, const job *jobs, size_t
     return bad;
 }
 
-/* --gcode DIR: the team's programs for the whole part, layer by layer,
- * the nozzle half a layer above each section (cut mid-layer); a plan with
- * failed layers gets none. */
-static int write_gcode(const cli *c, const mp_plan *p, const job *jobs, size_t n)
-{
-    size_t team = (size_t)(mp_plan_team(p) > 0 ? mp_plan_team(p) : 1), failed = 0;
-    const mp_pt *bases = NULL;
-    const char *msg;
-    for (size_t k = 0; k < n; k++) {
-        const mp_result *r = mp_plan_result(p, k);
-        if (mp_plan_outcome(p, k, &msg) != MP_OK) failed++;
-        if (r && r->bases && r->params.nbases >= team && !bases) bases = r->bases;
-    }
-    if (failed) {
-        fprintf(stderr, "medialpart: --gcode: no programs written: %zu layers failed\n", failed);
-        return 1;
-    }
-    cli_gcode *g;
-    int rc = cli_gcode_open(c, team, bases, &g);
-    for (size_t k = 0; !rc && k < n; k++)
-        if (mp_plan_result(p, k)) rc = cli_gcode_layer(g, mp_plan_result(p, k), (int)k, jobs[k].z + c->p.robot.height / 2);
-    int rc2 = cli_gcode_close(g, !rc);
-    return rc ? rc : rc2;
-}
-
 static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, double read_ms)
 {
     mp_error err;
     mp_plan_layer *rows = plan_layers(jobs, n);
-    mp_plan_options o = {c->p, c->team, c->coherent};
+    mp_plan_options o = {c->p, c->team, c->coherent, c->gcode != NULL, c->gcode_robot_frame, 0};
     mp_plan *p = rows ? mp_plan_create(rows, n, &o, &err) : NULL;
     free(rows);
     if (!p) return cli_fail(rows ? err.code : MP_ENOMEM, "%s", rows ? err.msg : "out of memory");
@@ -638,7 +613,7 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
         snprintf(svg, sizeof svg, "%s/part.svg", dir);
         if (write_svg(c->svg ? c->svg : svg, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->svg ? c->svg : svg);
         if (c->geojson && write_geojson(c->geojson, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
-        if (!rc && c->gcode) rc = write_gcode(c, p, jobs, n);
+        if (!rc && c->gcode) rc = cli_gcode_part(c, p);
         if (!rc && c->csv && write_csv(c->csv, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->csv);
     }
     mp_plan_free(p);

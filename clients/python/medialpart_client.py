@@ -36,6 +36,22 @@ class MedialpartError(Exception):
         self.code, self.message, self.layer = code, message, layer
 
 
+def write_programs(folder, pieces, status):
+    """Writes robot_K.gcode in folder from each robot's gcode event texts
+    (pieces: robot -> texts in event order); status is the summary's
+    "gcode" member: its "code" means there are none (MedialpartError)."""
+    if "code" in status or not pieces:
+        raise MedialpartError(status.get("code", "internal"), status.get("message", "no programs came"))
+    os.makedirs(folder, exist_ok=True)
+    for k, texts in sorted(pieces.items()):
+        path = os.path.join(folder, "robot_%d.gcode" % k)
+        with open(path + ".tmp", "w") as f:
+            f.write("".join(texts))
+    for k in pieces:
+        path = os.path.join(folder, "robot_%d.gcode" % k)
+        os.replace(path + ".tmp", path)
+
+
 def load_layer(path):
     """Reads a layer file (GeoJSON geometry or {"geometry", "z"} object)."""
     with open(path) as f:
@@ -122,7 +138,8 @@ class Client:
         "accepted" (with "layers"), one "layer" per layer as it is decided
         (with "result", or "error", or "empty"), then "summary" (team,
         makespan, placement).  members are partition_mesh's: layer_height,
-        first_z, z, axis, units, scale, rotate, center, team, robot, bases;
+        first_z, z, axis, units, scale, rotate, center, team, robot, bases,
+        gcode, gcode_frame ("gcode" events: each robot's program in pieces);
         params the protocol's params (alpha, samples, ...).  A mesh refused
         as a whole ends with an "error" event without "layer"."""
         if isinstance(mesh, (str, os.PathLike)):
@@ -131,12 +148,17 @@ class Client:
         id = id if id is not None else "py-%d-%d" % (os.getpid(), next(self._ids))
         return self._t.mesh_events(bytes(mesh), id, dict(params or {}), members)
 
-    def partition_mesh(self, mesh, on_layer=None, **kw):
+    def partition_mesh(self, mesh, on_layer=None, gcode_dir=None, **kw):
         """mesh_events gathered: returns (layers, summary), layers[k] the
         result dict of layer k, a MedialpartError, or None (empty); calls
         on_layer(event) for each layer event as it comes.  Raises
-        MedialpartError when the mesh is refused as a whole."""
-        layers, summary = {}, None
+        MedialpartError when the mesh is refused as a whole.  gcode_dir:
+        the robots' programs too ("gcode": true), written there as
+        robot_K.gcode once all have come (each as .tmp, then renamed; none
+        when the daemon says there are none: MedialpartError)."""
+        layers, summary, progs = {}, None, {}
+        if gcode_dir is not None:
+            kw["gcode"] = True
         for e in self.mesh_events(mesh, **kw):
             if e["event"] == "error" and "layer" not in e:
                 raise MedialpartError(e["code"], e["message"])
@@ -145,8 +167,12 @@ class Client:
                 layers[e["layer"]] = e.get("result") if not er else MedialpartError(er["code"], er["message"], e["layer"])
                 if on_layer:
                     on_layer(e)
+            elif e["event"] == "gcode":
+                progs.setdefault(e["robot"], []).append(e["text"])
             elif e["event"] == "summary":
                 summary = e["summary"]
+        if gcode_dir is not None:
+            write_programs(gcode_dir, progs, (summary or {}).get("gcode", {}))
         n = len(summary["layers"]) if summary else 0
         return [layers.get(k) for k in range(n)], summary
 

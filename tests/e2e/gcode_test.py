@@ -12,7 +12,10 @@ and checked:
   and end near the schedule's makespan;
 - gpx (Debian's G-code reader) reads every file without a warning;
 - the same input gives the same files; a layer height over 0.8 x the line
-  is refused with the limit named.
+  is refused with the limit named;
+- the daemon gives the same programs, byte for byte, as a zip over HTTP
+  (POST /v1/parts?gcode=1) and as gcode events over TCP, written to files
+  by the Python client; its limits and refusals name what was wrong.
 Usage: gcode_test.py BIN_DIR."""
 import json, math, os, re, subprocess, sys, tempfile
 
@@ -20,6 +23,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from shapes import box, write_off  # noqa: E402
 from shapely.geometry import LineString, Point, shape  # noqa: E402
 from shapely.ops import unary_union  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "clients", "python"))
+from harness import Daemon  # noqa: E402
+from medialpart_client import Client, MedialpartError  # noqa: E402
 
 BIN = os.path.join(os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "bin"), "medialpart")
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -30,6 +37,8 @@ passed = failed = 0
 
 def test(fn):
     global passed, failed
+    if os.environ.get("ONLY") and fn.__name__ not in os.environ["ONLY"].split(","):  # (one test at a time: ONLY=name)
+        return fn
     try:
         fn()
         passed += 1
@@ -310,6 +319,84 @@ def neighbours_beads_overlap_at_their_seam():
             edge = min(m.distance(outline) for m in moves)
             assert abs(near - (line - ov) / 2) < 0.01, (ov, ra, near)
             assert abs(edge - line / 2) < 0.01, (ov, ra, edge)
+
+
+def files_of(d):
+    return {f: open(os.path.join(d, f)).read() for f in sorted(os.listdir(d))}
+
+
+def post_part(port, mesh, query):
+    import urllib.error, urllib.request
+    req = urllib.request.Request("http://127.0.0.1:%d/v1/parts?%s" % (port, query), data=open(mesh, "rb").read(),
+                                 headers={"Content-Type": "model/off"})
+    try:
+        with urllib.request.urlopen(req, timeout=300) as r:
+            return r.status, r.headers.get("Content-Type"), r.read()
+    except urllib.error.HTTPError as e:
+        return e.code, e.headers.get("Content-Type"), e.read()
+
+
+@test
+def the_daemon_gives_the_same_programs():
+    """The plate's programs from the CLI, from POST /v1/parts?gcode=1 (a
+    zip: plan.json and robot_K.gcode) and from TCP partition_mesh with
+    "gcode": true (events, written by the Python client), identical; over
+    HTTP and TCP in the robot frame too."""
+    import io, zipfile
+    mesh = write_off(os.path.join(TMP, "wire_plate.off"), box(300, 150, 0.9))
+    want = {}
+    for frame in ("cell", "robot"):
+        d = os.path.join(TMP, "wire_cli_%s" % frame)
+        rc, _, err = run("part", mesh, "-q", "-o", os.path.join(TMP, "wire_out"), "--layer-height", "0.3", "--team", "3",
+                         "--gcode", d, "--gcode-frame", frame)
+        assert rc == 0, err[-400:]
+        want[frame] = files_of(d)
+        assert sorted(want[frame]) == ["robot_0.gcode", "robot_1.gcode", "robot_2.gcode"], sorted(want[frame])
+    d = Daemon(path=os.path.join(os.path.dirname(BIN), "medialpartd"))
+    try:
+        for frame in ("cell", "robot"):
+            status, ctype, body = post_part(d.http, mesh, "layer_height=0.3&team=3&gcode=1&gcode_frame=" + frame)
+            assert status == 200 and ctype == "application/zip", (status, ctype, body[:300])
+            z = zipfile.ZipFile(io.BytesIO(body))
+            assert z.testzip() is None
+            got = {n: z.read(n).decode() for n in z.namelist() if n.endswith(".gcode")}
+            assert got == want[frame], (frame, sorted(got), [len(v) for v in got.values()])
+            plan = json.loads(z.read("plan.json"))
+            g = plan["summary"]["gcode"]
+            assert g["robots"] == 3 and g["frame"] == frame and g["bytes"] == sum(len(v) for v in got.values()), g
+            assert len(plan["layers"]) == 3 and all("result" in l for l in plan["layers"]), plan["layers"][0].keys()
+            out = os.path.join(TMP, "wire_tcp_%s" % frame)
+            with Client.tcp(port=d.tcp, timeout=300) as c:
+                layers, summary = c.partition_mesh(mesh, gcode_dir=out, layer_height=0.3, team=3, gcode_frame=frame)
+            assert files_of(out) == want[frame], (frame, sorted(files_of(out)))
+            assert summary["gcode"] == g, (summary["gcode"], g)
+        out = os.path.join(TMP, "wire_http_client")
+        with Client.http(base="http://127.0.0.1:%d" % d.http, timeout=300) as c:
+            c.partition_mesh(mesh, gcode_dir=out, layer_height=0.3, team=3)
+        assert files_of(out) == want["cell"], sorted(files_of(out))
+        for query, status, code, words in (
+                ("layer_height=0.5&gcode=1", 400, "invalid_parameter", "0.32 mm"),
+                ("layer_height=0.3&gcode=2", 400, "invalid_request", "gcode: expected true or false"),
+                ("layer_height=0.3&gcode=1&gcode_frame=tool", 400, "invalid_request", "gcode_frame")):
+            st, ctype, body = post_part(d.http, mesh, query)
+            e = json.loads(body)["error"]
+            assert st == status and e["code"] == code and words in e["message"], (query, st, e)
+    finally:
+        d.stop()
+    d = Daemon("--max-gcode-bytes", "65536", path=os.path.join(os.path.dirname(BIN), "medialpartd"))
+    try:
+        st, ctype, body = post_part(d.http, mesh, "layer_height=0.3&team=3&gcode=1")
+        e = json.loads(body)["error"]
+        assert st == 413 and e["code"] == "too_large" and "max_gcode_bytes" in e["message"], (st, e)
+        try:
+            with Client.tcp(port=d.tcp, timeout=300) as c:
+                c.partition_mesh(mesh, gcode_dir=os.path.join(TMP, "wire_none"), layer_height=0.3, team=3)
+            raise AssertionError("no error for programs past max_gcode_bytes")
+        except MedialpartError as x:
+            assert x.code == "too_large" and "65536" in str(x), x
+        assert not os.path.exists(os.path.join(TMP, "wire_none")), "files written for no programs"
+    finally:
+        d.stop()
 
 
 print("gcode: %d passed, %d failed" % (passed, failed))

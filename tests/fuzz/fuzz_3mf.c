@@ -1,6 +1,6 @@
 /*
  * fuzz_3mf.c - libFuzzer target: a 3MF package (zip, XML) read by
- * core/zip.c and core/mesh_3mf.c under small budgets, and when it reads,
+ * core/unzip.c and core/mesh_3mf.c under small budgets, and when it reads,
  * cut at mid-height.
  */
 #include <stdint.h>

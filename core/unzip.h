@@ -1,6 +1,6 @@
 /*
- * zip.h - one entry of a zip archive read in place, inflated as a stream
- * (core zip; internal to the core: the 3MF reader's).
+ * unzip.h - one entry of a zip archive read in place, inflated as a stream
+ * (core unzip; internal to the core: the 3MF reader's).
  *
  * The archive is a borrowed view of the whole file.  Entries are found
  * through the central directory (the end record in the last 64 KiB); an
@@ -12,8 +12,8 @@
  * crossed, whatever the entry's header claims).  zlib allocates through
  * the core's malloc (so that allocation-failure injection reaches it).
  */
-#ifndef MP_ZIP_H
-#define MP_ZIP_H
+#ifndef MP_UNZIP_H
+#define MP_UNZIP_H
 
 #include <stddef.h>
 

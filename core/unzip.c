@@ -1,5 +1,5 @@
 /*
- * zip.c - zip entries found and inflated in place (zip.h).
+ * unzip.c - zip entries found and inflated in place (unzip.h).
  *
  * The layout is PKWARE's APPNOTE: an end-of-central-directory record
  * (22 bytes and a comment of up to 64 KiB) at the end points to the
@@ -8,7 +8,7 @@
  * (its own name and extra field).  Zip64 and encrypted entries are
  * refused with their name.
  */
-#include "zip.h"
+#include "unzip.h"
 
 #include <stdint.h>
 #include <stdlib.h>
