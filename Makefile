@@ -49,9 +49,9 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lglpk -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 
-CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest unzip mesh_3mf mesh gcode
-CORE_CXX := geom_voronoi geom_mesh geom_clip
-PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident archive
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest unzip mesh_3mf mesh gcode solids
+CORE_CXX := geom_voronoi geom_mesh geom_clip geom_solid
+PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident archive threemf
 PLAN_C := bases plan
 SERVER_C := log config budget queue pool metrics srv addr auth proxy conn listener parser tcp httpparse query http mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
@@ -170,7 +170,7 @@ $(SHLIB): $(CORE_OBJS) core/medialpart.map
 
 $(CLI): $(CLI_OBJS) $(PLAN_OBJS) $(BUILD)/libmedialpart-client.a $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)
-	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -ljansson $(LDLIBS)
+	$(CXX) $(SAN_LD) $(SAN_CXX) -o $@ $^ -ljansson -lzip $(LDLIBS)
 
 $(DAEMON): $(SERVER_OBJS) $(PLAN_OBJS) $(PROTO_LIB) $(BUILD)/libmedialpart.a
 	@mkdir -p $(@D)

@@ -4,9 +4,9 @@
  * Everything CGAL does for medialpart goes through these functions: the
  * Delaunay/Voronoi diagram of a point set (geom_voronoi.cpp) - the
  * boundary samples for the medial axis and the faces' points for the
- * cells - and reading and slicing meshes (geom_mesh.cpp); Clipper
- * (geom_clip.cpp) intersects and unites polygons on an integer grid for
- * the exact cells.  Only plain C
+ * cells - reading and slicing meshes (geom_mesh.cpp), and triangulating
+ * polygons (geom_solid.cpp); Clipper (geom_clip.cpp) intersects and
+ * unites polygons on an integer grid for the exact cells.  Only plain C
  * types cross: no CGAL or
  * std:: type, no exception.  Every function returns 0 on success or a
  * negative MP_GEOM_* code, with a message copied into the caller's buffer.
@@ -128,6 +128,16 @@ int mp_geom_boolean(const mp_geom_polys *a, const mp_geom_polys *b, int op, mp_g
  * when the offset swallows them). */
 int mp_geom_offset(const mp_geom_polys *in, double delta, mp_geom_polys *out, char *msg,
                    size_t msglen) MP_GEOM_NOEXCEPT;
+
+/* Triangles covering a polygon with holes (geom_solid.cpp): nrings rings
+ * of ring_len[r] points each, back to back in xy (2 doubles a point, not
+ * closed), the faces inside an odd number of them, by CGAL's constrained
+ * Delaunay triangulation.  *vxy holds 2 * *nv doubles: the input points
+ * in order (a repeated point once), then any where rings cross; *tri 3 *
+ * *nt indices, counter-clockwise; *edge 2 * *ne indices, the boundary's
+ * edges (between a face inside and one outside), the inside on the left. */
+int mp_geom_triangulate(const double *xy, const size_t *ring_len, size_t nrings, double **vxy, size_t *nv, size_t **tri,
+                        size_t *nt, size_t **edge, size_t *ne, char *msg, size_t msglen) MP_GEOM_NOEXCEPT;
 
 #ifdef __cplusplus
 }

@@ -698,6 +698,26 @@ int mp_gcode_team(const mp_result *r, const mp_gcode_opts *o, size_t team, const
 int mp_gcode_header(const mp_params *p, size_t robot, const mp_pt *base, const mp_gcode_opts *o, char **out,
                     mp_error *err);
 
+/* A robot's cells as a solid: a triangle mesh (xyz 3 doubles a vertex,
+ * tri 3 indices a triangle, counter-clockwise seen from outside) of closed
+ * prisms. */
+typedef struct mp_solid {
+    size_t robot;
+    double *xyz;
+    size_t nv;
+    size_t *tri;
+    size_t nt;
+} mp_solid;
+
+/* The solids of the robots K < team that have a cell: their cells and
+ * islands of layer k (layers[k]; NULL: none) extruded from z0[k] to
+ * z1[k], each polygon a closed prism (its faces by a constrained Delaunay
+ * triangulation).  *out has *count solids in robot order, freed with
+ * mp_solids_free.  MP_OK, MP_ENOMEM or MP_EGEOM. */
+int mp_solids(const mp_result *const *layers, const double *z0, const double *z1, size_t n, size_t team, mp_solid **out,
+              size_t *count, mp_error *err);
+void mp_solids_free(mp_solid *s, size_t count);
+
 #ifdef __cplusplus
 }
 #endif

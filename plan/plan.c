@@ -24,6 +24,7 @@
 #include "request.h"
 #include "result.h"
 #include "team.h"
+#include "threemf.h"
 
 enum { COUNT, PASS1, EVAL, PASS2, FOLLOW, GCODE, DONE };
 
@@ -859,6 +860,32 @@ const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot)
 size_t mp_plan_gcode_bytes(const mp_plan *p)
 {
     return p->gcode_code == MP_OK ? p->gcode_bytes : 0;
+}
+
+/* --- the cells as solids --------------------------------------------- */
+
+int mp_plan_3mf(const mp_plan *p, unsigned char **out, size_t *len, mp_error *err)
+{
+    const mp_result **r = malloc(sizeof *r * (p->n ? p->n : 1));
+    double *z0 = malloc(sizeof *z0 * (p->n ? p->n : 1)), *z1 = malloc(sizeof *z1 * (p->n ? p->n : 1));
+    if (!r || !z0 || !z1) {
+        free(r), free(z0), free(z1);
+        return mp_error_set(err, MP_ENOMEM, "out of memory writing the 3MF");
+    }
+    for (size_t k = 0; k < p->n; k++) {
+        double z = p->L[k].l.z, below = k ? (z - p->L[k - 1].l.z) / 2 : 0, above = k + 1 < p->n ? (p->L[k + 1].l.z - z) / 2 : 0;
+        if (!k) below = p->n > 1 ? above : p->o.params.robot.height / 2;
+        if (k + 1 == p->n) above = p->n > 1 ? below : p->o.params.robot.height / 2;
+        r[k] = has_result(&p->L[k]) ? p->L[k].r : NULL, z0[k] = z - below, z1[k] = z + above;
+    }
+    int team = mp_plan_team(p);
+    mp_solid *s = NULL;
+    size_t ns = 0;
+    int rc = mp_solids(r, z0, z1, p->n, team > 0 ? (size_t)team : 1, &s, &ns, err);
+    if (rc == MP_OK) rc = mp_proto_3mf(s, ns, (char **)out, len, err);
+    mp_solids_free(s, ns);
+    free(r), free(z0), free(z1);
+    return rc;
 }
 
 /* --- the plan made --------------------------------------------------- */

@@ -166,6 +166,14 @@ const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot);
  * max_gcode_bytes bounds). */
 size_t mp_plan_gcode_bytes(const mp_plan *p);
 
+/* The robots' cells as solids (mp_solids) in a 3MF package (proto
+ * threemf.h, an object "robot K" per robot): layer k's cells extruded
+ * over its slab, from halfway to the layer below to halfway to the one
+ * above (the first and last as thick as their neighbour's gap; a lone
+ * layer robot.height), so the objects stack into the part.  Into *out
+ * (malloc'd, *len bytes): MP_OK, MP_ENOMEM, MP_EGEOM or MP_EINTERNAL. */
+int mp_plan_3mf(const mp_plan *p, unsigned char **out, size_t *len, mp_error *err);
+
 /* The figures of part.svg's team panel. */
 typedef struct mp_plan_figures {
     int team, recommended, most; /* the team, the rule's, the curve's length */

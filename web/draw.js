@@ -264,3 +264,40 @@ export function geojson(result) {
     properties: { kind: "selected_vertex", order: k, radius: s.r, degree: s.degree } }));
   return { type: "FeatureCollection", properties: { robots: result.robots }, features };
 }
+
+// A layer program's extruding moves (Marlin: G90 absolute XY, M83 relative
+// E; "; ORIGIN = x, y" puts a robot-frame program back in the cell's frame)
+// as polylines, one per run of extrusion.
+export function toolpathRuns(text) {
+  const runs = [];
+  let x = 0, y = 0, ox = 0, oy = 0, cur = null;
+  for (const line of text.split("\n")) {
+    const o = /^; ORIGIN = (-?[\d.]+), (-?[\d.]+)/.exec(line);
+    if (o) { ox = Number(o[1]); oy = Number(o[2]); continue; }
+    if (!/^G[01] /.test(line)) continue;
+    const word = (c) => { const m = new RegExp(" " + c + "(-?[\\d.]+)").exec(line); return m ? Number(m[1]) : null; };
+    const nx = word("X"), ny = word("Y"), e = word("E");
+    const to = [nx === null ? x : nx + ox, ny === null ? y : ny + oy];
+    if (e !== null && e > 0 && (to[0] !== x || to[1] !== y)) {
+      if (!cur) { cur = [[x, y]]; runs.push(cur); }
+      cur.push(to);
+    } else if (to[0] !== x || to[1] !== y) cur = null;
+    [x, y] = to;
+  }
+  return runs;
+}
+
+// Each robot's toolpaths (programs: robot id -> its layer's G-code) over the
+// partition drawn in svg, a thin line in the robot's colour, darker.
+export function drawToolpaths(svg, programs, line) {
+  const g = svg.querySelector("g");
+  if (!g || !programs) return;
+  const paths = el("g", { class: "toolpaths" }, g);
+  for (const [id, text] of Object.entries(programs)) {
+    const d = toolpathRuns(text).map((r) => "M" + r.map((p) => `${p[0]},${p[1]}`).join("L")).join("");
+    if (!d) continue;
+    const p = el("path", { class: "toolpath", d, fill: "none", stroke: `hsl(${(id * 137.508) % 360}, 62%, 32%)`,
+      "stroke-width": line || 0.4, "data-robot": id }, paths);
+    el("title", {}, p).textContent = `robot ${id}'s toolpath`;
+  }
+}

@@ -1,11 +1,12 @@
 // main.js - the page's controls: read the inputs, run a layer or a part,
 // show what arrives, offer the downloads.
 import { ApiError, partitionLayer, partitionMesh, setToken, version } from "./api.js";
-import { drawCurve, drawGantt, drawMakespan, drawPart, drawPartition, geojson, layerGeometry, partRobotTable,
-  robotTable } from "./draw.js";
+import { drawCurve, drawGantt, drawMakespan, drawPart, drawPartition, drawToolpaths, geojson, layerGeometry,
+  partRobotTable, robotTable } from "./draw.js";
 
 const $ = (id) => document.getElementById(id);
-const state = { layer: null, layerName: "layer", mesh: null, result: null, rows: [], results: [] };
+const state = { layer: null, layerName: "layer", mesh: null, result: null, rows: [], results: [],
+  programs: {}, gcodeLayers: [] }; /* programs: robot id -> its whole file; gcodeLayers[k]: robot id -> layer k's */
 
 function status(text, isError) {
   $("status").textContent = text;
@@ -66,7 +67,10 @@ function clearPart() {
   state.rows = [];
   state.results = [];
   state.summary = null;
+  state.programs = {};
+  state.gcodeLayers = [];
   $("dl-summary").disabled = true;
+  $("dl-gcode").disabled = true;
   $("team-line").textContent = "";
   for (const id of ["makespan", "part-plot"]) $(id).replaceChildren();
   $("part-robots").replaceChildren();
@@ -96,6 +100,14 @@ function showRow(k) {
   $("z-label").textContent = row ? `z = ${row.z.toFixed(3)} mm: ${row.error ? row.error.code : (row.robots || 0) + " robots"}` : "";
   drawPart($("part-plot"), state.rows, k);
   if (res) show(res, null);
+  if (res && $("show-paths").checked) drawToolpaths($("view"), state.gcodeLayers[k], res.params.robot.line);
+}
+
+// A piece of a robot's program: its head (no layer) or a layer's.
+function keepProgram(e) {
+  state.programs[e.robot] = (state.programs[e.robot] || "") + e.text;
+  if (e.layer === undefined) return;
+  (state.gcodeLayers[e.layer] = state.gcodeLayers[e.layer] || {})[e.robot] = e.text;
 }
 
 async function runMesh() {
@@ -107,6 +119,7 @@ async function runMesh() {
   if (Number($("scale").value) !== 1) q.scale = Number($("scale").value);
   if (Number($("rotate").value)) q.rotate = Number($("rotate").value);
   if ($("center").checked) q.center = true;
+  if ($("with-gcode").checked) q.gcode = 1;
   let total = 0, done = 0;
   await partitionMesh(state.mesh, q, (e) => {
     if (e.event === "accepted") {
@@ -121,10 +134,13 @@ async function runMesh() {
       done++;
       $("progress").value = done / Math.max(total, 1);
       status(`layer ${done} / ${total}`);
+    } else if (e.event === "gcode") {
+      keepProgram(e);
     } else if (e.event === "summary") {
       state.rows = e.summary.layers;
       state.summary = e.summary;
       $("dl-summary").disabled = false;
+      $("dl-gcode").disabled = !Object.keys(state.programs).length;
       showPart(e.summary);
       const s = $("z-slider");
       s.max = String(state.rows.length - 1);
@@ -132,8 +148,9 @@ async function runMesh() {
       s.value = String(Math.max(first, 0));
       showRow(Number(s.value));
       const f = e.summary.failed_layers;
-      status(e.summary.plan === "none" ? e.summary.team.line : `done: ${state.rows.length} layers, robots up to ` +
-        `${e.summary.robots_max} (median ${e.summary.robots_median})` + (f ? `; ${f} failed` : ""), f > 0);
+      const g = e.summary.gcode, none = g && g.code ? `; no programs: ${g.code}: ${g.message}` : "";
+      status((e.summary.plan === "none" ? e.summary.team.line : `done: ${state.rows.length} layers, robots up to ` +
+        `${e.summary.robots_max} (median ${e.summary.robots_median})` + (f ? `; ${f} failed` : "")) + none, f > 0 || !!none);
     }
   });
 }
@@ -188,8 +205,11 @@ function save(name, type, text) {
 $("layer-file").addEventListener("change", (e) => e.target.files[0] && readLayer(e.target.files[0]));
 $("mesh-file").addEventListener("change", (e) => e.target.files[0] && readMesh(e.target.files[0]));
 $("run").addEventListener("click", run);
-for (const id of ["show-mat", "show-disks"])
-  $(id).addEventListener("change", () => state.result && drawPartition($("view"), state.result, layerGeometry(state.layer), opts()));
+for (const id of ["show-mat", "show-disks", "show-paths"])
+  $(id).addEventListener("change", () => {
+    if (state.mesh && state.rows.length) showRow(Number($("z-slider").value));
+    else if (state.result) drawPartition($("view"), state.result, layerGeometry(state.layer), opts());
+  });
 $("z-slider").addEventListener("input", (e) => showRow(Number(e.target.value)));
 $("save-token").addEventListener("click", () => {
   setToken($("token").value);
@@ -202,6 +222,9 @@ $("dl-json").addEventListener("click", () => {
 });
 $("dl-summary").addEventListener("click", () =>
   save(state.layerName + ".summary.json", "application/json", JSON.stringify(state.summary, null, 1)));
+$("dl-gcode").addEventListener("click", () => {
+  for (const [id, text] of Object.entries(state.programs)) save(`robot_${id}.gcode`, "text/x-gcode", text);
+});
 $("dl-svg").addEventListener("click", () => save(state.layerName + ".svg", "image/svg+xml", state.result.svg || ""));
 $("dl-geojson").addEventListener("click", () =>
   save(state.layerName + ".geojson", "application/geo+json", JSON.stringify(geojson(state.result))));

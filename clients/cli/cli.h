@@ -39,6 +39,7 @@ typedef struct cli {
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     const char *gcode, *gcode_start, *gcode_end; /* --gcode DIR, its templates */
     const char *csv;       /* part --csv FILE */
+    const char *solids;    /* part --3mf FILE: the cells as solids, an object per robot */
     int gcode_robot_frame; /* --gcode-frame robot */
     mp_params p;
 } cli;
@@ -66,6 +67,8 @@ void cli_layer_name(const char *file, char *name, size_t n);
 int cli_write_geojson(const char *path, const mp_result *r);
 /* Writes text (or, text NULL, the SVG of r) to path via a temporary file. */
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text);
+/* len bytes of data as path, atomically (path.tmpPID renamed): 0 or -1. */
+int cli_write_bytes(const char *path, const void *data, size_t len);
 /* Warns on stderr when alpha is within CLI_STEP_WARN of a step of the
  * robot count; with --alpha-curve prints the curve on stdout. */
 void cli_curve(const cli *c, const mp_result *r);

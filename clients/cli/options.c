@@ -46,11 +46,14 @@ static const char usage_head[] =
     "      --gcode DIR        write each robot's program, DIR/robot_K.gcode (Marlin: G90, M83; a '; SYNC layer L'\n"
     "                         barrier per layer, the schedule's waits as G4 dwells at the robot's park)\n"
     "      --gcode-start FILE, --gcode-end FILE  text put at the start (after the header) and the end of each\n"
-    "      --csv FILE         part: the plan as CSV, a row per layer and robot: area, toolpath, time, and when\n"
-    "                         it starts and ends printing from the part's start\n"
+    "                         program\n"
     "      --gcode-frame F    cell (default: the cell's coordinates) or robot (each robot's base at 0, 0)\n"
     "                         (the beads are robot.height high: part's --layer-height when a line prints\n"
     "                         it; more than 0.8 x robot.line is refused with --gcode)\n"
+    "      --csv FILE         part: the plan as CSV, a row per layer and robot: area, toolpath, time, and when\n"
+    "                         it starts and ends printing from the part's start\n"
+    "      --3mf FILE         part: the cells as solids, an object 'robot K' per robot (3MF), each layer's\n"
+    "                         cells over its slab: a slicer shows who prints what\n"
     "      --bases FILE       pin the robots: robot k stands at point k of FILE (JSON [[x, y], ...] or lines\n"
     "                         \"x y\"), its site is the boundary point nearest to it, it prints within reach\n"
     "      --max-work W       refuse (too_large) a layer whose placement needs more than W face\n"
@@ -392,7 +395,7 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
 enum {
     OPT_SVG = 256, OPT_GEOJSON, OPT_BASES, OPT_MAX_WORK, OPT_ALPHA_CURVE, OPT_SERVER, OPT_TOKEN, OPT_SERVER_TIMEOUT, OPT_ROBOT,
     OPT_Z, OPT_ROTATE, OPT_ROTATE_X, OPT_ROTATE_Y, OPT_JOBS, OPT_COHERENT, OPT_NO_COHERENT, OPT_GCODE, OPT_GCODE_START,
-    OPT_GCODE_END, OPT_GCODE_FRAME, OPT_CSV,
+    OPT_GCODE_END, OPT_GCODE_FRAME, OPT_CSV, OPT_3MF,
     OPT_PARAM = 512,
     OPT_MEMBER = 1024
 };
@@ -406,7 +409,7 @@ static const struct option fixed[] = {
     {"z", 1, 0, OPT_Z},               {"rotate", 1, 0, OPT_ROTATE},  {"rotate-x", 1, 0, OPT_ROTATE_X},
     {"rotate-y", 1, 0, OPT_ROTATE_Y}, {"jobs", 1, 0, OPT_JOBS},      {"coherent", 0, 0, OPT_COHERENT},
     {"no-coherent", 0, 0, OPT_NO_COHERENT}, {"gcode", 1, 0, OPT_GCODE}, {"gcode-start", 1, 0, OPT_GCODE_START},
-    {"gcode-end", 1, 0, OPT_GCODE_END},  {"gcode-frame", 1, 0, OPT_GCODE_FRAME}, {"csv", 1, 0, OPT_CSV}};
+    {"gcode-end", 1, 0, OPT_GCODE_END},  {"gcode-frame", 1, 0, OPT_GCODE_FRAME}, {"csv", 1, 0, OPT_CSV}, {"3mf", 1, 0, OPT_3MF}};
 #define NFIXED (sizeof fixed / sizeof *fixed)
 
 /* The option table: the fixed options, then one per row of the two
@@ -494,6 +497,7 @@ int cli_parse(int argc, char **argv, cli *c, int many)
         case OPT_SVG: c->svg = optarg; break;
         case OPT_GCODE: c->gcode = optarg; break;
         case OPT_CSV: c->csv = optarg; break;
+        case OPT_3MF: c->solids = optarg; break;
         case OPT_GCODE_START: c->gcode_start = optarg; break;
         case OPT_GCODE_END: c->gcode_end = optarg; break;
         case OPT_GCODE_FRAME:

@@ -140,6 +140,20 @@ int cli_write_geojson(const char *path, const mp_result *r)
     return rc;
 }
 
+int cli_write_bytes(const char *path, const void *data, size_t len)
+{
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    if (!f) return -1;
+    int bad = fwrite(data, 1, len, f) != len;
+    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
 {
     char tmp[4096];

@@ -587,6 +587,18 @@ static int write_csv(const char *path, const mp_plan *p, const job *jobs, size_t
     return bad;
 }
 
+/* --3mf FILE: the cells as solids (plan.h).  0 or the exit status. */
+static int write_3mf(const char *path, const mp_plan *p)
+{
+    unsigned char *bytes;
+    size_t len;
+    mp_error err;
+    if (mp_plan_3mf(p, &bytes, &len, &err) != MP_OK) return cli_fail(err.code, "--3mf: %s", err.msg);
+    int bad = cli_write_bytes(path, bytes, len);
+    free(bytes);
+    return bad ? cli_fail(MP_EFILE, "cannot write '%s'", path) : 0;
+}
+
 static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, double read_ms)
 {
     mp_error err;
@@ -615,6 +627,7 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
         if (c->geojson && write_geojson(c->geojson, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
         if (!rc && c->gcode) rc = cli_gcode_part(c, p);
         if (!rc && c->csv && write_csv(c->csv, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->csv);
+        if (!rc && c->solids) rc = write_3mf(c->solids, p);
     }
     mp_plan_free(p);
     return rc;

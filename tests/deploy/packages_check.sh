@@ -19,7 +19,7 @@ for tool in chromium chromedriver wrk haproxy mbpoll curl valgrind gpx prusa-sli
   check "$tool" "$(readlink -f "$path")"
 done
 for h in CGAL/version.h jansson.h cmocka.h modbus/modbus.h event2/event.h polyclipping/clipper.hpp \
-         zlib.h glpk.h; do
+         zlib.h glpk.h zip.h; do
   check "header $h" "/usr/include/$h"
 done
 for m in shapely scipy selenium pymodbus yaml serial; do

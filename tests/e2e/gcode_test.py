@@ -13,6 +13,8 @@ and checked:
 - gpx (Debian's G-code reader) reads every file without a warning;
 - the same input gives the same files; a layer height over 0.8 x the line
   is refused with the limit named;
+- --3mf writes an object per robot, closed, whose volume is its cells'
+  area times their slabs, and PrusaSlicer reads it as manifold;
 - the daemon gives the same programs, byte for byte, as a zip over HTTP
   (POST /v1/parts?gcode=1) and as gcode events over TCP, written to files
   by the Python client; its limits and refusals name what was wrong.
@@ -319,6 +321,67 @@ def neighbours_beads_overlap_at_their_seam():
             edge = min(m.distance(outline) for m in moves)
             assert abs(near - (line - ov) / 2) < 0.01, (ov, ra, near)
             assert abs(edge - line / 2) < 0.01, (ov, ra, edge)
+
+
+def solids_of(path):
+    """A 3MF's objects read here (zipfile, ElementTree): name -> (volume,
+    edges used once or not twice in opposite directions)."""
+    import collections, xml.etree.ElementTree as ET, zipfile
+    ns = {"m": "http://schemas.microsoft.com/3dmanufacturing/core/2015/02"}
+    root = ET.fromstring(zipfile.ZipFile(path).read("3D/3dmodel.model"))
+    assert root.get("unit") in (None, "millimeter"), root.get("unit")
+    out = {}
+    for o in root.findall(".//m:object", ns):
+        v = [tuple(float(a.get(c)) for c in "xyz") for a in o.findall(".//m:vertex", ns)]
+        t = [tuple(int(a.get(k)) for k in ("v1", "v2", "v3")) for a in o.findall(".//m:triangle", ns)]
+        vol, edges = 0.0, collections.Counter()
+        for a, b, c in t:
+            (ax, ay, az), (bx, by, bz), (cx, cy, cz) = v[a], v[b], v[c]
+            vol += (ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)) / 6
+            edges.update(((a, b), (b, c), (c, a)))
+        open_edges = sum(1 for (a, b), k in edges.items() if edges.get((b, a), 0) != k)
+        out[o.get("name")] = (vol, open_edges)
+    return out
+
+
+@test
+def the_cells_as_solids_in_a_3mf():
+    """part --3mf: an object "robot K" per robot, every prism closed, each
+    object's volume its cells' area times the layers' slabs (2 mm);
+    PrusaSlicer reads the file, each object manifold; the same plan gives
+    the same bytes; cut again by the core's own 3MF reader, every layer's
+    section has the area it had."""
+    mesh = os.path.join(HERE, "..", "..", "examples", "bracket.off")
+    out, path = os.path.join(TMP, "solid_out"), os.path.join(TMP, "bracket.3mf")
+    rc, _, err = run("part", mesh, "-q", "-o", out, "--layer-height", "2", "--3mf", path)
+    assert rc == 0, err[-400:]
+    s = json.load(open(os.path.join(out, "summary.json")))
+    want = {}
+    for row in s["layers"]:
+        if row.get("file"):
+            for c in json.load(open(row["file"]))["cells"]:
+                want["robot %d" % c["robot"]] = want.get("robot %d" % c["robot"], 0) + c["area"] * 2
+    got = solids_of(path)
+    assert sorted(got) == sorted(want) and len(got) == s["team"]["size"], (sorted(got), sorted(want))
+    for name, (vol, open_edges) in got.items():
+        assert open_edges == 0, (name, open_edges)
+        assert abs(vol - want[name]) < 1e-4 * want[name], (name, vol, want[name])
+    p = subprocess.run(["prusa-slicer", "--info", path], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-400:]
+    assert p.stdout.count("manifold = yes") == len(got) and "manifold = no" not in p.stdout, p.stdout[-600:]
+    vols = sorted(float(x) for x in re.findall(r"^volume = ([\d.]+)", p.stdout, re.M))
+    assert all(abs(a - b) < 1e-3 * b for a, b in zip(vols, sorted(want.values()))), (vols, sorted(want.values()))
+    again = os.path.join(TMP, "bracket_again.3mf")
+    rc, _, err = run("part", mesh, "-q", "-o", out + "_again", "--layer-height", "2", "--3mf", again)
+    assert rc == 0 and open(path, "rb").read() == open(again, "rb").read(), "the same plan, another 3MF"
+    rc, table, err = run("part", path, "-q", "-o", os.path.join(TMP, "solid_read"), "--layer-height", "2")  # the core's reader
+    assert rc == 0, err[-400:]
+    back = json.load(open(os.path.join(TMP, "solid_read", "summary.json")))
+    assert back["source"].endswith("bracket.3mf") and len(back["layers"]) == len(s["layers"]), (back["source"], len(back["layers"]))
+    for a, b in zip(back["layers"], s["layers"]):  # the solids stack into the part: each section's area again
+        assert abs(a["area"] - b["area"]) < 1e-3 * max(b["area"], 1), (a["z"], a["area"], b["area"])
+    rc, _, err = run("part", mesh, "-q", "-o", out, "--layer-height", "2", "--3mf", os.path.join(TMP, "no", "such", "x.3mf"))
+    assert rc == 2 and "cannot write" in err and "x.3mf" in err, (rc, err[-300:])
 
 
 def files_of(d):

@@ -181,6 +181,34 @@ def a_whole_part_with_a_z_slider():
     B.save_screenshot(os.path.join(SHOTS, "web-part.png"))
 
 
+@test
+def the_programs_on_the_page():
+    """With "programs" ticked, the page asks for the G-code: every robot's
+    file as the CLI writes it, byte for byte, and each robot's toolpaths
+    drawn on the layer view."""
+    stl = os.path.join(T, "box_gcode.stl")
+    box_stl(stl)
+    d = os.path.join(T, "box_gcode")
+    cli("part", stl, "-q", "-o", os.path.join(T, "box_gcode_out"), "--layer-height", "0.3", "--gcode", d)
+    want = {int(f[6:-6]): open(os.path.join(d, f)).read() for f in os.listdir(d)}
+    B.get(URL)
+    B.find_element(By.ID, "layer-height").clear()
+    B.find_element(By.ID, "layer-height").send_keys("0.3")
+    B.find_element(By.ID, "with-gcode").click()
+    assert run_file(B, "mesh-file", stl) == "done", B.find_element(By.ID, "status").text
+    got = {int(k): v for k, v in B.execute_script("return window.medialpartState.programs").items()}
+    assert got == want, (sorted(got), sorted(want), [len(v) for v in got.values()], [len(v) for v in want.values()])
+    assert B.find_element(By.ID, "dl-gcode").is_enabled()
+    res = B.execute_script("return window.medialpartState.results[Number(document.getElementById('z-slider').value)]")
+    paths = B.find_elements(By.CSS_SELECTOR, "svg#view path.toolpath")
+    assert len(paths) == len(res["cells"]) >= 1, (len(paths), len(res["cells"]))
+    assert sorted(int(p.get_attribute("data-robot")) for p in paths) == sorted(c["robot"] for c in res["cells"])
+    assert all(len(p.get_attribute("d")) > 100 for p in paths), [len(p.get_attribute("d")) for p in paths]
+    B.save_screenshot(os.path.join(SHOTS, "web-gcode.png"))
+    B.find_element(By.ID, "show-paths").click()  # off: the view without them
+    assert not B.find_elements(By.CSS_SELECTOR, "svg#view path.toolpath")
+
+
 def plan_of(summary):
     """A summary as every front end must give it: all but timings, paths and
     the source's name (a file here, the mesh's format in a daemon's)."""

@@ -274,6 +274,38 @@ static int run_here(void *user, mp_plan *p, mp_plan_task *t, size_t n)
     return 0;
 }
 
+/* With "gcode": every robot's program (the plan's GCODE stage: the core's
+ * writer), then the 3MF of the cells (lib3mf, CGAL's triangulation) in
+ * hex.  MP_OK or MP_ENOMEM. */
+static int programs_and_solids(const mp_plan *p, char **text)
+{
+    const char *why;
+    int rc = mp_plan_gcode_status(p, &why);
+    if (rc != MP_OK) return rc;
+    for (size_t id = 0; rc == MP_OK && id < mp_plan_gcode_team(p); id++) {
+        char *head;
+        mp_error e;
+        rc = mp_plan_gcode_head(p, id, &head, &e);
+        if (rc == MP_OK && append(text, head)) rc = MP_ENOMEM;
+        for (size_t k = 0; rc == MP_OK && k < mp_plan_count(p); k++) {
+            const char *g = mp_plan_gcode(p, k, id);
+            char *copy = g ? malloc(strlen(g) + 1) : NULL;
+            if (g && copy) memcpy(copy, g, strlen(g) + 1);
+            if (g && append(text, copy)) rc = MP_ENOMEM;
+        }
+    }
+    unsigned char *bytes = NULL;
+    size_t len = 0;
+    mp_error e;
+    if (rc == MP_OK) rc = mp_plan_3mf(p, &bytes, &len, &e);
+
+    char *hex = rc == MP_OK ? malloc(2 * len + 1) : NULL;
+    for (size_t k = 0; hex && k < len; k++) snprintf(hex + 2 * k, 3, "%02x", bytes[k]);
+    if (rc == MP_OK && append(text, hex)) rc = MP_ENOMEM;
+    free(bytes);
+    return rc;
+}
+
 /* A sliced mesh request planned (plan.h): its layers' results and the
  * summary as text, or MP_ENOMEM when memory ran out anywhere (the plan,
  * a layer's partition, the text). */
@@ -281,7 +313,7 @@ static int planned(mp_proto_request *req, const char *id, char **text, mp_error 
 {
     mp_plan_layer *rows = mp_plan_part_layers(req);
     if (!rows) return mp_error_set(err, MP_ENOMEM, "out of memory");
-    mp_plan_options o = {req->params, req->team, 1};
+    mp_plan_options o = {req->params, req->team, 1, req->gcode, req->gcode_robot_frame, 0};
     mp_plan *p = mp_plan_create(rows, req->part->nrows, &o, err);
     free(rows);
     if (!p) return err->code;
@@ -298,6 +330,7 @@ static int planned(mp_proto_request *req, const char *id, char **text, mp_error 
     }
     json_t *sum = rc == MP_OK ? mp_plan_summary(p) : NULL;
     if (rc == MP_OK && (!sum || append(text, mp_proto_dump(sum)))) rc = MP_ENOMEM;
+    if (rc == MP_OK && req->gcode) rc = programs_and_solids(p, text);
     (void)id;
     json_decref(sum);
     mp_plan_free(p);
@@ -439,6 +472,19 @@ static void a_whole_part(void **state)
           "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
 }
 
+/* The same box's programs (two robots standing on their bases, the
+ * schedule with a clearance, each layer's G-code) and its cells as a 3MF:
+ * the G-code writer, the toolpaths, CGAL's triangulation, lib3mf. */
+static void programs_and_a_3mf(void **state)
+{
+    (void)state;
+    sweep("a mesh's programs and its 3MF",
+          "{\"layer_height\":0.3,\"z\":[0.5,2.5],\"gcode\":true,\"team\":2,\"robot\":{\"clearance\":10,\"base_spacing\":20,"
+          "\"standoff\":20},\"params\":{\"samples\":120,\"population\":4,\"generations\":2}}\n"
+          "OFF\n8 12 0\n0 0 0\n40 0 0\n0 20 0\n40 20 0\n0 0 3\n40 0 3\n0 20 3\n40 20 3\n"
+          "3 0 2 3\n3 0 3 1\n3 4 5 7\n3 4 7 6\n3 0 1 5\n3 0 5 4\n3 2 6 7\n3 2 7 3\n3 0 4 6\n3 0 6 2\n3 1 3 7\n3 1 7 5\n");
+}
+
 /* Meshes repaired as they are cut (repair.h): a box with a triangle
  * missing (a gap closed) and two boxes that overlap (crossing rings
  * united). */
@@ -522,6 +568,7 @@ int main(void)
         cmocka_unit_test(a_whole_part_in_3mf),
         cmocka_unit_test(robot_ids_after_a_permutation),
         cmocka_unit_test(repaired_parts),
+        cmocka_unit_test(programs_and_a_3mf),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
