@@ -61,6 +61,44 @@ static void put(text *t, const char *fmt, ...)
     }
 }
 
+/* Appends the n bytes of b (the moves' fast path: no format to parse). */
+static void put_bytes(text *t, const char *b, size_t n)
+{
+    if (t->bad) return;
+    if (t->n + n >= t->cap) {
+        size_t cap = t->cap ? t->cap : 4096;
+        while (cap <= t->n + n) cap *= 2;
+        char *s = realloc(t->s, cap);
+        if (!s) {
+            t->bad = 1;
+            return;
+        }
+        t->s = s, t->cap = cap;
+    }
+    memcpy(t->s + t->n, b, n);
+    t->n += n;
+    t->s[t->n] = 0;
+}
+
+/* " W" and v with `places` decimals at *at in b, as printf's "%.Nf"
+ * prints a value already rounded to them (a minus sign for any v with
+ * its sign bit set, -0 too). */
+static void word(char *b, size_t *at, char w, double v, int places)
+{
+    static const double scale[] = {1, 10, 100, 1000, 10000, 100000};
+    char digits[32];
+    long long q = llround(fabs(v) * scale[places]);
+    int n = 0;
+    do digits[n++] = (char)('0' + q % 10), q /= 10;
+    while (q || n <= places);
+    b[(*at)++] = ' ', b[(*at)++] = w;
+    if (signbit(v)) b[(*at)++] = '-';
+    while (n > 0) {
+        if (n == places) b[(*at)++] = '.';
+        b[(*at)++] = digits[--n];
+    }
+}
+
 /* One robot's program as it is written: where the nozzle is and when. */
 typedef struct prog {
     text out;
@@ -94,12 +132,16 @@ static void move(prog *p, const char *g, double x, double y, double z, double e,
     x = rnd(x), y = rnd(y), z = rnd(z), e = rnd_e(e);
     double F = feed(f), d = sqrt((x - p->x) * (x - p->x) + (y - p->y) * (y - p->y) + (z - p->z) * (z - p->z));
     if (d == 0 && e == 0) return;
-    put(&p->out, "%s", g);
-    if (x != p->x) put(&p->out, " X%.3f", x - p->org.x);
-    if (y != p->y) put(&p->out, " Y%.3f", y - p->org.y);
-    if (z != p->z) put(&p->out, " Z%.3f", z);
-    if (e != 0) put(&p->out, " E%.5f", e);
-    put(&p->out, " F%.0f\n", F * 60);
+    char line[160];
+    size_t at = 0;
+    line[at++] = g[0], line[at++] = g[1];
+    if (x != p->x) word(line, &at, 'X', x - p->org.x, 3);
+    if (y != p->y) word(line, &at, 'Y', y - p->org.y, 3);
+    if (z != p->z) word(line, &at, 'Z', z, 3);
+    if (e != 0) word(line, &at, 'E', e, 5);
+    word(line, &at, 'F', F * 60, 0);
+    line[at++] = '\n';
+    put_bytes(&p->out, line, at);
     p->clock += (d > 0 ? d : fabs(e)) / F;
     p->x = x, p->y = y, p->z = z;
 }

@@ -128,6 +128,7 @@ typedef struct sched {
     zone *tz;         /* each task's zone */
     size_t n, cap;
     unsigned char *conflict; /* n x n */
+    size_t *adj_off, *adj; /* ... as lists (adjacency) */
     mp_schedule *s;
 } sched;
 
@@ -315,17 +316,42 @@ static int cross(mp_pt p, mp_pt q, mp_pt r, mp_pt s)
 
 /* Tasks whose straight arms (from the robot's base, or where it stands,
  * to the zone's centre) would cross conflict too: they never run at once. */
-static void arms(sched *w)
+static int arms(sched *w)
 {
     size_t n = w->n;
+    mp_pt *ctr = malloc(sizeof *ctr * (n ? n : 1)), *from = malloc(sizeof *from * (n ? n : 1));
+    if (!ctr || !from) {
+        free(ctr), free(from);
+        return -1;
+    }
+    for (size_t a = 0; a < n; a++) /* (once per task, not per pair) */
+        ctr[a] = centre(&w->tz[a]), from[a] = w->r->cells[mp__cell_of(w->r, w->s->tasks[a].robot)].from;
     for (size_t a = 0; a < n; a++)
         for (size_t b = a + 1; b < n; b++) {
             const mp_task *ta = &w->s->tasks[a], *tb = &w->s->tasks[b];
             if (ta->robot == tb->robot || w->conflict[a * n + b]) continue;
-            mp_pt fa = w->r->cells[mp__cell_of(w->r, ta->robot)].from, fb = w->r->cells[mp__cell_of(w->r, tb->robot)].from;
-            if (!cross(fa, centre(&w->tz[a]), fb, centre(&w->tz[b]))) continue;
+            if (!cross(from[a], ctr[a], from[b], ctr[b])) continue;
             w->conflict[a * n + b] = w->conflict[b * n + a] = 1, w->s->arm_crossings++;
         }
+    free(ctr), free(from);
+    return 0;
+}
+
+/* Each task's conflicts as lists (adj[adj_off[a] .. adj_off[a + 1]), in
+ * ascending order), for the list schedule's first fit.  0, or -1. */
+static int adjacency(sched *w)
+{
+    size_t n = w->n, m = 0;
+    for (size_t k = 0; k < n * n; k++) m += w->conflict[k];
+    w->adj_off = malloc(sizeof *w->adj_off * (n + 1)), w->adj = malloc(sizeof *w->adj * (m ? m : 1));
+    if (!w->adj_off || !w->adj) return -1;
+    for (size_t a = 0, at = 0; a < n; a++) {
+        w->adj_off[a] = at;
+        for (size_t b = 0; b < n; b++)
+            if (w->conflict[a * n + b]) w->adj[at++] = b;
+        w->adj_off[a + 1] = at;
+    }
+    return 0;
 }
 
 /* The squared distance from p to segment ab. */
@@ -375,20 +401,21 @@ static int conflicts(sched *w, mp_error *err)
             if (!ta->border || !tb->border || ta->robot == tb->robot || !closer(&w->tz[a], &w->tz[b], w->c)) continue;
             w->conflict[a * n + b] = w->conflict[b * n + a] = 1, w->s->conflicts++;
         }
-    if (rc == MP_OK) arms(w);
+    if (rc == MP_OK && (arms(w) || adjacency(w))) rc = mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
     return rc;
 }
 
 /* The first start >= t0 at which task a (d s long) overlaps no scheduled
- * task it conflicts with. */
+ * task it conflicts with.  (Each move skips only starts that overlap:
+ * whatever the order of the conflicts, it ends at the least one.) */
 static double first_fit(const sched *w, size_t a, double t0, const char *done)
 {
     double t = t0, d = w->s->tasks[a].time_s;
     for (int moved = 1; moved;) {
         moved = 0;
-        for (size_t b = 0; b < w->n; b++) {
-            const mp_task *tb = &w->s->tasks[b];
-            if (!done[b] || !w->conflict[a * w->n + b] || tb->end_s <= t || tb->start_s >= t + d) continue;
+        for (size_t i = w->adj_off[a]; i < w->adj_off[a + 1]; i++) {
+            const mp_task *tb = &w->s->tasks[w->adj[i]];
+            if (!done[w->adj[i]] || tb->end_s <= t || tb->start_s >= t + d) continue;
             t = tb->end_s, moved = 1;
         }
     }
@@ -522,7 +549,7 @@ int mp__schedule_build(mp_result *r, const mp_robot *rb, const mp_ctx *ctx, mp_e
 {
     mp_schedule *s = &r->schedule;
     memset(s, 0, sizeof *s);
-    sched w = {ctx, r, rb, rb->clearance, rb->clearance * MP_SCHEDULE_TILE, NULL, NULL, NULL, NULL, 0, 0, NULL, s};
+    sched w = {ctx, r, rb, rb->clearance, rb->clearance * MP_SCHEDULE_TILE, NULL, NULL, NULL, NULL, 0, 0, NULL, NULL, NULL, s};
     size_t nc = (size_t)r->robots;
     int rc = MP_OK;
     if (rb->clearance <= 0 || nc < 2) rc = all_at_once(r, err);
@@ -545,7 +572,7 @@ int mp__schedule_build(mp_result *r, const mp_robot *rb, const mp_ctx *ctx, mp_e
         if (w.fill) zone_free(&w.fill[k]);
     }
     for (size_t k = 0; k < w.n; k++) zone_free(&w.tz[k]);
-    free(w.cell), free(w.grown), free(w.fill), free(w.tz), free(w.conflict);
+    free(w.cell), free(w.grown), free(w.fill), free(w.tz), free(w.conflict), free(w.adj_off), free(w.adj);
     if (rc != MP_OK) {
         mp__schedule_clear(s);
         return rc;

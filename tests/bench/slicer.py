@@ -7,8 +7,11 @@ same meshes: its G-code's printed and travel lengths (E > 0 moves and the
 others, summed here) and its own time estimate, beside medialpart's
 (`part --team 1 --robot clearance=0`: the cells' toolpath_mm, travel_mm and
 time_s, and the --gcode programs' lengths read back the same way).
+A second table times the whole plan of a team (bases, schedules and,
+with --gcode, every robot's program) beside PrusaSlicer slicing the same
+part for one printer, medians of three runs each, all in this run.
 Usage: slicer.py BIN_DIR.  Skips with a message without prusa-slicer."""
-import json, math, os, re, shutil, subprocess, sys, tarfile, tempfile
+import json, math, os, re, shutil, statistics, subprocess, sys, tarfile, tempfile, time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from shapes import box, tube, write_off  # noqa: E402
@@ -116,6 +119,34 @@ def write_stl(off, stl):
         f.write("endsolid m\n")
 
 
+def timed(args, runs=3):
+    """The median wall time of args over runs (each must succeed)."""
+    t = []
+    for _ in range(runs):
+        t0 = time.monotonic()
+        subprocess.run(args, check=True, capture_output=True, timeout=3600)
+        t.append(time.monotonic() - t0)
+    return statistics.median(t)
+
+
+def whole_plan(name, mesh, layer, team, robot):
+    """A row of the second table: PrusaSlicer's slicing time and G-code
+    size, medialpart's plan without and with the programs."""
+    stl = mesh[:-4] + ".stl"
+    write_stl(mesh, stl)
+    pg = os.path.join(T, "whole.gcode")
+    tp = timed(["prusa-slicer", "--export-gcode", "--layer-height", str(layer), "--first-layer-height", str(layer), "-o", pg, stl])
+    out, gc = os.path.join(T, "whole_out"), os.path.join(T, "whole_gcode")
+    args = [CLI, "part", mesh, "-q", "-o", out, "--layer-height", str(layer), "--team", str(team), "--robot", robot]
+    t0, t1 = timed(args), timed(args + ["--gcode", gc])
+    s = json.load(open(os.path.join(out, "summary.json")))
+    mb = sum(os.path.getsize(os.path.join(gc, f)) for f in os.listdir(gc)) / 1e6
+    print("| %s | %d, %d robots (%s) | %.2f s, %.1f MB | %.2f s | %.2f s | %+.0f %% | %.1f MB | %.2f |" % (
+        name, len(s["layers"]), s["team"]["size"], robot, tp, os.path.getsize(pg) / 1e6, t0, t1, 100 * (t1 / t0 - 1), mb,
+        t1 / tp))
+    sys.stdout.flush()
+
+
 def main():
     if not shutil.which("prusa-slicer"):
         print("slicer: skipped: prusa-slicer is not installed (make deps installs it)")
@@ -141,6 +172,14 @@ def main():
             name, p[0], p[1], p[2], m[0], m[1], m[2], m[3][0], m[3][1], m[0] / p[0], m[3][0] / p[0], m[1] / max(p[1], 1e-9),
             "%.3f" % (m[2] / p[2]) if p[2] else "-"))
         sys.stdout.flush()
+    print()
+    print("| part | layers, team | PrusaSlicer (one printer): slicing, G-code | medialpart: the plan | with every robot's program | the programs add | their G-code | plan with programs over PrusaSlicer |")  # noqa: E501
+    print("|---|---|---|---|---|---|---|---|")
+    with tarfile.open("/usr/share/doc/libcgal-dev/data.tar.gz") as tar:
+        text = tar.extractfile("data/meshes/couplingdown.off").read().decode()
+    path = os.path.join(T, "coupling100.off")
+    open(path, "w").write(sweep.scaled_off(text, 100.0)[0])
+    whole_plan("couplingdown (100 mm)", path, 0.3, 10, "base_spacing=90,clearance=20")
 
 
 main()
