@@ -10,6 +10,8 @@ and checked:
   line width;
 - each layer's programs print about the cells' toolpath (robot.c's model)
   and end near the schedule's makespan;
+- the beads, a line wide, cover >= 97 % of each layer and spill <= 2 %;
+  the filament is the bead model's and within 10 % of the layer's volume;
 - gpx (Debian's G-code reader) reads every file without a warning;
 - the same input gives the same files; a layer height over 0.8 x the line
   is refused with the limit named;
@@ -60,8 +62,9 @@ def run(*args):
 
 
 def read_gcode(path):
-    """(header, {layer: [(t0, t1, (x0, y0), (x1, y1), extruding)]}) in the
-    cell's frame; the clock restarts at each SYNC."""
+    """(header, {layer: [(t0, t1, (x0, y0), (x1, y1), extruding, e)]}) in
+    the cell's frame (e: the move's filament, mm); the clock restarts at
+    each SYNC."""
     head, layers = {}, {}
     x = y = z = 0.0
     ox = oy = 0.0
@@ -91,12 +94,12 @@ def read_gcode(path):
             d = math.sqrt((nx - x) ** 2 + (ny - y) ** 2 + (nz - z) ** 2)
             dt = (d if d > 0 else abs(e)) / (w["F"] / 60)
             if cur is not None:
-                cur.append((t, t + dt, (x, y), (nx, ny), e > 0 and d > 0))
+                cur.append((t, t + dt, (x, y), (nx, ny), e > 0 and d > 0, e))
             t += dt
             x, y, z = nx, ny, nz
         elif g == "G4":
             if cur is not None:
-                cur.append((t, t + w["P"] / 1000, (x, y), (x, y), False))
+                cur.append((t, t + w["P"] / 1000, (x, y), (x, y), False, 0.0))
             t += w["P"] / 1000
         else:
             assert g in ("G21", "G90", "M83", "G92", "M104", "M109", "M140", "M190", "M84", "M107", "M106"), line
@@ -184,6 +187,54 @@ def programs(d):
         if m:
             out[int(m.group(1))] = read_gcode(os.path.join(d, f))
     return out
+
+
+def beads(progs, layer, line):
+    """The layer's beads as the programs lay them: every extruding move a
+    line wide (round ends), united; the printed length and filament."""
+    segs = [sg for _, layers in progs.values() for sg in layers.get(layer, []) if sg[4]]
+    area = unary_union([LineString([sg[2], sg[3]]).buffer(line / 2, 8) for sg in segs])
+    return area, sum(math.hypot(sg[3][0] - sg[2][0], sg[3][1] - sg[2][1]) for sg in segs), sum(sg[5] for sg in segs)
+
+
+@test
+def the_beads_cover_the_layer_and_the_filament_fills_it():
+    """Six corpus layers (50 mm heads) and the plate's three layers: the
+    beads, a line wide, cover at least 97 % of the layer and spill at most
+    2 % outside it; the filament is the bead model's (H x (W - H(1 - pi/4))
+    a mm of bead) to 0.1 %, and within 10 % of the layer's volume; each
+    layer's programs end near the plan's time for it (reported)."""
+    cases = []
+    for name in [n for n in sorted(os.listdir(CORPUS)) if n.endswith(".json")][:6]:
+        d = os.path.join(TMP, "cover_%s" % name)
+        rc, out, err = run("partition", os.path.join(CORPUS, name), "-q", "--generations", "20", "--gcode", d)
+        assert rc == 0, (name, err[-300:])
+        res = json.loads(out)
+        cases.append((name, res, programs(d), 0))
+    mesh = write_off(os.path.join(TMP, "cover_plate.off"), box(300, 150, 0.9))
+    d, out = os.path.join(TMP, "cover_plate_gcode"), os.path.join(TMP, "cover_plate_out")
+    rc, _, err = run("part", mesh, "-q", "-o", out, "--layer-height", "0.3", "--team", "3", "--gcode", d)
+    assert rc == 0, err[-400:]
+    progs = programs(d)
+    for k, row in enumerate(json.load(open(os.path.join(out, "summary.json")))["layers"]):
+        cases.append(("plate layer %d" % k, json.load(open(row["file"])), progs, k))
+    worst_cover, worst_spill, times = 1.0, 0.0, []
+    for name, res, progs, layer in cases:
+        rb = res["params"]["robot"]
+        w, h = rb["line"], rb["height"]
+        section = unary_union(list(cells_of(res).values()))
+        area, printed, fil = beads(progs, layer, w)
+        cover, spill = area.intersection(section).area / section.area, area.difference(section).area / section.area
+        worst_cover, worst_spill = min(worst_cover, cover), max(worst_spill, spill)
+        assert cover >= 0.97 and spill <= 0.02, (name, cover, spill)
+        vol = fil * math.pi * 1.75 ** 2 / 4
+        assert abs(vol - printed * h * (w - h * (1 - math.pi / 4))) <= 1e-3 * vol + 1e-6, (name, vol, printed)
+        assert 0.90 <= vol / (section.area * h) <= 1.10, (name, vol / (section.area * h))
+        span = max(sg[1] for _, layers in progs.values() for sg in layers.get(layer, []) if sg[4])
+        times.append(span / res["time_s"])
+    times.sort()
+    print("     %d layers: beads cover >= %.4f of each, spill <= %.4f; the programs' time over the plan's: median %.3f "
+          "(%.3f-%.3f)" % (len(cases), worst_cover, worst_spill, times[len(times) // 2], times[0], times[-1]))
 
 
 @test
