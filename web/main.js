@@ -211,6 +211,9 @@ for (const id of ["show-mat", "show-disks", "show-paths"])
     else if (state.result) drawPartition($("view"), state.result, layerGeometry(state.layer), opts());
   });
 $("z-slider").addEventListener("input", (e) => showRow(Number(e.target.value)));
+$("with-gcode").addEventListener("change", (e) => { /* (a program's layer is a bead: at most 0.8 x the 0.4 mm line) */
+  if (e.target.checked && Number($("layer-height").value) > 0.32) $("layer-height").value = "0.2";
+});
 $("save-token").addEventListener("click", () => {
   setToken($("token").value);
   $("auth").hidden = true;

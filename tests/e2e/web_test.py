@@ -192,9 +192,10 @@ def the_programs_on_the_page():
     cli("part", stl, "-q", "-o", os.path.join(T, "box_gcode_out"), "--layer-height", "0.3", "--gcode", d)
     want = {int(f[6:-6]): open(os.path.join(d, f)).read() for f in os.listdir(d)}
     B.get(URL)
+    B.find_element(By.ID, "with-gcode").click()  # the 1 mm default is no bead: ticking the box makes it 0.2
+    assert B.find_element(By.ID, "layer-height").get_attribute("value") == "0.2"
     B.find_element(By.ID, "layer-height").clear()
     B.find_element(By.ID, "layer-height").send_keys("0.3")
-    B.find_element(By.ID, "with-gcode").click()
     assert run_file(B, "mesh-file", stl) == "done", B.find_element(By.ID, "status").text
     got = {int(k): v for k, v in B.execute_script("return window.medialpartState.programs").items()}
     assert got == want, (sorted(got), sorted(want), [len(v) for v in got.values()], [len(v) for v in want.values()])
