@@ -1,6 +1,7 @@
 /*
- * errors.c - the error vocabulary of the core (names and descriptions from
- * the MP_ERRORS X-macro) and the cancel/deadline checks.
+ * errors.c - the error vocabulary of the core (the MP_ERRORS table's rows:
+ * names, exit statuses, registers, HTTP statuses, descriptions) and the
+ * cancel/deadline checks.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "errors.h"
@@ -9,48 +10,45 @@
 #include <stdio.h>
 #include <time.h>
 
-static const char *const code_names[] = {
-#define MP__NAME(e, name, exit, reg, text) name,
-    MP_ERRORS(MP__NAME)
-#undef MP__NAME
+/* The table's rows, as libuv keeps its errors: one array, one expansion. */
+static const struct code_row {
+    const char *name, *text;
+    unsigned char exit;
+    unsigned short reg, http;
+} rows[] = {
+#define MP__ROW(e, name, exit, reg, http, text) {name, text, exit, reg, http},
+    MP_ERRORS(MP__ROW)
+#undef MP__ROW
 };
 
-static const char *const code_texts[] = {
-#define MP__TEXT(e, name, exit, reg, text) text,
-    MP_ERRORS(MP__TEXT)
-#undef MP__TEXT
-};
-
-static const unsigned char code_exits[] = {
-#define MP__EXIT(e, name, exit, reg, text) exit,
-    MP_ERRORS(MP__EXIT)
-#undef MP__EXIT
-};
-
-static const unsigned short code_regs[] = {
-#define MP__REG(e, name, exit, reg, text) reg,
-    MP_ERRORS(MP__REG)
-#undef MP__REG
-};
+static const struct code_row *row(int code)
+{
+    return code >= 0 && code < MP__NCODES ? &rows[code] : NULL;
+}
 
 int mp_code_exit(int code)
 {
-    return code >= 0 && code < MP__NCODES ? code_exits[code] : 1;
+    return row(code) ? row(code)->exit : 1;
 }
 
 int mp_code_register(int code)
 {
-    return code >= 0 && code < MP__NCODES ? code_regs[code] : 255;
+    return row(code) ? row(code)->reg : 255;
+}
+
+int mp_code_http(int code)
+{
+    return row(code) ? row(code)->http : 500;
 }
 
 const char *mp_code_name(int code)
 {
-    return code >= 0 && code < MP__NCODES ? code_names[code] : "unknown";
+    return row(code) ? row(code)->name : "unknown";
 }
 
 const char *mp_strerror(int code)
 {
-    return code >= 0 && code < MP__NCODES ? code_texts[code] : "unknown error";
+    return row(code) ? row(code)->text : "unknown error";
 }
 
 int mp_error_set(mp_error *err, int code, const char *fmt, ...)

@@ -47,39 +47,42 @@ typedef atomic_int mp_atomic_int;
 #define MP_MAX_POPULATION 4096
 #define MP_MAX_GENERATIONS 100000
 
-/* Error codes: X(enum, wire name, exit status, Modbus register, description).
- * The wire name is stable and is what the CLI prints and the daemon sends;
- * the exit status is the CLI's for it (2: the input or parameters, 1: the
- * machine, the daemon or the tool); the register is the number the Modbus
- * bridge publishes for it (register 7), fixed by the table, never by the
- * order of the enum. */
-#define MP_ERRORS(X)                                                              \
-    X(MP_OK, "ok", 0, 0, "success") \
-    X(MP_EPARAM, "invalid_parameter", 2, 1, "a parameter is out of range") \
-    X(MP_EJSON, "invalid_json", 2, 2, "the input is not valid JSON") \
-    X(MP_EGEOJSON, "invalid_geojson", 2, 3, "the input is not a GeoJSON Polygon or MultiPolygon layer") \
-    X(MP_ENONFINITE, "non_finite", 2, 4, "a coordinate is not a finite number") \
-    X(MP_ERANGE, "coordinate_out_of_range", 2, 5, "a coordinate exceeds the limit") \
-    X(MP_EFEWVERTS, "too_few_vertices", 2, 6, "a ring has fewer than 3 distinct vertices") \
-    X(MP_EZEROAREA, "zero_area", 2, 7, "a ring encloses no area") \
-    X(MP_ESELFX, "self_intersection", 2, 8, "a ring intersects itself") \
-    X(MP_ECROSS, "rings_cross", 2, 9, "two rings cross or touch") \
-    X(MP_EHOLEOUT, "hole_outside", 2, 10, "a hole is not inside its outer ring") \
-    X(MP_EHOLES, "holes_overlap", 2, 11, "a hole lies inside another hole") \
-    X(MP_EOVERLAP, "parts_overlap", 2, 12, "two parts of a MultiPolygon overlap") \
-    X(MP_ETOOLARGE, "too_large", 2, 13, "the input exceeds a documented limit") \
-    X(MP_ENOMEM, "out_of_memory", 1, 14, "out of memory") \
-    X(MP_ECANCELED, "canceled", 1, 15, "the job was canceled") \
-    X(MP_EDEADLINE, "deadline_exceeded", 1, 16, "the job ran past its deadline") \
-    X(MP_EGEOM, "geometry_failed", 1, 17, "a geometric construction failed") \
-    X(MP_EINTERNAL, "internal", 1, 18, "internal error") \
-    X(MP_ETHIN, "too_thin", 2, 19, "the layer is too thin for its boundary sample spacing") \
-    X(MP_EMESH, "invalid_mesh", 2, 20, "the mesh cannot be read or has no triangles") \
-    X(MP_EMESHOPEN, "mesh_not_closed", 2, 21, "a layer of the mesh does not close, even repaired") \
-    X(MP_EUNREACH, "unreachable", 2, 22, "some of the layer is out of the robots' reach")
+/* Error codes, one row each: X(enum, wire name, exit status, Modbus
+ * register, HTTP status, description).  The wire name is stable and is
+ * what the CLI prints and the daemon sends; the exit status is the CLI's
+ * for it (2: the input or parameters, 1: the machine, the daemon or the
+ * tool); the register is the number the Modbus bridge publishes for it
+ * (register 7); the HTTP status the daemon answers with it (422: a request
+ * well formed that the robots cannot do).  Fixed by the table, never by
+ * the order of the enum; expanded once, into one array of rows
+ * (errors.c). */
+#define MP_ERRORS(X) \
+    X(MP_OK, "ok", 0, 0, 200, "success") \
+    X(MP_EPARAM, "invalid_parameter", 2, 1, 400, "a parameter is out of range") \
+    X(MP_EJSON, "invalid_json", 2, 2, 400, "the input is not valid JSON") \
+    X(MP_EGEOJSON, "invalid_geojson", 2, 3, 400, "the input is not a GeoJSON Polygon or MultiPolygon layer") \
+    X(MP_ENONFINITE, "non_finite", 2, 4, 400, "a coordinate is not a finite number") \
+    X(MP_ERANGE, "coordinate_out_of_range", 2, 5, 400, "a coordinate exceeds the limit") \
+    X(MP_EFEWVERTS, "too_few_vertices", 2, 6, 400, "a ring has fewer than 3 distinct vertices") \
+    X(MP_EZEROAREA, "zero_area", 2, 7, 400, "a ring encloses no area") \
+    X(MP_ESELFX, "self_intersection", 2, 8, 400, "a ring intersects itself") \
+    X(MP_ECROSS, "rings_cross", 2, 9, 400, "two rings cross or touch") \
+    X(MP_EHOLEOUT, "hole_outside", 2, 10, 400, "a hole is not inside its outer ring") \
+    X(MP_EHOLES, "holes_overlap", 2, 11, 400, "a hole lies inside another hole") \
+    X(MP_EOVERLAP, "parts_overlap", 2, 12, 400, "two parts of a MultiPolygon overlap") \
+    X(MP_ETOOLARGE, "too_large", 2, 13, 413, "the input exceeds a documented limit") \
+    X(MP_ENOMEM, "out_of_memory", 1, 14, 503, "out of memory") \
+    X(MP_ECANCELED, "canceled", 1, 15, 503, "the job was canceled") \
+    X(MP_EDEADLINE, "deadline_exceeded", 1, 16, 504, "the job ran past its deadline") \
+    X(MP_EGEOM, "geometry_failed", 1, 17, 500, "a geometric construction failed") \
+    X(MP_EINTERNAL, "internal", 1, 18, 500, "internal error") \
+    X(MP_ETHIN, "too_thin", 2, 19, 400, "the layer is too thin for its boundary sample spacing") \
+    X(MP_EMESH, "invalid_mesh", 2, 20, 400, "the mesh cannot be read or has no triangles") \
+    X(MP_EMESHOPEN, "mesh_not_closed", 2, 21, 400, "a layer of the mesh does not close, even repaired") \
+    X(MP_EUNREACH, "unreachable", 2, 22, 422, "some of the layer is out of the robots' reach")
 
 typedef enum mp_code {
-#define MP__ENUM(e, name, exit, reg, text) e,
+#define MP__ENUM(e, name, exit, reg, http, text) e,
     MP_ERRORS(MP__ENUM)
 #undef MP__ENUM
         MP__NCODES
@@ -89,10 +92,12 @@ typedef enum mp_code {
 const char *mp_code_name(int code);
 /* A one-line English description of a code. */
 const char *mp_strerror(int code);
-/* The command line's exit status for a code (0 for MP_OK, 1 or 2), and
- * its Modbus register number (255 when unknown). */
+/* The command line's exit status for a code (0 for MP_OK, 1 or 2), its
+ * Modbus register number (255 when unknown) and its HTTP status (500 when
+ * unknown). */
 int mp_code_exit(int code);
 int mp_code_register(int code);
+int mp_code_http(int code);
 
 /* An error: a code and a message naming where (ring, vertex, coordinates). */
 typedef struct mp_error {
@@ -350,6 +355,12 @@ const mp_param_info *mp_param_at(size_t k);
  * name among table[0..n) (any table of this form), or NULL. */
 int mp_param_index(const char *name);
 const mp_param_info *mp_param_find(const mp_param_info *table, size_t n, const char *name);
+/* For "did you mean": the row of table[0..n) whose name, with prefix
+ * ("robot." or "") taken off, is nearest to name by edit distance, at
+ * most 2 edits away (the shorter name on ties), or NULL. */
+const mp_param_info *mp_param_near(const mp_param_info *table, size_t n, const char *prefix, const char *name);
+/* The edit distance of two names (Levenshtein; 99 for one over 63 bytes). */
+size_t mp_param_distance(const char *a, const char *b);
 /* Field k of p as a double, and set from one (the caller checks it). */
 double mp_param_get(const mp_params *p, size_t k);
 void mp_param_set(mp_params *p, size_t k, double v);

@@ -35,6 +35,36 @@ const mp_param_info *mp_param_find(const mp_param_info *table, size_t n, const c
     return NULL;
 }
 
+size_t mp_param_distance(const char *a, const char *b)
+{
+    size_t n = strlen(b), row[64];
+    if (n >= 64 || strlen(a) >= 64) return 99;
+    for (size_t j = 0; j <= n; j++) row[j] = j;
+    for (size_t i = 1; a[i - 1]; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= n; j++) {
+            size_t up = row[j], best = diag + (a[i - 1] != b[j - 1]);
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            diag = up, row[j] = best;
+        }
+    }
+    return row[n];
+}
+
+const mp_param_info *mp_param_near(const mp_param_info *table, size_t n, const char *prefix, const char *name)
+{
+    const mp_param_info *near = NULL;
+    size_t best = 3, lp = strlen(prefix);
+    for (size_t k = 0; k < n; k++) {
+        if (strncmp(table[k].name, prefix, lp)) continue;
+        size_t d = mp_param_distance(name, table[k].name + lp);
+        if (d < best || (d == best && near && strlen(table[k].name) < strlen(near->name))) best = d, near = &table[k];
+    }
+    return near;
+}
+
 int mp_param_index(const char *name)
 {
     const mp_param_info *r = mp_param_find(rows, NROWS, name);

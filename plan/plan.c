@@ -652,7 +652,7 @@ static void make_team(mp_plan *p)
     if (p->eval_most) p->most = p->eval_most;
     p->curve = calloc((size_t)p->most, sizeof *p->curve);
     if (p->curve && p->eval_most) eval_curve(p, tl);
-    else if (p->curve && mp_proto_team_curve(tl, p->n, q->robot.wait, p->most, p->curve)) free(p->curve), p->curve = NULL;
+    else if (p->curve && tl && mp_proto_team_curve(tl, p->n, q->robot.wait, p->most, p->curve)) free(p->curve), p->curve = NULL;
     if (!tl || !active || !p->curve) {
         p->oom = 1; /* (no curve: each layer keeps its pass-1 answer, and the plan says it is not one) */
         free(tl), free(active);

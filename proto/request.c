@@ -157,7 +157,7 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
         int done;
         if ((rc = robot_member(key, v, r, &done, err)) != MP_OK) return rc;
         if (done) continue;
-        int k = strchr(key, '.') ? -1 : mp_param_index(key);
+        int k = mp_param_index(key); /* (the table's dotted names too: "robot.reach") */
         char where[80];
         snprintf(where, sizeof where, "params.%.60s", key);
         if (k >= 0) {
@@ -166,7 +166,10 @@ static int read_params(const json_t *params, const mp_proto_limits *lim, mp_prot
             long long hi = lim && lim->max_deadline_ms > 0 ? lim->max_deadline_ms : 86400000LL;
             if ((rc = int_param(v, key, 1, hi, &i, err)) == MP_OK) r->deadline_ms = i;
         } else {
-            return mp_error_set(err, MP_EPARAM, "%s: unknown parameter", where);
+            const mp_param_info *near = mp_param_near(mp_param_at(0), mp_param_count(), "", key);
+            const char *name = near ? near->name : mp_param_distance(key, "deadline_ms") <= 2 ? "deadline_ms" : NULL;
+            if (name) return mp_error_set(err, MP_EPARAM, "%s: unknown parameter (did you mean %s?)", where, name);
+            return mp_error_set(err, MP_EPARAM, "%s: unknown parameter (medialpart --parameters lists them)", where);
         }
         if (rc != MP_OK) return rc;
     }

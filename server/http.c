@@ -89,19 +89,7 @@ struct mp_http {
 
 int mp_http_status(int code)
 {
-    switch (code) {
-    case MP_OK: return 200;
-    case MP_EBUSY: return 429;
-    case MP_ETOOLARGE: return 413;
-    case MP_EUNREACH: return 422; /* (the request is well-formed; the robots cannot do it) */
-    case MP_EDRAIN: case MP_ENOMEM: case MP_ECANCELED: return 503;
-    case MP_EDEADLINE: return 504;
-    case MP_EAUTH: return 401;
-    case MP_ENOTFOUND: return 404;
-    case MP_EMETHOD: return 405;
-    case MP_EINTERNAL: case MP_EGEOM: return 500;
-    default: return 400;
-    }
+    return mp_proto_code_http(code); /* (the error tables' HTTP column) */
 }
 
 /* --- responses --- */
@@ -218,9 +206,8 @@ static void respond_list(hconn *hc, const char *prefix, char *const *bodies, siz
 /* The code of a wire name (MP_EINTERNAL for none). */
 static int code_of(const char *name)
 {
-    for (int c = 0; name && c < MP_PROTO_LAST; c++)
-        if (!strcmp(mp_proto_code_name(c), name)) return c;
-    return MP_EINTERNAL;
+    int c = name ? mp_proto_code_of(name) : -1;
+    return c < 0 ? MP_EINTERNAL : c;
 }
 
 /* ?gcode=1: a zip of plan.json (the JSON answer) and robot_K.gcode per

@@ -75,8 +75,6 @@ void cli_curve(const cli *c, const mp_result *r);
 #define CLI_STEP_WARN 0.01
 /* The progress callback of an in-process partition: the bar on stderr. */
 void cli_progress(void *user, const mp_progress *p);
-/* Edit distance of two short strings ("did you mean"). */
-size_t cli_distance(const char *a, const char *b);
 void cli_bar_robots(int robots);
 void cli_bar(int generation, int generations, double best);
 

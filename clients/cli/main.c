@@ -125,7 +125,7 @@ int main(int argc, char **argv)
                 "'medialpart partition [options] LAYER.json' (medialpart --help)\n", argv[1]);
         return 2;
     }
-    const char *near = cli_distance(argv[1], "partition") <= 2 ? "partition" : cli_distance(argv[1], "part") <= 1 ? "part" : NULL;
+    const char *near = mp_param_distance(argv[1], "partition") <= 2 ? "partition" : mp_param_distance(argv[1], "part") <= 1 ? "part" : NULL;
     if (near)
         fprintf(stderr, "medialpart: invalid_parameter: unknown command '%s' (did you mean '%s'?)\n", argv[1], near);
     else

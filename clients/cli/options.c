@@ -208,15 +208,15 @@ void cli_print_parameters(FILE *f)
 
 /* --errors: both error tables (the core's MP_ERRORS, the protocol's
  * MP_PROTO_ERRORS) as one Markdown table: the wire name, the command
- * line's exit status, the Modbus bridge's register 7 value and the
- * description (docs/reference.md holds it). */
+ * line's exit status, the Modbus bridge's register 7 value, the daemon's
+ * HTTP status and the description (docs/reference.md holds it). */
 void cli_print_errors(FILE *f)
 {
-    fputs("| code | exit status | Modbus register 7 | description |\n|---|---|---|---|\n", f);
+    fputs("| code | exit status | Modbus register 7 | HTTP status | description |\n|---|---|---|---|---|\n", f);
     for (int k = 1; k < MP_PROTO_LAST; k++) {
         if (k >= MP__NCODES && k <= MP_PROTO_FIRST) continue;
-        fprintf(f, "| `%s` | %d | %d | %s |\n", mp_proto_code_name(k), mp_proto_code_exit(k), mp_proto_code_register(k),
-                mp_proto_strerror(k));
+        fprintf(f, "| `%s` | %d | %d | %d | %s |\n", mp_proto_code_name(k), mp_proto_code_exit(k), mp_proto_code_register(k),
+                mp_proto_code_http(k), mp_proto_strerror(k));
     }
 }
 
@@ -287,13 +287,19 @@ static int robot_arg(const char *spec, mp_params *p)
         char name[80], opt[80], value[64];
         snprintf(name, sizeof name, "robot.%.*s", (int)(n < 60 ? n : 60), q);
         int k = n < len ? mp_param_index(name) : -1;
+        const mp_param_info *near = n < len && k < 0 ? mp_param_near(mp_param_at(0), mp_param_count(), "robot.", name + 6) : NULL;
+        if (near) {
+            fprintf(stderr, "medialpart: invalid_parameter: --robot: unknown key '%s' (did you mean %s?)\n", name + 6, near->name + 6);
+            return -1;
+        }
         if (k < 0 || len - n - 1 >= sizeof value) {
             char keys[200] = "";
             for (size_t j = 0, m = 0; j < mp_param_count(); j++)
                 if (!strncmp(mp_param_at(j)->name, "robot.", 6))
                     m += (size_t)snprintf(keys + m, m < sizeof keys ? sizeof keys - m : 0, "%s%s=%s", m ? "," : "",
                                           mp_param_at(j)->name + 6, mp_param_at(j)->arg);
-            fprintf(stderr, "medialpart: invalid_parameter: --robot expects KEY=V,... of %s, got '%s'\n", keys, spec);
+            if (n < len) fprintf(stderr, "medialpart: invalid_parameter: --robot: unknown key '%s' (the keys: %s)\n", name + 6, keys);
+            else fprintf(stderr, "medialpart: invalid_parameter: --robot expects KEY=V,... of %s, got '%s'\n", keys, spec);
             return -1;
         }
         snprintf(value, sizeof value, "%.*s", (int)(len - n - 1), q + n + 1);
@@ -347,25 +353,6 @@ static int bases_arg(const char *path, cli *c)
     return 0;
 }
 
-/* Edit distance of a and b (short strings), for "did you mean". */
-size_t cli_distance(const char *a, const char *b)
-{
-    size_t n = strlen(b), row[64];
-    if (n >= 64) return 99;
-    for (size_t j = 0; j <= n; j++) row[j] = j;
-    for (size_t i = 1; a[i - 1]; i++) {
-        size_t diag = row[0];
-        row[0] = i;
-        for (size_t j = 1; j <= n; j++) {
-            size_t up = row[j], best = diag + (a[i - 1] != b[j - 1]);
-            if (up + 1 < best) best = up + 1;
-            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
-            diag = up, row[j] = best;
-        }
-    }
-    return row[n];
-}
-
 /* The error for an option getopt refused: unknown (with the nearest
  * known one) or missing its value.  Returns 2. */
 static int bad_option(const struct option *opts, const char *arg, int missing)
@@ -381,7 +368,7 @@ static int bad_option(const struct option *opts, const char *arg, int missing)
     const char *near = NULL;
     size_t best = 3;
     for (const struct option *o = opts; o->name; o++) {
-        size_t d = cli_distance(base, o->name);
+        size_t d = mp_param_distance(base, o->name);
         if (d < best || (d == best && near && strlen(o->name) < strlen(near))) best = d, near = o->name;
     }
     if (near) fprintf(stderr, "medialpart: invalid_parameter: unknown option '%s' (did you mean --%s?)\n", arg, near);

@@ -92,7 +92,7 @@ static int run(cli *c, remote *r, const char *layer)
     mpc_client *mc = mpc_connect(c->server, 5000, c->token, on_event, r, err, sizeof err);
     if (!mc) {
         free(params);
-        fprintf(stderr, "medialpart: unreachable: %s\n", err);
+        fprintf(stderr, "medialpart: %s: %s\n", mp_proto_code_name(MP_ECONNECT), err);
         return 1;
     }
     static atomic_long requests;
@@ -101,7 +101,7 @@ static int run(cli *c, remote *r, const char *layer)
     int rc = mpc_submit(mc, id, layer, params, 0);
     mpc_set_silence(mc, (int)(c->server_timeout_s * 1000));
     if (rc == 0) rc = mpc_run(mc, -1);
-    if (rc) fprintf(stderr, "medialpart: unreachable: %s\n", mpc_last_error(mc));
+    if (rc) fprintf(stderr, "medialpart: %s: %s\n", mp_proto_code_name(MP_ECONNECT), mpc_last_error(mc));
     if (r->bar) fputc('\n', stderr);
     if (mpc_silences(mc) > 0)
         fprintf(stderr, "medialpart: %s was silent for %g s with jobs open %ld time(s): taken for hung, its jobs sent again\n",
@@ -268,7 +268,7 @@ static char *task_params(const mp_plan_task *t)
 }
 
 /* One partition on o's connection: 0, or -1 when the daemons stayed
- * unreachable. */
+ * unreachable (connect_failed). */
 static int farm_partition(cli_farm_slot *o, const cli *c)
 {
     static atomic_long requests;
@@ -279,7 +279,7 @@ static int farm_partition(cli_farm_slot *o, const cli *c)
     if (rc == 0) rc = mpc_run(o->mc, -1);
     free(layer), free(params);
     if (rc == -2) return o->t->code = MP_ENOMEM, snprintf(o->t->msg, sizeof o->t->msg, "out of memory"), 0;
-    if (rc) return fprintf(stderr, "medialpart: unreachable: %s: %s\n", c->server, mpc_last_error(o->mc)), -1;
+    if (rc) return fprintf(stderr, "medialpart: %s: %s: %s\n", mp_proto_code_name(MP_ECONNECT), c->server, mpc_last_error(o->mc)), -1;
     if (o->result) mp_plan_task_result(o->t, o->result), o->result = NULL;
     else {
         int k = mp_proto_code_of(o->code);
@@ -302,7 +302,7 @@ static void *farm_worker(void *arg)
         else {
             o->t = t;
             if (!o->mc && !(o->mc = mpc_connect(c->server, 5000, c->token, farm_event, o, err, sizeof err))) {
-                fprintf(stderr, "medialpart: unreachable: %s\n", err);
+                fprintf(stderr, "medialpart: %s: %s\n", mp_proto_code_name(MP_ECONNECT), err);
                 atomic_store(&w->failed, 1);
                 break;
             }

@@ -173,8 +173,8 @@ cli_err "unknown command 'partiton' (did you mean 'partition'?)" partiton "$CORP
 cli_err "is a folder, not a layer file: 'medialpart part $D'" partition "$D"
 cli_err "options follow the command" --alpha 0.3 "$CORPUS/syn_L.json"
 "$CLI" partition "$CORPUS/syn_L.json" -q --server 127.0.0.1:1 2> "$T/err"; rc=$?
-[ $rc -eq 1 ] && grep -q "^medialpart: unreachable: cannot connect to 127.0.0.1:1: Connection refused" "$T/err" && ok ||
-  ko "unreachable (rc $rc): $(cat "$T/err")"
+[ $rc -eq 1 ] && grep -q "^medialpart: connect_failed: cannot connect to 127.0.0.1:1: Connection refused" "$T/err" && ok ||
+  ko "connect_failed (rc $rc): $(cat "$T/err")"
 # A FeatureCollection of one Feature (as QGIS and shapely export) is a layer.
 $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print(json.dumps({"type":"FeatureCollection","features":[{"type":"Feature","properties":{"z":3},"geometry":d["geometry"]}]}))' \
   "$CORPUS/syn_L.json" > "$T/fc.json"

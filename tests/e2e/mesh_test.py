@@ -514,6 +514,16 @@ def units_scale_rotate_center():
         assert "warning" not in s["placement"]
         code, body = curl(base + "units=furlong", "--data-binary", "@" + inch, "-H", "Content-Type: model/stl")
         assert code == 400 and json.loads(body)["error"]["message"].startswith("units: expected"), (code, body)
+        # the parameter table's dotted names are the query's too, and a typo gets the nearest name
+        code, body = curl(base + "layer_height=1&units=in&robot.reach=1234&" + QUERY, "--data-binary", "@" + inch, "-H",
+                          "Content-Type: model/stl")
+        assert code == 200, (code, body[:300])
+        res = [l["result"] for l in json.loads(body)["layers"] if "result" in l]
+        assert res and all(r["params"]["robot"]["reach"] == 1234 for r in res), [r["params"]["robot"] for r in res][:1]
+        for typo, near in (("alph=0.3", "alpha"), ("robot.reech=100", "robot.reach"), ("deadline_mss=5", "deadline_ms")):
+            code, body = curl(base + typo, "--data-binary", "@" + inch, "-H", "Content-Type: model/stl")
+            e = json.loads(body)["error"]
+            assert code == 400 and e["code"] == "invalid_parameter" and "(did you mean %s?)" % near in e["message"], (typo, e)
     finally:
         assert d.stop() == 0
 
@@ -534,7 +544,7 @@ def no_silent_failures():
                                text=True, timeout=60)
             took = time.time() - t0
             want = "answered HTTP (this is medialpartd's HTTP port: its JSON-lines TCP protocol is on port %d)" % d.ports["tcp"]
-            assert r.returncode == 1 and "unreachable: 127.0.0.1:%d" % d.ports["http"] in r.stderr and want in r.stderr, r.stderr
+            assert r.returncode == 1 and "connect_failed: 127.0.0.1:%d" % d.ports["http"] in r.stderr and want in r.stderr, r.stderr
             assert took < 20, took  # a hang guard, not a speed claim: it answers at once
     finally:
         assert d.stop() == 0
