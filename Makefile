@@ -220,9 +220,16 @@ $(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(BUILD
 	$(CXX) $(SAN_LD) -o $@ $^ -ljansson $(LDLIBS)
 
 # Every public header must compile as strict C11 on its own.
+# Every C header, each included alone first (so each brings what it
+# needs), as strict C11: the list is the tree's, never one kept by hand.
+C_HEADERS = $(wildcard core/*.h proto/*.h plan/*.h server/*.h clients/cli/*.h clients/mpclient/*.h)
 check-headers:
 	@mkdir -p $(BUILD)
-	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -Iplan -fsyntax-only tests/c11_headers.c
+	@for h in $(C_HEADERS); do \
+	  printf '#include "%s"\nint main(void) { return 0; }\n' "$$(basename $$h)" | \
+	  $(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -Iplan -Iserver -Iclients/cli -Iclients/mpclient \
+	    -fsyntax-only -x c - || { echo "check-headers: $$h does not compile alone as C11"; exit 1; }; \
+	done; echo "check-headers: $(words $(C_HEADERS)) headers, each alone, strict C11"
 	$(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -fsyntax-only $(CORE_C:%=core/%.c)
 
 # make test = make deps, then every tier below, in this order; each tier is

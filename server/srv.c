@@ -141,6 +141,8 @@ void mp_sink_close(mp_srv *s, mp_sink *k)
         next = j->snext;
         j->sprev = j->snext = NULL;
         if (mp_queue_remove(s->queue, j)) {
+            mp_log(MP_LOG_INFO, "job job=%s%s peer=%s status=error code=canceled: the client went away before it started",
+                   j->id, j->layer >= 0 ? " (a layer)" : "", k->peer[0] ? k->peer : "-");
             mp_metrics_job(&s->metrics, MP_ECANCELED, (double)(mp_now_ns() - j->queued_ns) / 1e6, NULL);
             free_job(s, j);
         } else {
@@ -397,6 +399,9 @@ static void splan_finish(mp_srv *s, mp_sink *k, mp_srv_plan *sp)
     int lost = splan_programs(k, sp, -1);
     for (size_t row = 0; row < mp_plan_count(sp->plan); row++) {
         int code = mp_plan_outcome(sp->plan, row, &msg);
+        const mp_result *res = mp_plan_result(sp->plan, row);
+        mp_log(MP_LOG_INFO, "job job=%s (row %zu of a part) peer=%s status=%s code=%s robots=%d", sp->req->id, row,
+               k->peer[0] ? k->peer : "-", code == MP_OK ? "ok" : "error", mp_proto_code_name(code), res ? res->robots : 0);
         mp_metrics_job(&s->metrics, code, 0, NULL);
         if (!lost) lost = splan_programs(k, sp, (long)row);
         splan_send(k, sp, (long)row, 1, code, splan_layer(sp, row));

@@ -178,7 +178,7 @@ def a_hung_daemon_does_not_hang_the_farm():
         os.kill(a.p.pid, signal.SIGSTOP)
         out, err = p.communicate(timeout=300)
         print("  a lone daemon stopped for good: exit %d in %.1f s" % (p.returncode, time.time() - t0))
-        assert p.returncode == 1 and "taken for hung" in err and "unreachable" in err, err[-400:]
+        assert p.returncode == 1 and "taken for hung" in err and "connect_failed" in err, err[-400:]
         os.kill(a.p.pid, signal.SIGCONT)
     finally:
         hp.terminate()
@@ -265,7 +265,7 @@ def python_client_tcp():
             assert e.code == "self_intersection"
         part = c.partition_part([load_layer(os.path.join(h.CORPUS, n)) for n in ("syn_T.json", "syn_star5.json")],
                                 generations=3)
-        assert all(isinstance(x, dict) for x in part)
+        assert len(part) == 2 and all(isinstance(x, dict) and x["robots"] >= 1 for x in part), part
         long = c.submit(load_layer(os.path.join(h.CORPUS, "syn_H.json")), generations=100000, stall=100000)
         c.cancel(long)
         assert [e for e in c.events(long)][-1]["code"] == "canceled"

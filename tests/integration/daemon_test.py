@@ -195,8 +195,19 @@ def http_client_leaving_cancels_its_job():
 
 @test
 def log_has_one_line_per_job():
+    """Each job the daemon ran is one line of its log: h1 (sent twice by
+    http_api_with_curl, from two connections) twice, status, code and robots
+    on each line; and as many job lines as jobs it counted."""
     text = D.logtext()
-    assert "job job=\"h1\" peer=127.0.0.1:" in text and "status=ok code=ok robots=" in text, text[-500:]
+    h1 = [l for l in text.splitlines() if " job job=\"h1\" " in l]
+    assert len(h1) == 2 and len({re.search(r"peer=(\S+)", l).group(1) for l in h1}) == 2, h1 or text[-500:]
+    assert all("status=ok code=ok robots=" in l for l in h1), h1
+    jobs = [l for l in text.splitlines() if re.search(r" job job=\S+( \([^)]*\))?( layer=\d+)? peer=", l)]
+    c = D.conn()
+    c.send({"op": "stats"})
+    st = c.recv()["stats"]
+    c.close()
+    assert len(jobs) == st["jobs_ok"] + st["jobs_failed"], (len(jobs), st)
 
 
 @test

@@ -190,11 +190,15 @@ static void radius_is_distance_to_boundary(void **state)
     /* In the rectangle every vertex's radius is its distance to the
      * nearest side, computed by hand. */
     th_built b = th_build("syn_rect_100x20.json", 1000, 10);
+    double widest = 0;
+    assert_true(b.m->nv >= 10); /* (an empty MAT is no answer) */
     for (size_t v = 0; v < b.m->nv; v++) {
         const mp_mat_vertex *p = &b.m->v[v];
         double d = fmin(fmin(p->x, 100 - p->x), fmin(p->y, 20 - p->y));
         assert_true(fabs(p->r - d) < 1e-9);
+        widest = fmax(widest, p->r);
     }
+    assert_true(fabs(widest - 10) < 0.05); /* the spine: half the width */
     th_release(&b);
 }
 

@@ -33,6 +33,27 @@ static char *dump(const mp_result *r)
     return s;
 }
 
+/* Shoelace area of a polygon's rings (holes clockwise: negative). */
+static double poly_area(const mp_cell_poly *p)
+{
+    double a = 0;
+    for (size_t r = 0; r < p->nrings; r++)
+        for (size_t i = 0; i < p->rings[r].n; i++) {
+            mp_pt u = p->rings[r].pts[i], v = p->rings[r].pts[(i + 1) % p->rings[r].n];
+            a += u.x * v.y - v.x * u.y;
+        }
+    return a / 2;
+}
+
+/* A cell's area as its polygons and islands draw it. */
+static double cell_drawn_area(const mp_cell *c)
+{
+    double a = 0;
+    for (size_t q = 0; q < c->npolys; q++) a += poly_area(&c->polys[q]);
+    for (size_t q = 0; q < c->nislands; q++) a += poly_area(&c->islands[q].poly);
+    return a;
+}
+
 static void invariants(void **state)
 {
     (void)state;
@@ -55,11 +76,13 @@ static void invariants(void **state)
         for (int k = 0; k < r->robots; k++) {
             assert_true(mp__bindex_dist(bi, (mp_pt){r->sites[k].x, r->sites[k].y}) < 1e-9); /* on the boundary */
             assert_true(r->sites[k].s >= 0);
-            sum += r->cells[k].area;
+            double drawn = cell_drawn_area(&r->cells[k]); /* (from the cell's rings, not its area field) */
+            assert_true(fabs(drawn - r->cells[k].area) <= 1e-6 * r->cells[k].area);
+            sum += drawn;
             share += r->cells[k].share;
             assert_int_equal(r->cells[k].robot, k);
         }
-        assert_true(fabs(sum - r->area) <= 1e-9 * r->area);
+        assert_true(fabs(sum - l->area) <= 1e-6 * l->area); /* the cells tile the input's own area */
         assert_true(fabs(share - 1) <= 1e-9);
         assert_true(fabs(r->area - l->area) < 1e-9 * l->area);
         assert_true(r->imbalance.max_over_min >= 1);
