@@ -17,9 +17,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* The block: offsets from modbus_base (modbus.h has the meaning). */
+/* The block: offsets from modbus_base (modbus.h has the meaning); 13-15
+ * are reserved and read as zeros, so that 0-19 is one block read. */
 enum { MP_MB_N = 0, MP_MB_STATUS = 1, MP_MB_SEQ = 2, MP_MB_Z = 4, MP_MB_HEART = 6, MP_MB_ERROR = 7,
-       MP_MB_NSITES = 8, MP_MB_TEAM = 9, MP_MB_TIME = 10, MP_MB_BASES = 12, MP_MB_LAST = 12, MP_MB_SITES = 16,
+       MP_MB_NSITES = 8, MP_MB_TEAM = 9, MP_MB_TIME = 10, MP_MB_BASES = 12, MP_MB_LAST = 15, MP_MB_SITES = 16,
        MP_MB_AVAIL = 200, MP_MB_SIZE = 201 };
 #define MP_MB_MAX_SITES 46   /* 16 + 4 * 46 = 200: sites stop before register 200 */
 #define MP_MB_HEADER 7       /* MBAP header bytes, the unit id included */

@@ -119,8 +119,23 @@ def failed_job_sets_status_and_code():
 
 
 @dt.test
+def one_block_read_of_registers_0_to_19():
+    """Registers 13-15 are reserved and read as zeros, so a PLC reads the
+    header and the first site in one request; and docs/modbus.md's mbpoll
+    line (1-based -r) reads the same registers."""
+    rc, regs, out = mbpoll(S.modbus, 0, 20)
+    assert rc == 0 and sorted(regs) == list(range(20)) and all(regs[k] == 0 for k in (13, 14, 15)), out[-300:]
+    doc = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "modbus.md")).read()
+    line = re.search(r"^\$ (mbpoll .*)$", doc, re.M).group(1).replace("1502", str(S.modbus))
+    r = subprocess.run(line.split(), capture_output=True, text=True, timeout=20)
+    got = {int(a) - 1: int(b) for a, b in re.findall(r"^\[(\d+)\]:\s+(-?\d+)", r.stdout, re.M)}
+    assert r.returncode == 0 and sorted(got) == list(range(20)), r.stdout[-300:] + r.stderr[-300:]
+    assert all(got[k] == regs[k] for k in range(20) if k != 6), (got, regs)  # (6: the heartbeat moves)
+
+
+@dt.test
 def illegal_addresses_and_writes():
-    for ref, count in ((13, 1), (12, 2), (8, 6), (15, 2), (201, 1), (199, 3), (250, 1)):
+    for ref, count in ((201, 1), (199, 3), (250, 1), (190, 12)):
         rc, _, out = mbpoll(S.modbus, ref, count)
         assert rc != 0 and "Illegal data address" in out, (ref, count, out[-200:])
     for ref in (0, 6, 16, 201):
