@@ -59,7 +59,7 @@ WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 PLAN_OBJS := $(PLAN_C:%=$(BUILD)/plan/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o $(BUILD)/clients/cli/gcode.o
+CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o $(BUILD)/clients/cli/gcode.o $(BUILD)/clients/cli/io.o $(BUILD)/clients/cli/progress.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue auth
@@ -80,7 +80,7 @@ CLI := bin/medialpart
 DAEMON := bin/medialpartd
 endif
 
-.PHONY: deps-first print-deb-packages all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom sweep
+.PHONY: check-deps deps-first print-deb-packages all deps test unit e2e integration deploy-test golden bench run install uninstall clean check-headers loadtest scaletest fuzz fuzz-replay attack oom sweep
 .SECONDARY:
 
 all: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
@@ -223,9 +223,12 @@ $(BENCH_BIN): $(BUILD)/tests/bench/bench.o $(BUILD)/tests/unit/helpers.o $(BUILD
 # Every C header, each included alone first (so each brings what it
 # needs), as strict C11: the list is the tree's, never one kept by hand.
 C_HEADERS = $(wildcard core/*.h proto/*.h plan/*.h server/*.h clients/cli/*.h clients/mpclient/*.h)
+INSTALLED_HEADERS := core/medialpart.h clients/mpclient/mpclient.h
 check-headers:
 	@mkdir -p $(BUILD)
 	@for h in $(C_HEADERS); do \
+	  case " $(INSTALLED_HEADERS) " in *" $$h "*) ;; *) head -1 $$h | grep -q '^/\* (internal header, not installed' || \
+	    { echo "check-headers: $$h is not installed and its first line does not say it is internal"; exit 1; } ;; esac; \
 	  printf '#include "%s"\nint main(void) { return 0; }\n' "$$(basename $$h)" | \
 	  $(CC) -std=c11 -pedantic -Wall -Wextra -Werror -Icore -Iproto -Iplan -Iserver -Iclients/cli -Iclients/mpclient \
 	    -fsyntax-only -x c - || { echo "check-headers: $$h does not compile alone as C11"; exit 1; }; \
@@ -239,7 +242,13 @@ test:
 	@$(MAKE) --no-print-directory unit e2e integration deploy-test
 
 # The library: headers, cmocka unit tests, the fuzz targets' seeds and crashes.
-unit: check-headers $(UNIT_BINS) fuzz-replay
+# No file circles: the symbols each object takes from the others (nm), a
+# cycle in that graph fails (tools/check_deps.py).
+DEP_OBJS = $(CORE_OBJS) $(PROTO_OBJS) $(PLAN_OBJS) $(SERVER_OBJS) $(CLI_OBJS) $(BUILD)/clients/mpclient/mpclient.o
+check-deps: $(DEP_OBJS)
+	@/usr/bin/python3 tools/check_deps.py $(DEP_OBJS)
+
+unit: check-headers check-deps $(UNIT_BINS) fuzz-replay
 	@CORPUS=$(CORPUS) tests/run_unit.sh $(UNIT_BINS)
 
 # The command line: every corpus layer, errors, meshes, golden results; and
@@ -308,7 +317,7 @@ install: $(CLI) $(DAEMON) $(LIB) $(SHLIB) $(CLIENT_LIB)
 	install -m 755 $(SHLIB) $(DESTDIR)$(PREFIX)/lib/
 	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/$(SONAME)
 	ln -sf $(notdir $(SHLIB)) $(DESTDIR)$(PREFIX)/lib/libmedialpart.so
-	install -m 644 core/medialpart.h clients/mpclient/mpclient.h $(DESTDIR)$(PREFIX)/include/medialpart/
+	install -m 644 $(INSTALLED_HEADERS) $(DESTDIR)$(PREFIX)/include/medialpart/
 	for pc in medialpart medialpart-client; do \
 	  sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(VERSION)|' deploy/$$pc.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/$$pc.pc; \
 	done

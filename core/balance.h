@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * balance.h - weights that make the cells of a region equal in area.
  *
  * With fixed sites, a cell's area depends on the weights w of the power

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * bindex.h - a uniform-grid index of the boundary edges of a layer.
  *
  * Answers the queries the MAT and the cells need, in time that does not

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * borders.h - the borders of the faces (faces.h) as directed pieces.
  *
  * Every Voronoi ridge of the face points (bisector of points i and j, a

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * cells.h - the robots' cells of a layer: robots per region, sites, cells.
  *
  * Given the robot count N (the geometry's, or the user's: it is always

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * check.h - the invariants a result must meet before it leaves the core.
  *
  * mp__check_result() tests, cheaply and independently of how the cells

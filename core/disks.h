@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * disks.h - exact area arithmetic on unions of disks.
  *
  * mp__disk_gain() is the selection gain f(v) = |A(v)| - |A(v) ∩ ∪ A(u)|:

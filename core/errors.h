@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * errors.h - internal helpers for mp_error and for the interrupt checks that
  * long loops make (cancel flag, deadline).
  */

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * faces.h - the layer cut into small faces, and the GA's cells made of
  * them.
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * faces_private.h - the layout of the faces object (faces.h), shared by
  * faces.c, which builds it, and grow.c, which grows cells over it; no
  * other file includes it.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * follow.h - robots that keep their place from one layer to the next
  * (core follow; the public entry is mp_result_follow in medialpart.h).
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * geom.h - the narrow C boundary in front of CGAL.
  *
  * Everything CGAL does for medialpart goes through these functions: the

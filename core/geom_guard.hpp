@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * geom_guard.hpp - the one wrapper around every C entry point of the CGAL
  * files (C++ only, no CGAL include): runs the body and turns any exception
  * into a geom.h code with its message copied out.  CGAL's failures

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * mat.h - the approximate medial axis transform of a layer as a graph.
  *
  * The Voronoi diagram of the boundary samples (geom.h) gives candidate

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * mesh.h - whole parts: a mesh read from STL (binary or ASCII), OBJ or OFF
  * and cut into printing layers (core mesh; CGAL behind geom.h).
  *

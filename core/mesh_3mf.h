@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * mesh_3mf.h - 3MF files (the format PrusaSlicer, Cura and Bambu Studio
  * write) read into a triangle soup (core mesh; internal to the core:
  * mesh.c's reader for "3mf").

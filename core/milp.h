@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * milp.h - a layer's schedule solved exactly (core milp, internal): the
  * SafeZone formulation, start times and a big-M order binary for every
  * pair of tasks that may not run at once, the makespan minimised, with

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * nest.h - the loops of a cut nested by containment (core mesh; internal
  * to the core: mesh.c's).
  *

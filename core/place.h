@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * place.h - placement of N robot sites on the boundary (paper section 4.3).
  *
  * The design space is the set of boundary samples (genes = sample indices,

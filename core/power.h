@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * power.h - the exact cells of one region of a layer: the power diagram of
  * its robots' sites, clipped to the region, kept connected.
  *

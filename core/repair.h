@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * repair.h - sections repaired as slicers repair them (core repair; used
  * by mesh.c's mp_mesh_slice).
  *

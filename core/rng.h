@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * rng.h - a small seeded pseudo-random generator (xoshiro256**, seeded by
  * splitmix64).  Each pipeline run owns its generator, so results depend only
  * on the seed, never on threads or call history.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * robot.h - what a cell costs the robot that prints it (core robot; the
  * model, mp_robot, is in medialpart.h).
  *

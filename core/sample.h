@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * sample.h - even sampling of the layer boundary by arc length.
  *
  * Every ring gets samples at equal arc-length steps from its first vertex;

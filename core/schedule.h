@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * schedule.h - a layer's schedule (core schedule): each robot's cell cut
  * into tasks - its safe zone, farther than robot.clearance from every
  * other robot's cell, and its border zones, within the clearance of a

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * select.h - greedy disk-cover selection of MAT vertices (robot count).
  *
  * S starts empty; each round adds argmax f(v) = |A(v) \ ∪_{u∈S} A(u)|

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * toolpath.h - the moves that print one zone of a cell (core toolpath;
  * internal to the core).
  *

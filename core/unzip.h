@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * unzip.h - one entry of a zip archive read in place, inflated as a stream
  * (core unzip; internal to the core: the 3MF reader's).
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * validate.h - input validation and normalisation of a layer.
  *
  * mp__layer_build() checks a borrowed mp_layer_in before any geometry work

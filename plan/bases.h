@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * bases.h - where a part's robots stand (plan, internal to plan/): the
  * footprint's convex hull (every layer's points: a superset of their
  * union), pushed out by the standoff, and the team's bases evenly spaced

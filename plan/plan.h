@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * plan.h - a whole part planned (plan): the one stage that every front
  * end runs - `medialpart part` in-process and over a farm of daemons, the
  * daemon's part jobs (TCP partition_mesh, POST /v1/parts) and so the page

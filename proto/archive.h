@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * archive.h - files as one zip archive (proto archive), for answers that
  * are several files: POST /v1/parts?gcode=1's robot programs.
  *

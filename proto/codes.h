@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * codes.h - the protocol's version and the codes of the protocol and the
  * daemon, after the core's (proto codes): their wire names, texts, the
  * CLI's exit status and the Modbus register of every code, core or

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * events.h - the events the daemon streams back (proto event), version 1.
  *
  * Each event is one JSON object on one line: {"v": 1, "id": ..., "event":

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * incident.h - a layer the core failed on, saved for its bug report.
  *
  * When the core answers MP_EINTERNAL (a result that broke its own

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * jsonmem.h - jansson's allocations through a wrapper that counts failures
  * and a reader safe when memory runs out (proto jsonmem).
  *

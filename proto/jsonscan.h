@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * jsonscan.h - a look at raw JSON text before it is parsed (proto
  * jsonscan): where a top-level string member's value lies, and how long
  * the longest other string is, without building anything.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * layer.h - reading a printing layer from GeoJSON (proto layer).
  *
  * Accepted documents: a bare GeoJSON geometry ({"type": "Polygon" or

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * members.h - a whole part's members of a request (proto members): the
  * team, the mesh's placement and its slicing, in a table of the form of
  * the layer parameters' (MP_PARAMS, medialpart.h), from which the request

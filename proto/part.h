@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * part.h - whole parts on the wire: a mesh cut into the layers of one
  * request, and the per-layer bookkeeping of its summary (proto part).
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * request.h - the wire protocol's requests (proto request), version 1.
  *
  * One request is one JSON object: {"v": 1, "id": ..., "op": ..., ...}.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * result.h - the result JSON of one partitioned layer (proto result).
  *
  * The document layout is fixed and documented in README.md ("Result

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * slice.h - a mesh request sliced into the layers of a request (proto
  * slice): the mesh read, placed, checked against the limits, cut at its
  * heights (part.h says how a part's rows and events look).

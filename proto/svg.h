@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * svg.h - an SVG picture of a partitioned layer (proto svg).
  *
  * Shows what a user checks first: the cells (one colour each, with their

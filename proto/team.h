@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * team.h - the team of robots for a whole part (proto team): the makespan
  * curve, the recommended team size and the active robots per layer.  Pure
  * arithmetic on the layers' figures: the planner (plan/plan.h) sizes a

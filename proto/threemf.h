@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * threemf.h - solids as a 3MF package (proto threemf): the 3MF core
  * specification's three parts, [Content_Types].xml, _rels/.rels and
  * 3D/3dmodel.model, zipped by archive.h.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * addr.h - the one HOST:PORT parser of the daemon (server addr).
  *
  * HOST is an IPv4 address in dotted form, an IPv6 address in brackets, or

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * auth.h - the token compared, and wrong tokens counted per address
  * (server auth).  After MP_AUTH_FAILS wrong ones from one address within
  * MP_AUTH_WINDOW_MS, that address's next wrong one closes its connection

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * budget.h - the daemon's memory budget (max_buffered_bytes), shared by
  * the I/O thread and the workers (server budget).
  *

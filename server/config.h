@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * config.h - medialpartd's configuration (server config).
  *
  * Table-driven: every option has a name, a type, a default, a range and a

@@ -50,15 +50,15 @@ void mp_conn_close(mp_conn *c)
     event_active(c->reaper, EV_READ, 0);
 }
 
-static size_t unsent(const mp_conn *c)
+size_t mp__conn_unsent(const mp_conn *c)
 {
     return evbuffer_get_length(bufferevent_get_output(c->bev));
 }
 
-static size_t held_bytes(const mp_conn *c)
+size_t mp__conn_held(const mp_conn *c)
 {
     size_t front = c->l->ops->held && c->user ? c->l->ops->held(c) : 0;
-    return unsent(c) + evbuffer_get_length(bufferevent_get_input(c->bev)) + front;
+    return mp__conn_unsent(c) + evbuffer_get_length(bufferevent_get_input(c->bev)) + front;
 }
 
 /* Everything queued is sent: a lingering close (as nginx's) rather than
@@ -87,7 +87,7 @@ void mp_conn_close_after_flush(mp_conn *c)
     c->closing = 1;
     bufferevent_disable(c->bev, EV_READ);
     bufferevent_setwatermark(c->bev, EV_WRITE, 0, 0);
-    if (unsent(c) == 0) linger(c);
+    if (mp__conn_unsent(c) == 0) linger(c);
 }
 
 int mp_conn_closing(const mp_conn *c)
@@ -101,42 +101,6 @@ int mp_conn_ready(const mp_conn *c)
 }
 
 /* --- limits --- */
-
-/* What every connection holds (srv.h's held hook). */
-static size_t held_total(void *user)
-{
-    mp_conns *g = user;
-    size_t total = 0;
-    for (mp_listener *l = g->ls; l; l = l->next)
-        for (mp_conn *c = l->conns; c; c = c->next)
-            if (!c->doomed) total += held_bytes(c);
-    atomic_store(&g->s->budget.held, total);
-    return total;
-}
-
-/* Past the global budget: the connections holding the most go first. */
-static void enforce_budget(mp_conns *g)
-{
-    size_t total = held_total(g), budget = (size_t)g->s->cfg.max_buffered_bytes;
-    while (total > budget) {
-        mp_conn *worst = NULL;
-        for (mp_listener *l = g->ls; l; l = l->next)
-            for (mp_conn *c = l->conns; c; c = c->next)
-                if (!c->doomed && (!worst || held_bytes(c) > held_bytes(worst))) worst = c;
-        if (!worst) break;
-        size_t b = held_bytes(worst);
-        mp_log(MP_LOG_WARN, "%s %s: %zu bytes buffered, all connections %zu (budget %zu): dropping it",
-               worst->l->ops->name, worst->peer, b, total, budget);
-        atomic_fetch_add(&g->s->metrics.conn_shed, 1);
-        char why[200];
-        snprintf(why, sizeof why, "shed: this connection held %zu MB of the daemon's %zu MB budget (max_buffered_bytes), "
-                 "all connections %zu MB; retry with less at once", b >> 20, budget >> 20, total >> 20);
-        if (worst->l->ops->shed && !worst->closing) worst->l->ops->shed(worst, why);
-        else mp_conn_close(worst);
-        if (!worst->doomed && held_bytes(worst) >= b) mp_conn_close(worst); /* (it still holds it all) */
-        total -= b;
-    }
-}
 
 static int preauth(const mp_conn *c)
 {
@@ -167,7 +131,7 @@ void mp_conn_send(mp_conn *c, const void *p, size_t n)
         c->paused = 1;
         bufferevent_disable(c->bev, EV_READ);
         bufferevent_setwatermark(c->bev, EV_WRITE, MP_CONN_LOW_WATER, 0);
-        enforce_budget(c->g);
+        c->g->enforce(c->g); /* (the registry's budget: listener.c) */
     }
 }
 
@@ -232,7 +196,7 @@ static void on_read(struct bufferevent *bev, void *arg)
         return;
     }
     parse(c);
-    if (!c->doomed && held_bytes(c) > MP_CONN_HIGH_WATER) enforce_budget(c->g);
+    if (!c->doomed && mp__conn_held(c) > MP_CONN_HIGH_WATER) c->g->enforce(c->g); /* (the registry's budget: listener.c) */
 }
 
 static void on_write(struct bufferevent *bev, void *arg)
@@ -241,10 +205,10 @@ static void on_write(struct bufferevent *bev, void *arg)
     mp_conn *c = arg;
     c->last_active = c->write_progress = mp_now_ns();
     if (c->closing) {
-        if (unsent(c) == 0) linger(c);
+        if (mp__conn_unsent(c) == 0) linger(c);
         return;
     }
-    if (c->paused && unsent(c) <= MP_CONN_LOW_WATER) {
+    if (c->paused && mp__conn_unsent(c) <= MP_CONN_LOW_WATER) {
         c->paused = 0;
         bufferevent_setwatermark(c->bev, EV_WRITE, 0, 0);
         if (!c->eof) bufferevent_enable(c->bev, EV_READ);
@@ -307,10 +271,10 @@ void mp_conn_auth_failed(mp_conn *c)
 
 /* --- the periodic sweep: deadlines, idle and stuck connections --- */
 
-static void sweep_conn(mp_conn *c, int64_t now)
+void mp__conn_sweep(mp_conn *c, int64_t now)
 {
     const mp_srv_config *cfg = &c->g->s->cfg;
-    size_t out = unsent(c);
+    size_t out = mp__conn_unsent(c);
     uint64_t written = c->out_queued - out;
     if (out == 0 || written > c->out_written) c->write_progress = now, c->out_written = written;
     if (out && now - c->write_progress > (int64_t)cfg->write_timeout_ms * 1000000) {
@@ -340,29 +304,6 @@ static void sweep_conn(mp_conn *c, int64_t now)
         mp_log(MP_LOG_INFO, "%s %s: idle for %ld ms; closing", c->l->ops->name, c->peer, cfg->idle_timeout_ms);
         mp_conn_close(c);
     }
-}
-
-static void on_sweep(evutil_socket_t fd, short what, void *arg)
-{
-    (void)fd, (void)what;
-    mp_conns *g = arg;
-    int64_t now = mp_now_ns();
-    for (mp_listener *l = g->ls; l; l = l->next) {
-        for (mp_conn *c = l->conns; c; c = c->next)
-            if (!c->doomed) sweep_conn(c, now);
-        if (l->dropped && now - l->last_report > 1000000000LL) {
-            mp_log(MP_LOG_WARN, "%s: out of file descriptors: %ld connections dropped in the last %.1f s",
-                   l->ops->name, l->dropped, (double)(now - l->last_report) / 1e9);
-            l->dropped = 0, l->last_report = now;
-        }
-    }
-    enforce_budget(g);
-}
-
-void mp_conn_grew(mp_conn *c)
-{
-    if (!c->doomed && held_total(c->g) > (size_t)c->g->s->cfg.max_buffered_bytes)
-        event_active(c->g->sweep, EV_TIMEOUT, 0); /* (shed at the next turn, outside the caller's callbacks) */
 }
 
 /* --- opening --- */
@@ -398,54 +339,6 @@ mp_conn *mp__conn_new(mp_listener *l, evutil_socket_t fd, const char *peer)
     return c;
 }
 
-
-mp_conns *mp_conns_new(mp_srv *s)
-{
-    mp_conns *g = calloc(1, sizeof *g);
-    if (!g) return NULL;
-    g->s = s;
-    g->auth = mp_auth_new();
-    g->spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
-    g->sweep = event_new(s->base, -1, EV_PERSIST, on_sweep, g);
-    if (!g->sweep || !g->auth) {
-        if (g->sweep) event_free(g->sweep);
-        mp_auth_free(g->auth);
-        free(g);
-        return NULL;
-    }
-    struct timeval tv = {0, 250000};
-    if (event_add(g->sweep, &tv) != 0) {
-        event_free(g->sweep);
-        mp_auth_free(g->auth);
-        free(g);
-        return NULL;
-    }
-    s->held = held_total, s->held_user = g;
-    return g;
-}
-
-size_t mp_conns_unsent(const mp_conns *g)
-{
-    size_t n = 0;
-    for (const mp_listener *l = g ? g->ls : NULL; l; l = l->next)
-        for (const mp_conn *c = l->conns; c; c = c->next) n += unsent(c);
-    return n;
-}
-
-void mp_conns_free(mp_conns *g)
-{
-    if (!g) return;
-    g->s->held = NULL, g->s->held_user = NULL;
-    while (g->ls) {
-        mp_listener *l = g->ls;
-        g->ls = l->next;
-        mp__listener_free(l);
-    }
-    mp_auth_free(g->auth);
-    event_free(g->sweep);
-    if (g->spare >= 0) close(g->spare);
-    free(g);
-}
 
 struct evbuffer *mp_conn_input(mp_conn *c)
 {

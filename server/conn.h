@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * conn.h - accepted connections and the daemon's limits on them, shared by
  * the JSON-lines (tcp.c) and HTTP (http.c) front ends (server conn):
  * conn.c runs a connection's life and limits, listener.c accepts, auth.c

@@ -1,7 +1,8 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * conn_private.h - the layouts of connections, listeners and their
  * registry (conn.h), shared by conn.c (a connection's life and limits)
- * and listener.c (accepting); no other file includes it.
+ * and listener.c (accepting, and the registry); no other file includes
+ * it.  listener.c takes from conn.c, never the other way.
  */
 #ifndef MP_SRV_CONN_PRIVATE_H
 #define MP_SRV_CONN_PRIVATE_H
@@ -55,6 +56,7 @@ struct mp_conns {
     struct event *sweep;
     int spare;                   /* a descriptor held for EMFILE */
     mp_auth *auth;               /* wrong tokens per address */
+    void (*enforce)(mp_conns *g); /* sheds past max_buffered_bytes (listener.c's, for conn.c) */
 };
 
 /* A new connection of l on socket fd from peer, registered and reading;
@@ -62,7 +64,10 @@ struct mp_conns {
 mp_conn *mp__conn_new(mp_listener *l, evutil_socket_t fd, const char *peer);
 /* Frees c now, whatever it was doing (its front end told).  conn.c. */
 void mp__conn_free(mp_conn *c);
-/* Frees l and its connections.  listener.c. */
-void mp__listener_free(mp_listener *l);
+/* What c has unsent, and all it holds (output, input, its front end's);
+ * its deadlines, idle and stuck checks at time now.  conn.c. */
+size_t mp__conn_unsent(const mp_conn *c);
+size_t mp__conn_held(const mp_conn *c);
+void mp__conn_sweep(mp_conn *c, int64_t now);
 
 #endif

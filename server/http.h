@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * http.h - the HTTP/1.1 front end (server http).
  *
  *   POST /v1/partition   the request object of the TCP protocol; 200 with

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * httpparse.h - one HTTP/1.1 request's framing as RFC 9112 says, as a pure
  * decoder (server httpparse): no sockets, no libevent, so that it can be
  * fuzzed and tested alone (in the shape of mbframe.h).

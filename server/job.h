@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * job.h - one layer to partition, as the daemon tracks it (server job).
  *
  * A job is created and freed by the I/O thread; between those it is owned

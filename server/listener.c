@@ -2,7 +2,10 @@
  * listener.c - accepting connections under the listener's cap (conn.h):
  * a newcomer to a full listener takes the slot of the connection that
  * made progress longest ago and does nothing useful, or gets the front
- * end's refusal; running out of descriptors pauses the listener.
+ * end's refusal; running out of descriptors pauses the listener.  And the
+ * registry of every listener's connections: the periodic sweep and the
+ * budget across them (conn.c reaches it through mp_conns.enforce, so the
+ * files do not take from each other both ways).
  */
 #define _POSIX_C_SOURCE 200809L
 #include "conn_private.h"
@@ -151,10 +154,120 @@ long mp_listener_open(const mp_listener *l)
     return l ? l->open : 0;
 }
 
-void mp__listener_free(mp_listener *l)
+static void listener_free(mp_listener *l)
 {
     while (l->conns) mp__conn_free(l->conns);
     evconnlistener_free(l->lis);
     event_free(l->resume);
     free(l);
+}
+
+/* --- the registry: every listener's connections, their sweep and the
+ * budget (max_buffered_bytes) across them --- */
+
+/* What every connection holds (srv.h's held hook). */
+static size_t held_total(void *user)
+{
+    mp_conns *g = user;
+    size_t total = 0;
+    for (mp_listener *l = g->ls; l; l = l->next)
+        for (mp_conn *c = l->conns; c; c = c->next)
+            if (!c->doomed) total += mp__conn_held(c);
+    atomic_store(&g->s->budget.held, total);
+    return total;
+}
+
+/* Past the global budget: the connections holding the most go first. */
+static void enforce_budget(mp_conns *g)
+{
+    size_t total = held_total(g), budget = (size_t)g->s->cfg.max_buffered_bytes;
+    while (total > budget) {
+        mp_conn *worst = NULL;
+        for (mp_listener *l = g->ls; l; l = l->next)
+            for (mp_conn *c = l->conns; c; c = c->next)
+                if (!c->doomed && (!worst || mp__conn_held(c) > mp__conn_held(worst))) worst = c;
+        if (!worst) break;
+        size_t b = mp__conn_held(worst);
+        mp_log(MP_LOG_WARN, "%s %s: %zu bytes buffered, all connections %zu (budget %zu): dropping it",
+               worst->l->ops->name, worst->peer, b, total, budget);
+        atomic_fetch_add(&g->s->metrics.conn_shed, 1);
+        char why[200];
+        snprintf(why, sizeof why, "shed: this connection held %zu MB of the daemon's %zu MB budget (max_buffered_bytes), "
+                 "all connections %zu MB; retry with less at once", b >> 20, budget >> 20, total >> 20);
+        if (worst->l->ops->shed && !worst->closing) worst->l->ops->shed(worst, why);
+        else mp_conn_close(worst);
+        if (!worst->doomed && mp__conn_held(worst) >= b) mp_conn_close(worst); /* (it still holds it all) */
+        total -= b;
+    }
+}
+
+static void on_sweep(evutil_socket_t fd, short what, void *arg)
+{
+    (void)fd, (void)what;
+    mp_conns *g = arg;
+    int64_t now = mp_now_ns();
+    for (mp_listener *l = g->ls; l; l = l->next) {
+        for (mp_conn *c = l->conns; c; c = c->next)
+            if (!c->doomed) mp__conn_sweep(c, now);
+        if (l->dropped && now - l->last_report > 1000000000LL) {
+            mp_log(MP_LOG_WARN, "%s: out of file descriptors: %ld connections dropped in the last %.1f s",
+                   l->ops->name, l->dropped, (double)(now - l->last_report) / 1e9);
+            l->dropped = 0, l->last_report = now;
+        }
+    }
+    enforce_budget(g);
+}
+
+void mp_conn_grew(mp_conn *c)
+{
+    if (!c->doomed && held_total(c->g) > (size_t)c->g->s->cfg.max_buffered_bytes)
+        event_active(c->g->sweep, EV_TIMEOUT, 0); /* (shed at the next turn, outside the caller's callbacks) */
+}
+
+mp_conns *mp_conns_new(mp_srv *s)
+{
+    mp_conns *g = calloc(1, sizeof *g);
+    if (!g) return NULL;
+    g->s = s, g->enforce = enforce_budget;
+    g->auth = mp_auth_new();
+    g->spare = open("/dev/null", O_RDONLY | O_CLOEXEC);
+    g->sweep = event_new(s->base, -1, EV_PERSIST, on_sweep, g);
+    if (!g->sweep || !g->auth) {
+        if (g->sweep) event_free(g->sweep);
+        mp_auth_free(g->auth);
+        free(g);
+        return NULL;
+    }
+    struct timeval tv = {0, 250000};
+    if (event_add(g->sweep, &tv) != 0) {
+        event_free(g->sweep);
+        mp_auth_free(g->auth);
+        free(g);
+        return NULL;
+    }
+    s->held = held_total, s->held_user = g;
+    return g;
+}
+
+size_t mp_conns_unsent(const mp_conns *g)
+{
+    size_t n = 0;
+    for (const mp_listener *l = g ? g->ls : NULL; l; l = l->next)
+        for (const mp_conn *c = l->conns; c; c = c->next) n += mp__conn_unsent(c);
+    return n;
+}
+
+void mp_conns_free(mp_conns *g)
+{
+    if (!g) return;
+    g->s->held = NULL, g->s->held_user = NULL;
+    while (g->ls) {
+        mp_listener *l = g->ls;
+        g->ls = l->next;
+        listener_free(l);
+    }
+    mp_auth_free(g->auth);
+    event_free(g->sweep);
+    if (g->spare >= 0) close(g->spare);
+    free(g);
 }

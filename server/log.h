@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * log.h - leveled logging to stderr for medialpartd (server log).
  *
  * One line per call, written with a single write(2) so lines from several

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * mbframe.h - what the Modbus bridge does with one request frame (server
  * mbframe): the block's register layout and the checks of a Modbus TCP
  * frame, as pure functions (no sockets, no libmodbus), so that they can be

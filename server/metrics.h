@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * metrics.h - counters of medialpartd, rendered in the Prometheus text
  * format for GET /metrics (server metrics).  Every counter is atomic, so
  * workers and the I/O thread update them without a lock.

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * modbus.h - the Modbus TCP bridge to the cell's PLC (server modbus), on
  * libmodbus.  Off by default.
  *

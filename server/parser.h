@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * parser.h - large requests parsed off the I/O thread (server parser).
  *
  * jansson needs about 0.3 s for a 15 MiB request; parsed on the I/O thread

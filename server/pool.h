@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * pool.h - the worker threads and their mailbox to the I/O thread (server
  * pool).
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * proxy.h - the PROXY protocol version 2 header (HAProxy's send-proxy-v2)
  * that a balancer puts before a connection's bytes to say who the client
  * is (server proxy; pure: no I/O).

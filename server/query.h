@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * query.h - a POST /v1/parts request's query string and Content-Type as
  * the members of a partition_mesh request (server query).
  *

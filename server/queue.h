@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * queue.h - the bounded job queue between the I/O thread and the workers
  * (server queue).  A mutex and a condition variable; never grows past its
  * capacity: mp_queue_push fails instead and the caller answers "busy".

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * srv.h - the daemon's shared state and the job life cycle on the I/O
  * thread (server srv).
  *

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * tcp.h - the JSON-lines TCP front end (server tcp).
  *
  * Newline-delimited requests, many in flight per connection, every event

@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * web.h - the operator's web page, compiled into medialpartd (server web).
  *
  * The files of web/ are embedded at build time (tools/embed.py writes

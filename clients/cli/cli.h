@@ -1,4 +1,4 @@
-/*
+/* (internal header, not installed: the API is medialpart.h and mpclient.h)
  * cli.h - what the files of the medialpart command share: the options
  * (options.c), file reading, atomic output and the progress bar
  * (output.c), the daemon-backed commands (remote.c) and whole parts
@@ -78,10 +78,14 @@ void cli_progress(void *user, const mp_progress *p);
 void cli_bar_robots(int robots);
 void cli_bar(int generation, int generations, double best);
 
-/* The progress of a plan (part.c): "pass 1/2: layer 37/536, ~40 s
+/* The progress of a plan (progress.c): "pass 1/2: layer 37/536, ~40 s
  * left" on stderr, in place on a terminal, else a line every 10 s;
  * nothing with -q.  batch_done: tasks of the current batch done. */
 typedef struct cli_plan_progress cli_plan_progress;
+/* (progress.c) NULL when memory runs out (then no progress is shown);
+ * free says the last line's end. */
+cli_plan_progress *cli_plan_progress_new(const cli *c);
+void cli_plan_progress_free(cli_plan_progress *g);
 void cli_plan_tick(cli_plan_progress *g, const mp_plan *p, size_t batch_done);
 
 /* part --server HOST:PORT: the plan's partitions run by a farm of daemons
@@ -117,12 +121,11 @@ int cli_gcode_part(const cli *c, const mp_plan *p);
 /* One layer's, each robot standing at its cell's `from`, at height z. */
 int cli_gcode_partition(const cli *c, const mp_result *r, double z);
 
-/* partition --server, and part. */
+/* partition --server (remote.c). */
 int cli_remote_partition(cli *c);
+/* part (part.c): the arguments' layer files and meshes (folders: their
+ * *.json) planned on c->jobs threads, or by c->server's farm; results,
+ * summary.json, part.svg and the files asked for.  The exit status. */
 int cli_part(int argc, char **argv);
-/* part (part.c): the layers of files[0..n) - meshes are sliced -
- * partitioned on c->jobs threads, or by c->server; results, summary.json,
- * part.svg, the table. */
-int cli_part_local(cli *c, char **files, size_t n);
 
 #endif

@@ -220,13 +220,6 @@ void cli_print_errors(FILE *f)
     }
 }
 
-int cli_fail(int code, const char *fmt, const char *arg)
-{
-    fprintf(stderr, "medialpart: %s: ", mp_proto_code_name(code));
-    fprintf(stderr, fmt, arg);
-    fputc('\n', stderr);
-    return mp_proto_code_exit(code); /* (the tables' exit column) */
-}
 
 /* Strict number parsing: the whole argument must be a number. */
 static int num_arg(const char *name, const char *s, double lo, double hi, double *out)

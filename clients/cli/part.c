@@ -31,7 +31,6 @@
 #include "svg.h"
 
 #define MAX_LAYERS 10000 /* layers of one part: the daemon's default max_layers */
-#define PROGRESS_EVERY_S 10 /* progress lines when stderr is not a terminal */
 
 static double now_ms(void)
 {
@@ -52,57 +51,6 @@ typedef struct job {
     char msg[256];
     int picture;          /* drawn in part.svg */
 } job;
-
-/* --- progress -------------------------------------------------------- */
-
-struct cli_plan_progress {
-    const cli *c;
-    pthread_mutex_t mu;
-    int pass;             /* the pass shown */
-    double pass_ms, last_ms;
-};
-
-static cli_plan_progress *progress_new(const cli *c)
-{
-    cli_plan_progress *g = calloc(1, sizeof *g);
-    if (!g) return NULL;
-    g->c = c;
-    pthread_mutex_init(&g->mu, NULL);
-    g->pass = -1;
-    return g;
-}
-
-static void progress_free(cli_plan_progress *g)
-{
-    if (!g) return;
-    if (!g->c->quiet && isatty(2) && g->pass >= 0) fputc('\n', stderr);
-    pthread_mutex_destroy(&g->mu);
-    free(g);
-}
-
-void cli_plan_tick(cli_plan_progress *g, const mp_plan *p, size_t batch_done)
-{
-    if (!g || g->c->quiet) return;
-    int pass, passes;
-    size_t done, total;
-    mp_plan_where(p, &pass, &passes, &done, &total);
-    done += batch_done;
-    pthread_mutex_lock(&g->mu);
-    double now = now_ms();
-    if (pass != g->pass) g->pass = pass, g->pass_ms = now, g->last_ms = 0;
-    int tty = isatty(2);
-    if (tty || now - g->last_ms >= PROGRESS_EVERY_S * 1000.0 || done == total) {
-        char left[48] = "";
-        if (done > 0 && done < total)
-            snprintf(left, sizeof left, ", ~%.0f s left", (now - g->pass_ms) / 1000 * (double)(total - done) / (double)done);
-        char what[32];
-        if (pass == 0) snprintf(what, sizeof what, "counting robots");
-        else snprintf(what, sizeof what, "pass %d/%d", pass, passes);
-        fprintf(stderr, tty ? "\r%s: layer %zu/%zu%s\033[K" : "%s: layer %zu/%zu%s\n", what, done, total, left);
-        g->last_ms = now;
-    }
-    pthread_mutex_unlock(&g->mu);
-}
 
 /* --- the in-process executor: a batch on --jobs threads -------------- */
 
@@ -607,12 +555,12 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
     mp_plan *p = rows ? mp_plan_create(rows, n, &o, &err) : NULL;
     free(rows);
     if (!p) return cli_fail(rows ? err.code : MP_ENOMEM, "%s", rows ? err.msg : "out of memory");
-    cli_plan_progress *g = progress_new(c);
+    cli_plan_progress *g = cli_plan_progress_new(c);
     double t0 = now_ms();
     local l = {c, g};
     cli_farm f = {c, g, NULL};
     int rc = c->server ? mp_plan_run(p, cli_farm_exec, &f) : mp_plan_run(p, run_threads, &l);
-    progress_free(g);
+    cli_plan_progress_free(g);
     cli_farm_close(&f);
     const char *why;
     int status = rc ? MP_OK : mp_plan_status(p, &why);
@@ -633,7 +581,7 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
     return rc;
 }
 
-int cli_part_local(cli *c, char **files, size_t n)
+static int part_local(cli *c, char **files, size_t n)
 {
     job *jobs = NULL;
     size_t nj = 0;
@@ -665,5 +613,67 @@ int cli_part_local(cli *c, char **files, size_t n)
         free(texts ? texts[k] : NULL);
     }
     free(jobs), free(meshes), free(texts);
+    return rc;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* The layer files named by the arguments (folders: their *.json). */
+static char **collect(cli *c, size_t *n)
+{
+    size_t cap = 64, m = 0;
+    char **files = malloc(sizeof *files * cap);
+    for (size_t k = 0; files && k < c->ninputs; k++) {
+        DIR *d = opendir(c->inputs[k]);
+        size_t first = m;
+        if (!d) {
+            files[m++] = strdup(c->inputs[k]);
+        } else {
+            struct dirent *e;
+            while ((e = readdir(d))) {
+                size_t l = strlen(e->d_name);
+                if (l < 6 || strcmp(e->d_name + l - 5, ".json") || strstr(e->d_name, ".result.json")) continue;
+                if (m + 1 >= cap) {
+                    char **f = realloc(files, sizeof *files * (cap *= 2));
+                    if (!f) break;
+                    files = f;
+                }
+                char *path = malloc(strlen(c->inputs[k]) + l + 2);
+                if (path) sprintf(path, "%s/%s", c->inputs[k], e->d_name);
+                files[m++] = path;
+            }
+            closedir(d);
+            qsort(files + first, m - first, sizeof *files, cmp_str);
+        }
+        if (m + 1 >= cap) {
+            char **f = realloc(files, sizeof *files * (cap *= 2));
+            if (!f) break;
+            files = f;
+        }
+    }
+    *n = m;
+    return files;
+}
+
+int cli_part(int argc, char **argv)
+{
+    cli c = {0};
+    mp_params_init(&c.p);
+    c.axis = 2; /* z */
+    c.coherent = 1;
+    c.place = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, 2}; /* (units 0: the file's, mm but for 3MF) */
+    int rc = cli_parse(argc, argv, &c, 1);
+    if (!rc) rc = cli_gcode_check(&c, 1);
+    if (rc) return rc;
+    c.place.axis = c.axis;
+    size_t n = 0;
+    char **files = collect(&c, &n);
+    if (!files) return cli_fail(MP_ENOMEM, "%s", "out of memory");
+    rc = part_local(&c, files, n);
+    for (size_t k = 0; k < n; k++) free(files[k]);
+    free(files);
     return rc;
 }

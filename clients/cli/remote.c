@@ -3,7 +3,6 @@
  * work computed by a medialpartd, through the C client library.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
 #include <jansson.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -179,48 +178,6 @@ int cli_remote_partition(cli *c)
     return rc;
 }
 
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-/* The layer files named by the arguments (folders: their *.json). */
-static char **collect(cli *c, size_t *n)
-{
-    size_t cap = 64, m = 0;
-    char **files = malloc(sizeof *files * cap);
-    for (size_t k = 0; files && k < c->ninputs; k++) {
-        DIR *d = opendir(c->inputs[k]);
-        size_t first = m;
-        if (!d) {
-            files[m++] = strdup(c->inputs[k]);
-        } else {
-            struct dirent *e;
-            while ((e = readdir(d))) {
-                size_t l = strlen(e->d_name);
-                if (l < 6 || strcmp(e->d_name + l - 5, ".json") || strstr(e->d_name, ".result.json")) continue;
-                if (m + 1 >= cap) {
-                    char **f = realloc(files, sizeof *files * (cap *= 2));
-                    if (!f) break;
-                    files = f;
-                }
-                char *path = malloc(strlen(c->inputs[k]) + l + 2);
-                if (path) sprintf(path, "%s/%s", c->inputs[k], e->d_name);
-                files[m++] = path;
-            }
-            closedir(d);
-            qsort(files + first, m - first, sizeof *files, cmp_str);
-        }
-        if (m + 1 >= cap) {
-            char **f = realloc(files, sizeof *files * (cap *= 2));
-            if (!f) break;
-            files = f;
-        }
-    }
-    *n = m;
-    return files;
-}
-
 /* --- the farm: a plan's partitions on daemons --------------------- */
 
 /* One connection's share of a batch: every threads-th task, each a
@@ -346,24 +303,4 @@ void cli_farm_close(cli_farm *f)
     }
     free(f->slots);
     f->slots = NULL;
-}
-
-int cli_part(int argc, char **argv)
-{
-    cli c = {0};
-    mp_params_init(&c.p);
-    c.axis = 2; /* z */
-    c.coherent = 1;
-    c.place = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, 2}; /* (units 0: the file's, mm but for 3MF) */
-    int rc = cli_parse(argc, argv, &c, 1);
-    if (!rc) rc = cli_gcode_check(&c, 1);
-    if (rc) return rc;
-    c.place.axis = c.axis;
-    size_t n = 0;
-    char **files = collect(&c, &n);
-    if (!files) return cli_fail(MP_ENOMEM, "%s", "out of memory");
-    rc = cli_part_local(&c, files, n);
-    for (size_t k = 0; k < n; k++) free(files[k]);
-    free(files);
-    return rc;
 }
