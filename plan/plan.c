@@ -981,7 +981,7 @@ void mp_plan_line(const mp_plan *p, char *buf, size_t n)
 void mp_plan_figures_of(const mp_plan *p, mp_plan_figures *f)
 {
     *f = (mp_plan_figures){p->team, p->recommended, p->most, p->source, p->curve, p->makespan, p->utilisation,
-                           p->failed, p->planned};
+                           p->failed, p->planned, p->eval_most ? p->nsample : 0};
 }
 
 /* --- the summary ----------------------------------------------------- */

@@ -181,6 +181,8 @@ typedef struct mp_plan_figures {
     const double *curve;      /* makespan s for 1 .. most robots (modelled from the plans) */
     double makespan_s, utilisation;
     size_t failed, planned;   /* layers that failed, layers with robots */
+    size_t sampled;           /* > 0: the curve is each team size planned, schedules and all, on this many
+                                 layers and scaled to the part; 0: modelled from pass 1's plans */
 } mp_plan_figures;
 void mp_plan_figures_of(const mp_plan *p, mp_plan_figures *f);
 

@@ -136,6 +136,17 @@ def every_format_gives_the_same_layers():
         import xml.dom.minidom
         svg = xml.dom.minidom.parse(os.path.join(out, "part.svg"))  # the plot and the layers' pictures
         assert len(svg.getElementsByTagName("polyline")) == 3 and len(svg.getElementsByTagName("svg")) == 1 + 4
+        texts = [t.firstChild.data for t in svg.getElementsByTagName("text") if t.firstChild and t.parentNode.tagName == "svg"
+                 and t.parentNode.parentNode == svg]
+        assert [t for t in texts if t.startswith("z = ")] == ["z = %.2f mm: %d robots" % (l["z"], l["robots"])
+                                                              for l in s["layers"]], texts  # (2.5 mm layers from 1.25)
+        assert any(t.endswith("mm (every layer above at this scale)") for t in texts), texts
+        assert "planned (the plan line): %.0f s = %.2f h" % (s["makespan_s"], s["makespan_s"] / 3600) in texts, texts
+        scales = {g.getAttribute("transform") for g in svg.getElementsByTagName("g") if g.parentNode.parentNode == svg}
+        boxes = [v.getAttribute("viewBox").split() for v in svg.getElementsByTagName("svg")[1:]]
+        px_per_mm = {round(float(t.split("scale(")[1].rstrip(")")) * 800 / float(b[2]), 3) for t, b in zip(sorted(
+            scales, key=lambda t: float(t.split("(")[1].split()[0])), boxes)}
+        assert len(px_per_mm) == 1, px_per_mm  # every layer's picture at one scale
         counts = counts or got
         assert got == counts, (name, got, counts)  # same geometry, same robots whatever the format
 
