@@ -49,7 +49,7 @@ ALL_CFLAGS := -std=c11 $(WARN) $(CFLAGS) $(SAN_C) -MMD -MP
 ALL_CXXFLAGS := -std=c++17 -Wall -Wextra -Wshadow $(CXXFLAGS) -DNDEBUG -frounding-math $(SAN_CXX) -MMD -MP
 LDLIBS := -lglpk -lpolyclipping -lz -lgmp -lmpfr -lm -pthread
 
-CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot cells check milp toolpath schedule follow partition repair nest unzip mesh_3mf mesh slicing gcode solids
+CORE_C := errors params rng validate bindex sample mat disks select borders faces grow place balance power robot regions sites cells check milp toolpath schedule follow partition repair nest unzip mesh_3mf mesh slicing gcode solids
 CORE_CXX := geom_voronoi geom_mesh geom_clip geom_solid
 PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident archive threemf
 PLAN_C := bases plan
