@@ -53,7 +53,7 @@ CORE_C := errors params rng validate bindex sample mat disks select borders face
 CORE_CXX := geom_voronoi geom_mesh geom_clip geom_solid
 PROTO_C := jsonmem jsonscan layer result svg codes request events team part slice members incident archive threemf
 PLAN_C := bases plan
-SERVER_C := log config budget queue pool metrics srv addr auth proxy conn listener parser tcp httpparse query http mbframe modbus medialpartd
+SERVER_C := log config budget queue pool metrics srv addr auth proxy conn listener parser tcp httpparse query http api mbframe modbus medialpartd
 WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
