@@ -59,7 +59,7 @@ WEB_FILES := web/index.html web/style.css web/api.js web/draw.js web/main.js
 CORE_OBJS := $(CORE_C:%=$(BUILD)/core/%.o) $(CORE_CXX:%=$(BUILD)/core/%.o)
 PROTO_OBJS := $(PROTO_C:%=$(BUILD)/proto/%.o)
 PLAN_OBJS := $(PLAN_C:%=$(BUILD)/plan/%.o)
-CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o $(BUILD)/clients/cli/gcode.o $(BUILD)/clients/cli/io.o $(BUILD)/clients/cli/progress.o
+CLI_OBJS := $(BUILD)/clients/cli/main.o $(BUILD)/clients/cli/options.o $(BUILD)/clients/cli/output.o $(BUILD)/clients/cli/remote.o $(BUILD)/clients/cli/part.o $(BUILD)/clients/cli/gcode.o $(BUILD)/clients/cli/io.o $(BUILD)/clients/cli/progress.o $(BUILD)/clients/cli/partsvg.o $(BUILD)/clients/cli/exports.o
 CLIENT_LIB := $(LIBDIR)/libmedialpart-client.a
 SERVER_OBJS := $(SERVER_C:%=$(BUILD)/server/%.o) $(BUILD)/server/webfiles.o
 UNIT_TESTS := validate sample disks mat select cells partition proto stability oom httpparse queue auth

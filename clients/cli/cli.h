@@ -121,6 +121,38 @@ int cli_gcode_part(const cli *c, const mp_plan *p);
 /* One layer's, each robot standing at its cell's `from`, at height z. */
 int cli_gcode_partition(const cli *c, const mp_result *r, double z);
 
+/* --- part (part.c) and its files (partsvg.c, exports.c) --- */
+
+/* One layer: a slice of a mesh, or a GeoJSON file. */
+typedef struct cli_job {
+    char name[64];
+    const char *file;     /* GeoJSON source, or NULL for a slice */
+    mp_slice slice;
+    struct mp_proto_layer *pl; /* (proto/layer.h) */
+    const mp_layer_in *layer;
+    double z, area;
+    int has_z;
+    size_t regions, holes;
+    int code;             /* the slicing's outcome */
+    char msg[256];
+    int picture;          /* drawn in part.svg */
+} cli_job;
+
+/* --geojson FILE: every layer's cells, sites and selected vertices in one
+ * FeatureCollection, each feature with its layer's index and z. */
+int cli_part_geojson(const char *path, const mp_plan *p, const cli_job *jobs, size_t n);
+/* part.svg: robots and area along z, and a few layers. */
+int cli_part_svg(const char *path, const mp_plan *p, cli_job *jobs, size_t n);
+/* The pictures: four layers with polygons, evenly spaced. */
+void cli_part_choose_pictures(cli_job *jobs, size_t n);
+/* --csv FILE: a row per layer and robot; start_s and end_s from the
+ * part's start (each layer after the one below and the cell's wait), the
+ * robot's first task's start and last task's end in the layer's schedule;
+ * time_s its print time. */
+int cli_part_csv(const char *path, const mp_plan *p, const cli_job *jobs, size_t n);
+/* --3mf FILE: the cells as solids (plan.h).  0 or the exit status. */
+int cli_part_3mf(const char *path, const mp_plan *p);
+
 /* partition --server (remote.c). */
 int cli_remote_partition(cli *c);
 /* part (part.c): the arguments' layer files and meshes (folders: their

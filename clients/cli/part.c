@@ -37,23 +37,6 @@ static double now_ms(void)
     return (double)mp_now_ns() / 1e6;
 }
 
-/* One layer: a slice of a mesh, or a GeoJSON file. */
-typedef struct job {
-    char name[64];
-    const char *file;     /* GeoJSON source, or NULL for a slice */
-    mp_slice slice;
-    mp_proto_layer *pl;
-    const mp_layer_in *layer;
-    double z, area;
-    int has_z;
-    size_t regions, holes;
-    int code;             /* the slicing's outcome */
-    char msg[256];
-    int picture;          /* drawn in part.svg */
-} job;
-
-/* --- the in-process executor: a batch on --jobs threads -------------- */
-
 typedef struct threads {
     const cli *c;
     mp_plan *p;
@@ -97,8 +80,6 @@ static int run_threads(void *user, mp_plan *p, mp_plan_task *t, size_t n)
     return 0;
 }
 
-/* --- the layers ------------------------------------------------------ */
-
 /* The slicing members of a mesh request, from the options (the heights
  * the daemon would cut at: mp_proto_part_heights reads them). */
 static char *slicing_json(const cli *c, int *rc)
@@ -135,6 +116,7 @@ static void placed(cli *c, const mp_mesh *m, const char *file)
     if (mp_mesh_size_warning(m, c->size_warning, sizeof c->size_warning))
         fprintf(stderr, "medialpart: warning: %s: %s\n", file, c->size_warning);
 }
+
 static json_t *placement_json(const cli *c)
 {
     const double *b = c->box;
@@ -148,7 +130,7 @@ static json_t *placement_json(const cli *c)
 }
 
 /* Appends the slices of one mesh file to jobs. */
-static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_mesh **keep, job **jobs, size_t *n,
+static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_mesh **keep, cli_job **jobs, size_t *n,
                     double *ms)
 {
     double t0 = now_ms();
@@ -172,7 +154,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     free(slicing);
     json_decref(doc);
     if (!z && !rc) rc = doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
-    job *all = z ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
+    cli_job *all = z ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
     if (!all) {
         free(z);
         return rc ? rc : cli_fail(MP_ENOMEM, "%s", "out of memory");
@@ -180,7 +162,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     *jobs = all;
     const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
     for (size_t k = 0; k < nz; k++) {
-        job *j = &all[(*n)++];
+        cli_job *j = &all[(*n)++];
         memset(j, 0, sizeof *j);
         snprintf(j->name, sizeof j->name, "%.40s_%04zu", base, k);
         j->z = z[k], j->has_z = 1;
@@ -193,12 +175,12 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     return 0;
 }
 
-static int add_layer(const char *file, char *text, size_t len, job **jobs, size_t *n)
+static int add_layer(const char *file, char *text, size_t len, cli_job **jobs, size_t *n)
 {
-    job *all = realloc(*jobs, sizeof *all * (*n + 1));
+    cli_job *all = realloc(*jobs, sizeof *all * (*n + 1));
     if (!all) return cli_fail(MP_ENOMEM, "%s", "out of memory");
     *jobs = all;
-    job *j = &all[(*n)++];
+    cli_job *j = &all[(*n)++];
     memset(j, 0, sizeof *j);
     cli_layer_name(file, j->name, sizeof j->name);
     j->file = file;
@@ -212,11 +194,11 @@ static int add_layer(const char *file, char *text, size_t len, job **jobs, size_
 }
 
 /* The plan's rows from the jobs (their sections borrowed). */
-static mp_plan_layer *plan_layers(const job *jobs, size_t n)
+static mp_plan_layer *plan_layers(const cli_job *jobs, size_t n)
 {
     mp_plan_layer *l = calloc(n ? n : 1, sizeof *l);
     for (size_t k = 0; l && k < n; k++) {
-        const job *j = &jobs[k];
+        const cli_job *j = &jobs[k];
         l[k] = (mp_plan_layer){j->code == MP_OK ? j->layer : NULL, j->z, j->area, j->has_z, j->regions, j->holes,
                                j->code, "", j->code == MP_OK && (!j->layer || !j->layer->npolys), j->slice.gaps_closed,
                                j->slice.open_dropped, j->slice.united, j->slice.area_before};
@@ -224,8 +206,6 @@ static mp_plan_layer *plan_layers(const job *jobs, size_t n)
     }
     return l;
 }
-
-/* --- the output ------------------------------------------------------ */
 
 /* The folder of the results: -o, else NAME.parts beside nothing (the
  * current folder) for the first input. */
@@ -249,7 +229,7 @@ static void out_dir(const cli *c, char *dir, size_t n)
 
 /* Results of the same sources left in dir by an earlier run: removed
  * (the folder holds this run's files only). */
-static void remove_stale(const char *dir, const job *jobs, size_t n)
+static void remove_stale(const char *dir, const cli_job *jobs, size_t n)
 {
     DIR *d = opendir(dir);
     struct dirent *e;
@@ -272,7 +252,7 @@ static void remove_stale(const char *dir, const job *jobs, size_t n)
 }
 
 /* The table's row of layer k (and its result file). */
-static int table_row(const mp_plan *p, const job *j, size_t k, const char *dir, json_t *row)
+static int table_row(const mp_plan *p, const cli_job *j, size_t k, const char *dir, json_t *row)
 {
     char path[1100], z[32] = "";
     const char *msg;
@@ -299,7 +279,7 @@ static int table_row(const mp_plan *p, const job *j, size_t k, const char *dir, 
 
 /* Result files, the table, summary.json (the plan's, with the source,
  * placement and timings); the plan line on stderr and after the table. */
-static int write_out(const cli *c, const mp_plan *p, const char *dir, const char *source, job *jobs, size_t n,
+static int write_out(const cli *c, const mp_plan *p, const char *dir, const char *source, cli_job *jobs, size_t n,
                      double read_ms, double run_ms)
 {
     mkdir(dir, 0777);
@@ -330,186 +310,6 @@ static int write_out(const cli *c, const mp_plan *p, const char *dir, const char
     return bad;
 }
 
-#define PICTURES 4
-
-/* One layer's picture (malloc'd SVG text) and its size in mm (the
- * viewBox's): 0, or -1. */
-static int picture(const job *j, const mp_result *r, char **svg, double *wmm, double *hmm)
-{
-    size_t len = 0;
-    *svg = NULL;
-    FILE *m = open_memstream(svg, &len);
-    if (!m) return -1;
-    int bad = mp_proto_svg_write(m, j->layer, r);
-    bad |= fclose(m) != 0;
-    const char *root = *svg ? strstr(*svg, "<svg") : NULL, *vb = root ? strstr(root, "viewBox=\"") : NULL;
-    if (bad || !vb || sscanf(vb, "viewBox=\"0 0 %lf %lf", wmm, hmm) != 2 || !(*wmm > 0) || !(*hmm > 0)) {
-        free(*svg), *svg = NULL;
-        return -1;
-    }
-    return 0;
-}
-
-/* The decimals z needs for every layer's height to show as cut (the
- * layer height's precision: 0.1 for 0.2 mm layers from 0.1, 0.025 ...). */
-static int z_places(const job *jobs, size_t n)
-{
-    for (int d = 0; d < 6; d++) {
-        double q = pow(10, d);
-        int ok = 1;
-        for (size_t k = 0; ok && k < n; k++) ok = !jobs[k].has_z || fabs(jobs[k].z * q - round(jobs[k].z * q)) < 1e-6;
-        if (ok) return d;
-    }
-    return 6;
-}
-
-/* The pictured layers in a row of boxes w x h from (x0, y), all at one
- * scale (px per mm: the one that fits them all), each captioned, and a
- * scale bar of a round length under them. */
-static void pictures(FILE *f, const mp_plan *p, const job *jobs, size_t n, double x0, double y, double w, double h)
-{
-    char *svg[PICTURES] = {NULL};
-    double wmm[PICTURES], hmm[PICTURES], s = HUGE_VAL;
-    size_t at[PICTURES], m = 0;
-    for (size_t k = 0; k < n && m < PICTURES; k++)
-        if (mp_plan_result(p, k) && jobs[k].picture && jobs[k].layer &&
-            !picture(&jobs[k], mp_plan_result(p, k), &svg[m], &wmm[m], &hmm[m]))
-            s = fmin(s, fmin(w / wmm[m], (h - 22) / hmm[m])), at[m++] = k;
-    int places = z_places(jobs, n);
-    for (size_t i = 0; i < m; i++) {
-        double x = x0 + (w + 10) * (double)i;
-        fprintf(f, "<g transform=\"translate(%.1f %.1f) scale(%.5f)\">\n%s</g>\n", x, y, s * wmm[i] / 800,
-                strstr(svg[i], "<svg"));
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"13\">z = %.*f mm: %d robots</text>\n", x, y + h - 4, places,
-                jobs[at[i]].z, mp_plan_result(p, at[i])->robots);
-        free(svg[i]);
-    }
-    if (!m || !isfinite(s)) return;
-    double len = pow(10, floor(log10(w / 3 / s))); /* (the round length nearest a third of a box: 1, 2 or 5 x 10^k) */
-    if (len * 5 * s <= w / 2) len *= 5;
-    else if (len * 2 * s <= w / 2) len *= 2;
-    fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\" stroke-width=\"3\"/>\n"
-               "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\">%g mm (every layer above at this scale)</text>\n",
-            x0, y + h + 8, x0 + len * s, y + h + 8, x0 + len * s + 8, y + h + 12, len);
-}
-
-/* part.svg's team panel (below the layers): the makespan curve (team size
- * -> hours, the team marked) and each robot's print time per layer (a row
- * per robot id, darker = longer; blank = idle). */
-static void team_svg(FILE *f, const mp_plan *p, size_t n)
-{
-    mp_plan_figures fig, *pl = &fig;
-    mp_plan_figures_of(p, &fig);
-    const double X0 = 60, X1 = 400, Y0 = 690, Y1 = 870, R0 = 480, R1 = 860;
-    double top = 0, tmax = 0;
-    for (int m = 1; pl->curve && m <= pl->most; m++)
-        if (isfinite(pl->curve[m - 1])) top = fmax(top, pl->curve[m - 1]); /* (a team that cannot plan it: no point) */
-    if (!(top > 0)) top = 1;
-    char why[160];
-    if (pl->sampled) snprintf(why, sizeof why, "each size planned, schedules and all, on %zu layers, scaled", pl->sampled);
-    else snprintf(why, sizeof why, "modelled from the first pass's plans");
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">team: %d robots (%s; the rule recommends %d)</text>\n"
-               "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">the part's print time by team size:</text>\n"
-               "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">%s</text>\n", X0, Y0 - 44, pl->team, pl->source,
-            pl->recommended, X0, Y0 - 26, X0, Y0 - 10, why);
-    fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n<polyline "
-               "fill=\"none\" stroke=\"#1f5fbf\" stroke-width=\"2\" points=\"", X0, Y0, X1 - X0, Y1 - Y0);
-    for (int m = 1; pl->curve && m <= pl->most; m++)
-        if (isfinite(pl->curve[m - 1]))
-            fprintf(f, "%.1f,%.1f ", X0 + (X1 - X0) * (m - 1) / fmax(1, pl->most - 1), Y1 - (Y1 - Y0) * pl->curve[m - 1] / top);
-    fprintf(f, "\"/>\n");
-    if (pl->curve && pl->team >= 1 && pl->team <= pl->most) {
-        double x = X0 + (X1 - X0) * (pl->team - 1) / fmax(1, pl->most - 1);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.0f\" x2=\"%.1f\" y2=\"%.0f\" stroke=\"#c0392b\"/>\n<text x=\"%.1f\" y=\"%.0f\" "
-                   "font-size=\"12\" fill=\"#c0392b\">%d robots: %.2f h on the curve</text>\n<text x=\"%.1f\" y=\"%.0f\" "
-                   "font-size=\"12\" fill=\"#c0392b\">planned (the plan line): %.0f s = %.2f h</text>\n", x, Y0, x, Y1, X0 + 6,
-                Y1 - 24, pl->team, pl->curve[pl->team - 1] / 3600, X0 + 6, Y1 - 8, pl->makespan_s, pl->makespan_s / 3600);
-    }
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"12\">1 .. %d robots; 0 .. %.2f h</text>\n", X0, Y1 + 16,
-            pl->most, top / 3600);
-    for (size_t k = 0; k < n; k++)
-        for (int q = 0; mp_plan_result(p, k) && q < mp_plan_result(p, k)->robots; q++)
-            tmax = fmax(tmax, mp_plan_result(p, k)->cells[q].time_s);
-    int ids = mp_plan_team(p) > 0 ? mp_plan_team(p) : 1;
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" font-size=\"14\">each robot's print time per layer</text>\n<text "
-               "x=\"%.0f\" y=\"%.0f\" font-size=\"12\">rows: robots 0..%d; columns: layers along z</text>\n<text x=\"%.0f\" "
-               "y=\"%.0f\" font-size=\"12\">darker = longer (up to %.0f s); blank = idle</text>\n", R0, Y0 - 44, R0, Y0 - 26,
-            ids - 1, R0, Y0 - 10, tmax);
-    double cw = (R1 - R0) / (double)(n ? n : 1), rh = (Y1 - Y0) / ids;
-    for (size_t k = 0; tmax > 0 && k < n; k++)
-        for (int q = 0; mp_plan_result(p, k) && q < mp_plan_result(p, k)->robots; q++) {
-            const mp_cell *c = &mp_plan_result(p, k)->cells[q];
-            if ((int)c->robot >= ids) continue;
-            fprintf(f, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"#1f5fbf\" fill-opacity=\"%.3f\"/>\n",
-                    R0 + cw * (double)k, Y0 + rh * (double)c->robot, cw, rh, 0.1 + 0.9 * c->time_s / tmax);
-        }
-}
-
-/* --geojson FILE: every layer's cells, sites and selected vertices in one
- * FeatureCollection, each feature with its layer's index and z. */
-static int write_geojson(const char *path, const mp_plan *p, const job *jobs, size_t n)
-{
-    json_t *all = json_array();
-    for (size_t k = 0; all && k < n; k++) {
-        if (!mp_plan_result(p, k)) continue;
-        json_t *fc = mp_proto_result_geojson(mp_plan_result(p, k)), *f;
-        size_t i;
-        if (!fc) {
-            json_decref(all);
-            return 1;
-        }
-        json_array_foreach(json_object_get(fc, "features"), i, f) {
-            json_t *pr = json_object_get(f, "properties");
-            json_object_set_new(pr, "layer", json_integer((json_int_t)k));
-            json_object_set_new(pr, "z", jobs[k].has_z ? json_real(jobs[k].z) : json_null());
-            json_array_append(all, f);
-        }
-        json_decref(fc);
-    }
-    json_t *doc = all ? json_pack("{s:s,s:o}", "type", "FeatureCollection", "features", all) : NULL;
-    char *text = doc ? mp_proto_dump(doc) : NULL;
-    int bad = !text || cli_write_atomic(path, NULL, NULL, text);
-    free(text);
-    json_decref(doc);
-    return bad;
-}
-
-/* part.svg: robots and area along z, and a few layers. */
-static int write_svg(const char *path, const mp_plan *p, job *jobs, size_t n)
-{
-    FILE *f = fopen(path, "w");
-    if (!f) return 1;
-    double zlo = HUGE_VAL, zhi = -HUGE_VAL, amax = 0;
-    int rmax = 1;
-    for (size_t k = 0; k < n; k++)
-        if (jobs[k].has_z) {
-            zlo = fmin(zlo, jobs[k].z), zhi = fmax(zhi, jobs[k].z), amax = fmax(amax, jobs[k].area);
-            if (mp_plan_result(p, k) && mp_plan_result(p, k)->robots > rmax) rmax = mp_plan_result(p, k)->robots;
-        }
-    if (!(zhi > zlo)) zlo -= 0.5, zhi += 0.5;
-    if (!(amax > 0)) amax = 1;
-    const double W = 900, X0 = 60, X1 = 840, Y0 = 40, Y1 = 260;
-    fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" "
-               "height=\"910\" viewBox=\"0 0 %.0f 910\" font-family=\"sans-serif\">\n<rect width=\"100%%\" height=\"100%%\" "
-               "fill=\"white\"/>\n", W, W);
-    fprintf(f, "<text x=\"%.0f\" y=\"24\" font-size=\"15\">active robots (blue, 0..%d) and layer area (grey, 0..%.4g "
-               "mm&#178;) along z (%g..%g mm)</text>\n", X0, rmax, amax, zlo, zhi);
-    fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" stroke=\"#999\"/>\n", X0, Y0,
-            X1 - X0, Y1 - Y0);
-    for (int pass = 0; pass < 2; pass++) {
-        fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" points=\"", pass ? "#1f5fbf" : "#aaa");
-        for (size_t k = 0; k < n; k++) {
-            if (!jobs[k].has_z) continue;
-            double v = pass ? (mp_plan_result(p, k) ? mp_plan_result(p, k)->robots : 0) / (double)rmax : jobs[k].area / amax;
-            fprintf(f, "%.1f,%.1f ", X0 + (X1 - X0) * (jobs[k].z - zlo) / (zhi - zlo), Y1 - (Y1 - Y0) * v);
-        }
-        fprintf(f, "\"/>\n");
-    }
-    pictures(f, p, jobs, n, 20, 290, 210, 300);
-    team_svg(f, p, n);
-    fprintf(f, "</svg>\n");
-    return fclose(f) != 0;
-}
 
 /* 1 when path's name ends as a mesh's does (.stl, .obj, .off, .3mf, any case). */
 static int mesh_named(const char *path)
@@ -521,76 +321,7 @@ static int mesh_named(const char *path)
     return 0;
 }
 
-
-/* The pictures: four layers with polygons, evenly spaced. */
-static void choose_pictures(job *jobs, size_t n)
-{
-    size_t with = 0;
-    for (size_t k = 0; k < n; k++) with += jobs[k].layer && jobs[k].layer->npolys;
-    for (size_t q = 0, seen = 0; q < n; q++)
-        if (jobs[q].layer && jobs[q].layer->npolys) {
-            for (size_t p = 0; p < PICTURES; p++)
-                if (seen == (with * (2 * p + 1)) / (2 * PICTURES)) jobs[q].picture = 1;
-            seen++;
-        }
-}
-
-/* The layers planned (in-process, or on c->server's farm), then written. */
-/* --csv FILE: a row per layer and robot; start_s and end_s from the
- * part's start (each layer after the one below and the cell's wait), the
- * robot's first task's start and last task's end in the layer's schedule;
- * time_s its print time. */
-static int write_csv(const char *path, const mp_plan *p, const job *jobs, size_t n)
-{
-    size_t cap = 4096, len = 0;
-    char *t = malloc(cap);
-    int bad = !t;
-    double at = 0;
-    for (size_t k = 0; !bad && k <= n; k++) {
-        const mp_result *r = k ? mp_plan_result(p, k - 1) : NULL;
-        if (k && !r) continue;
-        for (int c = 0; !bad && c < (k ? r->robots : 1); c++) {
-            char row[400];
-            if (!k) {
-                snprintf(row, sizeof row, "layer,z,robot,area_mm2,toolpath_mm,travel_mm,time_s,start_s,end_s\n");
-            } else {
-                const mp_cell *cell = &r->cells[c];
-                double s0 = HUGE_VAL, s1 = 0;
-                for (size_t i = 0; i < r->schedule.ntasks; i++)
-                    if (r->schedule.tasks[i].robot == cell->robot)
-                        s0 = fmin(s0, r->schedule.tasks[i].start_s), s1 = fmax(s1, r->schedule.tasks[i].end_s);
-                if (s0 == HUGE_VAL) s0 = 0, s1 = cell->time_s;
-                snprintf(row, sizeof row, "%zu,%.9g,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", k - 1, jobs[k - 1].z, cell->robot,
-                         cell->area, cell->toolpath_mm, cell->travel_mm, cell->time_s, at + s0, at + s1);
-            }
-            size_t m = strlen(row);
-            if (len + m + 1 > cap) {
-                char *u = realloc(t, cap = 2 * (len + m + 1));
-                if (!u) bad = 1;
-                else t = u;
-            }
-            if (!bad) memcpy(t + len, row, m + 1), len += m;
-        }
-        if (k) at += r->time_s + r->params.robot.wait; /* (as the plan's makespan counts the part) */
-    }
-    if (!bad) bad = cli_write_atomic(path, NULL, NULL, t);
-    free(t);
-    return bad;
-}
-
-/* --3mf FILE: the cells as solids (plan.h).  0 or the exit status. */
-static int write_3mf(const char *path, const mp_plan *p)
-{
-    unsigned char *bytes;
-    size_t len;
-    mp_error err;
-    if (mp_plan_3mf(p, &bytes, &len, &err) != MP_OK) return cli_fail(err.code, "--3mf: %s", err.msg);
-    int bad = cli_write_bytes(path, bytes, len);
-    free(bytes);
-    return bad ? cli_fail(MP_EFILE, "cannot write '%s'", path) : 0;
-}
-
-static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, double read_ms)
+static int plan_and_write(cli *c, const char *source, cli_job *jobs, size_t n, double read_ms)
 {
     mp_error err;
     mp_plan_layer *rows = plan_layers(jobs, n);
@@ -611,14 +342,14 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
     char dir[1024], svg[1100];
     out_dir(c, dir, sizeof dir);
     if (!rc) {
-        choose_pictures(jobs, n);
+        cli_part_choose_pictures(jobs, n);
         rc = write_out(c, p, dir, source, jobs, n, read_ms, now_ms() - t0);
         snprintf(svg, sizeof svg, "%s/part.svg", dir);
-        if (write_svg(c->svg ? c->svg : svg, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->svg ? c->svg : svg);
-        if (c->geojson && write_geojson(c->geojson, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
+        if (cli_part_svg(c->svg ? c->svg : svg, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->svg ? c->svg : svg);
+        if (c->geojson && cli_part_geojson(c->geojson, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->geojson);
         if (!rc && c->gcode) rc = cli_gcode_part(c, p);
-        if (!rc && c->csv && write_csv(c->csv, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->csv);
-        if (!rc && c->solids) rc = write_3mf(c->solids, p);
+        if (!rc && c->csv && cli_part_csv(c->csv, p, jobs, n)) rc = cli_fail(MP_EFILE, "cannot write '%s'", c->csv);
+        if (!rc && c->solids) rc = cli_part_3mf(c->solids, p);
     }
     mp_plan_free(p);
     return rc;
@@ -626,7 +357,7 @@ static int plan_and_write(cli *c, const char *source, job *jobs, size_t n, doubl
 
 static int part_local(cli *c, char **files, size_t n)
 {
-    job *jobs = NULL;
+    cli_job *jobs = NULL;
     size_t nj = 0;
     mp_mesh **meshes = calloc(n ? n : 1, sizeof *meshes);
     char **texts = calloc(n ? n : 1, sizeof *texts);
