@@ -95,9 +95,16 @@ async function runLayer() {
   });
 }
 
+// The decimals every layer's z needs (the layer height's precision), as part.svg prints them.
+function zPlaces(rows) {
+  for (let d = 0; d < 6; d++)
+    if (rows.every((r) => r.z === null || r.z === undefined || Math.abs(r.z * 10 ** d - Math.round(r.z * 10 ** d)) < 1e-6)) return d;
+  return 6;
+}
+
 function showRow(k) {
   const row = state.rows[k], res = state.results[k];
-  $("z-label").textContent = row ? `z = ${row.z.toFixed(3)} mm: ${row.error ? row.error.code : (row.robots || 0) + " robots"}` : "";
+  $("z-label").textContent = row ? `z = ${row.z.toFixed(zPlaces(state.rows))} mm: ${row.error ? row.error.code : (row.robots || 0) + " robots"}` : "";
   drawPart($("part-plot"), state.rows, k);
   if (res) show(res, null);
   if (res && $("show-paths").checked) drawToolpaths($("view"), state.gcodeLayers[k], res.params.robot.line);

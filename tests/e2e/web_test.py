@@ -159,7 +159,7 @@ def a_whole_part_with_a_z_slider():
     assert slider.get_attribute("max") == "2", slider.get_attribute("max")  # z = 0.5, 1.5, 2.5
     assert B.find_elements(By.CSS_SELECTOR, "svg#part-plot polyline")
     B.execute_script("arguments[0].value = 2; arguments[0].dispatchEvent(new Event('input'))", slider)
-    assert B.find_element(By.ID, "z-label").text.startswith("z = 2.500 mm:")
+    assert B.find_element(By.ID, "z-label").text.startswith("z = 2.5 mm:"), B.find_element(By.ID, "z-label").text  # (to the layers' precision)
     assert len(B.find_elements(By.CSS_SELECTOR, "svg#view .cell")) >= 1
     # the team: the rule's recommendation, the makespan curve, one row per robot of the part
     summary = B.execute_script("return window.medialpartState.rows")
