@@ -11,17 +11,13 @@
 #include <time.h>
 
 /* The table's rows, as libuv keeps its errors: one array, one expansion. */
-static const struct code_row {
-    const char *name, *text;
-    unsigned char exit;
-    unsigned short reg, http;
-} rows[] = {
+static const mp_code_row rows[] = {
 #define MP__ROW(e, name, exit, reg, http, text) {name, text, exit, reg, http},
     MP_ERRORS(MP__ROW)
 #undef MP__ROW
 };
 
-static const struct code_row *row(int code)
+static const mp_code_row *row(int code)
 {
     return code >= 0 && code < MP__NCODES ? &rows[code] : NULL;
 }

@@ -88,6 +88,14 @@ typedef enum mp_code {
         MP__NCODES
 } mp_code;
 
+/* A row of an error table as the tables expand it (errors.c; the
+ * protocol's too, proto/codes.c). */
+typedef struct mp_code_row {
+    const char *name, *text;
+    unsigned char exit;
+    unsigned short reg, http;
+} mp_code_row;
+
 /* The stable wire name of a code ("self_intersection"), or "unknown". */
 const char *mp_code_name(int code);
 /* A one-line English description of a code. */

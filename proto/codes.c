@@ -6,17 +6,13 @@
 #include <string.h>
 
 /* The table's rows, expanded once (as the core's, errors.c). */
-static const struct code_row {
-    const char *name, *text;
-    unsigned char exit;
-    unsigned short reg, http;
-} rows[] = {
+static const mp_code_row rows[] = {
 #define MP__PROW(e, name, exit, reg, http, text) {name, text, exit, reg, http},
     MP_PROTO_ERRORS(MP__PROW)
 #undef MP__PROW
 };
 
-static const struct code_row *row(int code)
+static const mp_code_row *row(int code)
 {
     return code > MP_PROTO_FIRST && code < MP_PROTO_LAST ? &rows[code - MP_PROTO_FIRST - 1] : NULL;
 }
