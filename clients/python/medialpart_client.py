@@ -217,14 +217,14 @@ class _Tcp:
         if not line and not timed_out:  # closed unanswered (a balancer whose daemon just died): a try to repeat
             raise ConnectionError("%s closed the connection before answering a ping" % where)
         if line.startswith(b"HTTP/"):
-            raise MedialpartError("unreachable", "%s answered HTTP (the TCP protocol is on the daemon's --tcp port, "
+            raise MedialpartError("connect_failed", "%s answered HTTP (the TCP protocol is on the daemon's --tcp port, "
                                   "7878 by default)" % where)
         try:
             e = json.loads(line)
         except ValueError:
             e = None
         if not isinstance(e, dict) or "event" not in e:
-            raise MedialpartError("unreachable", "%s does not speak the medialpart protocol (%s within 1 s)"
+            raise MedialpartError("connect_failed", "%s does not speak the medialpart protocol (%s within 1 s)"
                                   % (where, "no JSON event in its answer to a ping" if line else "no answer to a ping"))
         return e
 

@@ -53,7 +53,7 @@ def cli_server_errors_keep_their_codes():
     assert r.returncode == 2 and r.stderr.startswith("medialpart: self_intersection: ring 0"), r.stderr
     assert not os.path.exists(t + "/out.json")
     r = cli("partition", t + "/bad.json", "-q", "--server", "127.0.0.1:1")
-    assert r.returncode == 1 and "unreachable" in r.stderr, r.stderr
+    assert r.returncode == 1 and "connect_failed" in r.stderr, r.stderr
 
 
 def balancer(close_first):
@@ -112,7 +112,7 @@ def a_connection_closed_unanswered_is_tried_again():
     lis, seen = balancer(10 ** 6)
     r = cli("partition", f, "-q", *FASTARGS, "--server", "127.0.0.1:%d" % lis.getsockname()[1])
     want = "closed the connection before answering a ping (9 tries)"
-    assert r.returncode == 1 and "unreachable" in r.stderr and want in r.stderr and seen[0] == 9, (r.stderr, seen)
+    assert r.returncode == 1 and "connect_failed" in r.stderr and want in r.stderr and seen[0] == 9, (r.stderr, seen)
     lis.close()
     lis, seen = balancer(1)
     try:
@@ -251,7 +251,7 @@ def python_client_tcp():
         Client.tcp("127.0.0.1", D.http)
         raise AssertionError("no error")
     except MedialpartError as e:
-        assert e.code == "unreachable" and "answered HTTP" in e.message, e
+        assert e.code == "connect_failed" and "answered HTTP" in e.message, e
     with Client.tcp("127.0.0.1", D.tcp) as c:
         assert c.ping()
         r = c.partition(load_layer(os.path.join(h.CORPUS, "syn_T.json")), generations=5)
