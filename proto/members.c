@@ -3,8 +3,10 @@
  */
 #include "members.h"
 
+#include "jsonmem.h"
+
 static const mp_param_info rows[] = {
-#define ROW(name, arg, type, lo, hi, bounds, def, unit, help) {name, arg, type, lo, hi, bounds, def, unit, help},
+#define ROW(name, field, arg, type, lo, hi, bounds, def, unit, help) {name, arg, type, lo, hi, bounds, def, unit, help},
     MP_PROTO_MEMBERS(ROW)
 #undef ROW
 };
@@ -22,6 +24,12 @@ const mp_param_info *mp_proto_member_at(size_t k)
 const mp_param_info *mp_proto_member(const char *name)
 {
     return mp_param_find(rows, mp_proto_member_count(), name);
+}
+
+int mp_proto_member_index(const char *name)
+{
+    const mp_param_info *r = mp_proto_member(name);
+    return r ? (int)(r - rows) : -1;
 }
 
 int mp_proto_param_read(const mp_param_info *r, const char *where, const json_t *j, int code, double *v, mp_error *err)
@@ -52,6 +60,56 @@ int mp_proto_member_value(const char *name, const json_t *j, int code, double *v
     *v = row ? row->def : 0;
     if (!row || !j) return 0;
     return mp_proto_param_read(row, name, j, code, v, err) == MP_OK ? 1 : -1;
+}
+
+/* Field k of m (the table's order). */
+static double *field(mp_proto_members *m, size_t k)
+{
+    size_t i = 0;
+#define FIELD(name, f, arg, type, lo, hi, bounds, def, unit, help) \
+    if (i++ == k) return &m->f;
+    MP_PROTO_MEMBERS(FIELD)
+#undef FIELD
+    return NULL;
+}
+
+void mp_proto_members_init(mp_proto_members *m)
+{
+    for (size_t k = 0; k < mp_proto_member_count(); k++) *field(m, k) = rows[k].def;
+    m->given = 0;
+}
+
+void mp_proto_members_set(mp_proto_members *m, size_t k, double v)
+{
+    double *f = field(m, k);
+    if (!f) return;
+    *f = v;
+    m->given |= 1u << k;
+}
+
+int mp_proto_members_given(const mp_proto_members *m, const char *name)
+{
+    const mp_param_info *r = mp_proto_member(name);
+    return r && (m->given >> (size_t)(r - rows) & 1u);
+}
+
+json_t *mp_proto_members_json(const mp_proto_members *m)
+{
+    unsigned long failures = mp_proto__json_failures();
+    json_t *o = json_object();
+    for (size_t k = 0; o && k < mp_proto_member_count(); k++) {
+        if (!(m->given >> k & 1u)) continue;
+        double v = *field((mp_proto_members *)m, k);
+        char word[32];
+        json_t *j;
+        if (rows[k].type == MP_PARAM_WORD) mp_param_word_at(&rows[k], (int)v, word, sizeof word), j = json_string(word);
+        else if (rows[k].type == MP_PARAM_FLAG) j = json_boolean(v != 0);
+        else if (rows[k].type == MP_PARAM_INT) j = json_integer((json_int_t)v);
+        else j = json_real(v);
+        json_object_set_new(o, rows[k].name, j);
+    }
+    if (o && mp_proto__json_failures() != failures) json_decref(o), o = NULL;
+    return o;
 }
 
 void mp_proto_print_beads(mp_params *p, double layer_height)

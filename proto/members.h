@@ -5,10 +5,10 @@
  * reader reads them, and the command line makes its part options, their
  * help and the documentation's list.
  *
- *   X(name, arg, type, lo, hi, bounds, default, unit, help)
- * as MP_PARAMS without a field: name is the request's member (and, '-'
- * for '_', the option --NAME); rotate (degrees about z, or [x, y, z]) and
- * z (the list of heights) are read on their own.
+ *   X(name, field, arg, type, lo, hi, bounds, default, unit, help)
+ * as MP_PARAMS, the field one of mp_proto_members': name is the request's
+ * member (and, '-' for '_', the option --NAME); rotate (degrees about z,
+ * or [x, y, z]) and z (the list of heights) are read on their own.
  */
 #ifndef MP_PROTO_MEMBERS_H
 #define MP_PROTO_MEMBERS_H
@@ -19,23 +19,49 @@
 #include "medialpart.h"
 
 #define MP_PROTO_MEMBERS(X)                                                                                        \
-    X("team", "N", MP_PARAM_INT, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                                           \
+    X("team", team, "N", MP_PARAM_INT, 1, MP_MAX_ROBOTS, MP_PARAM_NONE0, 0, "",                                     \
       "plan the part for a team of N robots: no layer uses more, and the robot ids are 0..N-1 on every layer "    \
       "(0: no team; medialpart part plans the recommended team when none is given)")                              \
-    X("units", "U", MP_PARAM_WORD, 0, 5, 0, 0, "mm|cm|m|in|micron|ft",                                             \
+    X("units", units, "U", MP_PARAM_WORD, 0, 5, 0, 0, "mm|cm|m|in|micron|ft",                                      \
       "the mesh's units (when none is given, a 3MF file's own, else mm)")                                          \
-    X("scale", "F", MP_PARAM_REAL, 0, 1e6, MP_PARAM_OPEN_LO, 1, "", "scale the mesh by F, after the units")       \
-    X("center", "", MP_PARAM_FLAG, 0, 1, 0, 0, "",                                                                 \
+    X("scale", scale, "F", MP_PARAM_REAL, 0, 1e6, MP_PARAM_OPEN_LO, 1, "", "scale the mesh by F, after the units") \
+    X("center", center, "", MP_PARAM_FLAG, 0, 1, 0, 0, "",                                                         \
       "the part centred on x = y = 0, its bottom on z = 0 (along the axis)")                                       \
-    X("layer_height", "H", MP_PARAM_REAL, 1e-3, 1e6, 0, 1, "mm", "slice the mesh every H, the first layer at H/2")  \
-    X("first_z", "Z", MP_PARAM_REAL, -1e7, 1e7, 0, 0, "mm", "the first layer's height instead of H/2 above the bottom") \
-    X("axis", "A", MP_PARAM_WORD, 0, 2, 0, 2, "x|y|z", "the build direction")
+    X("layer_height", layer_height, "H", MP_PARAM_REAL, 1e-3, 1e6, 0, 1, "mm",                                      \
+      "slice the mesh every H, the first layer at H/2")                                                            \
+    X("first_z", first_z, "Z", MP_PARAM_REAL, -1e7, 1e7, 0, 0, "mm", "the first layer's height instead of H/2 above the bottom") \
+    X("axis", axis, "A", MP_PARAM_WORD, 0, 2, 0, 2, "x|y|z", "the build direction")
+
+/* A part's members as values, one field per row (the table's second
+ * column): a word is its index among the row's words, a flag 0 or 1;
+ * given has bit k set when row k was given (else the field is the row's
+ * default).  The CLI's options fill one, and the slicing members sent
+ * to the planner are written from it (mp_proto_members_json), as the
+ * daemon reads them from a request. */
+typedef struct mp_proto_members {
+#define MP__MFIELD(name, field, arg, type, lo, hi, bounds, def, unit, help) double field;
+    MP_PROTO_MEMBERS(MP__MFIELD)
+#undef MP__MFIELD
+    unsigned given;
+} mp_proto_members;
+
+/* Every row at its default, none given. */
+void mp_proto_members_init(mp_proto_members *m);
+/* Row k's value v (checked by the caller), given. */
+void mp_proto_members_set(mp_proto_members *m, size_t k, double v);
+/* 1 when the row named name was given. */
+int mp_proto_members_given(const mp_proto_members *m, const char *name);
+/* The given rows as a request's members ({"layer_height": 0.2, "axis":
+ * "z", "center": true, ...}; words by name); new reference, NULL when
+ * memory runs out. */
+json_t *mp_proto_members_json(const mp_proto_members *m);
 
 /* The rows: k in [0, mp_proto_member_count()); NULL past the end. */
 size_t mp_proto_member_count(void);
 const mp_param_info *mp_proto_member_at(size_t k);
-/* The row named name, or NULL. */
+/* The row named name, or NULL; its index, or -1. */
 const mp_param_info *mp_proto_member(const char *name);
+int mp_proto_member_index(const char *name);
 
 /* The value of row r from JSON j into *v (null: 0 for a row that has
  * none; a word: its index): MP_OK, or code with err "WHERE: expected

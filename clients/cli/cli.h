@@ -12,6 +12,7 @@
 
 #include "medialpart.h"
 #include "mesh.h"
+#include "members.h"
 #include "plan.h"
 
 #define CLI_SERVER_TIMEOUT_S 120 /* s: 20 times the longest layer at the default cost limit */
@@ -25,17 +26,15 @@ typedef struct cli {
     int quiet;
     int alpha_curve; /* print N(alpha) as a table (the JSON only with -o) */
     double max_work; /* cost model limit (in-process only); 0 = default */
-    double layer_height, first_z; /* part: slicing a mesh (0 = default) */
-    int has_first_z, axis, jobs;
+    int jobs;
     int coherent;    /* part: robots keep their place from layer to layer (default 1) */
     const char *zs;  /* part: explicit heights "z1,z2,..." */
-    int team;        /* part --team N: plan for N robots (0 = the recommended team) */
-    const char *units;   /* part: the mesh's units ("mm" default) */
-    mp_mesh_placement place; /* part: units, --scale, --rotate*, --center */
-    double box[6];   /* part: the (last) mesh's box after placement, mm */
-    int placed;      /* a mesh was placed (summary.json "placement") */
-    double file_mm;  /* ... and the unit its file declares */
-    char size_warning[200];
+    mp_proto_members m; /* part: a part's members (--team, --units, --scale, --center, --layer-height, --first-z,
+                           --axis) as its table has them (proto/members.h), set by the table's options */
+    double rotate[3]; /* part: --rotate-x, --rotate-y, --rotate (degrees) */
+    mp_mesh_placement place; /* part: the placement the members say, as the daemon reads it (part.c) */
+    char units[16];  /* ... its units' name ("" = the file's) */
+    json_t *placement; /* part: the (last) mesh's placement for summary.json (the daemon's writer; owned) */
     mp_pt bases[MP_MAX_ROBOTS]; /* --bases FILE (p.bases points here) */
     const char *gcode, *gcode_start, *gcode_end; /* --gcode DIR, its templates */
     const char *csv;       /* part --csv FILE */

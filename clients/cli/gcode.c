@@ -29,9 +29,10 @@ typedef struct files {
 int cli_gcode_check(cli *c, int part)
 {
     double most = MP_PROTO_MAX_BEAD * c->p.robot.line;
-    if (part && c->gcode && c->layer_height == 0 && !c->zs) c->layer_height = c->p.robot.height; /* (a print) */
-    if (part && !c->zs) mp_proto_print_beads(&c->p, c->layer_height);
-    double h = part && c->gcode && c->layer_height > 0 ? c->layer_height : c->p.robot.height;
+    int lh = mp_proto_member_index("layer_height"), given = mp_proto_members_given(&c->m, "layer_height");
+    if (part && c->gcode && !given && !c->zs) mp_proto_members_set(&c->m, (size_t)lh, c->p.robot.height), given = 1; /* (a print) */
+    if (part && !c->zs && given) mp_proto_print_beads(&c->p, c->m.layer_height);
+    double h = part && c->gcode && given ? c->m.layer_height : c->p.robot.height;
     if (!c->gcode || h <= most) return 0;
     char why[400];
     snprintf(why, sizeof why,

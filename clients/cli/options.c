@@ -411,18 +411,6 @@ static const struct option *options(void)
     return opts;
 }
 
-/* A part member's value v (members.h; arg, the option's text), into c. */
-static void member_option(const char *name, double v, const char *arg, cli *c)
-{
-    if (!strcmp(name, "team")) c->team = v ? (int)v : -1; /* --team 0: no team, every layer its own N */
-    else if (!strcmp(name, "units")) mp_mesh_units(arg, &c->place.units_mm), c->units = arg; /* (a word of the row) */
-    else if (!strcmp(name, "scale")) c->place.scale = v;
-    else if (!strcmp(name, "center")) c->place.center = v != 0;
-    else if (!strcmp(name, "layer_height")) c->layer_height = v;
-    else if (!strcmp(name, "first_z")) c->first_z = v, c->has_first_z = 1;
-    else if (!strcmp(name, "axis")) c->axis = (int)v;
-}
-
 /* An option of one of the two tables: its row's value, into c. */
 static int row_option(int o, const char *arg, cli *c)
 {
@@ -433,7 +421,7 @@ static int row_option(int o, const char *arg, cli *c)
     double v = !row->def;
     option_name(row, opt, sizeof opt);
     if (row->type != MP_PARAM_FLAG && param_arg(row, opt, arg, &v)) return 1;
-    if (member) member_option(row->name, v, arg, c);
+    if (member) mp_proto_members_set(&c->m, k, v); /* (the table's field: members.h) */
     else mp_param_set(&c->p, k, v);
     return 0;
 }
@@ -444,9 +432,9 @@ static int part_option(int o, cli *c)
     int bad = 0;
     switch (o) {
     case OPT_Z: c->zs = optarg; break;
-    case OPT_ROTATE: bad |= num_arg("rotate", optarg, -3600, 3600, &c->place.rotate[2]); break;
-    case OPT_ROTATE_X: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->place.rotate[0]); break;
-    case OPT_ROTATE_Y: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->place.rotate[1]); break;
+    case OPT_ROTATE: bad |= num_arg("rotate", optarg, -3600, 3600, &c->rotate[2]); break;
+    case OPT_ROTATE_X: bad |= num_arg("rotate-x", optarg, -3600, 3600, &c->rotate[0]); break;
+    case OPT_ROTATE_Y: bad |= num_arg("rotate-y", optarg, -3600, 3600, &c->rotate[1]); break;
     case OPT_JOBS: bad |= int_arg("jobs", optarg, 1, 256, &c->jobs); break;
     case OPT_COHERENT: c->coherent = 1; break;
     case OPT_NO_COHERENT: c->coherent = 0; break;

@@ -80,13 +80,14 @@ static int run_threads(void *user, mp_plan *p, mp_plan_task *t, size_t n)
     return 0;
 }
 
-/* The slicing members of a mesh request, from the options (the heights
- * the daemon would cut at: mp_proto_part_heights reads them). */
-static char *slicing_json(const cli *c, int *rc)
+/* The part's members as a request carries them (members.h: written
+ * from the table's fields, with --rotate* and --z), so that placing and
+ * slicing read them with the daemon's readers.  NULL with *rc set. */
+static json_t *members_doc(const cli *c, int *rc)
 {
-    json_t *s = json_pack("{s:s}", "axis", c->axis == 0 ? "x" : c->axis == 1 ? "y" : "z");
-    if (s && c->layer_height > 0) json_object_set_new(s, "layer_height", json_real(c->layer_height));
-    if (s && c->has_first_z) json_object_set_new(s, "first_z", json_real(c->first_z));
+    json_t *s = mp_proto_members_json(&c->m);
+    if (s && (c->rotate[0] || c->rotate[1] || c->rotate[2]))
+        json_object_set_new(s, "rotate", json_pack("[f,f,f]", c->rotate[0], c->rotate[1], c->rotate[2]));
     if (s && c->zs) {
         json_t *z = json_array();
         for (const char *p = c->zs; z && *p;) {
@@ -101,32 +102,33 @@ static char *slicing_json(const cli *c, int *rc)
         }
         json_object_set_new(s, "z", z);
     }
-    char *text = s && !*rc ? mp_proto_dump(s) : NULL;
-    json_decref(s);
-    return text;
+    if (!s && !*rc) *rc = cli_fail(MP_ENOMEM, "%s", "out of memory");
+    if (*rc) json_decref(s), s = NULL;
+    return s;
 }
 
-/* The mesh's box after its placement, for summary.json; a warning when
- * its size suggests other units. */
+/* The placement the members say (the daemon's reader), into c->place. */
+static int placement_of(cli *c)
+{
+    int rc = 0;
+    mp_error err;
+    json_t *doc = members_doc(c, &rc);
+    if (doc && mp_proto_placement_read(doc, (int)c->m.axis, &c->place, c->units, sizeof c->units, &err) != MP_OK)
+        rc = cli_fail(err.code, "%s", err.msg);
+    json_decref(doc);
+    return rc;
+}
+
+/* The mesh's placement for summary.json (the daemon's writer: the members
+ * as applied, the box after them); a warning when its size suggests other
+ * units. */
 static void placed(cli *c, const mp_mesh *m, const char *file)
 {
-    for (int a = 0; a < 3; a++) mp_mesh_range(m, a, &c->box[a], &c->box[3 + a]);
-    c->placed = 1;
-    c->file_mm = mp_mesh_file_units(m);
-    if (mp_mesh_size_warning(m, c->size_warning, sizeof c->size_warning))
-        fprintf(stderr, "medialpart: warning: %s: %s\n", file, c->size_warning);
-}
-
-static json_t *placement_json(const cli *c)
-{
-    const double *b = c->box;
-    json_t *p = json_pack("{s:s,s:f,s:f,s:[f,f,f],s:b,s:[f,f,f,f,f,f]}", "units",
-                          c->units ? c->units : mp_mesh_units_name(c->file_mm), "mm_per_unit",
-                          c->place.units_mm > 0 ? c->place.units_mm : c->file_mm, "scale", c->place.scale, "rotate", c->place.rotate[0],
-                          c->place.rotate[1], c->place.rotate[2], "center", c->place.center, "bbox", b[0], b[1], b[2],
-                          b[3], b[4], b[5]);
-    if (p && c->size_warning[0]) json_object_set_new(p, "warning", json_string(c->size_warning));
-    return p;
+    char warn[200];
+    const char *w = mp_mesh_size_warning(m, warn, sizeof warn);
+    if (w) fprintf(stderr, "medialpart: warning: %s: %s\n", file, w);
+    json_decref(c->placement);
+    c->placement = mp_proto_placement_json(&c->place, c->units, m, w);
 }
 
 /* Appends the slices of one mesh file to jobs. */
@@ -141,17 +143,14 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
     if (rc != MP_OK) return cli_fail(rc, "%s", err.msg);
     placed(c, *keep, file);
     double lo, hi;
-    mp_mesh_range(*keep, c->axis, &lo, &hi);
+    mp_mesh_range(*keep, (int)c->m.axis, &lo, &hi);
     size_t nz = 0;
-    char *slicing = slicing_json(c, &rc);
-    json_error_t je;
-    json_t *doc = slicing ? json_loads(slicing, 0, &je) : NULL;
+    json_t *doc = members_doc(c, &rc);
     double *z = doc ? mp_proto_part_heights(doc, lo, hi, MAX_LAYERS, &nz, &err) : NULL;
     if (z && nz == 0) { /* (as the daemon says it) */
         free(z), z = NULL;
-        mp_proto_no_layer(doc, lo, hi, c->axis, &err);
+        mp_proto_no_layer(doc, lo, hi, (int)c->m.axis, &err);
     }
-    free(slicing);
     json_decref(doc);
     if (!z && !rc) rc = doc ? cli_fail(err.code, "%s", err.msg) : cli_fail(MP_ENOMEM, "%s", "out of memory");
     cli_job *all = z ? realloc(*jobs, sizeof *all * (*n + nz + 1)) : NULL;
@@ -166,7 +165,7 @@ static int add_mesh(cli *c, const char *file, const char *text, size_t len, mp_m
         memset(j, 0, sizeof *j);
         snprintf(j->name, sizeof j->name, "%.40s_%04zu", base, k);
         j->z = z[k], j->has_z = 1;
-        j->code = mp_mesh_slice(*keep, c->axis, z[k], NULL, &j->slice, &err);
+        j->code = mp_mesh_slice(*keep, (int)c->m.axis, z[k], NULL, &j->slice, &err);
         if (j->code != MP_OK) snprintf(j->msg, sizeof j->msg, "%s", err.msg);
         j->layer = &j->slice.layer, j->area = j->slice.area, j->regions = j->slice.layer.npolys, j->holes = j->slice.holes;
     }
@@ -292,7 +291,7 @@ static int write_out(const cli *c, const mp_plan *p, const char *dir, const char
     if (sum) {
         json_object_set_new(sum, "source", json_string(source));
         json_object_set_new(sum, "timing_ms", json_pack("{s:f,s:f}", "read_and_slice", read_ms, "partition", run_ms));
-        if (c->placed) json_object_set_new(sum, "placement", placement_json(c));
+        if (c->placement) json_object_set(sum, "placement", c->placement);
     }
     size_t repaired = (size_t)json_integer_value(json_object_get(sum, "repaired_layers"));
     if (repaired)
@@ -325,7 +324,8 @@ static int plan_and_write(cli *c, const char *source, cli_job *jobs, size_t n, d
 {
     mp_error err;
     mp_plan_layer *rows = plan_layers(jobs, n);
-    mp_plan_options o = {c->p, c->team, c->coherent, c->gcode != NULL, c->gcode_robot_frame, 0};
+    int given = mp_proto_members_given(&c->m, "team"), team = !given ? 0 : c->m.team > 0 ? (int)c->m.team : -1; /* (0: none) */
+    mp_plan_options o = {c->p, team, c->coherent, c->gcode != NULL, c->gcode_robot_frame, 0};
     mp_plan *p = rows ? mp_plan_create(rows, n, &o, &err) : NULL;
     free(rows);
     if (!p) return cli_fail(rows ? err.code : MP_ENOMEM, "%s", rows ? err.msg : "out of memory");
@@ -436,18 +436,18 @@ int cli_part(int argc, char **argv)
 {
     cli c = {0};
     mp_params_init(&c.p);
-    c.axis = 2; /* z */
+    mp_proto_members_init(&c.m); /* (the table's defaults: axis z, scale 1, ...) */
     c.coherent = 1;
-    c.place = (mp_mesh_placement){0, 1, {0, 0, 0}, 0, 2}; /* (units 0: the file's, mm but for 3MF) */
     int rc = cli_parse(argc, argv, &c, 1);
     if (!rc) rc = cli_gcode_check(&c, 1);
+    if (!rc) rc = placement_of(&c);
     if (rc) return rc;
-    c.place.axis = c.axis;
     size_t n = 0;
     char **files = collect(&c, &n);
     if (!files) return cli_fail(MP_ENOMEM, "%s", "out of memory");
     rc = part_local(&c, files, n);
     for (size_t k = 0; k < n; k++) free(files[k]);
     free(files);
+    json_decref(c.placement);
     return rc;
 }
