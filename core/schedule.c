@@ -429,20 +429,18 @@ static int list_schedule(sched *w, mp_error *err)
     size_t nc = (size_t)w->r->robots;
     double *free_at = calloc(nc ? nc : 1, sizeof *free_at);
     char *done = calloc(w->n ? w->n : 1, 1);
-    if (!free_at || !done) {
-        free(free_at), free(done);
+    size_t *left_of = calloc(nc ? nc : 1, sizeof *left_of); /* per cell: its robot's tasks not yet placed */
+    if (!free_at || !done || !left_of) {
+        free(free_at), free(done), free(left_of);
         return mp__seterr(err, MP_ENOMEM, "out of memory scheduling");
     }
+    for (size_t a = 0; a < w->n; a++) left_of[mp__cell_of(w->r, w->s->tasks[a].robot)]++;
     int rc = MP_OK;
     for (size_t left = w->n; left && (rc = mp__interrupted(w->ctx, err)) == MP_OK; left--) {
         size_t k = SIZE_MAX, best = SIZE_MAX;
         double t_best = HUGE_VAL;
         for (size_t c = 0; c < nc; c++) /* (the robot free first, with a task left) */
-            for (size_t a = 0; a < w->n; a++)
-                if (!done[a] && w->s->tasks[a].robot == w->r->cells[c].robot && (k == SIZE_MAX || free_at[c] < free_at[k])) {
-                    k = c;
-                    break;
-                }
+            if (left_of[c] && (k == SIZE_MAX || free_at[c] < free_at[k])) k = c;
         for (size_t a = 0; a < w->n; a++) {
             const mp_task *t = &w->s->tasks[a];
             if (done[a] || t->robot != w->r->cells[k].robot) continue;
@@ -453,9 +451,9 @@ static int list_schedule(sched *w, mp_error *err)
         }
         mp_task *t = &w->s->tasks[best];
         t->start_s = t_best, t->end_s = t_best + t->time_s, done[best] = 1;
-        free_at[k] = t->end_s;
+        free_at[k] = t->end_s, left_of[k]--;
     }
-    free(free_at), free(done);
+    free(free_at), free(done), free(left_of);
     return rc;
 }
 
@@ -466,10 +464,15 @@ static int list_schedule(sched *w, mp_error *err)
 static double clique_bound(const sched *w)
 {
     size_t n = w->n, *in = malloc(sizeof *in * (n ? n : 1)), *order = malloc(sizeof *order * (n ? n : 1));
-    double best = 0;
-    if (!in || !order) {
-        free(in), free(order);
+    double best = 0, *reach = malloc(sizeof *reach * (n ? n : 1)); /* per task: all it could run after or before */
+    if (!in || !order || !reach) {
+        free(in), free(order), free(reach);
         return -1;
+    }
+    for (size_t a = 0; a < n; a++) {
+        reach[a] = 0;
+        for (size_t c = 0; c < n; c++)
+            if (c == a || w->s->tasks[c].robot == w->s->tasks[a].robot || w->conflict[a * n + c]) reach[a] += w->s->tasks[c].time_s;
     }
     for (size_t a = 0; a < n; a++) order[a] = a;
     for (size_t a = 1; a < n; a++) /* (longest first; insertion sort: n is small) */
@@ -478,6 +481,7 @@ static double clique_bound(const sched *w)
             order[b] = order[b - 1], order[b - 1] = t;
         }
     for (size_t seed = 0; seed < n; seed++) {
+        if (reach[seed] <= best) continue; /* (its set cannot beat the best: the bound is the same without it) */
         size_t m = 0;
         double sum = 0;
         in[m++] = seed, sum = w->s->tasks[seed].time_s;
@@ -490,7 +494,7 @@ static double clique_bound(const sched *w)
         }
         best = fmax(best, sum);
     }
-    free(in), free(order);
+    free(in), free(order), free(reach);
     return best;
 }
 
