@@ -35,6 +35,22 @@ typedef struct text {
     int bad; /* out of memory */
 } text;
 
+/* Room in t for n more bytes and a NUL: 0, or -1 (t->bad set). */
+static int room(text *t, size_t n)
+{
+    if (t->bad) return -1;
+    if (t->s && t->n + n < t->cap) return 0;
+    size_t cap = t->cap ? t->cap : 4096;
+    while (cap <= t->n + n) cap *= 2;
+    char *s = realloc(t->s, cap);
+    if (!s) {
+        t->bad = 1;
+        return -1;
+    }
+    t->s = s, t->cap = cap;
+    return 0;
+}
+
 static void put(text *t, const char *fmt, ...)
 {
     va_list ap;
@@ -50,31 +66,14 @@ static void put(text *t, const char *fmt, ...)
             t->n += (size_t)k;
             return;
         }
-        size_t cap = t->cap ? t->cap : 4096;
-        while (cap <= t->n + (size_t)k) cap *= 2;
-        char *s = realloc(t->s, cap);
-        if (!s) {
-            t->bad = 1;
-            return;
-        }
-        t->s = s, t->cap = cap;
+        room(t, (size_t)k);
     }
 }
 
 /* Appends the n bytes of b (the moves' fast path: no format to parse). */
 static void put_bytes(text *t, const char *b, size_t n)
 {
-    if (t->bad) return;
-    if (t->n + n >= t->cap) {
-        size_t cap = t->cap ? t->cap : 4096;
-        while (cap <= t->n + n) cap *= 2;
-        char *s = realloc(t->s, cap);
-        if (!s) {
-            t->bad = 1;
-            return;
-        }
-        t->s = s, t->cap = cap;
-    }
+    if (room(t, n)) return;
     memcpy(t->s + t->n, b, n);
     t->n += n;
     t->s[t->n] = 0;
@@ -123,6 +122,18 @@ static double feed(double f)
 static double rnd_e(double e)
 {
     return round(e * 100000) / 100000;
+}
+
+/* A layer's start in t: in the robot frame the ORIGIN (org, the robot's
+ * base, in the cell's frame), the move to the park when there is one (as
+ * the G-code prints it), the SYNC barrier and the layer's z. */
+static void layer_start(text *t, const mp_pt *park, mp_pt org, const mp_gcode_opts *o, double travel)
+{
+    if (o->robot_frame && park) put(t, "; ORIGIN = %.3f, %.3f\n", org.x, org.y);
+    if (park)
+        put(t, "G0 X%.3f Y%.3f Z%.3f F%.0f\n", rnd(park->x) - org.x, rnd(park->y) - org.y, rnd(o->z + o->hop),
+            round(travel * 60));
+    put(t, "; SYNC layer %d\n; LAYER_Z = %.3f\n", o->layer, o->z);
 }
 
 /* A move to (x, y, z) at f mm/s with e mm of filament (relative): printed
@@ -337,9 +348,7 @@ int mp_gcode_layer(const mp_result *r, const mp_gcode_opts *o, char **out, doubl
         p->park = park_of(r, k);
         p->org = o->robot_frame ? (mp_pt){rnd(r->cells[k].from.x), rnd(r->cells[k].from.y)} : (mp_pt){0, 0};
         p->x = rnd(p->park.x), p->y = rnd(p->park.y), p->z = rnd(o->z + o->hop), p->parked = 1;
-        if (o->robot_frame) put(&p->out, "; ORIGIN = %.3f, %.3f\n", p->org.x, p->org.y);
-        put(&p->out, "G0 X%.3f Y%.3f Z%.3f F%.0f\n; SYNC layer %d\n; LAYER_Z = %.3f\n", p->x - p->org.x, p->y - p->org.y,
-            p->z, round(rb->travel * 60), o->layer, o->z);
+        layer_start(&p->out, &p->park, p->org, o, rb->travel);
     }
     int rc = lay_layer(&u, pg, err);
     double span = 0;
@@ -361,11 +370,8 @@ int mp_gcode_idle(const mp_params *p, const mp_pt *park, const mp_gcode_opts *o,
 {
     text t = {0};
     mp_pt org = park && o->robot_frame ? (mp_pt){rnd(park->x), rnd(park->y)} : (mp_pt){0, 0};
-    if (park && o->robot_frame) put(&t, "; ORIGIN = %.3f, %.3f\n", org.x, org.y);
-    if (park)
-        put(&t, "G0 X%.3f Y%.3f Z%.3f F%.0f\n", rnd(park->x) - org.x, rnd(park->y) - org.y, rnd(o->z + o->hop),
-            round(p->robot.travel * 60));
-    put(&t, "; SYNC layer %d\n; LAYER_Z = %.3f\n; idle: no cell on this layer\n", o->layer, o->z);
+    layer_start(&t, park, org, o, p->robot.travel);
+    put(&t, "; idle: no cell on this layer\n");
     *out = t.bad ? NULL : t.s;
     if (t.bad) free(t.s);
     return t.bad ? mp__seterr(err, MP_ENOMEM, "out of memory writing G-code") : MP_OK;
