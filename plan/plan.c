@@ -78,6 +78,7 @@ struct mp_plan {
     double *eval_time;        /* eval_most x nsample: scheduled layer times (HUGE_VAL: failed) */
     /* GCODE: the programs, layer by layer */
     size_t gcode_team, gcode_next, gcode_bytes;
+    char **gcode_heads;       /* each robot's head (gcode_team entries) */
     int gcode_code;
     char gcode_msg[700];
 };
@@ -265,6 +266,7 @@ void mp_plan_free(mp_plan *p)
         mp_result_free(p->L[k].r), mp_result_free(p->L[k].first_r);
         free_programs(p->L[k].gcode, p->gcode_team);
     }
+    free_programs(p->gcode_heads, p->gcode_team);
     for (size_t k = 0; k < p->ntasks; k++) clear_task(&p->tasks[k]);
     free(p->L), free(p->tasks), free(p->start), free(p->curve), free(p->bases), free(p->eval_bases), free(p->eval_time);
     mp__footprint_free(&p->foot);
@@ -777,15 +779,17 @@ static int start_gcode(mp_plan *p)
                      p->n, k, p->L[k].msg);
             return 0;
         }
-    for (size_t id = 0; id < p->gcode_team; id++) { /* (the heads count in the bytes) */
-        char *head;
-        mp_error err;
-        if (mp_plan_gcode_head(p, id, &head, &err) != MP_OK) {
-            p->gcode_code = err.code, snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %s", err.msg);
-            return 0;
-        }
-        p->gcode_bytes += strlen(head);
-        free(head);
+    const mp_pt *b = gcode_bases(p);
+    mp_gcode_opts o = mp_gcode_defaults(0, 0);
+    o.robot_frame = p->o.robot_frame;
+    mp_error err = {0, ""};
+    if (!(p->gcode_heads = calloc(p->gcode_team, sizeof *p->gcode_heads))) mp_error_set(&err, MP_ENOMEM, "out of memory writing G-code");
+    for (size_t id = 0; p->gcode_heads && id < p->gcode_team && err.code == MP_OK; id++) /* (the heads count in the bytes) */
+        if (mp_gcode_header(&p->o.params, id, b ? &b[id] : NULL, &o, &p->gcode_heads[id], &err) == MP_OK)
+            p->gcode_bytes += strlen(p->gcode_heads[id]);
+    if ((p->gcode_code = err.code) != MP_OK) {
+        snprintf(p->gcode_msg, sizeof p->gcode_msg, "no programs: %s", err.msg);
+        return 0;
     }
     p->gcode_next = 0, p->done = 0, p->total = p->planned;
     return 1;
@@ -844,22 +848,14 @@ size_t mp_plan_gcode_team(const mp_plan *p)
     return p->gcode_team;
 }
 
-int mp_plan_gcode_head(const mp_plan *p, size_t robot, char **out, mp_error *err)
+const char *mp_plan_gcode_head(const mp_plan *p, size_t robot)
 {
-    const mp_pt *b = gcode_bases(p);
-    mp_gcode_opts o = mp_gcode_defaults(0, 0);
-    o.robot_frame = p->o.robot_frame;
-    return mp_gcode_header(&p->o.params, robot, b ? &b[robot] : NULL, &o, out, err);
+    return p->gcode_code == MP_OK && p->gcode_heads && robot < p->gcode_team ? p->gcode_heads[robot] : NULL;
 }
 
 const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot)
 {
     return p->gcode_code == MP_OK && p->L[k].gcode && robot < p->gcode_team ? p->L[k].gcode[robot] : NULL;
-}
-
-size_t mp_plan_gcode_bytes(const mp_plan *p)
-{
-    return p->gcode_code == MP_OK ? p->gcode_bytes : 0;
 }
 
 /* --- the cells as solids --------------------------------------------- */

@@ -155,16 +155,13 @@ void mp_plan_line(const mp_plan *p, char *buf, size_t n);
  * memory ran out, or the plan was canceled or ran past its deadline. */
 int mp_plan_gcode_status(const mp_plan *p, const char **msg);
 /* The team whose programs these are (ids 0 .. n - 1), and robot id's
- * head (mp_gcode_header: where it stands, the process), malloc'd into
- * *out: MP_OK or MP_ENOMEM. */
+ * head (mp_gcode_header: where it stands, the process; NULL when there
+ * are no programs). */
 size_t mp_plan_gcode_team(const mp_plan *p);
-int mp_plan_gcode_head(const mp_plan *p, size_t robot, char **out, mp_error *err);
+const char *mp_plan_gcode_head(const mp_plan *p, size_t robot);
 /* Robot id's program for layer k (NULL: the layer has no section, or no
  * programs).  A robot's file is its head, then its layers in order. */
 const char *mp_plan_gcode(const mp_plan *p, size_t k, size_t robot);
-/* The programs' bytes, all robots' heads and layers (what
- * max_gcode_bytes bounds). */
-size_t mp_plan_gcode_bytes(const mp_plan *p);
 
 /* The robots' cells as solids (mp_solids) in a 3MF package (proto
  * threemf.h, an object "robot K" per robot): layer k's cells extruded

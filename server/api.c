@@ -108,21 +108,19 @@ static void respond_zip(hconn *hc, hreq *q, const json_t *gcode, const char *pre
 static void finish_mesh(hconn *hc, hreq *q)
 {
     json_error_t je;
-    json_t *ev = q->summary ? json_loads(q->summary, 0, &je) : NULL;
-    char *sum = ev ? mp_proto_dump(json_object_get(ev, "summary")) : NULL;
-    json_decref(ev);
+    json_t *ev = q->summary ? json_loads(q->summary, 0, &je) : NULL, *summary = json_object_get(ev, "summary");
+    char *sum = summary ? mp_proto_dump(summary) : NULL;
     char prefix[64 + MP_PROTO_MAX_ID], *suffix = sum ? malloc(strlen(sum) + 16) : NULL;
     snprintf(prefix, sizeof prefix, "{\"v\":%d,\"id\":%s,\"layers\":[", MP_PROTO_VERSION, q->id);
     if (suffix) sprintf(suffix, "],\"summary\":%s}", sum);
     if (suffix && q->gcode) {
-        json_t *s = json_loads(sum, 0, &je);
-        respond_zip(hc, q, json_object_get(s, "gcode"), prefix, suffix);
-        json_decref(s);
+        respond_zip(hc, q, json_object_get(summary, "gcode"), prefix, suffix);
     } else if (suffix) {
         respond_list(hc, prefix, q->bodies, q->nlayers, suffix);
     } else {
         mp__http_respond_error(hc, MP_ENOMEM, "out of memory writing the summary");
     }
+    json_decref(ev);
     free(sum), free(suffix);
 }
 

@@ -335,30 +335,34 @@ static char *splan_summary(const mp_srv_plan *sp)
     return body ? mp_proto_event_make(sp->req->id, "summary", -1, body, failures) : NULL;
 }
 
-/* Sends what a message of k carries (a fake job for its id and row). */
-static void splan_send(mp_sink *k, const mp_srv_plan *sp, long row, int terminal, int code, char *text)
+/* Delivers m to k as a message of the part's row (a fake job for its id
+ * and row); m's text is freed. */
+static void splan_deliver(mp_sink *k, const mp_srv_plan *sp, long row, mp_msg *m)
 {
     mp_job j = {0};
-    mp_msg m = {0};
     snprintf(j.id, sizeof j.id, "%s", sp->req->id);
     j.layer = row, j.format = sp->format;
-    m.job = &j, m.terminal = terminal, m.code = code, m.text = text;
-    k->ops->deliver(k, &j, &m);
-    free(text);
+    m->job = &j;
+    k->ops->deliver(k, &j, m);
+    free(m->text);
+}
+
+/* Sends what a message of k carries. */
+static void splan_send(mp_sink *k, const mp_srv_plan *sp, long row, int terminal, int code, char *text)
+{
+    mp_msg m = {0};
+    m.terminal = terminal, m.code = code, m.text = text;
+    splan_deliver(k, sp, row, &m);
 }
 
 /* A program piece of robot id for row (-1: its head): as a gcode event
  * for streams, the text alone for bodies.  0, or -1 when memory ran out. */
 static int splan_piece(mp_sink *k, const mp_srv_plan *sp, long row, size_t id, const char *program)
 {
-    mp_job j = {0};
     mp_msg m = {0};
-    snprintf(j.id, sizeof j.id, "%s", sp->req->id);
-    j.layer = row, j.format = sp->format;
-    m.job = &j, m.gcode = 1, m.robot = id, m.program = program;
+    m.gcode = 1, m.robot = id, m.program = program;
     if (sp->format == MP_JOB_EVENTS && !(m.text = mp_proto_event_gcode(sp->req->id, row, id, program))) return -1;
-    k->ops->deliver(k, &j, &m);
-    free(m.text);
+    splan_deliver(k, sp, row, &m);
     return 0;
 }
 
@@ -369,14 +373,8 @@ static int splan_programs(mp_sink *k, const mp_srv_plan *sp, long row)
     const mp_plan *p = sp->plan;
     if (!sp->req->gcode || mp_plan_gcode_status(p, NULL) != MP_OK) return 0;
     for (size_t id = 0; id < mp_plan_gcode_team(p); id++) {
-        char *head = NULL;
-        mp_error err;
-        const char *text = row < 0 ? (mp_plan_gcode_head(p, id, &head, &err) == MP_OK ? head : NULL)
-                                   : mp_plan_gcode(p, (size_t)row, id);
-        int bad = row < 0 && !text;
-        if (text && splan_piece(k, sp, row, id, text)) bad = 1;
-        free(head);
-        if (bad) return -1;
+        const char *text = row < 0 ? mp_plan_gcode_head(p, id) : mp_plan_gcode(p, (size_t)row, id);
+        if (text && splan_piece(k, sp, row, id, text)) return -1;
     }
     return 0;
 }

@@ -81,11 +81,10 @@ static int open_files(files *g, const cli *c, size_t team)
     return 0;
 }
 
-/* Robot k's head, then --gcode-start (head taken). */
-static void head(files *g, size_t k, char *text)
+/* Robot k's head, then --gcode-start. */
+static void head(files *g, size_t k, const char *text)
 {
     emit(g, k, text), emit(g, k, g->start);
-    free(text);
 }
 
 /* Closes the files: renamed to their names when ok and all were written,
@@ -116,12 +115,7 @@ int cli_gcode_part(const cli *c, const mp_plan *p)
     files g;
     size_t team = mp_plan_gcode_team(p);
     int rc = open_files(&g, c, team);
-    for (size_t k = 0; !rc && k < team; k++) {
-        char *text;
-        mp_error err;
-        if (mp_plan_gcode_head(p, k, &text, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
-        else head(&g, k, text);
-    }
+    for (size_t k = 0; !rc && k < team; k++) head(&g, k, mp_plan_gcode_head(p, k));
     for (size_t L = 0; !rc && L < mp_plan_count(p); L++)
         for (size_t k = 0; k < team; k++) emit(&g, k, mp_plan_gcode(p, L, k));
     int rc2 = close_files(&g, !rc);
@@ -144,9 +138,10 @@ int cli_gcode_partition(const cli *c, const mp_result *r, double z)
     char *text[MP_MAX_ROBOTS] = {NULL};
     int rc = open_files(&g, c, team);
     for (size_t k = 0; !rc && k < team; k++) {
-        char *h;
+        char *h = NULL;
         if (mp_gcode_header(&c->p, k, &at[k], &o, &h, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
         else head(&g, k, h);
+        free(h);
     }
     if (!rc && mp_gcode_team(r, &o, team, at, text, &err) != MP_OK) rc = cli_fail(err.code, "%s", err.msg);
     for (size_t k = 0; k < team; k++) {

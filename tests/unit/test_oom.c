@@ -283,10 +283,10 @@ static int programs_and_solids(const mp_plan *p, char **text)
     int rc = mp_plan_gcode_status(p, &why);
     if (rc != MP_OK) return rc;
     for (size_t id = 0; rc == MP_OK && id < mp_plan_gcode_team(p); id++) {
-        char *head;
-        mp_error e;
-        rc = mp_plan_gcode_head(p, id, &head, &e);
-        if (rc == MP_OK && append(text, head)) rc = MP_ENOMEM;
+        const char *h = mp_plan_gcode_head(p, id);
+        char *head = h ? malloc(strlen(h) + 1) : NULL; /* (a copy through the wrapped malloc) */
+        if (head) memcpy(head, h, strlen(h) + 1);
+        if (append(text, head)) rc = MP_ENOMEM;
         for (size_t k = 0; rc == MP_OK && k < mp_plan_count(p); k++) {
             const char *g = mp_plan_gcode(p, k, id);
             char *copy = g ? malloc(strlen(g) + 1) : NULL;
