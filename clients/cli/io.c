@@ -77,13 +77,18 @@ fail:
     return NULL;
 }
 
-int cli_write_bytes(const char *path, const void *data, size_t len)
+/* path written as path.tmpPID and renamed when whole, from text (and a
+ * newline), else len bytes of data, else the layer's picture: 0 or -1. */
+static int atomic(const char *path, const char *text, const void *data, size_t len, const mp_layer_in *layer,
+                  const mp_result *r)
 {
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
     FILE *f = fopen(tmp, "wb");
     if (!f) return -1;
-    int bad = fwrite(data, 1, len, f) != len;
+    int bad = text ? fputs(text, f) < 0 || fputc('\n', f) < 0
+            : data ? fwrite(data, 1, len, f) != len
+                   : mp_proto_svg_write(f, layer, r) != 0;
     if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
         remove(tmp);
         return -1;
@@ -91,16 +96,12 @@ int cli_write_bytes(const char *path, const void *data, size_t len)
     return 0;
 }
 
+int cli_write_bytes(const char *path, const void *data, size_t len)
+{
+    return atomic(path, NULL, data ? data : "", len, NULL, NULL);
+}
+
 int cli_write_atomic(const char *path, const mp_layer_in *layer, const mp_result *r, const char *text)
 {
-    char tmp[4096];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) return -1;
-    int bad = text ? fputs(text, f) < 0 || fputc('\n', f) < 0 : mp_proto_svg_write(f, layer, r) != 0;
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return -1;
-    }
-    return 0;
+    return atomic(path, text, NULL, 0, layer, r);
 }
