@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "array.h"
 #include "errors.h"
 #include "unzip.h"
 
@@ -56,17 +57,6 @@ typedef struct reader {
     char *buf;               /* the window: bytes not yet parsed */
     size_t n, cap;
 } reader;
-
-static int grow(void **p, size_t *cap, size_t need, size_t size)
-{
-    if (need <= *cap) return 0;
-    size_t c = *cap ? *cap : 256;
-    while (c < need) c *= 2;
-    void *q = realloc(*p, c * size);
-    if (!q) return -1;
-    *p = q, *cap = c;
-    return 0;
-}
 
 static int oom(mp_error *err)
 {
@@ -165,7 +155,7 @@ static int on_object(reader *r, const attr *a, size_t na, mp_error *err)
     if (!s || index_of(s, &id) || id == 0)
         return mp__seterr(err, MP_EMESH, "3mf: object %zu has no id (a positive integer)", r->no + 1);
     if (r->no >= r->max_t) return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu objects", r->max_t);
-    if (grow((void **)&r->o, &r->capo, r->no + 1, sizeof *r->o)) return oom(err);
+    if (mp__array_room((void **)&r->o, &r->capo, r->no + 1, sizeof *r->o, 256)) return oom(err);
     r->o[r->no] = (object){id, 0, r->nv, 0, r->nt, 0, r->nc, 0, 0, 0, 0};
     r->cur = (long)r->no++;
     return MP_OK;
@@ -180,7 +170,7 @@ static int on_vertex(reader *r, const attr *a, size_t na, mp_error *err)
         return mp__seterr(err, MP_EMESH, "3mf: object %lu, vertex %zu: x, y and z must be finite numbers", o->id, o->nv);
     if (r->nv >= r->max_v)
         return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu vertices (the limit)", r->max_v);
-    if (grow((void **)&r->v, &r->capv, 3 * (r->nv + 1), sizeof *r->v)) return oom(err);
+    if (mp__array_room((void **)&r->v, &r->capv, 3 * (r->nv + 1), sizeof *r->v, 256)) return oom(err);
     for (int k = 0; k < 3; k++) r->v[3 * r->nv + (size_t)k] = (float)p[k];
     r->nv++, o->nv++, o->kind = 1;
     return MP_OK;
@@ -199,7 +189,7 @@ static int on_triangle(reader *r, const attr *a, size_t na, mp_error *err)
     }
     if (r->nt >= r->max_t)
         return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu triangles (the limit)", r->max_t);
-    if (grow((void **)&r->t, &r->capt, 3 * (r->nt + 1), sizeof *r->t)) return oom(err);
+    if (mp__array_room((void **)&r->t, &r->capt, 3 * (r->nt + 1), sizeof *r->t, 256)) return oom(err);
     for (int k = 0; k < 3; k++) r->t[3 * r->nt + (size_t)k] = (uint32_t)v[k];
     r->nt++, o->nt++, o->kind = 1;
     return MP_OK;
@@ -219,11 +209,11 @@ static int on_ref(reader *r, const attr *a, size_t na, int item, mp_error *err)
         return mp__seterr(err, MP_EMESH, "3mf: %s %zu: transform must be 12 finite numbers", what, k + 1);
     if (item) {
         if (r->ni >= r->max_t) return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu build items", r->max_t);
-        if (grow((void **)&r->items, &r->capi, r->ni + 1, sizeof *r->items)) return oom(err);
+        if (mp__array_room((void **)&r->items, &r->capi, r->ni + 1, sizeof *r->items, 256)) return oom(err);
         r->items[r->ni++] = f;
     } else {
         if (r->nc >= r->max_t) return mp__seterr(err, MP_ETOOLARGE, "3mf: more than %zu components", r->max_t);
-        if (grow((void **)&r->c, &r->capc, r->nc + 1, sizeof *r->c)) return oom(err);
+        if (mp__array_room((void **)&r->c, &r->capc, r->nc + 1, sizeof *r->c, 256)) return oom(err);
         r->c[r->nc++] = f;
         r->o[r->cur].nc++, r->o[r->cur].kind = 2;
     }
@@ -372,7 +362,7 @@ static int feed(void *user, const char *chunk, size_t n, mp_error *err)
         return mp__seterr(err, MP_ETOOLARGE, "3mf: the model inflates past %zu bytes (%u a vertex or triangle allowed)",
                           r->xml_max, MP_3MF_XML_PER_ITEM);
     r->xml_total += n;
-    if (grow((void **)&r->buf, &r->cap, r->n + n + 1, 1)) return oom(err);
+    if (mp__array_room((void **)&r->buf, &r->cap, r->n + n + 1, 1, 256)) return oom(err);
     memcpy(r->buf + r->n, chunk, n);
     r->n += n;
     r->buf[r->n] = 0;

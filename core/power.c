@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "array.h"
 #include "errors.h"
 #include "geom.h"
 
@@ -61,17 +62,6 @@ struct mp__power {
     size_t cvcap;      /* points the three scratch arrays hold */
     size_t moved;
 };
-
-static int grow(void **a, size_t *cap, size_t need, size_t size)
-{
-    if (need <= *cap) return 0;
-    size_t c = *cap ? *cap : 16;
-    while (c < need) c *= 2;
-    void *p = realloc(*a, c * size);
-    if (!p) return -1;
-    *a = p, *cap = c;
-    return 0;
-}
 
 static int geom_err(int rc, const char *msg, mp_error *err)
 {
@@ -299,7 +289,7 @@ static int pieces_of(mp__power *pw, size_t k, size_t m)
     const long long *c = pw->cxy;
     const cvx *cv = pw->cv[0];
     for (size_t p = 0; p < g->npolys; p++) {
-        if (grow((void **)&pw->pc, &pw->pccap, pw->npc + 1, sizeof *pw->pc)) return -1;
+        if (mp__array_room((void **)&pw->pc, &pw->pccap, pw->npc + 1, sizeof *pw->pc, 16)) return -1;
         size_t id = pw->npc++, e0 = pw->nbe;
         double area = 0;
         for (size_t r = g->poly_off[p]; r < g->poly_off[p + 1]; r++) {
@@ -315,7 +305,7 @@ static int pieces_of(mp__power *pw, size_t k, size_t m)
                     double ex = (double)c[2 * e], ey = (double)c[2 * e + 1], fx = (double)c[2 * f],
                            fy = (double)c[2 * f + 1];
                     if (seg_dist(ax, ay, ex, ey, fx, fy) > TOL || seg_dist(bx, by, ex, ey, fx, fy) > TOL) continue;
-                    if (grow((void **)&pw->be, &pw->becap, pw->nbe + 1, sizeof *pw->be)) return -1;
+                    if (mp__array_room((void **)&pw->be, &pw->becap, pw->nbe + 1, sizeof *pw->be, 16)) return -1;
                     pw->be[pw->nbe++] = (bedge){(size_t)cv[e].src, id, SIZE_MAX, ax, ay, bx, by};
                     break;
                 }

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "array.h"
 #include "errors.h"
 #include "geom.h"
 
@@ -26,17 +27,6 @@ typedef struct mesh {
 } mesh;
 
 #define OOM "out of memory building the solids"
-
-static int room(void **p, size_t *cap, size_t want, size_t size)
-{
-    if (want <= *cap) return 0;
-    size_t c = *cap ? *cap : 256;
-    while (c < want) c *= 2;
-    void *q = realloc(*p, c * size);
-    if (!q) return -1;
-    *p = q, *cap = c;
-    return 0;
-}
 
 static int geom_rc(int g, const char *msg, const char *what, mp_error *err)
 {
@@ -57,8 +47,8 @@ static int add_prism(mesh *m, const mp_cell_poly *p, double z0, double z1, mp_er
     int g = xy ? mp_geom_triangulate(xy, len, p->nrings, &v, &nv, &t, &nt, &e, &ne, msg, sizeof msg) : MP_GEOM_ENOMEM;
     int rc = g == MP_GEOM_OK ? MP_OK : geom_rc(g, xy ? msg : "out of memory", "triangulating a cell", err);
     size_t b = m->nv;
-    if (rc == MP_OK && (room((void **)&m->xyz, &m->capv, 3 * (b + 2 * nv), sizeof *m->xyz) ||
-                        room((void **)&m->tri, &m->capt, 3 * (m->nt + 2 * nt + 2 * ne), sizeof *m->tri)))
+    if (rc == MP_OK && (mp__array_room((void **)&m->xyz, &m->capv, 3 * (b + 2 * nv), sizeof *m->xyz, 256) ||
+                        mp__array_room((void **)&m->tri, &m->capt, 3 * (m->nt + 2 * nt + 2 * ne), sizeof *m->tri, 256)))
         rc = mp__seterr(err, MP_ENOMEM, OOM);
     for (size_t i = 0; rc == MP_OK && i < nv; i++) {
         double *lo = &m->xyz[3 * (b + i)], *hi = &m->xyz[3 * (b + nv + i)];
