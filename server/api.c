@@ -83,7 +83,7 @@ static void respond_zip(hconn *hc, hreq *q, const json_t *gcode, const char *pre
     }
     struct evbuffer *b = list_body(prefix, q->bodies, q->nlayers, suffix);
     mp_proto_file *f = b ? calloc(q->nprog + 1, sizeof *f) : NULL;
-    char (*names)[32] = f ? calloc(q->nprog + 1, sizeof *names) : NULL;
+    char (*names)[40] = f ? calloc(q->nprog + 1, sizeof *names) : NULL;
     char *zip = NULL;
     size_t len = 0;
     mp_error err = {MP_ENOMEM, "out of memory writing the programs"};
